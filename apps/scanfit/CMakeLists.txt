@@ -1,0 +1,9 @@
+add_executable(scanfit_cli
+  main.cpp
+  common.cpp
+  command_info.cpp
+  command_generate.cpp
+  command_pipeline.cpp
+  command_later.cpp)
+set_target_properties(scanfit_cli PROPERTIES OUTPUT_NAME scanfit)
+target_link_libraries(scanfit_cli PRIVATE scanfit CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json scanfit_warnings)

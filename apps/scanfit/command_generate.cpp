@@ -1,0 +1,66 @@
+// scanfit generate KIND OUT: synthetic scans with ground truth.
+
+#include <fmt/core.h>
+
+#include "common.h"
+#include "scanfit/io/write.h"
+#include "scanfit/synthetic/generate.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct GenerateOptions {
+  std::string kind;
+  std::string output;
+  std::string truth;
+  GenerateParams params;
+  bool ascii = false;
+  CommonOptions common;
+};
+
+}  // namespace
+
+void add_generate_command(CLI::App& root) {
+  auto options = std::make_shared<GenerateOptions>();
+  std::string kinds;
+  for (const std::string& kind : generate_kinds()) kinds += (kinds.empty() ? "" : ", ") + kind;
+  CLI::App* command = root.add_subcommand(
+      "generate",
+      "Write a deterministic synthetic scan with ground truth: true normals (nx ny nz) and the true\n"
+      "surface id of every point (`label`); --truth writes the same points without noise.\n"
+      "Kinds: " + kinds + ".\n"
+      "  panel            curved styling panel ~1000 x 600 mm: freeform surfaces, a character line\n"
+      "                   (crease), a fillet and a flat flange; scanner stripes; mm\n"
+      "  planes-gap       two segments of one plane that fit as two planes with a gap (seed 001, 3.1)\n"
+      "  cylinder-sphere  cylinder r=2 (1080 points) meeting a sphere r=2 (3200 points) (seed 001, 3.2)\n"
+      "  primitives       machined block: planes, boss, hole, spherical cap, conical chamfer; mm\n"
+      "Example: scanfit generate panel panel.ply --mesh --truth panel-truth.ply");
+  command->add_option("KIND", options->kind, "what to generate")->required()->check(CLI::IsMember(generate_kinds()));
+  command->add_option("OUT", options->output, "output file (.ply keeps every property)")->required();
+  command->add_option("--n", options->params.points, "target number of points (default: the kind's)");
+  command->add_option("--noise", options->params.noise, "Gaussian noise sigma along the true normal, model units (default: the kind's; panel 0.05 mm)");
+  command->add_option("--outliers", options->params.outliers, "fraction of points made outliers (panel)")->check(CLI::Range(0.0, 1.0));
+  command->add_option("--seed", options->params.seed, "random seed; the same seed gives the same file");
+  command->add_flag("--mesh", options->params.mesh, "triangulate (write a mesh instead of a cloud)");
+  command->add_option("--truth", options->truth, "also write the noise-free points here");
+  command->add_flag("--ascii", options->ascii, "ascii PLY");
+  add_common_options(*command, options->common);
+  command->callback([options] {
+    Run run("generate", options->common);
+    const GenerateResult result = generate(options->kind, options->params);
+    const double spacing = mean_spacing(result.scan);
+    run.describe_input(result.scan, spacing);
+    write_shape(result.scan, options->output, {.ascii = options->ascii});
+    if (!options->truth.empty()) write_shape(result.truth, options->truth, {.ascii = options->ascii});
+    nlohmann::json surfaces = nlohmann::json::array();
+    for (std::size_t i = 0; i < result.surface_names.size(); ++i)
+      surfaces.push_back({{"label", i}, {"surface", result.surface_names[i]}});
+    run.report()["kind"] = options->kind;
+    run.report()["labels"] = surfaces;
+    run.note(fmt::format("generate: wrote {} ({} points, {} triangles){}", options->output, result.scan.size(),
+                         result.scan.triangles.size(), options->truth.empty() ? "" : " and " + options->truth));
+    run.finish();
+  });
+}
+
+}  // namespace scanfit::cli

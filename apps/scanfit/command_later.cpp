@@ -1,0 +1,95 @@
+// Commands of the contract (../shared/design/CLI.md) whose algorithms land in later issues. They
+// take their documented arguments so scripts and --help work today, then say so and exit 2.
+// Each moves to a file of its own when its issue lands.
+
+#include <vector>
+
+#include "common.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct Argument {
+  const char* name;
+  const char* help;
+  bool required;
+};
+
+struct LaterCommand {
+  const char* name;
+  const char* help;
+  const char* issue;
+  std::vector<Argument> positionals;
+  std::vector<Argument> options;  // all taken as text until the command is implemented
+};
+
+const std::vector<LaterCommand>& later_commands() {
+  static const std::vector<LaterCommand> commands = {
+      {"smooth", "Polynomial-fitting smoothing of a mesh or point cloud; edges kept, displacement bounded.",
+       "issue 3 (smoothing)",
+       {{"IN", "scan or mesh", true}, {"OUT", "smoothed output", true}},
+       {{"--width", "neighbourhood radius (model units or 3x)", false},
+        {"--order", "polynomial order 1 to 4", false},
+        {"--angle", "normal-angle limit of the neighbourhood, degrees", false},
+        {"--iterations", "smoothing passes", false},
+        {"--tolerance", "maximum displacement of any vertex (model units or 1x)", false}}},
+      {"analyze", "Curvature, G0/G1 noise, sharp edges and HK surface-type labels as vertex properties.",
+       "issue 4 (curvature and labels)",
+       {{"IN", "scan or mesh", true}, {"OUT", "output with properties", true}},
+       {{"--radius", "fitting ball radius (model units or 3x)", false}}},
+      {"segment", "Region-growing segmentation and surface extraction.", "issues 5 and 6 (segmentation)",
+       {{"IN", "scan or mesh", true}, {"OUT", "output with `region`", true}},
+       {{"--surfaces", "write surfaces.json here", false},
+        {"--method", "auto, mesh or points", false},
+        {"--tolerance", "fit tolerance (model units or 3x)", false},
+        {"--angle", "normal-angle compatibility, degrees", false},
+        {"--project", "write the mesh projected onto the surfaces here", false}}},
+      {"fit", "Fit one surface to each `region` of a segmented input.", "issue 7 (fitting)",
+       {{"IN", "segmented scan", true}, {"S.json", "surfaces output", true}},
+       {{"--types", "allowed types: plane,sphere,cylinder,cone,bezier", false}}},
+      {"stitch", "C0 collection of adjacent surfaces by refitting; continuity before and after.",
+       "issue 7 (stitching)",
+       {{"IN", "segmented scan", true}, {"S.json", "surfaces", true}, {"OUT", "output scan", true},
+        {"S2.json", "stitched surfaces", true}},
+       {{"--xi", "parameter change limit (normalised), default 0.001", false}}},
+      {"reconstruct", "Partition-of-unity implicit reconstruction, polygonized.", "a later issue (reconstruction)",
+       {{"IN", "scan", true}, {"OUT", "mesh output", true}},
+       {{"--surfaces", "surfaces.json to use", false}, {"--tolerance", "model units or 1x", false}}},
+      {"render", "Picture of a mesh or cloud: shaded, curvature, reflection lines, regions, deviation.",
+       "issue 8 (rendering)",
+       {{"IN", "scan or mesh", true}, {"OUT.png", "picture", true}},
+       {{"--mode", "curvature, reflection, regions, deviation or shaded", false},
+        {"--scalar", "vertex property to colour by", false},
+        {"--view", "iso, top, front, ... or a direction", false},
+        {"--width", "pixels", false},
+        {"--height", "pixels", false}}},
+      {"compare", "Deviation of A from B: RMS, max, Hausdorff; OUT gets per-vertex `deviation`.",
+       "issue 8 (compare)",
+       {{"A", "measured", true}, {"B", "reference", true}, {"OUT", "A with `deviation`", false}},
+       {}},
+  };
+  return commands;
+}
+
+}  // namespace
+
+void add_later_commands(CLI::App& root) {
+  for (const LaterCommand& spec : later_commands()) {
+    auto common = std::make_shared<CommonOptions>();
+    auto values = std::make_shared<std::vector<std::string>>(spec.positionals.size() + spec.options.size());
+    CLI::App* command = root.add_subcommand(spec.name, std::string(spec.help) + "\nNot implemented yet: comes with " +
+                                                           spec.issue + ".");
+    std::size_t slot = 0;
+    for (const Argument& a : spec.positionals) {
+      CLI::Option* option = command->add_option(a.name, (*values)[slot++], a.help);
+      if (a.required) option->required();
+    }
+    for (const Argument& a : spec.options) command->add_option(a.name, (*values)[slot++], a.help);
+    add_common_options(*command, *common);
+    command->callback([name = std::string(spec.name), issue = std::string(spec.issue)] {
+      throw NotImplemented(name + ": not implemented yet; it comes with " + issue);
+    });
+  }
+}
+
+}  // namespace scanfit::cli

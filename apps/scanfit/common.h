@@ -1,0 +1,90 @@
+#pragma once
+// Shared plumbing of the CLI commands: common options, the JSON report, progress, length values.
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "scanfit/core/parallel.h"
+#include "scanfit/geometry/shape.h"
+
+namespace scanfit::cli {
+
+//! Options every command takes.
+struct CommonOptions {
+  std::string report;       // --report FILE.json
+  std::size_t threads = 0;  // --threads N, 0 = all cores
+  bool quiet = false;       // --quiet
+  bool progress = false;    // --progress: show progress even when stderr is not a terminal
+};
+
+//! Adds --report, --threads, --quiet, --progress to a command.
+void add_common_options(CLI::App& command, CommonOptions& options);
+
+//! A length option: model units, or a multiple of the mean spacing written like `3x`.
+struct Length {
+  double value = 0.0;
+  bool relative = false;
+  double resolve(double spacing) const { return relative ? value * spacing : value; }
+};
+//! CLI11 validator-and-parser for Length options; `text` like "0.5" or "3x".
+Length parse_length(const std::string& text);
+//! Adds a length option; the help text says both forms are accepted.
+CLI::Option* add_length_option(CLI::App& command, const std::string& name, Length& target, const std::string& help);
+
+//! What a command is running under: thread limit, progress policy, the report being built.
+class Run {
+ public:
+  Run(std::string command, const CommonOptions& options);
+
+  nlohmann::json& report() { return report_; }
+  bool show_progress() const { return show_progress_; }
+  bool quiet() const { return options_.quiet; }
+  //! Records input size and spacing in the report (every report has them).
+  void describe_input(const Shape& shape, double spacing);
+  //! A line on stderr unless --quiet (never results: those go to stdout or files).
+  void note(const std::string& line) const;
+  //! Fills `seconds`, `threads`, `peak_rss_bytes` and writes the report if --report was given.
+  void finish();
+
+ private:
+  std::string command_;
+  CommonOptions options_;
+  ThreadLimit limit_;
+  bool show_progress_;
+  std::chrono::steady_clock::time_point start_;
+  nlohmann::json report_;
+};
+
+//! Percentage progress on stderr, redrawn in place; silent when disabled.
+class Progress {
+ public:
+  Progress(const Run& run, std::string label);
+  ~Progress();
+  void update(double fraction);
+
+ private:
+  bool enabled_;
+  std::string label_;
+  int shown_ = -1;
+};
+
+//! Peak resident set size of this process (VmHWM), bytes; 0 where /proc is unavailable.
+std::size_t peak_rss_bytes();
+
+//! Thrown by commands whose algorithm comes in a later issue: exit status 2.
+struct NotImplemented : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// One registration function per command file.
+void add_info_command(CLI::App& root);
+void add_generate_command(CLI::App& root);
+void add_pipeline_command(CLI::App& root);
+void add_later_commands(CLI::App& root);
+
+}  // namespace scanfit::cli

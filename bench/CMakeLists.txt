@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+
+# scanfit_bench(NAME SOURCE): a Google Benchmark program in build/bin.
+function(scanfit_bench name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE scanfit benchmark::benchmark scanfit_warnings)
+endfunction()
+
+scanfit_bench(io_bench io_bench.cpp)
+scanfit_bench(neighbors_bench neighbors_bench.cpp)

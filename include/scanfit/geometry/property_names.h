@@ -1,0 +1,30 @@
+#pragma once
+//! \file
+//! \brief PLY vertex property names of the file contract (../shared/design/CLI.md), in one place.
+
+#include <string_view>
+
+namespace scanfit::prop {
+
+inline constexpr std::string_view k_x = "x";
+inline constexpr std::string_view k_y = "y";
+inline constexpr std::string_view k_z = "z";
+inline constexpr std::string_view k_nx = "nx";
+inline constexpr std::string_view k_ny = "ny";
+inline constexpr std::string_view k_nz = "nz";
+inline constexpr std::string_view k_red = "red";
+inline constexpr std::string_view k_green = "green";
+inline constexpr std::string_view k_blue = "blue";
+inline constexpr std::string_view k_displacement = "displacement";
+inline constexpr std::string_view k_k1 = "k1";
+inline constexpr std::string_view k_k2 = "k2";
+inline constexpr std::string_view k_mean_curvature = "mean_curvature";
+inline constexpr std::string_view k_gaussian_curvature = "gaussian_curvature";
+inline constexpr std::string_view k_noise_g0 = "noise_g0";
+inline constexpr std::string_view k_noise_g1 = "noise_g1";
+inline constexpr std::string_view k_sharp = "sharp";
+inline constexpr std::string_view k_hk_label = "hk_label";
+inline constexpr std::string_view k_region = "region";
+inline constexpr std::string_view k_label = "label";
+
+}  // namespace scanfit::prop

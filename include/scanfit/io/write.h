@@ -1,0 +1,28 @@
+#pragma once
+//! \file
+//! \brief Writing scans and meshes; every write is atomic (temporary file, then rename).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "scanfit/geometry/shape.h"
+#include "scanfit/io/format.h"
+
+namespace scanfit {
+
+struct WriteOptions {
+  std::optional<Format> format;  //!< default: from the extension, PLY when it tells nothing
+  bool ascii = false;            //!< PLY only: ascii instead of binary little endian
+};
+
+//! \brief Writes `shape` to `path`. PLY keeps every attribute column with its type; the other
+//! formats keep what they can hold (positions, normals, faces).
+//! \throw InputError when the path cannot be written or the format cannot hold the shape (e.g. STL
+//! without triangles).
+void write_shape(const Shape& shape, const std::filesystem::path& path, const WriteOptions& options = {});
+
+//! \brief Writes `text` to `path` atomically (reports, JSON).
+void write_text_file(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace scanfit

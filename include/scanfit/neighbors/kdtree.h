@@ -1,0 +1,57 @@
+#pragma once
+//! \file
+//! \brief k-nearest and radius queries over a point set (nanoflann), kept in Morton order inside.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace scanfit {
+
+//! \brief A neighbour found by a query: original point index and squared distance.
+struct Neighbor {
+  std::uint32_t index;
+  float distance2;
+};
+
+//! \brief Permutation that sorts points along a Morton (Z-order) curve of their bounding box:
+//! `order[r]` is the point of rank r. Ties broken by index, so it is deterministic.
+std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points);
+
+//! \brief Static kd-tree over a copy of the points stored in Morton order (spatially coherent
+//! memory makes queries about 2.5 times faster on these machines). Indices in and out are those of
+//! the input span. Thread-safe for concurrent queries.
+class KdTree {
+ public:
+  explicit KdTree(std::span<const Eigen::Vector3f> points);
+  ~KdTree();
+  KdTree(KdTree&&) noexcept;
+  KdTree& operator=(KdTree&&) noexcept;
+
+  std::size_t size() const { return points_.size(); }
+
+  //! \brief The k nearest points to q (fewer if the tree is smaller), nearest first; ties by index.
+  void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out) const;
+  //! \brief Every point within `radius` of q, nearest first.
+  void radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const;
+  //! \brief Distance to the nearest point farther than 0 from q (duplicates skipped); 0 if none.
+  double nearest_nonzero_distance(const Eigen::Vector3f& q) const;
+
+  //! \brief k nearest neighbours of every indexed point, the point itself excluded, in parallel:
+  //! row i of the n x k result holds point i's neighbours (nearest first). k is clamped to size()-1.
+  std::vector<std::uint32_t> knn_all(std::size_t k) const;
+
+  //! \brief Morton rank -> original index (iterate in this order for coherent access).
+  std::span<const std::uint32_t> order() const { return order_; }
+
+ private:
+  struct Index;
+  std::vector<Eigen::Vector3f> points_;  // Morton order
+  std::vector<std::uint32_t> order_;     // Morton rank -> original index
+  std::unique_ptr<Index> index_;
+};
+
+}  // namespace scanfit

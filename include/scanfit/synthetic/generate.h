@@ -1,0 +1,38 @@
+#pragma once
+//! \file
+//! \brief Deterministic synthetic scans with ground truth (`scanfit generate`).
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "scanfit/geometry/shape.h"
+
+namespace scanfit {
+
+//! \brief Options of every kind; a field a kind does not use is ignored.
+struct GenerateParams {
+  std::size_t points = 0;      //!< target number of points; 0 = the kind's default
+  double noise = -1.0;         //!< Gaussian noise sigma along the true normal, model units; < 0 = the kind's default
+  double outliers = 0.0;       //!< fraction of points replaced by outliers (panel), 0 to 1
+  std::uint64_t seed = 1;      //!< the same seed gives the same file on every machine and thread count
+  bool mesh = false;           //!< triangulate (kinds sampled on a grid)
+};
+
+//! \brief A scan and its truth: `scan` carries true normals and the `label` attribute (true surface
+//! id); `truth` is the same vertices without noise (and without outliers).
+struct GenerateResult {
+  Shape scan;
+  Shape truth;
+  std::vector<std::string> surface_names;  //!< label id -> what the surface is ("fillet", "plane +z", ...)
+};
+
+//! \brief Kinds: panel, planes-gap, cylinder-sphere, primitives.
+const std::vector<std::string>& generate_kinds();
+
+//! \brief Generates a synthetic scan.
+//! \throw std::invalid_argument for an unknown kind or out-of-range parameters.
+GenerateResult generate(std::string_view kind, const GenerateParams& params = {});
+
+}  // namespace scanfit

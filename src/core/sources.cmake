@@ -1,0 +1,1 @@
+target_sources(scanfit PRIVATE src/core/errors.cpp src/core/parallel.cpp)

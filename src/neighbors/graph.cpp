@@ -1,0 +1,118 @@
+#include "scanfit/neighbors/graph.h"
+
+#include <algorithm>
+#include <string>
+
+#include "scanfit/core/errors.h"
+#include "scanfit/core/parallel.h"
+#include "scanfit/neighbors/kdtree.h"
+
+namespace scanfit {
+namespace {
+
+// Builds CSR rows from directed pairs without materialising a pair list: `emit(add)` calls
+// add(source, target) for every pair and is run twice, once to count and once to fill. Rows are
+// then sorted and deduplicated, so repeated pairs are harmless.
+template <class Emit>
+NeighborGraph build_csr(std::size_t vertex_count, Emit&& emit) {
+  std::vector<std::uint32_t> offsets(vertex_count + 1, 0);
+  emit([&](std::uint32_t source, std::uint32_t) { ++offsets[source + 1]; });
+  for (std::size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
+  std::vector<std::uint32_t> targets(offsets.back());
+  std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+  emit([&](std::uint32_t source, std::uint32_t target) { targets[cursor[source]++] = target; });
+  cursor = {};
+
+  std::vector<std::uint32_t> row_size(vertex_count);
+  parallel_for(vertex_count, [&](std::size_t v) {
+    auto begin = targets.begin() + offsets[v];
+    auto end = targets.begin() + offsets[v + 1];
+    std::sort(begin, end);
+    row_size[v] = static_cast<std::uint32_t>(std::unique(begin, end) - begin);
+  });
+  // Compacting in place is safe front to back: a row never moves to the right.
+  std::uint32_t write = 0;
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    const std::uint32_t read = offsets[v];
+    std::copy_n(targets.begin() + read, row_size[v], targets.begin() + write);
+    offsets[v] = write;
+    write += row_size[v];
+  }
+  offsets[vertex_count] = write;
+  targets.resize(write);
+  targets.shrink_to_fit();
+  return NeighborGraph(std::move(offsets), std::move(targets));
+}
+
+}  // namespace
+
+NeighborGraph::NeighborGraph(std::vector<std::uint32_t> offsets, std::vector<std::uint32_t> targets)
+    : offsets_(std::move(offsets)), targets_(std::move(targets)) {}
+
+NeighborGraph mesh_graph(std::span<const Triangle> triangles, std::size_t vertex_count) {
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    for (std::uint32_t v : triangles[f]) {
+      if (v >= vertex_count)
+        throw TopologyError("triangle " + std::to_string(f) + " refers to vertex " + std::to_string(v) + " of " +
+                            std::to_string(vertex_count));
+    }
+  }
+  return build_csr(vertex_count, [&](auto&& add) {
+    for (const Triangle& t : triangles) {
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t a = t[c];
+        const std::uint32_t b = t[(c + 1) % 3];
+        if (a == b) continue;
+        add(a, b);
+        add(b, a);
+      }
+    }
+  });
+}
+
+NeighborGraph knn_graph(const KdTree& tree, std::size_t k) {
+  const std::vector<std::uint32_t> rows = tree.knn_all(k);
+  return symmetric_knn_graph(rows, tree.size() == 0 ? 0 : rows.size() / tree.size(), k);
+}
+
+NeighborGraph symmetric_knn_graph(std::span<const std::uint32_t> rows, std::size_t width, std::size_t k) {
+  const std::size_t n = width == 0 ? 0 : rows.size() / width;
+  k = std::min(k, width);
+  return build_csr(n, [&](auto&& add) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < k; ++j) {
+        add(static_cast<std::uint32_t>(i), rows[i * width + j]);
+        add(rows[i * width + j], static_cast<std::uint32_t>(i));
+      }
+    }
+  });
+}
+
+NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k) {
+  const KdTree tree(shape.positions);
+  if (!shape.is_mesh()) return knn_graph(tree, cloud_k);
+
+  NeighborGraph graph = mesh_graph(shape.triangles, shape.size());
+  // Isolated vertices (in no triangle) would be invisible to every algorithm; give them spatial
+  // neighbours so a mesh with stray points still behaves like the cloud it also is.
+  std::vector<std::uint32_t> isolated;
+  for (std::uint32_t v = 0; v < graph.size(); ++v)
+    if (graph.neighbors(v).empty()) isolated.push_back(v);
+  if (isolated.empty()) return graph;
+
+  std::vector<std::vector<Neighbor>> nearest(isolated.size());
+  for (std::size_t i = 0; i < isolated.size(); ++i) tree.knn(shape.positions[isolated[i]], cloud_k + 1, nearest[i]);
+  return build_csr(shape.size(), [&](auto&& add) {
+    for (std::uint32_t v = 0; v < graph.size(); ++v)
+      for (std::uint32_t w : graph.neighbors(v)) add(v, w);
+    for (std::size_t i = 0; i < isolated.size(); ++i) {
+      for (const Neighbor& n : nearest[i]) {
+        if (n.index == isolated[i]) continue;
+        add(isolated[i], n.index);
+        add(n.index, isolated[i]);
+      }
+    }
+  });
+}
+
+}  // namespace scanfit

@@ -1,0 +1,38 @@
+#include "scanfit/neighbors/growth.h"
+
+#include <cmath>
+
+namespace scanfit {
+
+void grow_neighborhood(const NeighborGraph& graph, std::span<const Eigen::Vector3f> positions,
+                       std::span<const Eigen::Vector3f> normals, std::uint32_t seed, const GrowthLimits& limits,
+                       GrowthWorkspace& workspace, std::vector<std::uint32_t>& out) {
+  out.clear();
+  if (workspace.stamp_.size() < graph.size()) workspace.stamp_.assign(graph.size(), 0);
+  if (++workspace.current_ == 0) {  // stamps wrapped: clear them once every 2^32 calls
+    std::fill(workspace.stamp_.begin(), workspace.stamp_.end(), 0);
+    workspace.current_ = 1;
+  }
+  const std::uint32_t stamp = workspace.current_;
+  const Eigen::Vector3f origin = positions[seed];
+  const double max_distance2 = limits.max_distance * limits.max_distance;
+  const bool test_angle = !normals.empty() && limits.max_angle < M_PI;
+  const float min_cos = test_angle ? static_cast<float>(std::cos(limits.max_angle)) : -2.0f;
+  const Eigen::Vector3f seed_normal = test_angle ? normals[seed] : Eigen::Vector3f::Zero();
+
+  workspace.stamp_[seed] = stamp;
+  out.push_back(seed);
+  // `out` doubles as the breadth-first queue: entries before `head` have been expanded.
+  for (std::size_t head = 0; head < out.size() && out.size() < limits.max_count; ++head) {
+    for (std::uint32_t w : graph.neighbors(out[head])) {
+      if (workspace.stamp_[w] == stamp) continue;
+      workspace.stamp_[w] = stamp;  // rejected vertices are not tested again
+      if ((positions[w] - origin).cast<double>().squaredNorm() > max_distance2) continue;
+      if (test_angle && normals[w].dot(seed_normal) < min_cos) continue;
+      out.push_back(w);
+      if (out.size() >= limits.max_count) break;
+    }
+  }
+}
+
+}  // namespace scanfit

@@ -1,0 +1,131 @@
+#include "scanfit/neighbors/normals.h"
+
+#include <cmath>
+#include <algorithm>
+
+#include <Eigen/Eigenvalues>
+
+#include "scanfit/core/parallel.h"
+#include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/kdtree.h"
+
+namespace scanfit {
+
+std::vector<Eigen::Vector3f> angle_weighted_normals(std::span<const Eigen::Vector3f> positions,
+                                                    std::span<const Triangle> triangles) {
+  std::vector<Eigen::Vector3d> sum(positions.size(), Eigen::Vector3d::Zero());
+  for (const Triangle& t : triangles) {
+    const Eigen::Vector3d p[3] = {positions[t[0]].cast<double>(), positions[t[1]].cast<double>(),
+                                  positions[t[2]].cast<double>()};
+    const Eigen::Vector3d face = (p[1] - p[0]).cross(p[2] - p[0]);
+    const double area2 = face.norm();
+    if (!(area2 > 0.0)) continue;
+    const Eigen::Vector3d unit = face / area2;
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector3d a = p[(c + 1) % 3] - p[c];
+      const Eigen::Vector3d b = p[(c + 2) % 3] - p[c];
+      // atan2 of |a x b| and a.b is accurate for thin corners, unlike acos of the cosine.
+      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+      sum[t[c]] += angle * unit;
+    }
+  }
+  std::vector<Eigen::Vector3f> normals(positions.size(), Eigen::Vector3f::Zero());
+  parallel_for(positions.size(), [&](std::size_t v) {
+    const double length = sum[v].norm();
+    if (length > 0.0) normals[v] = (sum[v] / length).cast<float>();
+  });
+  return normals;
+}
+
+std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positions, const KdTree& tree,
+                                         const PcaNormalParams& params) {
+  const std::size_t n = positions.size();
+  std::vector<Eigen::Vector3f> normals(n, Eigen::Vector3f::Zero());
+  if (n == 0) return normals;
+  // One k-NN pass serves the covariances and the orientation graph.
+  const std::vector<std::uint32_t> rows = tree.knn_all(params.k > 0 ? params.k - 1 : 0);
+  const std::size_t width = rows.size() / n;
+  const std::span<const std::uint32_t> order = tree.order();
+  parallel_for(n, [&](std::size_t r) {
+    const std::uint32_t i = order[r];
+    const std::span<const std::uint32_t> row(rows.data() + std::size_t(i) * width, width);
+    if (row.size() < 2) return;
+    // Centre on the neighbourhood mean in double: float covariances lose the smallest eigenvalue on
+    // scans far from the origin.
+    Eigen::Vector3d mean = positions[i].cast<double>();
+    for (std::uint32_t j : row) mean += positions[j].cast<double>();
+    mean /= static_cast<double>(row.size() + 1);
+    Eigen::Vector3d d = positions[i].cast<double>() - mean;
+    Eigen::Matrix3d covariance = d * d.transpose();
+    for (std::uint32_t j : row) {
+      d = positions[j].cast<double>() - mean;
+      covariance += d * d.transpose();
+    }
+    if (!(covariance.trace() > 0.0)) return;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+    normals[i] = solver.eigenvectors().col(0).normalized().cast<float>();
+  });
+  if (params.orient) orient_normals(positions, symmetric_knn_graph(rows, width, params.orient_k), normals);
+  return normals;
+}
+
+void orient_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph,
+                    std::span<Eigen::Vector3f> normals) {
+  const std::size_t n = normals.size();
+  std::vector<std::uint8_t> done(n, 0);
+  // Components start at their highest point, so one pass over the points sorted by height, highest
+  // first, finds each component's start; ties by index keep it deterministic.
+  std::vector<std::uint32_t> by_height(n);
+  for (std::uint32_t i = 0; i < n; ++i) by_height[i] = i;
+  std::sort(by_height.begin(), by_height.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return positions[a].z() > positions[b].z() || (positions[a].z() == positions[b].z() && a < b);
+  });
+
+  // Bucket queue keyed by the angle between neighbouring normals (sqrt(1 - |cos|) grows like the
+  // angle for small angles, and costs no acos): O(1) push and pop instead of a heap's log.
+  constexpr std::size_t k_buckets = 256;
+  struct Candidate {
+    std::uint32_t vertex;
+    std::uint32_t from;
+  };
+  std::vector<std::vector<Candidate>> buckets(k_buckets);
+  std::vector<std::size_t> heads(k_buckets, 0);
+  std::size_t lowest = k_buckets;
+  const auto push_neighbors = [&](std::uint32_t v) {
+    for (std::uint32_t w : graph.neighbors(v)) {
+      if (done[w] || normals[w].isZero()) continue;
+      const float closeness = std::max(0.0f, 1.0f - std::abs(normals[v].dot(normals[w])));
+      const std::size_t b = std::min<std::size_t>(k_buckets - 1, static_cast<std::size_t>(std::sqrt(closeness) * k_buckets));
+      buckets[b].push_back({w, v});
+      lowest = std::min(lowest, b);
+    }
+  };
+  const auto pop = [&](Candidate& out) {
+    while (lowest < k_buckets) {
+      std::vector<Candidate>& bucket = buckets[lowest];
+      if (heads[lowest] < bucket.size()) {
+        out = bucket[heads[lowest]++];
+        return true;
+      }
+      bucket.clear();
+      heads[lowest] = 0;
+      ++lowest;
+    }
+    return false;
+  };
+  for (std::uint32_t start : by_height) {
+    if (done[start] || normals[start].isZero()) continue;
+    if (normals[start].z() < 0.0f) normals[start] = -normals[start];
+    done[start] = 1;
+    push_neighbors(start);
+    Candidate c{};
+    while (pop(c)) {
+      if (done[c.vertex]) continue;
+      if (normals[c.from].dot(normals[c.vertex]) < 0.0f) normals[c.vertex] = -normals[c.vertex];
+      done[c.vertex] = 1;
+      push_neighbors(c.vertex);
+    }
+  }
+}
+
+}  // namespace scanfit

@@ -1,0 +1,1 @@
+target_sources(scanfit PRIVATE src/neighbors/kdtree.cpp src/neighbors/graph.cpp src/neighbors/normals.cpp src/neighbors/growth.cpp)

@@ -1,0 +1,1 @@
+# scanfit_test(cli_tests ...) added as tests land

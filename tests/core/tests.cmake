@@ -1,0 +1,1 @@
+# scanfit_test(core_tests ...) added as tests land

@@ -1,0 +1,1 @@
+scanfit_test(neighbors_tests neighbors/kdtree_test.cpp neighbors/graph_test.cpp neighbors/normals_test.cpp neighbors/growth_test.cpp)
