@@ -1,1 +1,2 @@
-# scanfit_test(cli_tests ...) added as tests land
+scanfit_test(cli_tests cli/cli_test.cpp)
+add_dependencies(cli_tests scanfit_cli)

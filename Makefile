@@ -1,0 +1,41 @@
+# The two commands of the README: `make run` and `make test`. Both install what they need first.
+BUILD ?= build
+JOBS ?= 2
+CMAKE_FLAGS ?=
+
+.PHONY: all deps build run test sanitize-test bench fuzz clean
+
+all: build
+
+deps:
+	@scripts/install-deps
+
+build: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
+	@cmake --build $(BUILD) -j$(JOBS)
+
+run: build
+	$(BUILD)/bin/scanfit pipeline out/
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+
+# The same suite under AddressSanitizer and UndefinedBehaviorSanitizer (CI runs it after `make test`).
+sanitize-test: deps
+	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCANFIT_SANITIZE=ON -DSCANFIT_BUILD_BENCH=OFF > /dev/null
+	@cmake --build build-asan -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j$(JOBS)
+
+bench: build
+	$(BUILD)/bin/io_bench
+	$(BUILD)/bin/neighbors_bench
+
+# libFuzzer targets, one per reader (clang); see fuzz/README.md for running them.
+fuzz:
+	@scripts/install-deps --fuzz
+	@cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DSCANFIT_FUZZ=ON \
+	  -DSCANFIT_BUILD_TESTS=OFF -DSCANFIT_BUILD_BENCH=OFF > /dev/null
+	@cmake --build build-fuzz -j$(JOBS)
+
+clean:
+	rm -rf $(BUILD) build-asan build-fuzz out

@@ -1,0 +1,1 @@
+scanfit_test(fitting_tests fitting/height_field_test.cpp)
