@@ -1,1 +1,1 @@
-# scanfit_test(core_tests ...) added as tests land
+scanfit_test(core_tests core/core_test.cpp)
