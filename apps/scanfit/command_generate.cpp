@@ -39,9 +39,9 @@ void add_generate_command(CLI::App& root) {
   command->add_option("OUT", options->output, "output file (.ply keeps every property)")->required();
   command->add_option("--n", options->params.points, "target number of points (default: the kind's)");
   command->add_option("--noise", options->params.noise, "Gaussian noise sigma along the true normal, model units (default: the kind's; panel 0.05 mm)");
-  command->add_option("--outliers", options->params.outliers, "fraction of points made outliers (panel)")->check(CLI::Range(0.0, 1.0));
+  command->add_option("--outliers", options->params.outliers, "fraction of points made outliers (moved up to 5 mm along the normal, marked `outlier`)")->check(CLI::Range(0.0, 1.0));
   command->add_option("--seed", options->params.seed, "random seed; the same seed gives the same file");
-  command->add_flag("--mesh", options->params.mesh, "triangulate (write a mesh instead of a cloud)");
+  command->add_flag("--mesh", options->params.mesh, "triangulate (panel and primitives)");
   command->add_option("--truth", options->truth, "also write the noise-free points here");
   command->add_flag("--ascii", options->ascii, "ascii PLY");
   add_common_options(*command, options->common);
@@ -50,8 +50,10 @@ void add_generate_command(CLI::App& root) {
     const GenerateResult result = generate(options->kind, options->params);
     const double spacing = mean_spacing(result.scan);
     run.describe_input(result.scan, spacing);
-    write_shape(result.scan, options->output, {.ascii = options->ascii});
-    if (!options->truth.empty()) write_shape(result.truth, options->truth, {.ascii = options->ascii});
+    WriteOptions write;
+    write.ascii = options->ascii;
+    write_shape(result.scan, options->output, write);
+    if (!options->truth.empty()) write_shape(result.truth, options->truth, write);
     nlohmann::json surfaces = nlohmann::json::array();
     for (std::size_t i = 0; i < result.surface_names.size(); ++i)
       surfaces.push_back({{"label", i}, {"surface", result.surface_names[i]}});

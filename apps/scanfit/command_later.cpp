@@ -86,7 +86,8 @@ void add_later_commands(CLI::App& root) {
     }
     for (const Argument& a : spec.options) command->add_option(a.name, (*values)[slot++], a.help);
     add_common_options(*command, *common);
-    command->callback([name = std::string(spec.name), issue = std::string(spec.issue)] {
+    // The callback owns the option storage, which must live as long as the parser.
+    command->callback([name = std::string(spec.name), issue = std::string(spec.issue), values, common] {
       throw NotImplemented(name + ": not implemented yet; it comes with " + issue);
     });
   }

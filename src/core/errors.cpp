@@ -4,8 +4,8 @@ namespace scanfit {
 
 InputError InputError::at(const std::string& file, const std::string& where, const std::string& what) {
   std::string message = file.empty() ? std::string("<input>") : file;
-  if (!where.empty()) message += ": " + where;
-  message += ": " + what;
+  if (!where.empty()) message.append(": ").append(where);
+  message.append(": ").append(what);
   return InputError(message);
 }
 

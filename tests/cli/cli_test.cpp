@@ -63,7 +63,9 @@ class Cli : public ::testing::Test {
     EXPECT_EQ(o.status, 1) << o.err;
     EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
     EXPECT_NE(o.err.find("error: " + path.string()), std::string::npos) << o.err;
-    if (!place.empty()) EXPECT_NE(o.err.find(place), std::string::npos) << o.err;
+    if (!place.empty()) {
+      EXPECT_NE(o.err.find(place), std::string::npos) << o.err;
+    }
     EXPECT_TRUE(o.out.empty()) << o.out;
   }
 

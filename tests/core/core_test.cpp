@@ -19,7 +19,9 @@ TEST(InputError, NamesFileAndPlace) {
 TEST(Parallel, VisitsEveryIndexOnceUnderAnyThreadLimit) {
   for (const std::size_t threads : {1u, 2u, 0u}) {
     const ThreadLimit limit(threads);
-    if (threads > 0) EXPECT_EQ(ThreadLimit::current(), threads);
+    if (threads > 0) {
+      EXPECT_EQ(ThreadLimit::current(), threads);
+    }
     std::vector<int> hits(100000, 0);
     parallel_for(hits.size(), [&](std::size_t i) { hits[i] += 1; });
     EXPECT_EQ(std::accumulate(hits.begin(), hits.end(), 0), 100000);

@@ -26,5 +26,7 @@ inline constexpr std::string_view k_sharp = "sharp";
 inline constexpr std::string_view k_hk_label = "hk_label";
 inline constexpr std::string_view k_region = "region";
 inline constexpr std::string_view k_label = "label";
+//! uchar, 1 where `generate` made the point an outlier (ground truth for outlier handling)
+inline constexpr std::string_view k_outlier = "outlier";
 
 }  // namespace scanfit::prop

@@ -15,9 +15,11 @@ namespace scanfit {
 struct GenerateParams {
   std::size_t points = 0;      //!< target number of points; 0 = the kind's default
   double noise = -1.0;         //!< Gaussian noise sigma along the true normal, model units; < 0 = the kind's default
-  double outliers = 0.0;       //!< fraction of points replaced by outliers (panel), 0 to 1
+  double outliers = 0.0;       //!< fraction of points made outliers, 0 to 1: moved along the normal uniformly
+                               //!< within +-5 mm (panel, primitives) or +-100 default sigmas (the unitless
+                               //!< kinds) and marked by the uchar attribute `outlier` = 1 in the scan
   std::uint64_t seed = 1;      //!< the same seed gives the same file on every machine and thread count
-  bool mesh = false;           //!< triangulate (kinds sampled on a grid)
+  bool mesh = false;           //!< triangulate: panel and primitives (planes-gap and cylinder-sphere throw)
 };
 
 //! \brief A scan and its truth: `scan` carries true normals and the `label` attribute (true surface

@@ -21,6 +21,7 @@ struct DistanceStats {
 //! normals (as `generate` writes): the distance to the tangent plane at the nearest truth sample.
 //! Accurate when the truth is sampled at least as densely as the points and curvature radii are
 //! large against the spacing. `mask`, when not empty, selects the points scored.
+//! \throw std::invalid_argument when `truth` is empty or has no normals, or `mask` has the wrong size.
 DistanceStats distance_to_truth(std::span<const Eigen::Vector3f> points, const Shape& truth,
                                 std::span<const std::uint8_t> mask = {});
 
@@ -34,7 +35,8 @@ DistanceStats normal_angle_error(std::span<const Eigen::Vector3f> normals, std::
 double adjusted_rand_index(std::span<const std::int32_t> a, std::span<const std::int32_t> b);
 
 //! \brief Purity of `regions` against `labels`: the share of points whose region's majority label is
-//! their own label. Points with region -1 are not counted (report them as unassigned separately).
+//! their own label. Points with region -1 are not counted (report them as unassigned separately);
+//! 0 when no point has a region.
 double purity(std::span<const std::int32_t> regions, std::span<const std::int32_t> labels);
 
 }  // namespace scanfit

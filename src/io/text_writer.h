@@ -1,0 +1,31 @@
+#pragma once
+//! \file
+//! \brief Private: appending numbers to a text buffer with std::to_chars. Floating point uses the
+//! shortest representation that reads back to the same bits, so ascii round trips are exact.
+
+#include <charconv>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+namespace scanfit::io {
+
+template <class T>
+void append_number(std::string& out, T value) {
+  char buffer[64];  // the longest shortest-form double is 24 characters
+  // 8-bit integers go through int so that they print as numbers, never as characters.
+  using Printed = std::conditional_t<std::is_integral_v<T> && sizeof(T) < sizeof(int), int, T>;
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), static_cast<Printed>(value));
+  out.append(buffer, result.ptr);
+}
+
+//! Appends the values separated by single spaces, then a newline.
+template <class... T>
+void append_line(std::string& out, std::string_view prefix, T... values) {
+  out += prefix;
+  bool first = prefix.empty();
+  ((out += first ? "" : " ", append_number(out, values), first = false), ...);
+  out += '\n';
+}
+
+}  // namespace scanfit::io

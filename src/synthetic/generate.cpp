@@ -1,0 +1,114 @@
+#include "scanfit/synthetic/generate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "synthetic/kinds.h"
+#include "synthetic/sampling.h"
+
+namespace scanfit {
+namespace synthetic {
+namespace {
+
+// Splits a requested total (`points`) over the segments in the proportions of `defaults`, the
+// paper's counts, which are what 0 gives.
+std::vector<std::size_t> split_count(const GenerateParams& params, std::vector<std::size_t> defaults) {
+  std::size_t total = 0;
+  for (const std::size_t n : defaults) total += n;
+  if (params.points == 0 || params.points == total) return defaults;
+  std::size_t given = 0;
+  for (std::size_t k = 0; k + 1 < defaults.size(); ++k) {
+    defaults[k] = static_cast<std::size_t>(std::llround(static_cast<double>(params.points * defaults[k]) / total));
+    given += defaults[k];
+  }
+  defaults.back() = params.points - std::min(given, params.points);
+  return defaults;
+}
+
+constexpr double k_gap = 0.0015;   // planes-gap: between the segments, about one spacing
+constexpr double k_bias = 0.0004;  // planes-gap: B's calibration offset, two default sigmas
+constexpr double k_radius = 2.0;   // cylinder-sphere
+constexpr double k_height = 1.0;   // cylinder-sphere: of the cylinder
+
+void require_cloud(const GenerateParams& params, std::string_view kind) {
+  if (params.mesh) throw std::invalid_argument("generate: " + std::string(kind) + " has no mesh variant (panel and primitives have)");
+}
+
+}  // namespace
+
+// planes-gap, after seed 001 section 3.1 (unitless, the paper's scale: a part about 0.1 across).
+// The truth is ONE plane z = 0 split into two segments side by side with a gap of 0.0015 (about one
+// spacing): A (label 0) x in [-0.05, 0], B (label 1) x in [0.0015, 0.0515], both y in [0, 0.1];
+// 2439 and 1800 points (spacing 0.0014 and 0.0017). Noise default sigma = 0.0002. The scan of B
+// carries a scanner calibration error: +0.0004 (two default sigmas) along z plus a tilt of 0.2
+// degrees about the y axis from B's inner edge, so the segments fit as two planes with a gap,
+// as in the paper's figure 3b; the truth of both is z = 0.
+GenerateResult generate_planes_gap(const GenerateParams& params) {
+  require_cloud(params, "planes-gap");
+  const std::vector<std::size_t> counts = split_count(params, {2439, 1800});
+  const double tilt = std::tan(0.2 * std::numbers::pi / 180.0);
+  Random random(params.seed);
+  std::vector<Patch> patches;
+  for (int side = 0; side < 2; ++side) {
+    const double x0 = side == 0 ? -0.05 : k_gap;
+    patches.emplace_back(0.05, 0.1, [x0, side](double a, double b) {
+      return SurfaceSample{Eigen::Vector3d(x0 + a, b, 0.0), Eigen::Vector3d::UnitZ(), side};
+    });
+  }
+  std::vector<PatchSamples> pieces;
+  for (int side = 0; side < 2; ++side) pieces.push_back({&patches[side], sample_by_area(patches[side], counts[side], random), {}});
+  const ScanModel model{noise_or(params, 0.0002), params.outliers, 0.02, [tilt](const SurfaceSample& s) {
+                          return s.label == 1 ? k_bias + (s.position.x() - k_gap) * tilt : 0.0;
+                        }};
+  return assemble(pieces, model, random,
+                  {"plane A: z = 0, x in [-0.05, 0], y in [0, 0.1]",
+                   "plane B: z = 0, x in [0.0015, 0.0515], y in [0, 0.1]; scanned +0.0004 high and tilted 0.2 deg"});
+}
+
+// cylinder-sphere, after seed 001 section 3.2 (unitless): a revolution part, the cylinder
+// x^2 + y^2 = 4, z in [0, 1] (label 0, 1080 points) standing on the hemisphere |p| = 2, z <= 0
+// (label 1, 3200 points); they meet tangentially (G1) on the circle z = 0. Each is sampled
+// uniformly by area (the sphere by Archimedes' map, uniform in z). Noise default sigma = 0.002.
+GenerateResult generate_cylinder_sphere(const GenerateParams& params) {
+  require_cloud(params, "cylinder-sphere");
+  const std::vector<std::size_t> counts = split_count(params, {1080, 3200});
+  Random random(params.seed);
+  const Patch cylinder(2.0 * std::numbers::pi * k_radius, k_height, [](double a, double b) {
+    const Eigen::Vector3d radial(std::cos(a / k_radius), std::sin(a / k_radius), 0.0);
+    return SurfaceSample{k_radius * radial + Eigen::Vector3d(0.0, 0.0, b), radial, 0};
+  });
+  const Patch sphere(2.0 * std::numbers::pi * k_radius, k_radius, [](double a, double b) {
+    const double z = b - k_radius;
+    const double rho = std::sqrt(std::max(0.0, k_radius * k_radius - z * z));
+    const Eigen::Vector3d p(rho * std::cos(a / k_radius), rho * std::sin(a / k_radius), z);
+    return SurfaceSample{p, p / k_radius, 1};
+  });
+  std::vector<PatchSamples> pieces{{&cylinder, sample_by_area(cylinder, counts[0], random), {}},
+                                   {&sphere, sample_by_area(sphere, counts[1], random), {}}};
+  const ScanModel model{noise_or(params, 0.002), params.outliers, 0.2, {}};
+  return assemble(pieces, model, random,
+                  {"cylinder: axis z, radius 2, z in [0, 1]", "sphere: centre origin, radius 2, z <= 0 (tangent to the cylinder at z = 0)"});
+}
+
+}  // namespace synthetic
+
+const std::vector<std::string>& generate_kinds() {
+  static const std::vector<std::string> kinds{"panel", "planes-gap", "cylinder-sphere", "primitives"};
+  return kinds;
+}
+
+GenerateResult generate(std::string_view kind, const GenerateParams& params) {
+  if (!std::isfinite(params.noise)) throw std::invalid_argument("generate: noise must be finite");
+  if (!(params.outliers >= 0.0 && params.outliers <= 1.0)) throw std::invalid_argument("generate: outliers must be in [0, 1]");
+  // 100 million points is about 4 GB of scan and truth; beyond that a typo is likelier than intent.
+  if (params.points > 100'000'000) throw std::invalid_argument("generate: at most 100,000,000 points");
+  if (kind == "panel") return synthetic::generate_panel(params);
+  if (kind == "planes-gap") return synthetic::generate_planes_gap(params);
+  if (kind == "cylinder-sphere") return synthetic::generate_cylinder_sphere(params);
+  if (kind == "primitives") return synthetic::generate_primitives(params);
+  throw std::invalid_argument("generate: unknown kind '" + std::string(kind) + "' (panel, planes-gap, cylinder-sphere, primitives)");
+}
+
+}  // namespace scanfit

@@ -1,0 +1,13 @@
+#pragma once
+// One generator per kind of `generate` (generate.cpp dispatches and checks the parameters).
+
+#include "scanfit/synthetic/generate.h"
+
+namespace scanfit::synthetic {
+
+GenerateResult generate_panel(const GenerateParams& params);
+GenerateResult generate_planes_gap(const GenerateParams& params);
+GenerateResult generate_cylinder_sphere(const GenerateParams& params);
+GenerateResult generate_primitives(const GenerateParams& params);
+
+}  // namespace scanfit::synthetic

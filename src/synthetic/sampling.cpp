@@ -1,0 +1,257 @@
+#include "synthetic/sampling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+
+#include "scanfit/core/parallel.h"
+#include "scanfit/geometry/property_names.h"
+
+namespace scanfit::synthetic {
+namespace {
+
+// Relative spread of the stripe pattern: line spacing +-15% (random per line), spacing along a line
+// +-20% (a sine of random phase), which is what a hand-held line scanner's passes look like.
+constexpr double k_line_jitter = 0.15;
+constexpr double k_along_variation = 0.2;
+constexpr double k_along_ratio = 0.75;  // laser lines are sampled more densely than they are spaced
+constexpr double k_along_wavelength = 60.0;  // in line spacings: a slow change of sweep speed
+// Grid jitter in cells; at most 0.15 keeps every triangle of a cell positively oriented.
+constexpr double k_grid_jitter = 0.15;
+
+double fraction(double x) { return x - std::floor(x); }
+
+bool inside(const Patch& patch, double a, double b) { return !patch.inside || patch.inside(a, b); }
+
+// Grid coordinates over [begin, end]: ceil((end - begin) / spacing) equal intervals.
+std::vector<double> grid_lines(double begin, double end, double spacing) {
+  const auto intervals = static_cast<std::size_t>(std::max(1.0, std::ceil((end - begin) / spacing)));
+  std::vector<double> lines(intervals + 1);
+  for (std::size_t i = 0; i <= intervals; ++i)
+    lines[i] = begin + (end - begin) * static_cast<double>(i) / static_cast<double>(intervals);
+  lines.back() = end;  // exactly: a crease line must land on its parameter, not one rounding off
+  return lines;
+}
+
+}  // namespace
+
+double Random::gaussian() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  const double radius = std::sqrt(-2.0 * std::log(1.0 - uniform()));  // 1 - u is in (0, 1]
+  const double angle = 2.0 * std::numbers::pi * uniform();
+  spare_ = radius * std::sin(angle);
+  has_spare_ = true;
+  return radius * std::cos(angle);
+}
+
+std::vector<Parameter> sample_by_area(const Patch& patch, std::size_t count, Random& random) {
+  // The R3 sequence of Roberts (2018): additive recurrence with powers of the inverse of the
+  // plastic-like constant of dimension 3; its third coordinate decides the density rejection.
+  constexpr double g = 1.2207440845736096;
+  constexpr double alpha[3] = {1.0 / g, 1.0 / (g * g), 1.0 / (g * g * g)};
+  const double start[3] = {random.uniform(), random.uniform(), random.uniform()};
+  std::vector<Parameter> out;
+  out.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto k = static_cast<double>(i);
+    const double a = patch.width * fraction(start[0] + k * alpha[0]);
+    const double b = patch.height * fraction(start[1] + k * alpha[1]);
+    if (!inside(patch, a, b)) continue;
+    if (patch.density && fraction(start[2] + k * alpha[2]) * patch.max_density >= patch.density(a, b)) continue;
+    out.push_back({a, b});
+  }
+  return out;
+}
+
+double stripe_spacing(double count, double area) {
+  // Mean of 1 / (1 + v sin) over a period is 1 / sqrt(1 - v^2).
+  const double per_area_at_unit_spacing = 1.0 / (k_along_ratio * std::sqrt(1.0 - k_along_variation * k_along_variation));
+  return std::sqrt(per_area_at_unit_spacing * area / count);
+}
+
+std::vector<Parameter> sample_stripes(const Patch& patch, double spacing, double angle, Random& random) {
+  const Eigen::Vector2d along(std::cos(angle), std::sin(angle));
+  const Eigen::Vector2d across(-along.y(), along.x());
+  const Eigen::Vector2d size(patch.width, patch.height);
+  double w_min = 0.0;
+  double w_max = 0.0;
+  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(size.x(), 0.0), Eigen::Vector2d(0.0, size.y()), size}) {
+    w_min = std::min(w_min, corner.dot(across));
+    w_max = std::max(w_max, corner.dot(across));
+  }
+  const double step = k_along_ratio * spacing;
+  const double wavelength = k_along_wavelength * spacing;
+  std::vector<Parameter> out;
+  for (double w = w_min + random.uniform() * spacing; w < w_max;
+       w += spacing * (1.0 + random.uniform(-k_line_jitter, k_line_jitter))) {
+    // The part of the line w * across + t * along inside the rectangle.
+    double t_min = -std::numeric_limits<double>::infinity();
+    double t_max = std::numeric_limits<double>::infinity();
+    bool empty = false;
+    for (int axis = 0; axis < 2; ++axis) {
+      const double origin = w * across[axis];
+      if (std::abs(along[axis]) < 1e-12) {
+        empty = empty || origin < 0.0 || origin > size[axis];
+        continue;
+      }
+      const double t0 = (0.0 - origin) / along[axis];
+      const double t1 = (size[axis] - origin) / along[axis];
+      t_min = std::max(t_min, std::min(t0, t1));
+      t_max = std::min(t_max, std::max(t0, t1));
+    }
+    const double phase = random.uniform(0.0, 2.0 * std::numbers::pi);
+    const double offset = random.uniform();
+    if (empty || t_min >= t_max) continue;
+    for (double t = t_min + offset * step; t <= t_max;
+         t += step * (1.0 + k_along_variation * std::sin(2.0 * std::numbers::pi * t / wavelength + phase))) {
+      const Eigen::Vector2d p = w * across + t * along;
+      const double a = std::clamp(p.x(), 0.0, patch.width);
+      const double b = std::clamp(p.y(), 0.0, patch.height);
+      if (inside(patch, a, b)) out.push_back({a, b});
+    }
+  }
+  return out;
+}
+
+GridMesh grid_mesh(const Patch& patch, double spacing, const std::vector<double>& b_lines, Random& random) {
+  std::vector<double> a_values = grid_lines(0.0, patch.width, spacing);
+  if (patch.periodic) a_values.pop_back();  // the last column is the first one
+  const double a_step = patch.width / static_cast<double>(patch.periodic ? a_values.size() : a_values.size() - 1);
+
+  std::vector<double> fixed{0.0};
+  fixed.insert(fixed.end(), b_lines.begin(), b_lines.end());
+  fixed.push_back(patch.height);
+  std::vector<double> b_values{0.0};
+  std::vector<double> b_steps{0.0};  // jitter amplitude per row: 0 on fixed lines
+  for (std::size_t k = 0; k + 1 < fixed.size(); ++k) {
+    const std::vector<double> lines = grid_lines(fixed[k], fixed[k + 1], spacing);
+    for (std::size_t i = 1; i < lines.size(); ++i) {
+      b_values.push_back(lines[i]);
+      b_steps.push_back(i + 1 < lines.size() ? lines[1] - lines[0] : 0.0);
+    }
+  }
+
+  const std::size_t columns = a_values.size();
+  const std::size_t rows = b_values.size();
+  GridMesh mesh;
+  constexpr std::uint32_t k_dropped = ~std::uint32_t{0};
+  std::vector<std::uint32_t> index(columns * rows, k_dropped);
+  for (std::size_t j = 0; j < rows; ++j) {
+    for (std::size_t i = 0; i < columns; ++i) {
+      const bool a_fixed = !patch.periodic && (i == 0 || i + 1 == columns);
+      const double a = a_values[i] + (a_fixed ? 0.0 : random.uniform(-k_grid_jitter, k_grid_jitter) * a_step);
+      const double b = b_values[j] + random.uniform(-k_grid_jitter, k_grid_jitter) * b_steps[j];
+      if (!inside(patch, a, b)) continue;
+      index[j * columns + i] = static_cast<std::uint32_t>(mesh.parameters.size());
+      mesh.parameters.push_back({std::clamp(a, 0.0, patch.width), b});
+    }
+  }
+  const std::size_t cells = patch.periodic ? columns : columns - 1;
+  for (std::size_t j = 0; j + 1 < rows; ++j) {
+    for (std::size_t i = 0; i < cells; ++i) {
+      const std::size_t next = (i + 1) % columns;
+      const std::uint32_t v00 = index[j * columns + i];
+      const std::uint32_t v10 = index[j * columns + next];
+      const std::uint32_t v01 = index[(j + 1) * columns + i];
+      const std::uint32_t v11 = index[(j + 1) * columns + next];
+      if (v00 != k_dropped && v10 != k_dropped && v11 != k_dropped) mesh.triangles.push_back({v00, v10, v11});
+      if (v00 != k_dropped && v11 != k_dropped && v01 != k_dropped) mesh.triangles.push_back({v00, v11, v01});
+    }
+  }
+
+  // Trimming can leave vertices that no triangle uses; a mesh should not carry them.
+  std::vector<std::uint32_t> renumber(mesh.parameters.size(), k_dropped);
+  for (const Triangle& t : mesh.triangles)
+    for (const std::uint32_t v : t) renumber[v] = 0;
+  std::vector<Parameter> used;
+  for (std::size_t v = 0; v < mesh.parameters.size(); ++v) {
+    if (renumber[v] == k_dropped) continue;
+    renumber[v] = static_cast<std::uint32_t>(used.size());
+    used.push_back(mesh.parameters[v]);
+  }
+  for (Triangle& t : mesh.triangles)
+    for (std::uint32_t& v : t) v = renumber[v];
+  mesh.parameters = std::move(used);
+  return mesh;
+}
+
+GenerateResult assemble(const std::vector<PatchSamples>& pieces, const ScanModel& model, Random& random,
+                        std::vector<std::string> surface_names) {
+  std::size_t total = 0;
+  for (const PatchSamples& piece : pieces) total += piece.parameters.size();
+  std::vector<SurfaceSample> samples(total);
+  std::vector<Triangle> triangles;
+  std::size_t first = 0;
+  for (const PatchSamples& piece : pieces) {
+    parallel_for(piece.parameters.size(), [&](std::size_t i) {
+      samples[first + i] = piece.patch->eval(piece.parameters[i].a, piece.parameters[i].b);
+    });
+    for (const Triangle& t : piece.triangles) {
+      Triangle shifted{};
+      for (int k = 0; k < 3; ++k) shifted[k] = static_cast<std::uint32_t>(first + t[k]);
+      triangles.push_back(shifted);
+    }
+    first += piece.parameters.size();
+  }
+  // A patch's parameter orientation need not match its outward normal; the normals decide.
+  parallel_for(triangles.size(), [&](std::size_t f) {
+    Triangle& t = triangles[f];
+    const Eigen::Vector3d& p0 = samples[t[0]].position;
+    const Eigen::Vector3d facet = (samples[t[1]].position - p0).cross(samples[t[2]].position - p0);
+    const Eigen::Vector3d mean = samples[t[0]].normal + samples[t[1]].normal + samples[t[2]].normal;
+    if (facet.dot(mean) < 0.0) std::swap(t[1], t[2]);
+  });
+
+  GenerateResult result;
+  result.surface_names = std::move(surface_names);
+  Shape& truth = result.truth;
+  truth.positions.resize(total);
+  truth.normals.resize(total);
+  auto labels = truth.attributes.add(prop::k_label, ScalarType::Int32, total).values<std::int32_t>();
+  for (std::size_t i = 0; i < total; ++i) {
+    truth.positions[i] = samples[i].position.cast<float>();
+    truth.normals[i] = samples[i].normal.normalized().cast<float>();
+    labels[i] = samples[i].label;
+  }
+  truth.triangles = std::move(triangles);
+
+  std::vector<double> offsets(total);
+  for (std::size_t i = 0; i < total; ++i) {
+    offsets[i] = model.sigma * random.gaussian();
+    if (model.systematic) offsets[i] += model.systematic(samples[i]);
+  }
+  // Exactly round(fraction * n) outliers, drawn without replacement (partial Fisher-Yates).
+  const auto outlier_count = static_cast<std::size_t>(std::llround(model.outliers * static_cast<double>(total)));
+  std::vector<std::uint32_t> order(outlier_count > 0 ? total : 0);
+  std::iota(order.begin(), order.end(), 0u);
+  std::vector<std::uint8_t> is_outlier(outlier_count > 0 ? total : 0, 0);
+  for (std::size_t k = 0; k < outlier_count; ++k) {
+    const auto pick = k + static_cast<std::size_t>(random.uniform() * static_cast<double>(total - k));
+    std::swap(order[k], order[pick]);
+    is_outlier[order[k]] = 1;
+    offsets[order[k]] = random.uniform(-model.outlier_range, model.outlier_range);
+  }
+
+  Shape& scan = result.scan;
+  scan = truth;
+  for (std::size_t i = 0; i < total; ++i)
+    scan.positions[i] = (samples[i].position + offsets[i] * samples[i].normal).cast<float>();
+  if (outlier_count > 0) {
+    auto marks = scan.attributes.add(prop::k_outlier, ScalarType::UInt8, total).values<std::uint8_t>();
+    std::copy(is_outlier.begin(), is_outlier.end(), marks.begin());
+  }
+  return result;
+}
+
+double noise_or(const GenerateParams& params, double fallback) { return params.noise < 0.0 ? fallback : params.noise; }
+
+std::size_t points_or(const GenerateParams& params, std::size_t fallback) {
+  return params.points == 0 ? fallback : params.points;
+}
+
+}  // namespace scanfit::synthetic

@@ -1,0 +1,220 @@
+#include "scanfit/synthetic/generate.h"
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <numbers>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "scanfit/core/parallel.h"
+#include "scanfit/geometry/property_names.h"
+#include "synthetic/sampling.h"
+
+namespace scanfit {
+namespace {
+
+std::span<const std::int32_t> labels_of(const Shape& shape) {
+  return shape.attributes.find(prop::k_label)->values<std::int32_t>();
+}
+
+std::size_t count_label(const Shape& shape, std::int32_t label) {
+  std::size_t n = 0;
+  for (const std::int32_t l : labels_of(shape)) n += l == label ? 1 : 0;
+  return n;
+}
+
+// What a truth point of a surface must satisfy: its distance to the analytic surface, the analytic
+// normal there, and whether it is on the labelled (trimmed) part of that surface.
+struct Expected {
+  double distance;
+  Eigen::Vector3d normal;
+  bool on_part;
+};
+using Truth = std::function<Expected(std::int32_t label, const Eigen::Vector3d& p)>;
+
+// Checks every truth point against the analytic surfaces, the scan noise against sigma, and that
+// scan and truth agree on normals and labels.
+void expect_on_surfaces(const GenerateResult& result, const Truth& truth, double tolerance, double sigma) {
+  const Shape& t = result.truth;
+  ASSERT_EQ(t.size(), result.scan.size());
+  ASSERT_EQ(t.normals.size(), t.size());
+  const auto labels = labels_of(t);
+  const auto scan_labels = labels_of(result.scan);
+  std::size_t bad = 0;
+  double sum2 = 0.0;
+  double tangential = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const Eigen::Vector3d p = t.positions[i].cast<double>();
+    const Eigen::Vector3d n = t.normals[i].cast<double>();
+    const Expected e = truth(labels[i], p);
+    const bool ok = e.on_part && e.distance < tolerance && std::abs(n.norm() - 1.0) < 1e-6 && (n - e.normal).norm() < 1e-5 &&
+                    result.scan.normals[i] == t.normals[i] && scan_labels[i] == labels[i];
+    if (!ok && ++bad < 5) ADD_FAILURE() << "point " << i << " label " << labels[i] << " at " << p.transpose() << " distance " << e.distance;
+    const Eigen::Vector3d d = (result.scan.positions[i] - t.positions[i]).cast<double>();
+    sum2 += d.dot(n) * d.dot(n);
+    tangential = std::max(tangential, (d - d.dot(n) * n).norm());
+  }
+  EXPECT_EQ(bad, 0u);
+  if (sigma > 0.0) {
+    EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(t.size())) / sigma, 1.0, 0.05);
+    EXPECT_LT(tangential, 1e-3 * sigma + 1e-5);  // noise only along the normal (up to float rounding)
+  }
+}
+
+GenerateParams options(std::size_t points, double outliers = 0.0, std::uint64_t seed = 1, bool mesh = false) {
+  GenerateParams params;
+  params.points = points;
+  params.outliers = outliers;
+  params.seed = seed;
+  params.mesh = mesh;
+  return params;
+}
+
+Expected plane(double distance, const Eigen::Vector3d& normal, bool on_part) { return {std::abs(distance), normal, on_part}; }
+
+TEST(Generate, PlanesGapHasThePapersCountsOnOnePlane) {
+  const GenerateResult r = generate("planes-gap");
+  EXPECT_EQ(r.truth.size(), 4239u);
+  EXPECT_EQ(count_label(r.truth, 0), 2439u);
+  EXPECT_EQ(count_label(r.truth, 1), 1800u);
+  EXPECT_EQ(r.surface_names.size(), 2u);
+  expect_on_surfaces(r, [](std::int32_t label, const Eigen::Vector3d& p) {
+    const bool a = label == 0 && p.x() >= -0.05 && p.x() <= 0.0;
+    const bool b = label == 1 && p.x() >= 0.0015 && p.x() <= 0.0515;
+    return plane(p.z(), Eigen::Vector3d::UnitZ(), (a || b) && p.y() >= 0.0 && p.y() <= 0.1);
+  }, 1e-9, 0.0);
+  // A carries noise only; B also the documented calibration error (+0.0004, 0.2 degree tilt).
+  double sum2 = 0.0;
+  double bias = 0.0;
+  const auto labels = labels_of(r.scan);
+  for (std::size_t i = 0; i < r.scan.size(); ++i) {
+    const double dz = r.scan.positions[i].z();
+    if (labels[i] == 0) sum2 += dz * dz;
+    else bias += dz - (0.0004 + (r.scan.positions[i].x() - 0.0015) * std::tan(0.2 * std::numbers::pi / 180.0));
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / 2439.0) / 0.0002, 1.0, 0.05);
+  EXPECT_NEAR(bias / 1800.0, 0.0, 0.0002 * 4.0 / std::sqrt(1800.0));
+}
+
+TEST(Generate, CylinderSphereHasThePapersCountsOnItsSurfaces) {
+  const GenerateResult r = generate("cylinder-sphere");
+  EXPECT_EQ(count_label(r.truth, 0), 1080u);
+  EXPECT_EQ(count_label(r.truth, 1), 3200u);
+  expect_on_surfaces(r, [](std::int32_t label, const Eigen::Vector3d& p) {
+    if (label == 0) {
+      const Eigen::Vector3d radial(p.x(), p.y(), 0.0);
+      return Expected{std::abs(radial.norm() - 2.0), radial.normalized(), p.z() >= -1e-6 && p.z() <= 1.0 + 1e-6};
+    }
+    return Expected{std::abs(p.norm() - 2.0), p.normalized(), label == 1 && p.z() <= 1e-6};
+  }, 1e-6, 0.002);
+}
+
+// The machined block, written out independently of the generator.
+Expected block_truth(std::int32_t label, const Eigen::Vector3d& p) {
+  constexpr double e = 1e-4;
+  const auto around = [&](double cx, double cy) { return Eigen::Vector3d(p.x() - cx, p.y() - cy, 0.0); };
+  const bool in_box = std::abs(p.x()) <= 60.0 + e && std::abs(p.y()) <= 40.0 + e && p.z() >= -e && p.z() <= 40.0 + e;
+  switch (label) {
+    case 0:
+      return plane(p.z() - 40.0, Eigen::Vector3d::UnitZ(),
+                   in_box && around(-30, 0).norm() >= 15.0 - e && around(25, -15).norm() >= 13.0 - e && around(30, 20).norm() >= 12.0 - e);
+    case 1: return plane(p.x() + 60.0, -Eigen::Vector3d::UnitX(), in_box);
+    case 2: return plane(p.x() - 60.0, Eigen::Vector3d::UnitX(), in_box);
+    case 3: return plane(p.y() + 40.0, -Eigen::Vector3d::UnitY(), in_box);
+    case 4: return plane(p.y() - 40.0, Eigen::Vector3d::UnitY(), in_box);
+    case 5: {
+      const Eigen::Vector3d r = around(-30, 0);
+      return {std::abs(r.norm() - 15.0), r.normalized(), p.z() >= 40.0 - e && p.z() <= 55.0 + e};
+    }
+    case 6: return plane(p.z() - 55.0, Eigen::Vector3d::UnitZ(), around(-30, 0).norm() <= 15.0 + e);
+    case 7: {
+      const Eigen::Vector3d r = around(25, -15);
+      return {std::abs(r.norm() - 10.0), -r.normalized(), p.z() >= -e && p.z() <= 37.0 + e};
+    }
+    case 8: {
+      const Eigen::Vector3d r = around(25, -15);
+      return {std::abs(r.norm() - (p.z() - 27.0)) / std::sqrt(2.0), (Eigen::Vector3d::UnitZ() - r.normalized()) / std::sqrt(2.0),
+              p.z() >= 37.0 - e && p.z() <= 40.0 + e};
+    }
+    case 9: {
+      const Eigen::Vector3d r = p - Eigen::Vector3d(30.0, 20.0, 24.0);
+      return {std::abs(r.norm() - 20.0), r.normalized(), p.z() >= 40.0 - e};
+    }
+    default: return {1e9, Eigen::Vector3d::Zero(), false};
+  }
+}
+
+TEST(Generate, PrimitivesLieOnTheirAnalyticSurfacesWithTheStatedNoise) {
+  const GenerateResult r = generate("primitives");
+  EXPECT_NEAR(static_cast<double>(r.truth.size()), 200000.0, 2000.0);
+  ASSERT_EQ(r.surface_names.size(), 10u);
+  for (std::int32_t label = 0; label < 10; ++label) EXPECT_GT(count_label(r.truth, label), 100u) << label;
+  expect_on_surfaces(r, block_truth, 1e-4, 0.05);
+  // Uniform by area: the cap (502.65 mm^2) and the top plane (7909.0 mm^2) have equal densities.
+  const double top = 120.0 * 80.0 - std::numbers::pi * (225.0 + 169.0 + 144.0);
+  const double cap = 2.0 * std::numbers::pi * 20.0 * 4.0;
+  EXPECT_NEAR(static_cast<double>(count_label(r.truth, 9)) / cap / (static_cast<double>(count_label(r.truth, 0)) / top), 1.0, 0.03);
+}
+
+TEST(Generate, PrimitivesMeshIsOrientedAndOnTheSurfaces) {
+  const GenerateResult r = generate("primitives", options(50000, 0.0, 1, true));
+  ASSERT_TRUE(r.scan.is_mesh());
+  EXPECT_GT(r.truth.size(), 45000u);
+  expect_on_surfaces(r, block_truth, 1e-4, 0.05);
+  const auto labels = labels_of(r.truth);
+  for (const Triangle& t : r.truth.triangles) {
+    const Eigen::Vector3f facet = (r.truth.positions[t[1]] - r.truth.positions[t[0]]).cross(r.truth.positions[t[2]] - r.truth.positions[t[0]]);
+    ASSERT_GT(facet.dot(r.truth.normals[t[0]]), 0.0f);
+    ASSERT_TRUE(labels[t[0]] == labels[t[1]] && labels[t[1]] == labels[t[2]]);  // one grid per surface
+  }
+}
+
+TEST(Generate, SameSeedSameBitsOnAnyThreadCount) {
+  for (const std::string& kind : generate_kinds()) {
+    const GenerateParams params = options(20000, 0.01, 42);
+    GenerateResult one;
+    {
+      const ThreadLimit limit(1);
+      one = generate(kind, params);
+    }
+    const GenerateResult two = generate(kind, params);
+    ASSERT_EQ(one.scan.size(), two.scan.size()) << kind;
+    EXPECT_EQ(std::memcmp(one.scan.positions.data(), two.scan.positions.data(), one.scan.size() * sizeof(Eigen::Vector3f)), 0) << kind;
+    const GenerateResult other = generate(kind, options(20000, 0.01, 43));
+    EXPECT_FALSE(other.scan.size() == one.scan.size() &&
+                 std::memcmp(one.scan.positions.data(), other.scan.positions.data(), one.scan.size() * sizeof(Eigen::Vector3f)) == 0)
+        << kind;
+  }
+}
+
+TEST(Generate, OutliersAreMarkedAndBounded) {
+  GenerateParams params = options(20000, 0.05);
+  params.noise = 0.0;
+  const GenerateResult r = generate("primitives", params);
+  const Attribute* marks = r.scan.attributes.find(prop::k_outlier);
+  ASSERT_NE(marks, nullptr);
+  EXPECT_FALSE(r.truth.attributes.contains(prop::k_outlier));
+  std::size_t marked = 0;
+  for (std::size_t i = 0; i < r.scan.size(); ++i) {
+    const double d = (r.scan.positions[i] - r.truth.positions[i]).norm();
+    if (marks->values<std::uint8_t>()[i] == 1) {
+      ++marked;
+      EXPECT_LE(d, 5.0 + 1e-4);
+    } else {
+      EXPECT_LT(d, 1e-4);
+    }
+  }
+  EXPECT_EQ(marked, static_cast<std::size_t>(std::llround(0.05 * static_cast<double>(r.scan.size()))));
+}
+
+TEST(Generate, RejectsBadRequests) {
+  EXPECT_THROW(generate("teapot"), std::invalid_argument);
+  EXPECT_THROW(generate("panel", options(0, 1.5)), std::invalid_argument);
+  EXPECT_THROW(generate("planes-gap", options(0, 0.0, 1, true)), std::invalid_argument);
+  EXPECT_EQ(generate_kinds().size(), 4u);
+}
+
+}  // namespace
+}  // namespace scanfit
