@@ -30,7 +30,8 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_library(scanfit_warnings INTERFACE)
-target_compile_options(scanfit_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# Params structs are filled with designated initializers; the fields left out keep their defaults by design.
+target_compile_options(scanfit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 
 if(SCANFIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -41,7 +42,7 @@ add_library(scanfit)
 target_include_directories(scanfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb PRIVATE nanoflann::nanoflann fmt::fmt scanfit_warnings)
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
-foreach(module core geometry io neighbors fitting synthetic)
+foreach(module core geometry io neighbors fitting smoothing synthetic)
   include(src/${module}/sources.cmake)
 endforeach()
 

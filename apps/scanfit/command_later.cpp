@@ -25,14 +25,6 @@ struct LaterCommand {
 
 const std::vector<LaterCommand>& later_commands() {
   static const std::vector<LaterCommand> commands = {
-      {"smooth", "Polynomial-fitting smoothing of a mesh or point cloud; edges kept, displacement bounded.",
-       "issue 3 (smoothing)",
-       {{"IN", "scan or mesh", true}, {"OUT", "smoothed output", true}},
-       {{"--width", "neighbourhood radius (model units or 3x)", false},
-        {"--order", "polynomial order 1 to 4", false},
-        {"--angle", "normal-angle limit of the neighbourhood, degrees", false},
-        {"--iterations", "smoothing passes", false},
-        {"--tolerance", "maximum displacement of any vertex (model units or 1x)", false}}},
       {"analyze", "Curvature, G0/G1 noise, sharp edges and HK surface-type labels as vertex properties.",
        "issue 4 (curvature and labels)",
        {{"IN", "scan or mesh", true}, {"OUT", "output with properties", true}},

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common.h"
+#include "stages.h"
 #include "scanfit/core/errors.h"
 
 int main(int argc, char** argv) {
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   scanfit::cli::add_info_command(app);
   scanfit::cli::add_generate_command(app);
+  scanfit::cli::add_smooth_command(app);
   scanfit::cli::add_later_commands(app);
   scanfit::cli::add_pipeline_command(app);
 

@@ -1,7 +1,10 @@
 #include "scanfit/geometry/shape.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+
+#include "scanfit/core/parallel.h"
 
 #include "scanfit/neighbors/kdtree.h"
 
@@ -53,15 +56,32 @@ double mean_spacing(const Shape& shape) {
     }
     if (count > 0) return sum / static_cast<double>(count);
   }
-  // A fixed stride over the points keeps the estimate deterministic; exact duplicates (distance 0)
-  // are skipped so that doubled scan lines do not make the spacing vanish.
+  // Area per point from the distance r to the 8th distinct neighbour: about 7 points per pi r^2
+  // on a surface (unbiased for uniform random samples), so spacing = r sqrt(pi / 7). This is the
+  // grid step for a regular grid (0.95 of it) and for random or striped scans alike, where the
+  // nearest-neighbour distance would be half of it or the along-stripe pitch only. A fixed stride
+  // over the points keeps it deterministic; duplicates are skipped so doubled scans do not halve it.
+  constexpr std::size_t k_neighbors = 8;
+  const double area_factor = std::sqrt(M_PI / double(k_neighbors - 1));
   const KdTree tree(shape.positions);
   const std::size_t samples = std::min<std::size_t>(shape.size(), 10000);
   const std::size_t stride = shape.size() / samples;
+  std::vector<double> spacing(samples, 0.0);
+  parallel_for(samples, [&](std::size_t s) {
+    spacing[s] = area_factor * tree.kth_distinct_distance(shape.positions[s * stride], k_neighbors);
+  });
   double sum = 0.0;
   std::size_t count = 0;
+  for (double d : spacing) {
+    if (d > 0.0) {
+      sum += d;
+      ++count;
+    }
+  }
+  if (count > 0) return sum / static_cast<double>(count);
+  // Fewer than 8 distinct neighbours anywhere: a tiny cloud; fall back to the nearest distinct one.
   for (std::size_t s = 0; s < samples; ++s) {
-    const double d = tree.nearest_nonzero_distance(shape.positions[s * stride]);
+    const double d = tree.kth_distinct_distance(shape.positions[s * stride], 1);
     if (d > 0.0) {
       sum += d;
       ++count;

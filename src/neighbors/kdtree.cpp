@@ -105,15 +105,26 @@ void KdTree::radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor
   });
 }
 
-double KdTree::nearest_nonzero_distance(const Eigen::Vector3f& q) const {
-  std::vector<Neighbor> found;
-  for (std::size_t k = 2; k <= points_.size(); k = std::min(points_.size(), k * 4)) {
-    knn(q, k, found);
-    for (const Neighbor& n : found)
-      if (n.distance2 > 0.0f) return std::sqrt(static_cast<double>(n.distance2));
-    if (k == points_.size()) break;
+double KdTree::kth_distinct_distance(const Eigen::Vector3f& q, std::size_t k) const {
+  std::vector<std::uint32_t> ranks;
+  std::vector<float> distances;
+  std::vector<Eigen::Vector3f> seen;
+  for (std::size_t want = std::min(points_.size(), k + 1);; want = std::min(points_.size(), want * 4)) {
+    ranks.resize(want);
+    distances.resize(want);
+    nanoflann::KNNResultSet<float, std::uint32_t> result(want);
+    result.init(ranks.data(), distances.data());
+    index_->tree.findNeighbors(result, q.data(), nanoflann::SearchParams());
+    // Count positions, not points: a doubled scan has the same spacing as a single one.
+    seen.clear();
+    for (std::size_t j = 0; j < result.size(); ++j) {
+      const Eigen::Vector3f& p = points_[ranks[j]];
+      if (distances[j] == 0.0f || std::find(seen.begin(), seen.end(), p) != seen.end()) continue;
+      seen.push_back(p);
+      if (seen.size() == k) return std::sqrt(static_cast<double>(distances[j]));
+    }
+    if (want >= points_.size()) return 0.0;
   }
-  return 0.0;
 }
 
 std::vector<std::uint32_t> KdTree::knn_all(std::size_t k) const {

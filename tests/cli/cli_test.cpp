@@ -95,7 +95,7 @@ TEST_F(Cli, UsageErrorsExitTwo) {
 }
 
 TEST_F(Cli, LaterCommandsSaySoAndExitTwo) {
-  const Outcome o = run("smooth in.ply out.ply --width 3x");
+  const Outcome o = run("analyze in.ply out.ply --radius 3x");
   EXPECT_EQ(o.status, 2);
   EXPECT_NE(o.err.find("not implemented yet"), std::string::npos) << o.err;
 }

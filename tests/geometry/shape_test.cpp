@@ -32,13 +32,15 @@ TEST(Shape, BoundingBox) {
 }
 
 TEST(Shape, MeanSpacingOfCloudAndMesh) {
-  EXPECT_NEAR(mean_spacing(grid(30, 0.5f, false)), 0.5, 1e-6);
+  // Cloud: sqrt(area per point) from the 8th neighbour, sqrt(2) h away on a grid: 0.947 h inside,
+  // a little more along the border.
+  EXPECT_NEAR(mean_spacing(grid(30, 0.5f, false)), 0.5, 0.05);
   // Each triangle visits its three edges; per triangle: two of length step, one diagonal.
   EXPECT_NEAR(mean_spacing(grid(30, 0.5f, true)), 0.5 * (2.0 + std::sqrt(2.0)) / 3.0, 1e-6);
   Shape doubled = grid(10, 1.0f, false);
   const auto copy = doubled.positions;
   doubled.positions.insert(doubled.positions.end(), copy.begin(), copy.end());  // every point twice
-  EXPECT_NEAR(mean_spacing(doubled), 1.0, 1e-6);
+  EXPECT_NEAR(mean_spacing(doubled), mean_spacing(grid(10, 1.0f, false)), 1e-9);
   EXPECT_EQ(mean_spacing(Shape{}), 0.0);
 }
 

@@ -77,7 +77,8 @@ TEST(KdTree, DuplicatesAndTinyInputs) {
   std::vector<Eigen::Vector3f> points(5, Eigen::Vector3f(1, 2, 3));
   points.push_back({1, 2, 4});
   const KdTree tree(points);
-  EXPECT_DOUBLE_EQ(tree.nearest_nonzero_distance(points[0]), 1.0);
+  EXPECT_DOUBLE_EQ(tree.kth_distinct_distance(points[0], 1), 1.0);
+  EXPECT_DOUBLE_EQ(tree.kth_distinct_distance(points[0], 2), 0.0);
   const auto rows = tree.knn_all(3);
   for (std::uint32_t i = 0; i < 5; ++i)
     for (std::size_t j = 0; j < 3; ++j) EXPECT_NE(rows[i * 3 + j], i);

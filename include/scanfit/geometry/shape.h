@@ -54,8 +54,9 @@ struct Shape {
 //! \brief Bounding box of the positions.
 BoundingBox bounding_box(std::span<const Eigen::Vector3f> positions);
 
-//! \brief Mean point spacing: the mean edge length for a mesh; for a cloud, the mean distance of a
-//! deterministic sample of up to 10,000 points to their nearest neighbour. 0 for fewer than 2 points.
+//! \brief Mean point spacing: the mean edge length for a mesh; for a cloud, the square root of the
+//! area per point, estimated from the distance to the 8th distinct neighbour over a deterministic
+//! sample of up to 10,000 points (a regular grid of step h gives 0.95 h). 0 for fewer than 2 points.
 double mean_spacing(const Shape& shape);
 
 }  // namespace scanfit

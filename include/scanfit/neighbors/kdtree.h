@@ -37,8 +37,9 @@ class KdTree {
   void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out) const;
   //! \brief Every point within `radius` of q, nearest first.
   void radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const;
-  //! \brief Distance to the nearest point farther than 0 from q (duplicates skipped); 0 if none.
-  double nearest_nonzero_distance(const Eigen::Vector3f& q) const;
+  //! \brief Distance to the k-th nearest point at a nonzero distance from q (points coinciding with q
+  //! are skipped, so duplicates do not count); 0 if there are fewer than k such points.
+  double kth_distinct_distance(const Eigen::Vector3f& q, std::size_t k) const;
 
   //! \brief k nearest neighbours of every indexed point, the point itself excluded, in parallel:
   //! row i of the n x k result holds point i's neighbours (nearest first). k is clamped to size()-1.

@@ -1,0 +1,104 @@
+// scanfit smooth IN OUT: polynomial-fitting smoothing with edges kept and displacement bounded.
+
+#include <cmath>
+
+#include <fmt/core.h>
+
+#include "common.h"
+#include "stages.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/io/read.h"
+#include "scanfit/io/write.h"
+#include "scanfit/smoothing/smooth.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct SmoothOptions {
+  std::string input;
+  std::string output;
+  Length width;
+  Length tolerance{std::numeric_limits<double>::infinity(), false};
+  int order = 2;
+  double angle_degrees = 0.0;
+  int iterations = 1;
+  bool ascii = false;
+  CommonOptions common;
+};
+
+}  // namespace
+
+SmoothResult smooth_shape(Run& run, Shape& shape, const SmoothParams& params, double spacing) {
+  run.note(fmt::format("smooth: {} vertices, order {}, {} iteration(s)", shape.size(), params.order, params.iterations));
+  const NeighborGraph graph = neighbor_graph(shape);
+  Progress progress(run, "smooth");
+  SmoothParams with_progress = params;
+  with_progress.progress = [&](double f) { progress.update(f); };
+  SmoothResult result = smooth(shape, graph, with_progress);
+  shape.positions = result.positions;
+  shape.normals = result.normals;
+  Attribute& displacement = shape.attributes.add(prop::k_displacement, ScalarType::Float32, shape.size());
+  std::copy(result.displacement.begin(), result.displacement.end(), displacement.values<float>().begin());
+  nlohmann::json& report = run.report();
+  report["max_displacement"] = result.max_displacement;
+  report["rms_displacement"] = result.rms_displacement;
+  report["iterations"] = result.iterations;
+  report["width"] = result.width;
+  report["width_spacings"] = spacing > 0 ? result.width / spacing : 0.0;
+  report["order"] = params.order;
+  report["angle_degrees"] = result.angle * 180.0 / M_PI;
+  report["noise_estimate"] = result.noise;
+  report["unfitted"] = result.unfitted;
+  report["clamped"] = result.clamped;
+  return result;
+}
+
+void add_smooth_command(CLI::App& root) {
+  auto options = std::make_shared<SmoothOptions>();
+  CLI::App* command = root.add_subcommand(
+      "smooth",
+      "Smooth a mesh or point cloud by local polynomial fitting, keeping sharp edges and never moving a\n"
+      "vertex farther than --tolerance from its input.\n"
+      "Every vertex grows a neighbourhood over the mesh edges (or the 12 nearest neighbours of each\n"
+      "point of a cloud) within --width of it and within --angle of its normal, fits a height field of\n"
+      "--order in its local frame, then moves onto the best-fitting of the fits around it: near a\n"
+      "character line that is a fit from its own side, so the line stays sharp.\n"
+      "Defaults work without tuning: width 5x the mean spacing, order 2, angle four times the median\n"
+      "normal noise (5 to 30 degrees), one iteration, no tolerance. Normals are estimated from the\n"
+      "geometry (angle-weighted on meshes, PCA on clouds); stored normals only orient them.\n"
+      "Writes the smoothed positions, fitted normals and `displacement` (signed, along the normal).\n"
+      "Example: scanfit smooth scan.ply smooth.ply --tolerance 0.05 --report smooth.json");
+  command->add_option("IN", options->input, "scan or mesh")->required();
+  command->add_option("OUT", options->output, "smoothed output (.ply keeps every property)")->required();
+  add_length_option(*command, "--width", options->width, "neighbourhood radius (default 5x)");
+  command->add_option("--order", options->order, "polynomial order of the local fits, 1 to 4 (default 2)")
+      ->check(CLI::Range(1, 4));
+  command->add_option("--angle", options->angle_degrees,
+                      "normal-angle limit of neighbourhoods, degrees (default: from the data's normal noise)")
+      ->check(CLI::Range(0.0, 180.0));
+  command->add_option("--iterations", options->iterations, "smoothing passes (default 1)")->check(CLI::Range(0, 100));
+  add_length_option(*command, "--tolerance", options->tolerance,
+                    "maximum distance any vertex may move from its input (default: none)");
+  command->add_flag("--ascii", options->ascii, "ascii PLY");
+  add_common_options(*command, options->common);
+  command->callback([options] {
+    Run run("smooth", options->common);
+    ReadResult read = read_shape(options->input);
+    Shape& shape = read.shape;
+    const double spacing = mean_spacing(shape);
+    run.describe_input(shape, spacing);
+    SmoothParams params;
+    params.width = options->width.resolve(spacing);  // 0 = the library's default
+    params.order = options->order;
+    params.angle = options->angle_degrees * M_PI / 180.0;
+    params.iterations = options->iterations;
+    params.tolerance = options->tolerance.resolve(spacing);
+    const SmoothResult result = smooth_shape(run, shape, params, spacing);
+    write_shape(shape, options->output, {.ascii = options->ascii});
+    run.note(fmt::format("smooth: wrote {}; max displacement {:.4g}, rms {:.4g}, noise estimate {:.4g}",
+                         options->output, result.max_displacement, result.rms_displacement, result.noise));
+    run.finish();
+  });
+}
+
+}  // namespace scanfit::cli

@@ -1,0 +1,15 @@
+#pragma once
+// Stages shared by their own command and by `pipeline`: each runs the library step on a shape in
+// place and records its report keys.
+
+#include "common.h"
+#include "scanfit/smoothing/smooth.h"
+
+namespace scanfit::cli {
+
+//! Smooths `shape` in place (positions, normals, `displacement`); report keys of `smooth`.
+SmoothResult smooth_shape(Run& run, Shape& shape, const SmoothParams& params, double spacing);
+
+void add_smooth_command(CLI::App& root);
+
+}  // namespace scanfit::cli

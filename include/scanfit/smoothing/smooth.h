@@ -1,0 +1,62 @@
+#pragma once
+//! \file
+//! \brief Smoothing by local polynomial fitting with edges kept and displacement bounded
+//! (seed 000, "Mesh Smoothing": Polynomial Fitting Solution, Vertex Neighborhoods, Implementation).
+
+#include <cstddef>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scanfit/geometry/shape.h"
+#include "scanfit/neighbors/graph.h"
+
+namespace scanfit {
+
+struct SmoothParams {
+  double width = 0.0;      //!< neighbourhood radius, model units; 0 = 5 x mean spacing
+  int order = 2;           //!< polynomial order of the height fields, 1 to 4
+  double angle = 0.0;      //!< normal-angle limit of neighbourhoods, radians; 0 = from the data (see smooth())
+  int iterations = 1;      //!< passes, each from the previous positions
+  double tolerance = std::numeric_limits<double>::infinity();  //!< max distance of any vertex from its input, model units
+  std::function<void(double)> progress;  //!< called with the fraction done, from the calling thread
+};
+
+struct SmoothResult {
+  std::vector<Eigen::Vector3f> positions;  //!< smoothed, input order
+  std::vector<Eigen::Vector3f> normals;    //!< normals of the fitted surfaces at the smoothed positions
+  std::vector<float> displacement;         //!< signed distance moved, along the smoothed normal
+  double width = 0.0;                      //!< radius used, model units
+  double angle = 0.0;                      //!< angle limit used, radians
+  double noise = 0.0;                      //!< estimated noise sigma (median fit residual), model units
+  double max_displacement = 0.0;           //!< max |moved|, model units
+  double rms_displacement = 0.0;
+  std::size_t unfitted = 0;                //!< vertices left in place because no fit was determined
+  std::size_t clamped = 0;                 //!< vertices held back by the tolerance
+  int iterations = 0;
+};
+
+//! \brief Smooths a mesh or point cloud by moving every vertex onto a polynomial fitted to its
+//! neighbourhood.
+//!
+//! Each iteration, from the previous positions:
+//! 1. Every vertex grows a neighbourhood by breadth-first search over `graph` (mesh edges, or the
+//!    k-NN graph of a cloud) within `width` of it and within `angle` of its normal, and fits a
+//!    height field of `order` in its local frame by weighted least squares (weights (1 - d^2/w^2)^2).
+//!    The normals of the angle test are the input's (angle-weighted for meshes, PCA for clouds) in
+//!    the first iteration and the fitted normals after it.
+//! 2. Each vertex then takes, among the fits of the vertices within width/2 of it (itself included),
+//!    the one with the smallest residual, fits passing farther than 3 sigma from it being penalised,
+//!    and moves onto it. A vertex near a sharp edge so takes a fit from its own side whose
+//!    neighbourhood does not reach the edge (the seeds' neighbourhood erosion, done by choice rather
+//!    than by shrinking), and the edge stays sharp.
+//! Default angle: four times the median angle between input normals and fitted normals, clamped to
+//! [5, 30] degrees. Displacement from the input is clamped to `tolerance` after every iteration.
+//! \param shape  positions, and normals (computed when absent)
+//! \param graph  neighbourhood graph of the shape (neighbor_graph())
+//! \throw std::invalid_argument for order outside 1..4, iterations < 0, negative width or tolerance.
+SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const SmoothParams& params = {});
+
+}  // namespace scanfit

@@ -1,0 +1,266 @@
+#include "scanfit/smoothing/smooth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "scanfit/core/parallel.h"
+#include "scanfit/fitting/height_field.h"
+#include "scanfit/neighbors/growth.h"
+#include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/normals.h"
+
+namespace scanfit {
+namespace {
+
+constexpr double k_degree = M_PI / 180.0;
+constexpr double k_default_width_spacings = 5.0;
+constexpr double k_angle_per_normal_noise = 4.0;
+constexpr double k_min_default_angle = 5.0 * k_degree;
+constexpr double k_max_default_angle = 30.0 * k_degree;
+// Fits passing farther than this many sigma from a vertex are penalised when it chooses one.
+constexpr double k_gap_sigmas = 3.0;
+
+// One vertex's fit: the height field in the frame of (position, normal) of that iteration.
+struct VertexFit {
+  HeightField field;
+  float sigma = 0.0f;  // weighted residual RMS, model units
+  bool valid = false;
+};
+
+// Normals the angle test can trust on noisy data: estimated from the geometry itself (stored
+// normals of a scan may come from elsewhere), turned to agree with stored normals where present.
+std::vector<Eigen::Vector3f> geometry_normals(const Shape& shape) {
+  std::vector<Eigen::Vector3f> normals;
+  if (shape.is_mesh()) {
+    normals = angle_weighted_normals(shape.positions, shape.triangles);
+  } else {
+    const KdTree tree(shape.positions);
+    normals = pca_normals(shape.positions, tree);
+  }
+  if (shape.has_normals()) {
+    parallel_for(normals.size(), [&](std::size_t i) {
+      if (normals[i].dot(shape.normals[i]) < 0.0f) normals[i] = -normals[i];
+    });
+  }
+  return normals;
+}
+
+class Smoother {
+ public:
+  Smoother(const NeighborGraph& graph, double width, int order) : graph_(graph), width_(width), order_(order) {}
+
+  // Step 1: a fit per vertex over its angle-limited neighbourhood.
+  void fit_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, double angle,
+               std::vector<VertexFit>& fits) const {
+    fits.assign(positions.size(), {});
+    parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
+      GrowthWorkspace workspace(graph_.size());
+      std::vector<std::uint32_t> neighborhood;
+      std::vector<Eigen::Vector3d> local;
+      std::vector<double> weights;
+      for (std::size_t v = begin; v < end; ++v)
+        fits[v] = fit_vertex(static_cast<std::uint32_t>(v), positions, normals, angle, workspace, neighborhood,
+                             local, weights);
+    });
+  }
+
+  VertexFit fit_vertex(std::uint32_t v, std::span<const Eigen::Vector3f> positions,
+                       std::span<const Eigen::Vector3f> normals, double angle, GrowthWorkspace& workspace,
+                       std::vector<std::uint32_t>& neighborhood, std::vector<Eigen::Vector3d>& local,
+                       std::vector<double>& weights) const {
+    VertexFit fit;
+    if (normals[v].isZero()) return fit;
+    grow_neighborhood(graph_, positions, normals, v, {.max_distance = width_, .max_angle = angle}, workspace,
+                      neighborhood);
+    const LocalFrame frame = LocalFrame::from_normal(positions[v].cast<double>(), normals[v].cast<double>());
+    local.clear();
+    weights.clear();
+    const double inverse_width2 = 1.0 / (width_ * width_);
+    for (std::uint32_t k : neighborhood) {
+      const Eigen::Vector3d p = positions[k].cast<double>();
+      local.push_back(frame.to_local(p));
+      const double falloff = 1.0 - (p - frame.origin).squaredNorm() * inverse_width2;
+      weights.push_back(std::max(falloff, 0.0) * std::max(falloff, 0.0) + 1e-3);
+    }
+    const int used = fit_height_field_adaptive(local, weights, order_, width_, fit.field);
+    if (used < 1) return fit;
+    double sum_w = 0.0, sum_wr2 = 0.0;
+    for (std::size_t k = 0; k < local.size(); ++k) {
+      const double r = local[k].z() - fit.field.value(local[k].x(), local[k].y());
+      sum_w += weights[k];
+      sum_wr2 += weights[k] * r * r;
+    }
+    const double n = static_cast<double>(local.size());
+    const double terms = height_coefficient_count(used);
+    // Residuals of a least-squares fit underestimate the noise by the fitted degrees of freedom.
+    const double dof = n > terms ? n / (n - terms) : 1.0;
+    fit.sigma = static_cast<float>(std::sqrt(sum_wr2 / sum_w * dof));
+    fit.valid = true;
+    return fit;
+  }
+
+  // Step 2: every vertex moves onto a blend of the best fits around it.
+  void project_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+                   double sigma, const std::vector<VertexFit>& fits,
+                   std::vector<Eigen::Vector3f>& new_positions, std::vector<Eigen::Vector3f>& new_normals,
+                   std::vector<std::uint8_t>& moved) const {
+    new_positions.assign(positions.begin(), positions.end());
+    new_normals.assign(normals.begin(), normals.end());
+    moved.assign(positions.size(), 0);
+    const double sigma2 = std::max(sigma * sigma, 1e-30);
+    const double gap_limit = k_gap_sigmas * sigma;
+    parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
+      GrowthWorkspace workspace(graph_.size());
+      std::vector<std::uint32_t> candidates;
+      struct Choice {
+        Eigen::Vector3d position;
+        Eigen::Vector3d normal;
+        double cost;
+      };
+      std::vector<Choice> choices;
+      for (std::size_t i = begin; i < end; ++i) {
+        const auto v = static_cast<std::uint32_t>(i);
+        if (normals[v].isZero()) continue;
+        grow_neighborhood(graph_, positions, {}, v, {.max_distance = 0.5 * width_},
+                          workspace, candidates);
+        choices.clear();
+        double best = std::numeric_limits<double>::infinity();
+        for (std::uint32_t u : candidates) {
+          if (!fits[u].valid) continue;
+          const LocalFrame frame = LocalFrame::from_normal(positions[u].cast<double>(), normals[u].cast<double>());
+          const Eigen::Vector3d q = frame.to_local(positions[v].cast<double>());
+          const HeightField& field = fits[u].field;
+          const double h = field.value(q.x(), q.y());
+          const double excess = std::max(0.0, std::abs(q.z() - h) - gap_limit);
+          const double cost = double(fits[u].sigma) * double(fits[u].sigma) + excess * excess;
+          choices.push_back({frame.to_world({q.x(), q.y(), h}), frame.axes * field.normal(q.x(), q.y()), cost});
+          best = std::min(best, cost);
+        }
+        if (choices.empty()) continue;
+        // Soft choice: fits within about sigma^2 of the best share the vertex; fits from across an
+        // edge (large gap) or straddling it (large residual) get no weight.
+        Eigen::Vector3d position = Eigen::Vector3d::Zero();
+        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        double total = 0.0;
+        for (const Choice& c : choices) {
+          const double w = std::exp(-(c.cost - best) / sigma2);
+          position += w * c.position;
+          normal += w * c.normal;
+          total += w;
+        }
+        new_positions[v] = (position / total).cast<float>();
+        new_normals[v] = normal.normalized().cast<float>();
+        moved[v] = 1;
+      }
+    });
+  }
+
+ private:
+  const NeighborGraph& graph_;
+  double width_;
+  int order_;
+};
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+// The angle limit from the data: fits on a fixed sample of vertices with a loose limit, then the
+// median angle between the input normals and the fitted ones.
+double default_angle(const Smoother& smoother, std::span<const Eigen::Vector3f> positions,
+                     std::span<const Eigen::Vector3f> normals) {
+  const std::size_t samples = std::min<std::size_t>(positions.size(), 4000);
+  if (samples == 0) return k_max_default_angle;
+  const std::size_t stride = positions.size() / samples;
+  std::vector<double> angles(samples, -1.0);
+  parallel_for_chunks(samples, [&](std::size_t begin, std::size_t end) {
+    GrowthWorkspace workspace(positions.size());
+    std::vector<std::uint32_t> neighborhood;
+    std::vector<Eigen::Vector3d> local;
+    std::vector<double> weights;
+    for (std::size_t s = begin; s < end; ++s) {
+      const auto v = static_cast<std::uint32_t>(s * stride);
+      const VertexFit fit =
+          smoother.fit_vertex(v, positions, normals, k_max_default_angle, workspace, neighborhood, local, weights);
+      if (fit.valid) angles[s] = std::acos(std::clamp(fit.field.normal(0.0, 0.0).z(), -1.0, 1.0));
+    }
+  });
+  std::erase_if(angles, [](double a) { return a < 0.0; });
+  return std::clamp(k_angle_per_normal_noise * median(angles), k_min_default_angle, k_max_default_angle);
+}
+
+}  // namespace
+
+SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const SmoothParams& params) {
+  if (params.order < 1 || params.order > k_max_height_order)
+    throw std::invalid_argument("smooth: order must be 1 to 4, not " + std::to_string(params.order));
+  if (params.iterations < 0) throw std::invalid_argument("smooth: iterations must be >= 0");
+  if (params.width < 0.0 || !(params.tolerance >= 0.0))
+    throw std::invalid_argument("smooth: width and tolerance must be >= 0");
+
+  SmoothResult result;
+  const std::size_t n = shape.size();
+  result.positions = shape.positions;
+  result.normals = geometry_normals(shape);
+  result.displacement.assign(n, 0.0f);
+  result.width = params.width > 0.0 ? params.width : k_default_width_spacings * mean_spacing(shape);
+  if (n == 0 || !(result.width > 0.0)) return result;
+
+  const Smoother smoother(graph, result.width, params.order);
+  result.angle = params.angle > 0.0 ? params.angle : default_angle(smoother, result.positions, result.normals);
+
+  std::vector<VertexFit> fits;
+  std::vector<Eigen::Vector3f> next_positions, next_normals;
+  std::vector<std::uint8_t> moved;
+  std::vector<double> sigmas;
+  for (int iteration = 0; iteration < params.iterations; ++iteration) {
+    smoother.fit_all(result.positions, result.normals, result.angle, fits);
+    sigmas.clear();
+    for (const VertexFit& f : fits)
+      if (f.valid) sigmas.push_back(f.sigma);
+    const double sigma = median(sigmas);
+    if (iteration == 0) result.noise = sigma;
+    smoother.project_all(result.positions, result.normals, sigma, fits, next_positions, next_normals,
+                         moved);
+    result.positions.swap(next_positions);
+    result.normals.swap(next_normals);
+    result.unfitted = static_cast<std::size_t>(std::count(moved.begin(), moved.end(), 0));
+    if (params.progress) params.progress(double(iteration + 1) / double(params.iterations));
+  }
+  result.iterations = params.iterations;
+
+  // Hold every vertex within the tolerance of its input position. Shrinking in double can still
+  // round to a float just outside; step back until the stored float is inside.
+  std::vector<std::uint8_t> clamped(n, 0);
+  parallel_for(n, [&](std::size_t i) {
+    const Eigen::Vector3d input = shape.positions[i].cast<double>();
+    const Eigen::Vector3d step = result.positions[i].cast<double>() - input;
+    const double length = step.norm();
+    if (!(length > params.tolerance)) return;
+    clamped[i] = 1;
+    double scale = params.tolerance / length;
+    Eigen::Vector3f held = (input + scale * step).cast<float>();
+    while ((held.cast<double>() - input).norm() > params.tolerance && scale > 0.0) {
+      scale = std::nextafter(scale, 0.0) * (1.0 - 1e-7);
+      held = (input + scale * step).cast<float>();
+    }
+    result.positions[i] = held;
+  });
+  result.clamped = static_cast<std::size_t>(std::count(clamped.begin(), clamped.end(), 1));
+
+  double sum2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d step = (result.positions[i] - shape.positions[i]).cast<double>();
+    result.displacement[i] = static_cast<float>(step.dot(result.normals[i].cast<double>()));
+    result.max_displacement = std::max(result.max_displacement, step.norm());
+    sum2 += step.squaredNorm();
+  }
+  result.rms_displacement = std::sqrt(sum2 / static_cast<double>(n));
+  return result;
+}
+
+}  // namespace scanfit

@@ -1,0 +1,111 @@
+#include "scanfit/smoothing/smooth.h"
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "scanfit/neighbors/graph.h"
+
+namespace scanfit {
+namespace {
+
+// A grid mesh of n x n vertices over (s, t) in [-1, 1]^2 mapped by `surface`; `normal` gives the
+// true unit normal at (s, t).
+struct Analytic {
+  std::function<Eigen::Vector3d(double, double)> surface;
+  std::function<double(const Eigen::Vector3d&)> distance;  // unsigned distance to the true surface
+  double size;
+};
+
+Shape grid_mesh(const Analytic& a, int n, bool mesh) {
+  Shape shape;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double s = -1.0 + 2.0 * i / (n - 1), t = -1.0 + 2.0 * j / (n - 1);
+      shape.positions.push_back(a.surface(s, t).cast<float>());
+    }
+  if (mesh)
+    for (int j = 0; j + 1 < n; ++j)
+      for (int i = 0; i + 1 < n; ++i) {
+        const auto v = std::uint32_t(j * n + i), w = std::uint32_t(n);
+        shape.triangles.push_back({v, v + 1, v + w + 1});
+        shape.triangles.push_back({v, v + w + 1, v + w});
+      }
+  return shape;
+}
+
+Analytic plane() {
+  return {[](double s, double t) { return Eigen::Vector3d(50 * s, 50 * t, 0.3 * 50 * s - 0.2 * 50 * t + 7); },
+          [](const Eigen::Vector3d& p) { return std::abs(0.3 * p.x() - 0.2 * p.y() - p.z() + 7) / std::sqrt(1.13); },
+          100.0};
+}
+
+Analytic sphere() {
+  const double r = 50.0;
+  return {[r](double s, double t) {
+            const double x = 0.5 * r * s, y = 0.5 * r * t;
+            return Eigen::Vector3d(x, y, std::sqrt(r * r - x * x - y * y));
+          },
+          [r](const Eigen::Vector3d& p) { return std::abs(p.norm() - r); }, 2 * r};
+}
+
+Analytic cylinder() {
+  const double r = 30.0;
+  return {[r](double s, double t) { return Eigen::Vector3d(r * std::sin(0.8 * s), 40 * t, r * std::cos(0.8 * s)); },
+          [r](const Eigen::Vector3d& p) { return std::abs(std::hypot(p.x(), p.z()) - r); }, 2 * r};
+}
+
+TEST(Smooth, LeavesNoiseFreeQuadricsInPlace) {
+  for (const bool mesh : {true, false}) {
+    for (const auto& [name, shape_of] : std::vector<std::pair<const char*, Analytic>>{
+             {"plane", plane()}, {"sphere", sphere()}, {"cylinder", cylinder()}}) {
+      const Shape shape = grid_mesh(shape_of, 121, mesh);
+      const NeighborGraph graph = neighbor_graph(shape);
+      for (int order = 2; order <= 4; ++order) {
+        const SmoothResult result = smooth(shape, graph, {.order = order});
+        EXPECT_LT(result.max_displacement, 1e-6 * shape_of.size)
+            << name << (mesh ? " mesh" : " cloud") << " order " << order;
+        EXPECT_EQ(result.unfitted, 0u);
+      }
+    }
+  }
+}
+
+TEST(Smooth, ReducesNoiseOnASphereAndHonoursTheTolerance) {
+  const Analytic truth = sphere();
+  Shape shape = grid_mesh(truth, 161, true);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  double input2 = 0.0;
+  for (auto& p : shape.positions) {
+    const Eigen::Vector3d q = p.cast<double>();
+    p = (q + noise(rng) * q.normalized()).cast<float>();
+    input2 += std::pow(truth.distance(p.cast<double>()), 2);
+  }
+  const NeighborGraph graph = neighbor_graph(shape);
+  const SmoothResult result = smooth(shape, graph);
+  double output2 = 0.0;
+  for (const auto& p : result.positions) output2 += std::pow(truth.distance(p.cast<double>()), 2);
+  const double input_rms = std::sqrt(input2 / shape.size()), output_rms = std::sqrt(output2 / shape.size());
+  EXPECT_LT(output_rms, 0.25 * input_rms) << input_rms << " -> " << output_rms;
+  EXPECT_NEAR(result.noise, 0.05, 0.01);
+
+  const SmoothResult held = smooth(shape, graph, {.iterations = 3, .tolerance = 0.02});
+  EXPECT_GT(held.clamped, 0u);
+  for (std::size_t i = 0; i < shape.size(); ++i)
+    ASSERT_LE((held.positions[i].cast<double>() - shape.positions[i].cast<double>()).norm(), 0.02) << i;
+  EXPECT_LE(held.max_displacement, 0.02);
+}
+
+TEST(Smooth, RejectsBadParameters) {
+  const Shape shape = grid_mesh(plane(), 10, true);
+  const NeighborGraph graph = neighbor_graph(shape);
+  EXPECT_THROW(smooth(shape, graph, {.order = 5}), std::invalid_argument);
+  EXPECT_THROW(smooth(shape, graph, {.order = 0}), std::invalid_argument);
+  EXPECT_THROW(smooth(shape, graph, {.tolerance = -1.0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace scanfit

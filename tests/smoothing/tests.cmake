@@ -1,0 +1,1 @@
+scanfit_test(smoothing_tests smoothing/smooth_test.cpp)
