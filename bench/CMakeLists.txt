@@ -8,3 +8,4 @@ endfunction()
 
 scanfit_bench(io_bench io_bench.cpp)
 scanfit_bench(neighbors_bench neighbors_bench.cpp)
+scanfit_bench(smooth_bench smooth_bench.cpp)

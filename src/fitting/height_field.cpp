@@ -80,44 +80,113 @@ Eigen::Vector3d HeightField::normal(double u, double v) const {
   return Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
 }
 
-bool fit_height_field(std::span<const Eigen::Vector3d> points, std::span<const double> weights, int order,
-                      double scale, HeightField& out) {
-  if (order < 0 || order > k_max_height_order || !(scale > 0.0)) return false;
-  const int terms = height_coefficient_count(order);
-  if (static_cast<int>(points.size()) < terms) return false;
+namespace {
 
-  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, k_max_terms, k_max_terms>;
-  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, k_max_terms, 1>;
-  Matrix normal = Matrix::Zero(terms, terms);
-  Vector rhs = Vector::Zero(terms);
-  Vector row(terms);
-  const double inverse_scale = 1.0 / scale;
+using Normal = Eigen::Matrix<double, k_max_terms, k_max_terms>;
+using Column = Eigen::Matrix<double, k_max_terms, 1>;
+
+// Normal equations of the scaled problem, for the highest order asked: A = sum w r r', b = sum w h r,
+// hh = sum w h^2, with r the monomials of (u/s, v/s) and h = height/s.
+struct NormalEquations {
+  Normal A = Normal::Zero();
+  Column b = Column::Zero();
+  double hh = 0.0;
+  double weight = 0.0;
+};
+
+// Fixed-size accumulation: the monomial count is a template argument so the rank-one updates unroll.
+template <int Order>
+void accumulate(std::span<const Eigen::Vector3d> points, std::span<const double> weights, double inverse_scale,
+                NormalEquations& equations) {
+  constexpr int terms = height_coefficient_count(Order);
+  Eigen::Matrix<double, terms, terms> A = Eigen::Matrix<double, terms, terms>::Zero();
+  Eigen::Matrix<double, terms, 1> b = Eigen::Matrix<double, terms, 1>::Zero();
+  Eigen::Matrix<double, terms, 1> row;
+  double hh = 0.0, weight = 0.0;
   for (std::size_t k = 0; k < points.size(); ++k) {
     const double w = weights.empty() ? 1.0 : weights[k];
-    const auto pu = powers(points[k].x() * inverse_scale, order);
-    const auto pv = powers(points[k].y() * inverse_scale, order);
-    for_each_term(order, [&](int t, int i, int j) { row[t] = pu[i] * pv[j]; });
-    normal.selfadjointView<Eigen::Lower>().rankUpdate(row, w);
-    rhs += (w * points[k].z() * inverse_scale) * row;
+    const double u = points[k].x() * inverse_scale, v = points[k].y() * inverse_scale;
+    const double h = points[k].z() * inverse_scale;
+    const auto pu = powers(u, Order);
+    const auto pv = powers(v, Order);
+    for_each_term(Order, [&](int t, int i, int j) { row[t] = pu[i] * pv[j]; });
+    const Eigen::Matrix<double, terms, 1> weighted = w * row;
+    A.noalias() += weighted * row.transpose();
+    b.noalias() += h * weighted;
+    hh += w * h * h;
+    weight += w;
   }
-  const Eigen::LDLT<Matrix> ldlt(normal.selfadjointView<Eigen::Lower>());
+  equations.A.topLeftCorner<terms, terms>() = A;
+  equations.b.head<terms>() = b;
+  equations.hh = hh;
+  equations.weight = weight;
+}
+
+void accumulate(std::span<const Eigen::Vector3d> points, std::span<const double> weights, int order,
+                double inverse_scale, NormalEquations& equations) {
+  switch (order) {
+    case 0: return accumulate<0>(points, weights, inverse_scale, equations);
+    case 1: return accumulate<1>(points, weights, inverse_scale, equations);
+    case 2: return accumulate<2>(points, weights, inverse_scale, equations);
+    case 3: return accumulate<3>(points, weights, inverse_scale, equations);
+    default: return accumulate<4>(points, weights, inverse_scale, equations);
+  }
+}
+
+// Solves the leading block of `order`; false when it is singular or badly conditioned.
+bool solve(const NormalEquations& equations, int order, double scale, HeightField& out, HeightFitStats* stats) {
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, k_max_terms, k_max_terms>;
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, k_max_terms, 1>;
+  const int terms = height_coefficient_count(order);
+  const Matrix A = equations.A.topLeftCorner(terms, terms);
+  const Vector b = equations.b.head(terms);
+  const Eigen::LDLT<Matrix> ldlt(A);
   if (ldlt.info() != Eigen::Success) return false;
   const Vector pivots = ldlt.vectorD().cwiseAbs();
   if (!(pivots.minCoeff() > 1e-12 * pivots.maxCoeff())) return false;
-  const Vector solution = ldlt.solve(rhs);
-  if (!solution.allFinite()) return false;
+  const Vector c = ldlt.solve(b);
+  if (!c.allFinite()) return false;
 
   // Undo the scaling: h/s = sum c_ij (u/s)^i (v/s)^j  =>  a_ij = c_ij s^(1 - i - j).
   out.order = order;
   out.a.fill(0.0);
-  for_each_term(order, [&](int t, int i, int j) { out.a[t] = solution[t] * std::pow(scale, 1 - i - j); });
+  const double inverse_scale = 1.0 / scale;
+  for_each_term(order, [&](int t, int i, int j) {
+    double factor = scale;
+    for (int d = 0; d < i + j; ++d) factor *= inverse_scale;
+    out.a[t] = c[t] * factor;
+  });
+  if (stats) {
+    // Clamped: for exact data the difference of nearly equal sums can round below zero.
+    const double residual = equations.hh - 2.0 * c.dot(b) + c.dot(A * c);
+    stats->residual = std::max(residual, 0.0) * scale * scale;
+    stats->weight = equations.weight;
+    stats->order = order;
+  }
   return true;
 }
 
+}  // namespace
+
+bool fit_height_field(std::span<const Eigen::Vector3d> points, std::span<const double> weights, int order,
+                      double scale, HeightField& out, HeightFitStats* stats) {
+  if (order < 0 || order > k_max_height_order || !(scale > 0.0)) return false;
+  if (static_cast<int>(points.size()) < height_coefficient_count(order)) return false;
+  NormalEquations equations;
+  accumulate(points, weights, order, 1.0 / scale, equations);
+  return solve(equations, order, scale, out, stats);
+}
+
 int fit_height_field_adaptive(std::span<const Eigen::Vector3d> points, std::span<const double> weights, int order,
-                              double scale, HeightField& out) {
-  for (int o = std::min(order, k_max_height_order); o >= 1; --o)
-    if (fit_height_field(points, weights, o, scale, out)) return o;
+                              double scale, HeightField& out, HeightFitStats* stats) {
+  order = std::min(order, k_max_height_order);
+  if (order < 1 || !(scale > 0.0)) return -1;
+  NormalEquations equations;
+  accumulate(points, weights, order, 1.0 / scale, equations);
+  for (int o = order; o >= 1; --o) {
+    if (static_cast<int>(points.size()) < height_coefficient_count(o)) continue;
+    if (solve(equations, o, scale, out, stats)) return o;
+  }
   return -1;
 }
 

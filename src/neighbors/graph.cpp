@@ -89,8 +89,7 @@ NeighborGraph symmetric_knn_graph(std::span<const std::uint32_t> rows, std::size
 }
 
 NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k) {
-  const KdTree tree(shape.positions);
-  if (!shape.is_mesh()) return knn_graph(tree, cloud_k);
+  if (!shape.is_mesh()) return knn_graph(KdTree(shape.positions), cloud_k);
 
   NeighborGraph graph = mesh_graph(shape.triangles, shape.size());
   // Isolated vertices (in no triangle) would be invisible to every algorithm; give them spatial
@@ -99,6 +98,8 @@ NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k) {
   for (std::uint32_t v = 0; v < graph.size(); ++v)
     if (graph.neighbors(v).empty()) isolated.push_back(v);
   if (isolated.empty()) return graph;
+
+  const KdTree tree(shape.positions);
 
   std::vector<std::vector<Neighbor>> nearest(isolated.size());
   for (std::size_t i = 0; i < isolated.size(); ++i) tree.knn(shape.positions[isolated[i]], cloud_k + 1, nearest[i]);

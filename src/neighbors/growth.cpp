@@ -1,5 +1,6 @@
 #include "scanfit/neighbors/growth.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace scanfit {
@@ -15,7 +16,8 @@ void grow_neighborhood(const NeighborGraph& graph, std::span<const Eigen::Vector
   }
   const std::uint32_t stamp = workspace.current_;
   const Eigen::Vector3f origin = positions[seed];
-  const double max_distance2 = limits.max_distance * limits.max_distance;
+  // Float is enough for a limit test and keeps the inner loop free of conversions.
+  const float max_distance2 = static_cast<float>(std::min(limits.max_distance * limits.max_distance, 3.0e38));
   const bool test_angle = !normals.empty() && limits.max_angle < M_PI;
   const float min_cos = test_angle ? static_cast<float>(std::cos(limits.max_angle)) : -2.0f;
   const Eigen::Vector3f seed_normal = test_angle ? normals[seed] : Eigen::Vector3f::Zero();
@@ -27,7 +29,7 @@ void grow_neighborhood(const NeighborGraph& graph, std::span<const Eigen::Vector
     for (std::uint32_t w : graph.neighbors(out[head])) {
       if (workspace.stamp_[w] == stamp) continue;
       workspace.stamp_[w] = stamp;  // rejected vertices are not tested again
-      if ((positions[w] - origin).cast<double>().squaredNorm() > max_distance2) continue;
+      if ((positions[w] - origin).squaredNorm() > max_distance2) continue;
       if (test_angle && normals[w].dot(seed_normal) < min_cos) continue;
       out.push_back(w);
       if (out.size() >= limits.max_count) break;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/neighbors/growth.h"
@@ -52,10 +54,17 @@ class Smoother {
 
   // Step 1: a fit per vertex over its angle-limited neighbourhood.
   void fit_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, double angle,
-               std::vector<VertexFit>& fits) const {
+               std::vector<VertexFit>& fits) {
     fits.assign(positions.size(), {});
+    // The frames serve both steps; computed once, stored in float (their axes are unit vectors).
+    axes_.resize(positions.size());
+    parallel_for(positions.size(), [&](std::size_t v) {
+      axes_[v] = normals[v].isZero()
+                     ? Eigen::Matrix3f::Zero().eval()
+                     : LocalFrame::from_normal(Eigen::Vector3d::Zero(), normals[v].cast<double>()).axes.cast<float>().eval();
+    });
     parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
-      GrowthWorkspace workspace(graph_.size());
+      GrowthWorkspace& workspace = workspaces_.local();
       std::vector<std::uint32_t> neighborhood;
       std::vector<Eigen::Vector3d> local;
       std::vector<double> weights;
@@ -73,7 +82,7 @@ class Smoother {
     if (normals[v].isZero()) return fit;
     grow_neighborhood(graph_, positions, normals, v, {.max_distance = width_, .max_angle = angle}, workspace,
                       neighborhood);
-    const LocalFrame frame = LocalFrame::from_normal(positions[v].cast<double>(), normals[v].cast<double>());
+    const LocalFrame frame = frame_at(v, positions, normals);
     local.clear();
     weights.clear();
     const double inverse_width2 = 1.0 / (width_ * width_);
@@ -83,19 +92,14 @@ class Smoother {
       const double falloff = 1.0 - (p - frame.origin).squaredNorm() * inverse_width2;
       weights.push_back(std::max(falloff, 0.0) * std::max(falloff, 0.0) + 1e-3);
     }
-    const int used = fit_height_field_adaptive(local, weights, order_, width_, fit.field);
+    HeightFitStats stats;
+    const int used = fit_height_field_adaptive(local, weights, order_, width_, fit.field, &stats);
     if (used < 1) return fit;
-    double sum_w = 0.0, sum_wr2 = 0.0;
-    for (std::size_t k = 0; k < local.size(); ++k) {
-      const double r = local[k].z() - fit.field.value(local[k].x(), local[k].y());
-      sum_w += weights[k];
-      sum_wr2 += weights[k] * r * r;
-    }
     const double n = static_cast<double>(local.size());
     const double terms = height_coefficient_count(used);
     // Residuals of a least-squares fit underestimate the noise by the fitted degrees of freedom.
     const double dof = n > terms ? n / (n - terms) : 1.0;
-    fit.sigma = static_cast<float>(std::sqrt(sum_wr2 / sum_w * dof));
+    fit.sigma = static_cast<float>(std::sqrt(stats.residual / stats.weight * dof));
     fit.valid = true;
     return fit;
   }
@@ -111,7 +115,7 @@ class Smoother {
     const double sigma2 = std::max(sigma * sigma, 1e-30);
     const double gap_limit = k_gap_sigmas * sigma;
     parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
-      GrowthWorkspace workspace(graph_.size());
+      GrowthWorkspace& workspace = workspaces_.local();
       std::vector<std::uint32_t> candidates;
       struct Choice {
         Eigen::Vector3d position;
@@ -128,7 +132,7 @@ class Smoother {
         double best = std::numeric_limits<double>::infinity();
         for (std::uint32_t u : candidates) {
           if (!fits[u].valid) continue;
-          const LocalFrame frame = LocalFrame::from_normal(positions[u].cast<double>(), normals[u].cast<double>());
+          const LocalFrame frame = frame_at(u, positions, normals);
           const Eigen::Vector3d q = frame.to_local(positions[v].cast<double>());
           const HeightField& field = fits[u].field;
           const double h = field.value(q.x(), q.y());
@@ -156,10 +160,26 @@ class Smoother {
     });
   }
 
+  GrowthWorkspace& workspace() const { return workspaces_.local(); }
+
  private:
+  // The stored frame of v when fit_all has computed them, else one made on the spot.
+  LocalFrame frame_at(std::uint32_t v, std::span<const Eigen::Vector3f> positions,
+                      std::span<const Eigen::Vector3f> normals) const {
+    LocalFrame frame;
+    frame.origin = positions[v].cast<double>();
+    frame.axes = v < axes_.size() ? axes_[v].cast<double>()
+                                  : LocalFrame::from_normal(frame.origin, normals[v].cast<double>()).axes;
+    return frame;
+  }
+
   const NeighborGraph& graph_;
   double width_;
   int order_;
+  std::vector<Eigen::Matrix3f> axes_;
+  // Scratch of the breadth-first growth, one per thread: it holds a stamp per vertex, so it must
+  // not be made per chunk of work.
+  mutable tbb::enumerable_thread_specific<GrowthWorkspace> workspaces_;
 };
 
 double median(std::vector<double> values) {
@@ -171,14 +191,14 @@ double median(std::vector<double> values) {
 
 // The angle limit from the data: fits on a fixed sample of vertices with a loose limit, then the
 // median angle between the input normals and the fitted ones.
-double default_angle(const Smoother& smoother, std::span<const Eigen::Vector3f> positions,
+double default_angle(Smoother& smoother, std::span<const Eigen::Vector3f> positions,
                      std::span<const Eigen::Vector3f> normals) {
   const std::size_t samples = std::min<std::size_t>(positions.size(), 4000);
   if (samples == 0) return k_max_default_angle;
   const std::size_t stride = positions.size() / samples;
   std::vector<double> angles(samples, -1.0);
   parallel_for_chunks(samples, [&](std::size_t begin, std::size_t end) {
-    GrowthWorkspace workspace(positions.size());
+    GrowthWorkspace& workspace = smoother.workspace();
     std::vector<std::uint32_t> neighborhood;
     std::vector<Eigen::Vector3d> local;
     std::vector<double> weights;
@@ -210,7 +230,7 @@ SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const Smooth
   result.width = params.width > 0.0 ? params.width : k_default_width_spacings * mean_spacing(shape);
   if (n == 0 || !(result.width > 0.0)) return result;
 
-  const Smoother smoother(graph, result.width, params.order);
+  Smoother smoother(graph, result.width, params.order);
   result.angle = params.angle > 0.0 ? params.angle : default_angle(smoother, result.positions, result.normals);
 
   std::vector<VertexFit> fits;

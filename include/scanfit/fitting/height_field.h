@@ -43,22 +43,32 @@ struct HeightField {
   Eigen::Vector3d normal(double u, double v) const;
 };
 
+//! \brief Weighted residual of a fit: sum of w (h - fit)^2 (model units squared) and sum of w.
+struct HeightFitStats {
+  double residual = 0.0;
+  double weight = 0.0;
+  int order = -1;  //!< the order fitted
+};
+
 //! \brief Fits a height field of `order` (0 to 4) to local points (u, v, h) by weighted least squares.
 //!
 //! Coordinates are divided by `scale` (the neighbourhood radius) before the normal equations are
 //! built, so the system is conditioned the same on millimetres and metres; it is solved by LDLT.
+//! The residual comes from the normal equations (sum w h^2 - 2 c.b + c'Ac), with no second pass.
 //! \param points  local coordinates, model units
 //! \param weights one per point, or empty for equal weights
 //! \param order   0 to 4
 //! \param scale   > 0, model units, typically the neighbourhood radius
+//! \param stats   when not null, receives the weighted residual
 //! \return false when the points do not determine a fit of that order (too few, collinear in (u, v),
 //! or a pivot below 1e-12 of the largest); `out` is then untouched.
 bool fit_height_field(std::span<const Eigen::Vector3d> points, std::span<const double> weights, int order,
-                      double scale, HeightField& out);
+                      double scale, HeightField& out, HeightFitStats* stats = nullptr);
 
-//! \brief Fits at the highest order <= `order` the points determine, down to 1 (a plane).
+//! \brief Fits at the highest order <= `order` the points determine, down to 1 (a plane). The
+//! normal equations are built once: those of a lower order are their leading block.
 //! \return the order used, or -1 when even a plane is undetermined.
 int fit_height_field_adaptive(std::span<const Eigen::Vector3d> points, std::span<const double> weights, int order,
-                              double scale, HeightField& out);
+                              double scale, HeightField& out, HeightFitStats* stats = nullptr);
 
 }  // namespace scanfit

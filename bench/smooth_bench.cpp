@@ -1,0 +1,38 @@
+// Smoothing a 1M-vertex scan with default parameters, one iteration (mesh and point cloud).
+
+#include <benchmark/benchmark.h>
+
+#include "scanfit/neighbors/graph.h"
+#include "scanfit/smoothing/smooth.h"
+#include "scanfit/synthetic/generate.h"
+
+namespace {
+
+const scanfit::Shape& panel(bool mesh) {
+  static scanfit::Shape shapes[2];
+  scanfit::Shape& shape = shapes[mesh];
+  if (shape.size() == 0) {
+    scanfit::GenerateParams params;
+    params.points = 1'000'000;
+    params.mesh = mesh;
+    shape = scanfit::generate("panel", params).scan;
+    shape.normals.clear();  // a scan comes without normals; smoothing estimates its own
+  }
+  return shape;
+}
+
+void BM_SmoothPanel(benchmark::State& state) {
+  const scanfit::Shape& shape = panel(state.range(0) == 1);
+  for (auto _ : state) {
+    const scanfit::NeighborGraph graph = scanfit::neighbor_graph(shape);
+    auto result = scanfit::smooth(shape, graph);
+    benchmark::DoNotOptimize(result.positions.data());
+  }
+  state.counters["vertices"] = static_cast<double>(shape.size());
+}
+
+}  // namespace
+
+// Arg 1: mesh, 0: point cloud. Graph construction is included (a user's run pays for it).
+BENCHMARK(BM_SmoothPanel)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK_MAIN();
