@@ -1,5 +1,5 @@
 // scanfit pipeline [IN] OUTDIR: the main job, growing stage by stage as the issues land.
-// Today: (generate the built-in sample,) read, neighbourhoods and normals, write.
+// Today: (generate the built-in sample,) read, neighbourhoods and normals, smooth, write.
 
 #include <filesystem>
 #include <iostream>
@@ -7,6 +7,7 @@
 #include <fmt/core.h>
 
 #include "common.h"
+#include "stages.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/graph.h"
@@ -61,9 +62,16 @@ void run_pipeline(const PipelineOptions& options) {
 
   const std::filesystem::path scan_out = out_dir / "scan.ply";
   write_shape(shape, scan_out);
-  written.push_back(scan_out.string() + "  input with normals (smoothing, analysis and segmentation come next)");
+  written.push_back(scan_out.string() + "  input with normals");
 
-  run.report()["stages"] = {"read", "neighbors", "normals", "write"};
+  run.note("pipeline: smoothing");
+  const SmoothResult smoothed = smooth_shape(run, shape, {}, spacing);
+  const std::filesystem::path smooth_out = out_dir / "smoothed.ply";
+  write_shape(shape, smooth_out);
+  written.push_back(fmt::format("{}  smoothed (max displacement {:.3g}, rms {:.3g}; analysis and segmentation come next)",
+                                smooth_out.string(), smoothed.max_displacement, smoothed.rms_displacement));
+
+  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "write"};
   run.report()["neighbor_edges"] = graph.edge_count() / 2;
   run.report()["outputs"] = written;
   const std::filesystem::path report = out_dir / "report.json";
@@ -84,8 +92,8 @@ void add_pipeline_command(CLI::App& root) {
       "pipeline",
       "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
       "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
-      "Stages so far: read, neighbourhoods, normals, write. Smoothing, analysis, segmentation,\n"
-      "stitching, reconstruction and pictures join as they land.\n"
+      "Stages so far: read, neighbourhoods, normals, smooth (defaults of `scanfit smooth`), write.\n"
+      "Analysis, segmentation, stitching, reconstruction and pictures join as they land.\n"
       "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()
