@@ -163,6 +163,33 @@ TEST_F(Cli, BadInputsAreOneLineErrors) {
                                         "property float x\nproperty float y\nproperty float z\nend_header\n"));
 }
 
+TEST_F(Cli, SmoothHonoursTheToleranceAndReportsIt) {
+  const fs::path scan = dir_ / "panel.ply";
+  const fs::path smoothed = dir_ / "smoothed.ply";
+  const fs::path report = dir_ / "smooth.json";
+  ASSERT_EQ(run("generate panel " + scan.string() + " --n 20000 --noise 0.2 -q").status, 0);
+  const Outcome o = run("smooth " + scan.string() + " " + smoothed.string() + " --tolerance 0.1 --report " +
+                        report.string() + " -q");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto r = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(r["command"], "smooth");
+  EXPECT_EQ(r["iterations"], 1);
+  EXPECT_GT(r["max_displacement"].get<double>(), 0.05);  // noise 0.2: the tolerance is reached
+  EXPECT_LE(r["max_displacement"].get<double>(), 0.1);
+  EXPECT_LE(r["rms_displacement"].get<double>(), r["max_displacement"].get<double>());
+  const auto info = nlohmann::json::parse(run("info " + smoothed.string()).out);
+  bool has_displacement = false, has_label = false;
+  for (const auto& p : info["properties"]) {
+    has_displacement |= p["name"] == "displacement" && p["type"] == "float";
+    has_label |= p["name"] == "label";  // carried through from the input
+  }
+  EXPECT_TRUE(has_displacement && has_label) << info["properties"].dump();
+  // Lengths as multiples of the spacing are accepted; nonsense is a usage error.
+  EXPECT_EQ(run("smooth " + scan.string() + " " + smoothed.string() + " --width 4x -q").status, 0);
+  EXPECT_EQ(run("smooth " + scan.string() + " " + smoothed.string() + " --width 4y -q").status, 2);
+  EXPECT_EQ(run("smooth " + scan.string() + " " + smoothed.string() + " --order 7 -q").status, 2);
+}
+
 TEST_F(Cli, FailedWritesLeaveNothingBehind) {
   const fs::path target = dir_ / "no-such-dir" / "scan.ply";
   const Outcome o = run("generate planes-gap " + target.string() + " -q");

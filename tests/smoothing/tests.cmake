@@ -1,1 +1,1 @@
-scanfit_test(smoothing_tests smoothing/smooth_test.cpp smoothing/real_scan_smooth_test.cpp)
+scanfit_test(smoothing_tests smoothing/smooth_test.cpp smoothing/real_scan_smooth_test.cpp smoothing/panel_smooth_test.cpp)

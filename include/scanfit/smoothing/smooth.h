@@ -47,9 +47,10 @@ struct SmoothResult {
 //!    height field of `order` in its local frame by weighted least squares (weights (1 - d^2/w^2)^2).
 //!    The normals of the angle test are the input's (angle-weighted for meshes, PCA for clouds) in
 //!    the first iteration and the fitted normals after it.
-//! 2. Each vertex then takes, among the fits of the vertices within width/2 of it (itself included),
-//!    the one with the smallest residual, fits passing farther than 3 sigma from it being penalised,
-//!    and moves onto it. A vertex near a sharp edge so takes a fit from its own side whose
+//! 2. Each vertex then blends the fits of the vertices within width/2 of it (itself included; no
+//!    angle limit here) with weights exp(-(cost - best cost) / sigma^2), cost being a fit's residual
+//!    variance plus the square of how much farther than 3 sigma it passes from the vertex, and moves
+//!    onto the blend; sigma is the median fit residual. A vertex near a sharp edge so takes a fit from its own side whose
 //!    neighbourhood does not reach the edge (the seeds' neighbourhood erosion, done by choice rather
 //!    than by shrinking), and the edge stays sharp.
 //! Default angle: four times the median angle between input normals and fitted normals, clamped to
