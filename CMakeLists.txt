@@ -28,6 +28,7 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(liblzf REQUIRED)
 
 add_library(scanfit_warnings INTERFACE)
 # Params structs are filled with designated initializers; the fields left out keep their defaults by design.
@@ -40,7 +41,7 @@ endif()
 
 add_library(scanfit)
 target_include_directories(scanfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb PRIVATE nanoflann::nanoflann fmt::fmt scanfit_warnings)
+target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb PRIVATE nanoflann::nanoflann fmt::fmt liblzf::liblzf scanfit_warnings)
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
 foreach(module core geometry io neighbors fitting smoothing synthetic)
   include(src/${module}/sources.cmake)

@@ -1,6 +1,6 @@
 #pragma once
 //! \file
-//! \brief Private: LZF decompression (the codec of PCD `DATA binary_compressed`).
+//! \brief Private: LZF decompression (the codec of PCD `DATA binary_compressed`), over liblzf.
 
 #include <cstddef>
 #include <span>
