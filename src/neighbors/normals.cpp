@@ -37,6 +37,30 @@ std::vector<Eigen::Vector3f> angle_weighted_normals(std::span<const Eigen::Vecto
   return normals;
 }
 
+namespace {
+
+// Unit normal of point i and its neighbours by PCA: the eigenvector of the smallest eigenvalue of
+// their covariance, centred on their mean in double (float covariances lose the smallest
+// eigenvalue on scans far from the origin). Zero when the points coincide.
+Eigen::Vector3f pca_normal(std::span<const Eigen::Vector3f> positions, std::uint32_t i,
+                           std::span<const std::uint32_t> neighbors) {
+  if (neighbors.size() < 2) return Eigen::Vector3f::Zero();
+  Eigen::Vector3d mean = positions[i].cast<double>();
+  for (std::uint32_t j : neighbors) mean += positions[j].cast<double>();
+  mean /= static_cast<double>(neighbors.size() + 1);
+  Eigen::Vector3d d = positions[i].cast<double>() - mean;
+  Eigen::Matrix3d covariance = d * d.transpose();
+  for (std::uint32_t j : neighbors) {
+    d = positions[j].cast<double>() - mean;
+    covariance += d * d.transpose();
+  }
+  if (!(covariance.trace() > 0.0)) return Eigen::Vector3f::Zero();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  return solver.eigenvectors().col(0).normalized().cast<float>();
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positions, const KdTree& tree,
                                          const PcaNormalParams& params) {
   const std::size_t n = positions.size();
@@ -48,24 +72,18 @@ std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positi
   const std::span<const std::uint32_t> order = tree.order();
   parallel_for(n, [&](std::size_t r) {
     const std::uint32_t i = order[r];
-    const std::span<const std::uint32_t> row(rows.data() + std::size_t(i) * width, width);
-    if (row.size() < 2) return;
-    // Centre on the neighbourhood mean in double: float covariances lose the smallest eigenvalue on
-    // scans far from the origin.
-    Eigen::Vector3d mean = positions[i].cast<double>();
-    for (std::uint32_t j : row) mean += positions[j].cast<double>();
-    mean /= static_cast<double>(row.size() + 1);
-    Eigen::Vector3d d = positions[i].cast<double>() - mean;
-    Eigen::Matrix3d covariance = d * d.transpose();
-    for (std::uint32_t j : row) {
-      d = positions[j].cast<double>() - mean;
-      covariance += d * d.transpose();
-    }
-    if (!(covariance.trace() > 0.0)) return;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
-    normals[i] = solver.eigenvectors().col(0).normalized().cast<float>();
+    normals[i] = pca_normal(positions, i, {rows.data() + std::size_t(i) * width, width});
   });
   if (params.orient) orient_normals(positions, symmetric_knn_graph(rows, width, params.orient_k), normals);
+  return normals;
+}
+
+std::vector<Eigen::Vector3f> graph_pca_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {
+  std::vector<Eigen::Vector3f> normals(positions.size(), Eigen::Vector3f::Zero());
+  parallel_for(positions.size(), [&](std::size_t i) {
+    normals[i] = pca_normal(positions, static_cast<std::uint32_t>(i), graph.neighbors(static_cast<std::uint32_t>(i)));
+  });
+  orient_normals(positions, graph, normals);
   return normals;
 }
 

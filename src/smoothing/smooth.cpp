@@ -9,7 +9,6 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/neighbors/growth.h"
-#include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
 
 namespace scanfit {
@@ -32,14 +31,9 @@ struct VertexFit {
 
 // Normals the angle test can trust on noisy data: estimated from the geometry itself (stored
 // normals of a scan may come from elsewhere), turned to agree with stored normals where present.
-std::vector<Eigen::Vector3f> geometry_normals(const Shape& shape) {
-  std::vector<Eigen::Vector3f> normals;
-  if (shape.is_mesh()) {
-    normals = angle_weighted_normals(shape.positions, shape.triangles);
-  } else {
-    const KdTree tree(shape.positions);
-    normals = pca_normals(shape.positions, tree);
-  }
+std::vector<Eigen::Vector3f> geometry_normals(const Shape& shape, const NeighborGraph& graph) {
+  std::vector<Eigen::Vector3f> normals = shape.is_mesh() ? angle_weighted_normals(shape.positions, shape.triangles)
+                                                         : graph_pca_normals(shape.positions, graph);
   if (shape.has_normals()) {
     parallel_for(normals.size(), [&](std::size_t i) {
       if (normals[i].dot(shape.normals[i]) < 0.0f) normals[i] = -normals[i];
@@ -225,7 +219,7 @@ SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const Smooth
   SmoothResult result;
   const std::size_t n = shape.size();
   result.positions = shape.positions;
-  result.normals = geometry_normals(shape);
+  result.normals = geometry_normals(shape, graph);
   result.displacement.assign(n, 0.0f);
   result.width = params.width > 0.0 ? params.width : k_default_width_spacings * mean_spacing(shape);
   if (n == 0 || !(result.width > 0.0)) return result;

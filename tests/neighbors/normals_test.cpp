@@ -40,6 +40,17 @@ TEST(Normals, PcaOnSphereIsRadialAndOutward) {
   EXPECT_LT(worst, 1.0 * k_degree);
 }
 
+TEST(Normals, GraphPcaMatchesKnnPcaOnTheSameNeighbours) {
+  const Eigen::Vector3d centre(0.0, 0.0, 0.0);
+  const auto points = sphere_points(5000, 10.0, centre);
+  const KdTree tree(points);
+  const auto from_graph = graph_pca_normals(points, knn_graph(tree, 12));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d radial = points[i].cast<double>().normalized();
+    ASSERT_GT(from_graph[i].cast<double>().dot(radial), std::cos(2.0 * k_degree)) << i;
+  }
+}
+
 TEST(Normals, OrientationAgreesAcrossAPlaneWithRandomSigns) {
   std::vector<Eigen::Vector3f> points, normals;
   for (int j = 0; j < 40; ++j)

@@ -36,6 +36,11 @@ struct PcaNormalParams {
 std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positions, const KdTree& tree,
                                          const PcaNormalParams& params = {});
 
+//! \brief PCA normals over the neighbours each point has in `graph` (with the point itself), then
+//! oriented by orient_normals() over the same graph. With the symmetric k-NN graph of a cloud this
+//! is pca_normals() without a second neighbour search.
+std::vector<Eigen::Vector3f> graph_pca_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph);
+
 //! \brief Flips normals so that neighbours in `graph` agree, by the same minimum-spanning-tree
 //! propagation (used after PCA, and for meshes with inconsistently wound faces). The tree is grown
 //! with a bucket queue over 256 angle classes, so it is O(edges) and deterministic; within a class
