@@ -22,17 +22,23 @@ void grow_neighborhood(const NeighborGraph& graph, std::span<const Eigen::Vector
   const float min_cos = test_angle ? static_cast<float>(std::cos(limits.max_angle)) : -2.0f;
   const Eigen::Vector3f seed_normal = test_angle ? normals[seed] : Eigen::Vector3f::Zero();
 
-  workspace.stamp_[seed] = stamp;
+  std::uint32_t* stamps = workspace.stamp_.data();
+  const std::span<const std::uint32_t> offsets = graph.offsets();
+  const std::uint32_t* targets = graph.targets().data();
+  const std::size_t max_count = std::max<std::size_t>(limits.max_count, 1);
+  stamps[seed] = stamp;
   out.push_back(seed);
   // `out` doubles as the breadth-first queue: entries before `head` have been expanded.
-  for (std::size_t head = 0; head < out.size() && out.size() < limits.max_count; ++head) {
-    for (std::uint32_t w : graph.neighbors(out[head])) {
-      if (workspace.stamp_[w] == stamp) continue;
-      workspace.stamp_[w] = stamp;  // rejected vertices are not tested again
+  for (std::size_t head = 0; head < out.size(); ++head) {
+    const std::uint32_t v = out[head];
+    for (std::uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
+      const std::uint32_t w = targets[e];
+      if (stamps[w] == stamp) continue;
+      stamps[w] = stamp;  // rejected vertices are not tested again: both tests depend on w alone
       if ((positions[w] - origin).squaredNorm() > max_distance2) continue;
       if (test_angle && normals[w].dot(seed_normal) < min_cos) continue;
       out.push_back(w);
-      if (out.size() >= limits.max_count) break;
+      if (out.size() == max_count) return;
     }
   }
 }
