@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
 
 namespace scanfit {
@@ -97,6 +98,25 @@ TEST(Smooth, ReducesNoiseOnASphereAndHonoursTheTolerance) {
   for (std::size_t i = 0; i < shape.size(); ++i)
     ASSERT_LE((held.positions[i].cast<double>() - shape.positions[i].cast<double>()).norm(), 0.02) << i;
   EXPECT_LE(held.max_displacement, 0.02);
+}
+
+TEST(Smooth, ResultDoesNotDependOnTheThreadCount) {
+  Shape shape = grid_mesh(cylinder(), 81, false);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<float> jitter(-0.05f, 0.05f);
+  for (auto& p : shape.positions) p += Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng));
+  const NeighborGraph graph = neighbor_graph(shape);
+  std::vector<Eigen::Vector3f> first, second;
+  {
+    const ThreadLimit one(1);
+    first = smooth(shape, graph, {.iterations = 2}).positions;
+  }
+  {
+    const ThreadLimit two(2);
+    second = smooth(shape, graph, {.iterations = 2}).positions;
+  }
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t i = 0; i < first.size(); ++i) ASSERT_EQ(first[i], second[i]) << i;
 }
 
 TEST(Smooth, RejectsBadParameters) {
