@@ -21,7 +21,7 @@ struct SmoothOptions {
   Length tolerance{std::numeric_limits<double>::infinity(), false};
   int order = 2;
   double angle_degrees = 0.0;
-  int iterations = 1;
+  int iterations = 2;
   bool ascii = false;
   CommonOptions common;
 };
@@ -64,7 +64,7 @@ void add_smooth_command(CLI::App& root) {
       "--order in its local frame, then moves onto the best-fitting of the fits around it: near a\n"
       "character line that is a fit from its own side, so the line stays sharp.\n"
       "Defaults work without tuning: width 5x the mean spacing, order 2, angle four times the median\n"
-      "normal noise (5 to 30 degrees), one iteration, no tolerance. Normals are estimated from the\n"
+      "normal noise (10 to 30 degrees), two iterations, no tolerance. Normals are estimated from the\n"
       "geometry (angle-weighted on meshes, PCA on clouds); stored normals only orient them.\n"
       "Writes the smoothed positions, fitted normals and `displacement` (signed, along the normal).\n"
       "Example: scanfit smooth scan.ply smooth.ply --tolerance 0.05 --report smooth.json");
@@ -76,7 +76,7 @@ void add_smooth_command(CLI::App& root) {
   command->add_option("--angle", options->angle_degrees,
                       "normal-angle limit of neighbourhoods, degrees (default: from the data's normal noise)")
       ->check(CLI::Range(0.0, 180.0));
-  command->add_option("--iterations", options->iterations, "smoothing passes (default 1)")->check(CLI::Range(0, 100));
+  command->add_option("--iterations", options->iterations, "smoothing passes (default 2)")->check(CLI::Range(0, 100));
   add_length_option(*command, "--tolerance", options->tolerance,
                     "maximum distance any vertex may move from its input (default: none)");
   command->add_flag("--ascii", options->ascii, "ascii PLY");

@@ -17,10 +17,15 @@ namespace {
 constexpr double k_degree = M_PI / 180.0;
 constexpr double k_default_width_spacings = 5.0;
 constexpr double k_angle_per_normal_noise = 4.0;
-constexpr double k_min_default_angle = 5.0 * k_degree;
+// Not below 10 degrees: on a fillet the normals turn by width/radius across one neighbourhood (19
+// degrees on the panel's 30 mm fillet), and a tighter limit leaves a strip too thin to fit. Edges
+// sharper than the limit are still kept by the choice of fits in step 2.
+constexpr double k_min_default_angle = 10.0 * k_degree;
 constexpr double k_max_default_angle = 30.0 * k_degree;
 // Fits passing farther than this many sigma from a vertex are penalised when it chooses one.
 constexpr double k_gap_sigmas = 3.0;
+// A vertex never moves farther than this many sigma in one iteration (noise moves it about one).
+constexpr double k_move_sigmas = 6.0;
 
 // One vertex's fit: the height field in the frame of (position, normal) of that iteration.
 struct VertexFit {
@@ -108,6 +113,7 @@ class Smoother {
     moved.assign(positions.size(), 0);
     const double sigma2 = std::max(sigma * sigma, 1e-30);
     const double gap_limit = k_gap_sigmas * sigma;
+    const double move_limit = k_move_sigmas * sigma;
     parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
       GrowthWorkspace& workspace = workspaces_.local();
       std::vector<std::uint32_t> candidates;
@@ -147,7 +153,11 @@ class Smoother {
           normal += w * c.normal;
           total += w;
         }
-        new_positions[v] = (position / total).cast<float>();
+        position /= total;
+        // No fit around it describes a vertex this far off (a corner where every neighbourhood
+        // straddles an edge): it stays rather than jump onto a surface it does not lie on.
+        if ((position - positions[v].cast<double>()).norm() > move_limit) continue;
+        new_positions[v] = position.cast<float>();
         new_normals[v] = normal.normalized().cast<float>();
         moved[v] = 1;
       }
@@ -268,7 +278,7 @@ SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const Smooth
 
   double sum2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d step = (result.positions[i] - shape.positions[i]).cast<double>();
+    const Eigen::Vector3d step = result.positions[i].cast<double>() - shape.positions[i].cast<double>();
     result.displacement[i] = static_cast<float>(step.dot(result.normals[i].cast<double>()));
     result.max_displacement = std::max(result.max_displacement, step.norm());
     sum2 += step.squaredNorm();

@@ -173,7 +173,7 @@ TEST_F(Cli, SmoothHonoursTheToleranceAndReportsIt) {
   ASSERT_EQ(o.status, 0) << o.err;
   const auto r = nlohmann::json::parse(slurp(report));
   EXPECT_EQ(r["command"], "smooth");
-  EXPECT_EQ(r["iterations"], 1);
+  EXPECT_EQ(r["iterations"], 2);
   EXPECT_GT(r["max_displacement"].get<double>(), 0.05);  // noise 0.2: the tolerance is reached
   EXPECT_LE(r["max_displacement"].get<double>(), 0.1);
   EXPECT_LE(r["rms_displacement"].get<double>(), r["max_displacement"].get<double>());

@@ -19,7 +19,7 @@ struct SmoothParams {
   double width = 0.0;      //!< neighbourhood radius, model units; 0 = 5 x mean spacing
   int order = 2;           //!< polynomial order of the height fields, 1 to 4
   double angle = 0.0;      //!< normal-angle limit of neighbourhoods, radians; 0 = from the data (see smooth())
-  int iterations = 1;      //!< passes, each from the previous positions
+  int iterations = 2;      //!< passes, each from the previous positions and fitted normals
   double tolerance = std::numeric_limits<double>::infinity();  //!< max distance of any vertex from its input, model units
   std::function<void(double)> progress;  //!< called with the fraction done, from the calling thread
 };
@@ -33,7 +33,7 @@ struct SmoothResult {
   double noise = 0.0;                      //!< estimated noise sigma (median fit residual), model units
   double max_displacement = 0.0;           //!< max |moved|, model units
   double rms_displacement = 0.0;
-  std::size_t unfitted = 0;                //!< vertices left in place because no fit was determined
+  std::size_t unfitted = 0;                //!< vertices left in place: no fit determined, or none within 6 sigma
   std::size_t clamped = 0;                 //!< vertices held back by the tolerance
   int iterations = 0;
 };
@@ -54,7 +54,7 @@ struct SmoothResult {
 //!    neighbourhood does not reach the edge (the seeds' neighbourhood erosion, done by choice rather
 //!    than by shrinking), and the edge stays sharp.
 //! Default angle: four times the median angle between input normals and fitted normals, clamped to
-//! [5, 30] degrees. Displacement from the input is clamped to `tolerance` after every iteration.
+//! [10, 30] degrees. Displacement from the input is clamped to `tolerance` after every iteration.
 //! \param shape  positions, and normals (computed when absent)
 //! \param graph  neighbourhood graph of the shape (neighbor_graph())
 //! \throw std::invalid_argument for order outside 1..4, iterations < 0, negative width or tolerance.

@@ -1,0 +1,18 @@
+# Peer comparison (SCANFIT_PEERS=ON only): scanfit smoothing against CGAL jet smoothing and PCL MLS.
+# Kept out of the default build so that CI never needs CGAL or PCL.
+
+find_package(CGAL 5.5 REQUIRED)
+# CGAL's jet fitting solves its SVD with Eigen, and runs in parallel only when it sees TBB
+# (CGAL_LINKED_WITH_TBB); TBB itself was already found by the top level.
+include(CGAL_Eigen3_support)
+include(CGAL_TBB_support)
+# Only the components MLS needs. VTK is an optional dependency of pcl_surface (not of MLS), and
+# Debian's VTK config fails on a missing MPI::MPI_C target; skipping it also keeps Qt/OpenGL out.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree surface)
+
+add_executable(smooth_peers smooth_peers.cpp)
+target_include_directories(smooth_peers SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(smooth_peers PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(smooth_peers PRIVATE scanfit CGAL::CGAL CGAL::Eigen3_support CGAL::TBB_support
+                                           ${PCL_LIBRARIES} fmt::fmt scanfit_warnings)
