@@ -2,6 +2,10 @@
 BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
+# ccache hits across clones in other folders (CI clones afresh each run): paths relative to here,
+# and the build directory left out of the hash of debug builds.
+export CCACHE_BASEDIR := $(CURDIR)
+export CCACHE_NOHASHDIR := true
 
 .PHONY: all deps build run test sanitize-test bench fuzz clean
 
