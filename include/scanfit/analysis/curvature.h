@@ -1,0 +1,41 @@
+#pragma once
+//! \file
+//! \brief Per-vertex curvature, normal and noise from quadric height fields over a ball (seed 000,
+//! "Noise and Curvature Estimation"), for meshes and point clouds alike.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scanfit/geometry/shape.h"
+
+namespace scanfit {
+
+struct CurvatureParams {
+  double radius = 0.0;  //!< ball radius, model units; 0 = 3 x mean spacing
+  int order = 2;        //!< height-field order, 2 to 4 (2: the seeds' quadric)
+};
+
+//! \brief Per-vertex results, input order. Vertices whose ball does not determine a fit have
+//! `fitted` = 0 and zeros elsewhere.
+struct CurvatureResult {
+  std::vector<float> k1, k2;                 //!< principal curvatures, k1 >= k2, 1/model units
+  std::vector<Eigen::Vector3f> d1, d2;       //!< unit principal directions
+  std::vector<Eigen::Vector3f> normals;      //!< fitted unit normals, oriented like the input's
+  std::vector<float> noise_g0;               //!< |a00|: distance from the vertex to its fitted surface, model units
+  std::vector<float> noise_g1;               //!< angle between the vertex normal and the fitted normal, radians
+  std::vector<std::uint8_t> fitted;
+  double radius = 0.0;                       //!< ball radius used
+  std::size_t unfitted = 0;
+};
+
+//! \brief Fits a height field to the points within `radius` of every vertex (kd-tree ball query)
+//! in the frame of its normal, then refits in the frame of the fitted normal (so a poor starting
+//! normal costs nothing), and evaluates the full Monge formulas at the vertex. Starting normals are
+//! the shape's own if present, else angle-weighted (mesh) or PCA (cloud); results are oriented like
+//! them. Weights (1 - d^2/r^2)^2. Runs in parallel; the result does not depend on the thread count.
+//! \throw std::invalid_argument for an order outside 2..4 or a negative radius.
+CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params = {});
+
+}  // namespace scanfit

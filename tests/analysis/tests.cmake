@@ -1,0 +1,1 @@
+scanfit_test(analysis_tests analysis/curvature_test.cpp)
