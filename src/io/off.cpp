@@ -120,15 +120,7 @@ ReadResult read_off(std::span<const char> bytes, const std::string& name) {
 std::string encode_off(const Shape& shape) {
   std::string out = shape.has_normals() ? "NOFF\n" : "OFF\n";
   append_line(out, "", shape.size(), shape.triangles.size(), 0);
-  for (std::size_t v = 0; v < shape.size(); ++v) {
-    const Eigen::Vector3f& p = shape.positions[v];
-    if (shape.has_normals()) {
-      const Eigen::Vector3f& q = shape.normals[v];
-      append_line(out, "", p.x(), p.y(), p.z(), q.x(), q.y(), q.z());
-    } else {
-      append_line(out, "", p.x(), p.y(), p.z());
-    }
-  }
+  append_vertex_lines(out, shape);
   for (const Triangle& t : shape.triangles) append_line(out, "3", t[0], t[1], t[2]);
   return out;
 }

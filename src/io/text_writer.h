@@ -8,6 +8,8 @@
 #include <string_view>
 #include <type_traits>
 
+#include "scanfit/geometry/shape.h"
+
 namespace scanfit::io {
 
 template <class T>
@@ -26,6 +28,20 @@ void append_line(std::string& out, std::string_view prefix, T... values) {
   bool first = prefix.empty();
   ((out += first ? "" : " ", append_number(out, values), first = false), ...);
   out += '\n';
+}
+
+//! Appends one line per vertex: `x y z`, or `x y z nx ny nz` when the shape has normals (the vertex
+//! records of OFF and XYZ alike).
+inline void append_vertex_lines(std::string& out, const Shape& shape) {
+  for (std::size_t v = 0; v < shape.size(); ++v) {
+    const Eigen::Vector3f& p = shape.positions[v];
+    if (shape.has_normals()) {
+      const Eigen::Vector3f& q = shape.normals[v];
+      append_line(out, "", p.x(), p.y(), p.z(), q.x(), q.y(), q.z());
+    } else {
+      append_line(out, "", p.x(), p.y(), p.z());
+    }
+  }
 }
 
 }  // namespace scanfit::io

@@ -63,15 +63,7 @@ ReadResult read_xyz(std::span<const char> bytes, const std::string& name) {
 
 std::string encode_xyz(const Shape& shape) {
   std::string out;
-  for (std::size_t v = 0; v < shape.size(); ++v) {
-    const Eigen::Vector3f& p = shape.positions[v];
-    if (shape.has_normals()) {
-      const Eigen::Vector3f& q = shape.normals[v];
-      append_line(out, "", p.x(), p.y(), p.z(), q.x(), q.y(), q.z());
-    } else {
-      append_line(out, "", p.x(), p.y(), p.z());
-    }
-  }
+  append_vertex_lines(out, shape);
   return out;
 }
 
