@@ -18,7 +18,10 @@ build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(BUILD) -j$(JOBS)
 
-run: build
+# Only the program: a new user need not wait for the tests and benchmarks to compile.
+run: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
+	@cmake --build $(BUILD) -j$(JOBS) --target scanfit_cli
 	$(BUILD)/bin/scanfit pipeline out/
 
 test: build
