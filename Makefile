@@ -7,20 +7,21 @@ CMAKE_FLAGS ?=
 export CCACHE_BASEDIR := $(CURDIR)
 export CCACHE_NOHASHDIR := true
 
-.PHONY: all deps build run test sanitize-test bench fuzz clean
+.PHONY: all deps configure build run test sanitize-test bench fuzz clean
 
 all: build
 
 deps:
 	@scripts/install-deps
 
-build: deps
+configure: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
+
+build: configure
 	@cmake --build $(BUILD) -j$(JOBS)
 
 # Only the program: a new user need not wait for the tests and benchmarks to compile.
-run: deps
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
+run: configure
 	@cmake --build $(BUILD) -j$(JOBS) --target scanfit_cli
 	$(BUILD)/bin/scanfit pipeline out/
 
