@@ -37,6 +37,7 @@ sanitize-test: deps
 bench: build
 	$(BUILD)/bin/io_bench
 	$(BUILD)/bin/neighbors_bench
+	$(BUILD)/bin/smooth_bench
 
 # libFuzzer targets, one per reader (clang); see fuzz/README.md for running them.
 fuzz:
