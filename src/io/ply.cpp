@@ -243,6 +243,8 @@ class BinaryBody {
     need(count_size, element, index);
     const double count = load_as_double(here(), *p.count_type, swap_);
     if (count < 0) fail(element, index, "negative list count");
+    // 2^64 itself does not convert: a uint64 count that large is absurd anyway.
+    if (!(count < 18446744073709551616.0)) fail(element, index, "absurd list count");
     advance(count_size);
     const auto n = static_cast<std::uint64_t>(count);
     if (n > left() / scalar_size(p.type)) fail(element, index, "list of " + std::to_string(n) + " items past the end of the file");

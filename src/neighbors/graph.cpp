@@ -1,6 +1,8 @@
 #include "scanfit/neighbors/graph.h"
 
 #include <algorithm>
+#include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "scanfit/core/errors.h"
@@ -17,7 +19,15 @@ template <class Emit>
 NeighborGraph build_csr(std::size_t vertex_count, Emit&& emit) {
   std::vector<std::uint32_t> offsets(vertex_count + 1, 0);
   emit([&](std::uint32_t source, std::uint32_t) { ++offsets[source + 1]; });
-  for (std::size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
+  // Offsets are 32-bit: refuse a graph whose pairs (before deduplication) they cannot count,
+  // rather than wrap and write past the targets.
+  std::uint64_t total = 0;
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    total += offsets[v + 1];
+    if (total > std::numeric_limits<std::uint32_t>::max())
+      throw std::length_error("neighbourhood graph too large: more than 2^32 vertex pairs");
+    offsets[v + 1] = static_cast<std::uint32_t>(total);
+  }
   std::vector<std::uint32_t> targets(offsets.back());
   std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
   emit([&](std::uint32_t source, std::uint32_t target) { targets[cursor[source]++] = target; });

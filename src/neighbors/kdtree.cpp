@@ -106,6 +106,7 @@ void KdTree::radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor
 }
 
 double KdTree::kth_distinct_distance(const Eigen::Vector3f& q, std::size_t k) const {
+  if (k == 0 || points_.empty()) return 0.0;
   std::vector<std::uint32_t> ranks;
   std::vector<float> distances;
   std::vector<Eigen::Vector3f> seen;

@@ -93,9 +93,11 @@ class Smoother {
     }
     HeightFitStats stats;
     const int used = fit_height_field_adaptive(local, weights, order_, width_, fit.field, &stats);
-    if (used < 1) return fit;
     const double n = static_cast<double>(local.size());
-    const double terms = height_coefficient_count(used);
+    const double terms = used < 1 ? 0.0 : height_coefficient_count(used);
+    // A fit through as many points as coefficients interpolates them: its residual says nothing
+    // about the noise, and it would win every choice with a cost of zero.
+    if (used < 1 || n < terms + 1) return fit;
     // Residuals of a least-squares fit underestimate the noise by the fitted degrees of freedom.
     const double dof = n > terms ? n / (n - terms) : 1.0;
     fit.sigma = static_cast<float>(std::sqrt(stats.residual / stats.weight * dof));
@@ -103,60 +105,70 @@ class Smoother {
     return fit;
   }
 
-  // Step 2: every vertex moves onto a blend of the best fits around it.
+  // Step 2: every vertex moves onto a blend of the best fits around it. The noise scale of the
+  // choice is local (the smallest residual among its candidates), so clean and noisy parts of one
+  // scan each get their own; the move limit also allows the scan's typical (median) residual, so
+  // that a vertex whose candidates happen to fit unusually well is not held back.
   void project_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
-                   double sigma, const std::vector<VertexFit>& fits,
-                   std::vector<Eigen::Vector3f>& new_positions, std::vector<Eigen::Vector3f>& new_normals,
-                   std::vector<std::uint8_t>& moved) const {
+                   double typical_sigma, const std::vector<VertexFit>& fits, std::vector<Eigen::Vector3f>& new_positions,
+                   std::vector<Eigen::Vector3f>& new_normals, std::vector<std::uint8_t>& moved) const {
     new_positions.assign(positions.begin(), positions.end());
     new_normals.assign(normals.begin(), normals.end());
     moved.assign(positions.size(), 0);
-    const double sigma2 = std::max(sigma * sigma, 1e-30);
-    const double gap_limit = k_gap_sigmas * sigma;
-    const double move_limit = k_move_sigmas * sigma;
+    // Below this a fit is exact for our purposes (float positions): relative to the width.
+    const double sigma_floor = 1e-6 * width_;
     parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
       GrowthWorkspace& workspace = workspaces_.local();
       std::vector<std::uint32_t> candidates;
       struct Choice {
         Eigen::Vector3d position;
         Eigen::Vector3d normal;
+        double gap;
+        double sigma;
         double cost;
       };
       std::vector<Choice> choices;
       for (std::size_t i = begin; i < end; ++i) {
         const auto v = static_cast<std::uint32_t>(i);
         if (normals[v].isZero()) continue;
-        grow_neighborhood(graph_, positions, {}, v, {.max_distance = 0.5 * width_},
-                          workspace, candidates);
+        grow_neighborhood(graph_, positions, {}, v, {.max_distance = 0.5 * width_}, workspace, candidates);
         choices.clear();
-        double best = std::numeric_limits<double>::infinity();
+        double sigma = std::numeric_limits<double>::infinity();
         for (std::uint32_t u : candidates) {
           if (!fits[u].valid) continue;
           const LocalFrame frame = frame_at(u, positions, normals);
           const Eigen::Vector3d q = frame.to_local(positions[v].cast<double>());
           const HeightField& field = fits[u].field;
           const double h = field.value(q.x(), q.y());
-          const double excess = std::max(0.0, std::abs(q.z() - h) - gap_limit);
-          const double cost = double(fits[u].sigma) * double(fits[u].sigma) + excess * excess;
-          choices.push_back({frame.to_world({q.x(), q.y(), h}), frame.axes * field.normal(q.x(), q.y()), cost});
-          best = std::min(best, cost);
+          choices.push_back({frame.to_world({q.x(), q.y(), h}), frame.axes * field.normal(q.x(), q.y()),
+                             std::abs(q.z() - h), double(fits[u].sigma), 0.0});
+          sigma = std::min(sigma, double(fits[u].sigma));
         }
         if (choices.empty()) continue;
+        sigma = std::max(sigma, sigma_floor);
+        double best = std::numeric_limits<double>::infinity();
+        for (Choice& c : choices) {
+          const double excess = std::max(0.0, c.gap - k_gap_sigmas * sigma);
+          c.cost = c.sigma * c.sigma + excess * excess;
+          best = std::min(best, c.cost);
+        }
         // Soft choice: fits within about sigma^2 of the best share the vertex; fits from across an
         // edge (large gap) or straddling it (large residual) get no weight.
         Eigen::Vector3d position = Eigen::Vector3d::Zero();
         Eigen::Vector3d normal = Eigen::Vector3d::Zero();
         double total = 0.0;
         for (const Choice& c : choices) {
-          const double w = std::exp(-(c.cost - best) / sigma2);
+          const double w = std::exp(-(c.cost - best) / (sigma * sigma));
           position += w * c.position;
           normal += w * c.normal;
           total += w;
         }
         position /= total;
         // No fit around it describes a vertex this far off (a corner where every neighbourhood
-        // straddles an edge): it stays rather than jump onto a surface it does not lie on.
-        if ((position - positions[v].cast<double>()).norm() > move_limit) continue;
+        // straddles an edge): it stays rather than jump onto a surface it does not lie on. Written
+        // so that a NaN stays too.
+        const double move_limit = k_move_sigmas * std::max(sigma, typical_sigma);
+        if (!((position - positions[v].cast<double>()).norm() <= move_limit)) continue;
         new_positions[v] = position.cast<float>();
         new_normals[v] = normal.normalized().cast<float>();
         moved[v] = 1;
@@ -217,6 +229,27 @@ double default_angle(Smoother& smoother, std::span<const Eigen::Vector3f> positi
   return std::clamp(k_angle_per_normal_noise * median(angles), k_min_default_angle, k_max_default_angle);
 }
 
+// Holds every position within `tolerance` of its input; returns how many it held back. Shrinking
+// in double can still round to a float just outside, so it steps back until the float is inside.
+std::size_t hold_within(std::span<const Eigen::Vector3f> input, double tolerance, std::vector<Eigen::Vector3f>& positions) {
+  std::vector<std::uint8_t> held(positions.size(), 0);
+  parallel_for(positions.size(), [&](std::size_t i) {
+    const Eigen::Vector3d origin = input[i].cast<double>();
+    const Eigen::Vector3d step = positions[i].cast<double>() - origin;
+    const double length = step.norm();
+    if (length <= tolerance) return;
+    held[i] = 1;
+    double scale = length > 0.0 && std::isfinite(length) ? tolerance / length : 0.0;
+    Eigen::Vector3f inside = (origin + scale * step).cast<float>();
+    while (!((inside.cast<double>() - origin).norm() <= tolerance) && scale > 0.0) {
+      scale = std::nextafter(scale, 0.0) * (1.0 - 1e-7);
+      inside = (origin + scale * step).cast<float>();
+    }
+    positions[i] = scale > 0.0 ? inside : input[i];
+  });
+  return static_cast<std::size_t>(std::count(held.begin(), held.end(), 1));
+}
+
 }  // namespace
 
 SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const SmoothParams& params) {
@@ -246,35 +279,16 @@ SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const Smooth
     sigmas.clear();
     for (const VertexFit& f : fits)
       if (f.valid) sigmas.push_back(f.sigma);
-    const double sigma = median(sigmas);
-    if (iteration == 0) result.noise = sigma;
-    smoother.project_all(result.positions, result.normals, sigma, fits, next_positions, next_normals,
-                         moved);
+    if (iteration == 0) result.noise = median(sigmas);
+    smoother.project_all(result.positions, result.normals, median(sigmas), fits, next_positions, next_normals, moved);
     result.positions.swap(next_positions);
     result.normals.swap(next_normals);
     result.unfitted = static_cast<std::size_t>(std::count(moved.begin(), moved.end(), 0));
+    // Every iteration starts from positions within the tolerance.
+    result.clamped = hold_within(shape.positions, params.tolerance, result.positions);
     if (params.progress) params.progress(double(iteration + 1) / double(params.iterations));
   }
   result.iterations = params.iterations;
-
-  // Hold every vertex within the tolerance of its input position. Shrinking in double can still
-  // round to a float just outside; step back until the stored float is inside.
-  std::vector<std::uint8_t> clamped(n, 0);
-  parallel_for(n, [&](std::size_t i) {
-    const Eigen::Vector3d input = shape.positions[i].cast<double>();
-    const Eigen::Vector3d step = result.positions[i].cast<double>() - input;
-    const double length = step.norm();
-    if (!(length > params.tolerance)) return;
-    clamped[i] = 1;
-    double scale = params.tolerance / length;
-    Eigen::Vector3f held = (input + scale * step).cast<float>();
-    while ((held.cast<double>() - input).norm() > params.tolerance && scale > 0.0) {
-      scale = std::nextafter(scale, 0.0) * (1.0 - 1e-7);
-      held = (input + scale * step).cast<float>();
-    }
-    result.positions[i] = held;
-  });
-  result.clamped = static_cast<std::size_t>(std::count(clamped.begin(), clamped.end(), 1));
 
   double sum2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {

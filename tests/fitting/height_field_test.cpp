@@ -47,6 +47,29 @@ TEST(HeightField, ReproducesPolynomialsOfEveryOrderExactly) {
   }
 }
 
+TEST(HeightField, ResidualFromTheNormalEquationsMatchesASecondPass) {
+  const HeightField truth = known_polynomial(3, 31);
+  auto points = sample(truth, 2.0, 300, 5);
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> noise(-0.01, 0.01), weight(0.1, 1.0);
+  std::vector<double> weights;
+  for (auto& p : points) {
+    p.z() += noise(rng);
+    weights.push_back(weight(rng));
+  }
+  HeightField fit;
+  HeightFitStats stats;
+  ASSERT_TRUE(fit_height_field(points, weights, 2, 2.0, fit, &stats));
+  double residual = 0.0, total = 0.0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    residual += weights[k] * std::pow(points[k].z() - fit.value(points[k].x(), points[k].y()), 2);
+    total += weights[k];
+  }
+  EXPECT_NEAR(stats.residual, residual, 1e-9 * residual);
+  EXPECT_NEAR(stats.weight, total, 1e-12 * total);
+  EXPECT_EQ(stats.order, 2);
+}
+
 TEST(HeightField, DerivativesMatchFiniteDifferences) {
   const HeightField field = known_polynomial(4, 21);
   const double u = 0.3, v = -0.2, h = 1e-5;

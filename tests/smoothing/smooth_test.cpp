@@ -119,6 +119,30 @@ TEST(Smooth, ResultDoesNotDependOnTheThreadCount) {
   for (std::size_t i = 0; i < first.size(); ++i) ASSERT_EQ(first[i], second[i]) << i;
 }
 
+TEST(Smooth, SmoothsTheNoisyPartOfAMostlyCleanScan) {
+  // 60% of a plane exact, 40% with noise: the median residual is zero, the noisy part must still move.
+  Shape shape = grid_mesh(plane(), 100, true);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  std::vector<std::uint8_t> noisy(shape.size(), 0);
+  double input2 = 0.0;
+  std::size_t count = 0;
+  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.2, -1).normalized();
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (i % 100 >= 40) continue;
+    noisy[i] = 1;
+    shape.positions[i] = (shape.positions[i].cast<double>() + noise(rng) * n).cast<float>();
+    input2 += std::pow(plane().distance(shape.positions[i].cast<double>()), 2);
+    ++count;
+  }
+  const SmoothResult result = smooth(shape, neighbor_graph(shape));
+  double output2 = 0.0;
+  for (std::size_t i = 0; i < shape.size(); ++i)
+    if (noisy[i]) output2 += std::pow(plane().distance(result.positions[i].cast<double>()), 2);
+  EXPECT_LT(std::sqrt(output2 / count), 0.5 * std::sqrt(input2 / count));
+  EXPECT_LT(result.unfitted, shape.size() / 50);
+}
+
 TEST(Smooth, RejectsBadParameters) {
   const Shape shape = grid_mesh(plane(), 10, true);
   const NeighborGraph graph = neighbor_graph(shape);

@@ -33,7 +33,8 @@ class KdTree {
 
   std::size_t size() const { return points_.size(); }
 
-  //! \brief The k nearest points to q (fewer if the tree is smaller), nearest first; ties by index.
+  //! \brief The k nearest points to q (fewer if the tree is smaller), nearest first; equal distances
+  //! in the tree's internal (Morton) order, so the result is deterministic.
   void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out) const;
   //! \brief Every point within `radius` of q, nearest first.
   void radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const;

@@ -50,7 +50,9 @@ struct SmoothResult {
 //! 2. Each vertex then blends the fits of the vertices within width/2 of it (itself included; no
 //!    angle limit here) with weights exp(-(cost - best cost) / sigma^2), cost being a fit's residual
 //!    variance plus the square of how much farther than 3 sigma it passes from the vertex, and moves
-//!    onto the blend; sigma is the median fit residual. A vertex near a sharp edge so takes a fit from its own side whose
+//!    onto the blend; sigma is the smallest residual among those fits, so clean and noisy parts of
+//!    a scan each get their own scale. A vertex the blend would move farther than 6 sigma (or 6
+//!    times the scan's median residual, if larger) stays: no fit around it describes it. A vertex near a sharp edge so takes a fit from its own side whose
 //!    neighbourhood does not reach the edge (the seeds' neighbourhood erosion, done by choice rather
 //!    than by shrinking), and the edge stays sharp.
 //! Default angle: four times the median angle between input normals and fitted normals, clamped to
