@@ -1,4 +1,4 @@
-// Smoothing a 1M-vertex scan with default parameters, one iteration (mesh and point cloud).
+// Smoothing a 1M-vertex scan with default parameters but the number of iterations (mesh and cloud).
 
 #include <benchmark/benchmark.h>
 
@@ -25,7 +25,9 @@ void BM_SmoothPanel(benchmark::State& state) {
   const scanfit::Shape& shape = panel(state.range(0) == 1);
   for (auto _ : state) {
     const scanfit::NeighborGraph graph = scanfit::neighbor_graph(shape);
-    auto result = scanfit::smooth(shape, graph);
+    scanfit::SmoothParams params;
+    params.iterations = static_cast<int>(state.range(1));
+    auto result = scanfit::smooth(shape, graph, params);
     benchmark::DoNotOptimize(result.positions.data());
   }
   state.counters["vertices"] = static_cast<double>(shape.size());
@@ -33,6 +35,13 @@ void BM_SmoothPanel(benchmark::State& state) {
 
 }  // namespace
 
-// Arg 1: mesh, 0: point cloud. Graph construction is included (a user's run pays for it).
-BENCHMARK(BM_SmoothPanel)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+// Args: (1 mesh / 0 point cloud, iterations). Graph construction is included (a user's run pays for it).
+BENCHMARK(BM_SmoothPanel)
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Args({1, 2})
+    ->Args({0, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_MAIN();
