@@ -11,7 +11,6 @@
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/graph.h"
-#include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
 #include "scanfit/synthetic/generate.h"
 
@@ -54,11 +53,10 @@ void run_pipeline(const PipelineOptions& options) {
   run.describe_input(shape, spacing);
 
   run.note("pipeline: neighbourhoods and normals");
-  const KdTree tree(shape.positions);
   const NeighborGraph graph = neighbor_graph(shape);
   if (!shape.has_normals())
     shape.normals = shape.is_mesh() ? angle_weighted_normals(shape.positions, shape.triangles)
-                                    : pca_normals(shape.positions, tree);
+                                    : graph_pca_normals(shape.positions, graph);
 
   const std::filesystem::path scan_out = out_dir / "scan.ply";
   write_shape(shape, scan_out);

@@ -23,11 +23,10 @@ bool fit_in_frame(const std::vector<Eigen::Vector3f>& positions, const std::vect
   frame = LocalFrame::from_normal(origin, normal);
   local.clear();
   weights.clear();
-  const double inverse_radius2 = 1.0 / (radius * radius);
+  const double radius2 = radius * radius;
   for (const Neighbor& n : ball) {
     local.push_back(frame.to_local(positions[n.index].cast<double>()));
-    const double falloff = std::max(0.0, 1.0 - double(n.distance2) * inverse_radius2);
-    weights.push_back(falloff * falloff + 1e-3);
+    weights.push_back(neighbor_weight(double(n.distance2), radius2));
   }
   return fit_height_field_adaptive(local, weights, order, radius, field) == order;
 }

@@ -84,12 +84,11 @@ class Smoother {
     const LocalFrame frame = frame_at(v, positions, normals);
     local.clear();
     weights.clear();
-    const double inverse_width2 = 1.0 / (width_ * width_);
+    const double width2 = width_ * width_;
     for (std::uint32_t k : neighborhood) {
       const Eigen::Vector3d p = positions[k].cast<double>();
       local.push_back(frame.to_local(p));
-      const double falloff = 1.0 - (p - frame.origin).squaredNorm() * inverse_width2;
-      weights.push_back(std::max(falloff, 0.0) * std::max(falloff, 0.0) + 1e-3);
+      weights.push_back(neighbor_weight((p - frame.origin).squaredNorm(), width2));
     }
     HeightFitStats stats;
     const int used = fit_height_field_adaptive(local, weights, order_, width_, fit.field, &stats);

@@ -43,6 +43,14 @@ struct HeightField {
   Eigen::Vector3d normal(double u, double v) const;
 };
 
+//! \brief Weight of a neighbour at squared distance `distance2` in a neighbourhood of radius^2
+//! `radius2`: (1 - d^2/r^2)^2, smooth to zero at the rim, plus 1e-3 so rim points still count and
+//! a ring of them cannot leave the system singular.
+inline double neighbor_weight(double distance2, double radius2) {
+  const double falloff = distance2 < radius2 ? 1.0 - distance2 / radius2 : 0.0;
+  return falloff * falloff + 1e-3;
+}
+
 //! \brief Weighted residual of a fit: sum of w (h - fit)^2 (model units squared) and sum of w.
 struct HeightFitStats {
   double residual = 0.0;
