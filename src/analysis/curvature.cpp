@@ -1,5 +1,6 @@
 #include "scanfit/analysis/curvature.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -19,7 +20,7 @@ constexpr double k_default_radius_spacings = 3.0;
 bool fit_in_frame(const std::vector<Eigen::Vector3f>& positions, const std::vector<Neighbor>& ball,
                   const Eigen::Vector3d& origin, const Eigen::Vector3d& normal, double radius, int order,
                   std::vector<Eigen::Vector3d>& local, std::vector<double>& weights, LocalFrame& frame,
-                  HeightField& field) {
+                  HeightField& field, HeightFitStats& stats) {
   frame = LocalFrame::from_normal(origin, normal);
   local.clear();
   weights.clear();
@@ -28,7 +29,7 @@ bool fit_in_frame(const std::vector<Eigen::Vector3f>& positions, const std::vect
     local.push_back(frame.to_local(positions[n.index].cast<double>()));
     weights.push_back(neighbor_weight(double(n.distance2), radius2));
   }
-  return fit_height_field_adaptive(local, weights, order, radius, field) == order;
+  return fit_height_field_adaptive(local, weights, order, radius, field, &stats) == order;
 }
 
 }  // namespace
@@ -60,6 +61,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& pa
     start = shape.is_mesh() ? angle_weighted_normals(shape.positions, shape.triangles) : pca_normals(shape.positions, tree);
 
   const float radius = static_cast<float>(result.radius);
+  std::vector<double> residual_sigma(n, 0.0);
   const std::span<const std::uint32_t> order = tree.order();
   parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
     std::vector<Neighbor> ball;
@@ -67,6 +69,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& pa
     std::vector<double> weights;
     LocalFrame frame;
     HeightField field;
+    HeightFitStats stats;
     for (std::size_t r = begin; r < end; ++r) {
       const std::uint32_t i = order[r];  // Morton order: neighbouring queries share cache lines
       if (start[i].isZero()) continue;
@@ -74,13 +77,13 @@ CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& pa
       const Eigen::Vector3d origin = shape.positions[i].cast<double>();
       const Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
       if (!fit_in_frame(shape.positions, ball, origin, input_normal, result.radius, params.order, local, weights,
-                        frame, field))
+                        frame, field, stats))
         continue;
       // Refit in the frame of the fitted normal: the height field is then nearly level at the
       // vertex, where a truncated polynomial represents the surface best.
       const Eigen::Vector3d fitted_normal = frame.axes * field.normal(0.0, 0.0);
       if (!fit_in_frame(shape.positions, ball, origin, fitted_normal, result.radius, params.order, local, weights,
-                        frame, field))
+                        frame, field, stats))
         continue;
       const Curvature c = curvature_at(field, 0.0, 0.0);
       const Eigen::Vector3d normal = frame.axes * c.normal;
@@ -92,9 +95,23 @@ CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& pa
       result.noise_g0[i] = static_cast<float>(std::abs(field.a[0]));
       result.noise_g1[i] = static_cast<float>(std::acos(std::clamp(normal.dot(input_normal), -1.0, 1.0)));
       result.fitted[i] = 1;
+      // Residual RMS of the fit, corrected for the fitted degrees of freedom.
+      const double points = double(local.size()), terms = height_coefficient_count(params.order);
+      residual_sigma[i] = points > terms ? std::sqrt(stats.residual / stats.weight * points / (points - terms)) : 0.0;
     }
   });
   result.unfitted = static_cast<std::size_t>(std::count(result.fitted.begin(), result.fitted.end(), 0));
+  // The noise figure is the median residual RMS of the fits (|a00| itself is shrunk by the pull
+  // of the vertex on its own fit, to about 0.8 sigma on a 30-point ball).
+  std::vector<double> sigmas;
+  sigmas.reserve(n - result.unfitted);
+  for (std::size_t i = 0; i < n; ++i)
+    if (result.fitted[i]) sigmas.push_back(residual_sigma[i]);
+  if (!sigmas.empty()) {
+    const auto middle = sigmas.begin() + static_cast<std::ptrdiff_t>(sigmas.size() / 2);
+    std::nth_element(sigmas.begin(), middle, sigmas.end());
+    result.noise_sigma = *middle;
+  }
   return result;
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <random>
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>
@@ -151,6 +152,24 @@ TEST(Curvature, NoiseFreeAnalyticShapes) {
       EXPECT_LE(e.k2, 0.01) << a.name << (mesh ? " mesh" : " cloud");
       EXPECT_LE(e.direction, 2.0) << a.name << (mesh ? " mesh" : " cloud");
     }
+  }
+}
+
+TEST(Curvature, NoiseEstimateMatchesTheTrueSigma) {
+  for (const double sigma : {0.02, 0.05, 0.1}) {
+    std::vector<Truth> truth;
+    Shape shape = sample(torus(), false, truth);
+    std::mt19937_64 rng(17);
+    std::normal_distribution<double> noise(0.0, sigma);
+    // Along the true normal (outward: away from the tube's centre line).
+    for (std::size_t i = 0; i < shape.size(); ++i) {
+      const Eigen::Vector3d p = truth[i].point;
+      const Eigen::Vector3d ring = Eigen::Vector3d(p.x(), p.y(), 0).normalized() * 100.0;
+      shape.positions[i] = (p + noise(rng) * (p - ring).normalized()).cast<float>();
+    }
+    const CurvatureResult result = estimate_curvature(shape);
+    std::cout << "torus cloud, noise " << sigma << ": estimated " << result.noise_sigma << "\n";
+    EXPECT_NEAR(result.noise_sigma, sigma, 0.2 * sigma);
   }
 }
 

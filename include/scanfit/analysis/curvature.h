@@ -27,6 +27,7 @@ struct CurvatureResult {
   std::vector<float> noise_g1;               //!< angle between the vertex normal and the fitted normal, radians
   std::vector<std::uint8_t> fitted;
   double radius = 0.0;                       //!< ball radius used
+  double noise_sigma = 0.0;                  //!< noise estimate: median residual RMS of the fits (dof-corrected), model units
   std::size_t unfitted = 0;
 };
 
