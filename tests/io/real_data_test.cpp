@@ -1,7 +1,9 @@
 // Every file of ../shared/data reads with the counts its README gives.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
+#include <string>
 
 #include "scanfit/io/read.h"
 
@@ -45,7 +47,14 @@ INSTANTIATE_TEST_SUITE_P(
                     Expected{"cad_meshes/cylinder.off", Format::Off, 1200, 2262, false},
                     Expected{"labeled/cgal_ball/ball.ply", Format::Ply, 31374, 0, true},
                     Expected{"labeled/abc_00000050/00000050_80d90bfdd2e74e709956122a_trimesh_000.stl", Format::Stl, 3795,
-                             7614, false}));
+                             7614, false}),
+    // Named after the file (letters and digits only, as GoogleTest wants), so that CTest's names
+    // are stable and say which file failed.
+    [](const testing::TestParamInfo<Expected>& info) {
+      std::string name = std::filesystem::path(info.param.path).stem().string();
+      std::erase_if(name, [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); });
+      return name;
+    });
 
 class RealDataDetails : public testing::Test {
  protected:
