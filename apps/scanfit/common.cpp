@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <exception>
 #include <iostream>
 #include <thread>
 
@@ -76,7 +77,8 @@ void Run::finish() {
 Progress::Progress(const Run& run, std::string label) : enabled_(run.show_progress()), label_(std::move(label)) {}
 
 Progress::~Progress() {
-  if (enabled_ && shown_ >= 0) std::cerr << '\r' << label_ << ": done   \n";
+  // Unwinding from an error: end the line, but do not claim the work was done.
+  if (enabled_ && shown_ >= 0) std::cerr << '\r' << label_ << (std::uncaught_exceptions() > 0 ? "\n" : ": done   \n");
 }
 
 void Progress::update(double fraction) {
