@@ -71,11 +71,14 @@ TEST(Growth, StaysOnItsSideOfASharpEdgeOnMeshesAndClouds) {
 TEST(Growth, WithoutAngleLimitCrossesTheEdgeAndIsDeterministic) {
   const Fold fold = folded_sheet(6, 1.0f);
   const NeighborGraph graph = mesh_graph(fold.shape.triangles, fold.shape.size());
-  GrowthWorkspace workspace;
+  GrowthWorkspace fresh, reused;
   std::vector<std::uint32_t> first, second;
   const std::uint32_t seed = 6 * 13 + 5;
-  grow_neighborhood(graph, fold.shape.positions, {}, seed, {.max_distance = 3.0}, workspace, first);
-  grow_neighborhood(graph, fold.shape.positions, {}, seed, {.max_distance = 3.0}, workspace, second);
+  grow_neighborhood(graph, fold.shape.positions, {}, seed, {.max_distance = 3.0}, fresh, first);
+  // A workspace after many growths (stale stamps everywhere) must give the same answer as a new one.
+  for (std::uint32_t v = 0; v < graph.size(); ++v)
+    grow_neighborhood(graph, fold.shape.positions, {}, v, {.max_distance = 2.0}, reused, second);
+  grow_neighborhood(graph, fold.shape.positions, {}, seed, {.max_distance = 3.0}, reused, second);
   EXPECT_EQ(first, second);
   EXPECT_TRUE(std::any_of(first.begin(), first.end(), [&](std::uint32_t v) { return fold.side[v] == 1; }));
 }

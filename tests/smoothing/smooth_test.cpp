@@ -115,8 +115,17 @@ TEST(Smooth, ResultDoesNotDependOnTheThreadCount) {
     const ThreadLimit two(2);
     second = smooth(shape, graph, {.iterations = 2}).positions;
   }
+  std::vector<Eigen::Vector3f> many;
+  {
+    const ThreadLimit eight(8);  // more threads than cores: other chunkings of the same work
+    many = smooth(shape, graph, {.iterations = 2}).positions;
+  }
   ASSERT_EQ(first.size(), second.size());
-  for (std::size_t i = 0; i < first.size(); ++i) ASSERT_EQ(first[i], second[i]) << i;
+  ASSERT_EQ(first.size(), many.size());
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    ASSERT_EQ(first[i], second[i]) << i;
+    ASSERT_EQ(first[i], many[i]) << i;
+  }
 }
 
 TEST(Smooth, SmoothsTheNoisyPartOfAMostlyCleanScan) {
