@@ -61,16 +61,18 @@ void add_smooth_command(CLI::App& root) {
       "vertex farther than --tolerance from its input.\n"
       "Every vertex grows a neighbourhood over the mesh edges (or the 12 nearest neighbours of each\n"
       "point of a cloud) within --width of it and within --angle of its normal, fits a height field of\n"
-      "--order in its local frame, then moves onto the best-fitting of the fits around it: near a\n"
-      "character line that is a fit from its own side, so the line stays sharp.\n"
-      "Defaults work without tuning: width 5x the mean spacing, order 2, angle four times the median\n"
+      "--order in its local frame (fits are made around an even sixth of the vertices, and refitted\n"
+      "narrower where the residual says the neighbourhood spans an edge), then moves onto the\n"
+      "best-fitting of the fits around it: near a character line that is a fit from its own side, so\n"
+      "the line stays sharp.\n"
+      "Defaults work without tuning: width 6x the mean spacing, order 2, angle four times the median\n"
       "normal noise (10 to 30 degrees), two iterations, no tolerance. Normals are estimated from the\n"
       "geometry (angle-weighted on meshes, PCA on clouds); stored normals only orient them.\n"
       "Writes the smoothed positions, fitted normals and `displacement` (signed, along the normal).\n"
       "Example: scanfit smooth scan.ply smooth.ply --tolerance 0.05 --report smooth.json");
   command->add_option("IN", options->input, "scan or mesh")->required();
   command->add_option("OUT", options->output, "smoothed output (.ply keeps every property)")->required();
-  add_length_option(*command, "--width", options->width, "neighbourhood radius (default 5x)");
+  add_length_option(*command, "--width", options->width, "neighbourhood radius (default 6x)");
   command->add_option("--order", options->order, "polynomial order of the local fits, 1 to 4 (default 2)")
       ->check(CLI::Range(1, 4));
   command->add_option("--angle", options->angle_degrees,

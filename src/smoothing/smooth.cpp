@@ -8,6 +8,7 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
+#include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/growth.h"
 #include "scanfit/neighbors/normals.h"
 
@@ -15,7 +16,7 @@ namespace scanfit {
 namespace {
 
 constexpr double k_degree = M_PI / 180.0;
-constexpr double k_default_width_spacings = 5.0;
+constexpr double k_default_width_spacings = 6.0;
 constexpr double k_angle_per_normal_noise = 4.0;
 // Not below 10 degrees: on a fillet the normals turn by width/radius across one neighbourhood (19
 // degrees on the panel's 30 mm fillet), and a tighter limit leaves a strip too thin to fit. Edges
@@ -27,10 +28,30 @@ constexpr double k_gap_sigmas = 3.0;
 // A vertex never moves farther than this many sigma in one iteration (noise moves it about one).
 constexpr double k_move_sigmas = 6.0;
 
-// One vertex's fit: the height field in the frame of (position, normal) of that iteration.
-struct VertexFit {
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+// Fits are made around a grid sample of the vertices, cells this many widths wide: every vertex
+// still blends several fits (about five within width/2 on a surface) and a quarter of the fits do.
+constexpr double k_centre_cell_widths = 0.4;
+
+// A vertex whose centres all fit worse than this many times the scan's median residual fits its own.
+constexpr double k_own_fit_sigmas = 2.0;
+
+// A fit whose residual exceeds this many times the scan's median is refitted over a neighbourhood
+// this fraction of the width.
+constexpr double k_biased_fit_sigmas = 3.0;
+constexpr double k_narrow_width = 0.6;
+
+// A fit around one centre: the height field in the frame of (position, normal) of that iteration.
+struct CentreFit {
   HeightField field;
-  float sigma = 0.0f;  // weighted residual RMS, model units
+  Eigen::Matrix3f axes;  // float: unit vectors, and they are many
+  float sigma = 0.0f;    // weighted residual RMS, model units
   bool valid = false;
 };
 
@@ -49,50 +70,65 @@ std::vector<Eigen::Vector3f> geometry_normals(const Shape& shape, const Neighbor
 
 class Smoother {
  public:
-  Smoother(const NeighborGraph& graph, double width, int order) : graph_(graph), width_(width), order_(order) {}
+  static constexpr std::uint32_t k_no_fit = ~std::uint32_t{0};
 
-  // Step 1: a fit per vertex over its angle-limited neighbourhood.
-  void fit_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, double angle,
-               std::vector<VertexFit>& fits) {
-    fits.assign(positions.size(), {});
-    // The frames serve both steps; computed once, stored in float (their axes are unit vectors).
-    axes_.resize(positions.size());
-    parallel_for(positions.size(), [&](std::size_t v) {
-      axes_[v] = normals[v].isZero()
-                     ? Eigen::Matrix3f::Zero().eval()
-                     : LocalFrame::from_normal(Eigen::Vector3d::Zero(), normals[v].cast<double>()).axes.cast<float>().eval();
-    });
-    parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
-      GrowthWorkspace& workspace = workspaces_.local();
-      std::vector<std::uint32_t> neighborhood;
-      std::vector<Eigen::Vector3d> local;
-      std::vector<double> weights;
-      for (std::size_t v = begin; v < end; ++v)
-        fits[v] = fit_vertex(static_cast<std::uint32_t>(v), positions, normals, angle, workspace, neighborhood,
-                             local, weights);
-    });
+  Smoother(const NeighborGraph& graph, std::span<const Eigen::Vector3f> input, double width, int order)
+      : graph_(graph), width_(width), order_(order),
+        centres_(grid_sample(input, k_centre_cell_widths * width)), fit_of_(input.size(), k_no_fit) {
+    for (std::size_t c = 0; c < centres_.size(); ++c) fit_of_[centres_[c]] = static_cast<std::uint32_t>(c);
   }
 
-  VertexFit fit_vertex(std::uint32_t v, std::span<const Eigen::Vector3f> positions,
-                       std::span<const Eigen::Vector3f> normals, double angle, GrowthWorkspace& workspace,
-                       std::vector<std::uint32_t>& neighborhood, std::vector<Eigen::Vector3d>& local,
-                       std::vector<double>& weights) const {
-    VertexFit fit;
+  // Step 1: a fit around every centre over its angle-limited neighbourhood.
+  void fit_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, double angle) {
+    fits_.assign(centres_.size(), {});
+    parallel_for_chunks(centres_.size(), [&](std::size_t begin, std::size_t end) {
+      Scratch& scratch = scratch_.local();
+      for (std::size_t c = begin; c < end; ++c)
+        fits_[c] = fit_vertex(centres_[c], positions, normals, angle, width_, scratch);
+    }, 64);
+    // A residual well above the scan's typical one is the model's error, not noise: the
+    // neighbourhood reaches across an edge the angle test let through, or across a change of
+    // curvature too abrupt for the polynomial, and its slope is off by degrees. A smaller
+    // neighbourhood there (the seeds' erosion) trades a little noise for the bias.
+    const double typical = typical_sigma();
+    parallel_for_chunks(centres_.size(), [&](std::size_t begin, std::size_t end) {
+      Scratch& scratch = scratch_.local();
+      for (std::size_t c = begin; c < end; ++c) {
+        if (!fits_[c].valid || !(fits_[c].sigma > k_biased_fit_sigmas * typical)) continue;
+        const CentreFit narrow =
+            fit_vertex(centres_[c], positions, normals, angle, k_narrow_width * width_, scratch);
+        if (narrow.valid) fits_[c] = narrow;
+      }
+    }, 64);
+  }
+
+  struct Scratch {
+    GrowthWorkspace workspace;
+    std::vector<std::uint32_t> neighborhood;
+    std::vector<Eigen::Vector3d> local;
+    std::vector<double> weights;
+  };
+
+  CentreFit fit_vertex(std::uint32_t v, std::span<const Eigen::Vector3f> positions,
+                       std::span<const Eigen::Vector3f> normals, double angle, double width, Scratch& scratch) const {
+    CentreFit fit;
     if (normals[v].isZero()) return fit;
-    grow_neighborhood(graph_, positions, normals, v, {.max_distance = width_, .max_angle = angle}, workspace,
-                      neighborhood);
-    const LocalFrame frame = frame_at(v, positions, normals);
-    local.clear();
-    weights.clear();
-    const double width2 = width_ * width_;
-    for (std::uint32_t k : neighborhood) {
-      const Eigen::Vector3d p = positions[k].cast<double>();
-      local.push_back(frame.to_local(p));
-      weights.push_back(neighbor_weight((p - frame.origin).squaredNorm(), width2));
+    grow_neighborhood(graph_, positions, normals, v, {.max_distance = width, .max_angle = angle}, scratch.workspace,
+                      scratch.neighborhood);
+    const LocalFrame frame = LocalFrame::from_normal(positions[v].cast<double>(), normals[v].cast<double>());
+    fit.axes = frame.axes.cast<float>();
+    scratch.local.clear();
+    scratch.weights.clear();
+    const double width2 = width * width;
+    const Eigen::Matrix3d axes = fit.axes.cast<double>();
+    for (std::uint32_t k : scratch.neighborhood) {
+      const Eigen::Vector3d d = positions[k].cast<double>() - frame.origin;
+      scratch.local.push_back(axes.transpose() * d);
+      scratch.weights.push_back(neighbor_weight(d.squaredNorm(), width2));
     }
     HeightFitStats stats;
-    const int used = fit_height_field_adaptive(local, weights, order_, width_, fit.field, &stats);
-    const double n = static_cast<double>(local.size());
+    const int used = fit_height_field_adaptive(scratch.local, scratch.weights, order_, width, fit.field, &stats);
+    const double n = static_cast<double>(scratch.local.size());
     const double terms = used < 1 ? 0.0 : height_coefficient_count(used);
     // A fit through as many points as coefficients interpolates them: its residual says nothing
     // about the noise, and it would win every choice with a cost of zero.
@@ -104,20 +140,30 @@ class Smoother {
     return fit;
   }
 
+  // Median residual of this iteration's fits (0 when none).
+  double typical_sigma() const {
+    std::vector<double> sigmas;
+    for (const CentreFit& f : fits_)
+      if (f.valid) sigmas.push_back(f.sigma);
+    return median(std::move(sigmas));
+  }
+
   // Step 2: every vertex moves onto a blend of the best fits around it. The noise scale of the
   // choice is local (the smallest residual among its candidates), so clean and noisy parts of one
   // scan each get their own; the move limit also allows the scan's typical (median) residual, so
-  // that a vertex whose candidates happen to fit unusually well is not held back.
-  void project_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
-                   double typical_sigma, const std::vector<VertexFit>& fits, std::vector<Eigen::Vector3f>& new_positions,
+  // that a vertex whose candidates happen to fit unusually well is not held back. A vertex with no
+  // centre's fit within reach (sparse or ragged parts) fits its own.
+  void project_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, double angle,
+                   double typical_sigma, std::vector<Eigen::Vector3f>& new_positions,
                    std::vector<Eigen::Vector3f>& new_normals, std::vector<std::uint8_t>& moved) const {
     new_positions.assign(positions.begin(), positions.end());
     new_normals.assign(normals.begin(), normals.end());
     moved.assign(positions.size(), 0);
     // Below this a fit is exact for our purposes (float positions): relative to the width.
     const double sigma_floor = 1e-6 * width_;
+    const double reach = 0.5 * width_;  // of the centres whose fits a vertex may take
     parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
-      GrowthWorkspace& workspace = workspaces_.local();
+      Scratch& scratch = scratch_.local();
       std::vector<std::uint32_t> candidates;
       struct Choice {
         Eigen::Vector3d position;
@@ -125,26 +171,38 @@ class Smoother {
         double gap;
         double sigma;
         double cost;
+        Eigen::Vector3d origin;
       };
       std::vector<Choice> choices;
+      auto add_choice = [&](std::uint32_t u, const CentreFit& fit, const Eigen::Vector3d& p) {
+        const Eigen::Matrix3d axes = fit.axes.cast<double>();
+        const Eigen::Vector3d origin = positions[u].cast<double>();
+        const Eigen::Vector3d q = axes.transpose() * (p - origin);
+        const double h = fit.field.value(q.x(), q.y());
+        choices.push_back({origin + axes * Eigen::Vector3d(q.x(), q.y(), h), axes * fit.field.normal(q.x(), q.y()),
+                           std::abs(q.z() - h), double(fit.sigma), 0.0, origin});
+      };
       for (std::size_t i = begin; i < end; ++i) {
         const auto v = static_cast<std::uint32_t>(i);
         if (normals[v].isZero()) continue;
-        grow_neighborhood(graph_, positions, {}, v, {.max_distance = 0.5 * width_}, workspace, candidates);
+        const Eigen::Vector3d p = positions[v].cast<double>();
+        grow_neighborhood(graph_, positions, {}, v, {.max_distance = reach}, scratch.workspace, candidates);
         choices.clear();
-        double sigma = std::numeric_limits<double>::infinity();
-        for (std::uint32_t u : candidates) {
-          if (!fits[u].valid) continue;
-          const LocalFrame frame = frame_at(u, positions, normals);
-          const Eigen::Vector3d q = frame.to_local(positions[v].cast<double>());
-          const HeightField& field = fits[u].field;
-          const double h = field.value(q.x(), q.y());
-          choices.push_back({frame.to_world({q.x(), q.y(), h}), frame.axes * field.normal(q.x(), q.y()),
-                             std::abs(q.z() - h), double(fits[u].sigma), 0.0});
-          sigma = std::min(sigma, double(fits[u].sigma));
+        for (std::uint32_t u : candidates)
+          if (fit_of_[u] != k_no_fit && fits_[fit_of_[u]].valid) add_choice(u, fits_[fit_of_[u]], p);
+        auto local_sigma = [&] {
+          double sigma = std::numeric_limits<double>::infinity();
+          for (const Choice& c : choices) sigma = std::min(sigma, c.sigma);
+          return std::max(sigma, sigma_floor);
+        };
+        // Near an edge every centre around may straddle it; the vertex's own angle-limited fit
+        // then is the one that describes it.
+        if (fit_of_[v] == k_no_fit && (choices.empty() || local_sigma() > k_own_fit_sigmas * typical_sigma)) {
+          const CentreFit own = fit_vertex(v, positions, normals, angle, width_, scratch);
+          if (own.valid) add_choice(v, own, p);
         }
         if (choices.empty()) continue;
-        sigma = std::max(sigma, sigma_floor);
+        const double sigma = local_sigma();
         double best = std::numeric_limits<double>::infinity();
         for (Choice& c : choices) {
           const double excess = std::max(0.0, c.gap - k_gap_sigmas * sigma);
@@ -159,7 +217,8 @@ class Smoother {
         for (const Choice& c : choices) {
           const double w = std::exp(-(c.cost - best) / (sigma * sigma));
           position += w * c.position;
-          normal += w * c.normal;
+          // A fit's slope is best known at its centre: the normal leans on the nearer ones.
+          normal += w * neighbor_weight((c.origin - p).squaredNorm(), reach * reach) * c.normal;
           total += w;
         }
         position /= total;
@@ -167,7 +226,7 @@ class Smoother {
         // straddles an edge): it stays rather than jump onto a surface it does not lie on. Written
         // so that a NaN stays too.
         const double move_limit = k_move_sigmas * std::max(sigma, typical_sigma);
-        if (!((position - positions[v].cast<double>()).norm() <= move_limit)) continue;
+        if (!((position - p).norm() <= move_limit)) continue;
         new_positions[v] = position.cast<float>();
         new_normals[v] = normal.normalized().cast<float>();
         moved[v] = 1;
@@ -175,34 +234,21 @@ class Smoother {
     });
   }
 
-  GrowthWorkspace& workspace() const { return workspaces_.local(); }
+  Scratch& scratch() const { return scratch_.local(); }
+  double width() const { return width_; }
 
  private:
-  // The stored frame of v when fit_all has computed them, else one made on the spot.
-  LocalFrame frame_at(std::uint32_t v, std::span<const Eigen::Vector3f> positions,
-                      std::span<const Eigen::Vector3f> normals) const {
-    LocalFrame frame;
-    frame.origin = positions[v].cast<double>();
-    frame.axes = v < axes_.size() ? axes_[v].cast<double>()
-                                  : LocalFrame::from_normal(frame.origin, normals[v].cast<double>()).axes;
-    return frame;
-  }
-
   const NeighborGraph& graph_;
   double width_;
   int order_;
-  std::vector<Eigen::Matrix3f> axes_;
-  // Scratch of the breadth-first growth, one per thread: it holds a stamp per vertex, so it must
-  // not be made per chunk of work.
-  mutable tbb::enumerable_thread_specific<GrowthWorkspace> workspaces_;
+  std::vector<std::uint32_t> centres_;
+  std::vector<std::uint32_t> fit_of_;  // per vertex: its index in centres_, or k_no_fit
+  std::vector<CentreFit> fits_;        // per centre, this iteration
+  // Scratch per thread: the growth workspace holds a stamp per vertex, so it must not be made per
+  // chunk of work.
+  mutable tbb::enumerable_thread_specific<Scratch> scratch_;
 };
 
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), middle, values.end());
-  return *middle;
-}
 
 // The angle limit from the data: fits on a fixed sample of vertices with a loose limit, then the
 // median angle between the input normals and the fitted ones.
@@ -213,14 +259,10 @@ double default_angle(Smoother& smoother, std::span<const Eigen::Vector3f> positi
   const std::size_t stride = positions.size() / samples;
   std::vector<double> angles(samples, -1.0);
   parallel_for_chunks(samples, [&](std::size_t begin, std::size_t end) {
-    GrowthWorkspace& workspace = smoother.workspace();
-    std::vector<std::uint32_t> neighborhood;
-    std::vector<Eigen::Vector3d> local;
-    std::vector<double> weights;
+    Smoother::Scratch& scratch = smoother.scratch();
     for (std::size_t s = begin; s < end; ++s) {
       const auto v = static_cast<std::uint32_t>(s * stride);
-      const VertexFit fit =
-          smoother.fit_vertex(v, positions, normals, k_max_default_angle, workspace, neighborhood, local, weights);
+      const CentreFit fit = smoother.fit_vertex(v, positions, normals, k_max_default_angle, smoother.width(), scratch);
       if (fit.valid) angles[s] = std::acos(std::clamp(fit.field.normal(0.0, 0.0).z(), -1.0, 1.0));
     }
   });
@@ -266,20 +308,17 @@ SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const Smooth
   result.width = params.width > 0.0 ? params.width : k_default_width_spacings * mean_spacing(shape);
   if (n == 0 || !(result.width > 0.0)) return result;
 
-  Smoother smoother(graph, result.width, params.order);
+  Smoother smoother(graph, shape.positions, result.width, params.order);
   result.angle = params.angle > 0.0 ? params.angle : default_angle(smoother, result.positions, result.normals);
 
-  std::vector<VertexFit> fits;
   std::vector<Eigen::Vector3f> next_positions, next_normals;
   std::vector<std::uint8_t> moved;
-  std::vector<double> sigmas;
   for (int iteration = 0; iteration < params.iterations; ++iteration) {
-    smoother.fit_all(result.positions, result.normals, result.angle, fits);
-    sigmas.clear();
-    for (const VertexFit& f : fits)
-      if (f.valid) sigmas.push_back(f.sigma);
-    if (iteration == 0) result.noise = median(sigmas);
-    smoother.project_all(result.positions, result.normals, median(sigmas), fits, next_positions, next_normals, moved);
+    smoother.fit_all(result.positions, result.normals, result.angle);
+    const double typical_sigma = smoother.typical_sigma();
+    if (iteration == 0) result.noise = typical_sigma;
+    smoother.project_all(result.positions, result.normals, result.angle, typical_sigma, next_positions, next_normals,
+                         moved);
     result.positions.swap(next_positions);
     result.normals.swap(next_normals);
     result.unfitted = static_cast<std::size_t>(std::count(moved.begin(), moved.end(), 0));

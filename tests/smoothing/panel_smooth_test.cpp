@@ -120,9 +120,8 @@ void expect_issue_figures(const Figures& f, double normal_gain) {
 }
 
 TEST(SmoothPanel, MeshWithDefaults) { expect_issue_figures(smooth_panel(true), 4.0); }
-// Against PCA normals of 16 neighbours (what a cloud's normals are before smoothing) the gain is
-// about 3.3, short of the issue's 4: see issue 3.
-TEST(SmoothPanel, CloudWithDefaults) { expect_issue_figures(smooth_panel(false), 3.0); }
+// Against PCA normals of 16 neighbours: what a cloud's normals are before smoothing.
+TEST(SmoothPanel, CloudWithDefaults) { expect_issue_figures(smooth_panel(false), 4.0); }
 
 }  // namespace
 }  // namespace scanfit
