@@ -49,11 +49,10 @@ void run_pipeline(const PipelineOptions& options) {
   run.note("pipeline: reading " + input.string());
   ReadResult read = read_shape(input);
   Shape& shape = read.shape;
-  const double spacing = mean_spacing(shape);
-  run.describe_input(shape, spacing);
-
   run.note("pipeline: neighbourhoods and normals");
   const NeighborGraph graph = neighbor_graph(shape);
+  const double spacing = mean_spacing(shape, &graph);
+  run.describe_input(shape, spacing);
   if (!shape.has_normals())
     shape.normals = shape.is_mesh() ? angle_weighted_normals(shape.positions, shape.triangles)
                                     : graph_pca_normals(shape.positions, graph);
@@ -63,7 +62,7 @@ void run_pipeline(const PipelineOptions& options) {
   written.push_back(scan_out.string() + "  input with normals");
 
   run.note("pipeline: smoothing");
-  const SmoothResult smoothed = smooth_shape(run, shape, {}, spacing);
+  const SmoothResult smoothed = smooth_shape(run, shape, graph, {}, spacing);
   const std::filesystem::path smooth_out = out_dir / "smoothed.ply";
   write_shape(shape, smooth_out);
   written.push_back(fmt::format("{}  smoothed (max displacement {:.3g}, rms {:.3g}; analysis and segmentation come next)",

@@ -28,9 +28,9 @@ struct SmoothOptions {
 
 }  // namespace
 
-SmoothResult smooth_shape(Run& run, Shape& shape, const SmoothParams& params, double spacing) {
+SmoothResult smooth_shape(Run& run, Shape& shape, const NeighborGraph& graph, const SmoothParams& params,
+                          double spacing) {
   run.note(fmt::format("smooth: {} vertices, order {}, {} iteration(s)", shape.size(), params.order, params.iterations));
-  const NeighborGraph graph = neighbor_graph(shape);
   Progress progress(run, "smooth");
   SmoothParams with_progress = params;
   with_progress.progress = [&](double f) { progress.update(f); };
@@ -87,7 +87,8 @@ void add_smooth_command(CLI::App& root) {
     Run run("smooth", options->common);
     ReadResult read = read_shape(options->input);
     Shape& shape = read.shape;
-    const double spacing = mean_spacing(shape);
+    const NeighborGraph graph = neighbor_graph(shape);
+    const double spacing = mean_spacing(shape, &graph);
     run.describe_input(shape, spacing);
     SmoothParams params;
     params.width = options->width.resolve(spacing);  // 0 = the library's default
@@ -95,7 +96,7 @@ void add_smooth_command(CLI::App& root) {
     params.angle = options->angle_degrees * M_PI / 180.0;
     params.iterations = options->iterations;
     params.tolerance = options->tolerance.resolve(spacing);
-    const SmoothResult result = smooth_shape(run, shape, params, spacing);
+    const SmoothResult result = smooth_shape(run, shape, graph, params, spacing);
     write_shape(shape, options->output, {.ascii = options->ascii});
     run.note(fmt::format("smooth: wrote {}; max displacement {:.4g}, rms {:.4g}, noise estimate {:.4g}",
                          options->output, result.max_displacement, result.rms_displacement, result.noise));

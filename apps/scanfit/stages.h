@@ -3,12 +3,15 @@
 // place and records its report keys.
 
 #include "common.h"
+#include "scanfit/neighbors/graph.h"
 #include "scanfit/smoothing/smooth.h"
 
 namespace scanfit::cli {
 
 //! Smooths `shape` in place (positions, normals, `displacement`); report keys of `smooth`.
-SmoothResult smooth_shape(Run& run, Shape& shape, const SmoothParams& params, double spacing);
+//! `graph` is the shape's neighbor_graph(): its topology, which smoothing keeps.
+SmoothResult smooth_shape(Run& run, Shape& shape, const NeighborGraph& graph, const SmoothParams& params,
+                          double spacing);
 
 void add_smooth_command(CLI::App& root);
 

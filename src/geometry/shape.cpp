@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "scanfit/core/parallel.h"
 
+#include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
 
 namespace scanfit {
@@ -40,7 +42,27 @@ BoundingBox bounding_box(std::span<const Eigen::Vector3f> positions) {
   return box;
 }
 
-double mean_spacing(const Shape& shape) {
+namespace {
+
+// Distance from point i to the k-th nearest distinct position among `candidates`; 0 when fewer.
+double kth_distinct_distance(std::span<const Eigen::Vector3f> positions, std::uint32_t i,
+                             std::span<const std::uint32_t> candidates, std::size_t k) {
+  std::vector<std::pair<float, std::uint32_t>> by_distance;
+  by_distance.reserve(candidates.size());
+  for (std::uint32_t j : candidates) by_distance.emplace_back((positions[j] - positions[i]).squaredNorm(), j);
+  std::sort(by_distance.begin(), by_distance.end());
+  std::vector<Eigen::Vector3f> seen;
+  for (const auto& [d2, j] : by_distance) {
+    if (d2 == 0.0f || std::find(seen.begin(), seen.end(), positions[j]) != seen.end()) continue;
+    seen.push_back(positions[j]);
+    if (seen.size() == k) return std::sqrt(static_cast<double>(d2));
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+double mean_spacing(const Shape& shape, const NeighborGraph* graph) {
   if (shape.size() < 2) return 0.0;
   if (shape.is_mesh()) {
     double sum = 0.0;
@@ -63,31 +85,38 @@ double mean_spacing(const Shape& shape) {
   // over the points keeps it deterministic; duplicates are skipped so doubled scans do not halve it.
   constexpr std::size_t k_neighbors = 8;
   const double area_factor = std::sqrt(M_PI / double(k_neighbors - 1));
-  const KdTree tree(shape.positions);
   const std::size_t samples = std::min<std::size_t>(shape.size(), 10000);
   const std::size_t stride = shape.size() / samples;
-  std::vector<double> spacing(samples, 0.0);
-  parallel_for(samples, [&](std::size_t s) {
-    spacing[s] = area_factor * tree.kth_distinct_distance(shape.positions[s * stride], k_neighbors);
-  });
-  double sum = 0.0;
-  std::size_t count = 0;
-  for (double d : spacing) {
-    if (d > 0.0) {
-      sum += d;
-      ++count;
-    }
+  std::vector<double> spacing(samples, -1.0);
+  if (graph && graph->size() == shape.size()) {
+    // A k-NN graph (k >= 8) holds every point nearer than the 8th distinct one, so the answer is
+    // the tree's; where duplicates crowd a row, the tree decides.
+    parallel_for(samples, [&](std::size_t s) {
+      const std::uint32_t i = static_cast<std::uint32_t>(s * stride);
+      const double d = kth_distinct_distance(shape.positions, i, graph->neighbors(i), k_neighbors);
+      if (d > 0.0) spacing[s] = area_factor * d;
+    });
   }
-  if (count > 0) return sum / static_cast<double>(count);
+  std::unique_ptr<KdTree> tree;
+  auto from_tree = [&](std::size_t k, double factor) {
+    if (!tree) tree = std::make_unique<KdTree>(shape.positions);
+    parallel_for(samples, [&](std::size_t s) {
+      if (spacing[s] < 0.0) spacing[s] = factor * tree->kth_distinct_distance(shape.positions[s * stride], k);
+    });
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (double d : spacing) {
+      if (d > 0.0) {
+        sum += d;
+        ++count;
+      }
+    }
+    return count > 0 ? sum / static_cast<double>(count) : 0.0;
+  };
+  if (const double mean = from_tree(k_neighbors, area_factor); mean > 0.0) return mean;
   // Fewer than 8 distinct neighbours anywhere: a tiny cloud; fall back to the nearest distinct one.
-  for (std::size_t s = 0; s < samples; ++s) {
-    const double d = tree.kth_distinct_distance(shape.positions[s * stride], 1);
-    if (d > 0.0) {
-      sum += d;
-      ++count;
-    }
-  }
-  return count > 0 ? sum / static_cast<double>(count) : 0.0;
+  std::fill(spacing.begin(), spacing.end(), -1.0);
+  return from_tree(1, 1.0);
 }
 
 }  // namespace scanfit

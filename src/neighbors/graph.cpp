@@ -1,6 +1,7 @@
 #include "scanfit/neighbors/graph.h"
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -12,26 +13,39 @@
 namespace scanfit {
 namespace {
 
-// Builds CSR rows from directed pairs without materialising a pair list: `emit(add)` calls
-// add(source, target) for every pair and is run twice, once to count and once to fill. Rows are
-// then sorted and deduplicated, so repeated pairs are harmless.
+// Builds CSR rows from directed pairs without materialising a pair list: `emit(item, add)` calls
+// add(source, target) for the pairs of one item, for items 0..item_count-1 in parallel, twice: once
+// to count and once to fill. Rows are then sorted and deduplicated, so neither the order in which
+// threads fill them nor repeated pairs show in the result.
 template <class Emit>
-NeighborGraph build_csr(std::size_t vertex_count, Emit&& emit) {
+NeighborGraph build_csr(std::size_t vertex_count, std::size_t item_count, Emit&& emit) {
   std::vector<std::uint32_t> offsets(vertex_count + 1, 0);
-  emit([&](std::uint32_t source, std::uint32_t) { ++offsets[source + 1]; });
-  // Offsets are 32-bit: refuse a graph whose pairs (before deduplication) they cannot count,
-  // rather than wrap and write past the targets.
-  std::uint64_t total = 0;
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    total += offsets[v + 1];
-    if (total > std::numeric_limits<std::uint32_t>::max())
-      throw std::length_error("neighbourhood graph too large: more than 2^32 vertex pairs");
-    offsets[v + 1] = static_cast<std::uint32_t>(total);
+  // Counts are 64-bit while counting: a graph whose pairs 32-bit offsets cannot hold is refused,
+  // rather than wrapped into writes past the targets.
+  {
+    std::vector<std::uint64_t> counts(vertex_count + 1, 0);
+    parallel_for(item_count, [&](std::size_t item) {
+      emit(item, [&](std::uint32_t source, std::uint32_t) {
+        std::atomic_ref<std::uint64_t>(counts[source + 1]).fetch_add(1, std::memory_order_relaxed);
+      });
+    });
+    std::uint64_t total = 0;
+    for (std::size_t v = 0; v < vertex_count; ++v) {
+      total += counts[v + 1];
+      if (total > std::numeric_limits<std::uint32_t>::max())
+        throw std::length_error("neighbourhood graph too large: more than 2^32 vertex pairs");
+      offsets[v + 1] = static_cast<std::uint32_t>(total);
+    }
   }
   std::vector<std::uint32_t> targets(offsets.back());
-  std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
-  emit([&](std::uint32_t source, std::uint32_t target) { targets[cursor[source]++] = target; });
-  cursor = {};
+  {
+    std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+    parallel_for(item_count, [&](std::size_t item) {
+      emit(item, [&](std::uint32_t source, std::uint32_t target) {
+        targets[std::atomic_ref<std::uint32_t>(cursor[source]).fetch_add(1, std::memory_order_relaxed)] = target;
+      });
+    });
+  }
 
   std::vector<std::uint32_t> row_size(vertex_count);
   parallel_for(vertex_count, [&](std::size_t v) {
@@ -67,15 +81,14 @@ NeighborGraph mesh_graph(std::span<const Triangle> triangles, std::size_t vertex
                             std::to_string(vertex_count));
     }
   }
-  return build_csr(vertex_count, [&](auto&& add) {
-    for (const Triangle& t : triangles) {
-      for (int c = 0; c < 3; ++c) {
-        const std::uint32_t a = t[c];
-        const std::uint32_t b = t[(c + 1) % 3];
-        if (a == b) continue;
-        add(a, b);
-        add(b, a);
-      }
+  return build_csr(vertex_count, triangles.size(), [&](std::size_t f, auto&& add) {
+    const Triangle& t = triangles[f];
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t a = t[c];
+      const std::uint32_t b = t[(c + 1) % 3];
+      if (a == b) continue;
+      add(a, b);
+      add(b, a);
     }
   });
 }
@@ -88,12 +101,10 @@ NeighborGraph knn_graph(const KdTree& tree, std::size_t k) {
 NeighborGraph symmetric_knn_graph(std::span<const std::uint32_t> rows, std::size_t width, std::size_t k) {
   const std::size_t n = width == 0 ? 0 : rows.size() / width;
   k = std::min(k, width);
-  return build_csr(n, [&](auto&& add) {
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < k; ++j) {
-        add(static_cast<std::uint32_t>(i), rows[i * width + j]);
-        add(rows[i * width + j], static_cast<std::uint32_t>(i));
-      }
+  return build_csr(n, n, [&](std::size_t i, auto&& add) {
+    for (std::size_t j = 0; j < k; ++j) {
+      add(static_cast<std::uint32_t>(i), rows[i * width + j]);
+      add(rows[i * width + j], static_cast<std::uint32_t>(i));
     }
   });
 }
@@ -113,15 +124,18 @@ NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k) {
 
   std::vector<std::vector<Neighbor>> nearest(isolated.size());
   for (std::size_t i = 0; i < isolated.size(); ++i) tree.knn(shape.positions[isolated[i]], cloud_k + 1, nearest[i]);
-  return build_csr(shape.size(), [&](auto&& add) {
-    for (std::uint32_t v = 0; v < graph.size(); ++v)
+  // Items: every vertex with its mesh neighbours, then every isolated vertex with its nearest.
+  return build_csr(shape.size(), graph.size() + isolated.size(), [&](std::size_t item, auto&& add) {
+    if (item < graph.size()) {
+      const auto v = static_cast<std::uint32_t>(item);
       for (std::uint32_t w : graph.neighbors(v)) add(v, w);
-    for (std::size_t i = 0; i < isolated.size(); ++i) {
-      for (const Neighbor& n : nearest[i]) {
-        if (n.index == isolated[i]) continue;
-        add(isolated[i], n.index);
-        add(n.index, isolated[i]);
-      }
+      return;
+    }
+    const std::size_t i = item - graph.size();
+    for (const Neighbor& n : nearest[i]) {
+      if (n.index == isolated[i]) continue;
+      add(isolated[i], n.index);
+      add(n.index, isolated[i]);
     }
   });
 }

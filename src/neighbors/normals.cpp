@@ -55,7 +55,10 @@ Eigen::Vector3f pca_normal(std::span<const Eigen::Vector3f> positions, std::uint
     covariance += d * d.transpose();
   }
   if (!(covariance.trace() > 0.0)) return Eigen::Vector3f::Zero();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  // The closed form is several times faster than the iterative solver, and accurate in double for
+  // the smallest eigenvector when it is well separated, as on a surface; scale first, as it asks.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(covariance / covariance.trace());
   return solver.eigenvectors().col(0).normalized().cast<float>();
 }
 

@@ -305,7 +305,7 @@ SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const Smooth
   result.positions = shape.positions;
   result.normals = geometry_normals(shape, graph);
   result.displacement.assign(n, 0.0f);
-  result.width = params.width > 0.0 ? params.width : k_default_width_spacings * mean_spacing(shape);
+  result.width = params.width > 0.0 ? params.width : k_default_width_spacings * mean_spacing(shape, &graph);
   if (n == 0 || !(result.width > 0.0)) return result;
 
   Smoother smoother(graph, shape.positions, result.width, params.order);

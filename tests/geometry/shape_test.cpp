@@ -1,8 +1,11 @@
 #include "scanfit/geometry/shape.h"
 
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
+
+#include "scanfit/neighbors/graph.h"
 
 namespace scanfit {
 namespace {
@@ -42,6 +45,26 @@ TEST(Shape, MeanSpacingOfCloudAndMesh) {
   doubled.positions.insert(doubled.positions.end(), copy.begin(), copy.end());  // every point twice
   EXPECT_NEAR(mean_spacing(doubled), mean_spacing(grid(10, 1.0f, false)), 1e-9);
   EXPECT_EQ(mean_spacing(Shape{}), 0.0);
+}
+
+TEST(Shape, MeanSpacingFromTheGraphEqualsTheTrees) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-10.0f, 10.0f);
+  Shape random;
+  for (int i = 0; i < 30000; ++i) random.positions.emplace_back(u(rng), u(rng), 0.01f * u(rng));
+  Shape crowded = grid(40, 1.0f, false);  // points repeated 12 times: rows of duplicates only
+  const auto copy = crowded.positions;
+  for (int r = 0; r < 11; ++r) crowded.positions.insert(crowded.positions.end(), copy.begin(), copy.end());
+  Shape tiny;  // fewer than 8 distinct neighbours anywhere
+  for (int i = 0; i < 5; ++i) tiny.positions.emplace_back(float(i), 0.0f, 0.0f);
+  for (const Shape* shape : {&random, &crowded, &tiny}) {
+    const NeighborGraph graph = neighbor_graph(*shape);
+    // Equal up to the rounding of float distances, which the tree sums in another order.
+    EXPECT_NEAR(mean_spacing(*shape, &graph), mean_spacing(*shape), 1e-6 * mean_spacing(*shape)) << shape->size();
+  }
+  const Shape mesh = grid(20, 0.5f, true);
+  const NeighborGraph graph = neighbor_graph(mesh);
+  EXPECT_EQ(mean_spacing(mesh, &graph), mean_spacing(mesh));
 }
 
 TEST(Shape, KeepVerticesRenumbersTriangles) {

@@ -85,6 +85,16 @@ TEST(Normals, DegenerateInputsGiveZero) {
   const std::vector<Eigen::Vector3f> same(10, Eigen::Vector3f(1, 1, 1));
   const KdTree tree(same);
   for (const auto& n : pca_normals(same, tree)) EXPECT_TRUE(n.isZero());
+
+  // Collinear points: any perpendicular will do, but it must be a finite unit vector.
+  std::vector<Eigen::Vector3f> line;
+  for (int i = 0; i < 30; ++i) line.emplace_back(100.0f + 0.5f * i, 200.0f + 0.25f * i, -50.0f);
+  const Eigen::Vector3f along = (line[1] - line[0]).normalized();
+  for (const auto& n : pca_normals(line, KdTree(line))) {
+    ASSERT_TRUE(n.allFinite());
+    EXPECT_NEAR(n.norm(), 1.0f, 1e-5f);
+    EXPECT_NEAR(n.dot(along), 0.0f, 1e-4f);
+  }
 }
 
 }  // namespace
