@@ -1,1 +1,3 @@
-target_sources(scanfit PRIVATE src/analysis/curvature.cpp)
+target_sources(scanfit PRIVATE
+  src/analysis/curvature.cpp
+  src/analysis/percentile.cpp)

@@ -4,6 +4,7 @@
 //! "Noise and Curvature Estimation"), for meshes and point clouds alike.
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -12,8 +13,14 @@
 
 namespace scanfit {
 
+class KdTree;
+
 struct CurvatureParams {
-  double radius = 0.0;  //!< ball radius, model units; 0 = 3 x mean spacing
+  //! ball radius, model units; 0 = from the noise: 25 l (sigma / l)^(1/3) at mean spacing l and noise
+  //! sigma (median residual of 3-spacing fits on up to 10,000 vertices), clamped to 3 to 12 spacings:
+  //! 3 on clean data, 9.2 at sigma = 0.05 l, where the median curvature error is then about 5% of
+  //! the curvature of a radius of 100 spacings (curvature noise falls like r^-3).
+  double radius = 0.0;
   int order = 2;        //!< height-field order, 2 to 4 (2: the seeds' quadric)
 };
 
@@ -26,6 +33,7 @@ struct CurvatureResult {
   std::vector<float> noise_g0;               //!< |a00|: distance from the vertex to its fitted surface, model units
   std::vector<float> noise_g1;               //!< angle between the vertex normal and the fitted normal, radians
   std::vector<std::uint8_t> fitted;
+  std::vector<std::uint32_t> ball_size;      //!< points in the vertex's ball, itself included
   double radius = 0.0;                       //!< ball radius used
   double noise_sigma = 0.0;                  //!< noise estimate: median residual RMS of the fits (dof-corrected), model units
   std::size_t unfitted = 0;
@@ -36,7 +44,13 @@ struct CurvatureResult {
 //! normal costs nothing), and evaluates the full Monge formulas at the vertex. Starting normals are
 //! the shape's own if present, else angle-weighted (mesh) or PCA (cloud); results are oriented like
 //! them. Weights (1 - d^2/r^2)^2. Runs in parallel; the result does not depend on the thread count.
-//! \throw std::invalid_argument for an order outside 2..4 or a negative radius.
+//! \throw std::invalid_argument for an order outside 2..4, a negative radius, or (below) a normal count
+//! other than the vertex count.
 CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params = {});
+
+//! \brief The same over a kd-tree of `shape.positions` and starting normals the caller chose (one
+//! per vertex; zero ones mark vertices to skip), so a stage that needs both elsewhere builds them once.
+CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::span<const Eigen::Vector3f> normals,
+                                   const CurvatureParams& params = {});
 
 }  // namespace scanfit
