@@ -25,10 +25,6 @@ struct LaterCommand {
 
 const std::vector<LaterCommand>& later_commands() {
   static const std::vector<LaterCommand> commands = {
-      {"analyze", "Curvature, G0/G1 noise, sharp edges and HK surface-type labels as vertex properties.",
-       "issue 4 (curvature and labels)",
-       {{"IN", "scan or mesh", true}, {"OUT", "output with properties", true}},
-       {{"--radius", "fitting ball radius (model units or 3x)", false}}},
       {"segment", "Region-growing segmentation and surface extraction.", "issues 5 and 6 (segmentation)",
        {{"IN", "scan or mesh", true}, {"OUT", "output with `region`", true}},
        {{"--surfaces", "write surfaces.json here", false},

@@ -66,10 +66,17 @@ void run_pipeline(const PipelineOptions& options) {
   const SmoothResult smoothed = smooth_shape(run, shape, {}, spacing);
   const std::filesystem::path smooth_out = out_dir / "smoothed.ply";
   write_shape(shape, smooth_out);
-  written.push_back(fmt::format("{}  smoothed (max displacement {:.3g}, rms {:.3g}; analysis and segmentation come next)",
-                                smooth_out.string(), smoothed.max_displacement, smoothed.rms_displacement));
+  written.push_back(fmt::format("{}  smoothed (max displacement {:.3g}, rms {:.3g})", smooth_out.string(),
+                                smoothed.max_displacement, smoothed.rms_displacement));
 
-  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "write"};
+  run.note("pipeline: analysis");
+  const AnalyzeResult analyzed = analyze_shape(run, shape, graph, {}, spacing);
+  const std::filesystem::path analyze_out = out_dir / "analyzed.ply";
+  write_shape(shape, analyze_out);
+  written.push_back(fmt::format("{}  curvature, noise, {} sharp vertices, HK labels (segmentation comes next)",
+                                analyze_out.string(), analyzed.sharp.count));
+
+  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "analyze", "write"};
   run.report()["neighbor_edges"] = graph.edge_count() / 2;
   run.report()["outputs"] = written;
   const std::filesystem::path report = out_dir / "report.json";
@@ -90,8 +97,9 @@ void add_pipeline_command(CLI::App& root) {
       "pipeline",
       "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
       "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
-      "Stages so far: read, neighbourhoods, normals, smooth (defaults of `scanfit smooth`), write.\n"
-      "Analysis, segmentation, stitching, reconstruction and pictures join as they land.\n"
+      "Stages so far: read, neighbourhoods, normals, smooth, analyze (defaults of `scanfit smooth` and\n"
+      "`scanfit analyze`; analyzed.ply), write. Segmentation, stitching, reconstruction and pictures\n"
+      "join as they land.\n"
       "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()

@@ -3,6 +3,7 @@
 // place and records its report keys.
 
 #include "common.h"
+#include "scanfit/analysis/analyze.h"
 #include "scanfit/smoothing/smooth.h"
 
 namespace scanfit::cli {
@@ -11,5 +12,11 @@ namespace scanfit::cli {
 SmoothResult smooth_shape(Run& run, Shape& shape, const SmoothParams& params, double spacing);
 
 void add_smooth_command(CLI::App& root);
+
+//! Analyses `shape` in place (analysis properties, fitted normals); report keys of `analyze`.
+AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
+                            double spacing);
+
+void add_analyze_command(CLI::App& root);
 
 }  // namespace scanfit::cli

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -95,7 +96,7 @@ TEST_F(Cli, UsageErrorsExitTwo) {
 }
 
 TEST_F(Cli, LaterCommandsSaySoAndExitTwo) {
-  const Outcome o = run("analyze in.ply out.ply --radius 3x");
+  const Outcome o = run("segment in.ply out.ply --tolerance 3x");
   EXPECT_EQ(o.status, 2);
   EXPECT_NE(o.err.find("not implemented yet"), std::string::npos) << o.err;
 }
@@ -145,9 +146,11 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   ASSERT_EQ(o.status, 0) << o.err;
   EXPECT_NE(o.out.find("wrote"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "scan.ply"));
+  EXPECT_TRUE(fs::exists(out / "analyzed.ply"));
   const auto r = nlohmann::json::parse(slurp(out / "report.json"));
   EXPECT_EQ(r["command"], "pipeline");
   EXPECT_GT(r["input"]["points"].get<int>(), 10000);
+  EXPECT_TRUE(r.contains("sharp_vertices") && r.contains("noise_g0_threshold") && r.contains("noise_g1_threshold"));
 }
 
 TEST_F(Cli, BadInputsAreOneLineErrors) {
@@ -188,6 +191,37 @@ TEST_F(Cli, SmoothHonoursTheToleranceAndReportsIt) {
   EXPECT_EQ(run("smooth " + scan.string() + " " + smoothed.string() + " --width 4x -q").status, 0);
   EXPECT_EQ(run("smooth " + scan.string() + " " + smoothed.string() + " --width 4y -q").status, 2);
   EXPECT_EQ(run("smooth " + scan.string() + " " + smoothed.string() + " --order 7 -q").status, 2);
+}
+
+TEST_F(Cli, AnalyzeWritesThePropertiesAndReport) {
+  const fs::path scan = dir_ / "primitives.ply";
+  const fs::path analyzed = dir_ / "analyzed.ply";
+  const fs::path report = dir_ / "analyze.json";
+  ASSERT_EQ(run("generate primitives " + scan.string() + " --n 20000 -q").status, 0);
+  const Outcome o = run("analyze " + scan.string() + " " + analyzed.string() + " --radius 4x --percentile 80 --report " +
+                        report.string() + " -q");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto r = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(r["command"], "analyze");
+  for (const char* key : {"sharp_vertices", "noise_g0_threshold", "noise_g1_threshold", "spacing", "radius", "hk_labels"})
+    EXPECT_TRUE(r.contains(key)) << key;
+  EXPECT_NEAR(r["radius"].get<double>(), 4 * r["spacing"].get<double>(), 1e-9);
+  EXPECT_GT(r["sharp_vertices"].get<int>(), 0);  // a machined block has edges
+  EXPECT_GT(r["noise_g0_threshold"].get<double>(), 0.0);
+  const auto info = nlohmann::json::parse(run("info " + analyzed.string()).out);
+  std::map<std::string, std::string> types;
+  for (const auto& p : info["properties"]) types[p["name"]] = p["type"];
+  for (const char* name : {"k1", "k2", "mean_curvature", "gaussian_curvature", "noise_g0", "noise_g1"})
+    EXPECT_EQ(types[name], "float") << name;
+  EXPECT_EQ(types["sharp"], "uchar");
+  EXPECT_EQ(types["hk_label"], "int");
+  EXPECT_EQ(types["red"], "uchar");
+  EXPECT_EQ(types["label"], "int");  // carried through
+  // Bad input is a one-line error, bad options a usage error.
+  const Outcome bad = run("analyze " + file("bad.xyz", "0 0 0\n1 nan 2\n").string() + " " + analyzed.string() + " -q");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_EQ(run("analyze " + scan.string() + " " + analyzed.string() + " --percentile 120 -q").status, 2);
 }
 
 TEST_F(Cli, FailedWritesLeaveNothingBehind) {

@@ -1,0 +1,106 @@
+// scanfit analyze IN OUT: curvature, G0/G1 noise and thresholds, sharp edges, HK labels.
+
+#include <fmt/core.h>
+
+#include "common.h"
+#include "stages.h"
+#include "scanfit/io/read.h"
+#include "scanfit/io/write.h"
+#include "scanfit/neighbors/graph.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct AnalyzeOptions {
+  std::string input;
+  std::string output;
+  Length radius;
+  AnalyzeParams params;
+  bool ascii = false;
+  CommonOptions common;
+};
+
+constexpr const char* k_type_names[8] = {"flat", "peak", "ridge", "saddle_ridge", "minimal", "pit", "valley", "saddle_valley"};
+
+}  // namespace
+
+AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
+                            double spacing) {
+  run.note(fmt::format("analyze: {} vertices", shape.size()));
+  Progress progress(run, "analyze");
+  AnalyzeParams with_progress = params;
+  with_progress.progress = [&](double f) { progress.update(f); };
+  AnalyzeResult result = analyze(shape, graph, with_progress);
+  store_analysis(result, shape);
+  nlohmann::json& report = run.report();
+  report["sharp_vertices"] = result.sharp.count;
+  report["noise_g0_threshold"] = result.noise_g0_threshold;
+  report["noise_g1_threshold"] = result.noise_g1_threshold;
+  report["percentile"] = params.percentile;
+  report["radius"] = result.curvature.radius;
+  report["radius_spacings"] = spacing > 0 ? result.curvature.radius / spacing : 0.0;
+  report["noise_estimate"] = result.curvature.noise_sigma;
+  report["unfitted"] = result.curvature.unfitted;
+  report["sharp_candidates"] = result.sharp.candidates;
+  report["zero_band"] = result.zero_band;
+  nlohmann::json counts;
+  for (std::size_t t = 0; t < 8; ++t) counts[k_type_names[t]] = result.label_counts[t];
+  report["hk_labels"] = counts;
+  return result;
+}
+
+void add_analyze_command(CLI::App& root) {
+  auto options = std::make_shared<AnalyzeOptions>();
+  AnalyzeParams& p = options->params;
+  CLI::App* command = root.add_subcommand(
+      "analyze",
+      "Curvature, G0/G1 noise, sharp edges and HK surface-type labels of a mesh or point cloud, written\n"
+      "as vertex properties: k1 k2 mean_curvature gaussian_curvature noise_g0 noise_g1 sharp hk_label,\n"
+      "fitted normals, and red green blue (mean curvature: red convex, blue concave, white flat).\n"
+      "Every vertex gets a quadric height field fitted to the points within --radius. The default radius\n"
+      "follows the noise: 3x the mean spacing on clean data, about 9x at noise 0.05x, up to 12x, because\n"
+      "the curvature noise of a fit falls like radius^-3. G0 noise is the distance to the fit, G1 the\n"
+      "angle between the local and the fitted normal; their thresholds (report) are the values above\n"
+      "--percentile % of the vertices. A vertex is sharp within --sharp-width local spacings of a\n"
+      "crease: where 1/|k_max| < --sharp-factor x spacing or the normals disagree, two planes must\n"
+      "explain its neighbourhood better than one quadric. H and K are median- then mean-filtered over\n"
+      "the mesh edges (or 12 nearest neighbours), then labelled by their signs with a zero band of\n"
+      "--zero-band times the curvature noise: 0 flat, 1 peak, 2 ridge, 3 saddle ridge, 4 minimal,\n"
+      "5 pit, 6 valley, 7 saddle valley (outward normals: a sphere is a peak).\n"
+      "Example: scanfit analyze smooth.ply analyzed.ply --report analyze.json");
+  command->add_option("IN", options->input, "scan or mesh")->required();
+  command->add_option("OUT", options->output, "output with the properties (.ply keeps every property)")->required();
+  add_length_option(*command, "--radius", options->radius, "fitting ball radius (default: from the noise, 3x to 12x)");
+  command->add_option("--percentile", p.percentile, "G0/G1 thresholds: percentage of vertices below (default 90)")
+      ->check(CLI::Range(0.0, 100.0));
+  command->add_option("--sharp-factor", p.sharp.factor, "c of 1/|k_max| < c x local spacing (default 10)")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--sharp-width", p.sharp.width, "sharp band around a crease, local spacings (default 1.5)")
+      ->check(CLI::Range(0.1, 5.0));
+  command->add_option("--median-passes", p.median_passes, "median filter passes on H and K (default 1)")
+      ->check(CLI::Range(0, 100));
+  command->add_option("--mean-passes", p.mean_passes, "mean filter passes on H and K (default 2)")
+      ->check(CLI::Range(0, 100));
+  command->add_option("--zero-band", p.zero_band, "HK zero band in curvature-noise units (default 5)")
+      ->check(CLI::Range(0.0, 1000.0));
+  command->add_flag("--ascii", options->ascii, "ascii PLY");
+  add_common_options(*command, options->common);
+  command->callback([options] {
+    Run run("analyze", options->common);
+    ReadResult read = read_shape(options->input);
+    Shape& shape = read.shape;
+    const double spacing = mean_spacing(shape);
+    run.describe_input(shape, spacing);
+    AnalyzeParams params = options->params;
+    params.curvature.radius = options->radius.resolve(spacing);  // 0 = the library's default
+    const NeighborGraph graph = neighbor_graph(shape);
+    const AnalyzeResult result = analyze_shape(run, shape, graph, params, spacing);
+    write_shape(shape, options->output, {.ascii = options->ascii});
+    run.note(fmt::format("analyze: wrote {}; radius {:.4g}, {} sharp vertices, G0 threshold {:.4g}, G1 threshold {:.4g}",
+                         options->output, result.curvature.radius, result.sharp.count, result.noise_g0_threshold,
+                         result.noise_g1_threshold));
+    run.finish();
+  });
+}
+
+}  // namespace scanfit::cli

@@ -1,0 +1,76 @@
+#pragma once
+//! \file
+//! \brief The `analyze` stage (ARCHITECTURE.md): curvature, G0/G1 noise and their percentile
+//! thresholds, sharp edges, filtered HK surface-type labels, and their vertex properties (CLI.md).
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scanfit/analysis/curvature.h"
+#include "scanfit/analysis/sharp_edges.h"
+#include "scanfit/analysis/surface_type.h"
+#include "scanfit/geometry/shape.h"
+
+namespace scanfit {
+
+class NeighborGraph;
+
+struct AnalyzeParams {
+  CurvatureParams curvature;  //!< ball radius (0 = from the noise, see CurvatureParams) and order
+  double percentile = 90.0;   //!< G0/G1 thresholds: the value above this percentage of the vertices, 0 to 100
+  SharpEdgeParams sharp;      //!< c = 10, band 1.5 local spacings
+  int median_passes = 1;      //!< median filter passes over the graph before the mean filter, >= 0
+  int mean_passes = 2;        //!< mean filter passes, >= 0
+  //! HK zero band in multiples of the curvature noise (the standard deviation of a single fit's H,
+  //! AnalyzeResult::curvature_noise); 5 keeps the filtered noise of flat and cylindrical parts out of
+  //! the signs. >= 0.
+  double zero_band = 5.0;
+  std::function<void(double)> progress;  //!< called with the fraction done, from the calling thread
+};
+
+struct AnalyzeResult {
+  CurvatureResult curvature;
+  std::vector<Eigen::Vector3f> normals;  //!< fitted normals, the starting ones where no fit; one orientation per part
+  std::vector<float> spacing;            //!< l_avg per vertex
+  SharpEdges sharp;
+  std::vector<float> mean_filtered, gaussian_filtered;  //!< H and K after the filters
+  std::vector<std::int32_t> hk_label;                   //!< SurfaceType codes; unfitted vertices are flat
+  std::array<std::size_t, 8> label_counts{};            //!< vertices per hk_label code
+  double noise_g0_threshold = 0.0;  //!< model units
+  double noise_g1_threshold = 0.0;  //!< radians
+  double curvature_noise = 0.0;     //!< expected standard deviation of one fit's H, 1/model units
+  double zero_band = 0.0;           //!< the HK zero band used, 1/model units
+  double mean_spacing = 0.0;        //!< model units
+};
+
+//! \brief Starting normals of the analysis, oriented consistently over each connected part of
+//! `graph` so that curvature signs mean the same on a whole part: the shape's own if it has them;
+//! a mesh's angle-weighted normals (oriented by orient_normals() only if its faces are wound
+//! inconsistently); a cloud's PCA normals over `graph`, oriented by orient_normals().
+std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const NeighborGraph& graph);
+
+//! \brief Runs the analysis (seed 000, "Noise and Curvature Estimation", "Sharp Edge Detection",
+//! "Surface-Type Labeling"): quadric fits over a ball at every vertex; G0 and G1 thresholds as
+//! percentiles over the fitted vertices; sharp edges (detect_sharp_edges()); H and K median- then
+//! mean-filtered over `graph` (sharp and smooth vertices filtered apart, so a crease does not bleed
+//! into its neighbours); HK labels with a zero band of `zero_band` times the curvature noise,
+//! 7 sigma / (sqrt(N) r^2) for noise sigma, N points per ball (median) and radius r (the standard
+//! deviation of H of a quadric fitted to N noisy points spread over a disc, with these weights).
+//! \param graph the shape's neighbourhood graph (neighbor_graph())
+//! \throw std::invalid_argument for parameters out of range or a graph of another size.
+AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params = {});
+
+//! \brief Writes the results into `shape` as CLI.md's vertex properties: k1 k2 mean_curvature
+//! gaussian_curvature noise_g0 noise_g1 (float), sharp (uchar), hk_label (int), the normals, and
+//! red green blue (uchar): mean curvature on a diverging map, red where convex (H < 0), blue where
+//! concave, white at zero, saturated at the 95th percentile of |H| over the smooth vertices.
+void store_analysis(const AnalyzeResult& result, Shape& shape);
+
+//! \brief The display colour of a mean curvature `mean` on the map above with saturation `range`.
+std::array<std::uint8_t, 3> curvature_color(double mean, double range);
+
+}  // namespace scanfit

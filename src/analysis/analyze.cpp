@@ -1,0 +1,160 @@
+#include "scanfit/analysis/analyze.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <tuple>
+
+#include "scanfit/analysis/percentile.h"
+#include "scanfit/core/parallel.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/normals.h"
+
+namespace scanfit {
+namespace {
+
+// Standard deviation of H of one quadric fit, in units of sigma / (sqrt(N) r^2): sqrt(48) = 6.9
+// for equal weights over a disc; about 7 with the (1 - d^2/r^2)^2 weights (measured on a noisy plane).
+constexpr double k_mean_curvature_noise = 7.0;
+// The colour map saturates at this percentile of |H|, so a few creases do not wash out the rest.
+constexpr double k_color_percentile = 95.0;
+
+// True when every edge shared by two triangles is traversed in opposite directions by them.
+bool consistently_wound(std::span<const Triangle> triangles) {
+  std::vector<std::tuple<std::uint32_t, std::uint32_t, bool>> edges;  // (low, high, low -> high)
+  edges.reserve(3 * triangles.size());
+  for (const Triangle& t : triangles)
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t a = t[c], b = t[(c + 1) % 3];
+      edges.emplace_back(std::min(a, b), std::max(a, b), a < b);
+    }
+  std::sort(edges.begin(), edges.end());
+  return std::adjacent_find(edges.begin(), edges.end()) == edges.end();
+}
+
+std::vector<double> fitted_values(std::span<const float> values, std::span<const std::uint8_t> keep) {
+  std::vector<double> out;
+  out.reserve(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (keep[i]) out.push_back(values[i]);
+  return out;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const NeighborGraph& graph) {
+  if (shape.has_normals()) return shape.normals;
+  if (!shape.is_mesh()) return graph_pca_normals(shape.positions, graph);
+  std::vector<Eigen::Vector3f> normals = angle_weighted_normals(shape.positions, shape.triangles);
+  // Consistent winding already orients a mesh (even one in separate pieces, which propagation
+  // from each piece's top could not); only a badly wound one needs propagation.
+  if (!consistently_wound(shape.triangles)) orient_normals(shape.positions, graph, normals);
+  return normals;
+}
+
+AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params) {
+  if (!(params.percentile >= 0.0 && params.percentile <= 100.0))
+    throw std::invalid_argument("analyze: percentile must be 0 to 100");
+  if (params.median_passes < 0 || params.mean_passes < 0 || !(params.zero_band >= 0.0))
+    throw std::invalid_argument("analyze: filter passes and zero band must be >= 0");
+  const std::size_t n = shape.size();
+  if (graph.size() != n) throw std::invalid_argument("analyze: the graph is not the shape's");
+  const auto progress = [&](double f) {
+    if (params.progress) params.progress(f);
+  };
+
+  AnalyzeResult result;
+  result.mean_spacing = mean_spacing(shape);
+  progress(0.0);
+  const KdTree tree(shape.positions);
+  const std::vector<Eigen::Vector3f> start = analysis_normals(shape, graph);
+  progress(0.1);
+  result.curvature = estimate_curvature(shape, tree, start, params.curvature);
+  const CurvatureResult& c = result.curvature;
+  progress(0.8);
+
+  result.normals = start;
+  for (std::size_t i = 0; i < n; ++i)
+    if (c.fitted[i]) result.normals[i] = c.normals[i];
+  result.noise_g0_threshold = percentile(fitted_values(c.noise_g0, c.fitted), params.percentile);
+  result.noise_g1_threshold = percentile(fitted_values(c.noise_g1, c.fitted), params.percentile);
+
+  result.spacing = local_spacing(shape, graph, c);
+  result.sharp = detect_sharp_edges(shape, tree, graph, c, result.spacing, params.sharp);
+  progress(0.9);
+
+  std::vector<float> mean(n), gaussian(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    mean[i] = 0.5f * (c.k1[i] + c.k2[i]);
+    gaussian[i] = c.k1[i] * c.k2[i];
+  }
+  const std::vector<float> mean_median = median_filter(graph, mean, params.median_passes, result.sharp.sharp, c.fitted);
+  const std::vector<float> gaussian_median =
+      median_filter(graph, gaussian, params.median_passes, result.sharp.sharp, c.fitted);
+  result.mean_filtered = mean_filter(graph, mean_median, params.mean_passes, result.sharp.sharp, c.fitted);
+  result.gaussian_filtered = mean_filter(graph, gaussian_median, params.mean_passes, result.sharp.sharp, c.fitted);
+
+  std::vector<double> balls;
+  balls.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (c.fitted[i]) balls.push_back(c.ball_size[i]);
+  const double points = percentile(std::move(balls), 50.0);
+  if (points > 0.0 && c.radius > 0.0)
+    result.curvature_noise = k_mean_curvature_noise * c.noise_sigma / (std::sqrt(points) * c.radius * c.radius);
+  result.zero_band = params.zero_band * result.curvature_noise;
+
+  result.hk_label.assign(n, static_cast<std::int32_t>(SurfaceType::flat));
+  for (std::size_t i = 0; i < n; ++i)
+    if (c.fitted[i])
+      result.hk_label[i] =
+          static_cast<std::int32_t>(surface_type(result.mean_filtered[i], result.gaussian_filtered[i], result.zero_band));
+  for (std::int32_t label : result.hk_label) ++result.label_counts[static_cast<std::size_t>(label)];
+  progress(1.0);
+  return result;
+}
+
+std::array<std::uint8_t, 3> curvature_color(double mean, double range) {
+  const double t = range > 0.0 ? std::clamp(mean / range, -1.0, 1.0) : 0.0;
+  const auto level = [](double v) { return static_cast<std::uint8_t>(std::lround(255.0 * v)); };
+  // White at zero, towards red (H < 0, convex) or blue (H > 0, concave).
+  const double fade = 1.0 - std::abs(t);
+  return t <= 0.0 ? std::array{level(1.0), level(fade), level(fade)} : std::array{level(fade), level(fade), level(1.0)};
+}
+
+void store_analysis(const AnalyzeResult& result, Shape& shape) {
+  const std::size_t n = shape.size();
+  const CurvatureResult& c = result.curvature;
+  const auto put = [&](std::string_view name, auto value) {
+    Attribute& column = shape.attributes.add(name, ScalarType::Float32, n);
+    std::span<float> out = column.values<float>();
+    for (std::size_t i = 0; i < n; ++i) out[i] = value(i);
+  };
+  put(prop::k_k1, [&](std::size_t i) { return c.k1[i]; });
+  put(prop::k_k2, [&](std::size_t i) { return c.k2[i]; });
+  put(prop::k_mean_curvature, [&](std::size_t i) { return 0.5f * (c.k1[i] + c.k2[i]); });
+  put(prop::k_gaussian_curvature, [&](std::size_t i) { return c.k1[i] * c.k2[i]; });
+  put(prop::k_noise_g0, [&](std::size_t i) { return c.noise_g0[i]; });
+  put(prop::k_noise_g1, [&](std::size_t i) { return c.noise_g1[i]; });
+  std::ranges::copy(result.sharp.sharp, shape.attributes.add(prop::k_sharp, ScalarType::UInt8, n).values<std::uint8_t>().begin());
+  std::ranges::copy(result.hk_label, shape.attributes.add(prop::k_hk_label, ScalarType::Int32, n).values<std::int32_t>().begin());
+  shape.normals = result.normals;
+
+  std::vector<double> magnitudes;
+  magnitudes.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (c.fitted[i] && !result.sharp.sharp[i]) magnitudes.push_back(std::abs(0.5 * (c.k1[i] + c.k2[i])));
+  const double range = percentile(std::move(magnitudes), k_color_percentile);
+  std::span<std::uint8_t> red = shape.attributes.add(prop::k_red, ScalarType::UInt8, n).values<std::uint8_t>();
+  std::span<std::uint8_t> green = shape.attributes.add(prop::k_green, ScalarType::UInt8, n).values<std::uint8_t>();
+  std::span<std::uint8_t> blue = shape.attributes.add(prop::k_blue, ScalarType::UInt8, n).values<std::uint8_t>();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto rgb = curvature_color(0.5 * (c.k1[i] + c.k2[i]), range);
+    red[i] = rgb[0];
+    green[i] = rgb[1];
+    blue[i] = rgb[2];
+  }
+}
+
+}  // namespace scanfit

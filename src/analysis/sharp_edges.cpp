@@ -1,0 +1,206 @@
+#include "scanfit/analysis/sharp_edges.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include "scanfit/analysis/percentile.h"
+#include "scanfit/core/parallel.h"
+#include "scanfit/fitting/height_field.h"
+#include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/kdtree.h"
+
+namespace scanfit {
+namespace {
+
+// Multiple of the median G1 noise above which the fitted normal disagrees with the local one
+// more than noise explains (the median G1 of a smooth noisy surface is its noise level).
+constexpr double k_g1_candidate = 3.0;
+// Rings of the graph that widen the candidates to the crease line between two flanks.
+constexpr int k_candidate_rings = 2;
+// Fewest points on each side of a split: a plane from fewer is mostly noise.
+constexpr std::size_t k_min_side = 5;
+// How much better than one quadric two planes must explain a ball, in units of the noise variance:
+// on a smooth surface the best of all splits gains a few sigma^2 (chi-square of a couple of degrees
+// of freedom, maximised over the splits), on a crease the gain grows with the points in the ball.
+constexpr double k_min_improvement = 25.0;
+// Two planes must describe the ball to the noise (a crease) rather than approximate a bend (a
+// fillet, whose sagitta over the ball leaves a residual): at most this multiple of sigma^2.
+constexpr double k_max_plane_variance = 2.0;
+// Smallest noise scale of those tests, in local spacings.
+constexpr double k_min_noise_spacings = 0.02;
+
+// Moments of the points (a, b, h) for a least-squares plane h = c0 + c1 a + c2 b.
+struct Moments {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  double hh = 0.0;
+  void add(const Eigen::Vector3d& p) {
+    const Eigen::Vector3d x(1.0, p.x(), p.y());
+    A.noalias() += x * x.transpose();
+    b += x * p.z();
+    hh += p.z() * p.z();
+  }
+  Moments operator-(const Moments& o) const { return {A - o.A, b - o.b, hh - o.hh}; }
+};
+
+// Plane of the moments and its residual; false when the points do not determine it.
+bool fit_plane(const Moments& m, Eigen::Vector3d& plane, double& residual) {
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(m.A);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * m.A(0, 0))) return false;
+  plane = ldlt.solve(m.b);
+  residual = std::max(0.0, m.hh - plane.dot(m.b));
+  return true;
+}
+
+struct Crease {
+  double distance = 0.0;     // from the vertex to the line where the planes meet, in the ball's scale
+  double angle = 0.0;        // between the planes' normals, radians
+  double improvement = 0.0;  // residual of one quadric over the ball minus that of the two planes
+  double variance = 0.0;     // residual variance of the two planes (per degree of freedom)
+};
+
+// Best two-plane split of `local` (vertex at the origin, coordinates in units of the ball radius,
+// a across the supposed crease); false when no split has enough points on both sides.
+bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& prefix, Crease& crease) {
+  if (local.size() < 2 * k_min_side) return false;
+  std::sort(local.begin(), local.end(), [](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+    return p.x() < q.x() || (p.x() == q.x() && (p.y() < q.y() || (p.y() == q.y() && p.z() < q.z())));
+  });
+  prefix.assign(local.size() + 1, Moments{});
+  for (std::size_t k = 0; k < local.size(); ++k) {
+    prefix[k + 1] = prefix[k];
+    prefix[k + 1].add(local[k]);
+  }
+  double best = std::numeric_limits<double>::infinity(), best_perpendicular = 0.0;
+  Eigen::Vector3d best_left = Eigen::Vector3d::Zero(), best_right = Eigen::Vector3d::Zero();
+  for (std::size_t k = k_min_side; k + k_min_side <= local.size(); ++k) {
+    Eigen::Vector3d left, right;
+    double left_residual, right_residual;
+    if (!fit_plane(prefix[k], left, left_residual) || !fit_plane(prefix.back() - prefix[k], right, right_residual))
+      continue;
+    if (left_residual + right_residual < best) {
+      best = left_residual + right_residual;
+      // Distances to a plane, not heights: a steep side's heights exaggerate its noise.
+      best_perpendicular = left_residual / (1.0 + left.tail<2>().squaredNorm()) +
+                           right_residual / (1.0 + right.tail<2>().squaredNorm());
+      best_left = left;
+      best_right = right;
+    }
+  }
+  if (!std::isfinite(best)) return false;
+  HeightField quadric;
+  HeightFitStats stats;
+  if (!fit_height_field(local, {}, 2, 1.0, quadric, &stats)) return false;
+  crease.improvement = stats.residual - best;
+  crease.variance = best_perpendicular / double(local.size() - 7);
+  // The planes meet where (c0 + c1 a + c2 b) agree: a line in (a, b) at |d c0| / |(d c1, d c2)|.
+  const Eigen::Vector3d d = best_left - best_right;
+  const double slope = std::hypot(d.y(), d.z());
+  crease.distance = slope > 0.0 ? std::abs(d.x()) / slope : std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d n_left = Eigen::Vector3d(-best_left.y(), -best_left.z(), 1.0).normalized();
+  const Eigen::Vector3d n_right = Eigen::Vector3d(-best_right.y(), -best_right.z(), 1.0).normalized();
+  crease.angle = std::acos(std::clamp(n_left.dot(n_right), -1.0, 1.0));
+  return true;
+}
+
+}  // namespace
+
+std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph, const CurvatureResult& curvature) {
+  const std::size_t n = shape.size();
+  std::vector<float> spacing(n, 0.0f);
+  parallel_for(n, [&](std::size_t i) {
+    if (shape.is_mesh() && i < graph.size() && !graph.neighbors(std::uint32_t(i)).empty()) {
+      double sum = 0.0;
+      for (std::uint32_t j : graph.neighbors(std::uint32_t(i))) sum += (shape.positions[j] - shape.positions[i]).norm();
+      spacing[i] = static_cast<float>(sum / double(graph.neighbors(std::uint32_t(i)).size()));
+    } else if (i < curvature.ball_size.size() && curvature.ball_size[i] > 0) {
+      spacing[i] = static_cast<float>(curvature.radius * std::sqrt(std::numbers::pi / curvature.ball_size[i]));
+    }
+  });
+  return spacing;
+}
+
+SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const NeighborGraph& graph,
+                              const CurvatureResult& curvature, std::span<const float> spacing,
+                              const SharpEdgeParams& params) {
+  if (!(params.factor > 0.0) || !(params.width > 0.0) || !(params.test_radius > params.width))
+    throw std::invalid_argument("sharp edges: need factor > 0, width > 0 and test_radius > width");
+  const std::size_t n = shape.size();
+  if (spacing.size() != n || curvature.k1.size() != n || graph.size() != n)
+    throw std::invalid_argument("sharp edges: sizes of spacing, curvature and graph must match the shape");
+  SharpEdges result;
+  result.sharp.assign(n, 0);
+  if (n == 0) return result;
+
+  std::vector<double> g1;
+  g1.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (curvature.fitted[i]) g1.push_back(curvature.noise_g1[i]);
+  const double g1_limit = k_g1_candidate * percentile(std::move(g1), 50.0);
+
+  std::vector<std::uint8_t> candidate(n, 0);
+  parallel_for(n, [&](std::size_t i) {
+    if (!curvature.fitted[i]) return;
+    const double k_max = std::max(std::abs(curvature.k1[i]), std::abs(curvature.k2[i]));
+    candidate[i] = k_max * params.factor * spacing[i] > 1.0 || curvature.noise_g1[i] > g1_limit;
+  });
+  for (int ring = 0; ring < k_candidate_rings; ++ring) {
+    std::vector<std::uint8_t> wider = candidate;
+    parallel_for(n, [&](std::size_t i) {
+      if (wider[i] || !curvature.fitted[i]) return;
+      for (std::uint32_t j : graph.neighbors(std::uint32_t(i)))
+        if (candidate[j]) {
+          wider[i] = 1;
+          break;
+        }
+    });
+    candidate.swap(wider);
+  }
+
+  const double min_angle = 1.0 / params.factor;
+  const double noise = curvature.noise_sigma;
+  const std::span<const std::uint32_t> order = tree.order();
+  parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
+    std::vector<Neighbor> ball;
+    std::vector<Eigen::Vector3d> local;
+    std::vector<Moments> prefix;
+    for (std::size_t r = begin; r < end; ++r) {
+      const std::uint32_t i = order[r];  // Morton order: neighbouring queries share cache lines
+      if (!candidate[i] || !(spacing[i] > 0.0f)) continue;
+      const double radius = params.test_radius * spacing[i];
+      tree.radius(shape.positions[i], static_cast<float>(radius), ball);
+      // Frame: u across the crease (direction of the larger |k|), v along it, h the fitted normal;
+      // coordinates in units of the ball radius so that the moments are conditioned alike.
+      const Eigen::Vector3d normal = curvature.normals[i].cast<double>();
+      const bool first = std::abs(curvature.k1[i]) >= std::abs(curvature.k2[i]);
+      const Eigen::Vector3d across = (first ? curvature.d1[i] : curvature.d2[i]).cast<double>();
+      Eigen::Matrix3d axes;
+      axes << across, normal.cross(across), normal;
+      const Eigen::Vector3d origin = shape.positions[i].cast<double>();
+      local.clear();
+      for (const Neighbor& nb : ball)
+        local.push_back(axes.transpose() * (shape.positions[nb.index].cast<double>() - origin) / radius);
+      // Clean data (a CAD mesh) has almost no noise; then the planes' own model error over a
+      // ball of curved sides sets the scale instead.
+      const double sigma = std::max(noise, k_min_noise_spacings * spacing[i]);
+      const double noise2 = sigma * sigma, min_gain = k_min_improvement * noise2;
+      Crease crease;
+      if (locate_crease(local, prefix, crease))
+        result.sharp[i] = crease.distance * radius <= params.width * spacing[i] && crease.angle > min_angle &&
+                          crease.improvement * radius * radius > min_gain &&
+                          crease.variance * radius * radius < k_max_plane_variance * noise2;
+    }
+  });
+  result.candidates = static_cast<std::size_t>(std::count(candidate.begin(), candidate.end(), 1));
+  result.count = static_cast<std::size_t>(std::count(result.sharp.begin(), result.sharp.end(), 1));
+  return result;
+}
+
+}  // namespace scanfit

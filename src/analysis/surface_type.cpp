@@ -1,0 +1,67 @@
+#include "scanfit/analysis/surface_type.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "scanfit/core/parallel.h"
+#include "scanfit/neighbors/graph.h"
+
+namespace scanfit {
+namespace {
+
+// One filter pass: `reduce` gets the values of the vertex and its same-group valid neighbours.
+template <class Reduce>
+std::vector<float> filter(const NeighborGraph& graph, std::span<const float> values, int passes,
+                          std::span<const std::uint8_t> group, std::span<const std::uint8_t> valid, Reduce reduce) {
+  std::vector<float> current(values.begin(), values.end()), next(values.size());
+  for (int pass = 0; pass < passes; ++pass) {
+    parallel_for_chunks(current.size(), [&](std::size_t begin, std::size_t end) {
+      std::vector<float> window;
+      for (std::size_t i = begin; i < end; ++i) {
+        if (!valid.empty() && !valid[i]) {
+          next[i] = current[i];
+          continue;
+        }
+        window.assign(1, current[i]);
+        for (std::uint32_t j : graph.neighbors(std::uint32_t(i)))
+          if ((valid.empty() || valid[j]) && (group.empty() || group[j] == group[i])) window.push_back(current[j]);
+        next[i] = reduce(window);
+      }
+    });
+    current.swap(next);
+  }
+  return current;
+}
+
+}  // namespace
+
+std::vector<float> median_filter(const NeighborGraph& graph, std::span<const float> values, int passes,
+                                 std::span<const std::uint8_t> group, std::span<const std::uint8_t> valid) {
+  return filter(graph, values, passes, group, valid, [](std::vector<float>& window) {
+    // The lower median for an even count: a value of the window, never an average of two.
+    const auto middle = window.begin() + static_cast<std::ptrdiff_t>((window.size() - 1) / 2);
+    std::nth_element(window.begin(), middle, window.end());
+    return *middle;
+  });
+}
+
+std::vector<float> mean_filter(const NeighborGraph& graph, std::span<const float> values, int passes,
+                               std::span<const std::uint8_t> group, std::span<const std::uint8_t> valid) {
+  return filter(graph, values, passes, group, valid, [](const std::vector<float>& window) {
+    double sum = 0.0;
+    for (float v : window) sum += v;
+    return static_cast<float>(sum / double(window.size()));
+  });
+}
+
+SurfaceType surface_type(double mean, double gaussian, double zero) {
+  const double root = std::sqrt(std::max(0.0, mean * mean - gaussian));
+  const double smaller = std::abs(mean) - root;  // |k| of the principal curvature nearer zero
+  const int h = std::abs(mean) <= zero ? 0 : (mean < 0 ? -1 : 1);
+  const int k = smaller <= zero && smaller >= -zero ? 0 : (gaussian > 0 ? 1 : -1);
+  if (h < 0) return k > 0 ? SurfaceType::peak : k == 0 ? SurfaceType::ridge : SurfaceType::saddle_ridge;
+  if (h > 0) return k > 0 ? SurfaceType::pit : k == 0 ? SurfaceType::valley : SurfaceType::saddle_valley;
+  return k < 0 ? SurfaceType::minimal : SurfaceType::flat;
+}
+
+}  // namespace scanfit
