@@ -3,6 +3,7 @@
 // place and records its report keys.
 
 #include "common.h"
+#include "scanfit/analysis/analyze.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/smoothing/smooth.h"
 
@@ -14,5 +15,11 @@ SmoothResult smooth_shape(Run& run, Shape& shape, const NeighborGraph& graph, co
                           double spacing);
 
 void add_smooth_command(CLI::App& root);
+
+//! Analyses `shape` in place (analysis properties, fitted normals); report keys of `analyze`.
+AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
+                            double spacing);
+
+void add_analyze_command(CLI::App& root);
 
 }  // namespace scanfit::cli
