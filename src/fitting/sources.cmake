@@ -1,1 +1,1 @@
-target_sources(scanfit PRIVATE src/fitting/height_field.cpp src/fitting/curvature.cpp)
+target_sources(scanfit PRIVATE src/fitting/height_field.cpp src/fitting/curvature.cpp src/fitting/bezier.cpp)

@@ -1,1 +1,1 @@
-scanfit_test(fitting_tests fitting/height_field_test.cpp fitting/curvature_test.cpp)
+scanfit_test(fitting_tests fitting/height_field_test.cpp fitting/curvature_test.cpp fitting/bezier_test.cpp)
