@@ -1,1 +1,2 @@
-target_sources(scanfit PRIVATE src/fitting/height_field.cpp src/fitting/curvature.cpp)
+target_sources(scanfit PRIVATE src/fitting/height_field.cpp src/fitting/curvature.cpp src/fitting/surface.cpp
+                               src/fitting/primitive_fit.cpp src/fitting/surface_json.cpp)

@@ -1,1 +1,2 @@
-scanfit_test(fitting_tests fitting/height_field_test.cpp fitting/curvature_test.cpp)
+scanfit_test(fitting_tests fitting/height_field_test.cpp fitting/curvature_test.cpp fitting/surface_test.cpp
+             fitting/primitive_fit_test.cpp)

@@ -1,0 +1,99 @@
+#pragma once
+//! \file
+//! \brief Geometric least-squares fits of planes, spheres, cylinders and cones, the choice of the
+//! simplest kind that fits (seed 001, "primary surfaces"), and the incremental refit that stitching
+//! uses when it adds points one at a time.
+
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scanfit/fitting/surface.h"
+
+namespace scanfit {
+
+struct FitParams {
+  double trim = 3.0;              //!< robust refit: drop |residual| > trim x 1.4826 MAD, then refit; 0 = off
+  int trim_passes = 3;            //!< at most this many trimmed refits (stops when the inlier set is stable)
+  int max_iterations = 100;       //!< Levenberg-Marquardt iterations per solve
+  std::size_t start_sample = 4096;//!< candidate starts are compared on at most this many points (every k-th)
+};
+
+//! \brief A fit and its statistics over all the points given (outliers included) and over the inliers.
+struct FitResult {
+  bool ok = false;       //!< false: too few points, or a degenerate configuration (surface then unset)
+  Surface surface;
+  SurfaceFrame frame;    //!< centroid and RMS radius of the points (the frame of normalized_parameters)
+  std::size_t points = 0;
+  std::size_t inliers = 0;   //!< points kept by the trimmed refit
+  double rms = 0.0;          //!< RMS distance of all points, model units
+  double max_error = 0.0;    //!< largest distance of any point, model units
+  double inlier_rms = 0.0;   //!< RMS distance of the inliers (the noise, when the kind is right)
+  int iterations = 0;        //!< Levenberg-Marquardt iterations, all solves
+};
+
+//! \brief Centroid and RMS radius of `points` (scale 0 when there are none or all coincide).
+SurfaceFrame surface_frame(std::span<const Eigen::Vector3d> points);
+
+//! \brief Fits one kind to `points` by least squares on the true point-to-surface distances.
+//!
+//! Points are centred on their centroid and divided by their RMS radius first, so the problem is
+//! conditioned the same at every scale. Starts: the plane is the PCA plane (already the geometric
+//! optimum); the sphere an algebraic (Kasa) fit; cylinder and cone try as axis each principal axis of
+//! the points and, with normals, the axis the normals are perpendicular to (cylinder) or make one angle
+//! with (cone), take an algebraic circle fit across the axis (and, for the cone, a line fit of radius
+//! against height), and keep the start that Levenberg-Marquardt brings lowest on a sample of
+//! `start_sample` points. Then LM on all points, then the robust step: points farther than `trim`
+//! robust sigmas (1.4826 x median |residual|) are dropped and LM is rerun from the current fit, up to
+//! `trim_passes` times. That tolerates about 20% gross outliers (the start is still close enough).
+//! \param points  model units; at least 3 (plane), 4 (sphere), 5 (cylinder), 6 (cone)
+//! \param normals one unit normal per point, or empty; used only for starts
+//! \return FitResult; `ok` false when the points do not determine the kind (never throws for data)
+FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
+                      std::span<const Eigen::Vector3d> normals = {}, const FitParams& params = {});
+
+//! \brief LM (with the same trimmed refit) from `start` instead of the computed starts: a warm refit.
+FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> points, const FitParams& params = {});
+
+//! \brief Fits every kind of `kinds` and returns the simplest (plane < sphere < cylinder < cone)
+//! whose inlier RMS is within `tolerance` (model units). `tolerance` 0 means 1.25 x the smallest
+//! inlier RMS among the kinds: the right kind's residual is the noise, so "within 25% of the best
+//! fit" is a noise-relative tolerance at every scale; a more complex kind must beat the simpler by
+//! more than a quarter of the noise to be chosen.
+//! \param candidates when not null, receives every kind's fit (in the order of `kinds`)
+FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
+                       std::span<const SurfaceKind> kinds, double tolerance = 0.0, const FitParams& params = {},
+                       std::vector<FitResult>* candidates = nullptr);
+
+//! \brief Refit with points added one at a time (seed 001, Algorithm 3, step 3), without a refit
+//! from scratch per point: the Gauss-Newton normal equations J'J, J'r of the support are built once,
+//! linearised at the starting surface, and every added point is a rank-one update of them followed by
+//! one small solve (at most 6 x 6). Exact for a plane's offset, and to second order in the change
+//! for everything else; stitching changes a surface by ~xi = 1e-3, so the error is ~1e-6 relative.
+class IncrementalFit {
+ public:
+  //! \param start   the surface to linearise at
+  //! \param frame   the frame its parameters are conditioned in (the support's surface_frame())
+  //! \param support the points the fit already has, model units
+  IncrementalFit(const Surface& start, const SurfaceFrame& frame, std::span<const Eigen::Vector3d> support);
+  ~IncrementalFit();
+  IncrementalFit(IncrementalFit&&) noexcept;
+  IncrementalFit& operator=(IncrementalFit&&) noexcept;
+
+  //! \brief The estimate with `p` added, without keeping it.
+  Surface try_add(const Eigen::Vector3d& p);
+  //! \brief Keeps the point of the last try_add().
+  void commit();
+  //! \brief The estimate with every committed point (the starting support included).
+  Surface current() const;
+  std::size_t added() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace scanfit

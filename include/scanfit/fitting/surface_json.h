@@ -1,0 +1,40 @@
+#pragma once
+//! \file
+//! \brief surfaces.json (the file contract in CLI.md): one entry per fitted surface.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scanfit/fitting/surface.h"
+
+namespace scanfit {
+
+//! \brief One entry of surfaces.json: the surface, the region it was fitted to and its statistics.
+struct SurfaceEntry {
+  std::int64_t id = 0;
+  std::int64_t region = -1;
+  Surface surface;
+  std::size_t points = 0;  //!< points of the region
+  double rms = 0.0;        //!< RMS distance of the region's points, model units
+  double max_error = 0.0;  //!< largest distance of a region point, model units
+};
+
+//! \brief {"id", "region", "type", the kind's fields (plane: normal, offset; sphere: center, radius;
+//! cylinder: point, axis, radius; cone: apex, axis, half_angle in radians), "points", "rms", "max_error"}.
+nlohmann::json surface_to_json(const SurfaceEntry& entry);
+
+//! \brief Parses one entry. Unit vectors are renormalised.
+//! \throw InputError naming `file` and the entry for a missing or malformed field, a non-positive
+//! radius, a half-angle outside (0, pi/2), or a type this build cannot use (`bezier` comes later).
+SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& file);
+
+//! \brief The entries of a surfaces.json file, in file order.
+//! \throw InputError naming the file when it cannot be read, is not JSON, has no `surfaces` array,
+//! or an entry is malformed (see surface_from_json).
+std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path);
+
+}  // namespace scanfit

@@ -1,0 +1,176 @@
+#include "scanfit/fitting/surface.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "scanfit/fitting/height_field.h"
+
+namespace scanfit {
+namespace {
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+
+// (cos, sin) of the angle of `q` in its frame's (u, v) plane; a point on the axis takes angle 0.
+Eigen::Vector2d radial_direction(const Eigen::Vector3d& q, double& rho) {
+  rho = std::hypot(q.x(), q.y());
+  return rho > 0.0 ? Eigen::Vector2d(q.x() / rho, q.y() / rho) : Eigen::Vector2d(1.0, 0.0);
+}
+
+LocalFrame plane_frame(const Plane& s) { return LocalFrame::from_normal(s.offset * s.normal, s.normal); }
+
+Eigen::Vector3d aligned(const Eigen::Vector3d& direction, const Eigen::Vector3d& reference) {
+  return direction.dot(reference) < 0.0 ? Eigen::Vector3d(-direction) : direction;
+}
+
+}  // namespace
+
+std::string_view surface_kind_name(SurfaceKind kind) {
+  switch (kind) {
+    case SurfaceKind::Plane: return "plane";
+    case SurfaceKind::Sphere: return "sphere";
+    case SurfaceKind::Cylinder: return "cylinder";
+    case SurfaceKind::Cone: return "cone";
+  }
+  return "unknown";
+}
+
+Projection Surface::project(const Eigen::Vector3d& p) const {
+  return std::visit(
+      Overloaded{
+          [&](const Plane& s) {
+            Projection out;
+            out.signed_distance = s.normal.dot(p) - s.offset;
+            out.foot = p - out.signed_distance * s.normal;
+            out.normal = s.normal;
+            out.parameters = plane_frame(s).to_local(out.foot).head<2>();
+            return out;
+          },
+          [&](const Sphere& s) {
+            Projection out;
+            const Eigen::Vector3d w = p - s.center;
+            const double rho = w.norm();
+            out.normal = rho > 0.0 ? Eigen::Vector3d(w / rho) : Eigen::Vector3d::UnitZ();
+            out.signed_distance = rho - s.radius;
+            out.foot = s.center + s.radius * out.normal;
+            out.parameters = {std::atan2(out.normal.y(), out.normal.x()), std::acos(std::clamp(out.normal.z(), -1.0, 1.0))};
+            return out;
+          },
+          [&](const Cylinder& s) {
+            Projection out;
+            const LocalFrame frame = LocalFrame::from_normal(s.point, s.axis);
+            const Eigen::Vector3d q = frame.to_local(p);
+            double rho = 0.0;
+            const Eigen::Vector2d c = radial_direction(q, rho);
+            out.normal = frame.axes * Eigen::Vector3d(c.x(), c.y(), 0.0);
+            out.signed_distance = rho - s.radius;
+            out.foot = frame.to_world(Eigen::Vector3d(s.radius * c.x(), s.radius * c.y(), q.z()));
+            out.parameters = {std::atan2(c.y(), c.x()), q.z()};
+            return out;
+          },
+          [&](const Cone& s) {
+            Projection out;
+            const LocalFrame frame = LocalFrame::from_normal(s.apex, s.axis);
+            const Eigen::Vector3d q = frame.to_local(p);
+            double rho = 0.0;
+            const Eigen::Vector2d c = radial_direction(q, rho);
+            const double ca = std::cos(s.half_angle), sa = std::sin(s.half_angle);
+            const double line_distance = rho * ca - q.z() * sa;
+            const double slant = rho * sa + q.z() * ca;
+            out.parameters = {std::atan2(c.y(), c.x()), std::max(slant, 0.0)};
+            if (slant >= 0.0) {
+              out.signed_distance = line_distance;
+              out.normal = frame.axes * Eigen::Vector3d(ca * c.x(), ca * c.y(), -sa);
+              out.foot = frame.to_world(Eigen::Vector3d(slant * sa * c.x(), slant * sa * c.y(), slant * ca));
+            } else {  // behind the apex: the apex is the closest point of the nappe
+              const double sign = line_distance < 0.0 ? -1.0 : 1.0;
+              const double norm = q.norm();
+              out.signed_distance = sign * norm;
+              out.normal = norm > 0.0 ? Eigen::Vector3d(sign * (p - s.apex) / norm) : Eigen::Vector3d(-s.axis);
+              out.foot = s.apex;
+            }
+            return out;
+          }},
+      geometry_);
+}
+
+double Surface::signed_distance(const Eigen::Vector3d& p) const {
+  // The hot path of stitching: no frames, no trigonometry except the cone's constants.
+  return std::visit(Overloaded{[&](const Plane& s) { return s.normal.dot(p) - s.offset; },
+                               [&](const Sphere& s) { return (p - s.center).norm() - s.radius; },
+                               [&](const Cylinder& s) {
+                                 const Eigen::Vector3d w = p - s.point;
+                                 return (w - w.dot(s.axis) * s.axis).norm() - s.radius;
+                               },
+                               [&](const Cone& s) {
+                                 const Eigen::Vector3d w = p - s.apex;
+                                 const double h = w.dot(s.axis);
+                                 const double rho = (w - h * s.axis).norm();
+                                 const double ca = std::cos(s.half_angle), sa = std::sin(s.half_angle);
+                                 const double line_distance = rho * ca - h * sa;
+                                 if (rho * sa + h * ca >= 0.0) return line_distance;
+                                 return line_distance < 0.0 ? -w.norm() : w.norm();
+                               }},
+                    geometry_);
+}
+
+Eigen::Vector3d Surface::evaluate(const Eigen::Vector2d& uv) const {
+  const double u = uv.x(), v = uv.y();
+  return std::visit(
+      Overloaded{[&](const Plane& s) { return plane_frame(s).to_world(Eigen::Vector3d(u, v, 0.0)); },
+                 [&](const Sphere& s) {
+                   return Eigen::Vector3d(s.center + s.radius * Eigen::Vector3d(std::sin(v) * std::cos(u),
+                                                                                std::sin(v) * std::sin(u), std::cos(v)));
+                 },
+                 [&](const Cylinder& s) {
+                   return LocalFrame::from_normal(s.point, s.axis)
+                       .to_world(Eigen::Vector3d(s.radius * std::cos(u), s.radius * std::sin(u), v));
+                 },
+                 [&](const Cone& s) {
+                   const double rho = v * std::sin(s.half_angle);
+                   return LocalFrame::from_normal(s.apex, s.axis)
+                       .to_world(Eigen::Vector3d(rho * std::cos(u), rho * std::sin(u), v * std::cos(s.half_angle)));
+                 }},
+      geometry_);
+}
+
+Eigen::Vector3d Surface::direction() const {
+  return std::visit(Overloaded{[](const Plane& s) { return s.normal; },
+                               [](const Sphere&) { return Eigen::Vector3d::Zero().eval(); },
+                               [](const Cylinder& s) { return s.axis; }, [](const Cone& s) { return s.axis; }},
+                    geometry_);
+}
+
+Eigen::VectorXd Surface::normalized_parameters(const SurfaceFrame& frame, const Eigen::Vector3d& reference_direction) const {
+  const Eigen::Vector3d& c = frame.centre;
+  const double L = frame.scale;
+  Eigen::VectorXd out;
+  std::visit(Overloaded{[&](const Plane& s) {
+                          const Eigen::Vector3d n = aligned(s.normal, reference_direction);
+                          const double d = n.dot(s.normal) > 0.0 ? s.offset : -s.offset;
+                          out.resize(4);
+                          out << n, (d - n.dot(c)) / L;
+                        },
+                        [&](const Sphere& s) {
+                          out.resize(4);
+                          out << (s.center - c) / L, s.radius / L;
+                        },
+                        [&](const Cylinder& s) {
+                          const Eigen::Vector3d a = aligned(s.axis, reference_direction);
+                          const Eigen::Vector3d foot = s.point + (c - s.point).dot(a) * a;
+                          out.resize(7);
+                          out << a, (foot - c) / L, s.radius / L;
+                        },
+                        [&](const Cone& s) {
+                          const double h = (c - s.apex).dot(s.axis);
+                          const Eigen::Vector3d foot = s.apex + h * s.axis;
+                          out.resize(8);
+                          out << s.axis, (foot - c) / L, h * std::tan(s.half_angle) / L, s.half_angle;
+                        }},
+             geometry_);
+  return out;
+}
+
+}  // namespace scanfit

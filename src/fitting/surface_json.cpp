@@ -1,0 +1,137 @@
+#include "scanfit/fitting/surface_json.h"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "scanfit/core/errors.h"
+
+namespace scanfit {
+namespace {
+
+nlohmann::json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+struct EntryReader {
+  const nlohmann::json& json;
+  const std::string& file;
+  std::string where;
+
+  [[noreturn]] void fail(const std::string& what) const { throw InputError::at(file, where, what); }
+  const nlohmann::json& field(const char* name) const {
+    if (!json.contains(name)) fail(std::string("missing \"") + name + "\"");
+    return json.at(name);
+  }
+  double number(const char* name) const {
+    const nlohmann::json& v = field(name);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(std::string("\"") + name + "\" is not a finite number");
+    return v.get<double>();
+  }
+  Eigen::Vector3d vector(const char* name, bool unit) const {
+    const nlohmann::json& v = field(name);
+    if (!v.is_array() || v.size() != 3) fail(std::string("\"") + name + "\" is not [x, y, z]");
+    Eigen::Vector3d out;
+    for (int i = 0; i < 3; ++i) {
+      if (!v[i].is_number() || !std::isfinite(v[i].get<double>())) fail(std::string("\"") + name + "\" is not [x, y, z]");
+      out[i] = v[i].get<double>();
+    }
+    if (unit) {
+      if (!(out.norm() > 0.0)) fail(std::string("\"") + name + "\" is a zero vector");
+      out.normalize();
+    }
+    return out;
+  }
+  double positive(const char* name) const {
+    const double v = number(name);
+    if (!(v > 0.0)) fail(std::string("\"") + name + "\" must be positive");
+    return v;
+  }
+};
+
+}  // namespace
+
+nlohmann::json surface_to_json(const SurfaceEntry& entry) {
+  nlohmann::json out{{"id", entry.id}, {"region", entry.region}, {"type", surface_kind_name(entry.surface.kind())}};
+  const Surface& s = entry.surface;
+  switch (s.kind()) {
+    case SurfaceKind::Plane:
+      out["normal"] = vector_json(s.as<Plane>().normal);
+      out["offset"] = s.as<Plane>().offset;
+      break;
+    case SurfaceKind::Sphere:
+      out["center"] = vector_json(s.as<Sphere>().center);
+      out["radius"] = s.as<Sphere>().radius;
+      break;
+    case SurfaceKind::Cylinder:
+      out["point"] = vector_json(s.as<Cylinder>().point);
+      out["axis"] = vector_json(s.as<Cylinder>().axis);
+      out["radius"] = s.as<Cylinder>().radius;
+      break;
+    case SurfaceKind::Cone:
+      out["apex"] = vector_json(s.as<Cone>().apex);
+      out["axis"] = vector_json(s.as<Cone>().axis);
+      out["half_angle"] = s.as<Cone>().half_angle;
+      break;
+  }
+  out["points"] = entry.points;
+  out["rms"] = entry.rms;
+  out["max_error"] = entry.max_error;
+  return out;
+}
+
+SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& file) {
+  const std::string where = json.is_object() && json.contains("id") && json["id"].is_number_integer()
+                                ? "surface " + std::to_string(json["id"].get<std::int64_t>())
+                                : "surface";
+  const EntryReader read{json, file, where};
+  if (!json.is_object()) read.fail("not an object");
+  SurfaceEntry entry;
+  if (!read.field("id").is_number_integer()) read.fail("\"id\" is not an integer");
+  entry.id = json["id"].get<std::int64_t>();
+  if (json.contains("region")) {
+    if (!json["region"].is_number_integer()) read.fail("\"region\" is not an integer");
+    entry.region = json["region"].get<std::int64_t>();
+  }
+  if (!read.field("type").is_string()) read.fail("\"type\" is not a string");
+  const std::string type = json["type"].get<std::string>();
+  if (type == "plane") {
+    const Eigen::Vector3d raw = read.vector("normal", false);
+    if (!(raw.norm() > 0.0)) read.fail("\"normal\" is a zero vector");
+    entry.surface = Plane{raw.normalized(), read.number("offset") / raw.norm()};
+  } else if (type == "sphere") {
+    entry.surface = Sphere{read.vector("center", false), read.positive("radius")};
+  } else if (type == "cylinder") {
+    entry.surface = Cylinder{read.vector("point", false), read.vector("axis", true), read.positive("radius")};
+  } else if (type == "cone") {
+    const double angle = read.number("half_angle");
+    if (!(angle > 0.0 && angle < std::numbers::pi / 2)) read.fail("\"half_angle\" must be in (0, pi/2) radians");
+    entry.surface = Cone{read.vector("apex", false), read.vector("axis", true), angle};
+  } else {
+    read.fail("type \"" + type + "\" is not supported (plane, sphere, cylinder, cone)");
+  }
+  if (json.contains("points") && json["points"].is_number_unsigned()) entry.points = json["points"].get<std::size_t>();
+  if (json.contains("rms") && json["rms"].is_number()) entry.rms = json["rms"].get<double>();
+  if (json.contains("max_error") && json["max_error"].is_number()) entry.max_error = json["max_error"].get<double>();
+  return entry;
+}
+
+std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError::at(file, "", "cannot open");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError::at(file, "byte " + std::to_string(e.byte), "not valid JSON");
+  }
+  if (!doc.is_object() || !doc.contains("surfaces") || !doc["surfaces"].is_array())
+    throw InputError::at(file, "", "no \"surfaces\" array");
+  std::vector<SurfaceEntry> out;
+  for (const nlohmann::json& entry : doc["surfaces"]) out.push_back(surface_from_json(entry, file));
+  return out;
+}
+
+}  // namespace scanfit

@@ -1,0 +1,74 @@
+#include "scanfit/fitting/surface.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "fitting/primitive_test_util.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/fitting/surface_json.h"
+
+namespace scanfit {
+namespace {
+
+std::vector<Surface> surfaces() {
+  const Eigen::Matrix3d R = test::general_rotation();
+  return {Plane{R.col(2), 3.0}, Sphere{{1, 2, 3}, 4.0}, Cylinder{{1, 0, 2}, R.col(0), 2.5},
+          Cone{{0, 1, -2}, R.col(1), 0.4}};
+}
+
+TEST(Surface, ProjectEvaluateAndDistanceAgree) {
+  std::mt19937_64 random(1);
+  std::uniform_real_distribution<double> coordinate(-6.0, 6.0);
+  for (const Surface& s : surfaces()) {
+    for (int i = 0; i < 200; ++i) {
+      const Eigen::Vector3d p(coordinate(random), coordinate(random), coordinate(random));
+      const Projection proj = s.project(p);
+      EXPECT_NEAR(proj.signed_distance, s.signed_distance(p), 1e-12);
+      EXPECT_NEAR(s.distance(proj.foot), 0.0, 1e-12) << surface_kind_name(s.kind());
+      EXPECT_NEAR(proj.normal.norm(), 1.0, 1e-12);
+      EXPECT_LT((p - (proj.foot + proj.signed_distance * proj.normal)).norm(), 1e-11) << surface_kind_name(s.kind());
+      EXPECT_LT((s.evaluate(proj.parameters) - proj.foot).norm(), 1e-11) << surface_kind_name(s.kind());
+    }
+  }
+}
+
+TEST(Surface, NormalizedParametersIgnoreScaleAndSign) {
+  const Surface a = Cylinder{{0, 0, 0}, {0, 0, 1}, 2.0};
+  const Surface b = Cylinder{{0, 0, 5}, {0, 0, -1}, 2.0};  // the same cylinder
+  const SurfaceFrame frame{{1, 1, 0}, 3.0};
+  EXPECT_LT((a.normalized_parameters(frame) - b.normalized_parameters(frame)).norm(), 1e-15);
+  // Scaling the scene by 1000 scales the frame too: the vector is the same.
+  const Surface big = Cylinder{{0, 0, 0}, {0, 0, 1}, 2000.0};
+  const SurfaceFrame big_frame{{1000, 1000, 0}, 3000.0};
+  EXPECT_LT((a.normalized_parameters(frame) - big.normalized_parameters(big_frame)).norm(), 1e-15);
+}
+
+TEST(SurfaceJson, RoundTripAndErrors) {
+  std::int64_t id = 0;
+  for (const Surface& s : surfaces()) {
+    const SurfaceEntry entry{id, id + 10, s, 100, 0.01, 0.05};
+    ++id;
+    const nlohmann::json json = surface_to_json(entry);
+    const SurfaceEntry back = surface_from_json(nlohmann::json::parse(json.dump()), "s.json");
+    EXPECT_EQ(back.id, entry.id);
+    EXPECT_EQ(back.region, entry.region);
+    EXPECT_EQ(back.surface.kind(), s.kind());
+    const SurfaceFrame frame{{0, 0, 0}, 1.0};
+    EXPECT_LT((back.surface.normalized_parameters(frame) - s.normalized_parameters(frame)).norm(), 1e-15);
+  }
+  const auto parse = [](const char* text) { return surface_from_json(nlohmann::json::parse(text), "s.json"); };
+  EXPECT_THROW(parse(R"({"id": 1, "type": "sphere", "center": [0, 0, 0], "radius": -1})"), InputError);
+  EXPECT_THROW(parse(R"({"id": 1, "type": "cone", "apex": [0, 0, 0], "axis": [0, 0, 1], "half_angle": 2})"), InputError);
+  EXPECT_THROW(parse(R"({"id": 1, "type": "bezier"})"), InputError);
+  try {
+    parse(R"({"id": 4, "type": "plane", "normal": [0, 0]})");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.json: surface 4"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace scanfit
