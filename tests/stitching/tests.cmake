@@ -1,0 +1,1 @@
+scanfit_test(stitching_tests stitching/stitch_test.cpp)
