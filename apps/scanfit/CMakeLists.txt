@@ -4,6 +4,8 @@ add_executable(scanfit_cli
   command_info.cpp
   command_generate.cpp
   command_smooth.cpp
+  command_fit.cpp
+  command_stitch.cpp
   command_pipeline.cpp
   command_later.cpp)
 set_target_properties(scanfit_cli PROPERTIES OUTPUT_NAME scanfit)

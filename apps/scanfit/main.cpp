@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   scanfit::cli::add_info_command(app);
   scanfit::cli::add_generate_command(app);
   scanfit::cli::add_smooth_command(app);
+  scanfit::cli::add_fit_command(app);
+  scanfit::cli::add_stitch_command(app);
   scanfit::cli::add_later_commands(app);
   scanfit::cli::add_pipeline_command(app);
 

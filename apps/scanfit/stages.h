@@ -2,7 +2,12 @@
 // Stages shared by their own command and by `pipeline`: each runs the library step on a shape in
 // place and records its report keys.
 
+#include <cstdint>
+#include <span>
+#include <vector>
+
 #include "common.h"
+#include "scanfit/fitting/surface_json.h"
 #include "scanfit/smoothing/smooth.h"
 
 namespace scanfit::cli {
@@ -10,6 +15,17 @@ namespace scanfit::cli {
 //! Smooths `shape` in place (positions, normals, `displacement`); report keys of `smooth`.
 SmoothResult smooth_shape(Run& run, Shape& shape, const SmoothParams& params, double spacing);
 
+//! The segmentation fit and stitch work on: the int `region` property, else `label` (noted).
+//! \throw InputError naming `file` when there is neither, or it is not an integer property.
+std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, const std::string& file);
+//! Fits the simplest allowed kind to every segment id >= 0, in increasing id; report keys of `fit`.
+std::vector<SurfaceEntry> fit_regions(Run& run, const Shape& shape, std::span<const std::int32_t> segments,
+                                      std::span<const SurfaceKind> kinds, double tolerance);
+//! Writes surfaces.json (atomically): units, surfaces, then the keys of `extra`.
+void write_surfaces(const std::string& path, const std::vector<SurfaceEntry>& entries, nlohmann::json extra);
+
 void add_smooth_command(CLI::App& root);
+void add_fit_command(CLI::App& root);
+void add_stitch_command(CLI::App& root);
 
 }  // namespace scanfit::cli

@@ -26,6 +26,8 @@ inline constexpr std::string_view k_sharp = "sharp";
 inline constexpr std::string_view k_hk_label = "hk_label";
 inline constexpr std::string_view k_region = "region";
 inline constexpr std::string_view k_label = "label";
+//! int, written by `stitch`: id of the surface that took the point into its fit, -1 if none
+inline constexpr std::string_view k_stitched = "stitched";
 //! uchar, 1 where `generate` made the point an outlier (ground truth for outlier handling)
 inline constexpr std::string_view k_outlier = "outlier";
 

@@ -1,0 +1,137 @@
+// scanfit fit IN S.json: one surface per region of a segmented scan, the simplest kind that fits.
+
+#include <map>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "common.h"
+#include "stages.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/fitting/primitive_fit.h"
+#include "scanfit/fitting/surface_json.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/io/read.h"
+#include "scanfit/io/write.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct FitOptions {
+  std::string input;
+  std::string output;
+  std::string types = "plane,sphere,cylinder,cone";
+  Length tolerance;
+  CommonOptions common;
+};
+
+std::vector<SurfaceKind> parse_types(const std::string& text) {
+  std::vector<SurfaceKind> kinds;
+  std::stringstream list(text);
+  std::string name;
+  while (std::getline(list, name, ',')) {
+    if (name == "bezier") throw NotImplemented("fit: bezier surfaces are not implemented yet");
+    bool known = false;
+    for (const SurfaceKind kind : {SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone})
+      if (name == surface_kind_name(kind)) {
+        if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
+        known = true;
+      }
+    if (!known) throw CLI::ValidationError("--types", "unknown surface type '" + name + "' (plane, sphere, cylinder, cone)");
+  }
+  if (kinds.empty()) throw CLI::ValidationError("--types", "give at least one type");
+  std::sort(kinds.begin(), kinds.end());
+  return kinds;
+}
+
+}  // namespace
+
+std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, const std::string& file) {
+  const Attribute* column = shape.attributes.find(prop::k_region);
+  if (!column) {
+    column = shape.attributes.find(prop::k_label);
+    if (!column) throw InputError::at(file, "", "no `region` (or `label`) vertex property: segment the scan first");
+    run.note(fmt::format("{}: no `region` property, using the ground-truth `label` as the segmentation", file));
+  }
+  if (column->type() == ScalarType::Float32 || column->type() == ScalarType::Float64)
+    throw InputError::at(file, "", "`" + column->name() + "` must be an integer property");
+  std::vector<std::int32_t> out(shape.size());
+  for (std::size_t i = 0; i < shape.size(); ++i) out[i] = static_cast<std::int32_t>(column->get(i));
+  return out;
+}
+
+std::vector<SurfaceEntry> fit_regions(Run& run, const Shape& shape, std::span<const std::int32_t> segments,
+                                      std::span<const SurfaceKind> kinds, double tolerance) {
+  std::map<std::int32_t, std::vector<std::uint32_t>> members;
+  for (std::uint32_t i = 0; i < segments.size(); ++i)
+    if (segments[i] >= 0) members[segments[i]].push_back(i);
+  std::vector<SurfaceEntry> entries;
+  std::vector<std::int32_t> unfitted;
+  std::map<std::string, int> counts;
+  Progress progress(run, "fit");
+  std::size_t done = 0;
+  for (const auto& [region, indices] : members) {
+    std::vector<Eigen::Vector3d> points, normals;
+    for (const std::uint32_t i : indices) {
+      points.push_back(shape.positions[i].cast<double>());
+      if (shape.has_normals()) normals.push_back(shape.normals[i].cast<double>());
+    }
+    const FitResult fit = fit_simplest(points, normals, kinds, tolerance);
+    progress.update(static_cast<double>(++done) / static_cast<double>(members.size()));
+    if (!fit.ok) {
+      unfitted.push_back(region);
+      continue;
+    }
+    entries.push_back({static_cast<std::int64_t>(entries.size()), region, fit.surface, fit.points, fit.rms, fit.max_error});
+    ++counts[std::string(surface_kind_name(fit.surface.kind()))];
+  }
+  nlohmann::json& report = run.report();
+  report["regions"] = members.size();
+  report["surfaces"] = entries.size();
+  report["types"] = counts;
+  report["unfitted_regions"] = unfitted;
+  report["tolerance"] = tolerance;
+  return entries;
+}
+
+void write_surfaces(const std::string& path, const std::vector<SurfaceEntry>& entries, nlohmann::json extra) {
+  nlohmann::json doc{{"units", "model"}, {"surfaces", nlohmann::json::array()}};
+  for (const SurfaceEntry& e : entries) doc["surfaces"].push_back(surface_to_json(e));
+  for (auto& [key, value] : extra.items()) doc[key] = std::move(value);
+  write_text_file(path, doc.dump(2) + "\n");
+}
+
+void add_fit_command(CLI::App& root) {
+  auto options = std::make_shared<FitOptions>();
+  CLI::App* command = root.add_subcommand(
+      "fit",
+      "Fit one surface to each `region` of a segmented scan and write surfaces.json.\n"
+      "Each region (int property `region`; without it the ground-truth `label` of `scanfit generate`;\n"
+      "-1 = unassigned, skipped) gets every allowed type fitted by geometric least squares\n"
+      "(Levenberg-Marquardt on true distances, outliers trimmed at 3 robust sigmas), and keeps the\n"
+      "simplest (plane < sphere < cylinder < cone) whose RMS residual is within --tolerance; by default\n"
+      "within 25% of the best type's RMS, which is the noise when the best type is right.\n"
+      "Each surface records `points`, `rms` and `max_error` over all its region's points.\n"
+      "Example: scanfit fit segmented.ply surfaces.json --types plane,cylinder --report fit.json");
+  command->add_option("IN", options->input, "segmented scan (with `region`)")->required();
+  command->add_option("S.json", options->output, "surfaces output")->required();
+  command->add_option("--types", options->types, "allowed types, comma separated (default plane,sphere,cylinder,cone)");
+  add_length_option(*command, "--tolerance", options->tolerance,
+                    "largest RMS residual of an acceptable simpler type (default: 1.25 x the best type's RMS)");
+  add_common_options(*command, options->common);
+  command->callback([options] {
+    const std::vector<SurfaceKind> kinds = parse_types(options->types);
+    Run run("fit", options->common);
+    ReadResult read = read_shape(options->input);
+    const Shape& shape = read.shape;
+    const double spacing = mean_spacing(shape);
+    run.describe_input(shape, spacing);
+    const std::vector<std::int32_t> segments = read_segments(run, shape, options->input);
+    const std::vector<SurfaceEntry> entries = fit_regions(run, shape, segments, kinds, options->tolerance.resolve(spacing));
+    write_surfaces(options->output, entries, nlohmann::json::object());
+    run.note(fmt::format("fit: wrote {} surface(s) to {}", entries.size(), options->output));
+    run.finish();
+  });
+}
+
+}  // namespace scanfit::cli
