@@ -39,7 +39,7 @@ void run_stitch(const StitchOptions& options) {
   Shape& shape = read.shape;
   const double spacing = mean_spacing(shape);
   run.describe_input(shape, spacing);
-  const std::vector<std::int32_t> segments = read_segments(run, shape, options.input);
+  // Every input is checked before the first note, so an error is the only line on stderr.
   std::vector<SurfaceEntry> entries = read_surfaces_json(options.surfaces);
   std::vector<Surface> surfaces;
   std::vector<std::int32_t> regions;
@@ -51,6 +51,7 @@ void run_stitch(const StitchOptions& options) {
     surfaces.push_back(e.surface);
     regions.push_back(static_cast<std::int32_t>(e.region));
   }
+  const std::vector<std::int32_t> segments = read_segments(run, shape, options.input);
 
   run.note(fmt::format("stitch: {} points, {} surfaces, xi {}", shape.size(), surfaces.size(), options.xi));
   const NeighborGraph graph = neighbor_graph(shape);
