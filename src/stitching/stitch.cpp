@@ -67,6 +67,7 @@ struct Pair {
   Continuity current;
   std::size_t added = 0;
   bool stitched = false;
+  bool stalled = false;  // a refit for it made no pair closer or opened one: not offered again
 };
 
 }  // namespace
@@ -161,7 +162,7 @@ StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const 
   std::vector<Pair> pairs;
   for (auto& [key, entries] : boundaries) {
     std::sort(entries.begin(), entries.end());
-    Pair pair{key.first, key.second, {}, {}, {}, 0, false};
+    Pair pair{key.first, key.second, {}, {}, {}, 0, false, false};
     for (const auto& [i, reach] : entries) {
       if (!pair.boundary.empty() && pair.boundary.back() == i) {
         pair.reach.back() = std::max(pair.reach.back(), reach);
@@ -180,11 +181,11 @@ StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const 
     pair.current = measure_continuity(result.surfaces[pair.a], result.surfaces[pair.b], positions, pair.boundary, pair.reach);
     before[p] = pair.current;
   }
-  const auto apart = [&](const Pair& pair) {
-    const double tolerance =
-        params.gap_tolerance > 0.0 ? params.gap_tolerance : 0.1 * std::max(segments[pair.a].noise, segments[pair.b].noise);
-    return pair.current.gap_max > tolerance;
+  const auto tolerance = [&](const Pair& pair) {
+    return params.gap_tolerance > 0.0 ? params.gap_tolerance
+                                      : 0.1 * std::max(segments[pair.a].noise, segments[pair.b].noise);
   };
+  const auto apart = [&](const Pair& pair) { return !pair.stalled && pair.current.gap_max > tolerance(pair); };
 
   std::vector<std::uint8_t> mark(n, 0);  // the current surface's accepted points
   std::vector<float> distance(n, 0.0f);
@@ -228,10 +229,35 @@ StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const 
       IncrementalFit fit(surface, seg.frame, support);
       const Eigen::Vector3d direction = surface.direction();
       const Eigen::VectorXd start = surface.normalized_parameters(seg.frame, direction);
+      std::vector<std::uint32_t> taken;
       for (const auto& [d, i] : candidates) {
         const Surface trial = fit.try_add(at(positions, i));
         if ((trial.normalized_parameters(seg.frame, direction) - start).norm() >= params.xi) break;
         fit.commit();
+        taken.push_back(i);
+      }
+      if (taken.empty()) continue;
+      // Keep the refit only if it brings an apart pair closer and opens no pair beyond its tolerance
+      // or its gap before; otherwise the pairs it was for cannot be collected and are not offered again.
+      const Surface refit = fit.current();
+      std::vector<Continuity> after(seg.pairs.size());
+      bool closer = false, worse = false;
+      for (std::size_t k = 0; k < seg.pairs.size(); ++k) {
+        const Pair& pair = pairs[seg.pairs[k]];
+        after[k] = measure_continuity(pair.a == s ? refit : result.surfaces[pair.a], pair.b == s ? refit : result.surfaces[pair.b],
+                                      positions, pair.boundary, pair.reach);
+        closer |= apart(pair) && after[k].gap_max < pair.current.gap_max;
+        worse |= after[k].gap_max > std::max(pair.current.gap_max, tolerance(pair));
+      }
+      if (!closer || worse) {
+        for (const std::size_t p : seg.pairs)
+          if (apart(pairs[p])) pairs[p].stalled = true;
+        continue;
+      }
+      changed = true;
+      result.surfaces[s] = refit;
+      for (std::size_t k = 0; k < seg.pairs.size(); ++k) pairs[seg.pairs[k]].current = after[k];
+      for (const std::uint32_t i : taken) {
         seg.accepted.push_back(i);
         result.taken_by[i] = static_cast<std::int32_t>(s);
         ++result.points_added[s];
@@ -239,12 +265,6 @@ StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const 
           if (pairs[p].a == static_cast<std::size_t>(segment_of[i]) || pairs[p].b == static_cast<std::size_t>(segment_of[i]))
             ++pairs[p].added;
       }
-      if (fit.added() == 0) continue;
-      changed = true;
-      result.surfaces[s] = fit.current();
-      for (const std::size_t p : seg.pairs)
-        pairs[p].current = measure_continuity(result.surfaces[pairs[p].a], result.surfaces[pairs[p].b], positions,
-                                              pairs[p].boundary, pairs[p].reach);
     }
     result.rounds = round;
     if (params.progress) params.progress(static_cast<double>(round) / params.max_rounds);

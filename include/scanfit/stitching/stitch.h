@@ -20,7 +20,8 @@ struct StitchParams {
                               //!< refit (in the frame of its own segment): about 1 mrad or 0.1% of the
                               //!< segment's RMS radius. The paper's value.
   double gap_tolerance = 0.0; //!< model units; a pair whose largest gap is at most this already meets and is
-                              //!< left alone; 0 = the pair's noise, the larger inlier RMS of its two surfaces
+                              //!< left alone; 0 = a tenth of the pair's noise (the larger inlier RMS of its
+                              //!< two surfaces on their own segments)
   int max_rounds = 20;        //!< rounds over all surfaces, at most (the paper's first example needs two)
   double boundary_radius = 0.0;  //!< model units; how far from a boundary point the gap search may go, at
                                  //!< least (also twice its longest edge to the other segment); 0 = 3 x `spacing`
@@ -47,7 +48,7 @@ struct StitchPair {
   std::size_t a = 0, b = 0;  //!< a < b
   Continuity before, after;
   std::size_t points_added = 0;  //!< points of b that a took in, plus points of a that b took in
-  bool stitched = false;         //!< the pair was ever apart by more than the gap tolerance
+  bool stitched = false;         //!< the pair was offered in some round (apart by more than the tolerance)
 };
 
 struct StitchResult {
@@ -73,12 +74,17 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 //! added to S's support nearest first, each by a rank-one update of its Gauss-Newton system
 //! (IncrementalFit), while S's normalised parameters stay within `xi` of those S had when this refit
 //! began; the first point that would move it farther ends the refit and the rest are rejected
-//! (Algorithm 3). A point enters a support once. Rounds over all surfaces repeat until one changes
-//! nothing, at most `max_rounds`.
+//! (Algorithm 3). A point enters a support once, and points S took in earlier rounds count neither
+//! in delta nor as candidates, so each round offers the nearer part of what is left (two segments of
+//! one surface then end with one support: one plane). Rounds over all surfaces repeat until one
+//! changes nothing, at most `max_rounds`.
 //!
-//! Pairs that already meet (gap at most the tolerance: intersecting surfaces such as two faces at a
-//! sharp edge) are left out, because refitting them with each other's points can only bend them:
-//! that is the one departure from the paper, which offers every adjacent segment.
+//! Two departures from the paper keep the rounds from bending surfaces that cannot meet: pairs that
+//! already meet (gap at most the tolerance, e.g. two faces intersecting at a sharp edge) are not
+//! offered, and a refit is kept only if it brings one of the pairs it was for closer and opens none
+//! of S's pairs beyond max(its gap before, tolerance); otherwise it is undone and those pairs are not
+//! offered again (a freeform piece approximated by a primitive stops there instead of dragging its
+//! neighbours by xi each round).
 //! \param positions        the points, model units
 //! \param regions          per point, its segment id (any int; ids without a surface are ignored)
 //! \param graph            neighbourhood graph of the points (neighbor_graph())
