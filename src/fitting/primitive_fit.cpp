@@ -204,7 +204,9 @@ Local levenberg_marquardt(Local x, std::span<const Eigen::Vector3d> points, cons
     const Local trial = retract(lin, step);
     const double trial_cost = cost(trial, points, frame, use);
     if (std::isfinite(trial_cost) && trial_cost <= n.cost) {
-      const bool done = step.norm() < 1e-13 || n.cost - trial_cost <= 1e-16 * n.cost;
+      // Done at round-off: a tiny step, no relative progress, or residuals of 1e-14 of the scale.
+      const bool done = step.norm() < 1e-13 || n.cost - trial_cost <= 1e-16 * n.cost ||
+                        trial_cost <= 1e-28 * static_cast<double>(points.size());
       x = trial;
       lin = Linearization(x);
       n = accumulate(lin, points, frame, use);

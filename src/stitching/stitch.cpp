@@ -181,9 +181,11 @@ StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const 
     pair.current = measure_continuity(result.surfaces[pair.a], result.surfaces[pair.b], positions, pair.boundary, pair.reach);
     before[p] = pair.current;
   }
+  // The floor: float coordinates carry about 1e-7 of the part's size, so smaller gaps are rounding.
   const auto tolerance = [&](const Pair& pair) {
-    return params.gap_tolerance > 0.0 ? params.gap_tolerance
-                                      : 0.1 * std::max(segments[pair.a].noise, segments[pair.b].noise);
+    if (params.gap_tolerance > 0.0) return params.gap_tolerance;
+    const Segment &a = segments[pair.a], &b = segments[pair.b];
+    return std::max(0.1 * std::max(a.noise, b.noise), 1e-6 * std::max(a.frame.scale, b.frame.scale));
   };
   const auto apart = [&](const Pair& pair) { return !pair.stalled && pair.current.gap_max > tolerance(pair); };
 

@@ -1,6 +1,7 @@
 #include "scanfit/fitting/primitive_fit.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -45,7 +46,10 @@ TEST(PrimitiveFit, ExactDataIsRecoveredToRoundOff) {
       const test::Samples s = sample_surface(c.truth, 2000, c.u, c.v, 0.0, 3);
       const FitResult fit = fit_surface(c.truth.kind(), s.points, with_normals ? s.normals : std::vector<Eigen::Vector3d>{});
       ASSERT_TRUE(fit.ok) << c.name;
-      EXPECT_LT(parameter_error(fit.surface, c.truth, fit.frame), 1e-9) << c.name << " normals " << with_normals;
+      const double error = parameter_error(fit.surface, c.truth, fit.frame);
+      std::printf("exact %-14s %s normals: parameter error %.2g, %d LM iterations\n", c.name, with_normals ? "with" : "without",
+                  error, fit.iterations);
+      EXPECT_LT(error, 1e-9) << c.name << " normals " << with_normals;
       EXPECT_LT(fit.max_error, 1e-9 * fit.frame.scale) << c.name;
     }
   }
@@ -86,6 +90,9 @@ TEST(PrimitiveFit, NoisyFitsAreWithinAFewStandardErrors) {
     // The mean of 8 fits is off the truth by its standard error, the spread / sqrt(8); allow 4 of
     // them, plus 1e-7 for components that do not vary at all.
     const Eigen::VectorXd standard_error = (spread / k_seeds).cwiseSqrt();
+    std::printf("noisy %-14s %s worst |mean - truth| / standard error %.2f\n", c.name,
+                c.truth.kind() == SurfaceKind::Cone ? std::to_string(c.truth.as<Cone>().half_angle * 180 / k_pi).c_str() : "",
+                ((mean - truth).cwiseAbs().array() / (standard_error.array() + 1e-7)).maxCoeff());
     for (Eigen::Index i = 0; i < truth.size(); ++i)
       EXPECT_LT(std::abs(mean[i] - truth[i]), 4.0 * standard_error[i] + 1e-7) << c.name << " component " << i;
   }

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 #include "fitting/primitive_test_util.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/geometry/property_names.h"
+#include "scanfit/io/read.h"
 #include "scanfit/synthetic/generate.h"
 
 namespace scanfit {
@@ -145,6 +148,88 @@ TEST(Stitch, PrimitivesGapTable) {
   print_pairs("primitives", r);
   EXPECT_GE(r.pairs.size(), 12u);
   for (const StitchPair& p : r.pairs) EXPECT_LT(p.after.gap_max, 0.05) << p.a << "-" << p.b;  // the noise sigma
+}
+
+// A stand-in for segmentation on a CAD mesh: triangles flood-filled across edges whose dihedral
+// angle is below 20 degrees; a vertex takes the region of its largest incident face area.
+std::vector<std::int32_t> dihedral_regions(const Shape& mesh, std::size_t min_vertices) {
+  const std::size_t nf = mesh.triangles.size();
+  std::vector<Eigen::Vector3d> normal(nf);
+  std::vector<double> area(nf);
+  for (std::size_t f = 0; f < nf; ++f) {
+    const auto& t = mesh.triangles[f];
+    const Eigen::Vector3d a = mesh.positions[t[0]].cast<double>(), b = mesh.positions[t[1]].cast<double>(),
+                          c = mesh.positions[t[2]].cast<double>();
+    const Eigen::Vector3d cross = (b - a).cross(c - a);
+    area[f] = 0.5 * cross.norm();
+    normal[f] = cross.normalized();
+  }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edges;
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t u = mesh.triangles[f][k], v = mesh.triangles[f][(k + 1) % 3];
+      edges[{std::min(u, v), std::max(u, v)}].push_back(f);
+    }
+  std::vector<std::vector<std::size_t>> across(nf);
+  for (const auto& [edge, faces] : edges)
+    if (faces.size() == 2 && normal[faces[0]].dot(normal[faces[1]]) > std::cos(20.0 * k_degree)) {
+      across[faces[0]].push_back(faces[1]);
+      across[faces[1]].push_back(faces[0]);
+    }
+  std::vector<std::int32_t> face_region(nf, -1);
+  std::int32_t next = 0;
+  for (std::size_t seed = 0; seed < nf; ++seed) {
+    if (face_region[seed] >= 0) continue;
+    std::vector<std::size_t> stack{seed};
+    face_region[seed] = next;
+    while (!stack.empty()) {
+      const std::size_t f = stack.back();
+      stack.pop_back();
+      for (const std::size_t g : across[f])
+        if (face_region[g] < 0) face_region[g] = next, stack.push_back(g);
+    }
+    ++next;
+  }
+  std::vector<std::map<std::int32_t, double>> weight(mesh.size());
+  for (std::size_t f = 0; f < nf; ++f)
+    for (const std::uint32_t v : mesh.triangles[f]) weight[v][face_region[f]] += area[f];
+  std::vector<std::int32_t> region(mesh.size(), -1);
+  std::map<std::int32_t, std::size_t> count;
+  for (std::size_t v = 0; v < mesh.size(); ++v) {
+    double best = 0.0;
+    for (const auto& [r, w] : weight[v])
+      if (w > best) best = w, region[v] = r;
+    ++count[region[v]];
+  }
+  for (std::int32_t& r : region)
+    if (r >= 0 && count[r] < min_vertices) r = -1;
+  return region;
+}
+
+TEST(Stitch, CouplingdownGapTable) {
+  const std::string path = std::string(SCANFIT_SHARED_DATA) + "/cad_meshes/couplingdown.off";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
+  Scene scene;
+  scene.scan = read_shape(path).shape;
+  scene.labels = dihedral_regions(scene.scan, 30);
+  const std::vector<SurfaceKind> all{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone};
+  std::map<std::int32_t, std::vector<Eigen::Vector3d>> points;
+  for (std::size_t i = 0; i < scene.scan.size(); ++i)
+    if (scene.labels[i] >= 0) points[scene.labels[i]].push_back(scene.scan.positions[i].cast<double>());
+  for (const auto& [region, members] : points) {
+    const FitResult fit = fit_simplest(members, {}, all);
+    if (!fit.ok) continue;
+    std::printf("couplingdown region %d: %zu vertices, %s, rms %.2g\n", region, members.size(),
+                std::string(surface_kind_name(fit.surface.kind())).c_str(), fit.rms);
+    scene.surfaces.push_back(fit.surface);
+    scene.surface_labels.push_back(region);
+  }
+  ASSERT_GE(scene.surfaces.size(), 5u);
+  const StitchResult r = stitched(scene);
+  print_pairs("couplingdown (dihedral regions)", r);
+  EXPECT_GT(r.pairs.size(), 4u);
+  // Stitching never opens a gap beyond its tolerance.
+  for (const StitchPair& p : r.pairs) EXPECT_LE(p.after.gap_max, std::max(p.before.gap_max, 1e-3)) << p.a << "-" << p.b;
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ struct StitchParams {
                               //!< segment's RMS radius. The paper's value.
   double gap_tolerance = 0.0; //!< model units; a pair whose largest gap is at most this already meets and is
                               //!< left alone; 0 = a tenth of the pair's noise (the larger inlier RMS of its
-                              //!< two surfaces on their own segments)
+                              //!< two surfaces on their own segments), at least 1e-6 of their RMS radius
   int max_rounds = 20;        //!< rounds over all surfaces, at most (the paper's first example needs two)
   double boundary_radius = 0.0;  //!< model units; how far from a boundary point the gap search may go, at
                                  //!< least (also twice its longest edge to the other segment); 0 = 3 x `spacing`
