@@ -48,7 +48,8 @@ SurfaceFrame surface_frame(std::span<const Eigen::Vector3d> points);
 //! against height), and keep the start that Levenberg-Marquardt brings lowest on a sample of
 //! `start_sample` points. Then LM on all points, then the robust step: points farther than `trim`
 //! robust sigmas (1.4826 x median |residual|) are dropped and LM is rerun from the current fit, up to
-//! `trim_passes` times. That tolerates about 20% gross outliers (the start is still close enough).
+//! `trim_passes` times. Tested with 10% gross outliers at 10 to 30 sigma; the starts themselves are
+//! not robust, so a majority of outliers, or outliers far beyond the part, can still mislead them.
 //! \param points  model units; at least 3 (plane), 4 (sphere), 5 (cylinder), 6 (cone)
 //! \param normals one unit normal per point, or empty; used only for starts
 //! \return FitResult; `ok` false when the points do not determine the kind (never throws for data)
@@ -71,8 +72,8 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
 //! \brief Refit with points added one at a time (seed 001, Algorithm 3, step 3), without a refit
 //! from scratch per point: the Gauss-Newton normal equations J'J, J'r of the support are built once,
 //! linearised at the starting surface, and every added point is a rank-one update of them followed by
-//! one small solve (at most 6 x 6). Exact for a plane's offset, and to second order in the change
-//! for everything else; stitching changes a surface by ~xi = 1e-3, so the error is ~1e-6 relative.
+//! one small solve (at most 6 x 6). Accurate to second order in the change: stitching changes a
+//! surface by ~xi = 1e-3 (normalised), so the estimate is within ~1e-6 of a full refit.
 class IncrementalFit {
  public:
   //! \param start   the surface to linearise at
