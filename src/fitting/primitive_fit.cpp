@@ -205,7 +205,7 @@ Local levenberg_marquardt(Local x, std::span<const Eigen::Vector3d> points, cons
     const double trial_cost = cost(trial, points, frame, use);
     if (std::isfinite(trial_cost) && trial_cost <= n.cost) {
       // Done at round-off: a tiny step, no relative progress, or residuals of 1e-14 of the scale.
-      const bool done = step.norm() < 1e-13 || n.cost - trial_cost <= 1e-16 * n.cost ||
+      const bool done = step.norm() < 1e-13 || n.cost - trial_cost <= 1e-12 * n.cost ||
                         trial_cost <= 1e-28 * static_cast<double>(points.size());
       x = trial;
       lin = Linearization(x);
@@ -481,17 +481,31 @@ FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> 
 FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                        std::span<const SurfaceKind> kinds, double tolerance, const FitParams& params,
                        std::vector<FitResult>* candidates) {
+  // The kinds are compared on every k-th point (at most k_selection_points): an RMS from 20,000
+  // points is within 1% of the full one, far inside the 25% margin; only the winner is refitted on all.
+  constexpr std::size_t k_selection_points = 20000;
+  const std::size_t stride = (points.size() + k_selection_points - 1) / k_selection_points;
+  std::vector<Eigen::Vector3d> sample_points, sample_normals;
+  const bool subsample = stride > 1;
+  if (subsample)
+    for (std::size_t i = 0; i < points.size(); i += stride) {
+      sample_points.push_back(points[i]);
+      if (normals.size() == points.size()) sample_normals.push_back(normals[i]);
+    }
+  const std::span<const Eigen::Vector3d> chosen_points = subsample ? std::span<const Eigen::Vector3d>(sample_points) : points;
+  const std::span<const Eigen::Vector3d> chosen_normals = subsample ? std::span<const Eigen::Vector3d>(sample_normals) : normals;
+
   std::vector<FitResult> fits;
   double best = std::numeric_limits<double>::infinity();
   for (const SurfaceKind kind : kinds) {
-    fits.push_back(fit_surface(kind, points, normals, params));
+    fits.push_back(fit_surface(kind, chosen_points, chosen_normals, params));
     if (fits.back().ok) best = std::min(best, fits.back().inlier_rms);
   }
   FitResult chosen;
   chosen.points = points.size();
   if (std::isfinite(best)) {
     // The floor keeps exact data (rms ~ 1e-16 of the size) from preferring a kind by rounding.
-    const double scale = surface_frame(points).scale;
+    const double scale = surface_frame(chosen_points).scale;
     const double limit = tolerance > 0.0 ? tolerance : 1.25 * best + 1e-9 * scale;
     int chosen_kind = 99;
     for (const FitResult& fit : fits)
@@ -499,6 +513,7 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
         chosen = fit;
         chosen_kind = static_cast<int>(fit.surface.kind());
       }
+    if (subsample && chosen.ok) chosen = refine_surface(chosen.surface, points, params);
   }
   if (candidates) *candidates = std::move(fits);
   return chosen;

@@ -64,7 +64,10 @@ FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> 
 //! inlier RMS among the kinds: the right kind's residual is the noise, so "within 25% of the best
 //! fit" is a noise-relative tolerance at every scale; a more complex kind must beat the simpler by
 //! more than a quarter of the noise to be chosen.
-//! \param candidates when not null, receives every kind's fit (in the order of `kinds`)
+//! Regions of more than 20,000 points compare the kinds on every k-th point (k the smallest that
+//! leaves at most 20,000) and refit only the chosen kind on all of them.
+//! \param candidates when not null, receives every kind's fit (in the order of `kinds`; on the
+//! subsample when there was one)
 FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                        std::span<const SurfaceKind> kinds, double tolerance = 0.0, const FitParams& params = {},
                        std::vector<FitResult>* candidates = nullptr);
