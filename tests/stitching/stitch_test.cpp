@@ -1,0 +1,236 @@
+// The paper's two experiments (seed 001, section 3) on their synthetic twins, and the gap table of
+// the machined block, against ground truth (`label` as the segmentation).
+
+#include "scanfit/stitching/stitch.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "fitting/primitive_test_util.h"
+#include "scanfit/fitting/primitive_fit.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/io/read.h"
+#include "scanfit/synthetic/generate.h"
+
+namespace scanfit {
+namespace {
+
+constexpr double k_degree = std::numbers::pi / 180.0;
+
+struct Scene {
+  Shape scan;
+  std::vector<std::int32_t> labels;
+  std::vector<Surface> surfaces;
+  std::vector<std::int32_t> surface_labels;
+  std::vector<FitResult> fits;
+};
+
+// Fits each label with `kinds` (one kind: that kind; several: the simplest that fits).
+Scene fitted(std::string_view kind, const GenerateParams& params, const std::vector<std::vector<SurfaceKind>>& kinds) {
+  Scene scene;
+  scene.scan = generate(kind, params).scan;
+  const Attribute& label = *scene.scan.attributes.find(prop::k_label);
+  for (std::size_t i = 0; i < scene.scan.size(); ++i) scene.labels.push_back(static_cast<std::int32_t>(label.get(i)));
+  const std::int32_t count = *std::max_element(scene.labels.begin(), scene.labels.end()) + 1;
+  for (std::int32_t l = 0; l < count; ++l) {
+    std::vector<Eigen::Vector3d> points, normals;
+    for (std::size_t i = 0; i < scene.scan.size(); ++i)
+      if (scene.labels[i] == l) {
+        points.push_back(scene.scan.positions[i].cast<double>());
+        normals.push_back(scene.scan.normals[i].cast<double>());
+      }
+    const std::vector<SurfaceKind>& allowed = kinds[std::min<std::size_t>(l, kinds.size() - 1)];
+    FitResult fit = fit_simplest(points, normals, allowed);
+    EXPECT_TRUE(fit.ok) << kind << " label " << l;
+    scene.surfaces.push_back(fit.surface);
+    scene.surface_labels.push_back(l);
+    scene.fits.push_back(fit);
+  }
+  return scene;
+}
+
+StitchResult stitched(const Scene& scene, const StitchParams& params = {}) {
+  const NeighborGraph graph = neighbor_graph(scene.scan);
+  return stitch(scene.scan.positions, scene.labels, graph, scene.surfaces, scene.surface_labels, mean_spacing(scene.scan),
+                params);
+}
+
+void print_pairs(const char* title, const StitchResult& r) {
+  std::printf("%s: %d round(s)%s\n", title, r.rounds, r.converged ? "" : " (not converged)");
+  std::printf("  pair   boundary  gap max before  gap mean before  angle before  gap max after  gap mean after  angle after  added\n");
+  for (const StitchPair& p : r.pairs)
+    std::printf("  %zu-%zu  %8zu  %14.3g  %15.3g  %10.3f deg  %13.3g  %14.3g  %9.3f deg  %5zu\n", p.a, p.b,
+                p.before.boundary_points, p.before.gap_max, p.before.gap_mean, p.before.angle_mean / k_degree,
+                p.after.gap_max, p.after.gap_mean, p.after.angle_mean / k_degree, p.points_added);
+}
+
+std::string describe(const Surface& s) {
+  char text[256];
+  switch (s.kind()) {
+    case SurfaceKind::Plane: {
+      const Plane& p = s.as<Plane>();
+      const Eigen::Vector3d n = p.normal.z() < 0 ? Eigen::Vector3d(-p.normal) : p.normal;
+      std::snprintf(text, sizeof text, "plane %.6f X + %.6f Y + %.6f Z + %.7f = 0", n.x(), n.y(), n.z(),
+                    p.normal.z() < 0 ? p.offset : -p.offset);
+      break;
+    }
+    case SurfaceKind::Sphere: {
+      const Sphere& p = s.as<Sphere>();
+      std::snprintf(text, sizeof text, "sphere centre (%.6f, %.6f, %.6f) radius %.6f", p.center.x(), p.center.y(),
+                    p.center.z(), p.radius);
+      break;
+    }
+    case SurfaceKind::Cylinder: {
+      const Cylinder& p = s.as<Cylinder>();
+      std::snprintf(text, sizeof text, "cylinder point (%.6f, %.6f, %.6f) axis (%.6f, %.6f, %.6f) radius %.6f", p.point.x(),
+                    p.point.y(), p.point.z(), p.axis.x(), p.axis.y(), p.axis.z(), p.radius);
+      break;
+    }
+    case SurfaceKind::Cone: {
+      const Cone& p = s.as<Cone>();
+      std::snprintf(text, sizeof text, "cone apex (%.4f, %.4f, %.4f) axis (%.5f, %.5f, %.5f) half-angle %.4f deg", p.apex.x(),
+                    p.apex.y(), p.apex.z(), p.axis.x(), p.axis.y(), p.axis.z(), p.half_angle / k_degree);
+      break;
+    }
+  }
+  return text;
+}
+
+// Example 1: two segments of one plane, scanned with a calibration error, fit as two planes with
+// a gap; stitched they become one plane.
+TEST(Stitch, PlanesGapBecomeOnePlane) {
+  const Scene scene = fitted("planes-gap", {}, {{SurfaceKind::Plane}});
+  const StitchResult r = stitched(scene);
+  std::printf("planes-gap before: A %s\n                   B %s\n", describe(scene.surfaces[0]).c_str(),
+              describe(scene.surfaces[1]).c_str());
+  std::printf("planes-gap after:  A %s\n                   B %s\n", describe(r.surfaces[0]).c_str(),
+              describe(r.surfaces[1]).c_str());
+  print_pairs("planes-gap", r);
+  ASSERT_EQ(r.pairs.size(), 1u);
+  const double angle = std::acos(std::min(1.0, std::abs(r.surfaces[0].as<Plane>().normal.dot(r.surfaces[1].as<Plane>().normal))));
+  EXPECT_LT(angle, 0.05 * k_degree);
+  EXPECT_LT(r.pairs[0].after.gap_max, 0.0002);  // the noise sigma
+  EXPECT_GT(r.pairs[0].before.gap_max, 0.0003);
+  EXPECT_GE(r.rounds, 2);
+}
+
+// Example 2: a cylinder on a hemisphere, both of radius 2, meeting tangentially.
+TEST(Stitch, CylinderAndSphereMeet) {
+  const Scene scene = fitted("cylinder-sphere", {}, {{SurfaceKind::Cylinder}, {SurfaceKind::Sphere}});
+  const StitchResult r = stitched(scene);
+  std::printf("cylinder-sphere before: %s\n                        %s\n", describe(scene.surfaces[0]).c_str(),
+              describe(scene.surfaces[1]).c_str());
+  std::printf("cylinder-sphere after:  %s\n                        %s\n", describe(r.surfaces[0]).c_str(),
+              describe(r.surfaces[1]).c_str());
+  print_pairs("cylinder-sphere", r);
+  ASSERT_EQ(r.pairs.size(), 1u);
+  EXPECT_LT(r.pairs[0].after.gap_max, 0.002);
+  EXPECT_NEAR(r.surfaces[0].as<Cylinder>().radius, 2.0, 0.002);
+  EXPECT_NEAR(r.surfaces[1].as<Sphere>().radius, 2.0, 0.002);
+}
+
+TEST(Stitch, PrimitivesGapTable) {
+  const std::vector<SurfaceKind> all{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone};
+  const Scene scene = fitted("primitives", {}, {all});
+  const std::vector<SurfaceKind> expected{SurfaceKind::Plane,    SurfaceKind::Plane, SurfaceKind::Plane, SurfaceKind::Plane,
+                                          SurfaceKind::Plane,    SurfaceKind::Cylinder, SurfaceKind::Plane,
+                                          SurfaceKind::Cylinder, SurfaceKind::Cone,  SurfaceKind::Sphere};
+  for (std::size_t s = 0; s < scene.surfaces.size(); ++s) {
+    EXPECT_EQ(scene.surfaces[s].kind(), expected[s]) << "label " << s;
+    std::printf("primitives label %zu: %s, rms %.4f\n", s, describe(scene.surfaces[s]).c_str(), scene.fits[s].inlier_rms);
+  }
+  const StitchResult r = stitched(scene);
+  print_pairs("primitives", r);
+  EXPECT_GE(r.pairs.size(), 12u);
+  for (const StitchPair& p : r.pairs) EXPECT_LT(p.after.gap_max, 0.05) << p.a << "-" << p.b;  // the noise sigma
+}
+
+// A stand-in for segmentation on a CAD mesh: triangles flood-filled across edges whose dihedral
+// angle is below 20 degrees; a vertex takes the region of its largest incident face area.
+std::vector<std::int32_t> dihedral_regions(const Shape& mesh, std::size_t min_vertices) {
+  const std::size_t nf = mesh.triangles.size();
+  std::vector<Eigen::Vector3d> normal(nf);
+  std::vector<double> area(nf);
+  for (std::size_t f = 0; f < nf; ++f) {
+    const auto& t = mesh.triangles[f];
+    const Eigen::Vector3d a = mesh.positions[t[0]].cast<double>(), b = mesh.positions[t[1]].cast<double>(),
+                          c = mesh.positions[t[2]].cast<double>();
+    const Eigen::Vector3d cross = (b - a).cross(c - a);
+    area[f] = 0.5 * cross.norm();
+    normal[f] = cross.normalized();
+  }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edges;
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t u = mesh.triangles[f][k], v = mesh.triangles[f][(k + 1) % 3];
+      edges[{std::min(u, v), std::max(u, v)}].push_back(f);
+    }
+  std::vector<std::vector<std::size_t>> across(nf);
+  for (const auto& [edge, faces] : edges)
+    if (faces.size() == 2 && normal[faces[0]].dot(normal[faces[1]]) > std::cos(20.0 * k_degree)) {
+      across[faces[0]].push_back(faces[1]);
+      across[faces[1]].push_back(faces[0]);
+    }
+  std::vector<std::int32_t> face_region(nf, -1);
+  std::int32_t next = 0;
+  for (std::size_t seed = 0; seed < nf; ++seed) {
+    if (face_region[seed] >= 0) continue;
+    std::vector<std::size_t> stack{seed};
+    face_region[seed] = next;
+    while (!stack.empty()) {
+      const std::size_t f = stack.back();
+      stack.pop_back();
+      for (const std::size_t g : across[f])
+        if (face_region[g] < 0) face_region[g] = next, stack.push_back(g);
+    }
+    ++next;
+  }
+  std::vector<std::map<std::int32_t, double>> weight(mesh.size());
+  for (std::size_t f = 0; f < nf; ++f)
+    for (const std::uint32_t v : mesh.triangles[f]) weight[v][face_region[f]] += area[f];
+  std::vector<std::int32_t> region(mesh.size(), -1);
+  std::map<std::int32_t, std::size_t> count;
+  for (std::size_t v = 0; v < mesh.size(); ++v) {
+    double best = 0.0;
+    for (const auto& [r, w] : weight[v])
+      if (w > best) best = w, region[v] = r;
+    ++count[region[v]];
+  }
+  for (std::int32_t& r : region)
+    if (r >= 0 && count[r] < min_vertices) r = -1;
+  return region;
+}
+
+TEST(Stitch, CouplingdownGapTable) {
+  const std::string path = std::string(SCANFIT_SHARED_DATA) + "/cad_meshes/couplingdown.off";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
+  Scene scene;
+  scene.scan = read_shape(path).shape;
+  scene.labels = dihedral_regions(scene.scan, 30);
+  const std::vector<SurfaceKind> all{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone};
+  std::map<std::int32_t, std::vector<Eigen::Vector3d>> points;
+  for (std::size_t i = 0; i < scene.scan.size(); ++i)
+    if (scene.labels[i] >= 0) points[scene.labels[i]].push_back(scene.scan.positions[i].cast<double>());
+  for (const auto& [region, members] : points) {
+    const FitResult fit = fit_simplest(members, {}, all);
+    if (!fit.ok) continue;
+    std::printf("couplingdown region %d: %zu vertices, %s, rms %.2g\n", region, members.size(),
+                std::string(surface_kind_name(fit.surface.kind())).c_str(), fit.rms);
+    scene.surfaces.push_back(fit.surface);
+    scene.surface_labels.push_back(region);
+  }
+  ASSERT_GE(scene.surfaces.size(), 5u);
+  const StitchResult r = stitched(scene);
+  print_pairs("couplingdown (dihedral regions)", r);
+  EXPECT_GT(r.pairs.size(), 4u);
+  // Stitching never opens a gap beyond its tolerance.
+  for (const StitchPair& p : r.pairs) EXPECT_LE(p.after.gap_max, std::max(p.before.gap_max, 1e-3)) << p.a << "-" << p.b;
+}
+
+}  // namespace
+}  // namespace scanfit
