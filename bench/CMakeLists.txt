@@ -10,6 +10,7 @@ scanfit_bench(io_bench io_bench.cpp)
 scanfit_bench(neighbors_bench neighbors_bench.cpp)
 scanfit_bench(smooth_bench smooth_bench.cpp)
 scanfit_bench(analyze_bench analyze_bench.cpp)
+target_include_directories(analyze_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the analytic test shapes
 
 if(SCANFIT_PEERS)
   add_subdirectory(peers)

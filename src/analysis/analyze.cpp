@@ -71,7 +71,7 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   const KdTree tree(shape.positions);
   const std::vector<Eigen::Vector3f> start = analysis_normals(shape, graph);
   progress(0.1);
-  result.curvature = estimate_curvature(shape, tree, start, params.curvature);
+  result.curvature = estimate_curvature(shape, tree, start, result.mean_spacing, params.curvature);
   const CurvatureResult& c = result.curvature;
   progress(0.8);
 

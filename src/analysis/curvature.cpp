@@ -1,14 +1,18 @@
 #include "scanfit/analysis/curvature.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include <Eigen/Eigenvalues>
 
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/curvature.h"
 #include "scanfit/fitting/height_field.h"
+#include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
 
@@ -25,6 +29,8 @@ constexpr double k_max_radius_spacings = 12.0;
 constexpr double k_radius_per_noise = 25.0;
 // The pilot fits that measure the noise for the default radius: this many vertices at most.
 constexpr std::size_t k_pilot_vertices = 10000;
+// A vertex blends the fits of this many nearest centres (a continuous field across the centres).
+constexpr std::size_t k_blended_centres = 3;
 
 struct Scratch {
   std::vector<Neighbor> ball;
@@ -32,11 +38,70 @@ struct Scratch {
   std::vector<double> weights;
 };
 
-struct VertexFit {
+struct CentreFit {
   LocalFrame frame;
   HeightField field;
   double residual_sigma = 0.0;  // RMS of the fit's residuals, corrected for its degrees of freedom
+  std::uint32_t ball = 0;       // points in the ball, the centre included
+  bool valid = false;
 };
+
+// A blend of centres' fits evaluated at a vertex, in world coordinates.
+struct Evaluation {
+  double k1 = 0.0, k2 = 0.0;
+  Eigen::Vector3d d1, d2, normal;
+  double distance = 0.0;  // signed, from the vertex to the fitted surfaces along their normals
+  std::uint32_t ball = 0;
+};
+
+// Each fit is evaluated at p by the full Monge formulas in its own frame; the normals, signed
+// distances and shape operators (k1 d1 d1' + k2 d2 d2', world coordinates) are averaged with
+// `weights`, and the averaged operator's principal curvatures in the plane of the averaged normal
+// are the result. One fit gives exactly its own curvature at p.
+Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const double> weights,
+                    const Eigen::Vector3d& p) {
+  Eigen::Matrix3d shape_operator = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double distance = 0.0, total = 0.0, ball = 0.0;
+  for (std::size_t k = 0; k < blend.size(); ++k) {
+    const CentreFit& fit = *blend[k];
+    const Eigen::Vector3d q = fit.frame.to_local(p);
+    const Curvature c = curvature_at(fit.field, q.x(), q.y());
+    const Eigen::Matrix3d& axes = fit.frame.axes;
+    const Eigen::Vector3d d1 = axes * c.d1, d2 = axes * c.d2;
+    const double w = weights[k];
+    shape_operator.noalias() += w * (c.k1 * d1 * d1.transpose() + c.k2 * d2 * d2.transpose());
+    normal += w * (axes * c.normal);
+    // The height difference times the normal's height component: the distance to first order.
+    distance += w * (q.z() - fit.field.value(q.x(), q.y())) * c.normal.z();
+    ball += w * fit.ball;
+    total += w;
+  }
+  Evaluation e;
+  e.normal = normal.normalized();
+  e.distance = distance / total;
+  e.ball = static_cast<std::uint32_t>(std::lround(ball / total));
+  if (blend.size() == 1) {
+    // Exactly the fit's own values (no round trip through the operator).
+    const CentreFit& fit = *blend[0];
+    const Eigen::Vector3d q = fit.frame.to_local(p);
+    const Curvature c = curvature_at(fit.field, q.x(), q.y());
+    e.k1 = c.k1;
+    e.k2 = c.k2;
+    e.d1 = fit.frame.axes * c.d1;
+    e.d2 = fit.frame.axes * c.d2;
+    return e;
+  }
+  const Eigen::Matrix3d axes = LocalFrame::from_normal(Eigen::Vector3d::Zero(), e.normal).axes;
+  const Eigen::Matrix<double, 3, 2> tangent = axes.leftCols<2>();
+  const Eigen::Matrix2d plane_operator = tangent.transpose() * (shape_operator / total) * tangent;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(plane_operator);
+  e.k1 = solver.eigenvalues()[1];
+  e.k2 = solver.eigenvalues()[0];
+  e.d1 = (tangent * solver.eigenvectors().col(1)).normalized();
+  e.d2 = e.normal.cross(e.d1);  // right-handed (d1, d2, n), as curvature_at()
+  return e;
+}
 
 // Fits in the frame of `normal` at `origin`; false when the ball does not determine the fit.
 bool fit_in_frame(const std::vector<Eigen::Vector3f>& positions, const std::vector<Neighbor>& ball,
@@ -53,17 +118,19 @@ bool fit_in_frame(const std::vector<Eigen::Vector3f>& positions, const std::vect
   return fit_height_field_adaptive(scratch.local, scratch.weights, order, radius, field, &stats) == order;
 }
 
-// The fit at vertex i over its ball (left in scratch.ball); false when the ball does not determine it.
+// The fit around vertex i over its ball (left in scratch.ball); false when the ball does not determine it.
 bool fit_vertex(const Shape& shape, const KdTree& tree, std::uint32_t i, const Eigen::Vector3d& input_normal,
-                double radius, int order, Scratch& scratch, VertexFit& fit) {
+                double radius, int order, Scratch& scratch, CentreFit& fit) {
   tree.radius(shape.positions[i], static_cast<float>(radius), scratch.ball);
   const Eigen::Vector3d origin = shape.positions[i].cast<double>();
   HeightFitStats stats;
-  if (!fit_in_frame(shape.positions, scratch.ball, origin, input_normal, radius, order, scratch, fit.frame, fit.field,
+  // A weighted plane first (a third of the cost of a quadric; over a ball round the vertex its
+  // normal is the surface's up to the ball's asymmetry), then the height field in the frame of
+  // that normal: it is then nearly level at the vertex, where a truncated polynomial represents
+  // the surface best, so a poor starting normal costs nothing.
+  if (!fit_in_frame(shape.positions, scratch.ball, origin, input_normal, radius, 1, scratch, fit.frame, fit.field,
                     stats))
     return false;
-  // Refit in the frame of the fitted normal: the height field is then nearly level at the
-  // vertex, where a truncated polynomial represents the surface best.
   const Eigen::Vector3d fitted_normal = fit.frame.axes * fit.field.normal(0.0, 0.0);
   if (!fit_in_frame(shape.positions, scratch.ball, origin, fitted_normal, radius, order, scratch, fit.frame, fit.field,
                     stats))
@@ -82,7 +149,7 @@ double pilot_noise(const Shape& shape, const KdTree& tree, std::span<const Eigen
   std::vector<double> sigmas(count, -1.0);
   parallel_for_chunks(count, [&](std::size_t begin, std::size_t end) {
     Scratch scratch;
-    VertexFit fit;
+    CentreFit fit;
     for (std::size_t k = begin; k < end; ++k) {
       const std::uint32_t i = ranks[k * stride];
       if (!start[i].isZero() &&
@@ -98,17 +165,20 @@ double pilot_noise(const Shape& shape, const KdTree& tree, std::span<const Eigen
 
 CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params) {
   const KdTree tree(shape.positions);
-  if (shape.has_normals() || shape.size() == 0) return estimate_curvature(shape, tree, shape.normals, params);
+  const double spacing = params.radius > 0.0 ? 0.0 : mean_spacing(shape);
+  if (shape.has_normals() || shape.size() == 0) return estimate_curvature(shape, tree, shape.normals, spacing, params);
   const std::vector<Eigen::Vector3f> start =
       shape.is_mesh() ? angle_weighted_normals(shape.positions, shape.triangles) : pca_normals(shape.positions, tree);
-  return estimate_curvature(shape, tree, start, params);
+  return estimate_curvature(shape, tree, start, spacing, params);
 }
 
 CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::span<const Eigen::Vector3f> start,
-                                   const CurvatureParams& params) {
+                                   double spacing, const CurvatureParams& params) {
   if (params.order < 2 || params.order > k_max_height_order)
     throw std::invalid_argument("curvature: order must be 2 to 4, not " + std::to_string(params.order));
   if (!(params.radius >= 0.0)) throw std::invalid_argument("curvature: radius must be >= 0");
+  if (!(params.centre_cell >= 0.0 && params.centre_cell <= 1.0))
+    throw std::invalid_argument("curvature: centre_cell must be 0 to 1");
   const std::size_t n = shape.size();
   if (start.size() != n) throw std::invalid_argument("curvature: need one starting normal per vertex");
 
@@ -122,7 +192,6 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   result.noise_g1.assign(n, 0.0f);
   result.fitted.assign(n, 0);
   result.ball_size.assign(n, 0);
-  const double spacing = params.radius > 0.0 ? 0.0 : mean_spacing(shape);
   result.radius = params.radius;
   if (n > 0 && !(result.radius > 0.0) && spacing > 0.0) {
     const double noise = pilot_noise(shape, tree, start, k_min_radius_spacings * spacing, params.order);
@@ -134,39 +203,80 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
     return result;
   }
 
-  std::vector<double> residual_sigma(n, 0.0);
+  // Fits around the centres only (Morton order: neighbouring queries share cache lines).
+  const std::vector<std::uint32_t> centres = grid_sample(shape.positions, params.centre_cell * result.radius);
+  std::vector<CentreFit> fits(centres.size());
+  std::vector<Eigen::Vector3f> centre_positions(centres.size());
+  for (std::size_t c = 0; c < centres.size(); ++c) centre_positions[c] = shape.positions[centres[c]];
+  const KdTree centre_tree(centre_positions);
+  const std::span<const std::uint32_t> centre_order = centre_tree.order();
+  parallel_for_chunks(centres.size(), [&](std::size_t begin, std::size_t end) {
+    Scratch scratch;
+    for (std::size_t r = begin; r < end; ++r) {
+      const std::uint32_t c = centre_order[r], i = centres[c];
+      if (start[i].isZero()) continue;
+      CentreFit& fit = fits[c];
+      fit.valid = fit_vertex(shape, tree, i, start[i].cast<double>().normalized(), result.radius, params.order,
+                             scratch, fit);
+      fit.ball = static_cast<std::uint32_t>(scratch.ball.size());
+    }
+  }, 64);
+
   const std::span<const std::uint32_t> order = tree.order();
   parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
     Scratch scratch;
-    VertexFit fit;
+    std::vector<Neighbor> nearest;
+    CentreFit own;
+    std::array<const CentreFit*, k_blended_centres> blend{};
+    std::array<double, k_blended_centres> weights{};
     for (std::size_t r = begin; r < end; ++r) {
-      const std::uint32_t i = order[r];  // Morton order: neighbouring queries share cache lines
+      const std::uint32_t i = order[r];
       if (start[i].isZero()) continue;
       const Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
-      const bool fitted = fit_vertex(shape, tree, i, input_normal, result.radius, params.order, scratch, fit);
-      result.ball_size[i] = static_cast<std::uint32_t>(scratch.ball.size());
-      if (!fitted) continue;
-      const Curvature c = curvature_at(fit.field, 0.0, 0.0);
-      const Eigen::Matrix3d& axes = fit.frame.axes;
-      const Eigen::Vector3d normal = axes * c.normal;
-      result.k1[i] = static_cast<float>(c.k1);
-      result.k2[i] = static_cast<float>(c.k2);
-      result.d1[i] = (axes * c.d1).cast<float>();
-      result.d2[i] = (axes * c.d2).cast<float>();
-      result.normals[i] = normal.cast<float>();
-      result.noise_g0[i] = static_cast<float>(std::abs(fit.field.a[0]));
-      result.noise_g1[i] = static_cast<float>(std::acos(std::clamp(normal.dot(input_normal), -1.0, 1.0)));
+      const Eigen::Vector3d p = shape.positions[i].cast<double>();
+      // Modified Shepard weights over the nearest valid centres, ((D - d) / (D d))^2 with D the
+      // distance of the next centre: continuous as the nearest ones change, and a vertex at a
+      // centre takes that centre's fit alone (so with every vertex a centre this is a fit per vertex).
+      centre_tree.knn(shape.positions[i], k_blended_centres + 1, nearest);
+      std::size_t count = 0;
+      for (std::size_t k = 0; k < nearest.size() && count < k_blended_centres; ++k)
+        if (fits[nearest[k].index].valid) blend[count++] = &fits[nearest[k].index];
+      const double far = count < nearest.size() ? std::sqrt(double(nearest.back().distance2)) : 0.0;
+      if (count > 0 && (nearest[0].distance2 == 0.0f || !(far > 0.0))) count = 1;
+      for (std::size_t k = 0; k < count; ++k) {
+        const double d = (blend[k]->frame.origin - p).norm();
+        weights[k] = count == 1 ? 1.0 : d > 0.0 ? std::pow(std::max(0.0, far - d) / (far * d), 2) : 1e300;
+      }
+      if (count == 0) {
+        // No centre near has a fit (a sparse or ragged part): the vertex fits its own ball.
+        own.valid = fit_vertex(shape, tree, i, input_normal, result.radius, params.order, scratch, own);
+        own.ball = static_cast<std::uint32_t>(scratch.ball.size());
+        result.ball_size[i] = own.ball;
+        if (!own.valid) continue;
+        blend[0] = &own;
+        weights[0] = 1.0;
+        count = 1;
+      }
+      const Evaluation e = evaluate(std::span(blend.data(), count), std::span(weights.data(), count), p);
+      result.k1[i] = static_cast<float>(e.k1);
+      result.k2[i] = static_cast<float>(e.k2);
+      result.d1[i] = e.d1.cast<float>();
+      result.d2[i] = e.d2.cast<float>();
+      result.normals[i] = e.normal.cast<float>();
+      result.noise_g0[i] = static_cast<float>(std::abs(e.distance));
+      result.noise_g1[i] = static_cast<float>(std::acos(std::clamp(e.normal.dot(input_normal), -1.0, 1.0)));
+      result.ball_size[i] = e.ball;
       result.fitted[i] = 1;
-      residual_sigma[i] = fit.residual_sigma;
     }
   });
   result.unfitted = static_cast<std::size_t>(std::count(result.fitted.begin(), result.fitted.end(), 0));
-  // The noise figure is the median residual RMS of the fits (|a00| itself is shrunk by the pull
-  // of the vertex on its own fit, to about 0.8 sigma on a 30-point ball).
+  result.centres = centres.size();
+  // The noise figure is the median residual RMS of the centres' fits (|a00| itself is shrunk by
+  // the pull of the vertex on its own fit, to about 0.8 sigma on a 30-point ball).
   std::vector<double> sigmas;
-  sigmas.reserve(n - result.unfitted);
-  for (std::size_t i = 0; i < n; ++i)
-    if (result.fitted[i]) sigmas.push_back(residual_sigma[i]);
+  sigmas.reserve(fits.size());
+  for (const CentreFit& fit : fits)
+    if (fit.valid) sigmas.push_back(fit.residual_sigma);
   result.noise_sigma = percentile(std::move(sigmas), 50.0);
   return result;
 }

@@ -26,10 +26,10 @@ struct Errors {
   double k1, k2, direction;  // median relative errors; median direction error in degrees
 };
 
-Errors measure(const Analytic& a, bool mesh, double sigma = 0.0, double radius_spacings = 0.0) {
+Errors measure(const Analytic& a, bool mesh, double sigma = 0.0) {
   std::vector<Truth> truth;
   Shape shape = test::sample(a, mesh, truth, sigma);
-  const CurvatureResult result = estimate_curvature(shape, {.radius = radius_spacings * mean_spacing(shape)});
+  const CurvatureResult result = estimate_curvature(shape);
   std::vector<double> e1, e2, ed;
   for (std::size_t i = 0; i < shape.size(); ++i) {
     if (!result.fitted[i]) continue;
@@ -66,19 +66,14 @@ TEST(Curvature, NoiseEstimateMatchesTheTrueSigma) {
   }
 }
 
-// Noise 0.05 at spacing 1: at most 5% median relative error at the default radius, and the table
-// of error against radius (in spacings) that chose that default.
+// Noise 0.05 at spacing 1: at most 5% median relative error at the default radius (the table of
+// error against radius and centre cell that chose the defaults is bench/analyze_bench.cpp's).
 TEST(Curvature, NoisyAnalyticShapes) {
-  std::cout << "median relative error of k1 / k2, noise 0.05, spacing 1, radius in spacings:\n";
   for (const Analytic& a : test::curved_shapes()) {
     for (const bool mesh : {true, false}) {
-      std::cout << a.name << (mesh ? " mesh " : " cloud");
-      for (const double radius : {3.0, 5.0, 7.0, 9.0}) {
-        const Errors e = measure(a, mesh, 0.05, radius);
-        std::cout << "  r=" << radius << ": " << e.k1 << " / " << e.k2;
-      }
       const Errors e = measure(a, mesh, 0.05);
-      std::cout << "  default: " << e.k1 << " / " << e.k2 << "\n";
+      std::cout << a.name << (mesh ? " mesh" : " cloud") << ", noise 0.05: median relative error k1 " << e.k1
+                << " k2 " << e.k2 << "\n";
       EXPECT_LE(e.k1, 0.05) << a.name << (mesh ? " mesh" : " cloud");
       EXPECT_LE(e.k2, 0.05) << a.name << (mesh ? " mesh" : " cloud");
     }

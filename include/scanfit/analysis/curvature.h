@@ -22,6 +22,11 @@ struct CurvatureParams {
   //! the curvature of a radius of 100 spacings (curvature noise falls like r^-3).
   double radius = 0.0;
   int order = 2;        //!< height-field order, 2 to 4 (2: the seeds' quadric)
+  //! Fits are made around centres, one per occupied cube of this side in radii (grid_sample()),
+  //! 0 to 1; 0 = around every vertex. Every vertex evaluates the fits of its three nearest centres
+  //! at its own position; at a third of the radius that is about 1/10 of the vertices on a surface,
+  //! and the extra curvature error is below 0.5% of the curvature of a radius of 100 spacings.
+  double centre_cell = 0.5;
 };
 
 //! \brief Per-vertex results, input order. Vertices whose ball does not determine a fit have
@@ -30,27 +35,34 @@ struct CurvatureResult {
   std::vector<float> k1, k2;                 //!< principal curvatures, k1 >= k2, 1/model units
   std::vector<Eigen::Vector3f> d1, d2;       //!< unit principal directions
   std::vector<Eigen::Vector3f> normals;      //!< fitted unit normals, oriented like the input's
-  std::vector<float> noise_g0;               //!< |a00|: distance from the vertex to its fitted surface, model units
+  std::vector<float> noise_g0;               //!< distance from the vertex to its fitted surface (|a00| at a centre), model units
   std::vector<float> noise_g1;               //!< angle between the vertex normal and the fitted normal, radians
   std::vector<std::uint8_t> fitted;
-  std::vector<std::uint32_t> ball_size;      //!< points in the vertex's ball, itself included
+  std::vector<std::uint32_t> ball_size;      //!< points in the balls of the vertex's centres (weighted mean)
   double radius = 0.0;                       //!< ball radius used
   double noise_sigma = 0.0;                  //!< noise estimate: median residual RMS of the fits (dof-corrected), model units
   std::size_t unfitted = 0;
+  std::size_t centres = 0;                   //!< fits made around centres
 };
 
-//! \brief Fits a height field to the points within `radius` of every vertex (kd-tree ball query)
-//! in the frame of its normal, then refits in the frame of the fitted normal (so a poor starting
-//! normal costs nothing), and evaluates the full Monge formulas at the vertex. Starting normals are
+//! \brief Fits a height field to the points within `radius` of every centre (a grid sample of the
+//! vertices, see CurvatureParams::centre_cell; kd-tree ball query) in the frame of its normal, then
+//! refits in the frame of the fitted normal (so a poor starting normal costs nothing). Every vertex
+//! evaluates the full Monge formulas of its three nearest centres' fits at its own position and
+//! blends them (modified Shepard weights, so the field is continuous and exact at a centre);
+//! G0 and G1 compare the vertex with that blended surface. A vertex with no fitted centre near
+//! fits its own ball. Starting normals are
 //! the shape's own if present, else angle-weighted (mesh) or PCA (cloud); results are oriented like
 //! them. Weights (1 - d^2/r^2)^2. Runs in parallel; the result does not depend on the thread count.
-//! \throw std::invalid_argument for an order outside 2..4, a negative radius, or (below) a normal count
+//! \throw std::invalid_argument for an order outside 2..4, a negative radius, a centre cell outside
+//! 0..1, or (below) a normal count
 //! other than the vertex count.
 CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params = {});
 
-//! \brief The same over a kd-tree of `shape.positions` and starting normals the caller chose (one
-//! per vertex; zero ones mark vertices to skip), so a stage that needs both elsewhere builds them once.
+//! \brief The same over a kd-tree of `shape.positions`, starting normals the caller chose (one
+//! per vertex; zero ones mark vertices to skip) and the shape's mean spacing (mean_spacing(), for the
+//! default radius), so a stage that needs them elsewhere builds them once.
 CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::span<const Eigen::Vector3f> normals,
-                                   const CurvatureParams& params = {});
+                                   double spacing, const CurvatureParams& params = {});
 
 }  // namespace scanfit
