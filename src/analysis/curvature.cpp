@@ -140,6 +140,16 @@ bool fit_vertex(const Shape& shape, const KdTree& tree, std::uint32_t i, const E
   return true;
 }
 
+// The noise of a shape from its fits' residuals: the median of those within twice the lower
+// quartile. On pure noise that is nearly all of them (one fit's residual is within about 15% of
+// sigma), so it is the median; where many balls hold model error instead (a CAD mesh refined at its
+// creases, where most vertices are near one), only the quiet ones count.
+double noise_of(std::vector<double> sigmas) {
+  const double limit = 2.0 * percentile(sigmas, 25.0);
+  std::erase_if(sigmas, [&](double s) { return s > limit; });
+  return percentile(std::move(sigmas), 50.0);
+}
+
 // Median residual of fits at the minimum radius on an even sample of the vertices (Morton order).
 double pilot_noise(const Shape& shape, const KdTree& tree, std::span<const Eigen::Vector3f> start, double radius,
                    int order) {
@@ -158,7 +168,7 @@ double pilot_noise(const Shape& shape, const KdTree& tree, std::span<const Eigen
     }
   });
   std::erase_if(sigmas, [](double s) { return s < 0.0; });
-  return percentile(std::move(sigmas), 50.0);
+  return noise_of(std::move(sigmas));
 }
 
 }  // namespace
@@ -271,13 +281,13 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   });
   result.unfitted = static_cast<std::size_t>(std::count(result.fitted.begin(), result.fitted.end(), 0));
   result.centres = centres.size();
-  // The noise figure is the median residual RMS of the centres' fits (|a00| itself is shrunk by
+  // The noise figure comes from the residual RMS of the centres' fits (|a00| itself is shrunk by
   // the pull of the vertex on its own fit, to about 0.8 sigma on a 30-point ball).
   std::vector<double> sigmas;
   sigmas.reserve(fits.size());
   for (const CentreFit& fit : fits)
     if (fit.valid) sigmas.push_back(fit.residual_sigma);
-  result.noise_sigma = percentile(std::move(sigmas), 50.0);
+  result.noise_sigma = noise_of(std::move(sigmas));
   return result;
 }
 

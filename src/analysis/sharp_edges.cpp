@@ -33,6 +33,15 @@ constexpr double k_min_improvement = 25.0;
 // Two planes must describe the ball to the noise (a crease) rather than approximate a bend (a
 // fillet, whose sagitta over the ball leaves a residual): at most this multiple of sigma^2.
 constexpr double k_max_plane_variance = 2.0;
+// Or, where the data are cleaner than the shape is flat (a CAD mesh, whose sides curve within the
+// ball), at most this share of one quadric's residual variance: the crease, not the sides' bend,
+// is what the quadric could not follow.
+constexpr double k_max_plane_share = 0.1;
+// Default test ball: the curvature radius (which follows the noise) within these bounds in local
+// spacings (fewer than about 30 points make noisy planes; more than 6 spacings reach the next
+// crease of a detailed part).
+constexpr double k_min_test_spacings = 3.0;
+constexpr double k_max_test_spacings = 6.0;
 // Smallest noise scale of those tests, in local spacings.
 constexpr double k_min_noise_spacings = 0.02;
 
@@ -64,6 +73,7 @@ struct Crease {
   double angle = 0.0;        // between the planes' normals, radians
   double improvement = 0.0;  // residual of one quadric over the ball minus that of the two planes
   double variance = 0.0;     // residual variance of the two planes (per degree of freedom)
+  double quadric_variance = 0.0;  // that of one quadric
 };
 
 // Best two-plane split of `local` (vertex at the origin, coordinates in units of the ball radius,
@@ -100,6 +110,7 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
   if (!fit_height_field(local, {}, 2, 1.0, quadric, &stats)) return false;
   crease.improvement = stats.residual - best;
   crease.variance = best_perpendicular / double(local.size() - 7);
+  crease.quadric_variance = stats.residual / double(local.size() - 6);
   // The planes meet where (c0 + c1 a + c2 b) agree: a line in (a, b) at |d c0| / |(d c1, d c2)|.
   const Eigen::Vector3d d = best_left - best_right;
   const double slope = std::hypot(d.y(), d.z());
@@ -130,8 +141,9 @@ std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph,
 SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const NeighborGraph& graph,
                               const CurvatureResult& curvature, std::span<const float> spacing,
                               const SharpEdgeParams& params) {
-  if (!(params.factor > 0.0) || !(params.width > 0.0) || !(params.test_radius > params.width))
-    throw std::invalid_argument("sharp edges: need factor > 0, width > 0 and test_radius > width");
+  if (!(params.factor > 0.0) || !(params.width > 0.0) ||
+      !(params.test_radius == 0.0 || params.test_radius > params.width))
+    throw std::invalid_argument("sharp edges: need factor > 0, width > 0 and test_radius 0 or > width");
   const std::size_t n = shape.size();
   if (spacing.size() != n || curvature.k1.size() != n || graph.size() != n)
     throw std::invalid_argument("sharp edges: sizes of spacing, curvature and graph must match the shape");
@@ -174,7 +186,11 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
     for (std::size_t r = begin; r < end; ++r) {
       const std::uint32_t i = order[r];  // Morton order: neighbouring queries share cache lines
       if (!candidate[i] || !(spacing[i] > 0.0f)) continue;
-      const double radius = params.test_radius * spacing[i];
+      const double radius =
+          params.test_radius > 0.0
+              ? params.test_radius * spacing[i]
+              : std::clamp(curvature.radius, k_min_test_spacings * double(spacing[i]),
+                           k_max_test_spacings * double(spacing[i]));
       tree.radius(shape.positions[i], static_cast<float>(radius), ball);
       // Frame: u across the crease (direction of the larger |k|), v along it, h the fitted normal;
       // coordinates in units of the ball radius so that the moments are conditioned alike.
@@ -195,7 +211,8 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
       if (locate_crease(local, prefix, crease))
         result.sharp[i] = crease.distance * radius <= params.width * spacing[i] && crease.angle > min_angle &&
                           crease.improvement * radius * radius > min_gain &&
-                          crease.variance * radius * radius < k_max_plane_variance * noise2;
+                          crease.variance < std::max(k_max_plane_variance * noise2 / (radius * radius),
+                                                     k_max_plane_share * crease.quadric_variance);
     }
   });
   result.candidates = static_cast<std::size_t>(std::count(candidate.begin(), candidate.end(), 1));

@@ -191,8 +191,9 @@ TEST(Analyze, ThresholdsAndThreads) {
     EXPECT_TRUE(shape.attributes.contains(name)) << name;
 }
 
-// fandisk.off: agreement of the sharp vertices with the vertices of its feature edges (dihedral
-// angle above 30 degrees), reported only: the detector does not find them yet (see README).
+// fandisk.off (a clean CAD mesh): agreement with its feature edges (dihedral angle above 30
+// degrees). Recall: feature-edge vertices flagged; precision: flagged vertices within the sharp band
+// (1.5 mean spacings) of a feature edge. Floors at today's figures (README): below the issue's.
 TEST(SharpEdges, FandiskFeatureEdges) {
   const std::filesystem::path path = std::filesystem::path(SCANFIT_SHARED_DATA) / "cad_meshes" / "fandisk.off";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
@@ -205,20 +206,30 @@ TEST(SharpEdges, FandiskFeatureEdges) {
       faces_of_edge[{std::min(t[c], t[(c + 1) % 3]), std::max(t[c], t[(c + 1) % 3])}].push_back(n);
   }
   std::vector<std::uint8_t> feature(shape.size(), 0);
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> segments;
   for (const auto& [edge, normals] : faces_of_edge)
-    if (normals.size() == 2 && std::acos(std::clamp(normals[0].dot(normals[1]), -1.0, 1.0)) > 30.0 * M_PI / 180.0)
+    if (normals.size() == 2 && std::acos(std::clamp(normals[0].dot(normals[1]), -1.0, 1.0)) > 30.0 * M_PI / 180.0) {
       feature[edge.first] = feature[edge.second] = 1;
+      segments.emplace_back(shape.positions[edge.first].cast<double>(), shape.positions[edge.second].cast<double>());
+    }
   const AnalyzeResult result = analyze(shape, neighbor_graph(shape));
-  std::size_t features = 0, sharp = 0, both = 0;
+  const double band = 1.5 * mean_spacing(shape);
+  std::size_t features = 0, found = 0, sharp = 0, near = 0;
   for (std::size_t i = 0; i < shape.size(); ++i) {
     features += feature[i];
-    sharp += result.sharp.sharp[i];
-    both += feature[i] && result.sharp.sharp[i];
+    found += feature[i] && result.sharp.sharp[i];
+    if (!result.sharp.sharp[i]) continue;
+    ++sharp;
+    const Eigen::Vector3d p = shape.positions[i].cast<double>();
+    double distance = std::numeric_limits<double>::infinity();
+    for (const auto& [a, b] : segments) distance = std::min(distance, segment_distance(p, a, b));
+    near += distance <= band;
   }
+  const double recall = double(found) / double(features), precision = double(near) / double(sharp);
   std::cout << "fandisk: " << shape.size() << " vertices, " << features << " on feature edges, " << sharp
-            << " sharp; feature vertices found " << double(both) / double(features) << ", sharp vertices on a feature "
-            << double(both) / double(sharp) << "\n";
-  EXPECT_GT(features, 0u);
+            << " sharp; recall " << recall << ", precision " << precision << "\n";
+  EXPECT_GE(recall, 0.50);
+  EXPECT_GE(precision, 0.85);
 }
 
 }  // namespace

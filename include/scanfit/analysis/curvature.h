@@ -17,7 +17,7 @@ class KdTree;
 
 struct CurvatureParams {
   //! ball radius, model units; 0 = from the noise: 25 l (sigma / l)^(1/3) at mean spacing l and noise
-  //! sigma (median residual of 3-spacing fits on up to 10,000 vertices), clamped to 3 to 12 spacings:
+  //! sigma (noise_sigma's estimate from 3-spacing fits on up to 10,000 vertices), clamped to 3 to 12 spacings:
   //! 3 on clean data, 9.2 at sigma = 0.05 l, where the median curvature error is then about 5% of
   //! the curvature of a radius of 100 spacings (curvature noise falls like r^-3).
   double radius = 0.0;
@@ -40,7 +40,7 @@ struct CurvatureResult {
   std::vector<std::uint8_t> fitted;
   std::vector<std::uint32_t> ball_size;      //!< points in the balls of the vertex's centres (weighted mean)
   double radius = 0.0;                       //!< ball radius used
-  double noise_sigma = 0.0;                  //!< noise estimate: median residual RMS of the fits (dof-corrected), model units
+  double noise_sigma = 0.0;                  //!< noise estimate: median residual RMS (dof-corrected) of the fits within twice the lower quartile, model units
   std::size_t unfitted = 0;
   std::size_t centres = 0;                   //!< fits made around centres
 };

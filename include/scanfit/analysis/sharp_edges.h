@@ -20,7 +20,10 @@ class NeighborGraph;
 struct SharpEdgeParams {
   double factor = 10.0;      //!< c of the seed's 1/|k_max| < c l_avg, > 0
   double width = 1.5;        //!< a vertex is sharp within this many local spacings of a located crease, > 0
-  double test_radius = 6.0;  //!< ball of the two-plane test, in local spacings, > width
+  //! ball of the two-plane test, in local spacings, > width; 0 = the curvature radius clamped to
+  //! 3 to 6 local spacings: a small ball on clean data (it sees one crease of a
+  //! detailed CAD part), a large one on noisy data (its planes average the noise).
+  double test_radius = 0.0;
 };
 
 struct SharpEdges {
@@ -43,7 +46,8 @@ std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph,
 //! least residual locates the crease where the planes meet. The vertex is sharp when the two planes
 //! explain the ball better than one quadric by more than 25 sigma^2 (sigma the fits' noise; a smooth
 //! bend, a fillet, is a quadric and fails this) and leave at most 2 sigma^2 per point (so a rounded
-//! edge wider than the noise is not a crease), their line is within `width` l_avg of the vertex,
+//! edge wider than the noise is not a crease) or, on data cleaner than that, a tenth of the
+//! quadric's residual variance (sides that bend within the ball), their line is within `width` l_avg of the vertex,
 //! and they meet at more than 1/factor radians (the turn a radius of factor l_avg makes over one
 //! spacing). O(n log n); parallel, independent of the thread count.
 //! \param spacing l_avg per vertex (local_spacing())
