@@ -7,13 +7,14 @@
 #include <numbers>
 #include <stdexcept>
 
-#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <Eigen/Geometry>
 
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 
 namespace scanfit {
@@ -42,6 +43,14 @@ constexpr double k_max_plane_share = 0.1;
 // crease of a detailed part).
 constexpr double k_min_test_spacings = 3.0;
 constexpr double k_max_test_spacings = 6.0;
+// Cell of the grid sample of candidates that get the test, in median spacings: about one in
+// four of them on a surface.
+constexpr double k_test_cell_spacings = 2.0;
+// A candidate gets its own test when the crease its nearest tested neighbour located passes
+// within the sharp band plus this many local spacings (the line's uncertainty a couple of spacings away).
+constexpr double k_test_slack_spacings = 2.0;
+// The sampled neighbours a candidate consults (any of them locating a crease near it will do).
+constexpr std::size_t k_tested_neighbors = 4;
 // Smallest noise scale of those tests, in local spacings.
 constexpr double k_min_noise_spacings = 0.02;
 
@@ -59,11 +68,15 @@ struct Moments {
   Moments operator-(const Moments& o) const { return {A - o.A, b - o.b, hh - o.hh}; }
 };
 
-// Plane of the moments and its residual; false when the points do not determine it.
+// Plane of the moments and its residual; false when the points do not determine it. Closed-form
+// inverse: this runs for every split of every candidate's ball.
 bool fit_plane(const Moments& m, Eigen::Vector3d& plane, double& residual) {
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(m.A);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * m.A(0, 0))) return false;
-  plane = ldlt.solve(m.b);
+  Eigen::Matrix3d inverse;
+  bool invertible = false;
+  // Coordinates are in units of the ball radius, so the determinant's scale is that of the count^3.
+  m.A.computeInverseWithCheck(inverse, invertible, 1e-9 * m.A(0, 0) * m.A(0, 0) * m.A(0, 0));
+  if (!invertible) return false;
+  plane = inverse * m.b;
   residual = std::max(0.0, m.hh - plane.dot(m.b));
   return true;
 }
@@ -74,6 +87,24 @@ struct Crease {
   double improvement = 0.0;  // residual of one quadric over the ball minus that of the two planes
   double variance = 0.0;     // residual variance of the two planes (per degree of freedom)
   double quadric_variance = 0.0;  // that of one quadric
+  Eigen::Vector3d line = Eigen::Vector3d::Zero();  // the planes meet where line . (1, a, b) = 0
+};
+
+// A candidate's two-plane test, kept for the candidates near it.
+struct CreaseTest {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // across, along, normal
+  double radius = 0.0;
+  Crease crease;
+  bool passed = false;  // a crease by every criterion but the distance
+
+  // Distance from p to the located crease line, model units.
+  double distance(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d q = axes.transpose() * (p - origin) / radius;
+    const double slope = std::hypot(crease.line.y(), crease.line.z());
+    return slope > 0.0 ? std::abs(crease.line.x() + crease.line.y() * q.x() + crease.line.z() * q.y()) / slope * radius
+                       : std::numeric_limits<double>::infinity();
+  }
 };
 
 // Best two-plane split of `local` (vertex at the origin, coordinates in units of the ball radius,
@@ -113,6 +144,7 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
   crease.quadric_variance = stats.residual / double(local.size() - 6);
   // The planes meet where (c0 + c1 a + c2 b) agree: a line in (a, b) at |d c0| / |(d c1, d c2)|.
   const Eigen::Vector3d d = best_left - best_right;
+  crease.line = d;
   const double slope = std::hypot(d.y(), d.z());
   crease.distance = slope > 0.0 ? std::abs(d.x()) / slope : std::numeric_limits<double>::infinity();
   const Eigen::Vector3d n_left = Eigen::Vector3d(-best_left.y(), -best_left.z(), 1.0).normalized();
@@ -176,45 +208,93 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
     candidate.swap(wider);
   }
 
+  // The tests run first on a grid sample of the candidates (cells of k_test_cell_spacings median
+  // spacings); then only the candidates near a crease line one of those located get their own
+  // test, which decides as if every candidate had had one.
+  std::vector<std::uint32_t> candidates;
+  std::vector<double> candidate_spacing;
+  for (std::size_t i = 0; i < n; ++i)
+    if (candidate[i] && spacing[i] > 0.0f) {
+      candidates.push_back(std::uint32_t(i));
+      candidate_spacing.push_back(spacing[i]);
+    }
+  std::vector<Eigen::Vector3f> candidate_positions(candidates.size());
+  for (std::size_t k = 0; k < candidates.size(); ++k) candidate_positions[k] = shape.positions[candidates[k]];
+  std::vector<std::uint32_t> tested =
+      grid_sample(candidate_positions, k_test_cell_spacings * percentile(std::move(candidate_spacing), 50.0));
+  std::vector<Eigen::Vector3f> tested_positions(tested.size());
+  for (std::size_t t = 0; t < tested.size(); ++t) {
+    tested[t] = candidates[tested[t]];
+    tested_positions[t] = shape.positions[tested[t]];
+  }
+
   const double min_angle = 1.0 / params.factor;
   const double noise = curvature.noise_sigma;
-  const std::span<const std::uint32_t> order = tree.order();
-  parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
+  struct Scratch {
     std::vector<Neighbor> ball;
     std::vector<Eigen::Vector3d> local;
     std::vector<Moments> prefix;
-    for (std::size_t r = begin; r < end; ++r) {
-      const std::uint32_t i = order[r];  // Morton order: neighbouring queries share cache lines
-      if (!candidate[i] || !(spacing[i] > 0.0f)) continue;
-      const double radius =
-          params.test_radius > 0.0
-              ? params.test_radius * spacing[i]
-              : std::clamp(curvature.radius, k_min_test_spacings * double(spacing[i]),
-                           k_max_test_spacings * double(spacing[i]));
-      tree.radius(shape.positions[i], static_cast<float>(radius), ball);
-      // Frame: u across the crease (direction of the larger |k|), v along it, h the fitted normal;
-      // coordinates in units of the ball radius so that the moments are conditioned alike.
-      const Eigen::Vector3d normal = curvature.normals[i].cast<double>();
-      const bool first = std::abs(curvature.k1[i]) >= std::abs(curvature.k2[i]);
-      const Eigen::Vector3d across = (first ? curvature.d1[i] : curvature.d2[i]).cast<double>();
-      Eigen::Matrix3d axes;
-      axes << across, normal.cross(across), normal;
-      const Eigen::Vector3d origin = shape.positions[i].cast<double>();
-      local.clear();
-      for (const Neighbor& nb : ball)
-        local.push_back(axes.transpose() * (shape.positions[nb.index].cast<double>() - origin) / radius);
-      // Clean data (a CAD mesh) has almost no noise; then the planes' own model error over a
-      // ball of curved sides sets the scale instead.
-      const double sigma = std::max(noise, k_min_noise_spacings * spacing[i]);
-      const double noise2 = sigma * sigma, min_gain = k_min_improvement * noise2;
-      Crease crease;
-      if (locate_crease(local, prefix, crease))
-        result.sharp[i] = crease.distance * radius <= params.width * spacing[i] && crease.angle > min_angle &&
-                          crease.improvement * radius * radius > min_gain &&
-                          crease.variance < std::max(k_max_plane_variance * noise2 / (radius * radius),
-                                                     k_max_plane_share * crease.quadric_variance);
-    }
-  });
+  };
+  const auto run_test = [&](std::uint32_t i, Scratch& scratch) {
+    CreaseTest test;
+    test.radius = params.test_radius > 0.0 ? params.test_radius * spacing[i]
+                                           : std::clamp(curvature.radius, k_min_test_spacings * double(spacing[i]),
+                                                        k_max_test_spacings * double(spacing[i]));
+    tree.radius(shape.positions[i], static_cast<float>(test.radius), scratch.ball);
+    // Frame: u across the crease (direction of the larger |k|), v along it, h the fitted normal;
+    // coordinates in units of the ball radius so that the moments are conditioned alike.
+    const Eigen::Vector3d normal = curvature.normals[i].cast<double>();
+    const bool first = std::abs(curvature.k1[i]) >= std::abs(curvature.k2[i]);
+    const Eigen::Vector3d across = (first ? curvature.d1[i] : curvature.d2[i]).cast<double>();
+    test.axes << across, normal.cross(across), normal;
+    test.origin = shape.positions[i].cast<double>();
+    scratch.local.clear();
+    for (const Neighbor& nb : scratch.ball)
+      scratch.local.push_back(test.axes.transpose() * (shape.positions[nb.index].cast<double>() - test.origin) /
+                              test.radius);
+    // Clean data (a CAD mesh) has almost no noise; then the planes' own model error over a
+    // ball of curved sides sets the scale instead.
+    const double sigma = std::max(noise, k_min_noise_spacings * spacing[i]);
+    const double noise2 = sigma * sigma, min_gain = k_min_improvement * noise2;
+    const double radius2 = test.radius * test.radius;
+    const Crease& crease = test.crease;
+    test.passed = locate_crease(scratch.local, scratch.prefix, test.crease) && crease.angle > min_angle &&
+                  crease.improvement * radius2 > min_gain &&
+                  crease.variance <
+                      std::max(k_max_plane_variance * noise2 / radius2, k_max_plane_share * crease.quadric_variance);
+    return test;
+  };
+  std::vector<CreaseTest> tests(tested.size());
+  parallel_for_chunks(tested.size(), [&](std::size_t begin, std::size_t end) {
+    Scratch scratch;
+    for (std::size_t t = begin; t < end; ++t) tests[t] = run_test(tested[t], scratch);
+  }, 16);
+  std::size_t own_tests = 0;
+  if (!tests.empty()) {
+    const KdTree tested_tree(tested_positions);
+    std::vector<std::uint8_t> tested_own(n, 0);
+    parallel_for_chunks(candidates.size(), [&](std::size_t begin, std::size_t end) {
+      Scratch scratch;
+      std::vector<Neighbor> nearest;
+      for (std::size_t k = begin; k < end; ++k) {
+        const std::uint32_t i = candidates[k];
+        tested_tree.knn(shape.positions[i], k_tested_neighbors, nearest);
+        const Eigen::Vector3d p = shape.positions[i].cast<double>();
+        // Only a candidate near a crease a sampled neighbour located can be sharp; it decides by its own test.
+        const double reach = (params.width + k_test_slack_spacings) * spacing[i];
+        const auto located = std::find_if(nearest.begin(), nearest.end(), [&](const Neighbor& nb) {
+          return tests[nb.index].passed && tests[nb.index].distance(p) <= reach;
+        });
+        if (located == nearest.end()) continue;
+        const bool sampled = nearest[0].distance2 == 0.0f;
+        const CreaseTest own = sampled ? tests[nearest[0].index] : run_test(i, scratch);
+        tested_own[i] = !sampled;
+        result.sharp[i] = own.passed && own.distance(p) <= params.width * spacing[i];
+      }
+    });
+    own_tests = static_cast<std::size_t>(std::count(tested_own.begin(), tested_own.end(), 1));
+  }
+  result.tested = tests.size() + own_tests;
   result.candidates = static_cast<std::size_t>(std::count(candidate.begin(), candidate.end(), 1));
   result.count = static_cast<std::size_t>(std::count(result.sharp.begin(), result.sharp.end(), 1));
   return result;

@@ -134,8 +134,8 @@ void check_sharp(const char* kind, bool mesh, const std::function<std::vector<do
 // The issue asks recall 0.95 and precision 0.90 everywhere. Met on the panel mesh; the other floors
 // are what the detector reaches today (README, "Analysis"), kept so that it cannot get worse.
 std::vector<double> primitives_distance(const Shape& truth) { return primitives_crease_distance(truth); }
-TEST(SharpEdges, PrimitivesCloud) { check_sharp("primitives", false, primitives_distance, 0.70, 0.60); }
-TEST(SharpEdges, PrimitivesMesh) { check_sharp("primitives", true, primitives_distance, 0.85, 0.70); }
+TEST(SharpEdges, PrimitivesCloud) { check_sharp("primitives", false, primitives_distance, 0.70, 0.63); }
+TEST(SharpEdges, PrimitivesMesh) { check_sharp("primitives", true, primitives_distance, 0.88, 0.73); }
 TEST(SharpEdges, PanelCloud) { check_sharp("panel", false, panel_crease_distance, 0.95, 0.85); }
 TEST(SharpEdges, PanelMesh) { check_sharp("panel", true, panel_crease_distance, 0.95, 0.90); }
 

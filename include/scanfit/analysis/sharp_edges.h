@@ -28,7 +28,8 @@ struct SharpEdgeParams {
 
 struct SharpEdges {
   std::vector<std::uint8_t> sharp;  //!< 1 on sharp vertices, input order
-  std::size_t candidates = 0;       //!< vertices given the two-plane test
+  std::size_t candidates = 0;       //!< vertices nominated
+  std::size_t tested = 0;           //!< two-plane tests made
   std::size_t count = 0;            //!< sharp vertices
 };
 
@@ -41,7 +42,10 @@ std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph,
 //! a vertex is a candidate when 1/|k_max| < factor * l_avg, or when its G1 noise (input normal
 //! against fitted normal, which opens up on both flanks of a crease) exceeds three times the
 //! median G1 noise; candidates are then widened by two rings of `graph` (the crease line itself
-//! has a symmetric, quiet G1). Each candidate's ball of `test_radius` l_avg is split by every line
+//! has a symmetric, quiet G1). The test runs first on a grid sample of the candidates (cells of
+//! two median spacings), then on the candidates within the band plus two spacings of a crease one of
+//! their four nearest sampled ones located, so most candidates far from a crease cost one lookup. Each tested
+//! candidate's ball of `test_radius` l_avg is split by every line
 //! across its direction of largest curvature; the split whose two least-squares planes leave the
 //! least residual locates the crease where the planes meet. The vertex is sharp when the two planes
 //! explain the ball better than one quadric by more than 25 sigma^2 (sigma the fits' noise; a smooth
