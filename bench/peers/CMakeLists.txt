@@ -16,3 +16,9 @@ target_include_directories(smooth_peers SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(smooth_peers PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(smooth_peers PRIVATE scanfit CGAL::CGAL CGAL::Eigen3_support CGAL::TBB_support
                                            ${PCL_LIBRARIES} fmt::fmt scanfit_warnings)
+
+# Curvature: scanfit's estimate_curvature against CGAL's Monge jet fitting on the analysis tests'
+# noisy analytic shapes (needs CGAL only).
+add_executable(monge_peers monge_peers.cpp)
+target_include_directories(monge_peers PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the analytic test shapes
+target_link_libraries(monge_peers PRIVATE scanfit CGAL::CGAL CGAL::Eigen3_support fmt::fmt scanfit_warnings)
