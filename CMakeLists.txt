@@ -29,6 +29,10 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(liblzf REQUIRED)
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Off-screen OpenGL in software (Mesa llvmpipe): pictures without a window or a GPU.
+pkg_check_modules(OSMesa REQUIRED IMPORTED_TARGET osmesa)
 
 add_library(scanfit_warnings INTERFACE)
 # Params structs are filled with designated initializers; the fields left out keep their defaults by design.
@@ -41,9 +45,9 @@ endif()
 
 add_library(scanfit)
 target_include_directories(scanfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb PRIVATE nanoflann::nanoflann fmt::fmt liblzf::liblzf scanfit_warnings)
+target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb PRIVATE nanoflann::nanoflann fmt::fmt liblzf::liblzf PNG::PNG PkgConfig::OSMesa scanfit_warnings)
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
-foreach(module core geometry io neighbors fitting analysis smoothing synthetic)
+foreach(module core geometry io neighbors fitting analysis smoothing synthetic render compare)
   include(src/${module}/sources.cmake)
 endforeach()
 

@@ -28,5 +28,7 @@ inline constexpr std::string_view k_region = "region";
 inline constexpr std::string_view k_label = "label";
 //! uchar, 1 where `generate` made the point an outlier (ground truth for outlier handling)
 inline constexpr std::string_view k_outlier = "outlier";
+//! float, signed distance from a vertex to the reference surface of `compare` (positive on its normal side)
+inline constexpr std::string_view k_deviation = "deviation";
 
 }  // namespace scanfit::prop

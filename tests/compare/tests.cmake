@@ -1,0 +1,1 @@
+scanfit_test(compare_tests compare/compare_test.cpp)

@@ -1,0 +1,88 @@
+// Reflection lines checked against geometry: straight stripes on a cylinder under lights along its
+// axis, and the stripe-roughness figure of the styling panel before and after smoothing.
+
+#include <cmath>
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "render/test_shapes.h"
+#include "scanfit/neighbors/graph.h"
+#include "scanfit/render/picture.h"
+#include "scanfit/render/reflection.h"
+#include "scanfit/smoothing/smooth.h"
+#include "scanfit/synthetic/generate.h"
+
+namespace scanfit {
+namespace {
+
+std::vector<Polyline> long_curves(std::vector<Polyline> curves, std::size_t min_points) {
+  std::erase_if(curves, [&](const Polyline& c) { return c.size() < min_points; });
+  return curves;
+}
+
+TEST(Reflection, CylinderUnderLightsAlongItsAxisGivesStraightStripes) {
+  const Shape cylinder = test::cylinder_mesh(1.0, 4.0, 256, 32);
+  // Oblique on purpose: with an orthographic camera the stripes stay straight from any side.
+  const Camera camera = fit_camera(cylinder.positions, Eigen::Vector3d(0.4, -1.0, 0.6).normalized(), 800, 600);
+  const Frame frame = rasterize(cylinder, camera);
+  const LineLights lights{Eigen::Vector3d::UnitX(), 0.3};
+  const auto curves = long_curves(zero_curves(reflection_field(frame, camera, lights), frame.width, frame.height), 100);
+  ASSERT_GE(curves.size(), 6u);
+  double worst_rms = 0.0, worst_max = 0.0;
+  for (const Polyline& curve : curves) {
+    const LineResidual residual = line_residual(curve);
+    worst_rms = std::max(worst_rms, residual.rms);
+    worst_max = std::max(worst_max, residual.max);
+  }
+  std::cout << "cylinder: " << curves.size() << " stripe boundaries, line-fit residual rms <= " << worst_rms
+            << " px, max <= " << worst_max << " px\n";
+  EXPECT_LT(worst_rms, 0.25);
+  EXPECT_LT(worst_max, 1.0);
+}
+
+TEST(Reflection, LightsAcrossTheAxisBendTheStripes) {
+  // The same cylinder with lights across its axis: its stripes are not straight lines, so the
+  // straightness above is the lights' doing and not the measure's.
+  const Shape cylinder = test::cylinder_mesh(1.0, 4.0, 256, 32);
+  const Camera camera = fit_camera(cylinder.positions, Eigen::Vector3d(0.4, -1.0, 0.6).normalized(), 800, 600);
+  const Frame frame = rasterize(cylinder, camera);
+  const LineLights lights{Eigen::Vector3d(0, 1, 1).normalized(), 0.3};
+  const auto curves = long_curves(zero_curves(reflection_field(frame, camera, lights), frame.width, frame.height), 100);
+  ASSERT_FALSE(curves.empty());
+  double worst = 0.0;
+  for (const Polyline& curve : curves) worst = std::max(worst, line_residual(curve).max);
+  EXPECT_GT(worst, 5.0);
+}
+
+TEST(Reflection, StripeRoughnessOfThePanelFallsFourfoldBySmoothing) {
+  GenerateParams params;
+  params.mesh = true;
+  Shape scan = generate("panel", params).scan;
+  scan.normals.clear();  // a scan has none: estimated for the picture as for smoothing
+  Shape smoothed = scan;
+  const SmoothResult result = smooth(scan, neighbor_graph(scan));
+  smoothed.positions = result.positions;
+  smoothed.normals = result.normals;
+
+  RenderParams picture;
+  picture.mode = RenderMode::Reflection;
+  picture.eye = view_direction("top");
+  picture.width = 1200;
+  picture.height = 800;
+  auto roughness = [&](const Shape& shape) {
+    const RenderResult r = render(shape, picture);
+    EXPECT_GT(std::abs(r.lights.direction.x()), 0.99);  // the default: the longest axis
+    return stripe_roughness(zero_curves(reflection_field(r.frame, r.camera, r.lights), r.frame.width, r.frame.height));
+  };
+  const Roughness before = roughness(scan), after = roughness(smoothed);
+  std::cout << "panel stripe roughness (RMS distance of boundary points from a quadratic over 31 points): before "
+            << before.rms << " px (" << before.points << " points, " << before.curves << " curves), after "
+            << after.rms << " px (" << after.points << " points, " << after.curves << " curves), ratio "
+            << after.rms / before.rms << "\n";
+  ASSERT_GT(after.points, 1000u);
+  EXPECT_LE(after.rms, 0.25 * before.rms);
+}
+
+}  // namespace
+}  // namespace scanfit

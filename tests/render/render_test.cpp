@@ -1,0 +1,210 @@
+// Pictures checked against geometry, not against stored images: a sphere's curvature is one
+// colour, a plane's deviation from itself is all green, splats cover a cloud, regions get their
+// own colours, PNG files round-trip.
+
+#include <filesystem>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "render/test_shapes.h"
+#include "scanfit/analysis/curvature.h"
+#include "scanfit/compare/compare.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/core/parallel.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/render/picture.h"
+
+namespace scanfit {
+namespace {
+
+std::set<std::array<std::uint8_t, 3>> colours(const RenderResult& r) {
+  std::set<std::array<std::uint8_t, 3>> seen;
+  for (int y = 0; y < r.frame.height; ++y)
+    for (int x = 0; x < r.frame.width; ++x)
+      if (r.frame.covered[r.frame.index(x, y)]) {
+        const std::uint8_t* p = r.image.at(x, y);
+        seen.insert({p[0], p[1], p[2]});
+      }
+  return seen;
+}
+
+std::size_t covered(const Frame& frame) { return std::count(frame.covered.begin(), frame.covered.end(), 1); }
+
+void set_column(Shape& shape, std::string_view name, const std::vector<float>& values) {
+  Attribute& column = shape.attributes.add(name, ScalarType::Float32, shape.size());
+  std::copy(values.begin(), values.end(), column.values<float>().begin());
+}
+
+TEST(View, PresetsAndDirections) {
+  EXPECT_TRUE(view_direction("top").isApprox(Eigen::Vector3d::UnitZ()));
+  EXPECT_TRUE(view_direction("front").isApprox(-Eigen::Vector3d::UnitY()));
+  EXPECT_TRUE(view_direction("1,2,2").isApprox(Eigen::Vector3d(1, 2, 2) / 3.0));
+  EXPECT_THROW(view_direction("sideways"), std::invalid_argument);
+  EXPECT_THROW(view_direction("1,2"), std::invalid_argument);
+  EXPECT_THROW(view_direction("0,0,0"), std::invalid_argument);
+}
+
+TEST(View, FitsTheModelIntoThePicture) {
+  const Shape sphere = test::icosphere(10.0, 3);
+  const Camera camera = fit_camera(sphere.positions, view_direction("iso"), 400, 300, 0.05);
+  for (const Eigen::Vector3f& p : sphere.positions) {
+    const Eigen::Vector2d s = camera.project(p.cast<double>());
+    EXPECT_GE(s.y(), 0.05 * 300 - 1e-6);
+    EXPECT_LE(s.y(), 0.95 * 300 + 1e-6);
+  }
+  EXPECT_NEAR(camera.scale, 0.9 * 300 / 20.0, 0.2);  // the sphere's outline fills the height
+}
+
+TEST(Render, SphereCurvatureIsOneColour) {
+  Shape sphere = test::icosphere(50.0, 5);
+  const CurvatureResult curvature = estimate_curvature(sphere);
+  set_column(sphere, prop::k_k1, curvature.k1);
+  set_column(sphere, prop::k_k2, curvature.k2);
+  for (const CurvatureKind kind : {CurvatureKind::Mean, CurvatureKind::Gaussian, CurvatureKind::MaxAbs}) {
+    RenderParams params;
+    params.mode = RenderMode::Curvature;
+    params.curvature = kind;
+    params.width = 640;
+    params.height = 480;
+    const RenderResult r = render(sphere, params);
+    EXPECT_GT(covered(r.frame), 100000u);
+    EXPECT_EQ(colours(r).size(), 1u) << r.quantity;
+    const double expected = kind == CurvatureKind::Gaussian ? 1.0 / 2500 : 1.0 / 50;
+    EXPECT_NEAR(r.range, expected, 0.02 * expected) << r.quantity;  // legend range in real units
+  }
+}
+
+TEST(Render, PlaneDeviationFromItselfIsZero) {
+  Shape plane = test::grid_plane(60, 100.0);
+  const CompareResult self = compare(plane, plane);
+  EXPECT_EQ(self.max, 0.0);
+  EXPECT_EQ(self.hausdorff, 0.0);
+  set_column(plane, prop::k_deviation, self.deviation);
+  RenderParams params;
+  params.mode = RenderMode::Deviation;
+  params.eye = view_direction("1,-1,2");
+  params.width = 640;
+  params.height = 480;
+  const RenderResult r = render(plane, params);
+  EXPECT_GT(covered(r.frame), 50000u);
+  const auto seen = colours(r);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(*seen.begin(), (std::array<std::uint8_t, 3>{64, 170, 72}));  // the tolerance band's green
+}
+
+TEST(Render, DeviationColoursBySignAndTolerance) {
+  Shape plane = test::grid_plane(40, 100.0);
+  std::vector<float> deviation(plane.size());
+  for (std::size_t i = 0; i < plane.size(); ++i) deviation[i] = plane.positions[i].x() < 50 ? -1.0f : 1.0f;
+  set_column(plane, prop::k_deviation, deviation);
+  RenderParams params;
+  params.mode = RenderMode::Deviation;
+  params.eye = view_direction("top");
+  params.width = 400;
+  params.height = 300;
+  params.tolerance = 0.5;
+  const RenderResult r = render(plane, params);
+  // Left reads blue (below), right red (above).
+  const std::uint8_t* left = r.image.at(r.frame.width / 2 - 60, 150);
+  const std::uint8_t* right = r.image.at(r.frame.width / 2 + 60, 150);
+  EXPECT_GT(left[2], left[0]);
+  EXPECT_GT(right[0], right[2]);
+}
+
+TEST(Render, SplatsCoverACloud) {
+  Shape cloud = test::grid_plane(200, 100.0);
+  cloud.triangles.clear();
+  RenderParams params;
+  params.eye = view_direction("top");
+  params.width = 300;
+  params.height = 300;
+  const RenderResult r = render(cloud, params);
+  // The square spans the middle 92% of the picture (margins of 4%); all of it must be covered.
+  std::size_t holes = 0, inside = 0;
+  for (int y = 20; y < 280; ++y)
+    for (int x = 20; x < 280; ++x, ++inside) holes += !r.frame.covered[r.frame.index(x, y)];
+  EXPECT_EQ(holes, 0u) << "of " << inside;
+  // Without normals the cloud's are estimated.
+  cloud.normals.clear();
+  EXPECT_GT(covered(render(cloud, params).frame), 60000u);
+}
+
+TEST(Render, RegionsGetTheirOwnColoursAndBoundaries) {
+  Shape plane = test::grid_plane(40, 100.0);
+  Attribute& region = plane.attributes.add(prop::k_region, ScalarType::Int32, plane.size());
+  for (std::size_t i = 0; i < plane.size(); ++i)
+    region.values<std::int32_t>()[i] = plane.positions[i].x() < 30 ? -1 : plane.positions[i].y() < 50 ? 0 : 1;
+  RenderParams params;
+  params.mode = RenderMode::Regions;
+  params.eye = view_direction("top");
+  params.width = 400;
+  params.height = 400;
+  const RenderResult r = render(plane, params);
+  std::set<std::int32_t> ids(r.frame.region.begin(), r.frame.region.end());
+  EXPECT_EQ(ids, (std::set<std::int32_t>{-1, 0, 1}));
+  // A dark boundary runs across the middle (y = 50) right of x = 30.
+  int dark = 0;
+  for (int y = 190; y < 210; ++y) dark += r.image.at(300, y)[0] < 60;
+  EXPECT_GE(dark, 1);
+  EXPECT_LE(dark, 4);
+}
+
+TEST(Render, MissingPropertiesSaySo) {
+  const Shape plane = test::grid_plane(4, 1.0);
+  RenderParams params;
+  params.mode = RenderMode::Curvature;
+  try {
+    render(plane, params);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("analyze"), std::string::npos) << e.what();
+  }
+  params.mode = RenderMode::Deviation;
+  EXPECT_THROW(render(plane, params), std::invalid_argument);
+  params.mode = RenderMode::Scalar;
+  params.scalar = "no_such";
+  EXPECT_THROW(render(plane, params), std::invalid_argument);
+}
+
+TEST(Render, ScalarLegendAndPngRoundTrip) {
+  Shape plane = test::grid_plane(20, 10.0);
+  std::vector<float> height(plane.size());
+  for (std::size_t i = 0; i < plane.size(); ++i) height[i] = plane.positions[i].x();
+  set_column(plane, "height", height);
+  RenderParams params;
+  params.mode = RenderMode::Scalar;
+  params.scalar = "height";
+  params.width = 500;
+  params.height = 300;
+  const RenderResult r = render(plane, params);
+  EXPECT_EQ(r.minimum, 0.0);
+  EXPECT_EQ(r.maximum, 10.0);
+  EXPECT_LT(r.frame.width, 500);  // the legend takes the right side
+  const auto dir = std::filesystem::temp_directory_path() / ("scanfit-render-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "scalar.png";
+  write_png(r.image, path);
+  const Image back = read_png(path);
+  EXPECT_EQ(back.width, 500);
+  EXPECT_EQ(back.height, 300);
+  EXPECT_EQ(back.rgb, r.image.rgb);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);  // no temporary left
+  EXPECT_THROW(write_png(r.image, dir / "missing" / "x.png"), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Render, SameFrameForAnyThreadCount) {
+  Shape sphere = test::icosphere(1.0, 4);
+  RenderParams params;
+  params.mode = RenderMode::Reflection;
+  params.width = 320;
+  params.height = 240;
+  const RenderResult all = render(sphere, params);
+  const ThreadLimit one(1);
+  const RenderResult single = render(sphere, params);
+  EXPECT_EQ(all.image.rgb, single.image.rgb);
+}
+
+}  // namespace
+}  // namespace scanfit
