@@ -38,6 +38,7 @@ bench: build
 	$(BUILD)/bin/io_bench
 	$(BUILD)/bin/neighbors_bench
 	$(BUILD)/bin/smooth_bench
+	$(BUILD)/bin/render_bench
 
 # libFuzzer targets, one per reader (clang); see fuzz/README.md for running them.
 fuzz:

@@ -9,6 +9,7 @@ endfunction()
 scanfit_bench(io_bench io_bench.cpp)
 scanfit_bench(neighbors_bench neighbors_bench.cpp)
 scanfit_bench(smooth_bench smooth_bench.cpp)
+scanfit_bench(render_bench render_bench.cpp)
 
 if(SCANFIT_PEERS)
   add_subdirectory(peers)

@@ -47,18 +47,6 @@ const std::vector<LaterCommand>& later_commands() {
       {"reconstruct", "Partition-of-unity implicit reconstruction, polygonized.", "a later issue (reconstruction)",
        {{"IN", "scan", true}, {"OUT", "mesh output", true}},
        {{"--surfaces", "surfaces.json to use", false}, {"--tolerance", "model units or 1x", false}}},
-      {"render", "Picture of a mesh or cloud: shaded, curvature, reflection lines, regions, deviation.",
-       "issue 8 (rendering)",
-       {{"IN", "scan or mesh", true}, {"OUT.png", "picture", true}},
-       {{"--mode", "curvature, reflection, regions, deviation or shaded", false},
-        {"--scalar", "vertex property to colour by", false},
-        {"--view", "iso, top, front, ... or a direction", false},
-        {"--width", "pixels", false},
-        {"--height", "pixels", false}}},
-      {"compare", "Deviation of A from B: RMS, max, Hausdorff; OUT gets per-vertex `deviation`.",
-       "issue 8 (compare)",
-       {{"A", "measured", true}, {"B", "reference", true}, {"OUT", "A with `deviation`", false}},
-       {}},
   };
   return commands;
 }

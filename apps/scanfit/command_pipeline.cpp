@@ -1,5 +1,5 @@
 // scanfit pipeline [IN] OUTDIR: the main job, growing stage by stage as the issues land.
-// Today: (generate the built-in sample,) read, neighbourhoods and normals, smooth, write.
+// Today: (generate the built-in sample,) read, neighbourhoods and normals, smooth, deviation, pictures, write.
 
 #include <filesystem>
 #include <iostream>
@@ -8,6 +8,7 @@
 
 #include "common.h"
 #include "stages.h"
+#include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/graph.h"
@@ -24,6 +25,9 @@ struct PipelineOptions {
 
 // The built-in sample: a small styling panel, so `make run` finishes in seconds.
 constexpr std::size_t k_sample_points = 60000;
+// Pictures big enough to judge reflection lines by, small enough to cost a fraction of a second.
+constexpr int k_picture_width = 800;
+constexpr int k_picture_height = 600;
 
 void run_pipeline(const PipelineOptions& options) {
   Run run("pipeline", options.common);
@@ -61,14 +65,41 @@ void run_pipeline(const PipelineOptions& options) {
   write_shape(shape, scan_out);
   written.push_back(scan_out.string() + "  input with normals");
 
+  // The pictures take their normals from the geometry, not from the file, so that they show the
+  // surface as it is (a synthetic scan carries its true normals).
+  Shape geometry;
+  geometry.positions = shape.positions;
+  geometry.triangles = shape.triangles;
+  auto picture = [&](const Shape& subject, RenderParams params, const std::string& name, const std::string& what) {
+    params.width = k_picture_width;
+    params.height = k_picture_height;
+    render_picture(run, subject, params, input.string(), out_dir / name);
+    written.push_back((out_dir / name).string() + "  " + what);
+  };
+  run.note("pipeline: pictures of the input");
+  picture(geometry, {.mode = RenderMode::Reflection}, "reflection-input.png", "reflection lines of the input");
+  if (shape.attributes.contains(prop::k_k1) || shape.attributes.contains(prop::k_mean_curvature))
+    picture(shape, {.mode = RenderMode::Curvature}, "curvature-input.png", "mean curvature of the input");
+  if (shape.attributes.contains(prop::k_region)) picture(shape, {.mode = RenderMode::Regions}, "regions-input.png", "regions of the input");
+
   run.note("pipeline: smoothing");
   const SmoothResult smoothed = smooth_shape(run, shape, graph, {}, spacing);
+  run.note("pipeline: deviation of the smoothed scan from the input");
+  const CompareResult deviation = compare(shape, geometry);
+  Attribute& deviation_column = shape.attributes.add(prop::k_deviation, ScalarType::Float32, shape.size());
+  std::copy(deviation.deviation.begin(), deviation.deviation.end(), deviation_column.values<float>().begin());
+  run.report()["deviation"] = {{"rms", deviation.rms}, {"max", deviation.max}, {"hausdorff", deviation.hausdorff}};
   const std::filesystem::path smooth_out = out_dir / "smoothed.ply";
   write_shape(shape, smooth_out);
   written.push_back(fmt::format("{}  smoothed (max displacement {:.3g}, rms {:.3g}; analysis and segmentation come next)",
                                 smooth_out.string(), smoothed.max_displacement, smoothed.rms_displacement));
+  geometry.positions = shape.positions;
+  picture(geometry, {.mode = RenderMode::Reflection}, "reflection-smoothed.png", "reflection lines after smoothing");
+  picture(shape, {.mode = RenderMode::Deviation, .tolerance = smoothed.noise}, "deviation.png",
+          fmt::format("deviation from the input (rms {:.3g}, max {:.3g}; green within the noise estimate {:.3g})",
+                      deviation.rms, deviation.max, smoothed.noise));
 
-  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "write"};
+  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "compare", "render", "write"};
   run.report()["neighbor_edges"] = graph.edge_count() / 2;
   run.report()["outputs"] = written;
   const std::filesystem::path report = out_dir / "report.json";
@@ -89,8 +120,10 @@ void add_pipeline_command(CLI::App& root) {
       "pipeline",
       "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
       "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
-      "Stages so far: read, neighbourhoods, normals, smooth (defaults of `scanfit smooth`), write.\n"
-      "Analysis, segmentation, stitching, reconstruction and pictures join as they land.\n"
+      "Stages so far: read, neighbourhoods, normals, smooth (defaults of `scanfit smooth`), deviation of\n"
+      "the result from the input, write; pictures (800 x 600, iso view): reflection lines before and\n"
+      "after smoothing, the deviation map, and curvature or regions when the input carries them.\n"
+      "Analysis, segmentation, stitching and reconstruction join as they land.\n"
       "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   scanfit::cli::add_generate_command(app);
   scanfit::cli::add_smooth_command(app);
   scanfit::cli::add_later_commands(app);
+  scanfit::cli::add_render_command(app);
+  scanfit::cli::add_compare_command(app);
   scanfit::cli::add_pipeline_command(app);
 
   try {

@@ -4,6 +4,8 @@
 
 #include "common.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/compare/compare.h"
+#include "scanfit/render/picture.h"
 #include "scanfit/smoothing/smooth.h"
 
 namespace scanfit::cli {
@@ -14,5 +16,17 @@ SmoothResult smooth_shape(Run& run, Shape& shape, const NeighborGraph& graph, co
                           double spacing);
 
 void add_smooth_command(CLI::App& root);
+
+//! Renders `shape` and writes the PNG; appends an entry to the report's `pictures`. A property the
+//! picture needs but `shape` lacks is an InputError naming `input`.
+RenderResult render_picture(Run& run, const Shape& shape, const RenderParams& params, const std::string& input,
+                            const std::filesystem::path& output);
+
+void add_render_command(CLI::App& root);
+
+//! Deviation of `a` from `b` into a's `deviation` property; report keys of `compare`.
+CompareResult compare_shapes(Run& run, Shape& a, const Shape& b, std::size_t cloud_k = 12);
+
+void add_compare_command(CLI::App& root);
 
 }  // namespace scanfit::cli

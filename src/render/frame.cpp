@@ -48,7 +48,7 @@ layout(location = 1) out vec4 o_value;
 void main() {
   if (dot(v_disc, v_disc) > 1.0) discard;
   o_normal = vec4(v_normal, 1.0);
-  o_value = vec4(v_scalar, float(v_region), 0.0, 1.0);
+  o_value = vec4(v_scalar, float(v_region), gl_FragCoord.z, 1.0);
 }
 )";
 
@@ -294,6 +294,9 @@ Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& in
   frame.normal.assign(pixels, Eigen::Vector3f::Zero());
   frame.scalar.assign(pixels, 0.0f);
   frame.region.assign(pixels, -1);
+  frame.depth.assign(pixels, static_cast<float>(camera.far_depth));
+  frame.scale = camera.scale;
+  const double span = camera.near_depth - camera.far_depth;
   const Eigen::Vector3f eye = camera.eye.cast<float>();
   // GL rows run bottom-up; the frame's run top-down like the picture's.
   parallel_for(static_cast<std::size_t>(height), [&](std::size_t row) {
@@ -310,6 +313,7 @@ Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& in
       frame.normal[target] = normal;
       frame.scalar[target] = values[source];
       frame.region[target] = static_cast<std::int32_t>(values[source + 1]);
+      frame.depth[target] = static_cast<float>(camera.near_depth - (values[source + 2] - 0.05) / 0.9 * span);  // put_screen inverted
     }
   }, 16);
   return frame;

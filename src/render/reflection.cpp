@@ -139,6 +139,28 @@ std::vector<Polyline> zero_curves(const std::vector<float>& field, int width, in
   return curves;
 }
 
+std::vector<Polyline> stripe_boundaries(const Frame& frame, const std::vector<float>& field, double crease_angle) {
+  const int w = frame.width, h = frame.height;
+  const float cos_limit = static_cast<float>(std::cos(crease_angle));
+  std::vector<float> masked = field;
+  parallel_for(static_cast<std::size_t>(h), [&](std::size_t row) {
+    const int y = static_cast<int>(row);
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = frame.index(x, y);
+      if (!frame.covered[i]) continue;
+      auto apart = [&](int xx, int yy) {
+        if (xx < 0 || yy < 0 || xx >= w || yy >= h) return false;
+        const std::size_t j = frame.index(xx, yy);
+        return frame.covered[j] && (frame.normal[i].dot(frame.normal[j]) < cos_limit ||
+                                    std::abs(frame.depth[i] - frame.depth[j]) * frame.scale > 3.0);
+      };
+      if (apart(x + 1, y) || apart(x - 1, y) || apart(x, y + 1) || apart(x, y - 1))
+        masked[i] = std::numeric_limits<float>::quiet_NaN();
+    }
+  }, 8);
+  return zero_curves(masked, w, h);
+}
+
 LineResidual line_residual(const Polyline& curve) {
   LineResidual result;
   if (curve.size() < 2) return result;
@@ -159,23 +181,27 @@ LineResidual line_residual(const Polyline& curve) {
   return result;
 }
 
-Roughness stripe_roughness(const std::vector<Polyline>& curves, std::size_t window) {
+Roughness stripe_roughness(const std::vector<Polyline>& curves, double window) {
   Roughness result;
-  const std::size_t half = std::max<std::size_t>(window, 5) / 2;
+  const double reach2 = window * window;
   double sum = 0.0;
   for (const Polyline& curve : curves) {
-    if (curve.size() < 2 * half + 1) continue;
-    ++result.curves;
-    for (std::size_t i = half; i + half < curve.size(); ++i) {
-      const Eigen::Vector2d chord = curve[i + half] - curve[i - half];
-      if (chord.norm() < 1e-9) continue;
+    const std::size_t n = curve.size();
+    bool measured = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      // The run of points around i within the window; skipped when an end of the curve cuts it.
+      std::size_t first = i, last = i;
+      while (first > 0 && (curve[first - 1] - curve[i]).squaredNorm() <= reach2) --first;
+      while (last + 1 < n && (curve[last + 1] - curve[i]).squaredNorm() <= reach2) ++last;
+      if (first == 0 || last + 1 == n) continue;
+      const Eigen::Vector2d chord = curve[last] - curve[first];
+      if (chord.norm() < window) continue;  // a curve folding back on itself: no chord frame
       const Eigen::Vector2d u = chord.normalized(), v(-u.y(), u.x());
-      const double scale = 0.5 * chord.norm();  // keeps the normal equations well conditioned
       Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
       Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-      for (std::size_t j = i - half; j <= i + half; ++j) {
+      for (std::size_t j = first; j <= last; ++j) {
         const Eigen::Vector2d d = curve[j] - curve[i];
-        const double x = d.dot(u) / scale;
+        const double x = d.dot(u) / window;  // scaled to about [-1, 1] for conditioning
         const Eigen::Vector3d basis(1.0, x, x * x);
         normal += basis * basis.transpose();
         rhs += basis * d.dot(v);
@@ -184,7 +210,9 @@ Roughness stripe_roughness(const std::vector<Polyline>& curves, std::size_t wind
       // The centre point sits at x = y = 0, so its residual is the fitted constant.
       sum += coefficients[0] * coefficients[0];
       ++result.points;
+      measured = true;
     }
+    result.curves += measured;
   }
   result.rms = result.points ? std::sqrt(sum / static_cast<double>(result.points)) : 0.0;
   return result;

@@ -148,6 +148,74 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   const auto r = nlohmann::json::parse(slurp(out / "report.json"));
   EXPECT_EQ(r["command"], "pipeline");
   EXPECT_GT(r["input"]["points"].get<int>(), 10000);
+  for (const char* picture : {"reflection-input.png", "reflection-smoothed.png", "deviation.png"})
+    EXPECT_EQ(slurp(out / picture).substr(1, 3), "PNG") << picture;
+  EXPECT_EQ(r["pictures"].size(), 3u);
+  EXPECT_GT(r["deviation"]["rms"].get<double>(), 0.0);
+}
+
+TEST_F(Cli, RenderWritesPicturesAndSaysWhatIsMissing) {
+  const fs::path mesh = dir_ / "panel.ply";
+  ASSERT_EQ(run("generate panel " + mesh.string() + " --n 20000 --mesh -q").status, 0);
+  for (const char* mode : {"shaded", "reflection"}) {
+    const fs::path png = dir_ / (std::string(mode) + ".png");
+    const Outcome o = run("render " + mesh.string() + " " + png.string() + " --mode " + mode +
+                          " --view top --width 320 --height 240 -q");
+    ASSERT_EQ(o.status, 0) << o.err;
+    EXPECT_EQ(slurp(png).substr(0, 8), "\x89PNG\r\n\x1a\n") << mode;
+  }
+  EXPECT_EQ(run("render " + mesh.string() + " " + (dir_ / "label.png").string() + " --scalar label -q").status, 0);
+  // A picture needing a property the file lacks: one line naming the file and what to run.
+  const fs::path curvature = dir_ / "curvature.png";
+  Outcome o = run("render " + mesh.string() + " " + curvature.string() + " --mode curvature");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+  EXPECT_NE(o.err.find("error: " + mesh.string()), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("analyze"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(curvature));
+  o = run("render " + (dir_ / "missing.ply").string() + " " + curvature.string());
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("error: " + (dir_ / "missing.ply").string()), std::string::npos) << o.err;
+  o = run("render " + mesh.string() + " " + (dir_ / "no-dir" / "x.png").string() + " -q");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("no-dir"), std::string::npos) << o.err;
+  EXPECT_EQ(run("render " + mesh.string() + " " + curvature.string() + " --view sideways").status, 2);
+  EXPECT_EQ(run("render " + mesh.string() + " " + curvature.string() + " --mode zebra").status, 2);
+  // Written whole or not at all: no temporary beside the pictures.
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
+}
+
+TEST_F(Cli, CompareReportsDeviationAndWritesIt) {
+  const fs::path a = dir_ / "a.ply", b = dir_ / "b.ply", out = dir_ / "deviation.ply", report = dir_ / "compare.json";
+  ASSERT_EQ(run("generate panel " + a.string() + " --n 20000 --mesh -q").status, 0);
+  ASSERT_EQ(run("generate panel " + b.string() + " --n 20000 --mesh --seed 2 -q").status, 0);
+  const Outcome o = run("compare " + a.string() + " " + b.string() + " " + out.string() + " --report " + report.string() + " -q");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto printed = nlohmann::json::parse(o.out);
+  const auto r = nlohmann::json::parse(slurp(report));
+  for (const char* key : {"rms", "max", "hausdorff"}) {
+    EXPECT_TRUE(r.contains(key)) << key;
+    EXPECT_EQ(printed[key], r[key]) << key;
+  }
+  // Two noisy scans of one panel (noise 0.05 mm) differ by about the noise.
+  EXPECT_GT(r["rms"].get<double>(), 0.02);
+  EXPECT_LT(r["rms"].get<double>(), 0.2);
+  EXPECT_GE(r["hausdorff"].get<double>(), r["max"].get<double>());
+  const auto info = nlohmann::json::parse(run("info " + out.string()).out);
+  bool has_deviation = false;
+  for (const auto& p : info["properties"]) has_deviation |= p["name"] == "deviation" && p["type"] == "float";
+  EXPECT_TRUE(has_deviation) << info["properties"].dump();
+  EXPECT_EQ(run("render " + out.string() + " " + (dir_ / "dev.png").string() + " --mode deviation -q").status, 0);
+  // Bad input: one line naming the file, exit 1; no OUT written.
+  const fs::path broken = file("broken.off", "OFF\n3 1 0\n0 0 0\n");
+  const fs::path out2 = dir_ / "out2.ply";
+  const Outcome bad = run("compare " + a.string() + " " + broken.string() + " " + out2.string());
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_NE(bad.err.find("error: " + broken.string()), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(out2));
+  EXPECT_EQ(run("compare " + a.string()).status, 2);
 }
 
 TEST_F(Cli, BadInputsAreOneLineErrors) {

@@ -75,11 +75,16 @@ TEST(Compare, SphereAgainstASphereOfAnotherRadiusGivesTheirDifference) {
   EXPECT_LE(result.hausdorff_ba, r_a - r_b + float_error);
   EXPECT_NEAR(result.hausdorff, result.max, float_error);
 
-  // The same against B as a cloud: a local plane fit over 12 neighbours.
+  // The same against B as a cloud: a plane fitted to 12 neighbours (within about two edges) lies
+  // inside the sphere by up to rho^2 / 2R, rho = 2 edges.
   Shape cloud = b;
   cloud.triangles.clear();
   const CompareResult from_cloud = compare(a, cloud);
-  for (const float d : from_cloud.deviation) EXPECT_NEAR(d, r_a - r_b, 2e-3);
+  double worst = 0.0;
+  for (const float d : from_cloud.deviation) worst = std::max(worst, std::abs(d - (r_a - r_b)));
+  const double plane_bias = std::pow(2 * max_edge(b), 2) / (2 * r_b);
+  std::cout << "against B as a cloud: |deviation - 0.5| <= " << worst << " (curvature bias bound " << plane_bias << ")\n";
+  EXPECT_LE(worst, plane_bias);
 }
 
 TEST(Compare, AMeshAgainstItselfIsZero) {

@@ -27,7 +27,7 @@ TEST(Reflection, CylinderUnderLightsAlongItsAxisGivesStraightStripes) {
   const Camera camera = fit_camera(cylinder.positions, Eigen::Vector3d(0.4, -1.0, 0.6).normalized(), 800, 600);
   const Frame frame = rasterize(cylinder, camera);
   const LineLights lights{Eigen::Vector3d::UnitX(), 0.3};
-  const auto curves = long_curves(zero_curves(reflection_field(frame, camera, lights), frame.width, frame.height), 100);
+  const auto curves = long_curves(stripe_boundaries(frame, reflection_field(frame, camera, lights)), 100);
   ASSERT_GE(curves.size(), 6u);
   double worst_rms = 0.0, worst_max = 0.0;
   for (const Polyline& curve : curves) {
@@ -41,14 +41,13 @@ TEST(Reflection, CylinderUnderLightsAlongItsAxisGivesStraightStripes) {
   EXPECT_LT(worst_max, 1.0);
 }
 
-TEST(Reflection, LightsAcrossTheAxisBendTheStripes) {
-  // The same cylinder with lights across its axis: its stripes are not straight lines, so the
-  // straightness above is the lights' doing and not the measure's.
-  const Shape cylinder = test::cylinder_mesh(1.0, 4.0, 256, 32);
-  const Camera camera = fit_camera(cylinder.positions, Eigen::Vector3d(0.4, -1.0, 0.6).normalized(), 800, 600);
-  const Frame frame = rasterize(cylinder, camera);
-  const LineLights lights{Eigen::Vector3d(0, 1, 1).normalized(), 0.3};
-  const auto curves = long_curves(zero_curves(reflection_field(frame, camera, lights), frame.width, frame.height), 100);
+TEST(Reflection, ASphereBendsTheStripes) {
+  // The measure's negative control: a sphere's reflection lines are curves, far from straight.
+  const Shape sphere = test::icosphere(1.0, 5);
+  const Camera camera = fit_camera(sphere.positions, view_direction("iso"), 800, 600);
+  const Frame frame = rasterize(sphere, camera);
+  const LineLights lights{Eigen::Vector3d::UnitX(), 0.3};
+  const auto curves = long_curves(stripe_boundaries(frame, reflection_field(frame, camera, lights)), 100);
   ASSERT_FALSE(curves.empty());
   double worst = 0.0;
   for (const Polyline& curve : curves) worst = std::max(worst, line_residual(curve).max);
@@ -73,10 +72,10 @@ TEST(Reflection, StripeRoughnessOfThePanelFallsFourfoldBySmoothing) {
   auto roughness = [&](const Shape& shape) {
     const RenderResult r = render(shape, picture);
     EXPECT_GT(std::abs(r.lights.direction.x()), 0.99);  // the default: the longest axis
-    return stripe_roughness(zero_curves(reflection_field(r.frame, r.camera, r.lights), r.frame.width, r.frame.height));
+    return stripe_roughness(stripe_boundaries(r.frame, reflection_field(r.frame, r.camera, r.lights)));
   };
   const Roughness before = roughness(scan), after = roughness(smoothed);
-  std::cout << "panel stripe roughness (RMS distance of boundary points from a quadratic over 31 points): before "
+  std::cout << "panel stripe roughness (RMS distance of boundary points from a quadratic over +-15 px): before "
             << before.rms << " px (" << before.points << " points, " << before.curves << " curves), after "
             << after.rms << " px (" << after.points << " points, " << after.curves << " curves), ratio "
             << after.rms / before.rms << "\n";

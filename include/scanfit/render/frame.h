@@ -22,6 +22,8 @@ struct Frame {
   std::vector<Eigen::Vector3f> normal;  //!< interpolated unit normal, turned toward the viewer
   std::vector<float> scalar;            //!< interpolated per-vertex value (0 without one)
   std::vector<std::int32_t> region;     //!< per-vertex id of the triangle's first corner (-1 without one)
+  std::vector<float> depth;             //!< Camera::depth() of the surface seen, model units (larger is nearer)
+  double scale = 1.0;                   //!< pixels per model unit (the camera's)
 
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width + x; }
 };

@@ -1,0 +1,77 @@
+// scanfit compare A B [OUT]: signed deviation of A from B at A's vertices, Hausdorff both ways.
+
+#include <iostream>
+
+#include <fmt/core.h>
+
+#include "common.h"
+#include "stages.h"
+#include "scanfit/compare/compare.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/io/read.h"
+#include "scanfit/io/write.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct CompareOptions {
+  std::string a;
+  std::string b;
+  std::string output;
+  std::size_t k = 12;
+  bool ascii = false;
+  CommonOptions common;
+};
+
+}  // namespace
+
+CompareResult compare_shapes(Run& run, Shape& a, const Shape& b, std::size_t cloud_k) {
+  CompareResult result = compare(a, b, {.cloud_k = cloud_k});
+  Attribute& deviation = a.attributes.add(prop::k_deviation, ScalarType::Float32, a.size());
+  std::copy(result.deviation.begin(), result.deviation.end(), deviation.values<float>().begin());
+  nlohmann::json& report = run.report();
+  report["rms"] = result.rms;
+  report["max"] = result.max;
+  report["hausdorff"] = result.hausdorff;
+  report["mean"] = result.mean;
+  report["hausdorff_ab"] = result.hausdorff_ab;
+  report["hausdorff_ba"] = result.hausdorff_ba;
+  return result;
+}
+
+void add_compare_command(CLI::App& root) {
+  auto options = std::make_shared<CompareOptions>();
+  CLI::App* command = root.add_subcommand(
+      "compare",
+      "Deviation of A (measured) from B (reference): the signed distance from every vertex of A to B's\n"
+      "surface, positive on the side B's normals point to. B a mesh: exact distance to its triangles\n"
+      "(bounding-box tree); B a cloud: distance to the plane fitted to its --k nearest points. Prints\n"
+      "rms, max (largest |deviation|), mean and hausdorff (symmetric: the larger of A->B and B->A, at the\n"
+      "vertices) as JSON on stdout; OUT gets A with the float property `deviation` (render it with\n"
+      "`scanfit render OUT dev.png --mode deviation`).\n"
+      "Example: scanfit compare smooth.ply scan.ply deviation.ply --report compare.json");
+  command->add_option("A", options->a, "measured scan or mesh")->required();
+  command->add_option("B", options->b, "reference scan or mesh")->required();
+  command->add_option("OUT", options->output, "A with per-vertex `deviation` (.ply keeps it)");
+  command->add_option("--k", options->k, "neighbours of the plane fit when B is a cloud (default 12)")->check(CLI::Range(3, 256));
+  command->add_flag("--ascii", options->ascii, "ascii PLY");
+  add_common_options(*command, options->common);
+  command->callback([options] {
+    Run run("compare", options->common);
+    ReadResult a = read_shape(options->a);
+    const ReadResult b = read_shape(options->b);
+    run.describe_input(a.shape, mean_spacing(a.shape));
+    const CompareResult result = compare_shapes(run, a.shape, b.shape, options->k);
+    if (!options->output.empty()) write_shape(a.shape, options->output, {.ascii = options->ascii});
+    const nlohmann::json summary = {{"rms", result.rms},
+                                    {"max", result.max},
+                                    {"mean", result.mean},
+                                    {"hausdorff", result.hausdorff},
+                                    {"hausdorff_ab", result.hausdorff_ab},
+                                    {"hausdorff_ba", result.hausdorff_ba}};
+    std::cout << summary.dump(2) << '\n';
+    run.finish();
+  });
+}
+
+}  // namespace scanfit::cli

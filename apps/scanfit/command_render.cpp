@@ -1,0 +1,141 @@
+// scanfit render IN OUT.png: pictures for visual interrogation (reflection lines, curvature,
+// regions, deviation, any property) drawn off-screen, no window or GPU needed.
+
+#include <cmath>
+#include <map>
+
+#include <fmt/core.h>
+
+#include "common.h"
+#include "stages.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/io/read.h"
+#include "scanfit/render/picture.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct RenderOptions {
+  std::string input;
+  std::string output;
+  std::string mode;
+  std::string scalar;
+  std::string curvature = "mean";
+  std::string view = "iso";
+  int width = 1200;
+  int height = 900;
+  std::string stripe_direction;
+  double stripe_spacing_degrees = 9.0;
+  double range = 0.0;
+  Length tolerance;
+  Length splat_radius;
+  bool no_legend = false;
+  CommonOptions common;
+};
+
+const std::map<std::string, RenderMode> k_modes = {
+    {"shaded", RenderMode::Shaded},       {"reflection", RenderMode::Reflection}, {"curvature", RenderMode::Curvature},
+    {"regions", RenderMode::Regions},     {"deviation", RenderMode::Deviation},   {"scalar", RenderMode::Scalar}};
+const std::map<std::string, CurvatureKind> k_curvatures = {{"mean", CurvatureKind::Mean},
+                                                           {"gaussian", CurvatureKind::Gaussian},
+                                                           {"k1", CurvatureKind::K1},
+                                                           {"k2", CurvatureKind::K2},
+                                                           {"max", CurvatureKind::MaxAbs}};
+
+}  // namespace
+
+RenderResult render_picture(Run& run, const Shape& shape, const RenderParams& params, const std::string& input,
+                            const std::filesystem::path& output) {
+  RenderResult result;
+  try {
+    result = render(shape, params);
+  } catch (const std::invalid_argument& e) {
+    throw InputError::at(input, "", e.what());  // e.g. a property the picture needs is missing
+  }
+  write_png(result.image, output);
+  std::size_t covered = 0;
+  for (const std::uint8_t c : result.frame.covered) covered += c;
+  run.note(fmt::format("render: wrote {} ({}, {} x {} pixels)", output.string(), result.quantity, result.image.width,
+                       result.image.height));
+  nlohmann::json entry = {{"file", output.string()}, {"quantity", result.quantity}, {"width", result.image.width},
+                          {"height", result.image.height}, {"covered_pixels", covered}};
+  if (params.mode == RenderMode::Curvature || params.mode == RenderMode::Deviation) entry["range"] = result.range;
+  if (params.mode == RenderMode::Deviation) entry["tolerance"] = result.tolerance;
+  if (params.mode == RenderMode::Scalar) entry["minimum"] = result.minimum, entry["maximum"] = result.maximum;
+  if (params.mode == RenderMode::Reflection) {
+    entry["light_direction"] = {result.lights.direction.x(), result.lights.direction.y(), result.lights.direction.z()};
+    entry["light_spacing_degrees"] = 360.0 / std::round(2 * M_PI / result.lights.spacing);
+  }
+  run.report()["pictures"].push_back(entry);
+  return result;
+}
+
+void add_render_command(CLI::App& root) {
+  auto options = std::make_shared<RenderOptions>();
+  CLI::App* command = root.add_subcommand(
+      "render",
+      "Picture of a mesh or point cloud as PNG, drawn off-screen (Mesa, software; no window or GPU).\n"
+      "Modes: shaded; reflection (zebra stripes of parallel line lights at infinity, computed per pixel\n"
+      "from the interpolated normal: smooth where the surface is twice differentiable); curvature\n"
+      "(from the k1 k2 / mean_curvature gaussian_curvature properties of `analyze`, banded blue-red map\n"
+      "symmetric about 0, legend in 1/units); regions (int `region`, -1 grey, boundaries dark);\n"
+      "deviation (float `deviation` of `compare`: green within +-tolerance, blue below, red above);\n"
+      "scalar (any vertex property, --scalar NAME). Meshes are drawn with per-pixel normals, clouds as\n"
+      "discs in the plane of each normal (normals estimated when absent). The orthographic view is fitted\n"
+      "to the model. Colour maps are unshaded so equal values look equal.\n"
+      "Example: scanfit render smooth.ply zebra.png --mode reflection --view top --stripe-spacing 6");
+  command->add_option("IN", options->input, "scan or mesh")->required();
+  command->add_option("OUT.png", options->output, "picture to write")->required();
+  command->add_option("--mode", options->mode, "shaded, reflection, curvature, regions, deviation or scalar "
+                                               "(default shaded, or scalar with --scalar)")
+      ->check(CLI::IsMember(k_modes));
+  command->add_option("--scalar", options->scalar, "vertex property to colour by (implies --mode scalar)");
+  command->add_option("--curvature", options->curvature, "curvature mode: mean, gaussian, k1, k2 or max (max |k|); default mean")
+      ->check(CLI::IsMember(k_curvatures));
+  command->add_option("--view", options->view,
+                      "iso, top, bottom, front, back, left, right, or a direction x,y,z from the model to the eye (default iso)");
+  command->add_option("--width", options->width, "picture width, pixels (default 1200)")->check(CLI::Range(64, 16384));
+  command->add_option("--height", options->height, "picture height, pixels (default 900)")->check(CLI::Range(64, 16384));
+  command->add_option("--stripe-direction", options->stripe_direction,
+                      "reflection: direction x,y,z of the line lights (default: the longest bounding-box axis)");
+  command->add_option("--stripe-spacing", options->stripe_spacing_degrees,
+                      "reflection: degrees between neighbouring lights, one dark and one lit stripe (default 9)")
+      ->check(CLI::Range(0.1, 180.0));
+  command->add_option("--range", options->range,
+                      "curvature, deviation: colour-map half range in property units (default: 98th percentile of |value|)")
+      ->check(CLI::NonNegativeNumber);
+  add_length_option(*command, "--tolerance", options->tolerance, "deviation: half-width of the green band (default range/4)");
+  add_length_option(*command, "--splat-radius", options->splat_radius, "clouds: disc radius (default 0.9x)");
+  command->add_flag("--no-legend", options->no_legend, "no colour bar");
+  add_common_options(*command, options->common);
+  command->callback([options] {
+    Run run("render", options->common);
+    RenderParams params;
+    params.mode = !options->mode.empty() ? k_modes.at(options->mode)
+                                         : options->scalar.empty() ? RenderMode::Shaded : RenderMode::Scalar;
+    if (params.mode == RenderMode::Scalar && options->scalar.empty())
+      throw CLI::ValidationError("--mode scalar needs --scalar NAME");
+    params.scalar = options->scalar;
+    params.curvature = k_curvatures.at(options->curvature);
+    params.width = options->width;
+    params.height = options->height;
+    params.range = options->range;
+    params.legend = !options->no_legend;
+    params.lights.spacing = options->stripe_spacing_degrees * M_PI / 180.0;
+    try {
+      params.eye = view_direction(options->view);
+      if (!options->stripe_direction.empty()) params.lights.direction = view_direction(options->stripe_direction);
+    } catch (const std::invalid_argument& e) {
+      throw CLI::ValidationError(e.what());
+    }
+    ReadResult read = read_shape(options->input);
+    const double spacing = mean_spacing(read.shape);
+    run.describe_input(read.shape, spacing);
+    params.tolerance = options->tolerance.resolve(spacing);
+    params.splat_radius = options->splat_radius.resolve(spacing);
+    render_picture(run, read.shape, params, options->input, options->output);
+    run.finish();
+  });
+}
+
+}  // namespace scanfit::cli
