@@ -13,6 +13,7 @@
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
+#include "scanfit/io/read.h"
 #include "scanfit/render/picture.h"
 
 namespace scanfit {
@@ -204,6 +205,28 @@ TEST(Render, SameFrameForAnyThreadCount) {
   const ThreadLimit one(1);
   const RenderResult single = render(sphere, params);
   EXPECT_EQ(all.image.rgb, single.image.rgb);
+}
+
+// The README's pictures of shared data: a CAD mesh with sharp edges and a real range scan as splats.
+TEST(RenderRealData, FandiskAndBun000) {
+  const std::filesystem::path data = SCANFIT_SHARED_DATA;
+  const auto fandisk = data / "cad_meshes/fandisk.off", bunny = data / "real_scans/stanford_bunny/bun000.ply";
+  if (!std::filesystem::exists(fandisk) || !std::filesystem::exists(bunny)) GTEST_SKIP() << "no " << data;
+  RenderParams params;
+  params.mode = RenderMode::Reflection;
+  params.width = 400;
+  params.height = 300;
+  const RenderResult mesh = render(read_shape(fandisk).shape, params);
+  EXPECT_GT(covered(mesh.frame), 20000u);
+  // Stripes on both sides: lit and dark pixels each cover a good part of the part.
+  std::size_t lit = 0;
+  for (int y = 0; y < mesh.frame.height; ++y)
+    for (int x = 0; x < mesh.frame.width; ++x) lit += mesh.frame.covered[mesh.frame.index(x, y)] && mesh.image.at(x, y)[0] > 128;
+  EXPECT_GT(lit, covered(mesh.frame) / 5);
+  EXPECT_LT(lit, covered(mesh.frame) * 4 / 5);
+  params.mode = RenderMode::Shaded;
+  params.eye = view_direction("top");
+  EXPECT_GT(covered(render(read_shape(bunny).shape, params).frame), 20000u);
 }
 
 }  // namespace
