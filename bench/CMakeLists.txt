@@ -12,6 +12,7 @@ scanfit_bench(smooth_bench smooth_bench.cpp)
 scanfit_bench(analyze_bench analyze_bench.cpp)
 target_include_directories(analyze_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the analytic test shapes
 scanfit_bench(stitch_bench stitch_bench.cpp)
+scanfit_bench(render_bench render_bench.cpp)
 
 if(SCANFIT_PEERS)
   add_subdirectory(peers)

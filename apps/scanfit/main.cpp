@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   scanfit::cli::add_fit_command(app);
   scanfit::cli::add_stitch_command(app);
   scanfit::cli::add_later_commands(app);
+  scanfit::cli::add_render_command(app);
+  scanfit::cli::add_compare_command(app);
   scanfit::cli::add_pipeline_command(app);
 
   try {
