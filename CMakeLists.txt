@@ -43,7 +43,7 @@ add_library(scanfit)
 target_include_directories(scanfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json PRIVATE nanoflann::nanoflann fmt::fmt liblzf::liblzf scanfit_warnings)
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
-foreach(module core geometry io neighbors fitting analysis smoothing stitching synthetic)
+foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching synthetic)
   include(src/${module}/sources.cmake)
 endforeach()
 

@@ -5,6 +5,7 @@ add_executable(scanfit_cli
   command_generate.cpp
   command_smooth.cpp
   command_analyze.cpp
+  command_segment.cpp
   command_fit.cpp
   command_stitch.cpp
   command_pipeline.cpp

@@ -25,13 +25,6 @@ struct LaterCommand {
 
 const std::vector<LaterCommand>& later_commands() {
   static const std::vector<LaterCommand> commands = {
-      {"segment", "Region-growing segmentation and surface extraction.", "issues 5 and 6 (segmentation)",
-       {{"IN", "scan or mesh", true}, {"OUT", "output with `region`", true}},
-       {{"--surfaces", "write surfaces.json here", false},
-        {"--method", "auto, mesh or points", false},
-        {"--tolerance", "fit tolerance (model units or 3x)", false},
-        {"--angle", "normal-angle compatibility, degrees", false},
-        {"--project", "write the mesh projected onto the surfaces here", false}}},
       {"reconstruct", "Partition-of-unity implicit reconstruction, polygonized.", "a later issue (reconstruction)",
        {{"IN", "scan", true}, {"OUT", "mesh output", true}},
        {{"--surfaces", "surfaces.json to use", false}, {"--tolerance", "model units or 1x", false}}},

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   scanfit::cli::add_generate_command(app);
   scanfit::cli::add_smooth_command(app);
   scanfit::cli::add_analyze_command(app);
+  scanfit::cli::add_segment_command(app);
   scanfit::cli::add_fit_command(app);
   scanfit::cli::add_stitch_command(app);
   scanfit::cli::add_later_commands(app);

@@ -10,6 +10,7 @@
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/fitting/surface_json.h"
+#include "scanfit/segmentation/segment_points.h"
 #include "scanfit/smoothing/smooth.h"
 
 namespace scanfit::cli {
@@ -37,5 +38,13 @@ AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, 
                             double spacing);
 
 void add_analyze_command(CLI::App& root);
+
+//! Segments the points of `shape` (region growing, segment_points()); adds `region` and red green
+//! blue per region; report keys of `segment`.
+SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params);
+//! One surfaces.json entry per region, id = region id.
+std::vector<SurfaceEntry> segment_surfaces(const SegmentResult& result);
+
+void add_segment_command(CLI::App& root);
 
 }  // namespace scanfit::cli

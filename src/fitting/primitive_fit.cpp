@@ -26,6 +26,7 @@ int dof(SurfaceKind kind) {
     case SurfaceKind::Sphere: return 4;
     case SurfaceKind::Cylinder: return 5;
     case SurfaceKind::Cone: return 6;
+    case SurfaceKind::Bezier: return 16;  // fitted apart (fit_bezier), never by the LM below
   }
   return 0;
 }
@@ -94,6 +95,7 @@ double residual(const Linearization& lin, const Eigen::Vector3d& q, double* J) {
       }
       return (rho - x.radius) * lin.ca - h * lin.sa;
     }
+    case SurfaceKind::Bezier: break;
   }
   return 0.0;
 }
@@ -332,6 +334,7 @@ Surface to_world(const Local& x, const Frame& frame) {
       const Eigen::Vector3d axis = sign * x.axis;
       return Cone{frame.centre + L * (x.point - (x.radius / std::tan(angle)) * axis), axis, angle};
     }
+    case SurfaceKind::Bezier: break;
   }
   return {};
 }
@@ -369,6 +372,7 @@ Local from_world(const Surface& s, const Frame& frame) {
       x.angle = c.half_angle;
       break;
     }
+    case SurfaceKind::Bezier: break;
   }
   return x;
 }
@@ -421,6 +425,54 @@ FitResult finish(Local x, std::span<const Eigen::Vector3d> points, const Frame& 
   return result;
 }
 
+// The statistics of a patch fit, after one trimmed refit: points beyond `trim` robust sigmas are
+// dropped and the patch refitted from the inliers' parameters (the patch is linear in its control
+// points, so one pass already settles the inlier set that the primitives' LM loop iterates towards).
+FitResult finish_bezier(std::span<const Eigen::Vector3d> points, const BezierFit& first, const FitParams& params) {
+  FitResult result;
+  result.points = points.size();
+  result.frame = surface_frame(points);
+  if (!first.ok) return result;
+  const std::size_t n = points.size();
+  std::vector<double> r(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = (points[i] - first.patch.point(first.parameters[i].x(), first.parameters[i].y())).norm();
+  BezierPatch patch = first.patch;
+  std::vector<std::uint8_t> use;
+  if (params.trim > 0.0) {
+    std::vector<double> sorted = r;
+    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+    const double limit = params.trim * 1.4826 * sorted[n / 2];
+    use.assign(n, 0);
+    std::vector<Eigen::Vector3d> kept;
+    std::vector<Eigen::Vector2d> kept_parameters;
+    for (std::size_t i = 0; i < n; ++i)
+      if (r[i] <= limit) use[i] = 1, kept.push_back(points[i]), kept_parameters.push_back(first.parameters[i]);
+    if (kept.size() >= 16 && kept.size() < n) {
+      const BezierFit refit = fit_bezier_from(kept, std::move(kept_parameters));
+      if (refit.ok) {
+        patch = refit.patch;
+        const Surface surface = patch;
+        parallel_for(n, [&](std::size_t i) { r[i] = surface.distance(points[i]); });
+      }
+    } else {
+      use.clear();
+    }
+  }
+  double sum = 0.0, inlier_sum = 0.0;
+  std::size_t inliers = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sum += r[i] * r[i];
+    result.max_error = std::max(result.max_error, r[i]);
+    if (use.empty() || use[i]) inlier_sum += r[i] * r[i], ++inliers;
+  }
+  result.ok = true;
+  result.surface = patch;
+  result.inliers = inliers;
+  result.rms = std::sqrt(sum / static_cast<double>(n));
+  result.inlier_rms = inliers > 0 ? std::sqrt(inlier_sum / static_cast<double>(inliers)) : 0.0;
+  return result;
+}
+
 Frame conditioning(std::span<const Eigen::Vector3d> points) {
   const SurfaceFrame f = surface_frame(points);
   return {f.centre, f.scale};
@@ -442,6 +494,10 @@ SurfaceFrame surface_frame(std::span<const Eigen::Vector3d> points) {
 
 FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                       const FitParams& params) {
+  if (kind == SurfaceKind::Bezier) {
+    if (points.size() < 16) return FitResult{.points = points.size()};
+    return finish_bezier(points, fit_bezier(points), params);
+  }
   const Frame frame = conditioning(points);
   if (points.size() < static_cast<std::size_t>(dof(kind)) || !(frame.scale > 0.0)) {
     FitResult none;
@@ -469,6 +525,12 @@ FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
 }
 
 FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> points, const FitParams& params) {
+  if (start.kind() == SurfaceKind::Bezier) {
+    if (points.size() < 16) return FitResult{.points = points.size()};
+    std::vector<Eigen::Vector2d> parameters(points.size());
+    parallel_for(points.size(), [&](std::size_t i) { parameters[i] = start.project(points[i]).parameters; });
+    return finish_bezier(points, fit_bezier_from(points, std::move(parameters)), params);
+  }
   const Frame frame = conditioning(points);
   if (points.size() < static_cast<std::size_t>(dof(start.kind())) || !(frame.scale > 0.0)) {
     FitResult none;
@@ -519,7 +581,10 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
   return chosen;
 }
 
+// A patch is not refitted incrementally: it stays the start (see the header).
 struct IncrementalFit::State {
+  Surface fixed;
+  bool is_fixed = false;
   Frame frame;
   Linearization lin;
   Normal normal;
@@ -529,9 +594,14 @@ struct IncrementalFit::State {
 
 IncrementalFit::IncrementalFit(const Surface& start, const SurfaceFrame& frame, std::span<const Eigen::Vector3d> support) {
   const Frame f{frame.centre, frame.scale};
+  if (start.kind() == SurfaceKind::Bezier) {
+    const Linearization none{Local{}};
+    state_ = std::make_unique<State>(State{start, true, f, none, Normal{}, Normal{}, 0});
+    return;
+  }
   const Linearization lin(from_world(start, f));
   Normal n = accumulate(lin, support, f, {});
-  state_ = std::make_unique<State>(State{f, lin, n, n, 0});
+  state_ = std::make_unique<State>(State{Surface{}, false, f, lin, n, n, 0});
 }
 
 IncrementalFit::~IncrementalFit() = default;
@@ -540,6 +610,7 @@ IncrementalFit& IncrementalFit::operator=(IncrementalFit&&) noexcept = default;
 
 Surface IncrementalFit::try_add(const Eigen::Vector3d& p) {
   State& s = *state_;
+  if (s.is_fixed) return s.fixed;
   const int k = dof(s.lin.at.kind);
   double J[k_max_dof];
   const double r = residual(s.lin, s.frame.to_local(p), J);
@@ -556,6 +627,7 @@ void IncrementalFit::commit() {
 
 Surface IncrementalFit::current() const {
   const State& s = *state_;
+  if (s.is_fixed) return s.fixed;
   return to_world(retract(s.lin, solve(s.normal.H, s.normal.g, 0.0)), s.frame);
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "scanfit/fitting/height_field.h"
 
@@ -21,6 +22,21 @@ Eigen::Vector2d radial_direction(const Eigen::Vector3d& q, double& rho) {
 
 LocalFrame plane_frame(const Plane& s) { return LocalFrame::from_normal(s.offset * s.normal, s.normal); }
 
+// Start of a patch projection: the nearest of a grid of parameters over [0, 1]^2. 9 x 9 keeps the
+// start within a few percent of the patch's size of the foot, where Newton converges.
+Eigen::Vector2d grid_start(const BezierPatch& patch, const Eigen::Vector3d& p) {
+  constexpr int k_grid = 9;
+  Eigen::Vector2d best = Eigen::Vector2d::Constant(0.5);
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < k_grid; ++a)
+    for (int b = 0; b < k_grid; ++b) {
+      const Eigen::Vector2d uv(a / double(k_grid - 1), b / double(k_grid - 1));
+      const double d = (patch.point(uv.x(), uv.y()) - p).squaredNorm();
+      if (d < best_distance) best_distance = d, best = uv;
+    }
+  return best;
+}
+
 Eigen::Vector3d aligned(const Eigen::Vector3d& direction, const Eigen::Vector3d& reference) {
   return direction.dot(reference) < 0.0 ? Eigen::Vector3d(-direction) : direction;
 }
@@ -33,11 +49,17 @@ std::string_view surface_kind_name(SurfaceKind kind) {
     case SurfaceKind::Sphere: return "sphere";
     case SurfaceKind::Cylinder: return "cylinder";
     case SurfaceKind::Cone: return "cone";
+    case SurfaceKind::Bezier: return "bezier";
   }
   return "unknown";
 }
 
 Projection Surface::project(const Eigen::Vector3d& p) const {
+  if (const BezierPatch* patch = std::get_if<BezierPatch>(&geometry_)) return project(p, grid_start(*patch, p));
+  return project(p, Eigen::Vector2d::Zero());
+}
+
+Projection Surface::project(const Eigen::Vector3d& p, const Eigen::Vector2d& start) const {
   return std::visit(
       Overloaded{
           [&](const Plane& s) {
@@ -92,6 +114,15 @@ Projection Surface::project(const Eigen::Vector3d& p) const {
               out.foot = s.apex;
             }
             return out;
+          },
+          [&](const BezierPatch& s) {
+            const FootPoint foot = scanfit::project(s, p, start);
+            Projection out;
+            out.foot = foot.point;
+            out.normal = foot.normal;
+            out.parameters = foot.uv;
+            out.signed_distance = (p - foot.point).dot(foot.normal);
+            return out;
           }},
       geometry_);
 }
@@ -112,7 +143,8 @@ double Surface::signed_distance(const Eigen::Vector3d& p) const {
                                  const double line_distance = rho * ca - h * sa;
                                  if (rho * sa + h * ca >= 0.0) return line_distance;
                                  return line_distance < 0.0 ? -w.norm() : w.norm();
-                               }},
+                               },
+                               [&](const BezierPatch&) { return project(p).signed_distance; }},
                     geometry_);
 }
 
@@ -132,14 +164,16 @@ Eigen::Vector3d Surface::evaluate(const Eigen::Vector2d& uv) const {
                    const double rho = v * std::sin(s.half_angle);
                    return LocalFrame::from_normal(s.apex, s.axis)
                        .to_world(Eigen::Vector3d(rho * std::cos(u), rho * std::sin(u), v * std::cos(s.half_angle)));
-                 }},
+                 },
+                 [&](const BezierPatch& s) { return s.point(u, v); }},
       geometry_);
 }
 
 Eigen::Vector3d Surface::direction() const {
   return std::visit(Overloaded{[](const Plane& s) { return s.normal; },
                                [](const Sphere&) { return Eigen::Vector3d::Zero().eval(); },
-                               [](const Cylinder& s) { return s.axis; }, [](const Cone& s) { return s.axis; }},
+                               [](const Cylinder& s) { return s.axis; }, [](const Cone& s) { return s.axis; },
+                               [](const BezierPatch& s) { return s.normal(0.5, 0.5); }},
                     geometry_);
 }
 
@@ -168,6 +202,10 @@ Eigen::VectorXd Surface::normalized_parameters(const SurfaceFrame& frame, const 
                           const Eigen::Vector3d foot = s.apex + h * s.axis;
                           out.resize(8);
                           out << s.axis, (foot - c) / L, h * std::tan(s.half_angle) / L, s.half_angle;
+                        },
+                        [&](const BezierPatch& s) {
+                          out.resize(48);
+                          for (int i = 0; i < 16; ++i) out.segment<3>(3 * i) = (s.control[i] - c) / L;
                         }},
              geometry_);
   return out;

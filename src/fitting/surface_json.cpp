@@ -72,6 +72,14 @@ nlohmann::json surface_to_json(const SurfaceEntry& entry) {
       out["axis"] = vector_json(s.as<Cone>().axis);
       out["half_angle"] = s.as<Cone>().half_angle;
       break;
+    case SurfaceKind::Bezier: {
+      out["degree_u"] = 3;
+      out["degree_v"] = 3;
+      nlohmann::json control = nlohmann::json::array();
+      for (const Eigen::Vector3d& p : s.as<BezierPatch>().control) control.push_back(vector_json(p));
+      out["control_points"] = std::move(control);
+      break;
+    }
   }
   out["points"] = entry.points;
   out["rms"] = entry.rms;
@@ -106,8 +114,20 @@ SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& fi
     const double angle = read.number("half_angle");
     if (!(angle > 0.0 && angle < std::numbers::pi / 2)) read.fail("\"half_angle\" must be in (0, pi/2) radians");
     entry.surface = Cone{read.vector("apex", false), read.vector("axis", true), angle};
+  } else if (type == "bezier") {
+    if (json.contains("degree_u") && json["degree_u"] != 3) read.fail("\"degree_u\" must be 3 (bicubic patches)");
+    if (json.contains("degree_v") && json["degree_v"] != 3) read.fail("\"degree_v\" must be 3 (bicubic patches)");
+    const nlohmann::json& control = read.field("control_points");
+    if (!control.is_array() || control.size() != 16) read.fail("\"control_points\" is not 16 points [x, y, z]");
+    BezierPatch patch;
+    for (std::size_t i = 0; i < 16; ++i) {
+      const nlohmann::json holder{{"control point " + std::to_string(i), control[i]}};
+      const EntryReader point{holder, file, where};
+      patch.control[i] = point.vector(("control point " + std::to_string(i)).c_str(), false);
+    }
+    entry.surface = patch;
   } else {
-    read.fail("type \"" + type + "\" is not supported (plane, sphere, cylinder, cone)");
+    read.fail("type \"" + type + "\" is not supported (plane, sphere, cylinder, cone, bezier)");
   }
   if (json.contains("points") && json["points"].is_number_unsigned()) entry.points = json["points"].get<std::size_t>();
   if (json.contains("rms") && json["rms"].is_number()) entry.rms = json["rms"].get<double>();

@@ -97,6 +97,7 @@ std::string describe(const Surface& s) {
                     p.apex.y(), p.apex.z(), p.axis.x(), p.axis.y(), p.axis.z(), p.half_angle / k_degree);
       break;
     }
+    case SurfaceKind::Bezier: std::snprintf(text, sizeof text, "bezier patch"); break;
   }
   return text;
 }

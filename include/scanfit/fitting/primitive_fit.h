@@ -52,6 +52,8 @@ SurfaceFrame surface_frame(std::span<const Eigen::Vector3d> points);
 //! not robust, so a majority of outliers, or outliers far beyond the part, can still mislead them.
 //! \param points  model units; at least 3 (plane), 4 (sphere), 5 (cylinder), 6 (cone)
 //! \param normals one unit normal per point, or empty; used only for starts
+//! Bezier: fit_bezier() (fairness, parameter correction), then one trimmed refit from the inliers'
+//! parameters; at least 16 points; `normals` unused.
 //! \return FitResult; `ok` false when the points do not determine the kind (never throws for data)
 FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
                       std::span<const Eigen::Vector3d> normals = {}, const FitParams& params = {});
@@ -59,7 +61,7 @@ FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
 //! \brief LM (with the same trimmed refit) from `start` instead of the computed starts: a warm refit.
 FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> points, const FitParams& params = {});
 
-//! \brief Fits every kind of `kinds` and returns the simplest (plane < sphere < cylinder < cone)
+//! \brief Fits every kind of `kinds` and returns the simplest (plane < sphere < cylinder < cone < bezier)
 //! whose inlier RMS is within `tolerance` (model units). `tolerance` 0 means 1.25 x the smallest
 //! inlier RMS among the kinds: the right kind's residual is the noise, so "within 25% of the best
 //! fit" is a noise-relative tolerance at every scale; a more complex kind must beat the simpler by
@@ -77,6 +79,8 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
 //! linearised at the starting surface, and every added point is a rank-one update of them followed by
 //! one small solve (at most 6 x 6). Accurate to second order in the change: stitching changes a
 //! surface by ~xi = 1e-3 (normalised), so the estimate is within ~1e-6 of a full refit.
+//! A Bezier start is not linearised: every estimate is the start itself (stitching then finds no
+//! refit that brings a pair closer and leaves the patch as it is).
 class IncrementalFit {
  public:
   //! \param start   the surface to linearise at

@@ -1,8 +1,8 @@
 #pragma once
 //! \file
-//! \brief The one fitted-surface type of scanfit: plane, sphere, cylinder or cone (a Bezier patch
-//! joins the variant later). Region growing, fitting, stitching and reconstruction all ask it the
-//! same questions: distance, foot point, normal, parameters, evaluation, normalised parameters.
+//! \brief The one fitted-surface type of scanfit: plane, sphere, cylinder, cone or bicubic Bezier
+//! patch. Region growing, fitting, stitching and reconstruction all ask it the same questions:
+//! distance, foot point, normal, parameters, evaluation, normalised parameters.
 
 #include <cstdint>
 #include <string_view>
@@ -10,6 +10,8 @@
 #include <variant>
 
 #include <Eigen/Core>
+
+#include "scanfit/fitting/bezier.h"
 
 namespace scanfit {
 
@@ -42,9 +44,10 @@ struct Cone {
 };
 
 //! \brief Surface kinds in the order of the principle of simplest shape (fewest parameters first).
-enum class SurfaceKind : std::uint8_t { Plane, Sphere, Cylinder, Cone };
+//! A BezierPatch (bezier.h) is the freeform kind, last: 16 control points.
+enum class SurfaceKind : std::uint8_t { Plane, Sphere, Cylinder, Cone, Bezier };
 
-//! \brief "plane", "sphere", "cylinder", "cone" (the surfaces.json spelling).
+//! \brief "plane", "sphere", "cylinder", "cone", "bezier" (the surfaces.json spelling).
 std::string_view surface_kind_name(SurfaceKind kind);
 
 //! \brief The closest point of a surface to a query point.
@@ -64,7 +67,7 @@ struct SurfaceFrame {
 //! \brief A fitted surface. Geometry only: the fit statistics live in FitResult.
 class Surface {
  public:
-  using Geometry = std::variant<Plane, Sphere, Cylinder, Cone>;
+  using Geometry = std::variant<Plane, Sphere, Cylinder, Cone, BezierPatch>;
 
   Surface() = default;
   //! \brief From any kind (Plane, Sphere, ...): implicit on purpose, so `Surface s = Plane{n, d};` reads.
@@ -84,8 +87,15 @@ class Surface {
   //! world z axis; cylinder (angle, height along the axis from `point`); cone (angle, slant distance
   //! from the apex); angles in the frame LocalFrame::from_normal(., axis). A point on the axis gets
   //! an arbitrary but deterministic foot; a cone point behind the apex has the apex as foot.
+  //! Bezier: the patch's (u, v); Newton steps (bezier.h project()) from the nearest of a 9 x 9 grid
+  //! of parameters over [0, 1]^2, so the foot is the global one unless the patch folds within a
+  //! grid cell; the normal is du x dv, which also gives the sign of the distance.
   Projection project(const Eigen::Vector3d& p) const;
-  //! \brief Signed distance (model units), exact for every kind; also the signed implicit value.
+  //! \brief The same from a known nearby parameter (a neighbour's foot, during region growing): a
+  //! Bezier patch starts its Newton steps there instead of searching the grid; other kinds ignore it.
+  Projection project(const Eigen::Vector3d& p, const Eigen::Vector2d& start) const;
+  //! \brief Signed distance (model units), exact for every kind (Bezier: through project()); also the
+  //! signed implicit value.
   double signed_distance(const Eigen::Vector3d& p) const;
   double distance(const Eigen::Vector3d& p) const { return std::abs(signed_distance(p)); }
   //! \brief Unit normal at the foot point of `p`.
@@ -101,11 +111,12 @@ class Surface {
   //! - sphere:   [(center - centre) / scale, radius / scale]                        (4)
   //! - cylinder: [axis, (foot of centre on the axis - centre) / scale, radius/scale] (7)
   //! - cone:     [axis, (foot - centre) / scale, radius at the foot / scale, half_angle] (8)
+  //! - bezier:   [(p_ij - centre) / scale for the 16 control points, row-major]      (48)
   //! The normal or axis sign is the one closest to `reference_direction` (a plane normal and a
   //! cylinder axis have two equivalent signs; a cone's axis has one).
   Eigen::VectorXd normalized_parameters(const SurfaceFrame& frame,
                                         const Eigen::Vector3d& reference_direction = Eigen::Vector3d::UnitZ()) const;
-  //! \brief The normal (plane) or axis of the surface; zero for a sphere.
+  //! \brief The normal (plane) or axis of the surface; zero for a sphere; a patch's normal at (0.5, 0.5).
   Eigen::Vector3d direction() const;
 
  private:

@@ -24,12 +24,14 @@ struct SurfaceEntry {
 };
 
 //! \brief {"id", "region", "type", the kind's fields (plane: normal, offset; sphere: center, radius;
-//! cylinder: point, axis, radius; cone: apex, axis, half_angle in radians), "points", "rms", "max_error"}.
+//! cylinder: point, axis, radius; cone: apex, axis, half_angle in radians; bezier: degree_u = degree_v = 3
+//! and 16 control_points, row-major i * 4 + j), "points", "rms", "max_error"}.
 nlohmann::json surface_to_json(const SurfaceEntry& entry);
 
 //! \brief Parses one entry. Unit vectors are renormalised.
 //! \throw InputError naming `file` and the entry for a missing or malformed field, a non-positive
-//! radius, a half-angle outside (0, pi/2), or a type this build cannot use (`bezier` comes later).
+//! radius, a half-angle outside (0, pi/2), an unknown type, or a bezier entry without 16 control points
+//! or of a degree other than 3.
 SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& file);
 
 //! \brief The entries of a surfaces.json file, in file order.

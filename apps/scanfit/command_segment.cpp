@@ -1,0 +1,153 @@
+// scanfit segment IN OUT: region growing segmentation of a point cloud and one surface per region.
+
+#include <cmath>
+#include <map>
+
+#include <fmt/core.h>
+
+#include "common.h"
+#include "stages.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/io/read.h"
+#include "scanfit/io/write.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct SegmentOptions {
+  std::string input;
+  std::string output;
+  std::string surfaces;
+  std::string method = "auto";
+  std::string project;
+  Length tolerance;
+  double angle_degrees = 0.0;
+  std::size_t k = SegmentParams{}.k;
+  bool ascii = false;
+  CommonOptions common;
+};
+
+// A distinct, stable colour per region: hues a golden angle apart; unassigned points grey.
+std::array<std::uint8_t, 3> region_colour(std::int32_t region) {
+  if (region < 0) return {128, 128, 128};
+  const double hue = std::fmod(0.61803398875 * region, 1.0) * 6.0;
+  const double f = hue - std::floor(hue);
+  const double v = 230.0, low = 60.0;
+  const double up = low + (v - low) * f, down = v - (v - low) * f;
+  const std::array<double, 3> rgb = std::array<std::array<double, 3>, 6>{
+      {{v, up, low}, {down, v, low}, {low, v, up}, {low, down, v}, {up, low, v}, {v, low, down}}}[static_cast<int>(hue) % 6];
+  return {static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]), static_cast<std::uint8_t>(rgb[2])};
+}
+
+}  // namespace
+
+SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params) {
+  run.note(fmt::format("segment: {} points, surface variation over {} neighbours, region growing", shape.size(), params.k));
+  SegmentResult result = segment_points(shape.positions, params);
+  Attribute& region = shape.attributes.add(prop::k_region, ScalarType::Int32, shape.size());
+  std::copy(result.region.begin(), result.region.end(), region.values<std::int32_t>().begin());
+  std::array<std::span<std::uint8_t>, 3> colour{
+      shape.attributes.add(prop::k_red, ScalarType::UInt8, shape.size()).values<std::uint8_t>(),
+      shape.attributes.add(prop::k_green, ScalarType::UInt8, shape.size()).values<std::uint8_t>(),
+      shape.attributes.add(prop::k_blue, ScalarType::UInt8, shape.size()).values<std::uint8_t>()};
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    const std::array<std::uint8_t, 3> c = region_colour(result.region[i]);
+    for (int ch = 0; ch < 3; ++ch) colour[ch][i] = c[ch];
+  }
+  std::map<std::string, int> types;
+  for (const SegmentRegion& r : result.regions) ++types[std::string(surface_kind_name(r.surface.kind()))];
+  nlohmann::json& report = run.report();
+  report["regions"] = result.regions.size();
+  report["unassigned"] = result.unassigned;
+  report["noise_g0_threshold"] = result.distance;
+  report["noise_g1_threshold"] = result.angle;
+  report["noise_sigma"] = result.noise_sigma;
+  report["seed_radius"] = result.seed_radius;
+  report["min_region"] = result.min_region;
+  report["absorbed"] = result.absorbed;
+  report["seeds_tried"] = result.seeds_tried;
+  report["types"] = types;
+  report["seconds_features"] = result.seconds_features;
+  report["seconds_growth"] = result.seconds_growth;
+  return result;
+}
+
+std::vector<SurfaceEntry> segment_surfaces(const SegmentResult& result) {
+  std::vector<SurfaceEntry> entries;
+  for (std::size_t r = 0; r < result.regions.size(); ++r) {
+    const SegmentRegion& region = result.regions[r];
+    entries.push_back({static_cast<std::int64_t>(r), static_cast<std::int64_t>(r), region.surface, region.points, region.rms,
+                       region.max_error});
+  }
+  return entries;
+}
+
+void add_segment_command(CLI::App& root) {
+  auto options = std::make_shared<SegmentOptions>();
+  CLI::App* command = root.add_subcommand(
+      "segment",
+      "Split a point cloud into regions, each fitted by the simplest surface that fits it.\n"
+      "Every point gets a PCA normal and its surface variation l0/(l0+l1+l2) from its --k nearest\n"
+      "neighbours. Seeds are taken in increasing surface variation (flattest first): the unlabeled\n"
+      "points within 3x the mean spacing of the seed get a plane; the region then grows over the 8\n"
+      "nearest neighbours of its points, adding those within --tolerance of the surface (G0) whose\n"
+      "normal is within --angle of the surface's (G1); it is refitted with the simplest type within\n"
+      "25% of the best type's RMS (plane < sphere < cylinder < cone < bezier patch) and regrown until\n"
+      "it stops growing. Defaults come from the data: --tolerance 3 sigma (sigma: median residual of\n"
+      "local quadric fits), --angle 3x the median normal noise (at least 1 degree). Regions under\n"
+      "max(30, points/2000) are dropped; leftover points join the adjacent region whose surface is\n"
+      "within 2x --tolerance of them, else stay unassigned (region -1).\n"
+      "Writes OUT with `region` (int) and red green blue per region (grey: unassigned); --surfaces\n"
+      "writes each region's surface, type, points, rms and max_error (surfaces.json).\n"
+      "Meshes: --method points segments their vertices as a cloud; mesh segmentation comes with issue 6.\n"
+      "Example: scanfit segment scan.ply segmented.ply --surfaces surfaces.json --report segment.json");
+  command->add_option("IN", options->input, "point cloud (or a mesh with --method points)")->required();
+  command->add_option("OUT", options->output, "output with `region` and colours")->required();
+  command->add_option("--surfaces", options->surfaces, "write surfaces.json here");
+  command->add_option("--method", options->method, "auto (points for clouds), points or mesh")
+      ->check(CLI::IsMember({"auto", "points", "mesh"}));
+  add_length_option(*command, "--tolerance", options->tolerance,
+                    "G0 compatibility: largest distance of a point to its region's surface (default 3 sigma)");
+  command->add_option("--angle", options->angle_degrees,
+                      "G1 compatibility: largest angle between a point's normal and the surface's, degrees "
+                      "(default 3x the median normal noise)")
+      ->check(CLI::Range(0.0, 90.0));
+  command->add_option("--k", options->k, "neighbours of the normal and surface-variation covariance (default 16)")
+      ->check(CLI::Range(9, 64));
+  command->add_option("--project", options->project, "write the points moved onto their region's surface here");
+  command->add_flag("--ascii", options->ascii, "ascii PLY");
+  add_common_options(*command, options->common);
+  command->callback([options] {
+    Run run("segment", options->common);
+    ReadResult read = read_shape(options->input);
+    Shape& shape = read.shape;
+    if (options->method == "mesh" || (options->method == "auto" && shape.is_mesh()))
+      throw NotImplemented("segment: mesh segmentation comes with issue 6; use --method points to segment the vertices");
+    SegmentParams params;
+    params.k = options->k;
+    params.angle = options->angle_degrees * M_PI / 180.0;
+    // A relative tolerance needs the spacing before segmentation measures it.
+    params.distance = options->tolerance.relative ? options->tolerance.resolve(mean_spacing(shape)) : options->tolerance.value;
+    const SegmentResult result = segment_shape(run, shape, params);
+    run.describe_input(shape, result.spacing);
+    write_shape(shape, options->output, {.ascii = options->ascii});
+    if (!options->surfaces.empty())
+      write_surfaces(options->surfaces, segment_surfaces(result), {{"noise_g0_threshold", result.distance},
+                                                                   {"noise_g1_threshold", result.angle}});
+    if (!options->project.empty()) {
+      Shape projected = shape;
+      for (std::size_t i = 0; i < shape.size(); ++i)
+        if (result.region[i] >= 0) {
+          const Projection p = result.regions[result.region[i]].surface.project(shape.positions[i].cast<double>());
+          projected.positions[i] = p.foot.cast<float>();
+          if (projected.has_normals()) projected.normals[i] = p.normal.cast<float>();
+        }
+      write_shape(projected, options->project, {.ascii = options->ascii});
+    }
+    run.note(fmt::format("segment: wrote {}; {} regions, {} unassigned, tolerance {:.4g}, angle {:.3g} deg", options->output,
+                         result.regions.size(), result.unassigned, result.distance, result.angle * 180.0 / M_PI));
+    run.finish();
+  });
+}
+
+}  // namespace scanfit::cli

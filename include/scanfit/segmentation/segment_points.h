@@ -1,0 +1,88 @@
+#pragma once
+//! \file
+//! \brief Surface extraction from point clouds (seed 000, "Surface Extraction from Point-Sampled
+//! Data"): surface variation, seeds in increasing surface variation, region growing by G0 and G1
+//! compatibility with a fitted surface, refit and regrow until the region stops growing.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scanfit/fitting/surface.h"
+
+namespace scanfit {
+
+struct SegmentParams {
+  std::size_t k = 16;           //!< neighbours of each covariance (normal, surface variation), the point included; >= 4
+  std::size_t growth_k = 8;     //!< nearest neighbours per point that growth walks (the stored graph); 1 to k - 1
+  double distance = 0.0;        //!< G0 threshold eps0, model units; 0 = 3 sigma of the noise estimate
+  double angle = 0.0;           //!< G1 threshold eps1, radians; 0 = 3 x the median normal noise (at least 1 degree)
+  double seed_radius = 0.0;     //!< rho_S, model units; 0 = 3 x the mean spacing (about 30 points)
+  std::size_t min_region = 0;   //!< smallest region kept, points; 0 = max(30, n / 2000)
+  std::size_t fit_sample = 8192;//!< regions are fitted on every m-th point, m the smallest leaving at most this many
+  int max_iterations = 25;      //!< refit-and-regrow rounds per region at most
+  double growth_stop = 0.01;    //!< a region has stopped when a regrow adds less than this fraction of it
+  double absorb_factor = 2.0;   //!< leftovers join an adjacent region within absorb_factor x eps0 (G0 only)
+  //! kinds allowed, simplest first (the principle of simplest shape picks among them)
+  std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
+                                 SurfaceKind::Bezier};
+};
+
+//! \brief One extracted region and its surface.
+struct SegmentRegion {
+  Surface surface;
+  std::size_t points = 0;   //!< points with this region id
+  double rms = 0.0;         //!< RMS distance of those points to the surface, model units
+  double max_error = 0.0;   //!< largest such distance, model units
+  std::uint32_t seed = 0;   //!< the seed point it grew from
+  int iterations = 0;       //!< refit-and-regrow rounds
+};
+
+struct SegmentResult {
+  std::vector<std::int32_t> region;     //!< per point, input order: region id, -1 unassigned
+  std::vector<SegmentRegion> regions;   //!< by id, in the order they were grown
+  std::vector<float> surface_variation; //!< per point, lambda0 / (lambda0 + lambda1 + lambda2), 0 to 1/3
+  std::vector<Eigen::Vector3f> normals; //!< per point, PCA normals (unoriented: growth compares them up to sign)
+  double spacing = 0.0;         //!< mean spacing (as mean_spacing()), model units
+  double noise_sigma = 0.0;     //!< noise estimate, model units
+  double distance = 0.0;        //!< eps0 used, model units
+  double angle = 0.0;           //!< eps1 used, radians
+  double seed_radius = 0.0;     //!< rho_S used, model units
+  std::size_t min_region = 0;   //!< smallest region kept, points
+  std::size_t unassigned = 0;   //!< points with region -1
+  std::size_t absorbed = 0;     //!< leftover points that joined an adjacent region
+  std::size_t seeds_tried = 0;  //!< seeds grown (kept or dropped)
+  double seconds_features = 0.0;//!< neighbours, normals, surface variation, noise
+  double seconds_growth = 0.0;  //!< region growing and absorption
+};
+
+//! \brief Segments a point cloud into regions, each with the simplest surface that fits it.
+//!
+//! 1. One k-NN query per point (kd-tree, in parallel) gives the covariance of its k neighbours:
+//!    its eigenvectors give the PCA normal and its eigenvalues the surface variation; the first
+//!    `growth_k` neighbours are kept as fixed-width rows (the only adjacency stored).
+//! 2. Noise: on every m-th point (at most 10,000), a quadric height field fitted to its
+//!    max(k, 20) nearest neighbours in its PCA frame; sigma = the median residual standard error,
+//!    the normal noise = the median angle between the PCA normal and the quadric's normal there.
+//! 3. Seeds in increasing surface variation (ties by index); a point already in a region, or in a
+//!    dropped attempt, is skipped. The seed region is the unlabeled points within rho_S of the seed
+//!    (walked over the rows). A plane is fitted to it; growth adds, breadth first from the seed
+//!    region, every unlabeled row neighbour that is G0 (|distance| < eps0) and G1 (normal angle,
+//!    unoriented, < eps1) compatible with the surface; then the region is refitted with the simplest
+//!    kind within 25% of the best one's RMS (fit_simplest(); kinds not simpler than the current, since
+//!    a superset of points a kind could not fit is not fitted by it either) and regrown from the seed
+//!    region, until a regrow adds less than `growth_stop` of the region or `max_iterations`.
+//!    Regions smaller than `min_region` are dropped: their points stay unlabeled, not seeds again.
+//! 4. Leftovers (points of dropped attempts, edge bands where PCA normals mix two surfaces): in
+//!    waves, an unlabeled point next to labeled ones joins the adjacent region whose surface is
+//!    nearest, if within absorb_factor x eps0 (G0 only: normals are unreliable exactly there);
+//!    the rest stay -1.
+//! Deterministic and independent of the thread count (parallel loops write their own slots; growth
+//! tests candidates in parallel but applies them in breadth-first order).
+//! \param positions model units; non-finite points are never assigned
+//! \throw std::invalid_argument for parameters out of range
+SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const SegmentParams& params = {});
+
+}  // namespace scanfit

@@ -1,0 +1,147 @@
+// Point-cloud segmentation against ground truth: the `label` of generated scans, the
+// `segment_index` of the CGAL ball, and what is known of two real scans.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "scanfit/core/parallel.h"
+#include "scanfit/io/read.h"
+#include "scanfit/segmentation/segment_points.h"
+#include "scanfit/synthetic/generate.h"
+#include "scanfit/synthetic/score.h"
+
+namespace scanfit {
+namespace {
+
+std::vector<std::int32_t> int_column(const Shape& shape, std::string_view name) {
+  const Attribute* column = shape.attributes.find(name);
+  EXPECT_NE(column, nullptr) << name;
+  std::vector<std::int32_t> out(shape.size(), -1);
+  if (column)
+    for (std::size_t i = 0; i < shape.size(); ++i) out[i] = static_cast<std::int32_t>(column->get(i));
+  return out;
+}
+
+struct Scores {
+  double ari = 0.0, purity = 0.0, unassigned = 0.0;
+  std::size_t regions = 0, truth = 0;
+};
+
+Scores score(const SegmentResult& r, std::span<const std::int32_t> labels) {
+  Scores s;
+  s.ari = adjusted_rand_index(r.region, labels);
+  s.purity = purity(r.region, labels);
+  s.unassigned = static_cast<double>(r.unassigned) / static_cast<double>(labels.size());
+  s.regions = r.regions.size();
+  std::vector<std::int32_t> distinct(labels.begin(), labels.end());
+  std::sort(distinct.begin(), distinct.end());
+  s.truth = static_cast<std::size_t>(std::unique(distinct.begin(), distinct.end()) - distinct.begin());
+  std::printf("ARI %.4f  purity %.4f  unassigned %.2f%%  regions %zu (truth %zu)  sigma %.4g  eps0 %.4g  eps1 %.2f deg  "
+              "seeds %zu  absorbed %zu  %.2f s + %.2f s\n",
+              s.ari, s.purity, 100.0 * s.unassigned, s.regions, s.truth, r.noise_sigma, r.distance,
+              r.angle * 180.0 / M_PI, r.seeds_tried, r.absorbed, r.seconds_features, r.seconds_growth);
+  for (std::size_t i = 0; i < r.regions.size(); ++i)
+    std::printf("  region %zu: %s, %zu points, rms %.4g, max %.4g, %d rounds\n", i,
+                std::string(surface_kind_name(r.regions[i].surface.kind())).c_str(), r.regions[i].points,
+                r.regions[i].rms, r.regions[i].max_error, r.regions[i].iterations);
+  return s;
+}
+
+// The issue's figures on a generated scan (noise 0.05 mm): ARI >= 0.95, purity >= 0.98, at most 2%
+// unassigned, at most 1.2 x the true surfaces, every region's RMS within 1.5 sigma.
+void expect_issue_figures(const char* kind, std::size_t points) {
+  GenerateParams params;
+  params.points = points;
+  params.noise = 0.05;
+  const GenerateResult scan = generate(kind, params);
+  const SegmentResult r = segment_points(scan.scan.positions);
+  const Scores s = score(r, int_column(scan.scan, "label"));
+  EXPECT_GE(s.ari, 0.95);
+  EXPECT_GE(s.purity, 0.98);
+  EXPECT_LE(s.unassigned, 0.02);
+  EXPECT_LE(static_cast<double>(s.regions), 1.2 * static_cast<double>(s.truth));
+  for (const SegmentRegion& region : r.regions) EXPECT_LE(region.rms, 1.5 * params.noise);
+  // The noise estimate recovers the generator's sigma.
+  EXPECT_NEAR(r.noise_sigma, params.noise, 0.3 * params.noise);
+}
+
+TEST(SegmentPoints, PanelMatchesItsSurfaces) { expect_issue_figures("panel", 200000); }
+
+TEST(SegmentPoints, PrimitivesMatchTheirSurfaces) { expect_issue_figures("primitives", 200000); }
+
+TEST(SegmentPoints, ResultDoesNotDependOnThreads) {
+  GenerateParams params;
+  params.points = 20000;
+  params.noise = 0.05;
+  const GenerateResult scan = generate("primitives", params);
+  SegmentResult one;
+  {
+    ThreadLimit limit(1);
+    one = segment_points(scan.scan.positions);
+  }
+  const SegmentResult all = segment_points(scan.scan.positions);
+  EXPECT_EQ(one.region, all.region);
+  EXPECT_EQ(one.distance, all.distance);
+}
+
+TEST(SegmentPoints, RejectsBadParameters) {
+  const std::vector<Eigen::Vector3f> points(100, Eigen::Vector3f::Zero());
+  EXPECT_THROW(segment_points(points, {.k = 3}), std::invalid_argument);
+  EXPECT_THROW(segment_points(points, {.k = 8, .growth_k = 8}), std::invalid_argument);
+}
+
+std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }
+
+TEST(SegmentPoints, CgalBallMatchesItsSegments) {
+  const std::filesystem::path path = shared("labeled/cgal_ball/ball.ply");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
+  const Shape shape = read_shape(path).shape;
+  const SegmentResult r = segment_points(shape.positions);
+  const Scores s = score(r, int_column(shape, "segment_index"));
+  EXPECT_GE(s.ari, 0.95);
+}
+
+TEST(SegmentPoints, BunnyRunsWithDefaults) {
+  const std::filesystem::path path = shared("real_scans/stanford_bunny/bun000.ply");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
+  const Shape shape = read_shape(path).shape;
+  const SegmentResult r = segment_points(shape.positions);
+  score(r, std::vector<std::int32_t>(shape.size(), 0));
+  // A freeform scan without truth: it runs, finds regions and leaves at most half the points unassigned.
+  EXPECT_GE(r.regions.size(), 1u);
+  EXPECT_LE(r.unassigned, shape.size() / 2);
+}
+
+// The table of the PCL scene is one plane: the largest region is a plane, holds at least a third of
+// the points (the table fills most of the view), and no other region is a plane within 2 degrees
+// and 2 eps0 of it (the table was not split).
+TEST(SegmentPoints, TableSceneTableIsOneRegion) {
+  const std::filesystem::path path = shared("real_scans/pcl/table_scene_mug_stereo_textured.pcd");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
+  Shape shape = read_shape(path).shape;
+  std::erase_if(shape.positions, [](const Eigen::Vector3f& p) { return !p.allFinite(); });
+  const SegmentResult r = segment_points(shape.positions);
+  score(r, std::vector<std::int32_t>(shape.positions.size(), 0));
+  ASSERT_FALSE(r.regions.empty());
+  const auto largest = std::max_element(r.regions.begin(), r.regions.end(),
+                                        [](const SegmentRegion& a, const SegmentRegion& b) { return a.points < b.points; });
+  ASSERT_EQ(largest->surface.kind(), SurfaceKind::Plane);
+  EXPECT_GE(largest->points, shape.positions.size() / 3);
+  const Plane& table = largest->surface.as<Plane>();
+  for (const SegmentRegion& region : r.regions) {
+    if (&region == &*largest || region.surface.kind() != SurfaceKind::Plane) continue;
+    const Plane& other = region.surface.as<Plane>();
+    const double sign = other.normal.dot(table.normal) < 0.0 ? -1.0 : 1.0;
+    const bool parallel = sign * other.normal.dot(table.normal) > std::cos(2.0 * M_PI / 180.0);
+    const bool coplanar = parallel && std::abs(sign * other.offset - table.offset) < 2.0 * r.distance;
+    EXPECT_FALSE(coplanar) << "a second table region of " << region.points << " points";
+  }
+}
+
+}  // namespace
+}  // namespace scanfit

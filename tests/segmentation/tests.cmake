@@ -1,0 +1,1 @@
+scanfit_test(segmentation_tests segmentation/segment_points_test.cpp)
