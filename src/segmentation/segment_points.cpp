@@ -300,6 +300,12 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
     }
     Surface surface = initial.surface;
     grower.grow(surface, seed_points, grown);
+    // Edge bands and corners: the seed's plane reaches few points there, and refits would not make
+    // a region of them; dropping them at once keeps the many late seeds cheap.
+    if (2 * grown.members.size() < result.min_region) {
+      drop(grown.members);
+      continue;
+    }
     int iterations = 1;
     std::size_t before = seed_points.size();
     while (iterations < params.max_iterations &&

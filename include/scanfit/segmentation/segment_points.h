@@ -74,7 +74,8 @@ struct SegmentResult {
 //!    kind within 25% of the best one's RMS (fit_simplest(); kinds not simpler than the current, since
 //!    a superset of points a kind could not fit is not fitted by it either) and regrown from the seed
 //!    region, until a regrow adds less than `growth_stop` of the region or `max_iterations`.
-//!    Regions smaller than `min_region` are dropped: their points stay unlabeled, not seeds again.
+//!    Regions smaller than `min_region` are dropped (at once when the seed's plane reaches fewer than
+//!    half of it): their points stay unlabeled and are not seeds again.
 //! 4. Leftovers (points of dropped attempts, edge bands where PCA normals mix two surfaces): in
 //!    waves, an unlabeled point next to labeled ones joins the adjacent region whose surface is
 //!    nearest, if within absorb_factor x eps0 (G0 only: normals are unreliable exactly there);
