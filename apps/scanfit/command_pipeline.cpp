@@ -75,7 +75,21 @@ void run_pipeline(const PipelineOptions& options) {
   written.push_back(fmt::format("{}  curvature, noise, {} sharp vertices, HK labels (segmentation comes next)",
                                 analyze_out.string(), analyzed.sharp.count));
 
-  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "analyze", "write"};
+  std::vector<std::string> stages{"read", "neighbors", "normals", "smooth", "analyze"};
+  if (!shape.is_mesh()) {  // mesh segmentation comes with issue 6
+    run.note("pipeline: segmentation");
+    const SegmentResult segmented = segment_shape(run, shape, {});
+    const std::filesystem::path segment_out = out_dir / "segmented.ply";
+    const std::filesystem::path surfaces_out = out_dir / "surfaces.json";
+    write_shape(shape, segment_out);
+    write_surfaces(surfaces_out.string(), segment_surfaces(segmented), nlohmann::json::object());
+    written.push_back(fmt::format("{}  `region` and colours: {} regions, {} unassigned", segment_out.string(),
+                                  segmented.regions.size(), segmented.unassigned));
+    written.push_back(surfaces_out.string() + "  one surface per region");
+    stages.push_back("segment");
+  }
+  stages.push_back("write");
+  run.report()["stages"] = stages;
   run.report()["neighbor_edges"] = graph.edge_count() / 2;
   run.report()["outputs"] = written;
   const std::filesystem::path report = out_dir / "report.json";
@@ -97,7 +111,7 @@ void add_pipeline_command(CLI::App& root) {
       "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
       "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
       "Stages so far: read, neighbourhoods, normals, smooth, analyze (defaults of `scanfit smooth` and\n"
-      "`scanfit analyze`; analyzed.ply), write. Segmentation, stitching, reconstruction and pictures\n"
+      "`scanfit analyze`; analyzed.ply), segment for point clouds (segmented.ply, surfaces.json), write. Segmentation, stitching, reconstruction and pictures\n"
       "join as they land.\n"
       "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")

@@ -43,7 +43,7 @@ TEST_F(Cli, UsageErrorsExitTwo) {
 }
 
 TEST_F(Cli, LaterCommandsSaySoAndExitTwo) {
-  const Outcome o = run("segment in.ply out.ply --tolerance 3x");
+  const Outcome o = run("reconstruct in.ply out.ply --tolerance 3x");
   EXPECT_EQ(o.status, 2);
   EXPECT_NE(o.err.find("not implemented yet"), std::string::npos) << o.err;
 }

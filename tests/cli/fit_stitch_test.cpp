@@ -76,7 +76,7 @@ TEST_F(FitStitch, TypesAndUsage) {
   ASSERT_EQ(run("fit " + scan + " " + surfaces + " --types plane -q").status, 0);
   EXPECT_EQ(nlohmann::json::parse(slurp(surfaces))["surfaces"][1]["type"], "plane");
   EXPECT_EQ(run("fit " + scan + " " + surfaces + " --types torus -q").status, 2);
-  EXPECT_EQ(run("fit " + scan + " " + surfaces + " --types plane,bezier -q").status, 2);
+  EXPECT_EQ(run("fit " + scan + " " + surfaces + " --types plane,bezier -q").status, 0);
   EXPECT_EQ(run("fit " + scan).status, 2);
   EXPECT_EQ(run("stitch " + scan + " " + surfaces + " a.ply").status, 2);
   EXPECT_EQ(run("stitch " + scan + " " + surfaces + " a.ply b.json --xi -1").status, 2);
