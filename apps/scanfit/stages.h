@@ -12,6 +12,7 @@
 #include "scanfit/compare/compare.h"
 #include "scanfit/render/picture.h"
 #include "scanfit/fitting/surface_json.h"
+#include "scanfit/segmentation/segment_points.h"
 #include "scanfit/smoothing/smooth.h"
 
 namespace scanfit::cli {
@@ -51,5 +52,13 @@ void add_render_command(CLI::App& root);
 CompareResult compare_shapes(Run& run, Shape& a, const Shape& b, std::size_t cloud_k = 12);
 
 void add_compare_command(CLI::App& root);
+
+//! Segments the points of `shape` (region growing, segment_points()); adds `region` and red green
+//! blue per region; report keys of `segment`.
+SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params);
+//! One surfaces.json entry per region, id = region id.
+std::vector<SurfaceEntry> segment_surfaces(const SegmentResult& result);
+
+void add_segment_command(CLI::App& root);
 
 }  // namespace scanfit::cli
