@@ -88,11 +88,10 @@ void add_analyze_command(CLI::App& root) {
   add_common_options(*command, options->common);
   command->callback([options] {
     Run run("analyze", options->common);
-    ReadResult read = read_shape(options->input);
-    Shape& shape = read.shape;
-    const NeighborGraph graph = neighbor_graph(shape);
-    const double spacing = mean_spacing(shape, &graph);
-    run.describe_input(shape, spacing);
+    Input input = read_input(run, options->input);
+    Shape& shape = input.read.shape;
+    const NeighborGraph& graph = input.graph;
+    const double spacing = input.spacing;
     AnalyzeParams params = options->params;
     params.curvature.radius = options->radius.resolve(spacing);  // 0 = the library's default
     const AnalyzeResult result = analyze_shape(run, shape, graph, params, spacing);

@@ -85,11 +85,10 @@ void add_smooth_command(CLI::App& root) {
   add_common_options(*command, options->common);
   command->callback([options] {
     Run run("smooth", options->common);
-    ReadResult read = read_shape(options->input);
-    Shape& shape = read.shape;
-    const NeighborGraph graph = neighbor_graph(shape);
-    const double spacing = mean_spacing(shape, &graph);
-    run.describe_input(shape, spacing);
+    Input input = read_input(run, options->input);
+    Shape& shape = input.read.shape;
+    const NeighborGraph& graph = input.graph;
+    const double spacing = input.spacing;
     SmoothParams params;
     params.width = options->width.resolve(spacing);  // 0 = the library's default
     params.order = options->order;

@@ -98,4 +98,13 @@ std::size_t peak_rss_bytes() {
   return 0;
 }
 
+Input read_input(Run& run, const std::string& path) {
+  Input input;
+  input.read = read_shape(path);
+  input.graph = neighbor_graph(input.read.shape);
+  input.spacing = mean_spacing(input.read.shape, &input.graph);
+  run.describe_input(input.read.shape, input.spacing);
+  return input;
+}
+
 }  // namespace scanfit::cli

@@ -11,6 +11,8 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
+#include "scanfit/io/read.h"
+#include "scanfit/neighbors/graph.h"
 
 namespace scanfit::cli {
 
@@ -86,5 +88,14 @@ void add_info_command(CLI::App& root);
 void add_generate_command(CLI::App& root);
 void add_pipeline_command(CLI::App& root);
 void add_later_commands(CLI::App& root);
+
+//! A command's input: the shape read from a file, its neighbourhood graph (neighbor_graph()) and
+//! its mean spacing (read from the graph), recorded in the report (Run::describe_input).
+struct Input {
+  ReadResult read;
+  NeighborGraph graph;
+  double spacing = 0.0;
+};
+Input read_input(Run& run, const std::string& path);
 
 }  // namespace scanfit::cli
