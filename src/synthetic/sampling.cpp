@@ -23,6 +23,10 @@ constexpr double k_grid_jitter = 0.15;
 
 double fraction(double x) { return x - std::floor(x); }
 
+// x mirrored back into [0, size] (jitter at most one spacing): keeps the density uniform up to the
+// border without piling points onto it.
+double reflect(double x, double size) { return x < 0.0 ? -x : x > size ? 2.0 * size - x : x; }
+
 bool inside(const Patch& patch, double a, double b) { return !patch.inside || patch.inside(a, b); }
 
 // Grid coordinates over [begin, end]: ceil((end - begin) / spacing) equal intervals.
@@ -50,19 +54,25 @@ double Random::gaussian() {
 }
 
 std::vector<Parameter> sample_by_area(const Patch& patch, std::size_t count, Random& random) {
-  // The R3 sequence of Roberts (2018): additive recurrence with powers of the inverse of the
-  // plastic-like constant of dimension 3; its third coordinate decides the density rejection.
-  constexpr double g = 1.2207440845736096;
-  constexpr double alpha[3] = {1.0 / g, 1.0 / (g * g), 1.0 / (g * g * g)};
-  const double start[3] = {random.uniform(), random.uniform(), random.uniform()};
+  // The R2 sequence of Roberts (2018), the two-dimensional member of his additive recurrences
+  // (powers of the inverse of the plastic number). The first two coordinates of his R3 sequence are
+  // not even in the plane: they leave empty bands a few spacings wide.
+  constexpr double g = 1.32471795724474602596;
+  constexpr double alpha[2] = {1.0 / g, 1.0 / (g * g)};
+  const double start[2] = {random.uniform(), random.uniform()};
+  // R2 alone is nearly a lattice; a jitter of up to a third of the mean spacing each way keeps it
+  // even, like a scanner's merged passes, without the lattice's regular neighbourhoods.
+  const double jitter = std::sqrt(patch.width * patch.height / static_cast<double>(std::max<std::size_t>(count, 1))) / 3.0;
   std::vector<Parameter> out;
   out.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
     const auto k = static_cast<double>(i);
-    const double a = patch.width * fraction(start[0] + k * alpha[0]);
-    const double b = patch.height * fraction(start[1] + k * alpha[1]);
+    const double a_jittered = patch.width * fraction(start[0] + k * alpha[0]) + random.uniform(-jitter, jitter);
+    const double a = patch.periodic ? patch.width * fraction(a_jittered / patch.width) : reflect(a_jittered, patch.width);
+    const double b = reflect(patch.height * fraction(start[1] + k * alpha[1]) + random.uniform(-jitter, jitter), patch.height);
+    const double keep = random.uniform();  // independent of (a, b): a density is met without bands
     if (!inside(patch, a, b)) continue;
-    if (patch.density && fraction(start[2] + k * alpha[2]) * patch.max_density >= patch.density(a, b)) continue;
+    if (patch.density && keep * patch.max_density >= patch.density(a, b)) continue;
     out.push_back({a, b});
   }
   return out;

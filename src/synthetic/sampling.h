@@ -70,7 +70,8 @@ struct Patch {
 };
 
 //! Samples uniform by surface area from `count` candidates spread over the rectangle by a Kronecker
-//! (R3) sequence that starts at a random offset: quasi-uniform, like a scanner's even coverage.
+//! (R2) sequence that starts at a random offset, each jittered by up to a third of the mean spacing:
+//! quasi-uniform, like a scanner's even coverage.
 //! Exactly `count` for an untrimmed piece of constant density; otherwise the candidates outside the
 //! trimming or above the density are rejected (so ask for count = per_area * width * height * max_density).
 std::vector<Parameter> sample_by_area(const Patch& patch, std::size_t count, Random& random);
