@@ -1,6 +1,7 @@
 #include "scanfit/segmentation/segment_points.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -25,7 +26,35 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
 
-// Per point: PCA normal, surface variation and the growth rows, from one k-NN query. Queries run
+// The growth row of a point: the nearest neighbour in each of `width` equal sectors around the
+// normal first, then the nearest of the rest. Plain k nearest neighbours of a striped or
+// lattice-like scan can all lie along one line or lattice direction; growth over them then never
+// crosses to the next line, and regions stop at a fixed size whatever the surface.
+void balanced_row(std::span<const Eigen::Vector3f> positions, std::uint32_t i, const Eigen::Vector3d& normal,
+                  std::span<const Neighbor> found, std::span<std::uint32_t> row) {
+  const Eigen::Vector3d u = normal.unitOrthogonal(), v = normal.cross(u);
+  const std::size_t width = row.size();
+  constexpr std::size_t k_none = ~std::size_t{0};
+  std::array<std::size_t, 16> nearest_in_sector;
+  nearest_in_sector.fill(k_none);
+  std::array<bool, 64> taken{};
+  for (std::size_t f = 0; f < found.size() && f < taken.size(); ++f) {
+    if (found[f].index == i) continue;
+    const Eigen::Vector3d d = at(positions, found[f].index) - at(positions, i);
+    const double turn = std::atan2(d.dot(v), d.dot(u)) / (2.0 * std::numbers::pi) + 0.5;  // 0 to 1
+    const std::size_t sector = std::min(width - 1, static_cast<std::size_t>(turn * static_cast<double>(width)));
+    if (nearest_in_sector[sector] == k_none) nearest_in_sector[sector] = f;  // found is nearest first
+  }
+  std::size_t t = 0;
+  for (std::size_t sector = 0; sector < width; ++sector)
+    if (nearest_in_sector[sector] != k_none) taken[nearest_in_sector[sector]] = true;
+  for (std::size_t f = 0; f < found.size() && f < taken.size() && t < width; ++f)
+    if (taken[f]) row[t++] = found[f].index;
+  for (std::size_t f = 0; f < found.size() && f < taken.size() && t < width; ++f)
+    if (!taken[f] && found[f].index != i) row[t++] = found[f].index;
+}
+
+// Per point: PCA normal, surface variation and the growth row, from one k-NN query. Queries run
 // in the tree's Morton order, so consecutive queries touch the same nodes.
 void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tree, std::size_t k, std::size_t width,
                     std::vector<std::uint32_t>& rows, std::vector<Eigen::Vector3f>& normals, std::vector<float>& variation) {
@@ -36,8 +65,8 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
         std::vector<Neighbor> found;
         for (std::size_t r = begin; r < end; ++r) {
           const std::uint32_t i = order[r];
-          std::uint32_t* row = rows.data() + static_cast<std::size_t>(i) * width;
-          std::fill(row, row + width, i);  // a short row repeats the point itself: a no-op neighbour
+          const std::span<std::uint32_t> row(rows.data() + static_cast<std::size_t>(i) * width, width);
+          std::fill(row.begin(), row.end(), i);  // a short row repeats the point itself: a no-op neighbour
           normals[i] = Eigen::Vector3f::Zero();
           variation[i] = 1.0f;  // never an early seed
           if (!positions[i].allFinite()) continue;
@@ -45,12 +74,10 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
           const Eigen::Vector3d origin = at(positions, i);
           Eigen::Vector3d mean = Eigen::Vector3d::Zero();
           Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-          std::size_t t = 0;
           for (const Neighbor& f : found) {
             const Eigen::Vector3d d = at(positions, f.index) - origin;
             mean += d;
             scatter += d * d.transpose();
-            if (f.index != i && t < width) row[t++] = f.index;
           }
           const double m = static_cast<double>(found.size());
           mean /= m;
@@ -61,7 +88,9 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
           const double total = lambda.sum();
           if (!(total > 0.0)) continue;
           variation[i] = static_cast<float>(lambda[0] / total);
-          normals[i] = eigen.eigenvectors().col(0).normalized().cast<float>();
+          const Eigen::Vector3d normal = eigen.eigenvectors().col(0).normalized();
+          normals[i] = normal.cast<float>();
+          balanced_row(positions, i, normal, found, row);
         }
       },
       64);
@@ -147,24 +176,28 @@ class Grower {
   }
 
   struct Grown {
-    std::vector<std::uint32_t> members;  // breadth-first order, the seed region first
+    std::vector<std::uint32_t> members;  // breadth-first order, the seed region's first
     std::vector<Eigen::Vector2f> uv;     // foot parameters (start of the neighbours' projections)
     std::vector<float> distance;         // |distance| to the surface, model units
   };
 
-  // The seed region and every unlabeled point connected to it through G0 and G1 compatible points.
-  // Candidates of one breadth-first wave are tested in parallel and appended in wave order.
-  void grow(const Surface& surface, std::span<const std::uint32_t> seed, Grown& out) {
+  // The seed region (`whole_seed`) or its G0 and G1 compatible points, and every unlabeled point
+  // connected to them through compatible points. The first plane of a curved seed region is
+  // steeper than G1 allows at its rim, so it keeps the whole seed region; a refitted surface keeps
+  // only what it holds (a seed region that reached over an edge). Candidates of one breadth-first wave are tested in parallel and appended in wave order.
+  void grow(const Surface& surface, std::span<const std::uint32_t> seed, bool whole_seed, Grown& out) {
     ++current_;
-    out.members.assign(seed.begin(), seed.end());
-    out.uv.resize(seed.size());
-    out.distance.resize(seed.size());
+    accepted_.assign(seed.size(), 0);
+    foot_.resize(seed.size());
+    gap_.resize(seed.size());
     parallel_for(seed.size(), [&](std::size_t s) {
       stamp_[seed[s]] = current_;
-      const Projection p = surface.project(at(positions_, seed[s]));
-      out.uv[s] = p.parameters.cast<float>();
-      out.distance[s] = static_cast<float>(std::abs(p.signed_distance));
+      accepted_[s] = compatible(surface, seed[s], nullptr, foot_[s], gap_[s]) || whole_seed;
     }, 64);
+    out.members.clear();
+    out.uv.clear();
+    out.distance.clear();
+    append_accepted(seed, out);
     for (std::size_t begin = 0; begin < out.members.size();) {
       const std::size_t end = out.members.size();
       candidates_.clear();
@@ -180,23 +213,34 @@ class Grower {
       foot_.resize(candidates_.size());
       gap_.resize(candidates_.size());
       parallel_for(candidates_.size(), [&](std::size_t c) {
-        const std::uint32_t j = candidates_[c];
-        if (!positions_[j].allFinite()) return;
-        const Projection p = surface.project(at(positions_, j), out.uv[from_[c]].cast<double>());
-        const double d = std::abs(p.signed_distance);
-        const bool g1 = std::abs(p.normal.dot(normals_[j].cast<double>())) >= cos_angle_;
-        accepted_[c] = d < distance_ && g1;
-        foot_[c] = p.parameters.cast<float>();
-        gap_[c] = static_cast<float>(d);
+        accepted_[c] = compatible(surface, candidates_[c], &out.uv[from_[c]], foot_[c], gap_[c]);
       }, 128);
-      for (std::size_t c = 0; c < candidates_.size(); ++c)
-        if (accepted_[c]) {
-          out.members.push_back(candidates_[c]);
-          out.uv.push_back(foot_[c]);
-          out.distance.push_back(gap_[c]);
-        }
+      append_accepted(candidates_, out);
       begin = end;
     }
+  }
+
+  // G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatibility of point j with
+  // the surface; its foot parameters and distance. `start`: a neighbour's foot, where projection starts.
+  bool compatible(const Surface& surface, std::uint32_t j, const Eigen::Vector2f* start, Eigen::Vector2f& foot,
+                  float& gap) const {
+    if (!positions_[j].allFinite()) return false;
+    const Eigen::Vector3d x = at(positions_, j);
+    const Projection p = start ? surface.project(x, start->cast<double>()) : surface.project(x);
+    const double d = std::abs(p.signed_distance);
+    foot = p.parameters.cast<float>();
+    gap = static_cast<float>(d);
+    return d < distance_ && std::abs(p.normal.dot(normals_[j].cast<double>())) >= cos_angle_;
+  }
+
+  // Appends the points of `tested` whose test passed, in their order (deterministic).
+  void append_accepted(std::span<const std::uint32_t> tested, Grown& out) const {
+    for (std::size_t c = 0; c < tested.size(); ++c)
+      if (accepted_[c]) {
+        out.members.push_back(tested[c]);
+        out.uv.push_back(foot_[c]);
+        out.distance.push_back(gap_[c]);
+      }
   }
 
   std::span<const std::uint32_t> row(std::uint32_t i) const { return rows_.subspan(static_cast<std::size_t>(i) * width_, width_); }
@@ -233,11 +277,105 @@ void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eige
   }
 }
 
+// Fragments: growth from one seed can stop short of the end of its surface (G1 on a stretch of
+// noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
+// as a region of its own. In increasing size, a region joins a larger touching region when that
+// one's surface, refitted (from where it is) to both, holds at least 95% of each within eps0 (on
+// every m-th point, at most 256 of the smaller and 512 of the larger); the first such touching
+// region in id order. Returns the number of regions merged away; ids are compacted in their order
+// and the statistics of the regions that grew are measured anew.
+std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Grower& grower, double distance,
+                            SegmentResult& result) {
+  constexpr double k_held = 0.95;
+  constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
+  const std::size_t count = result.regions.size();
+  const std::size_t n = positions.size();
+  std::vector<std::vector<std::uint32_t>> members(count);
+  std::vector<std::vector<std::int32_t>> touching(count);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::int32_t a = result.region[i];
+    if (a < 0) continue;
+    members[a].push_back(i);
+    for (const std::uint32_t j : grower.row(i))
+      if (const std::int32_t b = result.region[j]; b >= 0 && b != a) touching[a].push_back(b);
+  }
+  std::vector<std::int32_t> root(count);
+  std::iota(root.begin(), root.end(), 0);
+  const auto find = [&](std::int32_t r) {
+    while (root[r] != r) r = root[r] = root[root[r]];
+    return r;
+  };
+  const auto probe = [&](std::int32_t r, std::size_t limit) {
+    const std::vector<std::uint32_t>& points = members[r];
+    const std::size_t stride = std::max<std::size_t>(1, points.size() / limit);
+    std::vector<Eigen::Vector3d> out;
+    for (std::size_t m = 0; m < points.size(); m += stride) out.push_back(at(positions, points[m]));
+    return out;
+  };
+  const auto held = [&](const Surface& surface, std::span<const Eigen::Vector3d> points) {
+    std::vector<std::uint8_t> in(points.size());
+    parallel_for(points.size(), [&](std::size_t q) { in[q] = surface.distance(points[q]) < distance; }, 16);
+    return static_cast<double>(std::count(in.begin(), in.end(), 1)) / static_cast<double>(std::max<std::size_t>(points.size(), 1));
+  };
+  std::vector<std::int32_t> order(count);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::int32_t a, std::int32_t b) { return members[a].size() < members[b].size(); });
+  std::vector<std::uint8_t> grew(count, 0);
+  std::size_t merged = 0;
+  for (const std::int32_t a : order) {
+    std::vector<std::int32_t> candidates;
+    for (const std::int32_t t : touching[a]) candidates.push_back(find(t));
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    const std::vector<Eigen::Vector3d> small = probe(a, k_probe_small);
+    for (const std::int32_t b : candidates) {
+      if (b == a || members[b].size() <= members[a].size()) continue;
+      const std::vector<Eigen::Vector3d> large = probe(b, k_probe_large);
+      std::vector<Eigen::Vector3d> both = large;
+      both.insert(both.end(), small.begin(), small.end());
+      const FitResult fit = refine_surface(result.regions[b].surface, both);
+      if (!fit.ok || held(fit.surface, small) < k_held || held(fit.surface, large) < k_held) continue;
+      result.regions[b].surface = fit.surface;
+      root[a] = b;
+      grew[b] = 1;
+      members[b].insert(members[b].end(), members[a].begin(), members[a].end());
+      members[a].clear();
+      touching[b].insert(touching[b].end(), touching[a].begin(), touching[a].end());
+      ++merged;
+      break;
+    }
+  }
+  if (merged == 0) return 0;
+  std::vector<std::int32_t> new_id(count, -1);
+  std::vector<SegmentRegion> kept;
+  for (std::size_t r = 0; r < count; ++r)
+    if (find(static_cast<std::int32_t>(r)) == static_cast<std::int32_t>(r)) {
+      new_id[r] = static_cast<std::int32_t>(kept.size());
+      kept.push_back(result.regions[r]);
+      if (!grew[r]) continue;
+      SegmentRegion& region = kept.back();
+      const std::vector<std::uint32_t>& points = members[r];
+      std::vector<float> gap(points.size());
+      parallel_for(points.size(), [&](std::size_t m) {
+        gap[m] = static_cast<float>(region.surface.distance(at(positions, points[m])));
+      }, 64);
+      region.points = points.size();
+      region.rms = 0.0;  // a sum of squares, as for the others until absorption is done
+      region.max_error = 0.0;
+      for (const float g : gap) region.rms += double(g) * g, region.max_error = std::max(region.max_error, double(g));
+    }
+  for (std::int32_t& r : result.region)
+    if (r >= 0) r = new_id[find(r)];
+  result.regions = std::move(kept);
+  return merged;
+}
+
 }  // namespace
 
 SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const SegmentParams& params) {
-  if (params.k < 4 || params.growth_k < 1 || params.growth_k >= params.k)
-    throw std::invalid_argument("segment_points: need k >= 4 and 1 <= growth_k < k");
+  if (params.k < 4 || params.k > 64 || params.growth_k < 1 || params.growth_k >= params.k || params.growth_k > 16)
+    throw std::invalid_argument("segment_points: need 4 <= k <= 64 and 1 <= growth_k < k, growth_k <= 16");
   if (params.kinds.empty() || params.fit_sample < 64 || params.max_iterations < 1 || params.distance < 0.0 ||
       params.angle < 0.0 || params.seed_radius < 0.0)
     throw std::invalid_argument("segment_points: kinds, fit_sample >= 64, max_iterations >= 1, non-negative thresholds");
@@ -278,7 +416,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
 
   std::vector<std::uint8_t> dropped(n, 0);  // points of dropped attempts: available, but never seeds
   Grower grower(positions, result.normals, rows, width, result.region, result.distance, result.angle);
-  Grower::Grown grown, previous;
+  Grower::Grown grown, trial;
   std::vector<Eigen::Vector3d> sample_points, sample_normals;
   for (const std::uint32_t seed : seeds) {
     if (result.region[seed] >= 0 || dropped[seed] || !positions[seed].allFinite()) continue;
@@ -299,33 +437,49 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
       continue;
     }
     Surface surface = initial.surface;
-    grower.grow(surface, seed_points, grown);
-    // Edge bands and corners: the seed's plane reaches few points there, and refits would not make
-    // a region of them; dropping them at once keeps the many late seeds cheap.
-    if (2 * grown.members.size() < result.min_region) {
+    grower.grow(surface, seed_points, true, grown);
+    // Edge bands and corners: the seed's plane holds no more than the seed region there, and refits
+    // would not make a region of it; dropping them at once keeps the many late seeds cheap. A plane
+    // that grew on a small curved feature (G1 stops it within a few spacings) gets its refits.
+    if (2 * grown.members.size() < result.min_region && 2 * grown.members.size() < 3 * seed_points.size()) {
       drop(grown.members);
       continue;
     }
     int iterations = 1;
-    std::size_t before = seed_points.size();
-    while (iterations < params.max_iterations &&
-           static_cast<double>(grown.members.size()) > (1.0 + params.growth_stop) * static_cast<double>(before)) {
-      before = grown.members.size();
+    const auto grew = [&](std::size_t now, std::size_t was) {
+      return static_cast<double>(now) > (1.0 + params.growth_stop) * static_cast<double>(was);
+    };
+    bool growing = grew(grown.members.size(), seed_points.size());
+    while (growing && iterations < params.max_iterations) {
+      const std::size_t before = grown.members.size();
       fit_sample(positions, result.normals, grown, surface, params.fit_sample, sample_points, sample_normals);
-      std::vector<SurfaceKind> kinds;
-      for (const SurfaceKind kind : params.kinds)
-        if (kind >= surface.kind()) kinds.push_back(kind);
-      const FitResult fit = fit_simplest(sample_points, sample_normals, kinds);
-      if (!fit.ok) break;
-      const Surface last = surface;
-      surface = fit.surface;
-      std::swap(previous, grown);
-      grower.grow(surface, seed_points, grown);
-      ++iterations;
-      if (grown.members.size() < before) {  // the refit lost ground: keep the larger region
-        std::swap(previous, grown);
-        surface = last;
-        break;
+      growing = false;
+      const FitResult fit = fit_simplest(sample_points, sample_normals, params.kinds);
+      if (fit.ok) {
+        grower.grow(fit.surface, seed_points, false, trial);
+        ++iterations;
+        if (trial.members.size() >= before) {  // a refit that loses ground is not kept
+          surface = fit.surface;
+          std::swap(grown, trial);
+          growing = grew(grown.members.size(), before);
+        }
+      }
+      // A region that stopped may be a strip of a more complex primitive that the simpler kind fits
+      // as well as the more complex one where it has points (a plane along a cylinder of small
+      // radius): the more complex primitives are tried, and the first that grows the region is kept.
+      // Freeform kinds are not tried: they bend along any tangent-continuous neighbour.
+      for (const SurfaceKind kind : params.kinds) {
+        if (growing || iterations >= params.max_iterations) break;
+        if (kind <= surface.kind() || kind == SurfaceKind::Bezier) continue;
+        const FitResult promoted = fit_surface(kind, sample_points, sample_normals);
+        if (!promoted.ok) continue;
+        grower.grow(promoted.surface, seed_points, false, trial);
+        ++iterations;
+        if (grew(trial.members.size(), grown.members.size())) {
+          surface = promoted.surface;
+          std::swap(grown, trial);
+          growing = true;
+        }
       }
     }
     if (grown.members.size() < result.min_region) {
@@ -347,6 +501,8 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
     region.rms = sum;  // a sum of squares until absorption is done
     result.regions.push_back(region);
   }
+
+  result.merged = merge_fragments(positions, grower, result.distance, result);
 
   // Leftovers, in waves: each wave decides every unlabeled point from the labels before it, so the
   // outcome does not depend on the order of the points.

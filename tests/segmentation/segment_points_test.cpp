@@ -73,8 +73,7 @@ void expect_issue_figures(const char* kind, std::size_t points) {
 // Disabled: not met yet (ARI 0.62: one bicubic patch does not fit a whole freeform piece, see the README).
 TEST(SegmentPoints, DISABLED_PanelMatchesItsSurfaces) { expect_issue_figures("panel", 200000); }
 
-// Disabled: not met yet (planes stop growing at ~1,900 points, 200 regions; see the README).
-TEST(SegmentPoints, DISABLED_PrimitivesMatchTheirSurfaces) { expect_issue_figures("primitives", 200000); }
+TEST(SegmentPoints, PrimitivesMatchTheirSurfaces) { expect_issue_figures("primitives", 200000); }
 
 TEST(SegmentPoints, ResultDoesNotDependOnThreads) {
   GenerateParams params;

@@ -16,7 +16,7 @@ namespace scanfit {
 
 struct SegmentParams {
   std::size_t k = 16;           //!< neighbours of each covariance (normal, surface variation), the point included; >= 4
-  std::size_t growth_k = 8;     //!< nearest neighbours per point that growth walks (the stored graph); 1 to k - 1
+  std::size_t growth_k = 8;     //!< neighbours per point that growth walks (the stored graph); 1 to min(k - 1, 16)
   double distance = 0.0;        //!< G0 threshold eps0, model units; 0 = 3 sigma of the noise estimate
   double angle = 0.0;           //!< G1 threshold eps1, radians; 0 = 3 x the median normal noise (at least 1 degree)
   double seed_radius = 0.0;     //!< rho_S, model units; 0 = 3 x the mean spacing (about 30 points)
@@ -53,6 +53,7 @@ struct SegmentResult {
   std::size_t min_region = 0;   //!< smallest region kept, points
   std::size_t unassigned = 0;   //!< points with region -1
   std::size_t absorbed = 0;     //!< leftover points that joined an adjacent region
+  std::size_t merged = 0;       //!< regions merged into a larger touching one (fragments)
   std::size_t seeds_tried = 0;  //!< seeds grown (kept or dropped)
   double seconds_features = 0.0;//!< neighbours, normals, surface variation, noise
   double seconds_growth = 0.0;  //!< region growing and absorption
@@ -61,22 +62,31 @@ struct SegmentResult {
 //! \brief Segments a point cloud into regions, each with the simplest surface that fits it.
 //!
 //! 1. One k-NN query per point (kd-tree, in parallel) gives the covariance of its k neighbours:
-//!    its eigenvectors give the PCA normal and its eigenvalues the surface variation; the first
-//!    `growth_k` neighbours are kept as fixed-width rows (the only adjacency stored).
+//!    its eigenvectors give the PCA normal and its eigenvalues the surface variation. A row of
+//!    `growth_k` of them is kept (the only adjacency stored): the nearest in each of `growth_k`
+//!    equal sectors around the normal, then the nearest of the rest, so that growth crosses from
+//!    line to line of a striped scan, whose nearest neighbours may all lie along one line.
 //! 2. Noise: on every m-th point (at most 10,000), a quadric height field fitted to its
 //!    max(k, 20) nearest neighbours in its PCA frame; sigma = the median residual standard error,
 //!    the normal noise = the median angle between the PCA normal and the quadric's normal there.
 //! 3. Seeds in increasing surface variation (ties by index); a point already in a region, or in a
 //!    dropped attempt, is skipped. The seed region is the unlabeled points within rho_S of the seed
-//!    (walked over the rows). A plane is fitted to it; growth adds, breadth first from the seed
-//!    region, every unlabeled row neighbour that is G0 (|distance| < eps0) and G1 (normal angle,
-//!    unoriented, < eps1) compatible with the surface; then the region is refitted with the simplest
-//!    kind within 25% of the best one's RMS (fit_simplest(); kinds not simpler than the current, since
-//!    a superset of points a kind could not fit is not fitted by it either) and regrown from the seed
-//!    region, until a regrow adds less than `growth_stop` of the region or `max_iterations`.
-//!    Regions smaller than `min_region` are dropped (at once when the seed's plane reaches fewer than
-//!    half of it): their points stay unlabeled and are not seeds again.
-//! 4. Leftovers (points of dropped attempts, edge bands where PCA normals mix two surfaces): in
+//!    (walked over the rows). A plane is fitted to it; growth keeps the seed region's points that are
+//!    G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatible with the surface
+//!    and adds, breadth first, every compatible unlabeled row neighbour; then the region is refitted
+//!    with the simplest kind within 25% of the best one's RMS (fit_simplest(), all kinds) and
+//!    regrown from the seed region, until a regrow adds less than `growth_stop` of the region or
+//!    `max_iterations`. A regrow that loses ground is not kept. When the region has stopped, the
+//!    primitives more complex than its kind (not the freeform ones) are fitted and regrown in turn,
+//!    and the first that grows it by more than `growth_stop` is kept and refitting goes on: a
+//!    plane on a narrow strip of a small cylinder fits it as well as the cylinder does, and G1 stops
+//!    it there. Regions smaller than `min_region` are dropped (at once when the seed's plane reaches
+//!    fewer than half of it and not 1.5 times the seed region: edge bands and corners): their points
+//!    stay unlabeled and are not seeds again.
+//! 4. Fragments: in increasing size, a region joins a larger touching region when that one's
+//!    surface, refitted to both, holds at least 95% of each within eps0 (growth from one seed can
+//!    stop short of its surface's end, and a later seed grows the rest).
+//! 5. Leftovers (points of dropped attempts, edge bands where PCA normals mix two surfaces): in
 //!    waves, an unlabeled point next to labeled ones joins the adjacent region whose surface is
 //!    nearest, if within absorb_factor x eps0 (G0 only: normals are unreliable exactly there);
 //!    the rest stay -1.
