@@ -542,7 +542,7 @@ FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> 
 
 FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                        std::span<const SurfaceKind> kinds, double tolerance, const FitParams& params,
-                       std::vector<FitResult>* candidates) {
+                       std::vector<FitResult>* candidates, double noise_floor) {
   // The kinds are compared on every k-th point (at most k_selection_points): an RMS from 20,000
   // points is within 1% of the full one, far inside the 25% margin; only the winner is refitted on all.
   constexpr std::size_t k_selection_points = 20000;
@@ -568,7 +568,7 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
   if (std::isfinite(best)) {
     // The floor keeps exact data (rms ~ 1e-16 of the size) from preferring a kind by rounding.
     const double scale = surface_frame(chosen_points).scale;
-    const double limit = tolerance > 0.0 ? tolerance : 1.25 * best + 1e-9 * scale;
+    const double limit = tolerance > 0.0 ? tolerance : std::max(1.25 * best, noise_floor) + 1e-9 * scale;
     int chosen_kind = 99;
     for (const FitResult& fit : fits)
       if (fit.ok && fit.inlier_rms <= limit && static_cast<int>(fit.surface.kind()) < chosen_kind) {

@@ -110,7 +110,7 @@ NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, std::sp
   const std::size_t n = positions.size();
   const std::size_t samples = std::min(n, k_samples);
   const std::size_t stride = std::max<std::size_t>(1, n / std::max<std::size_t>(samples, 1));
-  const std::size_t neighbours = std::max<std::size_t>(k, 20);
+  const std::size_t neighbours = std::max<std::size_t>(k, 60);
   std::vector<double> residual(samples, -1.0), angle(samples, -1.0), spacing(samples, -1.0);
   parallel_for_chunks(samples, [&](std::size_t begin, std::size_t end) {
     std::vector<Neighbor> found;
@@ -259,6 +259,10 @@ class Grower {
   std::vector<float> gap_;
 };
 
+// Region fits: a region's points passed G0 by construction, so no trimmed refits; a kind that has not
+// converged in 30 iterations is not the region's kind.
+constexpr FitParams k_region_fit{.trim = 0.0, .max_iterations = 30};
+
 // Every m-th member (m the smallest leaving at most `limit`), with its normal turned to the side of
 // the surface's normal: the cone's start uses the normals' mean, which needs one orientation.
 void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
@@ -283,9 +287,9 @@ void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eige
 // one's surface, refitted (from where it is) to both, holds at least 95% of each within eps0 (on
 // every m-th point, at most 256 of the smaller and 512 of the larger); the first such touching
 // region in id order. Returns the number of regions merged away; ids are compacted in their order
-// and the statistics of the regions that grew are measured anew.
+// and the points of the regions that grew get their distances (`gap`) to the refitted surface.
 std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Grower& grower, double distance,
-                            SegmentResult& result) {
+                            SegmentResult& result, std::span<float> gap) {
   constexpr double k_held = 0.95;
   constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
   const std::size_t count = result.regions.size();
@@ -354,21 +358,59 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
       new_id[r] = static_cast<std::int32_t>(kept.size());
       kept.push_back(result.regions[r]);
       if (!grew[r]) continue;
-      SegmentRegion& region = kept.back();
       const std::vector<std::uint32_t>& points = members[r];
-      std::vector<float> gap(points.size());
       parallel_for(points.size(), [&](std::size_t m) {
-        gap[m] = static_cast<float>(region.surface.distance(at(positions, points[m])));
+        gap[points[m]] = static_cast<float>(kept.back().surface.distance(at(positions, points[m])));
       }, 64);
-      region.points = points.size();
-      region.rms = 0.0;  // a sum of squares, as for the others until absorption is done
-      region.max_error = 0.0;
-      for (const float g : gap) region.rms += double(g) * g, region.max_error = std::max(region.max_error, double(g));
     }
   for (std::int32_t& r : result.region)
     if (r >= 0) r = new_id[find(r)];
   result.regions = std::move(kept);
   return merged;
+}
+
+// Waves of reassignment of `open` points to the touching region (own included) whose surface is
+// nearest: an unlabeled point only within `limit`, a labeled one to any nearer touching region
+// (ties to the lower id, its own region first). A point that changed is settled; the rest are
+// decided again in the next wave, from the new labels. Returns the points that changed.
+std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& grower, std::span<const SegmentRegion> regions,
+                   double limit, int waves, std::vector<std::uint32_t>& open, std::span<std::int32_t> region,
+                   std::span<float> gap) {
+  std::vector<std::int32_t> choice;
+  std::vector<float> choice_gap;
+  std::size_t changed = 0;
+  for (int wave = 0; wave < waves && !open.empty(); ++wave) {
+    choice.assign(open.size(), -1);
+    choice_gap.assign(open.size(), 0.0f);
+    parallel_for(open.size(), [&](std::size_t o) {
+      const std::uint32_t i = open[o];
+      const Eigen::Vector3d x = at(positions, i);
+      const std::int32_t own = region[i];
+      double best = own >= 0 ? gap[i] : limit;
+      std::int32_t chosen = own;
+      for (const std::uint32_t j : grower.row(i)) {
+        const std::int32_t r = region[j];
+        if (r < 0 || r == own || r == chosen) continue;
+        const double d = regions[r].surface.distance(x);
+        if (d < best || (d == best && chosen != own && r < chosen)) best = d, chosen = r;
+      }
+      if (chosen != own) choice[o] = chosen, choice_gap[o] = static_cast<float>(best);
+    }, 64);
+    std::size_t kept = 0, joined = 0;
+    for (std::size_t o = 0; o < open.size(); ++o) {
+      if (choice[o] < 0) {
+        open[kept++] = open[o];
+        continue;
+      }
+      region[open[o]] = choice[o];
+      gap[open[o]] = choice_gap[o];
+      ++joined;
+    }
+    open.resize(kept);
+    changed += joined;
+    if (joined == 0) break;
+  }
+  return changed;
 }
 
 }  // namespace
@@ -403,7 +445,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
   result.distance = params.distance > 0.0 ? params.distance : std::max(3.0 * noise.sigma, 1e-3 * noise.spacing);
   result.angle = params.angle > 0.0 ? params.angle : std::max(3.0 * noise.normal_noise, std::numbers::pi / 180.0);
   result.seed_radius = params.seed_radius > 0.0 ? params.seed_radius : 3.0 * noise.spacing;
-  result.min_region = params.min_region > 0 ? params.min_region : std::max<std::size_t>(30, n / 2000);
+  result.min_region = params.min_region > 0 ? params.min_region : std::max<std::size_t>(100, n / 2000);
   result.seconds_features = seconds_since(start);
 
   const auto growth_start = Clock::now();
@@ -414,6 +456,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
     return variation[a] < variation[b] || (variation[a] == variation[b] && a < b);
   });
 
+  std::vector<float> gap(n, 0.0f);            // per point, |distance| to its region's surface
   std::vector<std::uint8_t> dropped(n, 0);  // points of dropped attempts: available, but never seeds
   Grower grower(positions, result.normals, rows, width, result.region, result.distance, result.angle);
   Grower::Grown grown, trial;
@@ -454,7 +497,12 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
       const std::size_t before = grown.members.size();
       fit_sample(positions, result.normals, grown, surface, params.fit_sample, sample_points, sample_normals);
       growing = false;
-      const FitResult fit = fit_simplest(sample_points, sample_normals, params.kinds);
+      // A freeform region stays freeform as it grows (no primitive held its part of it), and its
+      // patch is refitted from where it is: far fewer parameter corrections than from a plane.
+      const FitResult fit = surface.kind() == SurfaceKind::Bezier
+                                ? refine_surface(surface, sample_points, k_region_fit)
+                                : fit_simplest(sample_points, sample_normals, params.kinds, 0.0, k_region_fit, nullptr,
+                                               1.5 * result.noise_sigma);
       if (fit.ok) {
         grower.grow(fit.surface, seed_points, false, trial);
         ++iterations;
@@ -471,7 +519,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
       for (const SurfaceKind kind : params.kinds) {
         if (growing || iterations >= params.max_iterations) break;
         if (kind <= surface.kind() || kind == SurfaceKind::Bezier) continue;
-        const FitResult promoted = fit_surface(kind, sample_points, sample_normals);
+        const FitResult promoted = fit_surface(kind, sample_points, sample_normals, k_region_fit);
         if (!promoted.ok) continue;
         grower.grow(promoted.surface, seed_points, false, trial);
         ++iterations;
@@ -491,60 +539,47 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
     region.seed = seed;
     region.iterations = iterations;
     const auto id = static_cast<std::int32_t>(result.regions.size());
-    double sum = 0.0;
     for (std::size_t m = 0; m < grown.members.size(); ++m) {
       result.region[grown.members[m]] = id;
-      sum += double(grown.distance[m]) * grown.distance[m];
-      region.max_error = std::max(region.max_error, double(grown.distance[m]));
+      gap[grown.members[m]] = grown.distance[m];
     }
-    region.points = grown.members.size();
-    region.rms = sum;  // a sum of squares until absorption is done
     result.regions.push_back(region);
   }
 
-  result.merged = merge_fragments(positions, grower, result.distance, result);
+  result.merged = merge_fragments(positions, grower, result.distance, result, gap);
 
-  // Leftovers, in waves: each wave decides every unlabeled point from the labels before it, so the
-  // outcome does not depend on the order of the points.
-  constexpr int k_absorb_waves = 8;
+  // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
+  // the outcome does not depend on the order of the points. A leftover joins the touching region
+  // whose surface is nearest, within absorb_factor x eps0 (G0 only: normals are unreliable exactly
+  // there). Then a point that touches another region moves to it when that region's surface is
+  // nearer than its own: growth took, first come, the points of a neighbouring surface within eps0
+  // of its own near their common edge.
+  constexpr int k_waves = 8;
   const double absorb_distance = params.absorb_factor * result.distance;
   std::vector<std::uint32_t> open;
   for (std::uint32_t i = 0; i < n; ++i)
     if (result.region[i] < 0 && positions[i].allFinite()) open.push_back(i);
-  std::vector<std::int32_t> choice;
-  std::vector<float> choice_distance;
-  for (int wave = 0; wave < k_absorb_waves && !open.empty() && absorb_distance > 0.0; ++wave) {
-    choice.assign(open.size(), -1);
-    choice_distance.assign(open.size(), 0.0f);
-    parallel_for(open.size(), [&](std::size_t o) {
-      const std::uint32_t i = open[o];
-      double best = absorb_distance;
-      for (const std::uint32_t j : grower.row(i)) {
-        const std::int32_t r = result.region[j];
-        if (r < 0 || r == choice[o]) continue;
-        const double d = result.regions[r].surface.distance(at(positions, i));
-        if (d < best || (d == best && choice[o] >= 0 && r < choice[o])) best = d, choice[o] = r;
-      }
-      choice_distance[o] = static_cast<float>(best);
-    }, 64);
-    std::size_t kept = 0, joined = 0;
-    for (std::size_t o = 0; o < open.size(); ++o) {
-      if (choice[o] < 0) {
-        open[kept++] = open[o];
-        continue;
-      }
-      SegmentRegion& region = result.regions[choice[o]];
-      result.region[open[o]] = choice[o];
-      region.rms += double(choice_distance[o]) * choice_distance[o];
-      region.max_error = std::max(region.max_error, double(choice_distance[o]));
+  result.absorbed = settle(positions, grower, result.regions, absorb_distance, k_waves, open, result.region, gap);
+  open.clear();
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (const std::int32_t r = result.region[i]; r >= 0)
+      for (const std::uint32_t j : grower.row(i))
+        if (result.region[j] >= 0 && result.region[j] != r) {
+          open.push_back(i);
+          break;
+        }
+  result.moved = settle(positions, grower, result.regions, 0.0, k_waves, open, result.region, gap);
+
+  std::vector<double> sum2(result.regions.size(), 0.0);
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (const std::int32_t r = result.region[i]; r >= 0) {
+      SegmentRegion& region = result.regions[r];
       ++region.points;
-      ++joined;
+      sum2[r] += double(gap[i]) * gap[i];
+      region.max_error = std::max(region.max_error, double(gap[i]));
     }
-    open.resize(kept);
-    result.absorbed += joined;
-    if (joined == 0) break;
-  }
-  for (SegmentRegion& region : result.regions) region.rms = std::sqrt(region.rms / static_cast<double>(region.points));
+  for (std::size_t r = 0; r < result.regions.size(); ++r)
+    result.regions[r].rms = std::sqrt(sum2[r] / static_cast<double>(std::max<std::size_t>(result.regions[r].points, 1)));
   result.unassigned = static_cast<std::size_t>(std::count(result.region.begin(), result.region.end(), -1));
   result.seconds_growth = seconds_since(growth_start);
   return result;

@@ -70,9 +70,12 @@ FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> 
 //! leaves at most 20,000) and refit only the chosen kind on all of them.
 //! \param candidates when not null, receives every kind's fit (in the order of `kinds`; on the
 //! subsample when there was one)
+//! \param noise_floor with `tolerance` 0, the limit is at least this (model units): where the noise is
+//! not white (a facet with bumps), a freeform kind fits the bumps and beats a plane by more than
+//! 25% though the plane is within the scanner's tolerance.
 FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                        std::span<const SurfaceKind> kinds, double tolerance = 0.0, const FitParams& params = {},
-                       std::vector<FitResult>* candidates = nullptr);
+                       std::vector<FitResult>* candidates = nullptr, double noise_floor = 0.0);
 
 //! \brief Refit with points added one at a time (seed 001, Algorithm 3, step 3), without a refit
 //! from scratch per point: the Gauss-Newton normal equations J'J, J'r of the support are built once,

@@ -20,8 +20,8 @@ struct SegmentParams {
   double distance = 0.0;        //!< G0 threshold eps0, model units; 0 = 3 sigma of the noise estimate
   double angle = 0.0;           //!< G1 threshold eps1, radians; 0 = 3 x the median normal noise (at least 1 degree)
   double seed_radius = 0.0;     //!< rho_S, model units; 0 = 3 x the mean spacing (about 30 points)
-  std::size_t min_region = 0;   //!< smallest region kept, points; 0 = max(30, n / 2000)
-  std::size_t fit_sample = 8192;//!< regions are fitted on every m-th point, m the smallest leaving at most this many
+  std::size_t min_region = 0;   //!< smallest region kept, points; 0 = max(100, n / 2000)
+  std::size_t fit_sample = 2048;//!< regions are fitted on every m-th point, m the smallest leaving at most this many
   int max_iterations = 25;      //!< refit-and-regrow rounds per region at most
   double growth_stop = 0.01;    //!< a region has stopped when a regrow adds less than this fraction of it
   double absorb_factor = 2.0;   //!< leftovers join an adjacent region within absorb_factor x eps0 (G0 only)
@@ -54,6 +54,7 @@ struct SegmentResult {
   std::size_t unassigned = 0;   //!< points with region -1
   std::size_t absorbed = 0;     //!< leftover points that joined an adjacent region
   std::size_t merged = 0;       //!< regions merged into a larger touching one (fragments)
+  std::size_t moved = 0;        //!< boundary points moved to a touching region whose surface is nearer
   std::size_t seeds_tried = 0;  //!< seeds grown (kept or dropped)
   double seconds_features = 0.0;//!< neighbours, normals, surface variation, noise
   double seconds_growth = 0.0;  //!< region growing and absorption
