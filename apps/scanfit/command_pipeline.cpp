@@ -1,5 +1,6 @@
 // scanfit pipeline [IN] OUTDIR: the main job, growing stage by stage as the issues land.
-// Today: (generate the built-in sample,) read, neighbourhoods and normals, smooth, deviation, pictures, write.
+// Today: (generate the built-in sample,) read, neighbourhoods and normals, smooth, deviation,
+// analyze, segment, stitch, pictures, write.
 
 #include <filesystem>
 #include <iostream>
@@ -103,11 +104,39 @@ void run_pipeline(const PipelineOptions& options) {
   const AnalyzeResult analyzed = analyze_shape(run, shape, graph, {}, spacing);
   const std::filesystem::path analyze_out = out_dir / "analyzed.ply";
   write_shape(shape, analyze_out);
-  written.push_back(fmt::format("{}  curvature, noise, {} sharp vertices, HK labels (segmentation comes next)",
-                                analyze_out.string(), analyzed.sharp.count));
+  written.push_back(fmt::format("{}  curvature, noise, {} sharp vertices, HK labels", analyze_out.string(),
+                                analyzed.sharp.count));
   picture(shape, {.mode = RenderMode::Curvature}, "curvature.png", "mean curvature of the smoothed scan");
 
-  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "compare", "analyze", "render", "write"};
+  // Mesh segmentation (issue 6) is not in yet: a mesh's vertices are segmented as a cloud. The
+  // surfaces must hold the smoothed scan within the scanner's tolerance (3 sigma of the input's
+  // noise), not within the much smaller noise that smoothing left.
+  run.note("pipeline: segmentation");
+  SegmentParams segment_params;
+  segment_params.distance = 3.0 * smoothed.noise;
+  const SegmentResult segmented = segment_shape(run, shape, segment_params);
+  std::vector<SurfaceEntry> entries = segment_surfaces(segmented);
+  const std::filesystem::path segment_out = out_dir / "segmented.ply";
+  write_shape(shape, segment_out);
+  written.push_back(fmt::format("{}  {} regions ({} points unassigned), colour per region", segment_out.string(),
+                                segmented.regions.size(), segmented.unassigned));
+  const nlohmann::json thresholds{{"noise_g0_threshold", segmented.distance}, {"noise_g1_threshold", segmented.angle}};
+  write_surfaces(out_dir / "surfaces.json", entries, thresholds);
+  written.push_back((out_dir / "surfaces.json").string() + "  one surface per region, the simplest that fits");
+  picture(shape, {.mode = RenderMode::Regions}, "regions.png", "regions of the segmentation");
+
+  run.note("pipeline: stitching");
+  const StitchStage stitched = stitch_shape(run, shape, segmented.region, graph, entries, spacing, {});
+  nlohmann::json stitched_extra = thresholds;
+  stitched_extra["continuity"] = stitched.continuity;
+  stitched_extra["rounds"] = stitched.result.rounds;
+  stitched_extra["converged"] = stitched.result.converged;
+  write_surfaces(out_dir / "surfaces-stitched.json", entries, stitched_extra);
+  written.push_back(fmt::format("{}  the surfaces refitted to meet their neighbours ({} adjacent pairs, gaps before "
+                                "and after in `continuity`)",
+                                (out_dir / "surfaces-stitched.json").string(), stitched.result.pairs.size()));
+
+  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "compare", "analyze", "segment", "stitch", "render", "write"};
   run.report()["neighbor_edges"] = graph.edge_count() / 2;
   run.report()["outputs"] = written;
   const std::filesystem::path report = out_dir / "report.json";
@@ -129,9 +158,10 @@ void add_pipeline_command(CLI::App& root) {
       "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
       "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
       "Stages so far: read, neighbourhoods, normals, smooth, deviation of the result from the input,\n"
-      "analyze (defaults of `scanfit smooth` and `scanfit analyze`), write; pictures (800 x 600, iso\n"
-      "view): reflection lines before and after smoothing, the deviation map, mean curvature.\n"
-      "Segmentation, stitching and reconstruction join as they land.\n"
+      "analyze, segment (a mesh's vertices as a cloud until mesh segmentation lands), stitch, with\n"
+      "the defaults of their own commands; write; pictures (800 x 600, iso view): reflection lines\n"
+      "before and after smoothing, the deviation map, mean curvature, regions.\n"
+      "Reconstruction joins when it lands.\n"
       "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()

@@ -41,34 +41,55 @@ void run_stitch(const StitchOptions& options) {
   run.describe_input(shape, spacing);
   // Every input is checked before the first note, so an error is the only line on stderr.
   std::vector<SurfaceEntry> entries = read_surfaces_json(options.surfaces);
-  std::vector<Surface> surfaces;
-  std::vector<std::int32_t> regions;
-  std::set<std::int64_t> seen;
-  for (const SurfaceEntry& e : entries) {
-    if (e.region < 0 || e.region > std::numeric_limits<std::int32_t>::max() || !seen.insert(e.region).second)
-      throw InputError::at(options.surfaces, "surface " + std::to_string(e.id),
-                           "needs a region of its own (>= 0, one surface per region)");
-    surfaces.push_back(e.surface);
-    regions.push_back(static_cast<std::int32_t>(e.region));
-  }
+  check_one_surface_per_region(entries, options.surfaces);
   const std::vector<std::int32_t> segments = read_segments(run, shape, options.input);
 
-  run.note(fmt::format("stitch: {} points, {} surfaces, xi {}", shape.size(), surfaces.size(), options.xi));
   const NeighborGraph graph = neighbor_graph(shape);
-  Progress progress(run, "stitch");
   StitchParams params;
   params.xi = options.xi;
   params.max_rounds = options.max_rounds;
   params.gap_tolerance = options.gap_tolerance.resolve(spacing);
-  params.progress = [&](double f) { progress.update(f); };
-  const StitchResult result = stitch(shape.positions, segments, graph, surfaces, regions, spacing, params);
+  const StitchStage stitched = stitch_shape(run, shape, segments, graph, entries, spacing, params);
+  // The scan first: a failure there leaves no stitched surfaces that describe a missing scan.
+  write_shape(shape, options.output, {.ascii = options.ascii});
+  write_surfaces(options.stitched_surfaces, entries,
+                 {{"continuity", stitched.continuity}, {"rounds", stitched.result.rounds},
+                  {"converged", stitched.result.converged}, {"xi", options.xi}});
+  run.note(fmt::format("stitch: {} adjacent pair(s), {} round(s); wrote {} and {}", stitched.result.pairs.size(),
+                       stitched.result.rounds, options.output, options.stitched_surfaces));
+  run.finish();
+}
+
+}  // namespace
+
+void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const std::string& file) {
+  std::set<std::int64_t> seen;
+  for (const SurfaceEntry& e : entries)
+    if (e.region < 0 || e.region > std::numeric_limits<std::int32_t>::max() || !seen.insert(e.region).second)
+      throw InputError::at(file, "surface " + std::to_string(e.id), "needs a region of its own (>= 0, one surface per region)");
+}
+
+StitchStage stitch_shape(Run& run, Shape& shape, std::span<const std::int32_t> segments, const NeighborGraph& graph,
+                         std::vector<SurfaceEntry>& entries, double spacing, const StitchParams& params) {
+  std::vector<Surface> surfaces;
+  std::vector<std::int32_t> regions;
+  for (const SurfaceEntry& e : entries) {
+    surfaces.push_back(e.surface);
+    regions.push_back(static_cast<std::int32_t>(e.region));
+  }
+  run.note(fmt::format("stitch: {} points, {} surfaces, xi {}", shape.size(), surfaces.size(), params.xi));
+  Progress progress(run, "stitch");
+  StitchParams with_progress = params;
+  with_progress.progress = [&](double f) { progress.update(f); };
+  StitchStage out{stitch(shape.positions, segments, graph, surfaces, regions, spacing, with_progress),
+                  nlohmann::json::array()};
+  const StitchResult& result = out.result;
 
   Attribute& stitched = shape.attributes.add(prop::k_stitched, ScalarType::Int32, shape.size());
   for (std::size_t i = 0; i < shape.size(); ++i)
     stitched.set(i, result.taken_by[i] < 0 ? -1.0 : static_cast<double>(entries[result.taken_by[i]].id));
 
   nlohmann::json pairs = nlohmann::json::array();
-  nlohmann::json continuity = nlohmann::json::array();
   for (const StitchPair& p : result.pairs) {
     const SurfaceEntry& a = entries[p.a];
     const SurfaceEntry& b = entries[p.b];
@@ -77,32 +98,23 @@ void run_stitch(const StitchOptions& options) {
                      {"gap_mean_after", p.after.gap_mean}, {"angle_before", p.before.angle_mean},
                      {"angle_after", p.after.angle_mean}, {"boundary_points", p.before.boundary_points},
                      {"stitched", p.stitched}});
-    continuity.push_back({{"a", a.id}, {"b", b.id}, {"region_a", a.region}, {"region_b", b.region},
-                          {"boundary_points", p.before.boundary_points}, {"before", continuity_json(p.before)},
-                          {"after", continuity_json(p.after)}, {"points_added", p.points_added}});
+    out.continuity.push_back({{"a", a.id}, {"b", b.id}, {"region_a", a.region}, {"region_b", b.region},
+                              {"boundary_points", p.before.boundary_points}, {"before", continuity_json(p.before)},
+                              {"after", continuity_json(p.after)}, {"points_added", p.points_added}});
   }
   for (std::size_t s = 0; s < entries.size(); ++s) {
     entries[s].surface = result.surfaces[s];
     entries[s].rms = result.rms[s];
     entries[s].max_error = result.max_error[s];
   }
-  // The scan first: a failure there leaves no stitched surfaces that describe a missing scan.
-  write_shape(shape, options.output, {.ascii = options.ascii});
-  write_surfaces(options.stitched_surfaces, entries,
-                 {{"continuity", continuity}, {"rounds", result.rounds}, {"converged", result.converged}, {"xi", options.xi}});
-
   nlohmann::json& report = run.report();
   report["pairs"] = pairs;
   report["rounds"] = result.rounds;
   report["converged"] = result.converged;
-  report["xi"] = options.xi;
+  report["xi"] = params.xi;
   report["surfaces"] = entries.size();
-  run.note(fmt::format("stitch: {} adjacent pair(s), {} round(s); wrote {} and {}", result.pairs.size(), result.rounds,
-                       options.output, options.stitched_surfaces));
-  run.finish();
+  return out;
 }
-
-}  // namespace
 
 void add_stitch_command(CLI::App& root) {
   auto options = std::make_shared<StitchOptions>();

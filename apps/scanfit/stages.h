@@ -14,6 +14,7 @@
 #include "scanfit/fitting/surface_json.h"
 #include "scanfit/segmentation/segment_points.h"
 #include "scanfit/smoothing/smooth.h"
+#include "scanfit/stitching/stitch.h"
 
 namespace scanfit::cli {
 
@@ -34,6 +35,19 @@ void write_surfaces(const std::string& path, const std::vector<SurfaceEntry>& en
 void add_smooth_command(CLI::App& root);
 void add_fit_command(CLI::App& root);
 void add_stitch_command(CLI::App& root);
+
+//! \throw InputError naming `file` unless every surface has a region of its own (>= 0).
+void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const std::string& file);
+
+struct StitchStage {
+  StitchResult result;
+  nlohmann::json continuity;  //!< per pair: ids, regions, boundary points, gap and angle before/after
+};
+//! Stitches the surfaces of `entries` (one per region, checked) over `segments`; updates `entries`
+//! with the refitted surfaces and their rms / max_error, adds int `stitched` to `shape`; report keys
+//! of `stitch` (`pairs`, `rounds`, `converged`, `xi`, `surfaces`).
+StitchStage stitch_shape(Run& run, Shape& shape, std::span<const std::int32_t> segments, const NeighborGraph& graph,
+                         std::vector<SurfaceEntry>& entries, double spacing, const StitchParams& params);
 
 //! Analyses `shape` in place (analysis properties, fitted normals); report keys of `analyze`.
 AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,

@@ -502,7 +502,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
       const FitResult fit = surface.kind() == SurfaceKind::Bezier
                                 ? refine_surface(surface, sample_points, k_region_fit)
                                 : fit_simplest(sample_points, sample_normals, params.kinds, 0.0, k_region_fit, nullptr,
-                                               1.5 * result.noise_sigma);
+                                               1.2 * result.noise_sigma);
       if (fit.ok) {
         grower.grow(fit.surface, seed_points, false, trial);
         ++iterations;
@@ -512,13 +512,12 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
           growing = grew(grown.members.size(), before);
         }
       }
-      // A region that stopped may be a strip of a more complex primitive that the simpler kind fits
-      // as well as the more complex one where it has points (a plane along a cylinder of small
-      // radius): the more complex primitives are tried, and the first that grows the region is kept.
-      // Freeform kinds are not tried: they bend along any tangent-continuous neighbour.
+      // A region that stopped may be a strip of a more complex kind that the simpler one fits as
+      // well where it has points (a plane along a cylinder of small radius): the more complex kinds
+      // are tried, and the first that grows the region is kept.
       for (const SurfaceKind kind : params.kinds) {
         if (growing || iterations >= params.max_iterations) break;
-        if (kind <= surface.kind() || kind == SurfaceKind::Bezier) continue;
+        if (kind <= surface.kind()) continue;
         const FitResult promoted = fit_surface(kind, sample_points, sample_normals, k_region_fit);
         if (!promoted.ok) continue;
         grower.grow(promoted.surface, seed_points, false, trial);

@@ -12,9 +12,12 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_fixture.h"
+#include "scanfit/io/read.h"
 
 namespace {
 
+using scanfit::Shape;
+using scanfit::read_shape;
 using scanfit::test::Cli;
 using scanfit::test::Outcome;
 using scanfit::test::slurp;
@@ -98,10 +101,22 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_EQ(r["command"], "pipeline");
   EXPECT_GT(r["input"]["points"].get<int>(), 10000);
   EXPECT_TRUE(r.contains("sharp_vertices") && r.contains("noise_g0_threshold") && r.contains("noise_g1_threshold"));
-  for (const char* picture : {"reflection-input.png", "reflection-smoothed.png", "deviation.png", "curvature.png"})
+  for (const char* picture : {"reflection-input.png", "reflection-smoothed.png", "deviation.png", "curvature.png", "regions.png"})
     EXPECT_EQ(slurp(out / picture).substr(1, 3), "PNG") << picture;
-  EXPECT_EQ(r["pictures"].size(), 4u);
+  EXPECT_EQ(r["pictures"].size(), 5u);
   EXPECT_GT(r["deviation"]["rms"].get<double>(), 0.0);
+  // Segmentation and stitching: the sample panel has 4 true surfaces (label), so at least 4 regions,
+  // one surface each, nearly every point in one; stitching reports every adjacent pair.
+  const Shape segmented = read_shape(out / "segmented.ply").shape;
+  ASSERT_TRUE(segmented.attributes.contains("region") && segmented.attributes.contains("label"));
+  EXPECT_GE(r["regions"].get<int>(), 4);
+  EXPECT_LE(r["unassigned"].get<double>(), 0.1 * static_cast<double>(segmented.size()));
+  const auto surfaces = nlohmann::json::parse(slurp(out / "surfaces.json"));
+  const auto stitched = nlohmann::json::parse(slurp(out / "surfaces-stitched.json"));
+  EXPECT_EQ(surfaces["surfaces"].size(), r["regions"].get<std::size_t>());
+  EXPECT_EQ(stitched["surfaces"].size(), surfaces["surfaces"].size());
+  EXPECT_EQ(stitched["continuity"].size(), r["pairs"].size());
+  EXPECT_GE(r["pairs"].size(), 3u);  // upper-lower, lower-fillet, fillet-flange at least
 }
 
 TEST_F(Cli, RenderWritesPicturesAndSaysWhatIsMissing) {

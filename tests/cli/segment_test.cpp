@@ -29,13 +29,18 @@ TEST_F(Segment, PlanesGapGivesTwoPlanesAndTheReportKeys) {
   const auto r = nlohmann::json::parse(slurp(report));
   for (const char* key : {"regions", "unassigned", "noise_g0_threshold", "noise_g1_threshold", "spacing", "peak_rss_bytes"})
     EXPECT_TRUE(r.contains(key)) << key;
-  // Ground truth: the two planes of planes-gap. Not met yet (planes over-segment, see the README):
-  // at least the two, one surface per region.
-  EXPECT_GE(r["regions"], 2);
+  // Ground truth: planes-gap is one plane z = 0 scanned as two segments, the second 2 sigma off (a
+  // calibration error). Within 3 sigma one plane holds both, so one region or the two are right;
+  // either way planes, and every point in one.
+  EXPECT_GE(r["regions"], 1);
+  EXPECT_LE(r["regions"], 2);
+  EXPECT_LE(r["unassigned"].get<double>(), 0.02 * (2439 + 1800));
   const auto s = nlohmann::json::parse(slurp(surfaces));
   EXPECT_EQ(s["surfaces"].size(), r["regions"].get<std::size_t>());
-  for (const auto& surface : s["surfaces"])
+  for (const auto& surface : s["surfaces"]) {
     for (const char* key : {"id", "region", "type", "points", "rms", "max_error"}) EXPECT_TRUE(surface.contains(key)) << key;
+    EXPECT_EQ(surface["type"], "plane");
+  }
   const Shape segmented = read_shape(out).shape;
   for (const char* name : {"region", "red", "green", "blue", "label"}) EXPECT_TRUE(segmented.attributes.contains(name)) << name;
 }

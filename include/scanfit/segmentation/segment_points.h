@@ -75,10 +75,12 @@ struct SegmentResult {
 //!    (walked over the rows). A plane is fitted to it; growth keeps the seed region's points that are
 //!    G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatible with the surface
 //!    and adds, breadth first, every compatible unlabeled row neighbour; then the region is refitted
-//!    with the simplest kind within 25% of the best one's RMS (fit_simplest(), all kinds) and
+//!    with the simplest kind within max(1.25 x the best one's RMS, 1.2 sigma) (fit_simplest(), all
+//!    kinds; the floor keeps facets with bumpy, not white, noise planes; a freeform region is
+//!    refitted as freeform, from its patch) and
 //!    regrown from the seed region, until a regrow adds less than `growth_stop` of the region or
 //!    `max_iterations`. A regrow that loses ground is not kept. When the region has stopped, the
-//!    primitives more complex than its kind (not the freeform ones) are fitted and regrown in turn,
+//!    kinds more complex than its own are fitted and regrown in turn,
 //!    and the first that grows it by more than `growth_stop` is kept and refitting goes on: a
 //!    plane on a narrow strip of a small cylinder fits it as well as the cylinder does, and G1 stops
 //!    it there. Regions smaller than `min_region` are dropped (at once when the seed's plane reaches
