@@ -32,12 +32,12 @@ std::vector<SurfaceKind> parse_types(const std::string& text) {
   while (std::getline(list, name, ',')) {
     bool known = false;
     for (const SurfaceKind kind : {SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
-                                    SurfaceKind::Bezier})
+                                    SurfaceKind::Bezier, SurfaceKind::Spline})
       if (name == surface_kind_name(kind)) {
         if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
         known = true;
       }
-    if (!known) throw CLI::ValidationError("--types", "unknown surface type '" + name + "' (plane, sphere, cylinder, cone, bezier)");
+    if (!known) throw CLI::ValidationError("--types", "unknown surface type '" + name + "' (plane, sphere, cylinder, cone, bezier, spline)");
   }
   if (kinds.empty()) throw CLI::ValidationError("--types", "give at least one type");
   std::sort(kinds.begin(), kinds.end());
@@ -109,13 +109,15 @@ void add_fit_command(CLI::App& root) {
       "Each region (int property `region`; without it the ground-truth `label` of `scanfit generate`;\n"
       "-1 = unassigned, skipped) gets every allowed type fitted by geometric least squares\n"
       "(Levenberg-Marquardt on true distances, outliers trimmed at 3 robust sigmas), and keeps the\n"
-      "simplest (plane < sphere < cylinder < cone < bezier) whose RMS residual is within --tolerance; by default\n"
+      "simplest (plane < sphere < cylinder < cone < bezier < spline) whose RMS residual is within --tolerance; by default\n"
       "within 25% of the best type's RMS, which is the noise when the best type is right.\n"
+      "A spline (bicubic B-spline, uniform knots) gets the fewest spans, up to 8 x 8, whose RMS is within\n"
+      "--tolerance; without it, spans are added while each lowers the RMS by more than 20%.\n"
       "Each surface records `points`, `rms` and `max_error` over all its region's points.\n"
       "Example: scanfit fit segmented.ply surfaces.json --types plane,cylinder --report fit.json");
   command->add_option("IN", options->input, "segmented scan (with `region`)")->required();
   command->add_option("S.json", options->output, "surfaces output")->required();
-  command->add_option("--types", options->types, "allowed types, comma separated (default plane,sphere,cylinder,cone; bezier adds a bicubic patch)");
+  command->add_option("--types", options->types, "allowed types, comma separated (default plane,sphere,cylinder,cone; bezier adds a bicubic patch, spline a bicubic B-spline of as many spans as the region needs)");
   add_length_option(*command, "--tolerance", options->tolerance,
                     "largest RMS residual of an acceptable simpler type (default: 1.25 x the best type's RMS)");
   add_common_options(*command, options->common);

@@ -10,6 +10,7 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
+#include "scanfit/fitting/spline.h"
 
 namespace scanfit {
 namespace {
@@ -26,7 +27,8 @@ int dof(SurfaceKind kind) {
     case SurfaceKind::Sphere: return 4;
     case SurfaceKind::Cylinder: return 5;
     case SurfaceKind::Cone: return 6;
-    case SurfaceKind::Bezier: return 16;  // fitted apart (fit_bezier), never by the LM below
+    case SurfaceKind::Bezier:  // fitted apart (fit_spline), never by the LM below; 16 points at least
+    case SurfaceKind::Spline: return 16;
   }
   return 0;
 }
@@ -95,7 +97,8 @@ double residual(const Linearization& lin, const Eigen::Vector3d& q, double* J) {
       }
       return (rho - x.radius) * lin.ca - h * lin.sa;
     }
-    case SurfaceKind::Bezier: break;
+    case SurfaceKind::Bezier:
+    case SurfaceKind::Spline: break;
   }
   return 0.0;
 }
@@ -334,7 +337,8 @@ Surface to_world(const Local& x, const Frame& frame) {
       const Eigen::Vector3d axis = sign * x.axis;
       return Cone{frame.centre + L * (x.point - (x.radius / std::tan(angle)) * axis), axis, angle};
     }
-    case SurfaceKind::Bezier: break;
+    case SurfaceKind::Bezier:
+    case SurfaceKind::Spline: break;
   }
   return {};
 }
@@ -372,7 +376,8 @@ Local from_world(const Surface& s, const Frame& frame) {
       x.angle = c.half_angle;
       break;
     }
-    case SurfaceKind::Bezier: break;
+    case SurfaceKind::Bezier:
+    case SurfaceKind::Spline: break;
   }
   return x;
 }
@@ -425,18 +430,37 @@ FitResult finish(Local x, std::span<const Eigen::Vector3d> points, const Frame& 
   return result;
 }
 
-// The statistics of a patch fit, after one trimmed refit: points beyond `trim` robust sigmas are
-// dropped and the patch refitted from the inliers' parameters (the patch is linear in its control
-// points, so one pass already settles the inlier set that the primitives' LM loop iterates towards).
-FitResult finish_bezier(std::span<const Eigen::Vector3d> points, const BezierFit& first, const FitParams& params) {
+// A fitted spline as the surface of `kind`: a 1 x 1 spline is the Bezier patch of the same net.
+Surface freeform_surface(SurfaceKind kind, const SplineSurface& spline) {
+  if (kind == SurfaceKind::Spline) return spline;
+  BezierPatch patch;
+  std::copy(spline.control().begin(), spline.control().end(), patch.control.begin());
+  return patch;
+}
+
+// The freeform fit of `kind` (a Bezier patch: one span).
+SplineFitParams freeform_params(SurfaceKind kind, const FitParams& params) {
+  SplineFitParams out;
+  out.target_rms = params.spline_target_rms;
+  out.max_spans = kind == SurfaceKind::Spline ? params.spline_max_spans : 1;
+  return out;
+}
+
+// The statistics of a patch or spline fit, after one trimmed refit: points beyond `trim` robust
+// sigmas are dropped and the surface refitted (same spans) from the inliers' parameters (it is linear
+// in its control points, so one pass already settles the inlier set that the primitives' LM loop
+// iterates towards).
+FitResult finish_freeform(SurfaceKind kind, std::span<const Eigen::Vector3d> points, const SplineFit& first,
+                          const FitParams& params) {
   FitResult result;
   result.points = points.size();
   result.frame = surface_frame(points);
   if (!first.ok) return result;
   const std::size_t n = points.size();
   std::vector<double> r(n);
-  for (std::size_t i = 0; i < n; ++i) r[i] = (points[i] - first.patch.point(first.parameters[i].x(), first.parameters[i].y())).norm();
-  BezierPatch patch = first.patch;
+  for (std::size_t i = 0; i < n; ++i)
+    r[i] = (points[i] - first.surface.point(first.parameters[i].x(), first.parameters[i].y())).norm();
+  Surface surface = freeform_surface(kind, first.surface);
   std::vector<std::uint8_t> use;
   if (params.trim > 0.0) {
     std::vector<double> sorted = r;
@@ -448,11 +472,14 @@ FitResult finish_bezier(std::span<const Eigen::Vector3d> points, const BezierFit
     for (std::size_t i = 0; i < n; ++i)
       if (r[i] <= limit) use[i] = 1, kept.push_back(points[i]), kept_parameters.push_back(first.parameters[i]);
     if (kept.size() >= 16 && kept.size() < n) {
-      const BezierFit refit = fit_bezier_from(kept, std::move(kept_parameters));
+      const SplineFit refit = fit_spline_from(kept, std::move(kept_parameters), first.surface.spans_u(),
+                                              first.surface.spans_v(), freeform_params(kind, params));
       if (refit.ok) {
-        patch = refit.patch;
-        const Surface surface = patch;
-        parallel_for(n, [&](std::size_t i) { r[i] = surface.distance(points[i]); });
+        surface = freeform_surface(kind, refit.surface);
+        // The refit moves the surface by about the outliers' pull: the old feet are good starts.
+        parallel_for(n, [&](std::size_t i) {
+          r[i] = std::abs(surface.project(points[i], first.parameters[i]).signed_distance);
+        });
       }
     } else {
       use.clear();
@@ -466,12 +493,14 @@ FitResult finish_bezier(std::span<const Eigen::Vector3d> points, const BezierFit
     if (use.empty() || use[i]) inlier_sum += r[i] * r[i], ++inliers;
   }
   result.ok = true;
-  result.surface = patch;
+  result.surface = std::move(surface);
   result.inliers = inliers;
   result.rms = std::sqrt(sum / static_cast<double>(n));
   result.inlier_rms = inliers > 0 ? std::sqrt(inlier_sum / static_cast<double>(inliers)) : 0.0;
   return result;
 }
+
+bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind == SurfaceKind::Spline; }
 
 Frame conditioning(std::span<const Eigen::Vector3d> points) {
   const SurfaceFrame f = surface_frame(points);
@@ -494,9 +523,9 @@ SurfaceFrame surface_frame(std::span<const Eigen::Vector3d> points) {
 
 FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                       const FitParams& params) {
-  if (kind == SurfaceKind::Bezier) {
+  if (is_freeform(kind)) {
     if (points.size() < 16) return FitResult{.points = points.size()};
-    return finish_bezier(points, fit_bezier(points), params);
+    return finish_freeform(kind, points, fit_spline(points, freeform_params(kind, params)), params);
   }
   const Frame frame = conditioning(points);
   if (points.size() < static_cast<std::size_t>(dof(kind)) || !(frame.scale > 0.0)) {
@@ -525,11 +554,16 @@ FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
 }
 
 FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> points, const FitParams& params) {
-  if (start.kind() == SurfaceKind::Bezier) {
+  if (is_freeform(start.kind())) {
     if (points.size() < 16) return FitResult{.points = points.size()};
     std::vector<Eigen::Vector2d> parameters(points.size());
     parallel_for(points.size(), [&](std::size_t i) { parameters[i] = start.project(points[i]).parameters; });
-    return finish_bezier(points, fit_bezier_from(points, std::move(parameters)), params);
+    const SplineSurface spline = start.kind() == SurfaceKind::Spline ? start.as<SplineSurface>()
+                                                                     : SplineSurface(start.as<BezierPatch>());
+    return finish_freeform(start.kind(), points,
+                           fit_spline_from(points, std::move(parameters), spline.spans_u(), spline.spans_v(),
+                                           freeform_params(start.kind(), params)),
+                           params);
   }
   const Frame frame = conditioning(points);
   if (points.size() < static_cast<std::size_t>(dof(start.kind())) || !(frame.scale > 0.0)) {
@@ -557,10 +591,13 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
   const std::span<const Eigen::Vector3d> chosen_points = subsample ? std::span<const Eigen::Vector3d>(sample_points) : points;
   const std::span<const Eigen::Vector3d> chosen_normals = subsample ? std::span<const Eigen::Vector3d>(sample_normals) : normals;
 
+  // A spline is refined until it is acceptable, unless told a target of its own.
+  FitParams kind_params = params;
+  if (kind_params.spline_target_rms <= 0.0 && tolerance > 0.0) kind_params.spline_target_rms = tolerance;
   std::vector<FitResult> fits;
   double best = std::numeric_limits<double>::infinity();
   for (const SurfaceKind kind : kinds) {
-    fits.push_back(fit_surface(kind, chosen_points, chosen_normals, params));
+    fits.push_back(fit_surface(kind, chosen_points, chosen_normals, kind_params));
     if (fits.back().ok) best = std::min(best, fits.back().inlier_rms);
   }
   FitResult chosen;
@@ -575,7 +612,7 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
         chosen = fit;
         chosen_kind = static_cast<int>(fit.surface.kind());
       }
-    if (subsample && chosen.ok) chosen = refine_surface(chosen.surface, points, params);
+    if (subsample && chosen.ok) chosen = refine_surface(chosen.surface, points, kind_params);
   }
   if (candidates) *candidates = std::move(fits);
   return chosen;
@@ -594,7 +631,7 @@ struct IncrementalFit::State {
 
 IncrementalFit::IncrementalFit(const Surface& start, const SurfaceFrame& frame, std::span<const Eigen::Vector3d> support) {
   const Frame f{frame.centre, frame.scale};
-  if (start.kind() == SurfaceKind::Bezier) {
+  if (is_freeform(start.kind())) {
     const Linearization none{Local{}};
     state_ = std::make_unique<State>(State{start, true, f, none, Normal{}, Normal{}, 0});
     return;

@@ -37,6 +37,9 @@ Eigen::Vector2d grid_start(const BezierPatch& patch, const Eigen::Vector3d& p) {
   return best;
 }
 
+const std::array<Eigen::Vector3d, 16>& control_points(const BezierPatch& s) { return s.control; }
+const std::vector<Eigen::Vector3d>& control_points(const SplineSurface& s) { return s.control(); }
+
 Eigen::Vector3d aligned(const Eigen::Vector3d& direction, const Eigen::Vector3d& reference) {
   return direction.dot(reference) < 0.0 ? Eigen::Vector3d(-direction) : direction;
 }
@@ -50,12 +53,14 @@ std::string_view surface_kind_name(SurfaceKind kind) {
     case SurfaceKind::Cylinder: return "cylinder";
     case SurfaceKind::Cone: return "cone";
     case SurfaceKind::Bezier: return "bezier";
+    case SurfaceKind::Spline: return "spline";
   }
   return "unknown";
 }
 
 Projection Surface::project(const Eigen::Vector3d& p) const {
   if (const BezierPatch* patch = std::get_if<BezierPatch>(&geometry_)) return project(p, grid_start(*patch, p));
+  if (const SplineSurface* spline = std::get_if<SplineSurface>(&geometry_)) return project(p, spline->coarse_start(p));
   return project(p, Eigen::Vector2d::Zero());
 }
 
@@ -115,8 +120,8 @@ Projection Surface::project(const Eigen::Vector3d& p, const Eigen::Vector2d& sta
             }
             return out;
           },
-          [&](const BezierPatch& s) {
-            const FootPoint foot = scanfit::project(s, p, start);
+          [&](const auto& freeform) {  // BezierPatch, SplineSurface
+            const FootPoint foot = scanfit::project(freeform, p, start);
             Projection out;
             out.foot = foot.point;
             out.normal = foot.normal;
@@ -144,7 +149,7 @@ double Surface::signed_distance(const Eigen::Vector3d& p) const {
                                  if (rho * sa + h * ca >= 0.0) return line_distance;
                                  return line_distance < 0.0 ? -w.norm() : w.norm();
                                },
-                               [&](const BezierPatch&) { return project(p).signed_distance; }},
+                               [&](const auto&) { return project(p).signed_distance; }},  // freeform
                     geometry_);
 }
 
@@ -165,7 +170,7 @@ Eigen::Vector3d Surface::evaluate(const Eigen::Vector2d& uv) const {
                    return LocalFrame::from_normal(s.apex, s.axis)
                        .to_world(Eigen::Vector3d(rho * std::cos(u), rho * std::sin(u), v * std::cos(s.half_angle)));
                  },
-                 [&](const BezierPatch& s) { return s.point(u, v); }},
+                 [&](const auto& freeform) { return freeform.point(u, v); }},
       geometry_);
 }
 
@@ -173,7 +178,7 @@ Eigen::Vector3d Surface::direction() const {
   return std::visit(Overloaded{[](const Plane& s) { return s.normal; },
                                [](const Sphere&) { return Eigen::Vector3d::Zero().eval(); },
                                [](const Cylinder& s) { return s.axis; }, [](const Cone& s) { return s.axis; },
-                               [](const BezierPatch& s) { return s.normal(0.5, 0.5); }},
+                               [](const auto& freeform) { return freeform.normal(0.5, 0.5); }},
                     geometry_);
 }
 
@@ -203,9 +208,10 @@ Eigen::VectorXd Surface::normalized_parameters(const SurfaceFrame& frame, const 
                           out.resize(8);
                           out << s.axis, (foot - c) / L, h * std::tan(s.half_angle) / L, s.half_angle;
                         },
-                        [&](const BezierPatch& s) {
-                          out.resize(48);
-                          for (int i = 0; i < 16; ++i) out.segment<3>(3 * i) = (s.control[i] - c) / L;
+                        [&](const auto& freeform) {
+                          const auto& control = control_points(freeform);
+                          out.resize(3 * static_cast<Eigen::Index>(control.size()));
+                          for (std::size_t i = 0; i < control.size(); ++i) out.segment<3>(3 * i) = (control[i] - c) / L;
                         }},
              geometry_);
   return out;

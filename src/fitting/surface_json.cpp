@@ -1,5 +1,6 @@
 #include "scanfit/fitting/surface_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -11,6 +12,20 @@ namespace scanfit {
 namespace {
 
 nlohmann::json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+template <class Points>
+nlohmann::json points_json(const Points& points) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Eigen::Vector3d& p : points) out.push_back(vector_json(p));
+  return out;
+}
+
+// The knot vector of a bicubic B-spline with `spans` uniform spans, ends clamped.
+std::vector<double> uniform_knots(int spans) {
+  std::vector<double> knots;
+  for (int k = 0; k < spans + 7; ++k) knots.push_back(std::clamp(k - 3, 0, spans) / static_cast<double>(spans));
+  return knots;
+}
 
 struct EntryReader {
   const nlohmann::json& json;
@@ -40,6 +55,41 @@ struct EntryReader {
       out.normalize();
     }
     return out;
+  }
+  // `count` points [x, y, z] in the array `name`.
+  std::vector<Eigen::Vector3d> points(const char* name, std::size_t count) const {
+    const nlohmann::json& array = field(name);
+    if (!array.is_array() || array.size() != count)
+      fail(std::string("\"") + name + "\" is not " + std::to_string(count) + " points [x, y, z]");
+    std::vector<Eigen::Vector3d> out;
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::string item = "control point " + std::to_string(i);
+      const nlohmann::json holder{{item, array[i]}};
+      out.push_back(EntryReader{holder, file, where}.vector(item.c_str(), false));
+    }
+    return out;
+  }
+  // A positive integer field.
+  int count(const char* name) const {
+    const nlohmann::json& v = field(name);
+    if (!v.is_number_integer() || v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > 1000)
+      fail(std::string("\"") + name + "\" is not an integer from 1 to 1000");
+    return v.get<int>();
+  }
+  // Every freeform surface here is bicubic.
+  void check_cubic() const {
+    if (json.contains("degree_u") && json["degree_u"] != 3) fail("\"degree_u\" must be 3 (bicubic)");
+    if (json.contains("degree_v") && json["degree_v"] != 3) fail("\"degree_v\" must be 3 (bicubic)");
+  }
+  // Optional knot vectors must be the clamped uniform ones of `spans` spans.
+  void check_knots(const char* name, int spans) const {
+    if (!json.contains(name)) return;
+    const nlohmann::json& knots = json[name];
+    const std::vector<double> expected = uniform_knots(spans);
+    bool same = knots.is_array() && knots.size() == expected.size();
+    for (std::size_t k = 0; same && k < expected.size(); ++k)
+      same = knots[k].is_number() && std::abs(knots[k].get<double>() - expected[k]) <= 1e-9;
+    if (!same) fail(std::string("\"") + name + "\" must be the clamped uniform knots 0, 0, 0, 0, 1/n, ..., 1, 1, 1, 1");
   }
   double positive(const char* name) const {
     const double v = number(name);
@@ -75,9 +125,18 @@ nlohmann::json surface_to_json(const SurfaceEntry& entry) {
     case SurfaceKind::Bezier: {
       out["degree_u"] = 3;
       out["degree_v"] = 3;
-      nlohmann::json control = nlohmann::json::array();
-      for (const Eigen::Vector3d& p : s.as<BezierPatch>().control) control.push_back(vector_json(p));
-      out["control_points"] = std::move(control);
+      out["control_points"] = points_json(s.as<BezierPatch>().control);
+      break;
+    }
+    case SurfaceKind::Spline: {
+      const SplineSurface& spline = s.as<SplineSurface>();
+      out["degree_u"] = 3;
+      out["degree_v"] = 3;
+      out["spans_u"] = spline.spans_u();
+      out["spans_v"] = spline.spans_v();
+      out["knots_u"] = uniform_knots(spline.spans_u());
+      out["knots_v"] = uniform_knots(spline.spans_v());
+      out["control_points"] = points_json(spline.control());
       break;
     }
   }
@@ -115,19 +174,20 @@ SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& fi
     if (!(angle > 0.0 && angle < std::numbers::pi / 2)) read.fail("\"half_angle\" must be in (0, pi/2) radians");
     entry.surface = Cone{read.vector("apex", false), read.vector("axis", true), angle};
   } else if (type == "bezier") {
-    if (json.contains("degree_u") && json["degree_u"] != 3) read.fail("\"degree_u\" must be 3 (bicubic patches)");
-    if (json.contains("degree_v") && json["degree_v"] != 3) read.fail("\"degree_v\" must be 3 (bicubic patches)");
-    const nlohmann::json& control = read.field("control_points");
-    if (!control.is_array() || control.size() != 16) read.fail("\"control_points\" is not 16 points [x, y, z]");
+    read.check_cubic();
+    const std::vector<Eigen::Vector3d> control = read.points("control_points", 16);
     BezierPatch patch;
-    for (std::size_t i = 0; i < 16; ++i) {
-      const nlohmann::json holder{{"control point " + std::to_string(i), control[i]}};
-      const EntryReader point{holder, file, where};
-      patch.control[i] = point.vector(("control point " + std::to_string(i)).c_str(), false);
-    }
+    std::copy(control.begin(), control.end(), patch.control.begin());
     entry.surface = patch;
+  } else if (type == "spline") {
+    read.check_cubic();
+    const int spans_u = read.count("spans_u"), spans_v = read.count("spans_v");
+    read.check_knots("knots_u", spans_u);
+    read.check_knots("knots_v", spans_v);
+    const std::size_t size = static_cast<std::size_t>(spans_u + 3) * static_cast<std::size_t>(spans_v + 3);
+    entry.surface = SplineSurface(spans_u, spans_v, read.points("control_points", size));
   } else {
-    read.fail("type \"" + type + "\" is not supported (plane, sphere, cylinder, cone, bezier)");
+    read.fail("type \"" + type + "\" is not supported (plane, sphere, cylinder, cone, bezier, spline)");
   }
   if (json.contains("points") && json["points"].is_number_unsigned()) entry.points = json["points"].get<std::size_t>();
   if (json.contains("rms") && json["rms"].is_number()) entry.rms = json["rms"].get<double>();

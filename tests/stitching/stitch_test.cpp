@@ -98,6 +98,9 @@ std::string describe(const Surface& s) {
       break;
     }
     case SurfaceKind::Bezier: std::snprintf(text, sizeof text, "bezier patch"); break;
+    case SurfaceKind::Spline:
+      std::snprintf(text, sizeof text, "spline %d x %d spans", s.as<SplineSurface>().spans_u(), s.as<SplineSurface>().spans_v());
+      break;
   }
   return text;
 }

@@ -63,6 +63,7 @@ struct BezierFit {
 //! the patch and refits, minimizing the distances along the foot points' normals (the points may
 //! slide along the surface), or, if that does not lower the RMS, the distances to the foot points
 //! themselves. A round that would raise the RMS is not kept, so the history never rises.
+//! It is fit_spline() (spline.h) held to one span.
 BezierFit fit_bezier(std::span<const Eigen::Vector3d> points, const BezierFitParams& params = {});
 
 //! \brief The same from given starting parameters (one per point; any range: they are mapped to

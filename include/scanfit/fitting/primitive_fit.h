@@ -20,6 +20,11 @@ struct FitParams {
   int trim_passes = 3;            //!< at most this many trimmed refits (stops when the inlier set is stable)
   int max_iterations = 100;       //!< Levenberg-Marquardt iterations per solve
   std::size_t start_sample = 4096;//!< candidate starts are compared on at most this many points (every k-th)
+  //! Spline: the RMS distance (model units) at which span refinement stops (SplineFitParams::
+  //! target_rms; the segmentation passes about 1.2 x its noise sigma). 0: fit_simplest's `tolerance`
+  //! when that is given, else refine while another span lowers the RMS by more than 20%.
+  double spline_target_rms = 0.0;
+  int spline_max_spans = 8;       //!< spline: spans per direction at most, >= 1
 };
 
 //! \brief A fit and its statistics over all the points given (outliers included) and over the inliers.
@@ -53,7 +58,8 @@ SurfaceFrame surface_frame(std::span<const Eigen::Vector3d> points);
 //! \param points  model units; at least 3 (plane), 4 (sphere), 5 (cylinder), 6 (cone)
 //! \param normals one unit normal per point, or empty; used only for starts
 //! Bezier: fit_bezier() (fairness, parameter correction), then one trimmed refit from the inliers'
-//! parameters; at least 16 points; `normals` unused.
+//! parameters; at least 16 points; `normals` unused. Spline: the same with fit_spline(), spans
+//! chosen for `spline_target_rms` up to `spline_max_spans` (the trimmed refit keeps them).
 //! \return FitResult; `ok` false when the points do not determine the kind (never throws for data)
 FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
                       std::span<const Eigen::Vector3d> normals = {}, const FitParams& params = {});
@@ -61,11 +67,12 @@ FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
 //! \brief LM (with the same trimmed refit) from `start` instead of the computed starts: a warm refit.
 FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> points, const FitParams& params = {});
 
-//! \brief Fits every kind of `kinds` and returns the simplest (plane < sphere < cylinder < cone < bezier)
+//! \brief Fits every kind of `kinds` and returns the simplest (plane < sphere < cylinder < cone < bezier < spline)
 //! whose inlier RMS is within `tolerance` (model units). `tolerance` 0 means 1.25 x the smallest
 //! inlier RMS among the kinds: the right kind's residual is the noise, so "within 25% of the best
 //! fit" is a noise-relative tolerance at every scale; a more complex kind must beat the simpler by
-//! more than a quarter of the noise to be chosen.
+//! more than a quarter of the noise to be chosen. A spline's target is params.spline_target_rms, or
+//! `tolerance` when that is 0 (so it is refined until acceptable).
 //! Regions of more than 20,000 points compare the kinds on every k-th point (k the smallest that
 //! leaves at most 20,000) and refit only the chosen kind on all of them.
 //! \param candidates when not null, receives every kind's fit (in the order of `kinds`; on the
@@ -79,8 +86,8 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
 //! linearised at the starting surface, and every added point is a rank-one update of them followed by
 //! one small solve (at most 6 x 6). Accurate to second order in the change: stitching changes a
 //! surface by ~xi = 1e-3 (normalised), so the estimate is within ~1e-6 of a full refit.
-//! A Bezier start is not linearised: every estimate is the start itself (stitching then finds no
-//! refit that brings a pair closer and leaves the patch as it is).
+//! A Bezier or spline start is not linearised: every estimate is the start itself (stitching then
+//! finds no refit that brings a pair closer and leaves the surface as it is).
 class IncrementalFit {
  public:
   //! \param start   the surface to linearise at

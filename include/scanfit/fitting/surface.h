@@ -1,7 +1,7 @@
 #pragma once
 //! \file
-//! \brief The one fitted-surface type of scanfit: plane, sphere, cylinder, cone or bicubic Bezier
-//! patch. Region growing, fitting, stitching and reconstruction all ask it the same questions:
+//! \brief The one fitted-surface type of scanfit: plane, sphere, cylinder, cone, bicubic Bezier
+//! patch or bicubic B-spline surface. Region growing, fitting, stitching and reconstruction all ask it the same questions:
 //! distance, foot point, normal, parameters, evaluation, normalised parameters.
 
 #include <cstdint>
@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "scanfit/fitting/bezier.h"
+#include "scanfit/fitting/spline.h"
 
 namespace scanfit {
 
@@ -44,10 +45,11 @@ struct Cone {
 };
 
 //! \brief Surface kinds in the order of the principle of simplest shape (fewest parameters first).
-//! A BezierPatch (bezier.h) is the freeform kind, last: 16 control points.
-enum class SurfaceKind : std::uint8_t { Plane, Sphere, Cylinder, Cone, Bezier };
+//! A BezierPatch (bezier.h) is the freeform kind of 16 control points; a SplineSurface (spline.h), a
+//! C2 grid of such patches, the one of as many as the data asks for.
+enum class SurfaceKind : std::uint8_t { Plane, Sphere, Cylinder, Cone, Bezier, Spline };
 
-//! \brief "plane", "sphere", "cylinder", "cone", "bezier" (the surfaces.json spelling).
+//! \brief "plane", "sphere", "cylinder", "cone", "bezier", "spline" (the surfaces.json spelling).
 std::string_view surface_kind_name(SurfaceKind kind);
 
 //! \brief The closest point of a surface to a query point.
@@ -67,7 +69,7 @@ struct SurfaceFrame {
 //! \brief A fitted surface. Geometry only: the fit statistics live in FitResult.
 class Surface {
  public:
-  using Geometry = std::variant<Plane, Sphere, Cylinder, Cone, BezierPatch>;
+  using Geometry = std::variant<Plane, Sphere, Cylinder, Cone, BezierPatch, SplineSurface>;
 
   Surface() = default;
   //! \brief From any kind (Plane, Sphere, ...): implicit on purpose, so `Surface s = Plane{n, d};` reads.
@@ -89,12 +91,14 @@ class Surface {
   //! an arbitrary but deterministic foot; a cone point behind the apex has the apex as foot.
   //! Bezier: the patch's (u, v); Newton steps (bezier.h project()) from the nearest of a 9 x 9 grid
   //! of parameters over [0, 1]^2, so the foot is the global one unless the patch folds within a
-  //! grid cell; the normal is du x dv, which also gives the sign of the distance.
+  //! grid cell; the normal is du x dv, which also gives the sign of the distance. Spline: the same,
+  //! from SplineSurface::coarse_start() (a grid of 2 max(spans, 4) + 1 parameters per direction).
   Projection project(const Eigen::Vector3d& p) const;
   //! \brief The same from a known nearby parameter (a neighbour's foot, during region growing): a
-  //! Bezier patch starts its Newton steps there instead of searching the grid; other kinds ignore it.
+  //! Bezier patch or spline starts its Newton steps there instead of searching the grid (no
+  //! allocation: the hot path of region growing); other kinds ignore it.
   Projection project(const Eigen::Vector3d& p, const Eigen::Vector2d& start) const;
-  //! \brief Signed distance (model units), exact for every kind (Bezier: through project()); also the
+  //! \brief Signed distance (model units), exact for every kind (Bezier, spline: through project()); also the
   //! signed implicit value.
   double signed_distance(const Eigen::Vector3d& p) const;
   double distance(const Eigen::Vector3d& p) const { return std::abs(signed_distance(p)); }
@@ -112,11 +116,13 @@ class Surface {
   //! - cylinder: [axis, (foot of centre on the axis - centre) / scale, radius/scale] (7)
   //! - cone:     [axis, (foot - centre) / scale, radius at the foot / scale, half_angle] (8)
   //! - bezier:   [(p_ij - centre) / scale for the 16 control points, row-major]      (48)
+  //! - spline:   [(p_ij - centre) / scale for the control net, row-major i (spans_v + 3) + j]
+  //!             (3 (spans_u + 3)(spans_v + 3); only two splines of the same spans compare)
   //! The normal or axis sign is the one closest to `reference_direction` (a plane normal and a
   //! cylinder axis have two equivalent signs; a cone's axis has one).
   Eigen::VectorXd normalized_parameters(const SurfaceFrame& frame,
                                         const Eigen::Vector3d& reference_direction = Eigen::Vector3d::UnitZ()) const;
-  //! \brief The normal (plane) or axis of the surface; zero for a sphere; a patch's normal at (0.5, 0.5).
+  //! \brief The normal (plane) or axis of the surface; zero for a sphere; a patch's or spline's normal at (0.5, 0.5).
   Eigen::Vector3d direction() const;
 
  private:

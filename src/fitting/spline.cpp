@@ -1,0 +1,460 @@
+#include "scanfit/fitting/spline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include "fitting/bernstein.h"
+#include "fitting/foot_point.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/core/parallel.h"
+
+namespace scanfit {
+namespace {
+
+using detail::Bernstein;
+
+// One direction's clamped uniform knot vector (0, 0, 0, 0, 1/n, ..., 1, 1, 1, 1) in Bezier form:
+// on span a, B-spline a + r (r = 0..3) is sum_i extraction[a](r, i) B_i(t), t = n u - a.
+struct Knots {
+  int spans = 1;
+  std::vector<Eigen::Matrix4d> extraction;
+
+  explicit Knots(int n) : spans(n), extraction(n) {
+    std::vector<double> knots(n + 7);
+    for (int k = 0; k < n + 7; ++k) knots[k] = std::clamp(k - 3, 0, n) / static_cast<double>(n);
+    // Cox-de Boor (The NURBS Book, A2.2) evaluates span a's polynomial pieces; four samples and the
+    // Bernstein collocation matrix give their Bezier coefficients.
+    Eigen::Matrix4d collocation, values;
+    for (int q = 0; q < 4; ++q) {
+      const Bernstein b(q / 3.0);
+      for (int i = 0; i < 4; ++i) collocation(i, q) = b.b[i];
+    }
+    const Eigen::Matrix4d inverse = collocation.inverse();
+    for (int a = 0; a < n; ++a) {
+      const int s = a + 3;
+      for (int q = 0; q < 4; ++q) {
+        const double u = (a + q / 3.0) / n;
+        std::array<double, 4> N{1.0, 0.0, 0.0, 0.0}, left{}, right{};
+        for (int j = 1; j <= 3; ++j) {
+          left[j] = u - knots[s + 1 - j];
+          right[j] = knots[s + j] - u;
+          double saved = 0.0;
+          for (int r = 0; r < j; ++r) {
+            const double temp = N[r] / (right[r + 1] + left[j - r]);
+            N[r] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+          }
+          N[j] = saved;
+        }
+        for (int r = 0; r < 4; ++r) values(r, q) = N[r];
+      }
+      extraction[a] = values * inverse;
+    }
+  }
+
+  int span(double u) const { return std::clamp(static_cast<int>(std::floor(u * spans)), 0, spans - 1); }
+
+  // The four B-splines nonzero on span a, at u.
+  Eigen::Vector4d values(int a, double u) const {
+    const Bernstein b(u * spans - a);
+    return extraction[a] * Eigen::Map<const Eigen::Vector4d>(b.b.data());
+  }
+
+  // int_0^1 N_i^(o)(u) N_k^(o)(u) du for all i, k: (spans + 3)^2, banded.
+  Eigen::MatrixXd gram(int order) const {
+    const Eigen::Matrix4d& integral = detail::bernstein_integrals()[order];
+    const double chain = std::pow(static_cast<double>(spans), 2 * order - 1);  // (d/du)^o = n^o (d/dt)^o, du = dt / n
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(spans + 3, spans + 3);
+    for (int a = 0; a < spans; ++a) out.block<4, 4>(a, a) += chain * extraction[a] * integral * extraction[a].transpose();
+    return out;
+  }
+};
+
+// Third-derivative fairness energy over [0, 1]^2, int |s_uuu|^2 + 3 |s_uuv|^2 + 3 |s_uvv|^2 + |s_vvv|^2
+// (the rotation-invariant sum; zero on every surface of total degree 2), as a quadratic form in one
+// coordinate of the control points: the tensor-product energy splits into one-dimensional Gram
+// matrices. For 1 x 1 it is the Bezier patch's.
+Eigen::MatrixXd fairness_matrix(const Knots& ku, const Knots& kv) {
+  std::array<Eigen::MatrixXd, 4> gu, gv;
+  for (int o = 0; o < 4; ++o) gu[o] = ku.gram(o), gv[o] = kv.gram(o);
+  const int rows = ku.spans + 3, columns = kv.spans + 3;
+  Eigen::MatrixXd out(rows * columns, rows * columns);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < columns; ++j)
+      for (int k = 0; k < rows; ++k)
+        for (int l = 0; l < columns; ++l)
+          out(i * columns + j, k * columns + l) = gu[3](i, k) * gv[0](j, l) + 3.0 * gu[2](i, k) * gv[1](j, l) +
+                                                  3.0 * gu[1](i, k) * gv[2](j, l) + gu[0](i, k) * gv[3](j, l);
+  return out;
+}
+
+}  // namespace
+
+SplineSurface::SplineSurface() : control_(16, Eigen::Vector3d::Zero()) { build(); }
+
+SplineSurface::SplineSurface(int spans_u, int spans_v, std::vector<Eigen::Vector3d> control)
+    : spans_u_(spans_u), spans_v_(spans_v), control_(std::move(control)) {
+  if (spans_u < 1 || spans_v < 1) throw InputError("spline: spans must be at least 1");
+  if (control_.size() != static_cast<std::size_t>(spans_u + 3) * static_cast<std::size_t>(spans_v + 3))
+    throw InputError("spline: " + std::to_string(spans_u) + " x " + std::to_string(spans_v) + " spans need " +
+                     std::to_string((spans_u + 3) * (spans_v + 3)) + " control points, not " + std::to_string(control_.size()));
+  build();
+}
+
+SplineSurface::SplineSurface(const BezierPatch& patch) : control_(patch.control.begin(), patch.control.end()) { build(); }
+
+void SplineSurface::build() {
+  const Knots ku(spans_u_), kv(spans_v_);
+  const int columns = spans_v_ + 3;
+  patches_.assign(static_cast<std::size_t>(spans_u_ * spans_v_), BezierPatch{});
+  for (int a = 0; a < spans_u_; ++a)
+    for (int b = 0; b < spans_v_; ++b) {
+      BezierPatch& patch = patches_[a * spans_v_ + b];
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+          Eigen::Vector3d p = Eigen::Vector3d::Zero();
+          for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c)
+              p += ku.extraction[a](r, i) * kv.extraction[b](c, j) * control_[(a + r) * columns + (b + c)];
+          patch.control[4 * i + j] = p;
+        }
+    }
+  const int grid_u = 2 * std::max(spans_u_, 4) + 1, grid_v = 2 * std::max(spans_v_, 4) + 1;
+  grid_points_.clear();
+  grid_parameters_.clear();
+  for (int a = 0; a < grid_u; ++a)
+    for (int b = 0; b < grid_v; ++b) {
+      const Eigen::Vector2d uv(a / double(grid_u - 1), b / double(grid_v - 1));
+      grid_parameters_.push_back(uv);
+      grid_points_.push_back(point(uv.x(), uv.y()));
+    }
+}
+
+SplineSurface::Derivatives SplineSurface::derivatives(double u, double v) const {
+  const double nu = spans_u_, nv = spans_v_;
+  const int a = std::clamp(static_cast<int>(std::floor(u * nu)), 0, spans_u_ - 1);
+  const int b = std::clamp(static_cast<int>(std::floor(v * nv)), 0, spans_v_ - 1);
+  Derivatives d = patches_[a * spans_v_ + b].derivatives(u * nu - a, v * nv - b);
+  d.du *= nu;
+  d.dv *= nv;
+  d.duu *= nu * nu;
+  d.duv *= nu * nv;
+  d.dvv *= nv * nv;
+  return d;
+}
+
+Eigen::Vector3d SplineSurface::point(double u, double v) const {
+  const int a = std::clamp(static_cast<int>(std::floor(u * spans_u_)), 0, spans_u_ - 1);
+  const int b = std::clamp(static_cast<int>(std::floor(v * spans_v_)), 0, spans_v_ - 1);
+  return patches_[a * spans_v_ + b].point(u * spans_u_ - a, v * spans_v_ - b);
+}
+
+Eigen::Vector3d SplineSurface::normal(double u, double v) const {
+  const Derivatives d = derivatives(u, v);
+  const Eigen::Vector3d n = d.du.cross(d.dv);
+  const double length = n.norm();
+  return length > 0.0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();
+}
+
+Eigen::Vector2d SplineSurface::min_parameter() const { return {-1.0 / spans_u_, -1.0 / spans_v_}; }
+Eigen::Vector2d SplineSurface::max_parameter() const { return {1.0 + 1.0 / spans_u_, 1.0 + 1.0 / spans_v_}; }
+
+Eigen::Vector2d SplineSurface::coarse_start(const Eigen::Vector3d& x) const {
+  std::size_t best = 0;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (std::size_t g = 0; g < grid_points_.size(); ++g) {
+    const double d = (grid_points_[g] - x).squaredNorm();
+    if (d < best_distance) best_distance = d, best = g;
+  }
+  return grid_parameters_[best];
+}
+
+FootPoint project(const SplineSurface& surface, const Eigen::Vector3d& x, const Eigen::Vector2d& start) {
+  return detail::newton_foot_point([&](double u, double v) { return surface.derivatives(u, v); }, x, start,
+                                   surface.min_parameter(), surface.max_parameter());
+}
+
+namespace {
+
+// The tangent-distance step (squared distance minimization of Wang, Pottmann and Liu): with the
+// foot points' normals n_k fixed, minimizes sum (n_k . r_k)^2 + k_tangent_weight |r_k - (n_k . r_k) n_k|^2
+// + fairness * N * E(s), r_k = s(u_k) - x_k. The normal part is the distance to second order, so
+// the points may slide along the surface, which plain refitting at fixed parameters forbids and
+// which makes it converge slowly; the small tangential part keeps the step from drifting.
+constexpr double k_tangent_weight = 0.01;
+// Points per unit of assembly work: a fixed size, so the sums do not depend on the thread count.
+constexpr std::size_t k_chunk = 2048;
+
+// Sums of one chunk of the points of one span: b b' and b x' over the 16 B-splines nonzero there
+// and, for the tangent step, g g' and g (n . x) with g = b (x) n.
+struct SpanSums {
+  int a = 0, b = 0;
+  Eigen::Matrix<double, 16, 16> bb = Eigen::Matrix<double, 16, 16>::Zero();
+  Eigen::Matrix<double, 16, 3> bx = Eigen::Matrix<double, 16, 3>::Zero();
+  Eigen::Matrix<double, 48, 48> gg = Eigen::Matrix<double, 48, 48>::Zero();
+  Eigen::Matrix<double, 48, 1> gx = Eigen::Matrix<double, 48, 1>::Zero();
+};
+
+// Least squares for the control points of a spans_u x spans_v spline at fixed parameters, in
+// coordinates centred on the points' mean: sum |s(u_k) - x_k|^2 + fairness * N * E(s) (x, y, z share
+// one system), or, with `feet`, the tangent-distance objective above (one system of three times the
+// size). False when the system is singular to rounding.
+class ControlSolver {
+ public:
+  ControlSolver(std::span<const Eigen::Vector3d> points, int spans_u, int spans_v, double fairness)
+      : points_(points), ku_(spans_u), kv_(spans_v), columns_(spans_v + 3), unknowns_((spans_u + 3) * (spans_v + 3)) {
+    centre_.setZero();
+    for (const Eigen::Vector3d& p : points) centre_ += p;
+    centre_ /= static_cast<double>(points.size());
+    fairness_ = fairness * static_cast<double>(points.size()) * fairness_matrix(ku_, kv_);
+  }
+
+  bool solve(std::span<const Eigen::Vector2d> parameters, std::span<const FootPoint> feet, SplineSurface& out) const {
+    const std::vector<SpanSums> sums = accumulate(parameters, feet);
+    const int m = unknowns_;
+    Eigen::MatrixXd normal = fairness_;
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 3);
+    for (const SpanSums& s : sums) {
+      const Eigen::Matrix<double, 16, 16> bb = s.bb.selfadjointView<Eigen::Lower>();
+      for (int l = 0; l < 16; ++l) {
+        rhs.row(index(s, l)) += s.bx.row(l);
+        for (int c = 0; c < 16; ++c) normal(index(s, l), index(s, c)) += bb(l, c);
+      }
+    }
+    Eigen::MatrixXd solution;
+    if (feet.empty()) {
+      if (!factor_and_solve(normal, rhs, solution)) return false;
+      return finish(solution, out);
+    }
+    Eigen::MatrixXd tangent = Eigen::MatrixXd::Zero(3 * m, 3 * m);
+    Eigen::MatrixXd tangent_rhs(3 * m, 1);
+    for (int r = 0; r < m; ++r) {
+      for (int d = 0; d < 3; ++d) tangent_rhs(3 * r + d, 0) = k_tangent_weight * rhs(r, d);
+      for (int c = 0; c < m; ++c) {
+        // The fairness term acts on each coordinate alone and is not weighted.
+        const double isotropic = k_tangent_weight * (normal(r, c) - fairness_(r, c)) + fairness_(r, c);
+        for (int d = 0; d < 3; ++d) tangent(3 * r + d, 3 * c + d) = isotropic;
+      }
+    }
+    for (const SpanSums& s : sums) {
+      const Eigen::Matrix<double, 48, 48> gg = s.gg.selfadjointView<Eigen::Lower>();
+      for (int l = 0; l < 48; ++l) {
+        const int row = 3 * index(s, l / 3) + l % 3;
+        tangent_rhs(row, 0) += (1.0 - k_tangent_weight) * s.gx[l];
+        for (int c = 0; c < 48; ++c) tangent(row, 3 * index(s, c / 3) + c % 3) += (1.0 - k_tangent_weight) * gg(l, c);
+      }
+    }
+    if (!factor_and_solve(tangent, tangent_rhs, solution)) return false;
+    return finish(solution.reshaped(3, m).transpose(), out);
+  }
+
+  const Knots& knots_u() const { return ku_; }
+  const Knots& knots_v() const { return kv_; }
+
+ private:
+  int index(const SpanSums& s, int l) const { return (s.a + l / 4) * columns_ + (s.b + l % 4); }
+
+  // The points grouped by span (counting sort, so in index order within a span), cut into chunks.
+  std::vector<SpanSums> accumulate(std::span<const Eigen::Vector2d> parameters, std::span<const FootPoint> feet) const {
+    const int spans = ku_.spans * kv_.spans;
+    std::vector<std::uint32_t> span_of(points_.size());
+    std::vector<std::size_t> first(spans + 1, 0);
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      span_of[k] = static_cast<std::uint32_t>(ku_.span(parameters[k].x()) * kv_.spans + kv_.span(parameters[k].y()));
+      ++first[span_of[k] + 1];
+    }
+    for (int s = 0; s < spans; ++s) first[s + 1] += first[s];
+    std::vector<std::uint32_t> order(points_.size());
+    std::vector<std::size_t> next(first.begin(), first.end() - 1);
+    for (std::size_t k = 0; k < points_.size(); ++k) order[next[span_of[k]]++] = static_cast<std::uint32_t>(k);
+    std::vector<SpanSums> sums;
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;
+    for (int s = 0; s < spans; ++s)
+      for (std::size_t begin = first[s]; begin < first[s + 1]; begin += k_chunk) {
+        sums.push_back({.a = s / kv_.spans, .b = s % kv_.spans});
+        ranges.emplace_back(begin, std::min(begin + k_chunk, first[s + 1]));
+      }
+    parallel_for(
+        sums.size(),
+        [&](std::size_t c) {
+          SpanSums& out = sums[c];
+          for (std::size_t o = ranges[c].first; o < ranges[c].second; ++o) {
+            const std::size_t k = order[o];
+            const Eigen::Vector4d nu = ku_.values(out.a, parameters[k].x()), nv = kv_.values(out.b, parameters[k].y());
+            Eigen::Matrix<double, 16, 1> basis;
+            for (int i = 0; i < 4; ++i) basis.segment<4>(4 * i) = nu[i] * nv;
+            const Eigen::Vector3d x = points_[k] - centre_;
+            out.bb.selfadjointView<Eigen::Lower>().rankUpdate(basis);
+            out.bx.noalias() += basis * x.transpose();
+            if (feet.empty()) continue;
+            const Eigen::Vector3d& n = feet[k].normal;
+            Eigen::Matrix<double, 48, 1> g;
+            for (int l = 0; l < 16; ++l) g.segment<3>(3 * l) = basis[l] * n;
+            out.gg.selfadjointView<Eigen::Lower>().rankUpdate(g);
+            out.gx += n.dot(x) * g;
+          }
+        },
+        1);
+    return sums;
+  }
+
+  // Cholesky, refused when a pivot is below 1e-12 of the largest (a span without points and
+  // without fairness, or points that do not determine the surface).
+  static bool factor_and_solve(Eigen::MatrixXd& normal, const Eigen::MatrixXd& rhs, Eigen::MatrixXd& solution) {
+    const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(normal);
+    if (llt.info() != Eigen::Success) return false;
+    const Eigen::VectorXd pivots = llt.matrixLLT().diagonal().cwiseAbs2();
+    if (!(pivots.minCoeff() > 1e-12 * pivots.maxCoeff())) return false;
+    solution = llt.solve(rhs);
+    return solution.allFinite();
+  }
+
+  // `solution` holds one control point (minus the centre) per row.
+  bool finish(const Eigen::MatrixXd& solution, SplineSurface& out) const {
+    std::vector<Eigen::Vector3d> control(unknowns_);
+    for (int c = 0; c < unknowns_; ++c) control[c] = centre_ + solution.row(c).transpose();
+    out = SplineSurface(ku_.spans, kv_.spans, std::move(control));
+    return true;
+  }
+
+  std::span<const Eigen::Vector3d> points_;
+  Knots ku_, kv_;
+  int columns_ = 0, unknowns_ = 0;
+  Eigen::Vector3d centre_;
+  Eigen::MatrixXd fairness_;
+};
+
+// Maps parameters affinely onto [0, 1]^2 by their extent; false when they span no area.
+bool normalize(std::vector<Eigen::Vector2d>& parameters) {
+  Eigen::Vector2d low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d high = -low;
+  for (const Eigen::Vector2d& t : parameters) {
+    low = low.cwiseMin(t);
+    high = high.cwiseMax(t);
+  }
+  const Eigen::Vector2d extent = high - low;
+  if (!(extent.minCoeff() > 0.0) || !extent.allFinite()) return false;
+  for (Eigen::Vector2d& t : parameters) t = (t - low).cwiseQuotient(extent);
+  return true;
+}
+
+// Projects every point from its parameter; returns the RMS distance and fills `feet`.
+double project_all(const SplineSurface& surface, std::span<const Eigen::Vector3d> points,
+                   std::span<const Eigen::Vector2d> parameters, std::vector<FootPoint>& feet) {
+  feet.resize(points.size());
+  parallel_for(points.size(), [&](std::size_t k) { feet[k] = project(surface, points[k], parameters[k]); });
+  double sum2 = 0.0;
+  for (const FootPoint& f : feet) sum2 += f.distance * f.distance;
+  return std::sqrt(sum2 / static_cast<double>(points.size()));
+}
+
+// RMS distance of the points from the surface at their parameters (no projection): an upper bound
+// of the fit's RMS, enough to compare two refinements.
+double rms_at(const SplineSurface& surface, std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector2d> parameters) {
+  std::vector<double> squared(points.size());
+  parallel_for(points.size(), [&](std::size_t k) {
+    squared[k] = (surface.point(parameters[k].x(), parameters[k].y()) - points[k]).squaredNorm();
+  });
+  double sum2 = 0.0;
+  for (const double s : squared) sum2 += s;
+  return std::sqrt(sum2 / static_cast<double>(points.size()));
+}
+
+}  // namespace
+
+SplineFit fit_spline_from(std::span<const Eigen::Vector3d> points, std::vector<Eigen::Vector2d> parameters, int spans_u,
+                          int spans_v, const SplineFitParams& params) {
+  SplineFit fit;
+  if (points.size() < 16 || parameters.size() != points.size() || spans_u < 1 || spans_v < 1 || !normalize(parameters))
+    return fit;
+  const ControlSolver solver(points, spans_u, spans_v, params.fairness);
+  if (!solver.solve(parameters, {}, fit.surface)) return fit;
+  std::vector<FootPoint> feet;
+  fit.rms = project_all(fit.surface, points, parameters, feet);
+  fit.rms_history.push_back(fit.rms);
+  // Each round tries the tangent-distance step first and falls back to refitting at the corrected
+  // parameters (which cannot raise the residual, but crawls).
+  std::vector<Eigen::Vector2d> corrected(points.size());
+  std::vector<FootPoint> trial_feet;
+  for (int round = 0; round < params.max_corrections; ++round) {
+    for (std::size_t k = 0; k < points.size(); ++k) corrected[k] = feet[k].uv;
+    SplineSurface surface;
+    double rms = std::numeric_limits<double>::infinity();
+    if (solver.solve(corrected, feet, surface)) rms = project_all(surface, points, corrected, trial_feet);
+    if (!(rms < fit.rms)) {
+      if (!normalize(corrected) || !solver.solve(corrected, {}, surface)) break;
+      rms = project_all(surface, points, corrected, trial_feet);
+    }
+    if (!(rms < fit.rms)) break;  // a round that would not lower the residual is not kept
+    const bool small = rms > fit.rms * (1.0 - params.min_improvement);
+    fit.surface = std::move(surface);
+    fit.rms = rms;
+    fit.rms_history.push_back(rms);
+    feet.swap(trial_feet);
+    if (small) break;
+  }
+  fit.parameters.resize(points.size());
+  fit.max = 0.0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    fit.parameters[k] = feet[k].uv;
+    fit.max = std::max(fit.max, feet[k].distance);
+  }
+  fit.ok = true;
+  return fit;
+}
+
+SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitParams& params) {
+  if (points.size() < 16) return {};
+  // The least-squares plane: its two largest principal directions parametrize the points.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) centre += p;
+  centre /= static_cast<double>(points.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) covariance += (p - centre) * (p - centre).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
+  const Eigen::Vector3d a = eigen.eigenvectors().col(2), b = eigen.eigenvectors().col(1);
+  std::vector<Eigen::Vector2d> parameters(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) parameters[k] = {(points[k] - centre).dot(a), (points[k] - centre).dot(b)};
+  SplineFit fit = fit_spline_from(points, std::move(parameters), 1, 1, params);
+  const std::size_t most_controls = points.size() / std::max<std::size_t>(params.points_per_control, 1);
+  auto allowed = [&](int su, int sv) {
+    return su <= params.max_spans && sv <= params.max_spans &&
+           static_cast<std::size_t>((su + 3) * (sv + 3)) <= most_controls;
+  };
+  while (fit.ok && !(params.target_rms > 0.0 && fit.rms <= params.target_rms)) {
+    const int su = fit.surface.spans_u(), sv = fit.surface.spans_v();
+    std::vector<Eigen::Vector2d> start = fit.parameters;
+    if (!normalize(start)) break;
+    // Of the two refinements, the one that holds the points closer at the current parameters;
+    // on a tie, the direction of the longer spans.
+    double best_rms = std::numeric_limits<double>::infinity();
+    int best_u = su, best_v = sv;
+    const double length_u = (fit.surface.point(1.0, 0.5) - fit.surface.point(0.0, 0.5)).norm() / su;
+    const double length_v = (fit.surface.point(0.5, 1.0) - fit.surface.point(0.5, 0.0)).norm() / sv;
+    const std::array<std::pair<int, int>, 2> candidates =
+        length_u >= length_v ? std::array{std::pair{su + 1, sv}, std::pair{su, sv + 1}}
+                             : std::array{std::pair{su, sv + 1}, std::pair{su + 1, sv}};
+    for (const auto& [cu, cv] : candidates) {
+      if (!allowed(cu, cv)) continue;
+      SplineSurface trial;
+      if (!ControlSolver(points, cu, cv, params.fairness).solve(start, {}, trial)) continue;
+      const double rms = rms_at(trial, points, start);
+      if (rms < best_rms) best_rms = rms, best_u = cu, best_v = cv;
+    }
+    if (best_u == su && best_v == sv) break;
+    SplineFit next = fit_spline_from(points, std::move(start), best_u, best_v, params);
+    // A refinement that does not lower the RMS (or, without a target, by 20%) ends the search.
+    const double needed = params.target_rms > 0.0 ? fit.rms : fit.rms / 1.25;
+    if (!next.ok || !(next.rms < needed)) break;
+    fit = std::move(next);
+  }
+  return fit;
+}
+
+}  // namespace scanfit
