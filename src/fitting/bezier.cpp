@@ -48,19 +48,26 @@ Eigen::Vector3d BezierPatch::point(double u, double v) const {
 }
 
 BezierPatch::Derivatives BezierPatch::derivatives(double u, double v) const {
+  // Contract along v first (the rows' values and v-derivatives), then along u: 72 vector
+  // multiply-adds instead of 96, in the hot loop of every projection.
   const Bernstein bu(u), bv(v);
   Derivatives d{};
   d.point = d.du = d.dv = d.duu = d.duv = d.dvv = Eigen::Vector3d::Zero();
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 4; ++i) {
+    Eigen::Vector3d row = Eigen::Vector3d::Zero(), row_v = Eigen::Vector3d::Zero(), row_vv = Eigen::Vector3d::Zero();
     for (int j = 0; j < 4; ++j) {
       const Eigen::Vector3d& p = control[4 * i + j];
-      d.point += bu.b[i] * bv.b[j] * p;
-      d.du += bu.d1[i] * bv.b[j] * p;
-      d.dv += bu.b[i] * bv.d1[j] * p;
-      d.duu += bu.d2[i] * bv.b[j] * p;
-      d.duv += bu.d1[i] * bv.d1[j] * p;
-      d.dvv += bu.b[i] * bv.d2[j] * p;
+      row += bv.b[j] * p;
+      row_v += bv.d1[j] * p;
+      row_vv += bv.d2[j] * p;
     }
+    d.point += bu.b[i] * row;
+    d.du += bu.d1[i] * row;
+    d.duu += bu.d2[i] * row;
+    d.dv += bu.b[i] * row_v;
+    d.duv += bu.d1[i] * row_v;
+    d.dvv += bu.b[i] * row_vv;
+  }
   return d;
 }
 

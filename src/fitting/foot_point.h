@@ -11,6 +11,7 @@
 namespace scanfit::detail {
 
 inline constexpr int k_projection_steps = 30;
+inline constexpr double k_converged = 1e-10;
 
 // Damped Newton on half the squared distance from x, parameters clamped to [low, high]; `evaluate`
 // maps (u, v) to BezierPatch::Derivatives. Every kept step lowers the distance.
@@ -37,8 +38,11 @@ FootPoint newton_foot_point(const Evaluate& evaluate, const Eigen::Vector3d& x, 
     const Eigen::Vector2d delta = -llt.solve(gradient);
     if (!delta.allFinite()) break;
     // Halve the step until the distance falls: the projection never ends farther than it began.
+    // A step below k_converged (parameter units: 1e-10 of the domain) is Newton's last: the
+    // distance changes only by rounding, which halving would spend 14 evaluations confirming.
+    const bool last = delta.norm() < k_converged;
     bool improved = false;
-    for (double scale = 1.0; scale > 1e-4; scale *= 0.5) {
+    for (double scale = 1.0; scale > (last ? 0.75 : 1e-4); scale *= 0.5) {
       const Eigen::Vector2d trial = (uv + scale * delta).cwiseMax(low).cwiseMin(high);
       const BezierPatch::Derivatives dt = evaluate(trial.x(), trial.y());
       const double ft = (dt.point - x).squaredNorm();
@@ -52,7 +56,7 @@ FootPoint newton_foot_point(const Evaluate& evaluate, const Eigen::Vector3d& x, 
         break;
       }
     }
-    if (!improved) break;
+    if (!improved || last) break;
   }
   FootPoint foot;
   foot.uv = uv;

@@ -443,6 +443,7 @@ SplineFitParams freeform_params(SurfaceKind kind, const FitParams& params) {
   SplineFitParams out;
   out.target_rms = params.spline_target_rms;
   out.max_spans = kind == SurfaceKind::Spline ? params.spline_max_spans : 1;
+  if (kind == SurfaceKind::Bezier) out.fairness = BezierFitParams{}.fairness;
   return out;
 }
 

@@ -183,11 +183,16 @@ FootPoint project(const SplineSurface& surface, const Eigen::Vector3d& x, const 
 namespace {
 
 // The tangent-distance step (squared distance minimization of Wang, Pottmann and Liu): with the
-// foot points' normals n_k fixed, minimizes sum (n_k . r_k)^2 + k_tangent_weight |r_k - (n_k . r_k) n_k|^2
+// foot points' normals n_k fixed, minimizes sum (n_k . r_k)^2 + w |r_k - (n_k . r_k) n_k|^2
 // + fairness * N * E(s), r_k = s(u_k) - x_k. The normal part is the distance to second order, so
 // the points may slide along the surface, which plain refitting at fixed parameters forbids and
-// which makes it converge slowly; the small tangential part keeps the step from drifting.
-constexpr double k_tangent_weight = 0.01;
+// which makes it converge slowly; the tangential part keeps the step from drifting. Its weight w
+// is adapted like a Levenberg-Marquardt damping: near the points (distances small against the
+// curvature radius) the tangent plane is a good model and w = 1e-4 converges in a few rounds;
+// far from them (a first fit of one span to a large panel) a small w overshoots, so a round that
+// does not lower the RMS is retried with 10 w, and w = 1 is the plain refit.
+constexpr double k_first_tangent_weight = 0.01;
+constexpr double k_least_tangent_weight = 1e-4;
 // Points per unit of assembly work: a fixed size, so the sums do not depend on the thread count.
 constexpr std::size_t k_chunk = 2048;
 
@@ -203,8 +208,9 @@ struct SpanSums {
 
 // Least squares for the control points of a spans_u x spans_v spline at fixed parameters, in
 // coordinates centred on the points' mean: sum |s(u_k) - x_k|^2 + fairness * N * E(s) (x, y, z share
-// one system), or, with `feet`, the tangent-distance objective above (one system of three times the
-// size). False when the system is singular to rounding.
+// one system), or the tangent-distance objective above (one system of three times the size).
+// assemble() once per set of parameters, then solve with any weight. A solve returns false when its
+// system is singular to rounding.
 class ControlSolver {
  public:
   ControlSolver(std::span<const Eigen::Vector3d> points, int spans_u, int spans_v, double fairness)
@@ -215,47 +221,50 @@ class ControlSolver {
     fairness_ = fairness * static_cast<double>(points.size()) * fairness_matrix(ku_, kv_);
   }
 
-  bool solve(std::span<const Eigen::Vector2d> parameters, std::span<const FootPoint> feet, SplineSurface& out) const {
+  // With `feet` (one per point, at `parameters`), also the sums of the tangent-distance step.
+  void assemble(std::span<const Eigen::Vector2d> parameters, std::span<const FootPoint> feet) {
     const std::vector<SpanSums> sums = accumulate(parameters, feet);
     const int m = unknowns_;
-    Eigen::MatrixXd normal = fairness_;
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 3);
+    points_normal_ = Eigen::MatrixXd::Zero(m, m);
+    points_rhs_ = Eigen::MatrixXd::Zero(m, 3);
+    normal_normal_ = Eigen::MatrixXd::Zero(feet.empty() ? 0 : 3 * m, feet.empty() ? 0 : 3 * m);
+    normal_rhs_ = Eigen::VectorXd::Zero(feet.empty() ? 0 : 3 * m);
     for (const SpanSums& s : sums) {
       const Eigen::Matrix<double, 16, 16> bb = s.bb.selfadjointView<Eigen::Lower>();
       for (int l = 0; l < 16; ++l) {
-        rhs.row(index(s, l)) += s.bx.row(l);
-        for (int c = 0; c < 16; ++c) normal(index(s, l), index(s, c)) += bb(l, c);
+        points_rhs_.row(index(s, l)) += s.bx.row(l);
+        for (int c = 0; c < 16; ++c) points_normal_(index(s, l), index(s, c)) += bb(l, c);
       }
-    }
-    Eigen::MatrixXd solution;
-    if (feet.empty()) {
-      if (!factor_and_solve(normal, rhs, solution)) return false;
-      return finish(solution, out);
-    }
-    Eigen::MatrixXd tangent = Eigen::MatrixXd::Zero(3 * m, 3 * m);
-    Eigen::MatrixXd tangent_rhs(3 * m, 1);
-    for (int r = 0; r < m; ++r) {
-      for (int d = 0; d < 3; ++d) tangent_rhs(3 * r + d, 0) = k_tangent_weight * rhs(r, d);
-      for (int c = 0; c < m; ++c) {
-        // The fairness term acts on each coordinate alone and is not weighted.
-        const double isotropic = k_tangent_weight * (normal(r, c) - fairness_(r, c)) + fairness_(r, c);
-        for (int d = 0; d < 3; ++d) tangent(3 * r + d, 3 * c + d) = isotropic;
-      }
-    }
-    for (const SpanSums& s : sums) {
+      if (feet.empty()) continue;
       const Eigen::Matrix<double, 48, 48> gg = s.gg.selfadjointView<Eigen::Lower>();
       for (int l = 0; l < 48; ++l) {
         const int row = 3 * index(s, l / 3) + l % 3;
-        tangent_rhs(row, 0) += (1.0 - k_tangent_weight) * s.gx[l];
-        for (int c = 0; c < 48; ++c) tangent(row, 3 * index(s, c / 3) + c % 3) += (1.0 - k_tangent_weight) * gg(l, c);
+        normal_rhs_[row] += s.gx[l];
+        for (int c = 0; c < 48; ++c) normal_normal_(row, 3 * index(s, c / 3) + c % 3) += gg(l, c);
       }
     }
-    if (!factor_and_solve(tangent, tangent_rhs, solution)) return false;
-    return finish(solution.reshaped(3, m).transpose(), out);
   }
 
-  const Knots& knots_u() const { return ku_; }
-  const Knots& knots_v() const { return kv_; }
+  bool solve_points(SplineSurface& out) const {
+    Eigen::MatrixXd normal = points_normal_ + fairness_;
+    Eigen::MatrixXd solution;
+    return factor_and_solve(normal, points_rhs_, solution) && finish(solution, out);
+  }
+
+  // Needs assemble() with feet.
+  bool solve_tangent(double weight, SplineSurface& out) const {
+    const int m = unknowns_;
+    Eigen::MatrixXd tangent = (1.0 - weight) * normal_normal_;
+    Eigen::MatrixXd rhs = (1.0 - weight) * normal_rhs_;
+    for (int r = 0; r < m; ++r)
+      for (int d = 0; d < 3; ++d) {
+        rhs(3 * r + d, 0) += weight * points_rhs_(r, d);
+        // The fairness term acts on each coordinate alone and is not weighted.
+        for (int c = 0; c < m; ++c) tangent(3 * r + d, 3 * c + d) += weight * points_normal_(r, c) + fairness_(r, c);
+      }
+    Eigen::MatrixXd solution;
+    return factor_and_solve(tangent, rhs, solution) && finish(solution.reshaped(3, m).transpose(), out);
+  }
 
  private:
   int index(const SpanSums& s, int l) const { return (s.a + l / 4) * columns_ + (s.b + l % 4); }
@@ -328,6 +337,10 @@ class ControlSolver {
   int columns_ = 0, unknowns_ = 0;
   Eigen::Vector3d centre_;
   Eigen::MatrixXd fairness_;
+  Eigen::MatrixXd points_normal_, points_rhs_;  // sum b b', sum b x'
+  Eigen::MatrixXd normal_normal_;               // sum g g', g = b (x) n
+  Eigen::VectorXd normal_rhs_;                  // sum g (n . x)
+
 };
 
 // Maps parameters affinely onto [0, 1]^2 by their extent; false when they span no area.
@@ -354,18 +367,6 @@ double project_all(const SplineSurface& surface, std::span<const Eigen::Vector3d
   return std::sqrt(sum2 / static_cast<double>(points.size()));
 }
 
-// RMS distance of the points from the surface at their parameters (no projection): an upper bound
-// of the fit's RMS, enough to compare two refinements.
-double rms_at(const SplineSurface& surface, std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector2d> parameters) {
-  std::vector<double> squared(points.size());
-  parallel_for(points.size(), [&](std::size_t k) {
-    squared[k] = (surface.point(parameters[k].x(), parameters[k].y()) - points[k]).squaredNorm();
-  });
-  double sum2 = 0.0;
-  for (const double s : squared) sum2 += s;
-  return std::sqrt(sum2 / static_cast<double>(points.size()));
-}
-
 }  // namespace
 
 SplineFit fit_spline_from(std::span<const Eigen::Vector3d> points, std::vector<Eigen::Vector2d> parameters, int spans_u,
@@ -373,22 +374,34 @@ SplineFit fit_spline_from(std::span<const Eigen::Vector3d> points, std::vector<E
   SplineFit fit;
   if (points.size() < 16 || parameters.size() != points.size() || spans_u < 1 || spans_v < 1 || !normalize(parameters))
     return fit;
-  const ControlSolver solver(points, spans_u, spans_v, params.fairness);
-  if (!solver.solve(parameters, {}, fit.surface)) return fit;
+  ControlSolver solver(points, spans_u, spans_v, params.fairness);
+  solver.assemble(parameters, {});
+  if (!solver.solve_points(fit.surface)) return fit;
   std::vector<FootPoint> feet;
   fit.rms = project_all(fit.surface, points, parameters, feet);
   fit.rms_history.push_back(fit.rms);
-  // Each round tries the tangent-distance step first and falls back to refitting at the corrected
-  // parameters (which cannot raise the residual, but crawls).
+  // Each round tries the tangent-distance step at the current weight, then at larger ones, and last
+  // the plain refit at the corrected parameters (which cannot raise the residual, but crawls).
   std::vector<Eigen::Vector2d> corrected(points.size());
   std::vector<FootPoint> trial_feet;
+  double weight = k_first_tangent_weight;
   for (int round = 0; round < params.max_corrections; ++round) {
     for (std::size_t k = 0; k < points.size(); ++k) corrected[k] = feet[k].uv;
+    solver.assemble(corrected, feet);
     SplineSurface surface;
     double rms = std::numeric_limits<double>::infinity();
-    if (solver.solve(corrected, feet, surface)) rms = project_all(surface, points, corrected, trial_feet);
-    if (!(rms < fit.rms)) {
-      if (!normalize(corrected) || !solver.solve(corrected, {}, surface)) break;
+    for (; weight < 1.0 && !(rms < fit.rms); weight *= 10.0)
+      if (solver.solve_tangent(weight, surface)) {
+        rms = project_all(surface, points, corrected, trial_feet);
+        if (rms < fit.rms) break;
+      }
+    if (rms < fit.rms) {
+      weight = std::max(weight / 10.0, k_least_tangent_weight);
+    } else {
+      weight = k_first_tangent_weight;
+      if (!normalize(corrected)) break;
+      solver.assemble(corrected, {});
+      if (!solver.solve_points(surface)) break;
       rms = project_all(surface, points, corrected, trial_feet);
     }
     if (!(rms < fit.rms)) break;  // a round that would not lower the residual is not kept
@@ -419,36 +432,32 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
   for (const Eigen::Vector3d& p : points) covariance += (p - centre) * (p - centre).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
   const Eigen::Vector3d a = eigen.eigenvectors().col(2), b = eigen.eigenvectors().col(1);
-  std::vector<Eigen::Vector2d> parameters(points.size());
-  for (std::size_t k = 0; k < points.size(); ++k) parameters[k] = {(points[k] - centre).dot(a), (points[k] - centre).dot(b)};
-  SplineFit fit = fit_spline_from(points, std::move(parameters), 1, 1, params);
+  std::vector<Eigen::Vector2d> plane(points.size());
+  Eigen::Vector2d low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    plane[k] = {(points[k] - centre).dot(a), (points[k] - centre).dot(b)};
+    low = low.cwiseMin(plane[k]);
+    high = high.cwiseMax(plane[k]);
+  }
+  const Eigen::Vector2d extent = high - low;
+  SplineFit fit = fit_spline_from(points, plane, 1, 1, params);
   const std::size_t most_controls = points.size() / std::max<std::size_t>(params.points_per_control, 1);
   auto allowed = [&](int su, int sv) {
     return su <= params.max_spans && sv <= params.max_spans &&
            static_cast<std::size_t>((su + 3) * (sv + 3)) <= most_controls;
   };
   while (fit.ok && !(params.target_rms > 0.0 && fit.rms <= params.target_rms)) {
+    // One more span where the spans are longer (or where the other direction is at its cap).
     const int su = fit.surface.spans_u(), sv = fit.surface.spans_v();
-    std::vector<Eigen::Vector2d> start = fit.parameters;
-    if (!normalize(start)) break;
-    // Of the two refinements, the one that holds the points closer at the current parameters;
-    // on a tie, the direction of the longer spans.
-    double best_rms = std::numeric_limits<double>::infinity();
-    int best_u = su, best_v = sv;
-    const double length_u = (fit.surface.point(1.0, 0.5) - fit.surface.point(0.0, 0.5)).norm() / su;
-    const double length_v = (fit.surface.point(0.5, 1.0) - fit.surface.point(0.5, 0.0)).norm() / sv;
-    const std::array<std::pair<int, int>, 2> candidates =
-        length_u >= length_v ? std::array{std::pair{su + 1, sv}, std::pair{su, sv + 1}}
-                             : std::array{std::pair{su, sv + 1}, std::pair{su + 1, sv}};
-    for (const auto& [cu, cv] : candidates) {
-      if (!allowed(cu, cv)) continue;
-      SplineSurface trial;
-      if (!ControlSolver(points, cu, cv, params.fairness).solve(start, {}, trial)) continue;
-      const double rms = rms_at(trial, points, start);
-      if (rms < best_rms) best_rms = rms, best_u = cu, best_v = cv;
-    }
-    if (best_u == su && best_v == sv) break;
-    SplineFit next = fit_spline_from(points, std::move(start), best_u, best_v, params);
+    const bool along_u = extent.x() / su >= extent.y() / sv;
+    std::pair<int, int> next_spans = along_u ? std::pair{su + 1, sv} : std::pair{su, sv + 1};
+    if (!allowed(next_spans.first, next_spans.second))
+      next_spans = along_u ? std::pair{su, sv + 1} : std::pair{su + 1, sv};
+    if (!allowed(next_spans.first, next_spans.second)) break;
+    // From the plane's parameters again, not the coarser fit's feet: corrections bend those to
+    // make up for the missing spans, and a finer fit started there stays near them (on the panel,
+    // 2 x 1 from the feet of 1 x 1 ends at 0.079 mm RMS, from the plane at 0.032).
+    SplineFit next = fit_spline_from(points, plane, next_spans.first, next_spans.second, params);
     // A refinement that does not lower the RMS (or, without a target, by 20%) ends the search.
     const double needed = params.target_rms > 0.0 ? fit.rms : fit.rms / 1.25;
     if (!next.ok || !(next.rms < needed)) break;

@@ -82,6 +82,25 @@ TEST_F(FitStitch, TypesAndUsage) {
   EXPECT_EQ(run("stitch " + scan + " " + surfaces + " a.ply b.json --xi -1").status, 2);
 }
 
+// The panel's upper piece (label 0, 1000 x 320 mm): beyond one bicubic patch at the scanner's noise,
+// held by a spline of a few spans within --tolerance.
+TEST_F(FitStitch, PanelUpperPieceIsASplineWithinTheTolerance) {
+  const std::string scan = (dir_ / "panel.ply").string();
+  const std::string surfaces = (dir_ / "s.json").string();
+  ASSERT_EQ(run("generate panel " + scan + " --n 30000 --noise 0.05 -q").status, 0);
+  const Outcome fit = run("fit " + scan + " " + surfaces + " --types plane,cylinder,bezier,spline --tolerance 0.06 -q");
+  ASSERT_EQ(fit.status, 0) << fit.err;
+  const auto s = nlohmann::json::parse(slurp(surfaces));
+  ASSERT_EQ(s["surfaces"].size(), 4u);
+  const auto& upper = s["surfaces"][0];
+  ASSERT_EQ(upper["region"], 0);
+  ASSERT_EQ(upper["type"], "spline") << upper.dump();
+  EXPECT_LE(upper["rms"].get<double>(), 0.06);
+  const int spans_u = upper["spans_u"], spans_v = upper["spans_v"];
+  EXPECT_EQ(upper["control_points"].size(), static_cast<std::size_t>((spans_u + 3) * (spans_v + 3)));
+  EXPECT_EQ(upper["knots_u"].size(), static_cast<std::size_t>(spans_u + 7));
+}
+
 TEST_F(FitStitch, BadInputsAreOneLineErrorsAndWriteNothing) {
   const fs::path scan = file("plain.xyz", "0 0 0\n1 0 0\n0 1 0\n1 1 0\n");
   const std::string out = (dir_ / "s.json").string();

@@ -78,8 +78,10 @@ struct SplineFitParams {
   int max_spans = 8;                   //!< per direction, >= 1
   std::size_t points_per_control = 8;  //!< refinement never leaves fewer points than this per control point
   //! The fairness weight of BezierFitParams (third-derivative energy over [0, 1]^2 against the mean
-  //! squared distance; dimensionless): holds the surface where no point does.
-  double fairness = 1e-8;
+  //! squared distance; dimensionless): holds the surface where no point does. Lower than the
+  //! patch's 1e-8, which costs a genuinely curved panel: on `generate panel`'s upper piece it holds
+  //! a 6 x 2 fit 0.021 mm RMS from the exact points (1e-10: 0.007, 0: 0.004).
+  double fairness = 1e-10;
   int max_corrections = 20;       //!< rounds of parameter correction at most, per span count
   double min_improvement = 1e-3;  //!< stop when a round lowers the RMS distance by less than this fraction
 };
@@ -95,14 +97,15 @@ struct SplineFit {
 
 //! \brief Fits a spline with the fewest spans that holds the points within params.target_rms.
 //!
-//! Starts as fit_bezier() does (parameters from the least-squares plane, mapped to [0, 1]^2 by their
-//! extent; one span, least squares plus fairness, parameter correction). While the RMS is above the
-//! target, one more span is added in u or in v: both are solved at the current foot parameters and
-//! the one with the lower RMS is kept (ties: the direction of the longer spans), then corrected from
-//! those parameters. Stops at the target, at max_spans in both directions, or where another span
-//! would leave fewer than points_per_control points per control point. The least squares is one
-//! dense (spans_u + 3)(spans_v + 3) system shared by x, y, z (3 times that for the
-//! tangent-distance step), assembled per span; at most 121 (363) unknowns at 8 x 8.
+//! Parameters from the least-squares plane (the points' projections, mapped to [0, 1]^2 by their
+//! extent), as fit_bezier(); then, from 1 x 1 on, the fit of fit_spline_from() (least squares plus
+//! fairness, parameter correction) at each span count, one span more each time in the direction whose
+//! spans are longer (extent of the projections / spans; the other when that one is capped). Each
+//! count starts again from the plane's parameters. Stops at the first fit within the target, when a
+//! span does not lower the RMS (without a target: by 20%), at max_spans in both directions, or where
+//! another span would leave fewer than points_per_control points per control point. The least
+//! squares is one dense (spans_u + 3)(spans_v + 3) system shared by x, y, z (three times that for the
+//! tangent-distance step), assembled span by span: at most 121 (363) unknowns at 8 x 8.
 //! \param points model units; at least 16
 //! \return SplineFit; `ok` false for fewer than 16 points or points that span no area
 SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitParams& params = {});
