@@ -248,7 +248,9 @@ class ControlSolver {
   bool solve_points(SplineSurface& out) const {
     Eigen::MatrixXd normal = points_normal_ + fairness_;
     Eigen::MatrixXd solution;
-    return factor_and_solve(normal, points_rhs_, solution) && finish(solution, out);
+    if (!factor_and_solve(normal, points_rhs_, solution)) return false;
+    out = surface_from(solution);
+    return true;
   }
 
   // Needs assemble() with feet.
@@ -263,7 +265,9 @@ class ControlSolver {
         for (int c = 0; c < m; ++c) tangent(3 * r + d, 3 * c + d) += weight * points_normal_(r, c) + fairness_(r, c);
       }
     Eigen::MatrixXd solution;
-    return factor_and_solve(tangent, rhs, solution) && finish(solution.reshaped(3, m).transpose(), out);
+    if (!factor_and_solve(tangent, rhs, solution)) return false;
+    out = surface_from(solution.reshaped(3, m).transpose());
+    return true;
   }
 
  private:
@@ -292,21 +296,31 @@ class ControlSolver {
     parallel_for(
         sums.size(),
         [&](std::size_t c) {
+          // Blocks of points make the sums matrix products (rank-k updates), several times faster
+          // than one rank-one update per point.
+          constexpr int k_block = 64;
           SpanSums& out = sums[c];
-          for (std::size_t o = ranges[c].first; o < ranges[c].second; ++o) {
-            const std::size_t k = order[o];
-            const Eigen::Vector4d nu = ku_.values(out.a, parameters[k].x()), nv = kv_.values(out.b, parameters[k].y());
-            Eigen::Matrix<double, 16, 1> basis;
-            for (int i = 0; i < 4; ++i) basis.segment<4>(4 * i) = nu[i] * nv;
-            const Eigen::Vector3d x = points_[k] - centre_;
-            out.bb.selfadjointView<Eigen::Lower>().rankUpdate(basis);
-            out.bx.noalias() += basis * x.transpose();
+          Eigen::Matrix<double, 16, k_block> basis;
+          Eigen::Matrix<double, k_block, 3> centred;
+          Eigen::Matrix<double, 48, k_block> spread;  // b (x) n per point
+          Eigen::Matrix<double, k_block, 1> height;   // n . x per point
+          for (std::size_t begin = ranges[c].first; begin < ranges[c].second; begin += k_block) {
+            const int count = static_cast<int>(std::min<std::size_t>(k_block, ranges[c].second - begin));
+            for (int q = 0; q < count; ++q) {
+              const std::size_t k = order[begin + q];
+              const Eigen::Vector4d nu = ku_.values(out.a, parameters[k].x()), nv = kv_.values(out.b, parameters[k].y());
+              for (int i = 0; i < 4; ++i) basis.col(q).segment<4>(4 * i) = nu[i] * nv;
+              centred.row(q) = (points_[k] - centre_).transpose();
+              if (feet.empty()) continue;
+              const Eigen::Vector3d& n = feet[k].normal;
+              for (int l = 0; l < 16; ++l) spread.col(q).segment<3>(3 * l) = basis(l, q) * n;
+              height[q] = n.dot(centred.row(q).transpose());
+            }
+            out.bb.selfadjointView<Eigen::Lower>().rankUpdate(basis.leftCols(count));
+            out.bx.noalias() += basis.leftCols(count) * centred.topRows(count);
             if (feet.empty()) continue;
-            const Eigen::Vector3d& n = feet[k].normal;
-            Eigen::Matrix<double, 48, 1> g;
-            for (int l = 0; l < 16; ++l) g.segment<3>(3 * l) = basis[l] * n;
-            out.gg.selfadjointView<Eigen::Lower>().rankUpdate(g);
-            out.gx += n.dot(x) * g;
+            out.gg.selfadjointView<Eigen::Lower>().rankUpdate(spread.leftCols(count));
+            out.gx.noalias() += spread.leftCols(count) * height.head(count);
           }
         },
         1);
@@ -325,11 +339,10 @@ class ControlSolver {
   }
 
   // `solution` holds one control point (minus the centre) per row.
-  bool finish(const Eigen::MatrixXd& solution, SplineSurface& out) const {
+  SplineSurface surface_from(const Eigen::MatrixXd& solution) const {
     std::vector<Eigen::Vector3d> control(unknowns_);
     for (int c = 0; c < unknowns_; ++c) control[c] = centre_ + solution.row(c).transpose();
-    out = SplineSurface(ku_.spans, kv_.spans, std::move(control));
-    return true;
+    return {ku_.spans, kv_.spans, std::move(control)};
   }
 
   std::span<const Eigen::Vector3d> points_;
@@ -340,7 +353,6 @@ class ControlSolver {
   Eigen::MatrixXd points_normal_, points_rhs_;  // sum b b', sum b x'
   Eigen::MatrixXd normal_normal_;               // sum g g', g = b (x) n
   Eigen::VectorXd normal_rhs_;                  // sum g (n . x)
-
 };
 
 // Maps parameters affinely onto [0, 1]^2 by their extent; false when they span no area.
@@ -390,11 +402,8 @@ SplineFit fit_spline_from(std::span<const Eigen::Vector3d> points, std::vector<E
     solver.assemble(corrected, feet);
     SplineSurface surface;
     double rms = std::numeric_limits<double>::infinity();
-    for (; weight < 1.0 && !(rms < fit.rms); weight *= 10.0)
-      if (solver.solve_tangent(weight, surface)) {
-        rms = project_all(surface, points, corrected, trial_feet);
-        if (rms < fit.rms) break;
-      }
+    for (; weight < 1.0; weight *= 10.0)
+      if (solver.solve_tangent(weight, surface) && (rms = project_all(surface, points, corrected, trial_feet)) < fit.rms) break;
     if (rms < fit.rms) {
       weight = std::max(weight / 10.0, k_least_tangent_weight);
     } else {
