@@ -260,8 +260,11 @@ class Grower {
 };
 
 // Region fits: a region's points passed G0 by construction, so no trimmed refits; a kind that has not
-// converged in 30 iterations is not the region's kind.
-constexpr FitParams k_region_fit{.trim = 0.0, .max_iterations = 30};
+// converged in 30 iterations is not the region's kind; a spline gets the spans that hold the region
+// within `target` (1.2 sigma).
+FitParams region_fit(double target) { return {.trim = 0.0, .max_iterations = 30, .spline_target_rms = target}; }
+
+bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind == SurfaceKind::Spline; }
 
 // Every m-th member (m the smallest leaving at most `limit`), with its normal turned to the side of
 // the surface's normal: the cone's start uses the normals' mean, which needs one orientation.
@@ -284,12 +287,12 @@ void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eige
 // Fragments: growth from one seed can stop short of the end of its surface (G1 on a stretch of
 // noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
 // as a region of its own. In increasing size, a region joins a larger touching region when that
-// one's surface, refitted (from where it is) to both, holds at least 95% of each within eps0 (on
+// one's surface, refitted (from where it is) to both, holds at least 95% of each, G0 and G1 (on
 // every m-th point, at most 256 of the smaller and 512 of the larger); the first such touching
 // region in id order. Returns the number of regions merged away; ids are compacted in their order
 // and the points of the regions that grew get their distances (`gap`) to the refitted surface.
-std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Grower& grower, double distance,
-                            SegmentResult& result, std::span<float> gap) {
+std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Grower& grower, SegmentResult& result,
+                            std::span<float> gap) {
   constexpr double k_held = 0.95;
   constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
   const std::size_t count = result.regions.size();
@@ -312,13 +315,19 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
   const auto probe = [&](std::int32_t r, std::size_t limit) {
     const std::vector<std::uint32_t>& points = members[r];
     const std::size_t stride = std::max<std::size_t>(1, points.size() / limit);
-    std::vector<Eigen::Vector3d> out;
-    for (std::size_t m = 0; m < points.size(); m += stride) out.push_back(at(positions, points[m]));
+    std::vector<std::uint32_t> out;
+    for (std::size_t m = 0; m < points.size(); m += stride) out.push_back(points[m]);
     return out;
   };
-  const auto held = [&](const Surface& surface, std::span<const Eigen::Vector3d> points) {
+  // The fraction of `points` G0 and G1 compatible with `surface` (G1 too: a patch bent around an
+  // edge can hold two faces within eps0, but not their normals).
+  const auto held = [&](const Surface& surface, std::span<const std::uint32_t> points) {
     std::vector<std::uint8_t> in(points.size());
-    parallel_for(points.size(), [&](std::size_t q) { in[q] = surface.distance(points[q]) < distance; }, 16);
+    parallel_for(points.size(), [&](std::size_t q) {
+      Eigen::Vector2f foot;
+      float gap = 0.0f;
+      in[q] = grower.compatible(surface, points[q], nullptr, foot, gap);
+    }, 16);
     return static_cast<double>(std::count(in.begin(), in.end(), 1)) / static_cast<double>(std::max<std::size_t>(points.size(), 1));
   };
   std::vector<std::int32_t> order(count);
@@ -332,12 +341,13 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
     for (const std::int32_t t : touching[a]) candidates.push_back(find(t));
     std::sort(candidates.begin(), candidates.end());
     candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-    const std::vector<Eigen::Vector3d> small = probe(a, k_probe_small);
+    const std::vector<std::uint32_t> small = probe(a, k_probe_small);
     for (const std::int32_t b : candidates) {
       if (b == a || members[b].size() <= members[a].size()) continue;
-      const std::vector<Eigen::Vector3d> large = probe(b, k_probe_large);
-      std::vector<Eigen::Vector3d> both = large;
-      both.insert(both.end(), small.begin(), small.end());
+      const std::vector<std::uint32_t> large = probe(b, k_probe_large);
+      std::vector<Eigen::Vector3d> both;
+      for (const std::uint32_t i : large) both.push_back(at(positions, i));
+      for (const std::uint32_t i : small) both.push_back(at(positions, i));
       const FitResult fit = refine_surface(result.regions[b].surface, both);
       if (!fit.ok || held(fit.surface, small) < k_held || held(fit.surface, large) < k_held) continue;
       result.regions[b].surface = fit.surface;
@@ -457,6 +467,9 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
   });
 
   std::vector<float> gap(n, 0.0f);            // per point, |distance| to its region's surface
+  const double target = 1.2 * result.noise_sigma;
+  FitParams fit_params = region_fit(target);
+  const bool spline_allowed = std::find(params.kinds.begin(), params.kinds.end(), SurfaceKind::Spline) != params.kinds.end();
   std::vector<std::uint8_t> dropped(n, 0);  // points of dropped attempts: available, but never seeds
   Grower grower(positions, result.normals, rows, width, result.region, result.distance, result.angle);
   Grower::Grown grown, trial;
@@ -498,11 +511,21 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
       fit_sample(positions, result.normals, grown, surface, params.fit_sample, sample_points, sample_normals);
       growing = false;
       // A freeform region stays freeform as it grows (no primitive held its part of it), and its
-      // patch is refitted from where it is: far fewer parameter corrections than from a plane.
-      const FitResult fit = surface.kind() == SurfaceKind::Bezier
-                                ? refine_surface(surface, sample_points, k_region_fit)
-                                : fit_simplest(sample_points, sample_normals, params.kinds, 0.0, k_region_fit, nullptr,
-                                               1.2 * result.noise_sigma);
+      // surface is refitted from where it is: far fewer parameter corrections than from a plane.
+      // When its spans no longer hold it within the target, a spline chooses them again.
+      // A span shorter than k_min_span_spacings could bend around an edge within eps0 (a 20 degree
+      // crease needs about 4 spacings): the spans a region may have follow its size.
+      constexpr double k_min_span_spacings = 40.0;
+      fit_params.spline_max_spans = std::clamp(
+          static_cast<int>(2.0 * surface_frame(sample_points).scale / (k_min_span_spacings * result.spacing)), 1, 8);
+      FitResult fit;
+      if (is_freeform(surface.kind())) {
+        fit = refine_surface(surface, sample_points, fit_params);
+        if ((!fit.ok || fit.inlier_rms > target) && spline_allowed)
+          fit = fit_surface(SurfaceKind::Spline, sample_points, sample_normals, fit_params);
+      } else {
+        fit = fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, nullptr, target);
+      }
       if (fit.ok) {
         grower.grow(fit.surface, seed_points, false, trial);
         ++iterations;
@@ -518,7 +541,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
       for (const SurfaceKind kind : params.kinds) {
         if (growing || iterations >= params.max_iterations) break;
         if (kind <= surface.kind()) continue;
-        const FitResult promoted = fit_surface(kind, sample_points, sample_normals, k_region_fit);
+        const FitResult promoted = fit_surface(kind, sample_points, sample_normals, fit_params);
         if (!promoted.ok) continue;
         grower.grow(promoted.surface, seed_points, false, trial);
         ++iterations;
@@ -545,7 +568,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
     result.regions.push_back(region);
   }
 
-  result.merged = merge_fragments(positions, grower, result.distance, result, gap);
+  result.merged = merge_fragments(positions, grower, result, gap);
 
   // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
   // the outcome does not depend on the order of the points. A leftover joins the touching region

@@ -70,8 +70,7 @@ void expect_issue_figures(const char* kind, std::size_t points) {
   EXPECT_NEAR(r.noise_sigma, params.noise, 0.3 * params.noise);
 }
 
-// Disabled: not met yet (ARI 0.62: one bicubic patch does not fit a whole freeform piece, see the README).
-TEST(SegmentPoints, DISABLED_PanelMatchesItsSurfaces) { expect_issue_figures("panel", 200000); }
+TEST(SegmentPoints, PanelMatchesItsSurfaces) { expect_issue_figures("panel", 200000); }
 
 TEST(SegmentPoints, PrimitivesMatchTheirSurfaces) { expect_issue_figures("primitives", 200000); }
 

@@ -25,9 +25,10 @@ struct SegmentParams {
   int max_iterations = 25;      //!< refit-and-regrow rounds per region at most
   double growth_stop = 0.01;    //!< a region has stopped when a regrow adds less than this fraction of it
   double absorb_factor = 2.0;   //!< leftovers join an adjacent region within absorb_factor x eps0 (G0 only)
-  //! kinds allowed, simplest first (the principle of simplest shape picks among them)
+  //! kinds allowed, simplest first (the principle of simplest shape picks among them); the spline's
+  //! one-span case is the bicubic Bezier patch, so Bezier is not needed beside it
   std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
-                                 SurfaceKind::Bezier};
+                                 SurfaceKind::Spline};
 };
 
 //! \brief One extracted region and its surface.
@@ -76,8 +77,10 @@ struct SegmentResult {
 //!    G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatible with the surface
 //!    and adds, breadth first, every compatible unlabeled row neighbour; then the region is refitted
 //!    with the simplest kind within max(1.25 x the best one's RMS, 1.2 sigma) (fit_simplest(), all
-//!    kinds; the floor keeps facets with bumpy, not white, noise planes; a freeform region is
-//!    refitted as freeform, from its patch) and
+//!    kinds; the floor keeps facets with bumpy, not white, noise planes; a spline gets the fewest
+//!    spans within 1.2 sigma, each span at least 40 spacings long so it cannot bend around an
+//!    edge; a freeform region is refitted as freeform, from its surface, and chooses its spans
+//!    again when they no longer hold it) and
 //!    regrown from the seed region, until a regrow adds less than `growth_stop` of the region or
 //!    `max_iterations`. A regrow that loses ground is not kept. When the region has stopped, the
 //!    kinds more complex than its own are fitted and regrown in turn,
@@ -87,7 +90,7 @@ struct SegmentResult {
 //!    fewer than half of it and not 1.5 times the seed region: edge bands and corners): their points
 //!    stay unlabeled and are not seeds again.
 //! 4. Fragments: in increasing size, a region joins a larger touching region when that one's
-//!    surface, refitted to both, holds at least 95% of each within eps0 (growth from one seed can
+//!    surface, refitted to both, holds at least 95% of each, G0 and G1 (growth from one seed can
 //!    stop short of its surface's end, and a later seed grows the rest).
 //! 5. Leftovers (points of dropped attempts, edge bands where PCA normals mix two surfaces): in
 //!    waves, an unlabeled point next to labeled ones joins the adjacent region whose surface is
