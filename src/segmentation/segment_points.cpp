@@ -264,6 +264,8 @@ class Grower {
 // within `target` (1.2 sigma).
 FitParams region_fit(double target) { return {.trim = 0.0, .max_iterations = 30, .spline_target_rms = target}; }
 
+constexpr std::array k_seed_kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone};
+
 bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind == SurfaceKind::Spline; }
 
 // Every m-th member (m the smallest leaving at most `limit`), with its normal turned to the side of
@@ -496,8 +498,20 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
     grower.grow(surface, seed_points, true, grown);
     // Edge bands and corners: the seed's plane holds no more than the seed region there, and refits
     // would not make a region of it; dropping them at once keeps the many late seeds cheap. A plane
-    // that grew on a small curved feature (G1 stops it within a few spacings) gets its refits.
-    if (2 * grown.members.size() < result.min_region && 2 * grown.members.size() < 3 * seed_points.size()) {
+    // that grew on a small curved feature (G1 stops it within a few spacings) gets its refits. A
+    // seed region on a surface curved across it (a fillet a few seed radii wide) is steeper than G1
+    // allows at its rim: the simplest primitive of the seed region gets one growth before the drop.
+    const auto stalled = [&] {
+      return 2 * grown.members.size() < result.min_region && 2 * grown.members.size() < 3 * seed_points.size();
+    };
+    if (stalled()) {
+      const FitResult curved = fit_simplest(seed_xyz, {}, k_seed_kinds, 0.0, fit_params, nullptr, target);
+      if (curved.ok && curved.surface.kind() != SurfaceKind::Plane) {
+        surface = curved.surface;
+        grower.grow(surface, seed_points, false, grown);
+      }
+    }
+    if (stalled()) {
       drop(grown.members);
       continue;
     }
