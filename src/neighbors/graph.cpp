@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
+
+#include <tbb/parallel_sort.h>
 
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
@@ -101,17 +104,69 @@ NeighborGraph knn_graph(const KdTree& tree, std::size_t k) {
 NeighborGraph symmetric_knn_graph(std::span<const std::uint32_t> rows, std::size_t width, std::size_t k) {
   const std::size_t n = width == 0 ? 0 : rows.size() / width;
   k = std::min(k, width);
-  return build_csr(n, n, [&](std::size_t i, auto&& add) {
-    for (std::size_t j = 0; j < k; ++j) {
-      add(static_cast<std::uint32_t>(i), rows[i * width + j]);
-      add(rows[i * width + j], static_cast<std::uint32_t>(i));
-    }
+  // Row v is v's own k nearest merged with the points that have v among theirs but are not among
+  // v's. Those reverse-only pairs are few on a surface (about 4% of the k-NN pairs on scans), so
+  // they are collected and sorted, while the own rows are sorted in place without atomics.
+  std::vector<std::uint32_t> own(n * k);
+  std::vector<std::uint32_t> own_size(n);
+  parallel_for(n, [&](std::size_t v) {
+    const auto begin = own.begin() + std::ptrdiff_t(v * k);
+    const auto end = std::remove(std::copy_n(rows.begin() + std::ptrdiff_t(v * width), k, begin), begin + std::ptrdiff_t(k),
+                                 static_cast<std::uint32_t>(v));
+    std::sort(begin, end);
+    own_size[v] = static_cast<std::uint32_t>(std::unique(begin, end) - begin);
   });
+  const auto own_row = [&](std::size_t v) {
+    return std::span<const std::uint32_t>(own.data() + v * k, own_size[v]);
+  };
+  const auto reverse_only = [&](std::size_t v, std::uint32_t w) {
+    const auto back = own_row(w);
+    return !std::binary_search(back.begin(), back.end(), static_cast<std::uint32_t>(v));
+  };
+  std::vector<std::uint64_t> reverse_start(n + 1, 0);
+  parallel_for(n, [&](std::size_t v) {
+    for (std::uint32_t w : own_row(v)) reverse_start[v + 1] += reverse_only(v, w);
+  });
+  for (std::size_t v = 0; v < n; ++v) reverse_start[v + 1] += reverse_start[v];
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> reverse(reverse_start[n]);  // (target, source)
+  parallel_for(n, [&](std::size_t v) {
+    std::uint64_t slot = reverse_start[v];
+    for (std::uint32_t w : own_row(v))
+      if (reverse_only(v, w)) reverse[slot++] = {w, static_cast<std::uint32_t>(v)};
+  });
+  tbb::parallel_sort(reverse.begin(), reverse.end());
+
+  std::vector<std::uint32_t> offsets(n + 1, 0);
+  std::vector<std::size_t> reverse_begin(n + 1, reverse.size());
+  {
+    std::uint64_t total = 0;
+    std::size_t r = 0;
+    for (std::size_t v = 0; v < n; ++v) {
+      reverse_begin[v] = r;
+      while (r < reverse.size() && reverse[r].first == v) ++r;
+      total += own_size[v] + (r - reverse_begin[v]);
+      if (total > std::numeric_limits<std::uint32_t>::max())
+        throw std::length_error("neighbourhood graph too large: more than 2^32 vertex pairs");
+      offsets[v + 1] = static_cast<std::uint32_t>(total);
+    }
+  }
+  std::vector<std::uint32_t> targets(offsets[n]);
+  parallel_for(n, [&](std::size_t v) {
+    // Both sorted and disjoint: a merge keeps the row sorted without repeats.
+    const auto row = own_row(v);
+    auto out = targets.begin() + offsets[v];
+    std::size_t a = 0, r = reverse_begin[v];
+    const std::size_t reverse_end = reverse_begin[v + 1];
+    while (a < row.size() || r < reverse_end)
+      *out++ = r == reverse_end || (a < row.size() && row[a] < reverse[r].second) ? row[a++] : reverse[r++].second;
+  });
+  return NeighborGraph(std::move(offsets), std::move(targets));
 }
 
-NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k) {
-  if (!shape.is_mesh()) return knn_graph(KdTree(shape.positions), cloud_k);
+namespace {
 
+// A mesh's graph; `tree` (of its positions) may be null: it is built only if some vertex is isolated.
+NeighborGraph mesh_neighbor_graph(const Shape& shape, const KdTree* tree, std::size_t cloud_k) {
   NeighborGraph graph = mesh_graph(shape.triangles, shape.size());
   // Isolated vertices (in no triangle) would be invisible to every algorithm; give them spatial
   // neighbours so a mesh with stray points still behaves like the cloud it also is.
@@ -120,10 +175,11 @@ NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k) {
     if (graph.neighbors(v).empty()) isolated.push_back(v);
   if (isolated.empty()) return graph;
 
-  const KdTree tree(shape.positions);
+  std::unique_ptr<KdTree> own_tree;
+  if (!tree) tree = (own_tree = std::make_unique<KdTree>(shape.positions)).get();
 
   std::vector<std::vector<Neighbor>> nearest(isolated.size());
-  for (std::size_t i = 0; i < isolated.size(); ++i) tree.knn(shape.positions[isolated[i]], cloud_k + 1, nearest[i]);
+  for (std::size_t i = 0; i < isolated.size(); ++i) tree->knn(shape.positions[isolated[i]], cloud_k + 1, nearest[i]);
   // Items: every vertex with its mesh neighbours, then every isolated vertex with its nearest.
   return build_csr(shape.size(), graph.size() + isolated.size(), [&](std::size_t item, auto&& add) {
     if (item < graph.size()) {
@@ -138,6 +194,16 @@ NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k) {
       add(n.index, isolated[i]);
     }
   });
+}
+
+}  // namespace
+
+NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k) {
+  return shape.is_mesh() ? mesh_neighbor_graph(shape, nullptr, cloud_k) : knn_graph(KdTree(shape.positions), cloud_k);
+}
+
+NeighborGraph neighbor_graph(const Shape& shape, const KdTree& tree, std::size_t cloud_k) {
+  return shape.is_mesh() ? mesh_neighbor_graph(shape, &tree, cloud_k) : knn_graph(tree, cloud_k);
 }
 
 }  // namespace scanfit

@@ -93,13 +93,17 @@ void KdTree::knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>&
   for (std::size_t j = 0; j < found; ++j) out[j] = {order_[indices[j]], distances[j]};
 }
 
-void KdTree::radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const {
+void KdTree::radius_unordered(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const {
   thread_local std::vector<std::pair<std::uint32_t, float>> found;
   found.clear();
   index_->tree.radiusSearch(q.data(), radius * radius, found, nanoflann::SearchParams(32, 0.0f, false));
-  // Sorted here, ties by index, so the result does not depend on the tree's traversal order.
   out.resize(found.size());
   for (std::size_t j = 0; j < found.size(); ++j) out[j] = {order_[found[j].first], found[j].second};
+}
+
+void KdTree::radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const {
+  radius_unordered(q, radius, out);
+  // Sorted here, ties by index, so the result does not depend on the tree's traversal order.
   std::stable_sort(out.begin(), out.end(), [](const Neighbor& a, const Neighbor& b) {
     return a.distance2 < b.distance2 || (a.distance2 == b.distance2 && a.index < b.index);
   });

@@ -1,5 +1,7 @@
 #include "scanfit/neighbors/graph.h"
 
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include "scanfit/core/errors.h"
@@ -44,14 +46,30 @@ TEST(NeighborGraph, KnnGraphIsSymmetric) {
   for (int i = 0; i < 200; ++i) points.emplace_back(float(i % 20), float(i / 20), 0.01f * float(i % 7));
   const KdTree tree(points);
   const NeighborGraph graph = knn_graph(tree, 6);
+  // Reference: v and w adjacent exactly when one is among the other's 6 nearest.
+  const std::vector<std::uint32_t> rows = tree.knn_all(6);
+  std::vector<std::set<std::uint32_t>> expected(points.size());
+  for (std::uint32_t v = 0; v < points.size(); ++v)
+    for (std::size_t j = 0; j < 6; ++j) {
+      expected[v].insert(rows[v * 6 + j]);
+      expected[rows[v * 6 + j]].insert(v);
+    }
   for (std::uint32_t v = 0; v < graph.size(); ++v) {
     EXPECT_GE(graph.neighbors(v).size(), 6u);
+    const auto row = graph.neighbors(v);
+    EXPECT_TRUE(std::is_sorted(row.begin(), row.end()));
+    EXPECT_EQ(std::vector<std::uint32_t>(row.begin(), row.end()),
+              std::vector<std::uint32_t>(expected[v].begin(), expected[v].end()));
     for (std::uint32_t w : graph.neighbors(v)) {
       ASSERT_NE(w, v);
       const auto back = graph.neighbors(w);
       EXPECT_TRUE(std::binary_search(back.begin(), back.end(), v));
     }
   }
+  const Shape cloud{.positions = points};
+  const NeighborGraph from_tree = neighbor_graph(cloud, tree, 6);
+  EXPECT_TRUE(std::ranges::equal(from_tree.offsets(), graph.offsets()));
+  EXPECT_TRUE(std::ranges::equal(from_tree.targets(), graph.targets()));
 }
 
 TEST(NeighborGraph, IsolatedMeshVerticesGetSpatialNeighbours) {

@@ -47,18 +47,24 @@ TEST(KdTree, KnnMatchesBruteForce) {
 TEST(KdTree, RadiusMatchesBruteForce) {
   const auto points = random_points(3000, 9);
   const KdTree tree(points);
-  std::vector<Neighbor> found;
+  std::vector<Neighbor> found, unordered;
   const Eigen::Vector3f q(1.0f, -2.0f, 0.5f);
   tree.radius(q, 3.0f, found);
+  tree.radius_unordered(q, 3.0f, unordered);
   std::vector<std::uint32_t> expected;
   for (std::uint32_t i = 0; i < points.size(); ++i)
     if ((points[i] - q).squaredNorm() <= 9.0f) expected.push_back(i);
   ASSERT_EQ(found.size(), expected.size());
   for (std::size_t j = 1; j < found.size(); ++j) EXPECT_LE(found[j - 1].distance2, found[j].distance2);
-  std::vector<std::uint32_t> got;
-  for (const auto& n : found) got.push_back(n.index);
-  std::sort(got.begin(), got.end());
-  EXPECT_EQ(got, expected);
+  for (const std::vector<Neighbor>* result : {&found, &unordered}) {
+    std::vector<std::uint32_t> got;
+    for (const auto& n : *result) {
+      got.push_back(n.index);
+      EXPECT_FLOAT_EQ(n.distance2, (points[n.index] - q).squaredNorm());
+    }
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, expected);
+  }
 }
 
 TEST(KdTree, KnnAllExcludesSelfAndMatchesBruteForce) {

@@ -50,4 +50,8 @@ NeighborGraph symmetric_knn_graph(std::span<const std::uint32_t> rows, std::size
 //! k-NN graph (k = `cloud_k`). A mesh vertex in no triangle gets its k nearest vertices instead.
 NeighborGraph neighbor_graph(const Shape& shape, std::size_t cloud_k = 12);
 
+//! \brief The same over `tree`, a kd-tree of `shape.positions` the caller keeps for its own
+//! queries (a cloud's graph is then the tree's k-NN rows; a mesh uses it only for isolated vertices).
+NeighborGraph neighbor_graph(const Shape& shape, const KdTree& tree, std::size_t cloud_k = 12);
+
 }  // namespace scanfit

@@ -38,6 +38,9 @@ class KdTree {
   void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out) const;
   //! \brief Every point within `radius` of q, nearest first.
   void radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const;
+  //! \brief The same points in the order the tree visits them, which depends only on the points
+  //! and q (so it is deterministic too), without radius()'s sort: for sums and fits over the ball.
+  void radius_unordered(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const;
   //! \brief Distance to the k-th nearest point at a nonzero distance from q (points coinciding with q
   //! are skipped, so duplicates do not count); 0 if there are fewer than k such points.
   double kth_distinct_distance(const Eigen::Vector3f& q, std::size_t k) const;
