@@ -99,10 +99,13 @@ double mean_spacing(const Shape& shape, const NeighborGraph* graph) {
   }
   std::unique_ptr<KdTree> tree;
   auto from_tree = [&](std::size_t k, double factor) {
-    if (!tree) tree = std::make_unique<KdTree>(shape.positions);
-    parallel_for(samples, [&](std::size_t s) {
-      if (spacing[s] < 0.0) spacing[s] = factor * tree->kth_distinct_distance(shape.positions[s * stride], k);
-    });
+    // Only for samples the graph could not answer: building a tree costs more than all of them.
+    if (!tree && std::ranges::any_of(spacing, [](double d) { return d < 0.0; }))
+      tree = std::make_unique<KdTree>(shape.positions);
+    if (tree)
+      parallel_for(samples, [&](std::size_t s) {
+        if (spacing[s] < 0.0) spacing[s] = factor * tree->kth_distinct_distance(shape.positions[s * stride], k);
+      });
     double sum = 0.0;
     std::size_t count = 0;
     for (double d : spacing) {
