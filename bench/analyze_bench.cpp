@@ -12,6 +12,7 @@
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/kdtree.h"
 #include "scanfit/synthetic/generate.h"
 
 namespace {
@@ -28,8 +29,10 @@ const scanfit::Shape& panel() {
 void BM_AnalyzePanel(benchmark::State& state) {
   const scanfit::Shape& shape = panel();
   for (auto _ : state) {
-    const scanfit::NeighborGraph graph = scanfit::neighbor_graph(shape);
-    auto result = scanfit::analyze(shape, graph);
+    // As `scanfit analyze` does: the graph's kd-tree serves the analysis too.
+    const scanfit::KdTree tree(shape.positions);
+    const scanfit::NeighborGraph graph = scanfit::neighbor_graph(shape, tree);
+    auto result = scanfit::analyze(shape, graph, {}, &tree);
     benchmark::DoNotOptimize(result.hk_label.data());
     state.counters["radius_spacings"] = result.curvature.radius / result.mean_spacing;
   }

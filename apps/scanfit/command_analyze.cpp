@@ -1,5 +1,7 @@
 // scanfit analyze IN OUT: curvature, G0/G1 noise and thresholds, sharp edges, HK labels.
 
+#include <chrono>
+
 #include <fmt/core.h>
 
 #include "common.h"
@@ -20,19 +22,34 @@ struct AnalyzeOptions {
   CommonOptions common;
 };
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 constexpr const char* k_type_names[8] = {"flat", "peak", "ridge", "saddle_ridge", "minimal", "pit", "valley", "saddle_valley"};
 
 }  // namespace
 
 AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
-                            double spacing) {
+                            double spacing, const KdTree* tree) {
   run.note(fmt::format("analyze: {} vertices", shape.size()));
   Progress progress(run, "analyze");
   AnalyzeParams with_progress = params;
   with_progress.progress = [&](double f) { progress.update(f); };
-  AnalyzeResult result = analyze(shape, graph, with_progress);
+  AnalyzeResult result = analyze(shape, graph, with_progress, tree);
+  const auto store_start = std::chrono::steady_clock::now();
   store_analysis(result, shape);
   nlohmann::json& report = run.report();
+  const AnalyzeSeconds& seconds = result.seconds;
+  const CurvatureResult& curvature = result.curvature;
+  report["analyze_seconds"] = {{"tree", seconds.tree},
+                               {"normals", seconds.normals},
+                               {"noise_pilot", curvature.pilot_seconds},
+                               {"centre_fits", curvature.fit_seconds},
+                               {"blend", curvature.blend_seconds},
+                               {"sharp", seconds.sharp},
+                               {"labels", seconds.labels},
+                               {"store", seconds_since(store_start)}};
   report["sharp_vertices"] = result.sharp.count;
   report["noise_g0_threshold"] = result.noise_g0_threshold;
   report["noise_g1_threshold"] = result.noise_g1_threshold;
@@ -88,14 +105,18 @@ void add_analyze_command(CLI::App& root) {
   add_common_options(*command, options->common);
   command->callback([options] {
     Run run("analyze", options->common);
-    Input input = read_input(run, options->input);
+    const auto read_start = std::chrono::steady_clock::now();
+    Input input = read_input(run, options->input, KeepTree::yes);
+    run.report()["read_seconds"] = seconds_since(read_start);
     Shape& shape = input.read.shape;
     const NeighborGraph& graph = input.graph;
     const double spacing = input.spacing;
     AnalyzeParams params = options->params;
     params.curvature.radius = options->radius.resolve(spacing);  // 0 = the library's default
-    const AnalyzeResult result = analyze_shape(run, shape, graph, params, spacing);
+    const AnalyzeResult result = analyze_shape(run, shape, graph, params, spacing, input.tree.get());
+    const auto write_start = std::chrono::steady_clock::now();
     write_shape(shape, options->output, {.ascii = options->ascii});
+    run.report()["write_seconds"] = seconds_since(write_start);
     run.note(fmt::format("analyze: wrote {}; radius {:.4g}, {} sharp vertices, G0 threshold {:.4g}, G1 threshold {:.4g}",
                          options->output, result.curvature.radius, result.sharp.count, result.noise_g0_threshold,
                          result.noise_g1_threshold));

@@ -98,10 +98,16 @@ std::size_t peak_rss_bytes() {
   return 0;
 }
 
-Input read_input(Run& run, const std::string& path) {
+Input read_input(Run& run, const std::string& path, KeepTree keep) {
   Input input;
   input.read = read_shape(path);
-  input.graph = neighbor_graph(input.read.shape);
+  const Shape& shape = input.read.shape;
+  if (keep == KeepTree::yes && !shape.is_mesh()) {
+    input.tree = std::make_unique<KdTree>(shape.positions);
+    input.graph = neighbor_graph(shape, *input.tree);
+  } else {
+    input.graph = neighbor_graph(shape);
+  }
   input.spacing = mean_spacing(input.read.shape, &input.graph);
   run.describe_input(input.read.shape, input.spacing);
   return input;

@@ -13,6 +13,7 @@
 #include "scanfit/geometry/shape.h"
 #include "scanfit/io/read.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/kdtree.h"
 
 namespace scanfit::cli {
 
@@ -95,7 +96,11 @@ struct Input {
   ReadResult read;
   NeighborGraph graph;
   double spacing = 0.0;
+  std::unique_ptr<KdTree> tree;  //!< the cloud's kd-tree its graph came from, with KeepTree::yes; else null
 };
-Input read_input(Run& run, const std::string& path);
+//! Whether read_input() hands out the kd-tree a cloud's graph is built from (for a command that
+//! queries it again), or drops it (saving about 22 bytes per point).
+enum class KeepTree : bool { no, yes };
+Input read_input(Run& run, const std::string& path, KeepTree keep = KeepTree::no);
 
 }  // namespace scanfit::cli

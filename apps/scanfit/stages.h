@@ -36,8 +36,9 @@ void add_fit_command(CLI::App& root);
 void add_stitch_command(CLI::App& root);
 
 //! Analyses `shape` in place (analysis properties, fitted normals); report keys of `analyze`.
+//! `tree` is a kd-tree of its positions if the caller has one (analyze()).
 AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
-                            double spacing);
+                            double spacing, const KdTree* tree = nullptr);
 
 void add_analyze_command(CLI::App& root);
 

@@ -1,7 +1,9 @@
 #include "scanfit/analysis/analyze.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <tuple>
 
@@ -54,7 +56,8 @@ std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const Neighbor
   return normals;
 }
 
-AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params) {
+AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
+                      const KdTree* given_tree) {
   if (!(params.percentile >= 0.0 && params.percentile <= 100.0))
     throw std::invalid_argument("analyze: percentile must be 0 to 100");
   if (params.median_passes < 0 || params.mean_passes < 0 || !(params.zero_band >= 0.0))
@@ -66,12 +69,24 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   };
 
   AnalyzeResult result;
+  auto lap = std::chrono::steady_clock::now();
+  const auto stage = [&](double& seconds) {
+    const auto now = std::chrono::steady_clock::now();
+    seconds = std::chrono::duration<double>(now - lap).count();
+    lap = now;
+  };
   result.mean_spacing = mean_spacing(shape, &graph);
   progress(0.0);
-  const KdTree tree(shape.positions);
+  std::unique_ptr<KdTree> own_tree;
+  if (!given_tree) own_tree = std::make_unique<KdTree>(shape.positions);
+  const KdTree& tree = given_tree ? *given_tree : *own_tree;
+  if (tree.size() != n) throw std::invalid_argument("analyze: the kd-tree is not the shape's");
+  stage(result.seconds.tree);
   const std::vector<Eigen::Vector3f> start = analysis_normals(shape, graph);
+  stage(result.seconds.normals);
   progress(0.1);
   result.curvature = estimate_curvature(shape, tree, start, result.mean_spacing, params.curvature);
+  stage(result.seconds.curvature);
   const CurvatureResult& c = result.curvature;
   progress(0.8);
 
@@ -83,6 +98,7 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
 
   result.spacing = local_spacing(shape, graph, c);
   result.sharp = detect_sharp_edges(shape, tree, graph, c, result.spacing, params.sharp);
+  stage(result.seconds.sharp);
   progress(0.9);
 
   std::vector<float> mean(n), gaussian(n);
@@ -111,6 +127,7 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
       result.hk_label[i] =
           static_cast<std::int32_t>(surface_type(result.mean_filtered[i], result.gaussian_filtered[i], result.zero_band));
   for (std::int32_t label : result.hk_label) ++result.label_counts[static_cast<std::size_t>(label)];
+  stage(result.seconds.labels);
   progress(1.0);
   return result;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -121,7 +122,7 @@ bool fit_in_frame(const std::vector<Eigen::Vector3f>& positions, const std::vect
 // The fit around vertex i over its ball (left in scratch.ball); false when the ball does not determine it.
 bool fit_vertex(const Shape& shape, const KdTree& tree, std::uint32_t i, const Eigen::Vector3d& input_normal,
                 double radius, int order, Scratch& scratch, CentreFit& fit) {
-  tree.radius(shape.positions[i], static_cast<float>(radius), scratch.ball);
+  tree.radius_unordered(shape.positions[i], static_cast<float>(radius), scratch.ball);
   const Eigen::Vector3d origin = shape.positions[i].cast<double>();
   HeightFitStats stats;
   // A weighted plane first (a third of the cost of a quadric; over a ball round the vertex its
@@ -203,11 +204,18 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   result.fitted.assign(n, 0);
   result.ball_size.assign(n, 0);
   result.radius = params.radius;
+  auto lap = std::chrono::steady_clock::now();
+  const auto stage = [&](double& seconds) {
+    const auto now = std::chrono::steady_clock::now();
+    seconds = std::chrono::duration<double>(now - lap).count();
+    lap = now;
+  };
   if (n > 0 && !(result.radius > 0.0) && spacing > 0.0) {
     const double noise = pilot_noise(shape, tree, start, k_min_radius_spacings * spacing, params.order);
     result.radius = spacing * std::clamp(k_radius_per_noise * std::cbrt(noise / spacing), k_min_radius_spacings,
                                          k_max_radius_spacings);
   }
+  stage(result.pilot_seconds);
   if (n == 0 || !(result.radius > 0.0)) {
     result.unfitted = n;
     return result;
@@ -231,6 +239,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
       fit.ball = static_cast<std::uint32_t>(scratch.ball.size());
     }
   }, 64);
+  stage(result.fit_seconds);
 
   const std::span<const std::uint32_t> order = tree.order();
   parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
@@ -279,6 +288,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
       result.fitted[i] = 1;
     }
   });
+  stage(result.blend_seconds);
   result.unfitted = static_cast<std::size_t>(std::count(result.fitted.begin(), result.fitted.end(), 0));
   result.centres = centres.size();
   // The noise figure comes from the residual RMS of the centres' fits (|a00| itself is shrunk by

@@ -240,7 +240,7 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
     test.radius = params.test_radius > 0.0 ? params.test_radius * spacing[i]
                                            : std::clamp(curvature.radius, k_min_test_spacings * double(spacing[i]),
                                                         k_max_test_spacings * double(spacing[i]));
-    tree.radius(shape.positions[i], static_cast<float>(test.radius), scratch.ball);
+    tree.radius_unordered(shape.positions[i], static_cast<float>(test.radius), scratch.ball);
     // Frame: u across the crease (direction of the larger |k|), v along it, h the fitted normal;
     // coordinates in units of the ball radius so that the moments are conditioned alike.
     const Eigen::Vector3d normal = curvature.normals[i].cast<double>();

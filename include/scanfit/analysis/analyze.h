@@ -17,6 +17,7 @@
 
 namespace scanfit {
 
+class KdTree;
 class NeighborGraph;
 
 struct AnalyzeParams {
@@ -32,6 +33,15 @@ struct AnalyzeParams {
   std::function<void(double)> progress;  //!< called with the fraction done, from the calling thread
 };
 
+//! \brief Wall time of the stages of analyze(), seconds.
+struct AnalyzeSeconds {
+  double tree = 0.0;       //!< mean spacing and the kd-tree
+  double normals = 0.0;    //!< starting normals (analysis_normals())
+  double curvature = 0.0;  //!< estimate_curvature(), see CurvatureResult for its parts
+  double sharp = 0.0;      //!< G0/G1 thresholds, local spacing, detect_sharp_edges()
+  double labels = 0.0;     //!< filters and HK labels
+};
+
 struct AnalyzeResult {
   CurvatureResult curvature;
   std::vector<Eigen::Vector3f> normals;  //!< fitted normals, the starting ones where no fit; one orientation per part
@@ -45,6 +55,7 @@ struct AnalyzeResult {
   double curvature_noise = 0.0;     //!< expected standard deviation of one fit's H, 1/model units
   double zero_band = 0.0;           //!< the HK zero band used, 1/model units
   double mean_spacing = 0.0;        //!< model units
+  AnalyzeSeconds seconds;
 };
 
 //! \brief Starting normals of the analysis, oriented consistently over each connected part of
@@ -61,8 +72,11 @@ std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const Neighbor
 //! 7 sigma / (sqrt(N) r^2) for noise sigma, N points per ball (median) and radius r (the standard
 //! deviation of H of a quadric fitted to N noisy points spread over a disc, with these weights).
 //! \param graph the shape's neighbourhood graph (neighbor_graph())
+//! \param tree  a kd-tree of `shape.positions` the caller already has (the one its graph came
+//!              from), or null to build one here
 //! \throw std::invalid_argument for parameters out of range or a graph of another size.
-AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params = {});
+AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params = {},
+                      const KdTree* tree = nullptr);
 
 //! \brief Writes the results into `shape` as CLI.md's vertex properties: k1 k2 mean_curvature
 //! gaussian_curvature noise_g0 noise_g1 (float), sharp (uchar), hk_label (int), the normals, and

@@ -43,6 +43,9 @@ struct CurvatureResult {
   double noise_sigma = 0.0;                  //!< noise estimate: median residual RMS (dof-corrected) of the fits within twice the lower quartile, model units
   std::size_t unfitted = 0;
   std::size_t centres = 0;                   //!< fits made around centres
+  double pilot_seconds = 0.0;                //!< wall time of the noise pilot fits (default radius only)
+  double fit_seconds = 0.0;                  //!< of choosing the centres and fitting them
+  double blend_seconds = 0.0;                //!< of evaluating the blended fits at every vertex
 };
 
 //! \brief Fits a height field to the points within `radius` of every centre (a grid sample of the
