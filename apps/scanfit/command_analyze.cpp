@@ -58,6 +58,7 @@ AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, 
   report["radius_spacings"] = spacing > 0 ? result.curvature.radius / spacing : 0.0;
   report["noise_estimate"] = result.curvature.noise_sigma;
   report["unfitted"] = result.curvature.unfitted;
+  report["centres"] = result.curvature.centres;
   report["sharp_candidates"] = result.sharp.candidates;
   report["zero_band"] = result.zero_band;
   nlohmann::json counts;
@@ -74,8 +75,8 @@ void add_analyze_command(CLI::App& root) {
       "Curvature, G0/G1 noise, sharp edges and HK surface-type labels of a mesh or point cloud, written\n"
       "as vertex properties: k1 k2 mean_curvature gaussian_curvature noise_g0 noise_g1 sharp hk_label,\n"
       "fitted normals, and red green blue (mean curvature: red convex, blue concave, white flat).\n"
-      "Quadric height fields are fitted to the points within --radius of centres (one per cube of half\n"
-      "the radius) and evaluated at every vertex, blending its three nearest centres. The default radius\n"
+      "Quadric height fields are fitted to the points within --radius of centres (one per cube of 0.7\n"
+      "radii) and evaluated at every vertex, blending its three nearest centres. The default radius\n"
       "follows the noise: 3x the mean spacing on clean data, about 9x at noise 0.05x, up to 12x, because\n"
       "the curvature noise of a fit falls like radius^-3. G0 noise is the distance to the fit, G1 the\n"
       "angle between the local and the fitted normal; their thresholds (report) are the values above\n"

@@ -55,10 +55,23 @@ struct Evaluation {
   std::uint32_t ball = 0;
 };
 
+// A fit's shape operator at local (u, v) as a tensor of its frame: k1 d1 d1' + k2 d2 d2' with
+// curvature_at()'s curvatures and directions, without its eigen-solve. For J = [x_u x_v] and the
+// first form I = J'J it is J I^-1 (H / w) I^-1 J', which is zero on the normal and gives the
+// second form H / w on tangent vectors J a.
+Eigen::Matrix3d shape_tensor(const Eigen::Vector2d& gradient, const Eigen::Matrix2d& hessian) {
+  const double w = std::sqrt(1.0 + gradient.squaredNorm());
+  Eigen::Matrix<double, 3, 2> J;
+  J << 1.0, 0.0, 0.0, 1.0, gradient.x(), gradient.y();
+  const Eigen::Matrix2d first = J.transpose() * J;
+  const Eigen::Matrix<double, 3, 2> K = J * first.inverse();
+  return K * (hessian / w) * K.transpose();
+}
+
 // Each fit is evaluated at p by the full Monge formulas in its own frame; the normals, signed
-// distances and shape operators (k1 d1 d1' + k2 d2 d2', world coordinates) are averaged with
-// `weights`, and the averaged operator's principal curvatures in the plane of the averaged normal
-// are the result. One fit gives exactly its own curvature at p.
+// distances and shape operators (world coordinates) are averaged with `weights`, and the averaged
+// operator's principal curvatures in the plane of the averaged normal are the result. One fit
+// gives exactly its own curvature at p.
 Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const double> weights,
                     const Eigen::Vector3d& p) {
   Eigen::Matrix3d shape_operator = Eigen::Matrix3d::Zero();
@@ -67,14 +80,14 @@ Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const dou
   for (std::size_t k = 0; k < blend.size(); ++k) {
     const CentreFit& fit = *blend[k];
     const Eigen::Vector3d q = fit.frame.to_local(p);
-    const Curvature c = curvature_at(fit.field, q.x(), q.y());
+    const Eigen::Vector2d gradient = fit.field.gradient(q.x(), q.y());
+    const Eigen::Vector3d local_normal = Eigen::Vector3d(-gradient.x(), -gradient.y(), 1.0).normalized();
     const Eigen::Matrix3d& axes = fit.frame.axes;
-    const Eigen::Vector3d d1 = axes * c.d1, d2 = axes * c.d2;
     const double w = weights[k];
-    shape_operator.noalias() += w * (c.k1 * d1 * d1.transpose() + c.k2 * d2 * d2.transpose());
-    normal += w * (axes * c.normal);
+    shape_operator.noalias() += w * (axes * shape_tensor(gradient, fit.field.hessian(q.x(), q.y())) * axes.transpose());
+    normal += w * (axes * local_normal);
     // The height difference times the normal's height component: the distance to first order.
-    distance += w * (q.z() - fit.field.value(q.x(), q.y())) * c.normal.z();
+    distance += w * (q.z() - fit.field.value(q.x(), q.y())) * local_normal.z();
     ball += w * fit.ball;
     total += w;
   }
@@ -96,7 +109,8 @@ Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const dou
   const Eigen::Matrix3d axes = LocalFrame::from_normal(Eigen::Vector3d::Zero(), e.normal).axes;
   const Eigen::Matrix<double, 3, 2> tangent = axes.leftCols<2>();
   const Eigen::Matrix2d plane_operator = tangent.transpose() * (shape_operator / total) * tangent;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(plane_operator);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver;
+  solver.computeDirect(plane_operator);  // closed form: exact enough for a 2 x 2, and a vertex's main cost otherwise
   e.k1 = solver.eigenvalues()[1];
   e.k2 = solver.eigenvalues()[0];
   e.d1 = (tangent * solver.eigenvectors().col(1)).normalized();

@@ -24,9 +24,10 @@ struct CurvatureParams {
   int order = 2;        //!< height-field order, 2 to 4 (2: the seeds' quadric)
   //! Fits are made around centres, one per occupied cube of this side in radii (grid_sample()),
   //! 0 to 1; 0 = around every vertex. Every vertex evaluates the fits of its three nearest centres
-  //! at its own position; at a third of the radius that is about 1/10 of the vertices on a surface,
-  //! and the extra curvature error is below 0.5% of the curvature of a radius of 100 spacings.
-  double centre_cell = 0.5;
+  //! at its own position. At 0.7 of the default radius that is about 1 vertex in 45 on a surface
+  //! at noise 0.05 spacings, and the median curvature error is no larger than with a fit per
+  //! vertex (the blend averages a little noise away; README, "Analysis").
+  double centre_cell = 0.7;
 };
 
 //! \brief Per-vertex results, input order. Vertices whose ball does not determine a fit have
