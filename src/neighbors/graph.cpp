@@ -96,26 +96,15 @@ NeighborGraph mesh_graph(std::span<const Triangle> triangles, std::size_t vertex
   });
 }
 
-NeighborGraph knn_graph(const KdTree& tree, std::size_t k) {
-  const std::vector<std::uint32_t> rows = tree.knn_all(k);
-  return symmetric_knn_graph(rows, tree.size() == 0 ? 0 : rows.size() / tree.size(), k);
-}
+namespace {
 
-NeighborGraph symmetric_knn_graph(std::span<const std::uint32_t> rows, std::size_t width, std::size_t k) {
-  const std::size_t n = width == 0 ? 0 : rows.size() / width;
-  k = std::min(k, width);
-  // Row v is v's own k nearest merged with the points that have v among theirs but are not among
-  // v's. Those reverse-only pairs are few on a surface (about 4% of the k-NN pairs on scans), so
-  // they are collected and sorted, while the own rows are sorted in place without atomics.
-  std::vector<std::uint32_t> own(n * k);
-  std::vector<std::uint32_t> own_size(n);
-  parallel_for(n, [&](std::size_t v) {
-    const auto begin = own.begin() + std::ptrdiff_t(v * k);
-    const auto end = std::remove(std::copy_n(rows.begin() + std::ptrdiff_t(v * width), k, begin), begin + std::ptrdiff_t(k),
-                                 static_cast<std::uint32_t>(v));
-    std::sort(begin, end);
-    own_size[v] = static_cast<std::uint32_t>(std::unique(begin, end) - begin);
-  });
+// The symmetric graph of per-point rows `own` (row v at v * k, its first own_size[v] entries
+// sorted, distinct, without v). Row v of the graph is v's own row merged with the points that
+// have v in theirs but are not in v's. Those reverse-only pairs are few on a surface (about 4% of
+// the k-NN pairs on scans), so they are collected and sorted, and no row needs atomics.
+NeighborGraph symmetric_graph(std::span<const std::uint32_t> own, std::span<const std::uint32_t> own_size,
+                              std::size_t k) {
+  const std::size_t n = own_size.size();
   const auto own_row = [&](std::size_t v) {
     return std::span<const std::uint32_t>(own.data() + v * k, own_size[v]);
   };
@@ -161,6 +150,32 @@ NeighborGraph symmetric_knn_graph(std::span<const std::uint32_t> rows, std::size
       *out++ = r == reverse_end || (a < row.size() && row[a] < reverse[r].second) ? row[a++] : reverse[r++].second;
   });
   return NeighborGraph(std::move(offsets), std::move(targets));
+}
+
+}  // namespace
+
+NeighborGraph knn_graph(const KdTree& tree, std::size_t k) {
+  // knn_all's rows are distinct and without the point itself: sorted in place, they are the own rows.
+  std::vector<std::uint32_t> rows = tree.knn_all(k);
+  const std::size_t n = tree.size();
+  k = n == 0 ? 0 : rows.size() / n;
+  parallel_for(n, [&](std::size_t v) { std::sort(rows.begin() + std::ptrdiff_t(v * k), rows.begin() + std::ptrdiff_t((v + 1) * k)); });
+  return symmetric_graph(rows, std::vector<std::uint32_t>(n, static_cast<std::uint32_t>(k)), k);
+}
+
+NeighborGraph symmetric_knn_graph(std::span<const std::uint32_t> rows, std::size_t width, std::size_t k) {
+  const std::size_t n = width == 0 ? 0 : rows.size() / width;
+  k = std::min(k, width);
+  std::vector<std::uint32_t> own(n * k);
+  std::vector<std::uint32_t> own_size(n);
+  parallel_for(n, [&](std::size_t v) {
+    const auto begin = own.begin() + std::ptrdiff_t(v * k);
+    const auto end = std::remove(std::copy_n(rows.begin() + std::ptrdiff_t(v * width), k, begin), begin + std::ptrdiff_t(k),
+                                 static_cast<std::uint32_t>(v));
+    std::sort(begin, end);
+    own_size[v] = static_cast<std::uint32_t>(std::unique(begin, end) - begin);
+  });
+  return symmetric_graph(own, own_size, k);
 }
 
 namespace {
