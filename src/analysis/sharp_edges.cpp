@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/Geometry>
 
@@ -54,13 +55,26 @@ constexpr std::size_t k_tested_neighbors = 4;
 // Smallest noise scale of those tests, in local spacings.
 constexpr double k_min_noise_spacings = 0.02;
 
-// Moments of the points (a, b, h) for a least-squares plane h = c0 + c1 a + c2 b.
+// Each side of a crease is h = c0 + c1 a + c2 b + c3 b^2 in the test frame (a across the crease,
+// b along it): a plane across, bent along the crease, so a crease round a hole or a boss (a
+// circle of a few tens of spacings) is as good a crease as a straight one. Across the crease a
+// side stays a plane, so a fillet (bent across) still fits worse than one quadric. The fifth
+// term, c4 a^2, bends a side across too; it serves only to measure the angle at the crease line.
+using SideTerms = Eigen::Matrix<double, 5, 1>;
+constexpr int k_plane_terms = 4;
+SideTerms side_terms(const Eigen::Vector3d& p) {
+  SideTerms x;
+  x << 1.0, p.x(), p.y(), p.y() * p.y(), p.x() * p.x();
+  return x;
+}
+
+// Moments of the points (a, b, h) for a least-squares side.
 struct Moments {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
+  SideTerms b = SideTerms::Zero();
   double hh = 0.0;
   void add(const Eigen::Vector3d& p) {
-    const Eigen::Vector3d x(1.0, p.x(), p.y());
+    const SideTerms x = side_terms(p);
     A.noalias() += x * x.transpose();
     b += x * p.z();
     hh += p.z() * p.z();
@@ -68,46 +82,120 @@ struct Moments {
   Moments operator-(const Moments& o) const { return {A - o.A, b - o.b, hh - o.hh}; }
 };
 
-// Plane of the moments and its residual; false when the points do not determine it. Closed-form
-// inverse: this runs for every split of every candidate's ball.
-bool fit_plane(const Moments& m, Eigen::Vector3d& plane, double& residual) {
-  Eigen::Matrix3d inverse;
-  bool invertible = false;
-  // Coordinates are in units of the ball radius, so the determinant's scale is that of the count^3.
-  m.A.computeInverseWithCheck(inverse, invertible, 1e-9 * m.A(0, 0) * m.A(0, 0) * m.A(0, 0));
-  if (!invertible) return false;
-  plane = inverse * m.b;
-  residual = std::max(0.0, m.hh - plane.dot(m.b));
+// Side of the moments with its first `Terms` terms (the others zero) and its residual; false when
+// the points do not determine it. Closed-form inverse for the plane terms: this runs for every
+// split of every candidate's ball.
+template <int Terms>
+bool fit_side(const Moments& m, SideTerms& side, double& residual) {
+  const auto A = m.A.topLeftCorner<Terms, Terms>();
+  const auto b = m.b.head<Terms>();
+  Eigen::Matrix<double, Terms, 1> solution;
+  // Coordinates are in units of the ball radius, so the pivots' scale is that of the count.
+  const double count = m.A(0, 0);
+  if constexpr (Terms <= 4) {
+    Eigen::Matrix<double, Terms, Terms> inverse;
+    bool invertible = false;
+    A.computeInverseWithCheck(inverse, invertible, 1e-12 * std::pow(count, Terms));
+    if (!invertible) return false;
+    solution = inverse * b;
+  } else {
+    const Eigen::LDLT<Eigen::Matrix<double, Terms, Terms>> ldlt(A);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * count)) return false;
+    solution = ldlt.solve(b);
+  }
+  side = SideTerms::Zero();
+  side.head<Terms>() = solution;
+  residual = std::max(0.0, m.hh - solution.dot(b));
   return true;
 }
 
-struct Crease {
-  double distance = 0.0;     // from the vertex to the line where the planes meet, in the ball's scale
-  double angle = 0.0;        // between the planes' normals, radians
-  double improvement = 0.0;  // residual of one quadric over the ball minus that of the two planes
-  double variance = 0.0;     // residual variance of the two planes (per degree of freedom)
-  double quadric_variance = 0.0;  // that of one quadric
-  Eigen::Vector3d line = Eigen::Vector3d::Zero();  // the planes meet where line . (1, a, b) = 0
+// Angle between the sides' normals where they meet across the vertex (b = 0), each side bent
+// across: zero where two surfaces join tangentially (a fillet's end), the crease's angle at a
+// crease. They meet where (l0 - r0) + (l1 - r1) a + (l4 - r4) a^2 = 0, at the root nearest
+// `near`, or where they come closest if they do not meet.
+double meeting_angle(const SideTerms& left, const SideTerms& right, double near) {
+  const SideTerms d = left - right;
+  double a = near;
+  if (std::abs(d[4]) > 1e-12 * (std::abs(d[1]) + std::abs(d[0]))) {
+    const double discriminant = d[1] * d[1] - 4.0 * d[4] * d[0];
+    if (discriminant < 0.0) {
+      a = -d[1] / (2.0 * d[4]);
+    } else {
+      const double root = std::sqrt(discriminant);
+      const double first = (-d[1] + root) / (2.0 * d[4]), second = (-d[1] - root) / (2.0 * d[4]);
+      a = std::abs(first - near) <= std::abs(second - near) ? first : second;
+    }
+  } else if (std::abs(d[1]) > 0.0) {
+    a = -d[0] / d[1];
+  }
+  const auto normal = [a](const SideTerms& side) {
+    return Eigen::Vector3d(-(side[1] + 2.0 * side[4] * a), -side[2], 1.0).normalized();
+  };
+  return std::acos(std::clamp(normal(left).dot(normal(right)), -1.0, 1.0));
+}
+
+// The crease where two sides meet, as the line of their tangent planes at b = 0 (across the
+// vertex): the planes n . x = c with n = (-c1, -c2, 1).
+struct CreaseLine {
+  Eigen::Vector3d left_normal = Eigen::Vector3d::UnitZ(), right_normal = Eigen::Vector3d::UnitZ();
+  double left_offset = 0.0, right_offset = 0.0;
+
+  // Euclidean distance from q to the line, the least |x - q| with both plane equations met:
+  // f' G^-1 f for the planes' residuals f at q and their normals' Gram matrix G.
+  double distance(const Eigen::Vector3d& q) const {
+    const Eigen::Vector2d f(left_normal.dot(q) - left_offset, right_normal.dot(q) - right_offset);
+    Eigen::Matrix2d gram;
+    gram << left_normal.squaredNorm(), left_normal.dot(right_normal), left_normal.dot(right_normal),
+        right_normal.squaredNorm();
+    const double det = gram.determinant();
+    if (!(det > 1e-12 * gram(0, 0) * gram(1, 1))) return std::numeric_limits<double>::infinity();  // parallel planes
+    return std::sqrt(std::max(0.0, f.dot(gram.inverse() * f)));
+  }
 };
 
-// A candidate's two-plane test, kept for the candidates near it.
+// Area within the unit ball of the plane n . x = c on the side of the plane m . x = d where
+// `inside` lies: the disc the ball cuts from the first plane, less the segment beyond their line.
+double side_area(const Eigen::Vector3d& n, double c, const Eigen::Vector3d& m, double d, const Eigen::Vector3d& inside) {
+  const Eigen::Vector3d unit = n.normalized();
+  const double height = c / n.norm();  // of the plane above the ball's centre
+  const double disc2 = 1.0 - height * height;
+  if (!(disc2 > 0.0)) return 0.0;
+  const double disc = std::sqrt(disc2);
+  // m . x - d restricted to the plane changes along the projection of m, at the rate |projection|.
+  const double rate = (m - m.dot(unit) * unit).norm();
+  if (!(rate > 0.0)) return std::numbers::pi * disc2;
+  const double keep = m.dot(inside) >= d ? 1.0 : -1.0;
+  // Distance from the disc's centre to the line, positive when the centre lies on the other side.
+  const double beyond = std::clamp(-keep * (m.dot(height * unit) - d) / rate, -disc, disc);
+  return disc2 * std::acos(beyond / disc) - beyond * std::sqrt(disc2 - beyond * beyond);
+}
+
+struct Crease {
+  double angle = 0.0;        // between the sides' normals at the line, radians
+  double improvement = 0.0;  // residual of one quadric over the ball minus that of the two sides
+  double variance = 0.0;     // residual variance of the two sides (per degree of freedom)
+  double quadric_variance = 0.0;  // that of one quadric
+  double area = 0.0;              // of the two sides within the ball, in units of the radius squared
+  double meeting_angle = 0.0;     // between the sides bent across where they meet (meeting_angle())
+  CreaseLine line;
+};
+
+// A candidate's two-sided test, kept for the candidates near it.
 struct CreaseTest {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // across, along, normal
   double radius = 0.0;
+  double spacing = 0.0;  // sqrt(area per point) of the two sides in the ball, model units
   Crease crease;
   bool passed = false;  // a crease by every criterion but the distance
 
   // Distance from p to the located crease line, model units.
   double distance(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3d q = axes.transpose() * (p - origin) / radius;
-    const double slope = std::hypot(crease.line.y(), crease.line.z());
-    return slope > 0.0 ? std::abs(crease.line.x() + crease.line.y() * q.x() + crease.line.z() * q.y()) / slope * radius
-                       : std::numeric_limits<double>::infinity();
+    return crease.line.distance(axes.transpose() * (p - origin) / radius) * radius;
   }
 };
 
-// Best two-plane split of `local` (vertex at the origin, coordinates in units of the ball radius,
+// Best two-sided split of `local` (vertex at the origin, coordinates in units of the ball radius,
 // a across the supposed crease); false when no split has enough points on both sides.
 bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& prefix, Crease& crease) {
   if (local.size() < 2 * k_min_side) return false;
@@ -120,36 +208,54 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
     prefix[k + 1].add(local[k]);
   }
   double best = std::numeric_limits<double>::infinity(), best_perpendicular = 0.0;
-  Eigen::Vector3d best_left = Eigen::Vector3d::Zero(), best_right = Eigen::Vector3d::Zero();
-  for (std::size_t k = k_min_side; k + k_min_side <= local.size(); ++k) {
-    Eigen::Vector3d left, right;
+  SideTerms best_left = SideTerms::Zero(), best_right = SideTerms::Zero();
+  // Distances to a side, not heights: a steep side's heights exaggerate its noise.
+  const auto slope2 = [](const SideTerms& side) { return 1.0 + side.segment<2>(1).squaredNorm(); };
+  const auto try_sides = [&](const Moments& left_moments, const Moments& right_moments) {
+    SideTerms left, right;
     double left_residual, right_residual;
-    if (!fit_plane(prefix[k], left, left_residual) || !fit_plane(prefix.back() - prefix[k], right, right_residual))
-      continue;
-    if (left_residual + right_residual < best) {
-      best = left_residual + right_residual;
-      // Distances to a plane, not heights: a steep side's heights exaggerate its noise.
-      best_perpendicular = left_residual / (1.0 + left.tail<2>().squaredNorm()) +
-                           right_residual / (1.0 + right.tail<2>().squaredNorm());
-      best_left = left;
-      best_right = right;
-    }
-  }
+    if (!fit_side<k_plane_terms>(left_moments, left, left_residual) ||
+        !fit_side<k_plane_terms>(right_moments, right, right_residual) ||
+        !(left_residual + right_residual < best))
+      return false;
+    best = left_residual + right_residual;
+    best_perpendicular = left_residual / slope2(left) + right_residual / slope2(right);
+    best_left = left;
+    best_right = right;
+    return true;
+  };
+  std::size_t best_split = 0;
+  for (std::size_t k = k_min_side; k + k_min_side <= local.size(); ++k)
+    if (try_sides(prefix[k], prefix.back() - prefix[k])) best_split = k;
   if (!std::isfinite(best)) return false;
   HeightField quadric;
   HeightFitStats stats;
   if (!fit_height_field(local, {}, 2, 1.0, quadric, &stats)) return false;
+  constexpr double k_side_parameters = 2 * 4 + 1;  // two sides and the split
   crease.improvement = stats.residual - best;
-  crease.variance = best_perpendicular / double(local.size() - 7);
+  crease.variance = best_perpendicular / (double(local.size()) - k_side_parameters);
   crease.quadric_variance = stats.residual / double(local.size() - 6);
-  // The planes meet where (c0 + c1 a + c2 b) agree: a line in (a, b) at |d c0| / |(d c1, d c2)|.
-  const Eigen::Vector3d d = best_left - best_right;
-  crease.line = d;
-  const double slope = std::hypot(d.y(), d.z());
-  crease.distance = slope > 0.0 ? std::abs(d.x()) / slope : std::numeric_limits<double>::infinity();
-  const Eigen::Vector3d n_left = Eigen::Vector3d(-best_left.y(), -best_left.z(), 1.0).normalized();
-  const Eigen::Vector3d n_right = Eigen::Vector3d(-best_right.y(), -best_right.z(), 1.0).normalized();
-  crease.angle = std::acos(std::clamp(n_left.dot(n_right), -1.0, 1.0));
+  crease.line.left_normal = Eigen::Vector3d(-best_left[1], -best_left[2], 1.0);
+  crease.line.right_normal = Eigen::Vector3d(-best_right[1], -best_right[2], 1.0);
+  crease.line.left_offset = best_left[0];
+  crease.line.right_offset = best_right[0];
+  crease.angle = std::acos(std::clamp(crease.line.left_normal.normalized().dot(crease.line.right_normal.normalized()), -1.0, 1.0));
+  const Moments right = prefix.back() - prefix[best_split];
+  SideTerms left_bent, right_bent;
+  double left_residual, right_residual;
+  const double plane_line_a =
+      best_left[1] != best_right[1] ? -(best_left[0] - best_right[0]) / (best_left[1] - best_right[1]) : 0.0;
+  crease.meeting_angle = fit_side<5>(prefix[best_split], left_bent, left_residual) &&
+                                 fit_side<5>(right, right_bent, right_residual)
+                             ? meeting_angle(left_bent, right_bent, plane_line_a)
+                             : 0.0;
+  const auto centroid = [](const Moments& m) -> Eigen::Vector3d {
+    return Eigen::Vector3d(m.A(0, 1), m.A(0, 2), m.b(0)) / m.A(0, 0);
+  };
+  crease.area = side_area(crease.line.left_normal, crease.line.left_offset, crease.line.right_normal,
+                          crease.line.right_offset, centroid(prefix[best_split])) +
+                side_area(crease.line.right_normal, crease.line.right_offset, crease.line.left_normal,
+                          crease.line.left_offset, centroid(right));
   return true;
 }
 
@@ -259,9 +365,11 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
     const double radius2 = test.radius * test.radius;
     const Crease& crease = test.crease;
     test.passed = locate_crease(scratch.local, scratch.prefix, test.crease) && crease.angle > min_angle &&
+                  crease.meeting_angle > min_angle &&
                   crease.improvement * radius2 > min_gain &&
                   crease.variance <
                       std::max(k_max_plane_variance * noise2 / radius2, k_max_plane_share * crease.quadric_variance);
+    test.spacing = test.radius * std::sqrt(crease.area / double(scratch.ball.size()));
     return test;
   };
   std::vector<CreaseTest> tests(tested.size());
@@ -289,7 +397,10 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
         const bool sampled = nearest[0].distance2 == 0.0f;
         const CreaseTest own = sampled ? tests[nearest[0].index] : run_test(i, scratch);
         tested_own[i] = !sampled;
-        result.sharp[i] = own.passed && own.distance(p) <= params.width * spacing[i];
+        // A cloud's l_avg from its curvature ball reads low near a crease (the ball holds both
+        // sides, more surface than the disc the estimate assumes); the test's two sides measure it.
+        const double band = params.width * (shape.is_mesh() ? double(spacing[i]) : own.spacing);
+        result.sharp[i] = own.passed && own.distance(p) <= band;
       }
     });
     own_tests = static_cast<std::size_t>(std::count(tested_own.begin(), tested_own.end(), 1));

@@ -117,9 +117,15 @@ Agreement score_sharp(const std::vector<std::uint8_t>& sharp, const std::vector<
   return {positives ? double(hits) / double(positives) : 0.0, flagged ? double(hits) / double(flagged) : 0.0};
 }
 
+// `scale` != 1 turns the scan and scales it (0.001: millimetres to metres) before the analysis,
+// which must find the same vertices: every default is relative to the spacing.
 void check_sharp(const char* kind, bool mesh, const std::function<std::vector<double>(const Shape&)>& truth_distance,
-                 double min_recall, double min_precision) {
-  const GenerateResult g = scan_of(kind, mesh);
+                 double min_recall, double min_precision, double scale = 1.0) {
+  GenerateResult g = scan_of(kind, mesh);
+  if (scale != 1.0) {
+    const Eigen::Matrix3d turn = scale * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    for (Eigen::Vector3f& p : g.scan.positions) p = (turn * p.cast<double>()).cast<float>();
+  }
   const AnalyzeResult result = analyze(g.scan, neighbor_graph(g.scan));
   const std::vector<double> distance = truth_distance(g.truth);
   const double band = 1.5 * truth_spacing(g.truth);
@@ -131,12 +137,14 @@ void check_sharp(const char* kind, bool mesh, const std::function<std::vector<do
   EXPECT_GE(a.precision, min_precision) << kind;
 }
 
-// The issue asks recall 0.95 and precision 0.90 everywhere. Met on the panel mesh; the other floors
-// are what the detector reaches today (README, "Analysis"), kept so that it cannot get worse.
+// The issue's recall 0.95 and precision 0.90, on meshes and clouds (noise 0.05).
 std::vector<double> primitives_distance(const Shape& truth) { return primitives_crease_distance(truth); }
-TEST(SharpEdges, PrimitivesCloud) { check_sharp("primitives", false, primitives_distance, 0.70, 0.63); }
-TEST(SharpEdges, PrimitivesMesh) { check_sharp("primitives", true, primitives_distance, 0.88, 0.73); }
-TEST(SharpEdges, PanelCloud) { check_sharp("panel", false, panel_crease_distance, 0.95, 0.85); }
+TEST(SharpEdges, PrimitivesCloud) { check_sharp("primitives", false, primitives_distance, 0.95, 0.90); }
+TEST(SharpEdges, PrimitivesMesh) { check_sharp("primitives", true, primitives_distance, 0.95, 0.90); }
+TEST(SharpEdges, PrimitivesCloudTurnedInMetres) {
+  check_sharp("primitives", false, primitives_distance, 0.95, 0.90, 0.001);
+}
+TEST(SharpEdges, PanelCloud) { check_sharp("panel", false, panel_crease_distance, 0.95, 0.90); }
 TEST(SharpEdges, PanelMesh) { check_sharp("panel", true, panel_crease_distance, 0.95, 0.90); }
 
 // HK labels after filtering on noisy analytic parts (noise 0.05 at spacing 1): the plane flat, the
@@ -193,7 +201,8 @@ TEST(Analyze, ThresholdsAndThreads) {
 
 // fandisk.off (a clean CAD mesh): agreement with its feature edges (dihedral angle above 30
 // degrees). Recall: feature-edge vertices flagged; precision: flagged vertices within the sharp band
-// (1.5 mean spacings) of a feature edge. Floors at today's figures (README): below the issue's.
+// (1.5 mean spacings) of a feature edge. The issue asks only for the figures (README); the floors
+// are today's, so that the detector cannot get worse.
 TEST(SharpEdges, FandiskFeatureEdges) {
   const std::filesystem::path path = std::filesystem::path(SCANFIT_SHARED_DATA) / "cad_meshes" / "fandisk.off";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
@@ -228,8 +237,8 @@ TEST(SharpEdges, FandiskFeatureEdges) {
   const double recall = double(found) / double(features), precision = double(near) / double(sharp);
   std::cout << "fandisk: " << shape.size() << " vertices, " << features << " on feature edges, " << sharp
             << " sharp; recall " << recall << ", precision " << precision << "\n";
-  EXPECT_GE(recall, 0.50);
-  EXPECT_GE(precision, 0.85);
+  EXPECT_GE(recall, 0.55);
+  EXPECT_GE(precision, 0.92);
 }
 
 }  // namespace
