@@ -60,6 +60,7 @@ AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, 
   report["unfitted"] = result.curvature.unfitted;
   report["centres"] = result.curvature.centres;
   report["sharp_candidates"] = result.sharp.candidates;
+  report["sharp_tests"] = result.sharp.tested;
   report["zero_band"] = result.zero_band;
   nlohmann::json counts;
   for (std::size_t t = 0; t < 8; ++t) counts[k_type_names[t]] = result.label_counts[t];

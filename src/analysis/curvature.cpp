@@ -8,6 +8,7 @@
 #include <string>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
@@ -186,6 +187,59 @@ double pilot_noise(const Shape& shape, const KdTree& tree, std::span<const Eigen
   return noise_of(std::move(sigmas));
 }
 
+// Vertices consecutive in Morton order, blended in runs of this many: they lie close together.
+constexpr std::size_t k_run = 16;
+// A run whose candidate centres are more than this many (it straddles a jump of the Morton
+// curve) has its vertices query the tree one by one instead.
+constexpr std::size_t k_max_run_candidates = 96;
+
+// The k nearest centres of the vertices of a run: one ball query gathers every centre that can
+// be among the k nearest of any of them (those within d_k(c) + 2 rho of the run's middle c, for
+// its radius rho and the distance d_k of c's k-th nearest centre: each vertex has k centres within
+// d_k(c) + rho), and each vertex picks from those. Exact, ties by centre index, so the result
+// does not depend on where runs start (which follows the thread count).
+class NearestCentres {
+ public:
+  NearestCentres(const KdTree& tree, std::span<const Eigen::Vector3f> centres, std::size_t k)
+      : tree_(tree), centres_(centres), k_(k) {}
+
+  void start_run(std::span<const Eigen::Vector3f> positions, std::span<const std::uint32_t> run) {
+    Eigen::AlignedBox3f box;
+    for (std::uint32_t i : run) box.extend(positions[i]);
+    const Eigen::Vector3f middle = box.center();
+    float spread = 0.0f;
+    for (std::uint32_t i : run) spread = std::max(spread, (positions[i] - middle).norm());
+    tree_.knn(middle, k_, candidates_);
+    use_tree_ = candidates_.size() < k_;
+    if (use_tree_) return;
+    // A little beyond the bound, so float rounding at its rim cannot drop a centre.
+    const float reach = (std::sqrt(candidates_.back().distance2) + 2.0f * spread) * 1.001f;
+    tree_.radius_unordered(middle, reach, candidates_);
+    use_tree_ = candidates_.size() > k_max_run_candidates;
+  }
+
+  void find(const Eigen::Vector3f& p, std::vector<Neighbor>& nearest) const {
+    if (use_tree_) {
+      tree_.knn(p, k_, nearest);
+      return;
+    }
+    nearest.clear();
+    for (const Neighbor& c : candidates_) nearest.push_back({c.index, (centres_[c.index] - p).squaredNorm()});
+    const auto closer = [](const Neighbor& a, const Neighbor& b) {
+      return a.distance2 < b.distance2 || (a.distance2 == b.distance2 && a.index < b.index);
+    };
+    std::partial_sort(nearest.begin(), nearest.begin() + std::ptrdiff_t(k_), nearest.end(), closer);
+    nearest.resize(k_);
+  }
+
+ private:
+  const KdTree& tree_;
+  std::span<const Eigen::Vector3f> centres_;
+  std::size_t k_;
+  std::vector<Neighbor> candidates_;
+  bool use_tree_ = true;
+};
+
 }  // namespace
 
 CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params) {
@@ -262,15 +316,18 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
     CentreFit own;
     std::array<const CentreFit*, k_blended_centres> blend{};
     std::array<double, k_blended_centres> weights{};
+    NearestCentres nearest_centres(centre_tree, centre_positions, k_blended_centres + 1);
     for (std::size_t r = begin; r < end; ++r) {
       const std::uint32_t i = order[r];
+      if (r == begin || (r - begin) % k_run == 0)
+        nearest_centres.start_run(shape.positions, order.subspan(r, std::min(k_run, end - r)));
       if (start[i].isZero()) continue;
       const Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
       const Eigen::Vector3d p = shape.positions[i].cast<double>();
       // Modified Shepard weights over the nearest valid centres, ((D - d) / (D d))^2 with D the
       // distance of the next centre: continuous as the nearest ones change, and a vertex at a
       // centre takes that centre's fit alone (so with every vertex a centre this is a fit per vertex).
-      centre_tree.knn(shape.positions[i], k_blended_centres + 1, nearest);
+      nearest_centres.find(shape.positions[i], nearest);
       std::size_t count = 0;
       for (std::size_t k = 0; k < nearest.size() && count < k_blended_centres; ++k)
         if (fits[nearest[k].index].valid) blend[count++] = &fits[nearest[k].index];
@@ -278,7 +335,8 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
       if (count > 0 && (nearest[0].distance2 == 0.0f || !(far > 0.0))) count = 1;
       for (std::size_t k = 0; k < count; ++k) {
         const double d = (blend[k]->frame.origin - p).norm();
-        weights[k] = count == 1 ? 1.0 : d > 0.0 ? std::pow(std::max(0.0, far - d) / (far * d), 2) : 1e300;
+        const double shepard = std::max(0.0, far - d) / (far * d);
+        weights[k] = count == 1 ? 1.0 : d > 0.0 ? shepard * shepard : 1e300;
       }
       if (count == 0) {
         // No centre near has a fit (a sparse or ragged part): the vertex fits its own ball.

@@ -95,7 +95,9 @@ bool fit_side(const Moments& m, SideTerms& side, double& residual) {
   if constexpr (Terms <= 4) {
     Eigen::Matrix<double, Terms, Terms> inverse;
     bool invertible = false;
-    A.computeInverseWithCheck(inverse, invertible, 1e-12 * std::pow(count, Terms));
+    double scale = 1e-12;
+    for (int t = 0; t < Terms; ++t) scale *= count;
+    A.computeInverseWithCheck(inverse, invertible, scale);
     if (!invertible) return false;
     solution = inverse * b;
   } else {

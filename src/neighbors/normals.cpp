@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include <Eigen/Eigenvalues>
+#include <tbb/parallel_sort.h>
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
@@ -98,7 +99,7 @@ void orient_normals(std::span<const Eigen::Vector3f> positions, const NeighborGr
   // first, finds each component's start; ties by index keep it deterministic.
   std::vector<std::uint32_t> by_height(n);
   for (std::uint32_t i = 0; i < n; ++i) by_height[i] = i;
-  std::sort(by_height.begin(), by_height.end(), [&](std::uint32_t a, std::uint32_t b) {
+  tbb::parallel_sort(by_height.begin(), by_height.end(), [&](std::uint32_t a, std::uint32_t b) {
     return positions[a].z() > positions[b].z() || (positions[a].z() == positions[b].z() && a < b);
   });
 
