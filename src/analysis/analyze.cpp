@@ -82,10 +82,16 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   const KdTree& tree = given_tree ? *given_tree : *own_tree;
   if (tree.size() != n) throw std::invalid_argument("analyze: the kd-tree is not the shape's");
   stage(result.seconds.tree);
-  const std::vector<Eigen::Vector3f> start = analysis_normals(shape, graph);
+  // A cloud's PCA normals are oriented through the fits (CurvatureParams::orient_centres): far
+  // cheaper than orienting them over the whole graph, which is a serial pass.
+  const bool bare_cloud = !shape.is_mesh() && !shape.has_normals();
+  const std::vector<Eigen::Vector3f> start =
+      bare_cloud ? unoriented_pca_normals(shape.positions, graph) : analysis_normals(shape, graph);
   stage(result.seconds.normals);
   progress(0.1);
-  result.curvature = estimate_curvature(shape, tree, start, result.mean_spacing, params.curvature);
+  CurvatureParams curvature_params = params.curvature;
+  curvature_params.orient_centres = curvature_params.orient_centres || bare_cloud;
+  result.curvature = estimate_curvature(shape, tree, start, result.mean_spacing, curvature_params);
   stage(result.seconds.curvature);
   const CurvatureResult& c = result.curvature;
   progress(0.8);

@@ -14,6 +14,7 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/curvature.h"
 #include "scanfit/fitting/height_field.h"
+#include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
@@ -33,6 +34,8 @@ constexpr double k_radius_per_noise = 25.0;
 constexpr std::size_t k_pilot_vertices = 10000;
 // A vertex blends the fits of this many nearest centres (a continuous field across the centres).
 constexpr std::size_t k_blended_centres = 3;
+// Neighbours of a centre in the graph that orients the centres' normals (as PcaNormalParams::orient_k).
+constexpr std::size_t k_orientation_neighbors = 8;
 
 struct Scratch {
   std::vector<Neighbor> ball;
@@ -295,15 +298,18 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   std::vector<Eigen::Vector3f> centre_positions(centres.size());
   for (std::size_t c = 0; c < centres.size(); ++c) centre_positions[c] = shape.positions[centres[c]];
   const KdTree centre_tree(centre_positions);
+  std::vector<Eigen::Vector3f> centre_normals(centres.size());
+  for (std::size_t c = 0; c < centres.size(); ++c) centre_normals[c] = start[centres[c]];
+  if (params.orient_centres) orient_normals(centre_positions, knn_graph(centre_tree, k_orientation_neighbors), centre_normals);
   const std::span<const std::uint32_t> centre_order = centre_tree.order();
   parallel_for_chunks(centres.size(), [&](std::size_t begin, std::size_t end) {
     Scratch scratch;
     for (std::size_t r = begin; r < end; ++r) {
       const std::uint32_t c = centre_order[r], i = centres[c];
-      if (start[i].isZero()) continue;
+      if (centre_normals[c].isZero()) continue;
       CentreFit& fit = fits[c];
-      fit.valid = fit_vertex(shape, tree, i, start[i].cast<double>().normalized(), result.radius, params.order,
-                             scratch, fit);
+      fit.valid = fit_vertex(shape, tree, i, centre_normals[c].cast<double>().normalized(), result.radius,
+                             params.order, scratch, fit);
       fit.ball = static_cast<std::uint32_t>(scratch.ball.size());
     }
   }, 64);
@@ -322,7 +328,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
       if (r == begin || (r - begin) % k_run == 0)
         nearest_centres.start_run(shape.positions, order.subspan(r, std::min(k_run, end - r)));
       if (start[i].isZero()) continue;
-      const Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
+      Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
       const Eigen::Vector3d p = shape.positions[i].cast<double>();
       // Modified Shepard weights over the nearest valid centres, ((D - d) / (D d))^2 with D the
       // distance of the next centre: continuous as the nearest ones change, and a vertex at a
@@ -349,6 +355,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
         count = 1;
       }
       const Evaluation e = evaluate(std::span(blend.data(), count), std::span(weights.data(), count), p);
+      if (params.orient_centres && e.normal.dot(input_normal) < 0.0) input_normal = -input_normal;
       result.k1[i] = static_cast<float>(e.k1);
       result.k2[i] = static_cast<float>(e.k2);
       result.d1[i] = e.d1.cast<float>();

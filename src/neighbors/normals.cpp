@@ -82,11 +82,17 @@ std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positi
   return normals;
 }
 
-std::vector<Eigen::Vector3f> graph_pca_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {
+std::vector<Eigen::Vector3f> unoriented_pca_normals(std::span<const Eigen::Vector3f> positions,
+                                                    const NeighborGraph& graph) {
   std::vector<Eigen::Vector3f> normals(positions.size(), Eigen::Vector3f::Zero());
   parallel_for(positions.size(), [&](std::size_t i) {
     normals[i] = pca_normal(positions, static_cast<std::uint32_t>(i), graph.neighbors(static_cast<std::uint32_t>(i)));
   });
+  return normals;
+}
+
+std::vector<Eigen::Vector3f> graph_pca_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {
+  std::vector<Eigen::Vector3f> normals = unoriented_pca_normals(positions, graph);
   orient_normals(positions, graph, normals);
   return normals;
 }

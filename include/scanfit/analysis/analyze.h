@@ -71,6 +71,8 @@ std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const Neighbor
 //! into its neighbours); HK labels with a zero band of `zero_band` times the curvature noise,
 //! 7 sigma / (sqrt(N) r^2) for noise sigma, N points per ball (median) and radius r (the standard
 //! deviation of H of a quadric fitted to N noisy points spread over a disc, with these weights).
+//! Starting normals are analysis_normals()'s, except for a cloud without normals: its PCA normals
+//! are oriented through the fits (CurvatureParams::orient_centres), to the same convention.
 //! \param graph the shape's neighbourhood graph (neighbor_graph())
 //! \param tree  a kd-tree of `shape.positions` the caller already has (the one its graph came
 //!              from), or null to build one here

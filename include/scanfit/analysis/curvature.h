@@ -28,6 +28,11 @@ struct CurvatureParams {
   //! at noise 0.05 spacings, and the median curvature error is no larger than with a fit per
   //! vertex (the blend averages a little noise away; README, "Analysis").
   double centre_cell = 0.7;
+  //! The starting normals' signs are arbitrary (a cloud's PCA normals): the centres' are made
+  //! consistent over their 8-NN graph by orient_normals() (a part faces +z at its highest point),
+  //! and every vertex's normal then follows its blended fit. Cheaper than orienting every vertex,
+  //! and at the scale of the fits, which cannot tell sheets closer than their radius apart anyway.
+  bool orient_centres = false;
 };
 
 //! \brief Per-vertex results, input order. Vertices whose ball does not determine a fit have

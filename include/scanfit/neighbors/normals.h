@@ -41,6 +41,11 @@ std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positi
 //! is pca_normals() without a second neighbour search.
 std::vector<Eigen::Vector3f> graph_pca_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph);
 
+//! \brief The same PCA normals with the eigenvectors' arbitrary signs, for a caller that orients
+//! them otherwise (the orientation is a serial pass over the whole graph).
+std::vector<Eigen::Vector3f> unoriented_pca_normals(std::span<const Eigen::Vector3f> positions,
+                                                    const NeighborGraph& graph);
+
 //! \brief Flips normals so that neighbours in `graph` agree, by the same minimum-spanning-tree
 //! propagation (used after PCA, and for meshes with inconsistently wound faces). The tree is grown
 //! with a bucket queue over 256 angle classes, so it is O(edges) and deterministic; within a class
