@@ -112,11 +112,12 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
     mean[i] = 0.5f * (c.k1[i] + c.k2[i]);
     gaussian[i] = c.k1[i] * c.k2[i];
   }
-  const std::vector<float> mean_median = median_filter(graph, mean, params.median_passes, result.sharp.sharp, c.fitted);
-  const std::vector<float> gaussian_median =
-      median_filter(graph, gaussian, params.median_passes, result.sharp.sharp, c.fitted);
-  result.mean_filtered = mean_filter(graph, mean_median, params.mean_passes, result.sharp.sharp, c.fitted);
-  result.gaussian_filtered = mean_filter(graph, gaussian_median, params.mean_passes, result.sharp.sharp, c.fitted);
+  const std::array<std::span<const float>, 2> hk = {mean, gaussian};
+  const std::vector<std::vector<float>> medians = median_filter(graph, hk, params.median_passes, result.sharp.sharp, c.fitted);
+  const std::array<std::span<const float>, 2> hk_medians = {medians[0], medians[1]};
+  std::vector<std::vector<float>> means = mean_filter(graph, hk_medians, params.mean_passes, result.sharp.sharp, c.fitted);
+  result.mean_filtered = std::move(means[0]);
+  result.gaussian_filtered = std::move(means[1]);
 
   std::vector<double> balls;
   balls.reserve(n);

@@ -9,23 +9,35 @@
 namespace scanfit {
 namespace {
 
-// One filter pass: `reduce` gets the values of the vertex and its same-group valid neighbours.
+// Filter passes: `reduce` gets the values of the vertex and its same-group valid neighbours, for
+// each channel in turn; the neighbours are chosen once per vertex for all channels.
 template <class Reduce>
-std::vector<float> filter(const NeighborGraph& graph, std::span<const float> values, int passes,
-                          std::span<const std::uint8_t> group, std::span<const std::uint8_t> valid, Reduce reduce) {
-  std::vector<float> current(values.begin(), values.end()), next(values.size());
+std::vector<std::vector<float>> filter(const NeighborGraph& graph, std::span<const std::span<const float>> channels,
+                                       int passes, std::span<const std::uint8_t> group,
+                                       std::span<const std::uint8_t> valid, Reduce reduce) {
+  std::vector<std::vector<float>> current, next;
+  for (std::span<const float> values : channels) {
+    current.emplace_back(values.begin(), values.end());
+    next.emplace_back(values.size());
+  }
+  const std::size_t n = channels.empty() ? 0 : channels[0].size();
   for (int pass = 0; pass < passes; ++pass) {
-    parallel_for_chunks(current.size(), [&](std::size_t begin, std::size_t end) {
+    parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
+      std::vector<std::uint32_t> members;
       std::vector<float> window;
       for (std::size_t i = begin; i < end; ++i) {
         if (!valid.empty() && !valid[i]) {
-          next[i] = current[i];
+          for (std::size_t c = 0; c < current.size(); ++c) next[c][i] = current[c][i];
           continue;
         }
-        window.assign(1, current[i]);
+        members.assign(1, std::uint32_t(i));
         for (std::uint32_t j : graph.neighbors(std::uint32_t(i)))
-          if ((valid.empty() || valid[j]) && (group.empty() || group[j] == group[i])) window.push_back(current[j]);
-        next[i] = reduce(window);
+          if ((valid.empty() || valid[j]) && (group.empty() || group[j] == group[i])) members.push_back(j);
+        for (std::size_t c = 0; c < current.size(); ++c) {
+          window.clear();
+          for (std::uint32_t j : members) window.push_back(current[c][j]);
+          next[c][i] = reduce(window);
+        }
       }
     });
     current.swap(next);
@@ -35,9 +47,10 @@ std::vector<float> filter(const NeighborGraph& graph, std::span<const float> val
 
 }  // namespace
 
-std::vector<float> median_filter(const NeighborGraph& graph, std::span<const float> values, int passes,
-                                 std::span<const std::uint8_t> group, std::span<const std::uint8_t> valid) {
-  return filter(graph, values, passes, group, valid, [](std::vector<float>& window) {
+std::vector<std::vector<float>> median_filter(const NeighborGraph& graph, std::span<const std::span<const float>> channels,
+                                              int passes, std::span<const std::uint8_t> group,
+                                              std::span<const std::uint8_t> valid) {
+  return filter(graph, channels, passes, group, valid, [](std::vector<float>& window) {
     // The lower median for an even count: a value of the window, never an average of two.
     const auto middle = window.begin() + static_cast<std::ptrdiff_t>((window.size() - 1) / 2);
     std::nth_element(window.begin(), middle, window.end());
@@ -45,9 +58,10 @@ std::vector<float> median_filter(const NeighborGraph& graph, std::span<const flo
   });
 }
 
-std::vector<float> mean_filter(const NeighborGraph& graph, std::span<const float> values, int passes,
-                               std::span<const std::uint8_t> group, std::span<const std::uint8_t> valid) {
-  return filter(graph, values, passes, group, valid, [](const std::vector<float>& window) {
+std::vector<std::vector<float>> mean_filter(const NeighborGraph& graph, std::span<const std::span<const float>> channels,
+                                            int passes, std::span<const std::uint8_t> group,
+                                            std::span<const std::uint8_t> valid) {
+  return filter(graph, channels, passes, group, valid, [](const std::vector<float>& window) {
     double sum = 0.0;
     for (float v : window) sum += v;
     return static_cast<float>(sum / double(window.size()));

@@ -28,13 +28,16 @@ enum class SurfaceType : std::int32_t {
 //! \brief Per-vertex filters over `graph`: each pass replaces a vertex's value by the median
 //! (mean) of itself and its neighbours in the same `group` (so sharp vertices and smooth ones do not
 //! mix). Vertices with `valid` = 0 neither change nor contribute. Passes read the previous pass
-//! only, so the result does not depend on the thread count.
+//! only, so the result does not depend on the thread count. Every channel (one value per vertex
+//! each, such as H and K) is filtered alike in one walk over the graph; the result holds them in order.
 //! \param group  one class per vertex, or empty for a single class
 //! \param valid  one flag per vertex, or empty for all valid
-std::vector<float> median_filter(const NeighborGraph& graph, std::span<const float> values, int passes,
-                                 std::span<const std::uint8_t> group = {}, std::span<const std::uint8_t> valid = {});
-std::vector<float> mean_filter(const NeighborGraph& graph, std::span<const float> values, int passes,
-                               std::span<const std::uint8_t> group = {}, std::span<const std::uint8_t> valid = {});
+std::vector<std::vector<float>> median_filter(const NeighborGraph& graph, std::span<const std::span<const float>> channels,
+                                              int passes, std::span<const std::uint8_t> group = {},
+                                              std::span<const std::uint8_t> valid = {});
+std::vector<std::vector<float>> mean_filter(const NeighborGraph& graph, std::span<const std::span<const float>> channels,
+                                            int passes, std::span<const std::uint8_t> group = {},
+                                            std::span<const std::uint8_t> valid = {});
 
 //! \brief HK type of a vertex from (filtered) H and K and a zero band `zero` (1/model units).
 //! H counts as zero when |H| <= zero; K counts as zero when the principal curvature of smaller
