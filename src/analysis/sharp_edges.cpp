@@ -28,6 +28,8 @@ constexpr double k_g1_candidate = 3.0;
 constexpr int k_candidate_rings = 2;
 // Fewest points on each side of a split: a plane from fewer is mostly noise.
 constexpr std::size_t k_min_side = 5;
+// Splits of the coarse pass over a ball (every ball size / this many points).
+constexpr std::size_t k_coarse_splits = 32;
 // How much better than one quadric two planes must explain a ball, in units of the noise variance:
 // on a smooth surface the best of all splits gains a few sigma^2 (chi-square of a couple of degrees
 // of freedom, maximised over the splits), on a crease the gain grows with the points in the ball.
@@ -226,10 +228,17 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
     best_right = right;
     return true;
   };
+  // Every `stride`-th split first, then every split around the best of those: the residual
+  // changes slowly from one split to the next, and the fits are the test's main cost.
+  const std::size_t first = k_min_side, last = local.size() - k_min_side;
+  const std::size_t stride = std::max<std::size_t>(1, local.size() / k_coarse_splits);
   std::size_t best_split = 0;
-  for (std::size_t k = k_min_side; k + k_min_side <= local.size(); ++k)
+  for (std::size_t k = first; k <= last; k += stride)
     if (try_sides(prefix[k], prefix.back() - prefix[k])) best_split = k;
   if (!std::isfinite(best)) return false;
+  const std::size_t coarse = best_split;
+  for (std::size_t k = std::max(first, coarse - std::min(coarse, stride - 1)); k <= std::min(last, coarse + stride - 1); ++k)
+    if (k != coarse && try_sides(prefix[k], prefix.back() - prefix[k])) best_split = k;
   HeightField quadric;
   HeightFitStats stats;
   if (!fit_height_field(local, {}, 2, 1.0, quadric, &stats)) return false;
