@@ -30,11 +30,11 @@ constexpr int k_candidate_rings = 2;
 constexpr std::size_t k_min_side = 5;
 // Splits of the coarse pass over a ball (every ball size / this many points).
 constexpr std::size_t k_coarse_splits = 32;
-// How much better than one quadric two planes must explain a ball, in units of the noise variance:
+// How much better than one quadric two sides must explain a ball, in units of the noise variance:
 // on a smooth surface the best of all splits gains a few sigma^2 (chi-square of a couple of degrees
 // of freedom, maximised over the splits), on a crease the gain grows with the points in the ball.
 constexpr double k_min_improvement = 25.0;
-// Two planes must describe the ball to the noise (a crease) rather than approximate a bend (a
+// Two sides must describe the ball to the noise (a crease) rather than approximate a bend (a
 // fillet, whose sagitta over the ball leaves a residual): at most this multiple of sigma^2.
 constexpr double k_max_plane_variance = 2.0;
 // Or, where the data are cleaner than the shape is flat (a CAD mesh, whose sides curve within the

@@ -1,7 +1,7 @@
 #pragma once
 //! \file
 //! \brief Sharp edges (seed 000, "Sharp Edge Detection"): vertices where the surface turns faster
-//! than a radius of c times the local spacing, located by a two-plane fit across the crease.
+//! than a radius of c times the local spacing, located by a two-sided fit across the crease.
 
 #include <cstdint>
 #include <span>
@@ -20,7 +20,7 @@ class NeighborGraph;
 struct SharpEdgeParams {
   double factor = 10.0;      //!< c of the seed's 1/|k_max| < c l_avg, > 0
   double width = 1.5;        //!< a vertex is sharp within this many local spacings of a located crease, > 0
-  //! ball of the two-plane test, in local spacings, > width; 0 = the curvature radius clamped to
+  //! ball of the two-sided test, in local spacings, > width; 0 = the curvature radius clamped to
   //! 3 to 6 local spacings: a small ball on clean data (it sees one crease of a
   //! detailed CAD part), a large one on noisy data (its planes average the noise).
   double test_radius = 0.0;
@@ -29,7 +29,7 @@ struct SharpEdgeParams {
 struct SharpEdges {
   std::vector<std::uint8_t> sharp;  //!< 1 on sharp vertices, input order
   std::size_t candidates = 0;       //!< vertices nominated
-  std::size_t tested = 0;           //!< two-plane tests made
+  std::size_t tested = 0;           //!< two-sided tests made
   std::size_t count = 0;            //!< sharp vertices
 };
 
