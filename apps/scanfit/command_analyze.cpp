@@ -1,5 +1,7 @@
 // scanfit analyze IN OUT: curvature, G0/G1 noise and thresholds, sharp edges, HK labels.
 
+#include <chrono>
+
 #include <fmt/core.h>
 
 #include "common.h"
@@ -20,19 +22,34 @@ struct AnalyzeOptions {
   CommonOptions common;
 };
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 constexpr const char* k_type_names[8] = {"flat", "peak", "ridge", "saddle_ridge", "minimal", "pit", "valley", "saddle_valley"};
 
 }  // namespace
 
 AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
-                            double spacing) {
+                            double spacing, const KdTree* tree) {
   run.note(fmt::format("analyze: {} vertices", shape.size()));
   Progress progress(run, "analyze");
   AnalyzeParams with_progress = params;
   with_progress.progress = [&](double f) { progress.update(f); };
-  AnalyzeResult result = analyze(shape, graph, with_progress);
+  AnalyzeResult result = analyze(shape, graph, with_progress, tree);
+  const auto store_start = std::chrono::steady_clock::now();
   store_analysis(result, shape);
   nlohmann::json& report = run.report();
+  const AnalyzeSeconds& seconds = result.seconds;
+  const CurvatureResult& curvature = result.curvature;
+  report["analyze_seconds"] = {{"tree", seconds.tree},
+                               {"normals", seconds.normals},
+                               {"noise_pilot", curvature.pilot_seconds},
+                               {"centre_fits", curvature.fit_seconds},
+                               {"blend", curvature.blend_seconds},
+                               {"sharp", seconds.sharp},
+                               {"labels", seconds.labels},
+                               {"store", seconds_since(store_start)}};
   report["sharp_vertices"] = result.sharp.count;
   report["noise_g0_threshold"] = result.noise_g0_threshold;
   report["noise_g1_threshold"] = result.noise_g1_threshold;
@@ -41,7 +58,9 @@ AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, 
   report["radius_spacings"] = spacing > 0 ? result.curvature.radius / spacing : 0.0;
   report["noise_estimate"] = result.curvature.noise_sigma;
   report["unfitted"] = result.curvature.unfitted;
+  report["centres"] = result.curvature.centres;
   report["sharp_candidates"] = result.sharp.candidates;
+  report["sharp_tests"] = result.sharp.tested;
   report["zero_band"] = result.zero_band;
   nlohmann::json counts;
   for (std::size_t t = 0; t < 8; ++t) counts[k_type_names[t]] = result.label_counts[t];
@@ -57,14 +76,15 @@ void add_analyze_command(CLI::App& root) {
       "Curvature, G0/G1 noise, sharp edges and HK surface-type labels of a mesh or point cloud, written\n"
       "as vertex properties: k1 k2 mean_curvature gaussian_curvature noise_g0 noise_g1 sharp hk_label,\n"
       "fitted normals, and red green blue (mean curvature: red convex, blue concave, white flat).\n"
-      "Quadric height fields are fitted to the points within --radius of centres (one per cube of half\n"
-      "the radius) and evaluated at every vertex, blending its three nearest centres. The default radius\n"
+      "Quadric height fields are fitted to the points within --radius of centres (one per cube of 0.7\n"
+      "radii) and evaluated at every vertex, blending its three nearest centres. The default radius\n"
       "follows the noise: 3x the mean spacing on clean data, about 9x at noise 0.05x, up to 12x, because\n"
       "the curvature noise of a fit falls like radius^-3. G0 noise is the distance to the fit, G1 the\n"
       "angle between the local and the fitted normal; their thresholds (report) are the values above\n"
       "--percentile % of the vertices. A vertex is sharp within --sharp-width local spacings of a\n"
-      "crease: where 1/|k_max| < --sharp-factor x spacing or the normals disagree, two planes must\n"
-      "explain its neighbourhood better than one quadric. H and K are median- then mean-filtered over\n"
+      "crease: where 1/|k_max| < --sharp-factor x spacing or the normals disagree, two sides (planes\n"
+      "across the crease, bent along it) must explain its neighbourhood better than one quadric and\n"
+      "meet at more than 1/factor radians. H and K are median- then mean-filtered over\n"
       "the mesh edges (or 12 nearest neighbours), then labelled by their signs with a zero band of\n"
       "--zero-band times the curvature noise: 0 flat, 1 peak, 2 ridge, 3 saddle ridge, 4 minimal,\n"
       "5 pit, 6 valley, 7 saddle valley (outward normals: a sphere is a peak).\n"
@@ -88,14 +108,18 @@ void add_analyze_command(CLI::App& root) {
   add_common_options(*command, options->common);
   command->callback([options] {
     Run run("analyze", options->common);
-    Input input = read_input(run, options->input);
+    const auto read_start = std::chrono::steady_clock::now();
+    Input input = read_input(run, options->input, KeepTree::yes);
+    run.report()["read_seconds"] = seconds_since(read_start);
     Shape& shape = input.read.shape;
     const NeighborGraph& graph = input.graph;
     const double spacing = input.spacing;
     AnalyzeParams params = options->params;
     params.curvature.radius = options->radius.resolve(spacing);  // 0 = the library's default
-    const AnalyzeResult result = analyze_shape(run, shape, graph, params, spacing);
+    const AnalyzeResult result = analyze_shape(run, shape, graph, params, spacing, input.tree.get());
+    const auto write_start = std::chrono::steady_clock::now();
     write_shape(shape, options->output, {.ascii = options->ascii});
+    run.report()["write_seconds"] = seconds_since(write_start);
     run.note(fmt::format("analyze: wrote {}; radius {:.4g}, {} sharp vertices, G0 threshold {:.4g}, G1 threshold {:.4g}",
                          options->output, result.curvature.radius, result.sharp.count, result.noise_g0_threshold,
                          result.noise_g1_threshold));

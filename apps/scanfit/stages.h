@@ -50,8 +50,9 @@ StitchStage stitch_shape(Run& run, Shape& shape, std::span<const std::int32_t> s
                          std::vector<SurfaceEntry>& entries, double spacing, const StitchParams& params);
 
 //! Analyses `shape` in place (analysis properties, fitted normals); report keys of `analyze`.
+//! `tree` is a kd-tree of its positions if the caller has one (analyze()).
 AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
-                            double spacing);
+                            double spacing, const KdTree* tree = nullptr);
 
 void add_analyze_command(CLI::App& root);
 
