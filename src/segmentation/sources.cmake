@@ -1,1 +1,2 @@
 target_sources(scanfit PRIVATE src/segmentation/segment_points.cpp)
+target_sources(scanfit PRIVATE src/segmentation/segment_mesh.cpp)

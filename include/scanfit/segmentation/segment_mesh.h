@@ -1,0 +1,112 @@
+#pragma once
+//! \file
+//! \brief Surface extraction from meshes (seed 000, "Surface Extraction from Meshes"): seeds from
+//! eroded clusters of equal HK label, region growing over the mesh edges by G0 and G1 compatibility
+//! with a fitted surface (bicubic Bezier, or a plane, sphere, cylinder or cone where one fits),
+//! refit and regrow until the region stops growing, then hole removal.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scanfit/fitting/surface.h"
+#include "scanfit/geometry/shape.h"
+#include "scanfit/segmentation/segment_points.h"
+
+namespace scanfit {
+
+class NeighborGraph;
+struct AnalyzeResult;
+
+struct MeshSegmentParams {
+  double distance = 0.0;  //!< G0 threshold eps0, model units; 0 = g0_factor x the analysis' noise_g0_threshold
+  double angle = 0.0;     //!< G1 threshold eps1, radians; 0 = g1_factor x the analysis' noise_g1_threshold
+  //! eps0 in G0 thresholds: at the analysis' 90th percentile (1.64 sigma for Gaussian noise) 3 gives
+  //! 4.9 sigma, which noise alone exceeds at about one vertex in a million, so G0 fails on model error. > 0
+  double g0_factor = 3.0;
+  //! eps1 in G1 thresholds: at the 90th percentile of a Rayleigh-distributed normal tilt (2.15 s) 2
+  //! gives 4.3 s, exceeded by noise at about one vertex in 10,000. > 0
+  double g1_factor = 2.0;
+  //! a fit holds a region when the median distance of its vertices, as a sigma (/ 0.6745), is within
+  //! `hold` times the noise (the analysis' noise_sigma, at least eps0 / 10), allowing for the spread
+  //! of a median: 1.02 leaves a model error of about 0.2 sigma. >= 1
+  double hold = 1.02;
+  int erosion = 2;              //!< rings peeled off each label cluster at its border and at sharp vertices, >= 0
+  std::size_t min_seed = 30;    //!< smaller eroded clusters are no seeds, vertices; >= 16 (a patch's control points)
+  //! a seed is at most this many vertices of its cluster about the cluster's deepest vertex, halved
+  //! while no surface holds it (a cluster may span two surfaces meeting tangentially); >= min_seed
+  std::size_t max_seed = 2000;
+  std::size_t min_region = 0;   //!< a grown region smaller than this is dropped, vertices; 0 = max(min_seed, n / 2000)
+  std::size_t max_hole = 0;     //!< enclosed islands up to this size are merged, vertices; 0 = n / 100
+  std::size_t fit_sample = 4096;//!< regions are fitted on every m-th member, m the smallest leaving at most this many; >= 64
+  int max_iterations = 40;      //!< refit-and-regrow rounds per region at most, >= 1
+  double growth_stop = 0.002;   //!< a region has stopped when a regrow adds less than this fraction of it, >= 0
+  int absorb_waves = 1000;      //!< waves (rings) of leftover vertices joining the nearest adjacent surface within eps0, >= 0
+  //! kinds allowed, simplest first (the principle of simplest shape picks among them)
+  std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
+                                 SurfaceKind::Bezier};
+};
+
+struct MeshSegmentResult {
+  std::vector<std::int32_t> region;    //!< per vertex: region id, -1 unassigned
+  std::vector<Eigen::Vector2f> foot;   //!< per vertex: parameters of its foot on its region's surface (Surface::project)
+  std::vector<float> gap;              //!< per vertex: distance to its region's surface, model units (0 unassigned)
+  std::vector<SegmentRegion> regions;  //!< by id, in the order they were grown
+  double distance = 0.0;               //!< eps0 used, model units
+  double angle = 0.0;                  //!< eps1 used, radians
+  //! a seed is at most this many vertices of its cluster about the cluster's deepest vertex, halved
+  //! while no surface holds it (a cluster may span two surfaces meeting tangentially); >= min_seed
+  std::size_t max_seed = 2000;
+  std::size_t min_region = 0;          //!< smallest region kept, vertices
+  std::size_t max_hole = 0;            //!< largest island merged, vertices
+  std::size_t seeds = 0;               //!< seed clusters of at least min_seed vertices
+  std::size_t seeds_grown = 0;         //!< seeds grown (kept or dropped); the others were covered before their turn
+  std::size_t absorbed = 0;            //!< leftover vertices that joined an adjacent surface within eps0
+  std::size_t hole_vertices = 0;       //!< unassigned vertices merged as enclosed islands
+  std::size_t merged_regions = 0;      //!< enclosed regions merged into the one around them
+  std::size_t unassigned = 0;          //!< vertices left with region -1
+  double seconds_seeds = 0.0, seconds_growth = 0.0, seconds_holes = 0.0;
+};
+
+//! \brief Segments a mesh into regions, each with one surface (seed 000, "Seed Regions",
+//! "Region Growing", "Geometric Compatibility", "Surface Fitting").
+//!
+//! 1. Seeds: the connected clusters of equal `hk_label` over `graph`, sharp vertices excluded, are
+//!    eroded by `erosion` rings from their borders (a neighbour of another label or a sharp vertex);
+//!    the connected remains of at least `min_seed` vertices are seeds, larger first (ties by index).
+//! 2. Growth, one seed at a time, over its still unassigned vertices: the simplest kind within 25%
+//!    of the best's RMS (fit_simplest(); Bezier: fit_bezier(), plane parametrization, parameter
+//!    correction until the RMS stops falling, fairness term) is fitted to the seed; the region then
+//!    grows breadth first from the seed over graph edges, adding every unassigned, non-sharp vertex
+//!    that is G0 (distance to the surface < eps0) and G1 (angle between its normal and the surface's
+//!    < eps1, unoriented) compatible; it is refitted (kinds not simpler than the current) and regrown
+//!    from the seed until a regrow adds less than `growth_stop` of it. A refit whose regrow keeps
+//!    fewer vertices (one surface no longer holds them within eps0) is undone and the region stops.
+//!    So every grown vertex lies within eps0 of its region's surface. Regions under `min_region`
+//!    are dropped (their vertices stay available).
+//! 3. Leftovers (sharp bands, vertices near region borders): in `absorb_waves` waves, an unassigned
+//!    vertex next to regions joins the one whose surface is nearest if within eps0 (G0 only: normals
+//!    are unreliable there). Each wave decides from the labels before it.
+//! 4. Hole removal: a connected set of unassigned vertices whose neighbours all belong to one region,
+//!    at most `max_hole` vertices, joins that region (noise and outlier holes: whatever its distance);
+//!    a region of at most `max_hole` vertices whose neighbours all belong to one other region joins
+//!    it when the other's surface holds it (median distance below eps0): a split of one surface,
+//!    not a feature. What is left stays -1.
+//! Vertex normals for G1 are analysis_normals(shape, graph). Deterministic and independent of the
+//! thread count (candidates are tested in parallel and applied in breadth-first order).
+//! \param shape mesh (or cloud: then `graph` is its k-NN graph), model units
+//! \param graph neighbor_graph(shape)
+//! \param analysis analyze(shape, graph): hk_label, sharp, noise thresholds, spacing
+//! \throw std::invalid_argument for parameters out of range or a graph or analysis of another size
+MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis,
+                               const MeshSegmentParams& params = {});
+
+//! \brief Moves every assigned vertex onto its region's surface (the foot point, from `result.foot`)
+//! and, when `normals` is not empty, gives it the surface normal (turned to the side of the old one).
+//! Unassigned vertices stay. In parallel; sizes must match result.region.
+void project_to_regions(const MeshSegmentResult& result, std::span<Eigen::Vector3f> positions,
+                        std::span<Eigen::Vector3f> normals);
+
+}  // namespace scanfit
