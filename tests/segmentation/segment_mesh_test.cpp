@@ -27,7 +27,11 @@ struct Segmented {
   double seconds_analysis = 0.0, seconds_segment = 0.0;
 };
 
-Segmented run(const Shape& shape, const MeshSegmentParams& params = {}) {
+Segmented run(const Shape& shape, MeshSegmentParams params = {}) {
+  if (getenv("G1F")) params.g1_factor = atof(getenv("G1F"));
+  if (getenv("G0F")) params.g0_factor = atof(getenv("G0F"));
+  if (getenv("HOLD")) params.hold = atof(getenv("HOLD"));
+  if (getenv("FS")) params.fit_sample = atoi(getenv("FS"));
   const auto start = std::chrono::steady_clock::now();
   const NeighborGraph graph = neighbor_graph(shape);
   const AnalyzeResult analysis = analyze(shape, graph);
@@ -132,6 +136,17 @@ Figures generated_figures(const char* kind, const std::function<bool(std::int32_
     for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = label[i] == l;
     std::printf("  label %d (%s): projected RMS to truth %.4f\n", l, scan.surface_names[l].c_str(),
                 distance_to_truth(projected, scan.truth, mask).rms);
+  }
+  if (getenv("RINGS")) {
+    const std::vector<std::uint32_t> rr = rings_from_other_labels(neighbor_graph(scan.scan), r.region);
+    const int edges[] = {0, 1, 2, 3, 6, 11, 21, 1 << 30};
+    for (int b = 0; b + 1 < 8; ++b) {
+      std::vector<std::uint8_t> mask(rr.size());
+      std::size_t c = 0;
+      for (std::size_t i = 0; i < rr.size(); ++i) c += mask[i] = rr[i] >= std::uint32_t(edges[b]) && rr[i] < std::uint32_t(edges[b + 1]);
+      std::printf("  rings %d-%d from another region: %zu vertices, projected RMS %.4f\n", edges[b], edges[b + 1] - 1, c,
+                  distance_to_truth(projected, scan.truth, mask).rms);
+    }
   }
   for (const SegmentRegion& region : r.regions) EXPECT_LE(region.max_error, r.distance) << "a surface beyond eps0";
   EXPECT_LE(f.projected_rms, 0.2 * params.noise);

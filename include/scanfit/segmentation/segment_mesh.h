@@ -26,13 +26,14 @@ struct MeshSegmentParams {
   //! eps0 in G0 thresholds: at the analysis' 90th percentile (1.64 sigma for Gaussian noise) 3 gives
   //! 4.9 sigma, which noise alone exceeds at about one vertex in a million, so G0 fails on model error. > 0
   double g0_factor = 3.0;
-  //! eps1 in G1 thresholds: at the 90th percentile of a Rayleigh-distributed normal tilt (2.15 s) 2
-  //! gives 4.3 s, exceeded by noise at about one vertex in 10,000. > 0
-  double g1_factor = 2.0;
+  //! eps1 in G1 thresholds: 1, the seed's rule (the percentile itself). About a tenth of the
+  //! vertices then fail G1 by noise alone; growth goes round them and absorption or hole removal
+  //! takes them, while the bands a region takes beyond a tangent-continuous edge stay narrow. > 0
+  double g1_factor = 1.0;
   //! a fit holds a region when the median distance of its vertices, as a sigma (/ 0.6745), is within
-  //! `hold` times the noise (the analysis' noise_sigma, at least eps0 / 10), allowing for the spread
-  //! of a median: 1.02 leaves a model error of about 0.2 sigma. >= 1
-  double hold = 1.02;
+  //! `hold` times the noise (the analysis' noise_sigma, at least eps0 / 10) plus the spread of such a
+  //! median (2.2 / sqrt(n)): at 1 a model error of about 0.2 sigma shows on 20,000 vertices. >= 1
+  double hold = 1.0;
   int erosion = 2;              //!< rings peeled off each label cluster at its border and at sharp vertices, >= 0
   std::size_t min_seed = 30;    //!< smaller eroded clusters are no seeds, vertices; >= 16 (a patch's control points)
   //! a seed is at most this many vertices of its cluster about the cluster's deepest vertex, halved
@@ -56,9 +57,6 @@ struct MeshSegmentResult {
   std::vector<SegmentRegion> regions;  //!< by id, in the order they were grown
   double distance = 0.0;               //!< eps0 used, model units
   double angle = 0.0;                  //!< eps1 used, radians
-  //! a seed is at most this many vertices of its cluster about the cluster's deepest vertex, halved
-  //! while no surface holds it (a cluster may span two surfaces meeting tangentially); >= min_seed
-  std::size_t max_seed = 2000;
   std::size_t min_region = 0;          //!< smallest region kept, vertices
   std::size_t max_hole = 0;            //!< largest island merged, vertices
   std::size_t seeds = 0;               //!< seed clusters of at least min_seed vertices
