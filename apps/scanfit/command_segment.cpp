@@ -1,4 +1,4 @@
-// scanfit segment IN OUT: region growing segmentation of a point cloud and one surface per region.
+// scanfit segment IN OUT: region growing segmentation of a mesh or point cloud and one surface per region.
 
 #include <cmath>
 #include <map>
@@ -8,6 +8,7 @@
 #include "common.h"
 #include "stages.h"
 #include "scanfit/geometry/property_names.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 
@@ -39,23 +40,33 @@ std::array<std::uint8_t, 3> region_colour(std::int32_t region) {
   return {static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]), static_cast<std::uint8_t>(rgb[2])};
 }
 
-}  // namespace
-
-SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params) {
-  run.note(fmt::format("segment: {} points, surface variation over {} neighbours, region growing", shape.size(), params.k));
-  SegmentResult result = segment_points(shape.positions, params);
+// `region` and red green blue per region.
+void store_regions(Shape& shape, std::span<const std::int32_t> regions) {
   Attribute& region = shape.attributes.add(prop::k_region, ScalarType::Int32, shape.size());
-  std::copy(result.region.begin(), result.region.end(), region.values<std::int32_t>().begin());
+  std::copy(regions.begin(), regions.end(), region.values<std::int32_t>().begin());
   std::array<std::span<std::uint8_t>, 3> colour{
       shape.attributes.add(prop::k_red, ScalarType::UInt8, shape.size()).values<std::uint8_t>(),
       shape.attributes.add(prop::k_green, ScalarType::UInt8, shape.size()).values<std::uint8_t>(),
       shape.attributes.add(prop::k_blue, ScalarType::UInt8, shape.size()).values<std::uint8_t>()};
   for (std::size_t i = 0; i < shape.size(); ++i) {
-    const std::array<std::uint8_t, 3> c = region_colour(result.region[i]);
+    const std::array<std::uint8_t, 3> c = region_colour(regions[i]);
     for (int ch = 0; ch < 3; ++ch) colour[ch][i] = c[ch];
   }
+}
+
+std::map<std::string, int> surface_types(std::span<const SegmentRegion> regions) {
   std::map<std::string, int> types;
-  for (const SegmentRegion& r : result.regions) ++types[std::string(surface_kind_name(r.surface.kind()))];
+  for (const SegmentRegion& r : regions) ++types[std::string(surface_kind_name(r.surface.kind()))];
+  return types;
+}
+
+}  // namespace
+
+SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params) {
+  run.note(fmt::format("segment: {} points, surface variation over {} neighbours, region growing", shape.size(), params.k));
+  SegmentResult result = segment_points(shape.positions, params);
+  store_regions(shape, result.region);
+  const std::map<std::string, int> types = surface_types(result.regions);
   nlohmann::json& report = run.report();
   report["regions"] = result.regions.size();
   report["unassigned"] = result.unassigned;
@@ -72,15 +83,74 @@ SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params)
   return result;
 }
 
-std::vector<SurfaceEntry> segment_surfaces(const SegmentResult& result) {
+std::vector<SurfaceEntry> segment_surfaces(const SegmentResult& result) { return segment_surfaces(result.regions); }
+
+std::vector<SurfaceEntry> segment_surfaces(std::span<const SegmentRegion> regions) {
   std::vector<SurfaceEntry> entries;
-  for (std::size_t r = 0; r < result.regions.size(); ++r) {
-    const SegmentRegion& region = result.regions[r];
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    const SegmentRegion& region = regions[r];
     entries.push_back({static_cast<std::int64_t>(r), static_cast<std::int64_t>(r), region.surface, region.points, region.rms,
                        region.max_error});
   }
   return entries;
 }
+
+MeshSegmentResult segment_mesh_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis,
+                                     const MeshSegmentParams& params) {
+  run.note(fmt::format("segment: {} vertices, seeds from HK labels, region growing over the mesh edges", shape.size()));
+  MeshSegmentResult result = segment_mesh(shape, graph, analysis, params);
+  store_regions(shape, result.region);
+  nlohmann::json& report = run.report();
+  report["method"] = "mesh";
+  report["regions"] = result.regions.size();
+  report["unassigned"] = result.unassigned;
+  report["noise_g0_threshold"] = result.distance;
+  report["noise_g1_threshold"] = result.angle;
+  report["analysis_noise_g0_threshold"] = analysis.noise_g0_threshold;
+  report["analysis_noise_g1_threshold"] = analysis.noise_g1_threshold;
+  report["noise_sigma"] = analysis.curvature.noise_sigma;
+  report["seeds"] = result.seeds;
+  report["seeds_grown"] = result.seeds_grown;
+  report["absorbed"] = result.absorbed;
+  report["hole_vertices"] = result.hole_vertices;
+  report["merged_regions"] = result.merged_regions;
+  report["types"] = surface_types(result.regions);
+  report["seconds_seeds"] = result.seconds_seeds;
+  report["seconds_growth"] = result.seconds_growth;
+  report["seconds_holes"] = result.seconds_holes;
+  return result;
+}
+
+namespace {
+
+// The mesh branch: analysis (curvature, noise, sharp edges, HK labels), then segment_mesh().
+void segment_mesh_command(Run& run, const SegmentOptions& options, Shape& shape) {
+  if (!shape.is_mesh())
+    throw InputError::at(options.input, "", "--method mesh needs a mesh (faces); this file has none (use --method points)");
+  const NeighborGraph graph = neighbor_graph(shape);
+  const double spacing = mean_spacing(shape, &graph);
+  run.describe_input(shape, spacing);
+  run.note(fmt::format("segment: analysing {} vertices", shape.size()));
+  const AnalyzeResult analysis = analyze(shape, graph);
+  MeshSegmentParams params;
+  params.distance = options.tolerance.resolve(spacing);
+  params.angle = options.angle_degrees * M_PI / 180.0;
+  const MeshSegmentResult result = segment_mesh_shape(run, shape, graph, analysis, params);
+  write_shape(shape, options.output, {.ascii = options.ascii});
+  if (!options.surfaces.empty())
+    write_surfaces(options.surfaces, segment_surfaces(result.regions),
+                   {{"noise_g0_threshold", result.distance}, {"noise_g1_threshold", result.angle}});
+  if (!options.project.empty()) {
+    Shape projected = shape;
+    project_to_regions(result, projected.positions, projected.normals);
+    write_shape(projected, options.project, {.ascii = options.ascii});
+  }
+  run.note(fmt::format("segment: wrote {}; {} regions, {} unassigned, tolerance {:.4g}, angle {:.3g} deg", options.output,
+                       result.regions.size(), result.unassigned, result.distance, result.angle * 180.0 / M_PI));
+  run.finish();
+}
+
+}  // namespace
 
 void add_segment_command(CLI::App& root) {
   auto options = std::make_shared<SegmentOptions>();
@@ -99,12 +169,26 @@ void add_segment_command(CLI::App& root) {
       "within 2x --tolerance of them, else stay unassigned (region -1).\n"
       "Writes OUT with `region` (int) and red green blue per region (grey: unassigned); --surfaces\n"
       "writes each region's surface, type, points, rms and max_error (surfaces.json).\n"
-      "Meshes: --method points segments their vertices as a cloud; mesh segmentation comes with issue 6.\n"
+      "Meshes (--method mesh, the default for inputs with faces; seed 000, \"Surface Extraction from\n"
+      "Meshes\"): the analysis of `scanfit analyze` gives curvature, noise, sharp edges and HK labels;\n"
+      "clusters of one label, eroded by 2 rings from their borders and from sharp vertices, are the\n"
+      "seeds, larger first. A region grows over the mesh edges from its seed: the simplest surface\n"
+      "within 25% of the best (plane, sphere, cylinder, cone, bicubic Bezier patch with fairness and\n"
+      "parameter correction) is fitted, vertices within --tolerance of it (G0, default 3x the analysis'\n"
+      "90th-percentile G0 noise) whose normal is within --angle of its normal (G1, default the\n"
+      "90th-percentile G1 noise) are added, never across a sharp vertex; refit and regrow until it\n"
+      "stops, or until the surface no longer holds the region to the noise (median distance). Left-\n"
+      "over vertices join the nearest adjacent surface within --tolerance; unassigned islands\n"
+      "enclosed by one region join it (at any distance up to 4 vertices: outliers; larger ones up to\n"
+      "1% of the mesh when the surface is within --tolerance of most of them), and so do small\n"
+      "regions enclosed by one region whose surface holds them. --method points segments the\n"
+      "vertices as a cloud.\n"
+      "--project OUT2 writes the input with every assigned vertex moved onto its region's surface.\n"
       "Example: scanfit segment scan.ply segmented.ply --surfaces surfaces.json --report segment.json");
-  command->add_option("IN", options->input, "point cloud (or a mesh with --method points)")->required();
+  command->add_option("IN", options->input, "mesh or point cloud")->required();
   command->add_option("OUT", options->output, "output with `region` and colours")->required();
   command->add_option("--surfaces", options->surfaces, "write surfaces.json here");
-  command->add_option("--method", options->method, "auto (points for clouds), points or mesh")
+  command->add_option("--method", options->method, "auto (mesh for inputs with faces, else points), points or mesh")
       ->check(CLI::IsMember({"auto", "points", "mesh"}));
   add_length_option(*command, "--tolerance", options->tolerance,
                     "G0 compatibility: largest distance of a point to its region's surface (default 3 sigma)");
@@ -121,8 +205,10 @@ void add_segment_command(CLI::App& root) {
     Run run("segment", options->common);
     ReadResult read = read_shape(options->input);
     Shape& shape = read.shape;
-    if (options->method == "mesh" || (options->method == "auto" && shape.is_mesh()))
-      throw NotImplemented("segment: mesh segmentation comes with issue 6; use --method points to segment the vertices");
+    if (options->method == "mesh" || (options->method == "auto" && shape.is_mesh())) {
+      segment_mesh_command(run, *options, shape);
+      return;
+    }
     SegmentParams params;
     params.k = options->k;
     params.angle = options->angle_degrees * M_PI / 180.0;

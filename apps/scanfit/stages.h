@@ -12,6 +12,7 @@
 #include "scanfit/compare/compare.h"
 #include "scanfit/render/picture.h"
 #include "scanfit/fitting/surface_json.h"
+#include "scanfit/segmentation/segment_mesh.h"
 #include "scanfit/segmentation/segment_points.h"
 #include "scanfit/smoothing/smooth.h"
 #include "scanfit/stitching/stitch.h"
@@ -72,6 +73,12 @@ void add_compare_command(CLI::App& root);
 SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params);
 //! One surfaces.json entry per region, id = region id.
 std::vector<SurfaceEntry> segment_surfaces(const SegmentResult& result);
+std::vector<SurfaceEntry> segment_surfaces(std::span<const SegmentRegion> regions);
+//! Segments a mesh (segment_mesh(), from `analysis` = analyze(shape, graph)); adds `region` and red
+//! green blue per region; report keys of `segment` (`noise_g0_threshold`, `noise_g1_threshold`: the
+//! G0 and G1 thresholds used) and `method` "mesh".
+MeshSegmentResult segment_mesh_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis,
+                                     const MeshSegmentParams& params);
 
 void add_segment_command(CLI::App& root);
 
