@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "scanfit/analysis/analyze.h"
+#include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/neighbors/graph.h"
@@ -328,6 +329,9 @@ bool holds_most(const Shape& shape, const Surface& surface, std::span<const std:
   return *middle < distance;
 }
 
+// Passes over the leftover vertices at most; each costs O(n) besides its growth.
+constexpr int k_leftover_passes = 8;
+
 // Islands this small are taken for outliers: they join the region around them at any distance.
 constexpr std::size_t k_outlier_hole = 4;
 
@@ -455,12 +459,24 @@ void region_statistics(MeshSegmentResult& result) {
     result.regions[r].rms = std::sqrt(sum2[r] / static_cast<double>(std::max<std::size_t>(result.regions[r].points, 1)));
 }
 
+// The G1 noise percentile with angles folded to [0, pi/2]: the G1 test compares normals up to
+// sign, and a normal turned over by the analysis' orientation would count as 180 degrees of noise.
+double unoriented_g1_threshold(const AnalyzeResult& analysis, double percent) {
+  const std::span<const float> g1 = analysis.curvature.noise_g1;
+  std::vector<double> folded;
+  folded.reserve(g1.size());
+  for (std::size_t i = 0; i < g1.size(); ++i)
+    if (analysis.curvature.fitted.empty() || analysis.curvature.fitted[i])
+      folded.push_back(std::min(double(g1[i]), std::numbers::pi - g1[i]));
+  return folded.empty() ? 0.0 : percentile(std::move(folded), percent);
+}
+
 void check(const MeshSegmentParams& p, const Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis) {
   if (!(p.distance >= 0.0) || !(p.angle >= 0.0) || !(p.g0_factor > 0.0) || !(p.g1_factor > 0.0) || p.erosion < 0 ||
-      p.min_seed < 16 || p.max_seed < p.min_seed || !(p.hold >= 1.0) || p.fit_sample < 64 || p.max_iterations < 1 || !(p.growth_stop >= 0.0) || p.absorb_waves < 0 ||
+      !(p.percentile >= 0.0 && p.percentile <= 100.0) || p.min_seed < 16 || p.max_seed < p.min_seed || !(p.hold >= 1.0) || p.fit_sample < 64 || p.max_iterations < 1 || !(p.growth_stop >= 0.0) || p.absorb_waves < 0 ||
       p.kinds.empty())
     throw std::invalid_argument(
-        "segment_mesh: need thresholds >= 0, factors > 0, hold >= 1, erosion >= 0, 16 <= min_seed <= max_seed, fit_sample >= 64, "
+        "segment_mesh: need thresholds >= 0, factors > 0, percentile 0 to 100, hold >= 1, erosion >= 0, 16 <= min_seed <= max_seed, fit_sample >= 64, "
         "max_iterations >= 1, growth_stop >= 0, absorb_waves >= 0 and at least one kind");
   const std::size_t n = shape.size();
   if (graph.size() != n || analysis.hk_label.size() != n || analysis.sharp.sharp.size() != n)
@@ -480,11 +496,15 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
   result.foot.assign(n, Eigen::Vector2f::Zero());
   result.gap.assign(n, 0.0f);
   // Floors for noise-free data: a thousandth of the spacing and one degree are rounding there.
-  result.distance = params.distance > 0.0 ? params.distance
-                                          : std::max(params.g0_factor * analysis.noise_g0_threshold, 1e-3 * analysis.mean_spacing);
+  // A G0 noise beyond the spacing is model error of the analysis' quadrics (a coarse CAD mesh), not
+  // noise a scanner that samples a surface could have; a thousandth of the spacing is rounding.
+  const double spacing = analysis.mean_spacing;
+  result.distance = params.distance > 0.0
+                        ? params.distance
+                        : std::clamp(params.g0_factor * analysis.noise_g0_threshold, 1e-3 * spacing, spacing);
   result.angle = params.angle > 0.0 ? params.angle
-                                    : std::clamp(params.g1_factor * analysis.noise_g1_threshold, std::numbers::pi / 180.0,
-                                                 std::numbers::pi / 3.0);
+                                    : std::clamp(params.g1_factor * unoriented_g1_threshold(analysis, params.percentile),
+                                                 std::numbers::pi / 180.0, std::numbers::pi / 6.0);
   result.min_region = params.min_region > 0 ? params.min_region : std::max(params.min_seed, n / 2000);
   result.max_hole = params.max_hole > 0 ? params.max_hole : n / 100;
   if (n == 0) return result;
@@ -498,9 +518,10 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
   const auto growth_start = Clock::now();
   std::vector<std::int32_t>& region = result.region;
   MeshGrower grower(positions, normals, graph, sharp, region, result.distance, result.angle);
-  // The analysis' noise estimate (robust to model error: from its best-fitting balls); below eps0 / 10
-  // it is rounding (clean CAD data), not a scale to compare fits with.
-  const double sigma = std::max(analysis.curvature.noise_sigma, result.distance / 10.0);
+  // The analysis' noise estimate (robust to model error: from its best-fitting balls). Below eps0 / 10
+  // it is rounding (clean CAD data), not a scale to compare fits with; above eps0 / 3 G0 would reject
+  // noise, so it is the estimate that is wrong (model error on a coarse mesh).
+  const double sigma = std::clamp(analysis.curvature.noise_sigma, result.distance / 10.0, result.distance / 3.0);
   Grown grown, next;
   std::vector<std::uint32_t> seed_points, sample;
   std::vector<Eigen::Vector3d> sample_points, sample_normals;
@@ -582,11 +603,17 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
   for (std::size_t s = 0; s < seeds.size(); ++s) grow_from(seeds[s]);
   // Parts whose labels are too speckled to leave seeds (coarse or CAD meshes): the unassigned
   // vertices eroded the same way, labels ignored.
+  // Repeated while it makes regions: a leftover cluster may span several surfaces, and its seed
+  // disc gives only one of them a region.
   std::vector<std::int32_t> rest(n);
-  for (std::size_t i = 0; i < n; ++i) rest[i] = region[i] < 0 ? 0 : -1;
-  const Seeds leftover = find_seeds(graph, rest, sharp, params.erosion, params.min_seed);
-  result.seeds += leftover.size();
-  for (std::size_t s = 0; s < leftover.size(); ++s) grow_from(leftover[s]);
+  for (int pass = 0; pass < k_leftover_passes; ++pass) {
+    for (std::size_t i = 0; i < n; ++i) rest[i] = region[i] < 0 ? 0 : -1;
+    const Seeds leftover = find_seeds(graph, rest, sharp, params.erosion, params.min_seed);
+    result.seeds += leftover.size();
+    const std::size_t before = result.regions.size();
+    for (std::size_t s = 0; s < leftover.size(); ++s) grow_from(leftover[s]);
+    if (result.regions.size() == before) break;
+  }
   result.seconds_growth = seconds_since(growth_start);
 
   const auto holes_start = Clock::now();

@@ -21,8 +21,13 @@ class NeighborGraph;
 struct AnalyzeResult;
 
 struct MeshSegmentParams {
-  double distance = 0.0;  //!< G0 threshold eps0, model units; 0 = g0_factor x the analysis' noise_g0_threshold
-  double angle = 0.0;     //!< G1 threshold eps1, radians; 0 = g1_factor x the analysis' noise_g1_threshold
+  //! G0 threshold eps0, model units; 0 = g0_factor x the analysis' noise_g0_threshold, within 0.001
+  //! to 1 mean spacing (a G0 noise beyond the spacing is the analysis' model error on a coarse mesh)
+  double distance = 0.0;
+  //! G1 threshold eps1, radians; 0 = g1_factor x the `percentile` of the analysis' G1 noise folded
+  //! to [0, 90] degrees (the test compares normals up to sign), within 1 to 30 degrees
+  double angle = 0.0;
+  double percentile = 90.0;  //!< of the G1 noise, 0 to 100: the analysis' default
   //! eps0 in G0 thresholds: at the analysis' 90th percentile (1.64 sigma for Gaussian noise) 3 gives
   //! 4.9 sigma, which noise alone exceeds at about one vertex in a million, so G0 fails on model error. > 0
   double g0_factor = 3.0;
@@ -31,7 +36,7 @@ struct MeshSegmentParams {
   //! takes them, while the bands a region takes beyond a tangent-continuous edge stay narrow. > 0
   double g1_factor = 1.0;
   //! a fit holds a region when the median distance of its vertices, as a sigma (/ 0.6745), is within
-  //! `hold` times the noise (the analysis' noise_sigma, at least eps0 / 10) plus the spread of such a
+  //! `hold` times the noise (the analysis' noise_sigma within eps0 / 10 to eps0 / 3) plus the spread of such a
   //! median (2.2 / sqrt(n)): at 1 a model error of about 0.2 sigma shows on 20,000 vertices. >= 1
   double hold = 1.0;
   int erosion = 2;              //!< rings peeled off each label cluster at its border and at sharp vertices, >= 0
