@@ -223,10 +223,16 @@ void assign(const Shape& shape, std::span<const std::uint32_t> vertices, std::in
   }, 64);
 }
 
+// Leftover vertices join a surface whose normal is within this many eps1 of theirs: normals next to
+// a crease are rough, but not as far off as the other side's (it stops absorption crossing it).
+constexpr double k_absorb_angle_factor = 2.0;
+
 // Leftovers next to regions, in waves: each joins the adjacent region whose surface is nearest,
-// if within eps0. A wave decides its vertices from the labels before it; the next wave looks only
+// if within eps0 and 2 eps1. A wave decides its vertices from the labels before it; the next wave looks only
 // at the unassigned neighbours of those that joined.
-void absorb_leftovers(const Shape& shape, const NeighborGraph& graph, int waves, MeshSegmentResult& result) {
+void absorb_leftovers(const Shape& shape, const NeighborGraph& graph, std::span<const Eigen::Vector3f> normals, int waves,
+                      MeshSegmentResult& result) {
+  const double cos_angle = std::cos(std::min(k_absorb_angle_factor * result.angle, std::numbers::pi / 2.0));
   std::vector<std::int32_t>& region = result.region;
   std::vector<std::uint8_t> queued(region.size(), 0);
   std::vector<std::uint32_t> open, next;
@@ -259,6 +265,7 @@ void absorb_leftovers(const Shape& shape, const NeighborGraph& graph, int waves,
         const Projection p =
             result.regions[r].surface.project(at(shape.positions, i), result.foot[neighbours[a]].cast<double>());
         const double d = std::abs(p.signed_distance);
+        if (std::abs(p.normal.dot(normals[i].cast<double>())) < cos_angle) continue;
         if (d < best || (d == best && r < choice[o].region)) {
           best = d;
           choice[o] = {r, p.parameters.cast<float>(), static_cast<float>(d)};
@@ -617,7 +624,7 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
   result.seconds_growth = seconds_since(growth_start);
 
   const auto holes_start = Clock::now();
-  absorb_leftovers(shape, graph, params.absorb_waves, result);
+  absorb_leftovers(shape, graph, normals, params.absorb_waves, result);
   remove_holes(shape, graph, result);
   refit_regions(shape, normals, params, result);
   region_statistics(result);
