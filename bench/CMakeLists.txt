@@ -13,6 +13,7 @@ scanfit_bench(analyze_bench analyze_bench.cpp)
 target_include_directories(analyze_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the analytic test shapes
 scanfit_bench(stitch_bench stitch_bench.cpp)
 scanfit_bench(render_bench render_bench.cpp)
+scanfit_bench(segment_mesh_bench segment_mesh_bench.cpp)
 
 if(SCANFIT_PEERS)
   add_subdirectory(peers)

@@ -336,8 +336,9 @@ bool holds_most(const Shape& shape, const Surface& surface, std::span<const std:
   return *middle < distance;
 }
 
-// Passes over the leftover vertices at most; each costs O(n) besides its growth.
-constexpr int k_leftover_passes = 8;
+// Passes over the leftover vertices at most; each costs O(n) besides its growth, and a pass gives
+// each connected leftover part one seed, so a large part takes as many passes as it has surfaces.
+constexpr int k_leftover_passes = 256;
 
 // Islands this small are taken for outliers: they join the region around them at any distance.
 constexpr std::size_t k_outlier_hole = 4;
@@ -544,7 +545,10 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
     kinds.clear();
     for (const SurfaceKind kind : params.kinds)
       if (kind >= simplest) kinds.push_back(kind);
-    const FitResult fit = fit_simplest(sample_points, sample_normals, kinds);
+    // The simplest kind that can hold them: its RMS on the sample within the hold, allowing for the
+    // RMS's spread (a kind within the usual 25% of the best would fail the hold test below).
+    const double tolerance = params.hold * sigma * (1.0 + 2.0 / std::sqrt(2.0 * static_cast<double>(sample.size())));
+    const FitResult fit = fit_simplest(sample_points, sample_normals, kinds, tolerance);
     if (!fit.ok) return false;
     grower.grow(fit.surface, seed_points, to);
     const std::size_t count = from.size();
