@@ -54,10 +54,16 @@ void store_regions(Shape& shape, std::span<const std::int32_t> regions) {
   }
 }
 
-std::map<std::string, int> surface_types(std::span<const SegmentRegion> regions) {
+// The report keys both methods share (CLI.md's, and the count of each surface type).
+void report_regions(nlohmann::json& report, std::span<const SegmentRegion> regions, std::size_t unassigned, double distance,
+                    double angle) {
   std::map<std::string, int> types;
   for (const SegmentRegion& r : regions) ++types[std::string(surface_kind_name(r.surface.kind()))];
-  return types;
+  report["regions"] = regions.size();
+  report["unassigned"] = unassigned;
+  report["noise_g0_threshold"] = distance;
+  report["noise_g1_threshold"] = angle;
+  report["types"] = types;
 }
 
 }  // namespace
@@ -66,18 +72,13 @@ SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params)
   run.note(fmt::format("segment: {} points, surface variation over {} neighbours, region growing", shape.size(), params.k));
   SegmentResult result = segment_points(shape.positions, params);
   store_regions(shape, result.region);
-  const std::map<std::string, int> types = surface_types(result.regions);
   nlohmann::json& report = run.report();
-  report["regions"] = result.regions.size();
-  report["unassigned"] = result.unassigned;
-  report["noise_g0_threshold"] = result.distance;
-  report["noise_g1_threshold"] = result.angle;
+  report_regions(report, result.regions, result.unassigned, result.distance, result.angle);
   report["noise_sigma"] = result.noise_sigma;
   report["seed_radius"] = result.seed_radius;
   report["min_region"] = result.min_region;
   report["absorbed"] = result.absorbed;
   report["seeds_tried"] = result.seeds_tried;
-  report["types"] = types;
   report["seconds_features"] = result.seconds_features;
   report["seconds_growth"] = result.seconds_growth;
   return result;
@@ -102,10 +103,7 @@ MeshSegmentResult segment_mesh_shape(Run& run, Shape& shape, const NeighborGraph
   store_regions(shape, result.region);
   nlohmann::json& report = run.report();
   report["method"] = "mesh";
-  report["regions"] = result.regions.size();
-  report["unassigned"] = result.unassigned;
-  report["noise_g0_threshold"] = result.distance;
-  report["noise_g1_threshold"] = result.angle;
+  report_regions(report, result.regions, result.unassigned, result.distance, result.angle);
   report["analysis_noise_g0_threshold"] = analysis.noise_g0_threshold;
   report["analysis_noise_g1_threshold"] = analysis.noise_g1_threshold;
   report["noise_sigma"] = analysis.curvature.noise_sigma;
@@ -114,7 +112,6 @@ MeshSegmentResult segment_mesh_shape(Run& run, Shape& shape, const NeighborGraph
   report["absorbed"] = result.absorbed;
   report["hole_vertices"] = result.hole_vertices;
   report["merged_regions"] = result.merged_regions;
-  report["types"] = surface_types(result.regions);
   report["seconds_seeds"] = result.seconds_seeds;
   report["seconds_growth"] = result.seconds_growth;
   report["seconds_holes"] = result.seconds_holes;
