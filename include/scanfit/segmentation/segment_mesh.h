@@ -78,25 +78,33 @@ struct MeshSegmentResult {
 //!
 //! 1. Seeds: the connected clusters of equal `hk_label` over `graph`, sharp vertices excluded, are
 //!    eroded by `erosion` rings from their borders (a neighbour of another label or a sharp vertex);
-//!    the connected remains of at least `min_seed` vertices are seeds, larger first (ties by index).
-//! 2. Growth, one seed at a time, over its still unassigned vertices: the simplest kind within 25%
-//!    of the best's RMS (fit_simplest(); Bezier: fit_bezier(), plane parametrization, parameter
-//!    correction until the RMS stops falling, fairness term) is fitted to the seed; the region then
+//!    the connected remains of at least `min_seed` vertices are seed clusters, larger first (ties by
+//!    index). A seed is the cluster's first `max_seed` unassigned vertices in breadth-first order
+//!    from its deepest vertex, halved while no surface holds it. After the labelled clusters, the
+//!    unassigned vertices are clustered and eroded the same way, labels ignored, pass after pass
+//!    while a pass makes a region.
+//! 2. Growth, one seed at a time: the simplest kind whose RMS on (a sample of) the seed is within
+//!    the hold (fit_simplest() with that tolerance; Bezier: fit_bezier(), plane parametrization,
+//!    parameter correction until the RMS stops falling, fairness term) is fitted; the region then
 //!    grows breadth first from the seed over graph edges, adding every unassigned, non-sharp vertex
 //!    that is G0 (distance to the surface < eps0) and G1 (angle between its normal and the surface's
-//!    < eps1, unoriented) compatible; it is refitted (kinds not simpler than the current) and regrown
-//!    from the seed until a regrow adds less than `growth_stop` of it. A refit whose regrow keeps
-//!    fewer vertices (one surface no longer holds them within eps0) is undone and the region stops.
-//!    So every grown vertex lies within eps0 of its region's surface. Regions under `min_region`
-//!    are dropped (their vertices stay available).
-//! 3. Leftovers (sharp bands, vertices near region borders): in `absorb_waves` waves, an unassigned
-//!    vertex next to regions joins the one whose surface is nearest if within eps0 (G0 only: normals
-//!    are unreliable there). Each wave decides from the labels before it.
-//! 4. Hole removal: a connected set of unassigned vertices whose neighbours all belong to one region,
-//!    at most `max_hole` vertices, joins that region (noise and outlier holes: whatever its distance);
-//!    a region of at most `max_hole` vertices whose neighbours all belong to one other region joins
-//!    it when the other's surface holds it (median distance below eps0): a split of one surface,
-//!    not a feature. What is left stays -1.
+//!    < eps1, unoriented) compatible. The surface holds the region when the regrow keeps all the
+//!    vertices it was fitted to and their median distance / 0.6745 is within `hold` x sigma plus
+//!    2.2 / sqrt(n) of it (sigma: the analysis' noise_sigma within eps0 / 10 to eps0 / 3). It is
+//!    refitted (kinds not simpler than the current) and regrown until a regrow adds less than
+//!    `growth_stop`; a refit that does not hold is retried on the held part and a half, then a
+//!    quarter, of the last regrow, and the region stops at what its surface holds. Every grown vertex
+//!    lies within eps0 of its surface. Regions under `min_region` are dropped.
+//! 3. Leftovers (sharp bands, margins between regions): ring by ring (`absorb_waves`), an unassigned
+//!    vertex next to regions joins the one whose surface is nearest if within eps0 and 2 eps1 (the
+//!    normals are rough next to a crease, but not as far off as the other side's).
+//! 4. Hole removal: a connected set of unassigned vertices whose neighbours all belong to one region
+//!    joins it: at any distance up to 4 vertices (outliers), up to `max_hole` vertices when its
+//!    surface is within eps0 of most (the median) of them. A region of at most `max_hole` vertices
+//!    whose neighbours all belong to one other region joins it when that one's surface holds most of
+//!    it (a split of one surface, not a feature). What is left stays -1.
+//! 5. Every region is refitted on all its vertices; the refit is kept when their RMS falls and none
+//!    ends beyond max(eps0, the old largest distance).
 //! Vertex normals for G1 are analysis_normals(shape, graph). Deterministic and independent of the
 //! thread count (candidates are tested in parallel and applied in breadth-first order).
 //! \param shape mesh (or cloud: then `graph` is its k-NN graph), model units
