@@ -108,25 +108,36 @@ void run_pipeline(const PipelineOptions& options) {
                                 analyzed.sharp.count));
   picture(shape, {.mode = RenderMode::Curvature}, "curvature.png", "mean curvature of the smoothed scan");
 
-  // Mesh segmentation (issue 6) is not in yet: a mesh's vertices are segmented as a cloud. The
-  // surfaces must hold the smoothed scan within the scanner's tolerance (3 sigma of the input's
-  // noise), not within the much smaller noise that smoothing left.
+  // Meshes by region growing over their edges from the analysis' labels, clouds by surface
+  // variation and k-NN growth. The surfaces must hold the smoothed scan within the scanner's
+  // tolerance (3 sigma of the input's noise), not within the much smaller noise smoothing left.
   run.note("pipeline: segmentation");
-  SegmentParams segment_params;
-  segment_params.distance = 3.0 * smoothed.noise;
-  const SegmentResult segmented = segment_shape(run, shape, segment_params);
-  std::vector<SurfaceEntry> entries = segment_surfaces(segmented);
+  const double tolerance = 3.0 * smoothed.noise;
+  std::vector<std::int32_t> region;
+  std::vector<SurfaceEntry> entries;
+  nlohmann::json thresholds;
+  std::size_t region_count = 0, unassigned = 0;
+  const auto take = [&](const auto& segmented) {
+    region = segmented.region;
+    entries = segment_surfaces(segmented.regions);
+    thresholds = {{"noise_g0_threshold", segmented.distance}, {"noise_g1_threshold", segmented.angle}};
+    region_count = segmented.regions.size();
+    unassigned = segmented.unassigned;
+  };
+  if (shape.is_mesh())
+    take(segment_mesh_shape(run, shape, graph, analyzed, {.distance = tolerance}));
+  else
+    take(segment_shape(run, shape, {.distance = tolerance}));
   const std::filesystem::path segment_out = out_dir / "segmented.ply";
   write_shape(shape, segment_out);
   written.push_back(fmt::format("{}  {} regions ({} points unassigned), colour per region", segment_out.string(),
-                                segmented.regions.size(), segmented.unassigned));
-  const nlohmann::json thresholds{{"noise_g0_threshold", segmented.distance}, {"noise_g1_threshold", segmented.angle}};
+                                region_count, unassigned));
   write_surfaces(out_dir / "surfaces.json", entries, thresholds);
   written.push_back((out_dir / "surfaces.json").string() + "  one surface per region, the simplest that fits");
   picture(shape, {.mode = RenderMode::Regions}, "regions.png", "regions of the segmentation");
 
   run.note("pipeline: stitching");
-  const StitchStage stitched = stitch_shape(run, shape, segmented.region, graph, entries, spacing, {});
+  const StitchStage stitched = stitch_shape(run, shape, region, graph, entries, spacing, {});
   nlohmann::json stitched_extra = thresholds;
   stitched_extra["continuity"] = stitched.continuity;
   stitched_extra["rounds"] = stitched.result.rounds;
@@ -158,7 +169,7 @@ void add_pipeline_command(CLI::App& root) {
       "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
       "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
       "Stages so far: read, neighbourhoods, normals, smooth, deviation of the result from the input,\n"
-      "analyze, segment (a mesh's vertices as a cloud until mesh segmentation lands), stitch, with\n"
+      "analyze, segment (mesh or points method, by the input), stitch, with\n"
       "the defaults of their own commands; write; pictures (800 x 600, iso view): reflection lines\n"
       "before and after smoothing, the deviation map, mean curvature, regions.\n"
       "Reconstruction joins when it lands.\n"
