@@ -33,9 +33,10 @@ BezierFit as_bezier(SplineFit spline) {
   return fit;
 }
 
+// The patch keeps a fixed tangential weight of 1e-2: the segmentation's thresholds were set with it.
 SplineFitParams one_span(const BezierFitParams& params) {
-  return {.max_spans = 1, .fairness = params.fairness, .max_corrections = params.max_corrections,
-          .min_improvement = params.min_improvement};
+  return {.max_spans = 1, .fairness = params.fairness, .min_tangent_weight = 1e-2,
+          .max_corrections = params.max_corrections, .min_improvement = params.min_improvement};
 }
 
 }  // namespace

@@ -443,7 +443,7 @@ SplineFitParams freeform_params(SurfaceKind kind, const FitParams& params) {
   SplineFitParams out;
   out.target_rms = params.spline_target_rms;
   out.max_spans = kind == SurfaceKind::Spline ? params.spline_max_spans : 1;
-  if (kind == SurfaceKind::Bezier) out.fairness = BezierFitParams{}.fairness;
+  if (kind == SurfaceKind::Bezier) out.fairness = BezierFitParams{}.fairness, out.min_tangent_weight = 1e-2;  // fit_bezier()'s
   return out;
 }
 
@@ -477,10 +477,7 @@ FitResult finish_freeform(SurfaceKind kind, std::span<const Eigen::Vector3d> poi
                                               first.surface.spans_v(), freeform_params(kind, params));
       if (refit.ok) {
         surface = freeform_surface(kind, refit.surface);
-        // The refit moves the surface by about the outliers' pull: the old feet are good starts.
-        parallel_for(n, [&](std::size_t i) {
-          r[i] = std::abs(surface.project(points[i], first.parameters[i]).signed_distance);
-        });
+        parallel_for(n, [&](std::size_t i) { r[i] = surface.distance(points[i]); });
       }
     } else {
       use.clear();
@@ -594,7 +591,7 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
 
   // A spline is refined until it is acceptable, unless told a target of its own.
   FitParams kind_params = params;
-  if (kind_params.spline_target_rms <= 0.0 && tolerance > 0.0) kind_params.spline_target_rms = tolerance;
+  if (kind_params.spline_target_rms <= 0.0) kind_params.spline_target_rms = tolerance > 0.0 ? tolerance : noise_floor;
   std::vector<FitResult> fits;
   double best = std::numeric_limits<double>::infinity();
   for (const SurfaceKind kind : kinds) {

@@ -188,11 +188,10 @@ namespace {
 // the points may slide along the surface, which plain refitting at fixed parameters forbids and
 // which makes it converge slowly; the tangential part keeps the step from drifting. Its weight w
 // is adapted like a Levenberg-Marquardt damping: near the points (distances small against the
-// curvature radius) the tangent plane is a good model and w = 1e-4 converges in a few rounds;
+// curvature radius) the tangent plane is a good model and w = 1e-4 (min_tangent_weight) converges in a few rounds;
 // far from them (a first fit of one span to a large panel) a small w overshoots, so a round that
 // does not lower the RMS is retried with 10 w, and w = 1 is the plain refit.
 constexpr double k_first_tangent_weight = 0.01;
-constexpr double k_least_tangent_weight = 1e-4;
 // Points per unit of assembly work: a fixed size, so the sums do not depend on the thread count.
 constexpr std::size_t k_chunk = 2048;
 
@@ -405,7 +404,7 @@ SplineFit fit_spline_from(std::span<const Eigen::Vector3d> points, std::vector<E
     for (; weight < 1.0; weight *= 10.0)
       if (solver.solve_tangent(weight, surface) && (rms = project_all(surface, points, corrected, trial_feet)) < fit.rms) break;
     if (rms < fit.rms) {
-      weight = std::max(weight / 10.0, k_least_tangent_weight);
+      weight = std::max(weight / 10.0, params.min_tangent_weight);
     } else {
       weight = k_first_tangent_weight;
       if (!normalize(corrected)) break;

@@ -21,8 +21,8 @@ struct FitParams {
   int max_iterations = 100;       //!< Levenberg-Marquardt iterations per solve
   std::size_t start_sample = 4096;//!< candidate starts are compared on at most this many points (every k-th)
   //! Spline: the RMS distance (model units) at which span refinement stops (SplineFitParams::
-  //! target_rms; the segmentation passes about 1.2 x its noise sigma). 0: fit_simplest's `tolerance`
-  //! when that is given, else refine while another span lowers the RMS by more than 20%.
+  //! target_rms; the segmentation passes about 1.2 x its noise sigma). 0: fit_simplest's `tolerance`,
+  //! or its `noise_floor`, when given, else refine while another span lowers the RMS by more than 20%.
   double spline_target_rms = 0.0;
   int spline_max_spans = 8;       //!< spline: spans per direction at most, >= 1
 };
@@ -72,7 +72,7 @@ FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> 
 //! inlier RMS among the kinds: the right kind's residual is the noise, so "within 25% of the best
 //! fit" is a noise-relative tolerance at every scale; a more complex kind must beat the simpler by
 //! more than a quarter of the noise to be chosen. A spline's target is params.spline_target_rms, or
-//! `tolerance` when that is 0 (so it is refined until acceptable).
+//! when that is 0 `tolerance`, or `noise_floor` (so it is refined until acceptable).
 //! Regions of more than 20,000 points compare the kinds on every k-th point (k the smallest that
 //! leaves at most 20,000) and refit only the chosen kind on all of them.
 //! \param candidates when not null, receives every kind's fit (in the order of `kinds`; on the

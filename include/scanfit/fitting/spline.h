@@ -82,6 +82,10 @@ struct SplineFitParams {
   //! patch's 1e-8, which costs a genuinely curved panel: on `generate panel`'s upper piece it holds
   //! a 6 x 2 fit 0.021 mm RMS from the exact points (1e-10: 0.007, 0: 0.004).
   double fairness = 1e-10;
+  //! Smallest weight of the tangential distance in a parameter-correction round (dimensionless, in
+  //! (0, 1)): rounds start at 1e-2 and divide it by 10 after each success down to this, and multiply
+  //! it by 10 after a failure (spline.cpp). 1e-2 keeps it fixed, as fit_bezier() does.
+  double min_tangent_weight = 1e-4;
   int max_corrections = 20;       //!< rounds of parameter correction at most, per span count
   double min_improvement = 1e-3;  //!< stop when a round lowers the RMS distance by less than this fraction
 };
