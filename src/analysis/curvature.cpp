@@ -2,16 +2,19 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/curvature.h"
 #include "scanfit/fitting/height_field.h"
+#include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
@@ -31,6 +34,8 @@ constexpr double k_radius_per_noise = 25.0;
 constexpr std::size_t k_pilot_vertices = 10000;
 // A vertex blends the fits of this many nearest centres (a continuous field across the centres).
 constexpr std::size_t k_blended_centres = 3;
+// Neighbours of a centre in the graph that orients the centres' normals (as PcaNormalParams::orient_k).
+constexpr std::size_t k_orientation_neighbors = 8;
 
 struct Scratch {
   std::vector<Neighbor> ball;
@@ -54,10 +59,23 @@ struct Evaluation {
   std::uint32_t ball = 0;
 };
 
+// A fit's shape operator at local (u, v) as a tensor of its frame: k1 d1 d1' + k2 d2 d2' with
+// curvature_at()'s curvatures and directions, without its eigen-solve. For J = [x_u x_v] and the
+// first form I = J'J it is J I^-1 (H / w) I^-1 J', which is zero on the normal and gives the
+// second form H / w on tangent vectors J a.
+Eigen::Matrix3d shape_tensor(const Eigen::Vector2d& gradient, const Eigen::Matrix2d& hessian) {
+  const double w = std::sqrt(1.0 + gradient.squaredNorm());
+  Eigen::Matrix<double, 3, 2> J;
+  J << 1.0, 0.0, 0.0, 1.0, gradient.x(), gradient.y();
+  const Eigen::Matrix2d first = J.transpose() * J;
+  const Eigen::Matrix<double, 3, 2> K = J * first.inverse();
+  return K * (hessian / w) * K.transpose();
+}
+
 // Each fit is evaluated at p by the full Monge formulas in its own frame; the normals, signed
-// distances and shape operators (k1 d1 d1' + k2 d2 d2', world coordinates) are averaged with
-// `weights`, and the averaged operator's principal curvatures in the plane of the averaged normal
-// are the result. One fit gives exactly its own curvature at p.
+// distances and shape operators (world coordinates) are averaged with `weights`, and the averaged
+// operator's principal curvatures in the plane of the averaged normal are the result. One fit
+// gives exactly its own curvature at p.
 Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const double> weights,
                     const Eigen::Vector3d& p) {
   Eigen::Matrix3d shape_operator = Eigen::Matrix3d::Zero();
@@ -66,14 +84,14 @@ Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const dou
   for (std::size_t k = 0; k < blend.size(); ++k) {
     const CentreFit& fit = *blend[k];
     const Eigen::Vector3d q = fit.frame.to_local(p);
-    const Curvature c = curvature_at(fit.field, q.x(), q.y());
+    const Eigen::Vector2d gradient = fit.field.gradient(q.x(), q.y());
+    const Eigen::Vector3d local_normal = Eigen::Vector3d(-gradient.x(), -gradient.y(), 1.0).normalized();
     const Eigen::Matrix3d& axes = fit.frame.axes;
-    const Eigen::Vector3d d1 = axes * c.d1, d2 = axes * c.d2;
     const double w = weights[k];
-    shape_operator.noalias() += w * (c.k1 * d1 * d1.transpose() + c.k2 * d2 * d2.transpose());
-    normal += w * (axes * c.normal);
+    shape_operator.noalias() += w * (axes * shape_tensor(gradient, fit.field.hessian(q.x(), q.y())) * axes.transpose());
+    normal += w * (axes * local_normal);
     // The height difference times the normal's height component: the distance to first order.
-    distance += w * (q.z() - fit.field.value(q.x(), q.y())) * c.normal.z();
+    distance += w * (q.z() - fit.field.value(q.x(), q.y())) * local_normal.z();
     ball += w * fit.ball;
     total += w;
   }
@@ -95,7 +113,8 @@ Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const dou
   const Eigen::Matrix3d axes = LocalFrame::from_normal(Eigen::Vector3d::Zero(), e.normal).axes;
   const Eigen::Matrix<double, 3, 2> tangent = axes.leftCols<2>();
   const Eigen::Matrix2d plane_operator = tangent.transpose() * (shape_operator / total) * tangent;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(plane_operator);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver;
+  solver.computeDirect(plane_operator);  // closed form: exact enough for a 2 x 2, and a vertex's main cost otherwise
   e.k1 = solver.eigenvalues()[1];
   e.k2 = solver.eigenvalues()[0];
   e.d1 = (tangent * solver.eigenvectors().col(1)).normalized();
@@ -121,7 +140,7 @@ bool fit_in_frame(const std::vector<Eigen::Vector3f>& positions, const std::vect
 // The fit around vertex i over its ball (left in scratch.ball); false when the ball does not determine it.
 bool fit_vertex(const Shape& shape, const KdTree& tree, std::uint32_t i, const Eigen::Vector3d& input_normal,
                 double radius, int order, Scratch& scratch, CentreFit& fit) {
-  tree.radius(shape.positions[i], static_cast<float>(radius), scratch.ball);
+  tree.radius_unordered(shape.positions[i], static_cast<float>(radius), scratch.ball);
   const Eigen::Vector3d origin = shape.positions[i].cast<double>();
   HeightFitStats stats;
   // A weighted plane first (a third of the cost of a quadric; over a ball round the vertex its
@@ -171,6 +190,59 @@ double pilot_noise(const Shape& shape, const KdTree& tree, std::span<const Eigen
   return noise_of(std::move(sigmas));
 }
 
+// Vertices consecutive in Morton order, blended in runs of this many: they lie close together.
+constexpr std::size_t k_run = 16;
+// A run whose candidate centres are more than this many (it straddles a jump of the Morton
+// curve) has its vertices query the tree one by one instead.
+constexpr std::size_t k_max_run_candidates = 96;
+
+// The k nearest centres of the vertices of a run: one ball query gathers every centre that can
+// be among the k nearest of any of them (those within d_k(c) + 2 rho of the run's middle c, for
+// its radius rho and the distance d_k of c's k-th nearest centre: each vertex has k centres within
+// d_k(c) + rho), and each vertex picks from those. Exact, ties by centre index, so the result
+// does not depend on where runs start (which follows the thread count).
+class NearestCentres {
+ public:
+  NearestCentres(const KdTree& tree, std::span<const Eigen::Vector3f> centres, std::size_t k)
+      : tree_(tree), centres_(centres), k_(k) {}
+
+  void start_run(std::span<const Eigen::Vector3f> positions, std::span<const std::uint32_t> run) {
+    Eigen::AlignedBox3f box;
+    for (std::uint32_t i : run) box.extend(positions[i]);
+    const Eigen::Vector3f middle = box.center();
+    float spread = 0.0f;
+    for (std::uint32_t i : run) spread = std::max(spread, (positions[i] - middle).norm());
+    tree_.knn(middle, k_, candidates_);
+    use_tree_ = candidates_.size() < k_;
+    if (use_tree_) return;
+    // A little beyond the bound, so float rounding at its rim cannot drop a centre.
+    const float reach = (std::sqrt(candidates_.back().distance2) + 2.0f * spread) * 1.001f;
+    tree_.radius_unordered(middle, reach, candidates_);
+    use_tree_ = candidates_.size() > k_max_run_candidates;
+  }
+
+  void find(const Eigen::Vector3f& p, std::vector<Neighbor>& nearest) const {
+    if (use_tree_) {
+      tree_.knn(p, k_, nearest);
+      return;
+    }
+    nearest.clear();
+    for (const Neighbor& c : candidates_) nearest.push_back({c.index, (centres_[c.index] - p).squaredNorm()});
+    const auto closer = [](const Neighbor& a, const Neighbor& b) {
+      return a.distance2 < b.distance2 || (a.distance2 == b.distance2 && a.index < b.index);
+    };
+    std::partial_sort(nearest.begin(), nearest.begin() + std::ptrdiff_t(k_), nearest.end(), closer);
+    nearest.resize(k_);
+  }
+
+ private:
+  const KdTree& tree_;
+  std::span<const Eigen::Vector3f> centres_;
+  std::size_t k_;
+  std::vector<Neighbor> candidates_;
+  bool use_tree_ = true;
+};
+
 }  // namespace
 
 CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params) {
@@ -203,11 +275,18 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   result.fitted.assign(n, 0);
   result.ball_size.assign(n, 0);
   result.radius = params.radius;
+  auto lap = std::chrono::steady_clock::now();
+  const auto stage = [&](double& seconds) {
+    const auto now = std::chrono::steady_clock::now();
+    seconds = std::chrono::duration<double>(now - lap).count();
+    lap = now;
+  };
   if (n > 0 && !(result.radius > 0.0) && spacing > 0.0) {
     const double noise = pilot_noise(shape, tree, start, k_min_radius_spacings * spacing, params.order);
     result.radius = spacing * std::clamp(k_radius_per_noise * std::cbrt(noise / spacing), k_min_radius_spacings,
                                          k_max_radius_spacings);
   }
+  stage(result.pilot_seconds);
   if (n == 0 || !(result.radius > 0.0)) {
     result.unfitted = n;
     return result;
@@ -219,18 +298,22 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   std::vector<Eigen::Vector3f> centre_positions(centres.size());
   for (std::size_t c = 0; c < centres.size(); ++c) centre_positions[c] = shape.positions[centres[c]];
   const KdTree centre_tree(centre_positions);
+  std::vector<Eigen::Vector3f> centre_normals(centres.size());
+  for (std::size_t c = 0; c < centres.size(); ++c) centre_normals[c] = start[centres[c]];
+  if (params.orient_centres) orient_normals(centre_positions, knn_graph(centre_tree, k_orientation_neighbors), centre_normals);
   const std::span<const std::uint32_t> centre_order = centre_tree.order();
   parallel_for_chunks(centres.size(), [&](std::size_t begin, std::size_t end) {
     Scratch scratch;
     for (std::size_t r = begin; r < end; ++r) {
       const std::uint32_t c = centre_order[r], i = centres[c];
-      if (start[i].isZero()) continue;
+      if (centre_normals[c].isZero()) continue;
       CentreFit& fit = fits[c];
-      fit.valid = fit_vertex(shape, tree, i, start[i].cast<double>().normalized(), result.radius, params.order,
-                             scratch, fit);
+      fit.valid = fit_vertex(shape, tree, i, centre_normals[c].cast<double>().normalized(), result.radius,
+                             params.order, scratch, fit);
       fit.ball = static_cast<std::uint32_t>(scratch.ball.size());
     }
   }, 64);
+  stage(result.fit_seconds);
 
   const std::span<const std::uint32_t> order = tree.order();
   parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
@@ -239,15 +322,18 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
     CentreFit own;
     std::array<const CentreFit*, k_blended_centres> blend{};
     std::array<double, k_blended_centres> weights{};
+    NearestCentres nearest_centres(centre_tree, centre_positions, k_blended_centres + 1);
     for (std::size_t r = begin; r < end; ++r) {
       const std::uint32_t i = order[r];
+      if (r == begin || (r - begin) % k_run == 0)
+        nearest_centres.start_run(shape.positions, order.subspan(r, std::min(k_run, end - r)));
       if (start[i].isZero()) continue;
-      const Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
+      Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
       const Eigen::Vector3d p = shape.positions[i].cast<double>();
       // Modified Shepard weights over the nearest valid centres, ((D - d) / (D d))^2 with D the
       // distance of the next centre: continuous as the nearest ones change, and a vertex at a
       // centre takes that centre's fit alone (so with every vertex a centre this is a fit per vertex).
-      centre_tree.knn(shape.positions[i], k_blended_centres + 1, nearest);
+      nearest_centres.find(shape.positions[i], nearest);
       std::size_t count = 0;
       for (std::size_t k = 0; k < nearest.size() && count < k_blended_centres; ++k)
         if (fits[nearest[k].index].valid) blend[count++] = &fits[nearest[k].index];
@@ -255,7 +341,8 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
       if (count > 0 && (nearest[0].distance2 == 0.0f || !(far > 0.0))) count = 1;
       for (std::size_t k = 0; k < count; ++k) {
         const double d = (blend[k]->frame.origin - p).norm();
-        weights[k] = count == 1 ? 1.0 : d > 0.0 ? std::pow(std::max(0.0, far - d) / (far * d), 2) : 1e300;
+        const double shepard = std::max(0.0, far - d) / (far * d);
+        weights[k] = count == 1 ? 1.0 : d > 0.0 ? shepard * shepard : 1e300;
       }
       if (count == 0) {
         // No centre near has a fit (a sparse or ragged part): the vertex fits its own ball.
@@ -268,6 +355,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
         count = 1;
       }
       const Evaluation e = evaluate(std::span(blend.data(), count), std::span(weights.data(), count), p);
+      if (params.orient_centres && e.normal.dot(input_normal) < 0.0) input_normal = -input_normal;
       result.k1[i] = static_cast<float>(e.k1);
       result.k2[i] = static_cast<float>(e.k2);
       result.d1[i] = e.d1.cast<float>();
@@ -279,6 +367,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
       result.fitted[i] = 1;
     }
   });
+  stage(result.blend_seconds);
   result.unfitted = static_cast<std::size_t>(std::count(result.fitted.begin(), result.fitted.end(), 0));
   result.centres = centres.size();
   // The noise figure comes from the residual RMS of the centres' fits (|a00| itself is shrunk by

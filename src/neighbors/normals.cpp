@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include <Eigen/Eigenvalues>
+#include <tbb/parallel_sort.h>
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
@@ -81,11 +82,17 @@ std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positi
   return normals;
 }
 
-std::vector<Eigen::Vector3f> graph_pca_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {
+std::vector<Eigen::Vector3f> unoriented_pca_normals(std::span<const Eigen::Vector3f> positions,
+                                                    const NeighborGraph& graph) {
   std::vector<Eigen::Vector3f> normals(positions.size(), Eigen::Vector3f::Zero());
   parallel_for(positions.size(), [&](std::size_t i) {
     normals[i] = pca_normal(positions, static_cast<std::uint32_t>(i), graph.neighbors(static_cast<std::uint32_t>(i)));
   });
+  return normals;
+}
+
+std::vector<Eigen::Vector3f> graph_pca_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {
+  std::vector<Eigen::Vector3f> normals = unoriented_pca_normals(positions, graph);
   orient_normals(positions, graph, normals);
   return normals;
 }
@@ -98,7 +105,7 @@ void orient_normals(std::span<const Eigen::Vector3f> positions, const NeighborGr
   // first, finds each component's start; ties by index keep it deterministic.
   std::vector<std::uint32_t> by_height(n);
   for (std::uint32_t i = 0; i < n; ++i) by_height[i] = i;
-  std::sort(by_height.begin(), by_height.end(), [&](std::uint32_t a, std::uint32_t b) {
+  tbb::parallel_sort(by_height.begin(), by_height.end(), [&](std::uint32_t a, std::uint32_t b) {
     return positions[a].z() > positions[b].z() || (positions[a].z() == positions[b].z() && a < b);
   });
 

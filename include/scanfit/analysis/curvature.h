@@ -24,9 +24,15 @@ struct CurvatureParams {
   int order = 2;        //!< height-field order, 2 to 4 (2: the seeds' quadric)
   //! Fits are made around centres, one per occupied cube of this side in radii (grid_sample()),
   //! 0 to 1; 0 = around every vertex. Every vertex evaluates the fits of its three nearest centres
-  //! at its own position; at a third of the radius that is about 1/10 of the vertices on a surface,
-  //! and the extra curvature error is below 0.5% of the curvature of a radius of 100 spacings.
-  double centre_cell = 0.5;
+  //! at its own position. At 0.7 of the default radius that is about 1 vertex in 45 on a surface
+  //! at noise 0.05 spacings, and the median curvature error is no larger than with a fit per
+  //! vertex (the blend averages a little noise away; README, "Analysis").
+  double centre_cell = 0.7;
+  //! The starting normals' signs are arbitrary (a cloud's PCA normals): the centres' are made
+  //! consistent over their 8-NN graph by orient_normals() (a part faces +z at its highest point),
+  //! and every vertex's normal then follows its blended fit. Cheaper than orienting every vertex,
+  //! and at the scale of the fits, which cannot tell sheets closer than their radius apart anyway.
+  bool orient_centres = false;
 };
 
 //! \brief Per-vertex results, input order. Vertices whose ball does not determine a fit have
@@ -43,6 +49,9 @@ struct CurvatureResult {
   double noise_sigma = 0.0;                  //!< noise estimate: median residual RMS (dof-corrected) of the fits within twice the lower quartile, model units
   std::size_t unfitted = 0;
   std::size_t centres = 0;                   //!< fits made around centres
+  double pilot_seconds = 0.0;                //!< wall time of the noise pilot fits (default radius only)
+  double fit_seconds = 0.0;                  //!< of choosing the centres and fitting them
+  double blend_seconds = 0.0;                //!< of evaluating the blended fits at every vertex
 };
 
 //! \brief Fits a height field to the points within `radius` of every centre (a grid sample of the
