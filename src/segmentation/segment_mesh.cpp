@@ -542,24 +542,35 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
   // not count; over every vertex, so a model error of a fraction of the noise shows above its spread.
   const auto refit = [&](std::span<const std::uint32_t> from, SurfaceKind simplest, Grown& to, Surface& fitted) {
     fit_sample(positions, normals, from, params.fit_sample, sample, sample_points, sample_normals);
-    kinds.clear();
-    for (const SurfaceKind kind : params.kinds)
-      if (kind >= simplest) kinds.push_back(kind);
     // The simplest kind that can hold them: its RMS on the sample within the hold, allowing for the
     // RMS's spread (a kind within the usual 25% of the best would fail the hold test below).
     const double tolerance = params.hold * sigma * (1.0 + 2.0 / std::sqrt(2.0 * static_cast<double>(sample.size())));
-    const FitResult fit = fit_simplest(sample_points, sample_normals, kinds, tolerance);
-    if (!fit.ok) return false;
-    grower.grow(fit.surface, seed_points, to);
     const std::size_t count = from.size();
-    if (to.size() < count) return false;
-    gaps.assign(to.gap.begin(), to.gap.begin() + static_cast<std::ptrdiff_t>(count));
-    const auto middle = gaps.begin() + static_cast<std::ptrdiff_t>(count / 2);
-    std::nth_element(gaps.begin(), middle, gaps.end());
-    fitted = fit.surface;
     // median |N(0, sigma)| = 0.6745 sigma; its relative spread over n vertices is about 1.1 / sqrt(n)
-    const double spread = 2.2 / std::sqrt(static_cast<double>(count));
-    return *middle / 0.6745 <= params.hold * (1.0 + spread) * sigma;
+    const double limit = params.hold * (1.0 + 2.2 / std::sqrt(static_cast<double>(count))) * sigma * 0.6745;
+    for (;;) {
+      kinds.clear();
+      for (const SurfaceKind kind : params.kinds)
+        if (kind >= simplest) kinds.push_back(kind);
+      const FitResult fit = fit_simplest(sample_points, sample_normals, kinds, tolerance);
+      if (!fit.ok) return false;
+      grower.grow(fit.surface, seed_points, to);
+      if (to.size() >= count) {
+        gaps.assign(to.gap.begin(), to.gap.begin() + static_cast<std::ptrdiff_t>(count));
+        const auto middle = gaps.begin() + static_cast<std::ptrdiff_t>(count / 2);
+        std::nth_element(gaps.begin(), middle, gaps.end());
+        if (*middle <= limit) {
+          fitted = fit.surface;
+          return true;
+        }
+      }
+      // A more complex kind may hold what this one, good enough on the sample, does not (a B-spline
+      // surface where one Bezier patch stops).
+      const auto more = std::find_if(params.kinds.begin(), params.kinds.end(),
+                                     [&](SurfaceKind kind) { return kind > fit.surface.kind(); });
+      if (more == params.kinds.end()) return false;
+      simplest = *more;
+    }
   };
   const auto grow_from = [&](std::span<const std::uint32_t> cluster) {
     std::vector<std::uint32_t> available;

@@ -50,9 +50,10 @@ struct MeshSegmentParams {
   int max_iterations = 40;      //!< refit-and-regrow rounds per region at most, >= 1
   double growth_stop = 0.002;   //!< a region has stopped when a regrow adds less than this fraction of it, >= 0
   int absorb_waves = 1000;      //!< waves (rings) of leftover vertices joining the nearest adjacent surface within eps0, >= 0
-  //! kinds allowed, simplest first (the principle of simplest shape picks among them)
+  //! kinds allowed, simplest first (the principle of simplest shape picks among them); a bicubic
+  //! B-spline surface (more spans) takes over where one Bezier patch no longer holds a region
   std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
-                                 SurfaceKind::Bezier};
+                                 SurfaceKind::Bezier, SurfaceKind::Spline};
 };
 
 struct MeshSegmentResult {
