@@ -86,7 +86,8 @@ struct MeshSegmentResult {
 //!    while a pass makes a region.
 //! 2. Growth, one seed at a time: the simplest kind whose RMS on (a sample of) the seed is within
 //!    the hold (fit_simplest() with that tolerance; Bezier: fit_bezier(), plane parametrization,
-//!    parameter correction until the RMS stops falling, fairness term) is fitted; the region then
+//!    parameter correction until the RMS stops falling, fairness term; a kind that passes on the
+//!    sample but fails the hold below gives way to the next, e.g. a B-spline surface) is fitted; the region then
 //!    grows breadth first from the seed over graph edges, adding every unassigned, non-sharp vertex
 //!    that is G0 (distance to the surface < eps0) and G1 (angle between its normal and the surface's
 //!    < eps1, unoriented) compatible. The surface holds the region when the regrow keeps all the
