@@ -148,7 +148,7 @@ bool panel_crease(std::int32_t a, std::int32_t b) { return (a == 0 && b == 1) ||
 // Purity, coverage, creases, surface errors and projection are met on the panel (see the README).
 TEST(SegmentMesh, PanelMatchesItsSurfaces) { generated_figures("panel", panel_crease); }
 
-// Disabled: not met (ARI 0.69, 8 regions). The upper piece's section radius and crease position
+// Disabled: not met (ARI 0.66, 10 regions). The upper piece's section radius and crease position
 // vary along the panel by a full cosine period; one bicubic patch does not follow it to the noise
 // (best fit to the noise-free piece: RMS 0.29 mm, max 1.8 mm), and B-spline surfaces hold it as
 // two regions; the fillet ends in two cylinders.
@@ -257,7 +257,7 @@ TEST(SegmentMesh, CadMeshesGiveSurfacesThatHoldTheirRegions) {
   }
 }
 
-// Disabled: not met. fandisk: 27% unassigned and 8% of its feature edges crossed (its analysis
+// Disabled: not met. fandisk: 22% unassigned and 10% of its feature edges crossed (its analysis
 // finds half the feature-edge vertices sharp, and freeform patches bend round the edges it misses).
 TEST(SegmentMesh, DISABLED_FandiskRegionsEndAtFeatureEdges) {
   const CadFigures f = cad_figures("cad_meshes/fandisk.off");
