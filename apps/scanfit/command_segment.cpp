@@ -73,7 +73,10 @@ SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params)
   SegmentResult result = segment_points(shape.positions, params);
   store_regions(shape, result.region);
   nlohmann::json& report = run.report();
+  report["method"] = "points";
   report_regions(report, result.regions, result.unassigned, result.distance, result.angle);
+  report["merged_regions"] = result.merged;
+  report["moved"] = result.moved;
   report["noise_sigma"] = result.noise_sigma;
   report["seed_radius"] = result.seed_radius;
   report["min_region"] = result.min_region;
