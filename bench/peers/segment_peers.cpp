@@ -61,6 +61,7 @@ constexpr double tutorial_smoothness_deg = 3.0;
 constexpr double tutorial_curvature = 1.0;
 constexpr std::size_t tutorial_min_cluster = 50;
 constexpr std::size_t tutorial_max_cluster = 1000000;
+constexpr unsigned adapted_k = 24;
 
 double cpu_seconds() {
   rusage usage{};
@@ -108,6 +109,7 @@ struct Options {
   std::string label;
   unsigned k = 0, neighbours = 0;
   double smoothness_deg = 0.0, curvature = 0.0;
+  double smoothness_factor = 3.0, curvature_factor = 3.0;  // of the medians, when the threshold is 0
   std::size_t min_cluster = 0;
   bool tutorial = false, header = false;
 };
@@ -141,6 +143,8 @@ Options parse_options(int argc, char** argv) {
     else if (flag == "--neighbours") o.neighbours = unsigned(number);
     else if (flag == "--smoothness") o.smoothness_deg = number;
     else if (flag == "--curvature") o.curvature = number;
+    else if (flag == "--smoothness-factor") o.smoothness_factor = number;
+    else if (flag == "--curvature-factor") o.curvature_factor = number;
     else if (flag == "--min-cluster") o.min_cluster = std::size_t(number);
     else usage(argv[0]);
   }
@@ -218,8 +222,11 @@ Outcome run_scanfit(const Input& in) {
   return out;
 }
 
-// What RegionGrowing is given. Counts of neighbours are already relative to the density; the
-// thresholds are taken from the cloud's own PCA normals (see choose_thresholds()).
+// What RegionGrowing is given. Counts of neighbours are relative to the density already; the
+// tutorial's 50 for the normals is lowered to 24 because the band of mixed normals on either side of
+// an edge is about the neighbourhood's radius, sqrt(k / pi) spacings (4.0 at k = 50, 2.8 at 24),
+// and RegionGrowing leaves that band unassigned (it has no absorption step). The thresholds come
+// from the cloud's own normals (choose_thresholds()).
 struct PclSettings {
   unsigned k = 0;              // neighbours of each normal's covariance
   unsigned neighbours = 0;     // neighbours per point in growth
@@ -237,14 +244,15 @@ double median(std::vector<double> values) {
   return *middle;
 }
 
-// Thresholds from the normals just estimated, on every m-th point (at most 10,000), with the tree
-// the normals were estimated on: the median angle between a point's normal and those of its
-// `neighbours` nearest points (exactly the pairs RegionGrowing tests), and the median curvature.
-// Both medians are those of the surfaces' interiors (edges are a small share of the points), and
-// measure the noise there. smoothness = 3 x the median angle, at least the tutorial's 3 degrees:
-// scanfit's own G1 rule (3 x the median normal noise); curvature = 3 x the median curvature, at
-// least ... points past it do not pass growth on, which stops regions at edges whose PCA normals
-// turn gradually (a 20 degree crease seen by 50 neighbours turns about 8 degrees per growth step).
+// Thresholds from the normals just estimated (inside the timing: a user has to do it too), on every
+// m-th point (at most 10,000), with the tree the normals were estimated on: the median angle
+// between a point's normal and those of its `neighbours` nearest points (exactly the pairs that
+// RegionGrowing tests) and the median curvature. Edges hold a small share of the points, so both
+// medians are those of the surfaces' interiors: the noise. As scanfit's own G1 rule (3 x the median
+// normal noise): smoothness = 3 x the median angle, at least the tutorial's 3 degrees; curvature =
+// 3 x the median curvature. Points past the curvature threshold join a region but do not pass
+// growth on; that is what stops regions at edges whose PCA normals turn gradually (the panel's
+// 20 degree crease seen by 24 neighbours turns by less than 3 degrees from one point to the next).
 void choose_thresholds(const pcl::PointCloud<pcl::PointXYZ>& cloud, const pcl::PointCloud<pcl::Normal>& normals,
                        pcl::search::KdTree<pcl::PointXYZ>& tree, PclSettings& s, const Options& o) {
   const std::size_t step = std::max<std::size_t>(1, cloud.size() / 10000);
@@ -265,14 +273,14 @@ void choose_thresholds(const pcl::PointCloud<pcl::PointXYZ>& cloud, const pcl::P
   s.median_angle = median(std::move(angles));
   s.median_curvature = median(std::move(curvatures));
   s.smoothness = o.smoothness_deg > 0.0 ? o.smoothness_deg * std::numbers::pi / 180.0
-                                        : std::max(tutorial_smoothness_deg * std::numbers::pi / 180.0, 3.0 * s.median_angle);
-  s.curvature = o.curvature > 0.0 ? o.curvature : 3.0 * s.median_curvature;
+                                        : std::max(tutorial_smoothness_deg * std::numbers::pi / 180.0, o.smoothness_factor * s.median_angle);
+  s.curvature = o.curvature > 0.0 ? o.curvature : o.curvature_factor * s.median_curvature;
 }
 
 Outcome run_pcl(Input& in, const Options& o) {
   const std::size_t n = in.positions.size();
   PclSettings s;
-  s.k = o.tutorial ? tutorial_k : o.k > 0 ? o.k : tutorial_k;
+  s.k = o.tutorial ? tutorial_k : o.k > 0 ? o.k : adapted_k;
   s.neighbours = o.tutorial ? tutorial_neighbours : o.neighbours > 0 ? o.neighbours : tutorial_neighbours;
   // scanfit's rule for its smallest region, max(100, n / 2000), so both drop fragments of one size.
   s.min_cluster = o.tutorial ? tutorial_min_cluster : o.min_cluster > 0 ? o.min_cluster : std::max<std::size_t>(100, n / 2000);
