@@ -252,7 +252,8 @@ double median(std::vector<double> values) {
 // normal noise): smoothness = 3 x the median angle, at least the tutorial's 3 degrees; curvature =
 // 3 x the median curvature. Points past the curvature threshold join a region but do not pass
 // growth on; that is what stops regions at edges whose PCA normals turn gradually (the panel's
-// 20 degree crease seen by 24 neighbours turns by less than 3 degrees from one point to the next).
+// 20 degree crease: seen by 24 neighbours, its PCA normals turn over about 5 spacings, a few
+// degrees from one point to the next, and pass a smoothness test of 3 degrees or more).
 void choose_thresholds(const pcl::PointCloud<pcl::PointXYZ>& cloud, const pcl::PointCloud<pcl::Normal>& normals,
                        pcl::search::KdTree<pcl::PointXYZ>& tree, PclSettings& s, const Options& o) {
   const std::size_t step = std::max<std::size_t>(1, cloud.size() / 10000);

@@ -10,20 +10,25 @@ quick=${2:-}
 bin=$build/bin/segment_peers
 ball=$here/../shared/data/labeled/cgal_ball/ball.ply
 
-inputs=("panel 200000" "primitives 200000")
-[[ $quick == --quick ]] || inputs+=("panel 1000000" "primitives 1000000")
+# kind, points, and PCL's best k of {16, 24, 50, 100, 200} against the truth when it is not the
+# rule's 24 (bench/peers/README.md: the sweep).
+inputs=("panel 200000 24" "primitives 200000 24")
+[[ $quick == --quick ]] || inputs+=("panel 1000000 100" "primitives 1000000 100")
 
 echo "load before: $(uptime)"
 "$bin" --header
 for spec in "${inputs[@]}"; do
-  read -r kind points <<<"$spec"
-  for method in "scanfit" "pcl" "pcl --tutorial"; do
+  read -r kind points best_k <<<"$spec"
+  methods=("scanfit" "pcl")
+  [[ $best_k == 24 ]] || methods+=("pcl --k $best_k")
+  methods+=("pcl --tutorial")
+  for method in "${methods[@]}"; do
     # shellcheck disable=SC2086  # method carries its flags
     "$bin" --method $method --input "$kind" --points "$points" --noise 0.05
   done
 done
 if [[ -f $ball ]]; then
-  for method in "scanfit" "pcl" "pcl --tutorial"; do
+  for method in "scanfit" "pcl" "pcl --k 16" "pcl --tutorial"; do
     # shellcheck disable=SC2086
     "$bin" --method $method --input "$ball" --label segment_index
   done
