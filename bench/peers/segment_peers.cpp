@@ -23,6 +23,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <span>
 #include <stdexcept>
@@ -362,6 +363,29 @@ int main(int argc, char** argv) try {
   const double ari = scanfit::adjusted_rand_index(out.regions, in.labels);
   const double purity = scanfit::purity(out.regions, in.labels);
   const double per_point = 1.0 / double(n);
+  // Per region: its size and its majority label's share; per true label: how much of it no region has.
+  {
+    std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> pairs;  // (region, label) -> points
+    std::map<std::int32_t, std::size_t> label_points, label_unassigned;
+    for (std::size_t i = 0; i < n; ++i) {
+      ++pairs[{out.regions[i], in.labels[i]}];
+      ++label_points[in.labels[i]];
+      if (out.regions[i] < 0) ++label_unassigned[in.labels[i]];
+    }
+    std::map<std::int32_t, std::pair<std::int32_t, std::size_t>> majority;  // region -> (label, points)
+    std::map<std::int32_t, std::size_t> region_points;
+    for (const auto& [key, count] : pairs) {
+      region_points[key.first] += count;
+      if (count > majority[key.first].second) majority[key.first] = {key.second, count};
+    }
+    for (const auto& [region, points] : region_points)
+      if (region >= 0)
+        fmt::print(stderr, "  region {}: {} points, {:.1f}% label {}\n", region, points,
+                   100.0 * double(majority[region].second) / double(points), majority[region].first);
+    for (const auto& [label, points] : label_points)
+      fmt::print(stderr, "  label {}: {} points, {:.1f}% unassigned\n", label, points,
+                 100.0 * double(label_unassigned[label]) / double(points));
+  }
   fmt::print(stderr, "{}: {} points, mean spacing {:.4g}; RSS before the method {:.1f} MB, its peak {:.1f} MB{}, process peak {:.1f} MB\n",
              in.name, n, spacing, double(out.before) * 1e-6, double(out.peak) * 1e-6,
              out.peak_reset ? "" : " (high-water mark not reset: the process's)", double(process_peak()) * 1e-6);

@@ -10,8 +10,8 @@ quick=${2:-}
 bin=$build/bin/segment_peers
 ball=$here/../shared/data/labeled/cgal_ball/ball.ply
 
-# kind, points, and PCL's best k of {16, 24, 50, 100, 200} against the truth when it is not the
-# rule's 24 (bench/peers/README.md: the sweep).
+# kind, points, and PCL's best k against the truth (of 24, 50, 100, 200; the ball's of 16, 24, 30,
+# 50) when it is not the rule's 24 (bench/peers/README.md: how the settings were chosen).
 inputs=("panel 200000 24" "primitives 200000 24")
 [[ $quick == --quick ]] || inputs+=("panel 1000000 100" "primitives 1000000 100")
 
