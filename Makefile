@@ -28,12 +28,14 @@ run: configure
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
-# The same suite under AddressSanitizer and UndefinedBehaviorSanitizer (CI runs it after `make test`).
+# The same suite under AddressSanitizer and UndefinedBehaviorSanitizer (CI runs it after `make test`),
+# less the data-scale tests of tests/sanitize_skip.txt (see there why).
 # tests/lsan.supp silences the small leaks inside Mesa's libOSMesa (pictures), and only those.
+SANITIZE_SKIP := ^($(shell grep -v '^\#' tests/sanitize_skip.txt | sed 's/[.]/[.]/g' | paste -sd'|'))$$
 sanitize-test: deps
 	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCANFIT_SANITIZE=ON -DSCANFIT_BUILD_BENCH=OFF > /dev/null
 	@cmake --build build-asan -j$(JOBS)
-	ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j$(JOBS) -E '$(SANITIZE_SKIP)'
 
 bench: build
 	$(BUILD)/bin/io_bench

@@ -454,22 +454,36 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
     return su <= params.max_spans && sv <= params.max_spans &&
            static_cast<std::size_t>((su + 3) * (sv + 3)) <= most_controls;
   };
+  // Parameter correction from the plane can end in a poorer minimum at one span count than at the
+  // one before (on the panel's upper piece 4 x 1 and 4 x 2 are worse than 3 x 1, 6 x 2 far better),
+  // so the search goes on past refinements that do not pay and ends at the fourth in a row.
+  constexpr int k_patience = 4;
+  int su = 1, sv = 1, misses = 0;
+  const auto controls = [](int u, int v) { return static_cast<double>((u + 3) * (v + 3)); };
   while (fit.ok && !(params.target_rms > 0.0 && fit.rms <= params.target_rms)) {
     // One more span where the spans are longer (or where the other direction is at its cap).
-    const int su = fit.surface.spans_u(), sv = fit.surface.spans_v();
     const bool along_u = extent.x() / su >= extent.y() / sv;
     std::pair<int, int> next_spans = along_u ? std::pair{su + 1, sv} : std::pair{su, sv + 1};
     if (!allowed(next_spans.first, next_spans.second))
       next_spans = along_u ? std::pair{su, sv + 1} : std::pair{su + 1, sv};
     if (!allowed(next_spans.first, next_spans.second)) break;
+    std::tie(su, sv) = next_spans;
     // From the plane's parameters again, not the coarser fit's feet: corrections bend those to
     // make up for the missing spans, and a finer fit started there stays near them (on the panel,
     // 2 x 1 from the feet of 1 x 1 ends at 0.079 mm RMS, from the plane at 0.032).
-    SplineFit next = fit_spline_from(points, plane, next_spans.first, next_spans.second, params);
-    // A refinement that does not lower the RMS (or, without a target, by 20%) ends the search.
-    const double needed = params.target_rms > 0.0 ? fit.rms : fit.rms / 1.25;
-    if (!next.ok || !(next.rms < needed)) break;
-    fit = std::move(next);
+    SplineFit next = fit_spline_from(points, plane, su, sv, params);
+    // A refinement pays when it lowers the RMS. Without a target, it must lower the mean squared
+    // distance by more than four times what fitting pure noise with the added control points
+    // would (a fraction added / points of it): the F test's idea, at every scale and noise.
+    const double added = controls(su, sv) - controls(fit.surface.spans_u(), fit.surface.spans_v());
+    const double kept = std::max(0.0, 1.0 - 4.0 * added / static_cast<double>(points.size()));
+    const double needed = params.target_rms > 0.0 ? fit.rms : fit.rms * std::sqrt(kept);
+    if (next.ok && next.rms < needed) {
+      fit = std::move(next);
+      misses = 0;
+    } else if (++misses == k_patience) {
+      break;
+    }
   }
   return fit;
 }

@@ -1,5 +1,7 @@
 #include "scanfit/segmentation/segment_mesh.h"
 
+#include "growth.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,6 +9,8 @@
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
+
+#include <tbb/parallel_sort.h>
 
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/percentile.h"
@@ -23,21 +27,12 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
 
-// Seed clusters in CSR form, largest first.
-struct Seeds {
-  std::vector<std::uint32_t> offsets{0};
-  std::vector<std::uint32_t> vertices;
-  std::size_t size() const { return offsets.size() - 1; }
-  std::span<const std::uint32_t> operator[](std::size_t s) const {
-    return {vertices.data() + offsets[s], vertices.data() + offsets[s + 1]};
-  }
-};
-
 // Equal-label clusters without their outer `erosion` rings (depth counted in edges from a vertex
-// that is sharp or touches another label), split into connected cores, each in breadth-first
-// order from its deepest vertex. A negative label is in no cluster.
-Seeds find_seeds(const NeighborGraph& graph, std::span<const std::int32_t> label, std::span<const std::uint8_t> sharp,
-                 int erosion, std::size_t min_seed) {
+// that is sharp or touches another label), split into connected cores; of each core of at least
+// `min_seed` vertices its deepest vertex (ties to the lower index), larger cores first (ties by
+// their lowest index). A negative label is in no cluster.
+std::vector<std::uint32_t> cluster_seeds(const NeighborGraph& graph, std::span<const std::int32_t> label,
+                                         std::span<const std::uint8_t> sharp, int erosion, std::size_t min_seed) {
   const std::size_t n = graph.size();
   constexpr std::uint32_t k_deep = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> depth(n, k_deep);
@@ -52,7 +47,6 @@ Seeds find_seeds(const NeighborGraph& graph, std::span<const std::int32_t> label
       queue.push_back(i);
     }
   }
-  const auto rings = static_cast<std::uint32_t>(erosion);
   for (std::size_t q = 0; q < queue.size(); ++q) {
     const std::uint32_t i = queue[q];
     for (const std::uint32_t j : graph.neighbors(i))
@@ -61,139 +55,37 @@ Seeds find_seeds(const NeighborGraph& graph, std::span<const std::int32_t> label
         queue.push_back(j);
       }
   }
+  const auto rings = static_cast<std::uint32_t>(erosion);
   const auto core = [&](std::uint32_t i) { return !sharp[i] && label[i] >= 0 && (depth[i] == k_deep || depth[i] >= rings); };
 
-  Seeds all;
-  std::vector<std::uint8_t> seen(n, 0);  // 1 in a cluster, 2 ordered
-  std::vector<std::uint32_t> disc;
+  struct Cluster {
+    std::size_t size;
+    std::uint32_t deepest;
+  };
+  std::vector<Cluster> clusters;
+  std::vector<std::uint8_t> seen(n, 0);
+  std::vector<std::uint32_t> members;
   for (std::uint32_t i = 0; i < n; ++i) {
     if (seen[i] || !core(i)) continue;
-    const std::size_t begin = all.vertices.size();
     seen[i] = 1;
-    all.vertices.push_back(i);
-    for (std::size_t q = begin; q < all.vertices.size(); ++q)
-      for (const std::uint32_t j : graph.neighbors(all.vertices[q]))
+    members.assign(1, i);
+    std::uint32_t deepest = i;
+    for (std::size_t q = 0; q < members.size(); ++q) {
+      const std::uint32_t v = members[q];
+      if (depth[v] > depth[deepest] || (depth[v] == depth[deepest] && v < deepest)) deepest = v;
+      for (const std::uint32_t j : graph.neighbors(v))
         if (!seen[j] && label[j] == label[i] && core(j)) {
           seen[j] = 1;
-          all.vertices.push_back(j);
+          members.push_back(j);
         }
-    if (all.vertices.size() - begin < min_seed) {
-      all.vertices.resize(begin);
-      continue;
     }
-    // Reordered breadth first from its deepest vertex (ties by index), so that a prefix is a
-    // disc in the middle of the cluster.
-    const auto cluster = std::span(all.vertices).subspan(begin);
-    const std::uint32_t deepest = *std::max_element(cluster.begin(), cluster.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return depth[a] < depth[b] || (depth[a] == depth[b] && a > b);
-    });
-    disc.assign(1, deepest);
-    seen[deepest] = 2;
-    for (std::size_t q = 0; q < disc.size(); ++q)
-      for (const std::uint32_t j : graph.neighbors(disc[q]))
-        if (seen[j] == 1 && label[j] == label[i]) {
-          seen[j] = 2;
-          disc.push_back(j);
-        }
-    std::copy(disc.begin(), disc.end(), cluster.begin());
-    all.offsets.push_back(static_cast<std::uint32_t>(all.vertices.size()));
+    if (members.size() >= min_seed) clusters.push_back({members.size(), deepest});
   }
-  // Larger first; a cluster's first vertex is its smallest index, which breaks ties.
-  std::vector<std::uint32_t> order(all.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return all[a].size() > all[b].size(); });
-  Seeds sorted;
-  for (const std::uint32_t s : order) {
-    sorted.vertices.insert(sorted.vertices.end(), all[s].begin(), all[s].end());
-    sorted.offsets.push_back(static_cast<std::uint32_t>(sorted.vertices.size()));
-  }
-  return sorted;
+  std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) { return a.size > b.size; });
+  std::vector<std::uint32_t> seeds;
+  for (const Cluster& c : clusters) seeds.push_back(c.deepest);
+  return seeds;
 }
-
-// A region under construction: members in breadth-first order, their foot parameters and distances.
-struct Grown {
-  std::vector<std::uint32_t> members;
-  std::vector<Eigen::Vector2f> foot;
-  std::vector<float> gap;
-  std::size_t size() const { return members.size(); }
-};
-
-// Breadth-first growth over the graph's edges. One instance per segmentation: the stamp marks the
-// vertices a growth has tested, so nothing of size n is cleared between growths, and a growth
-// costs O(its region and frontier).
-class MeshGrower {
- public:
-  MeshGrower(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
-             const NeighborGraph& graph, std::span<const std::uint8_t> sharp, std::span<const std::int32_t> region,
-             double distance, double angle)
-      : positions_(positions), normals_(normals), graph_(graph), sharp_(sharp), region_(region),
-        stamp_(positions.size(), 0), distance_(distance), cos_angle_(std::cos(angle)) {}
-
-  // The seed vertices within eps0 of `surface`, and every unassigned, non-sharp vertex connected to
-  // them through G0 and G1 compatible ones. A wave's candidates are tested in parallel and appended
-  // in wave order; each starts its foot search from the foot of the member that reached it.
-  void grow(const Surface& surface, std::span<const std::uint32_t> seed, Grown& out) {
-    ++current_;
-    out.members.clear();
-    out.foot.clear();
-    out.gap.clear();
-    test_.resize(seed.size());
-    parallel_for(seed.size(), [&](std::size_t s) {
-      const Projection p = surface.project(at(positions_, seed[s]));
-      test_[s] = {p.parameters.cast<float>(), static_cast<float>(std::abs(p.signed_distance)), false};
-      test_[s].accepted = test_[s].gap < distance_;
-    }, 64);
-    for (std::size_t s = 0; s < seed.size(); ++s) {
-      stamp_[seed[s]] = current_;
-      if (test_[s].accepted) append(out, seed[s], test_[s]);
-    }
-    for (std::size_t begin = 0; begin < out.size();) {
-      const std::size_t end = out.size();
-      candidates_.clear();
-      from_.clear();
-      for (std::size_t m = begin; m < end; ++m)
-        for (const std::uint32_t j : graph_.neighbors(out.members[m]))
-          if (stamp_[j] != current_ && region_[j] < 0 && !sharp_[j]) {
-            stamp_[j] = current_;
-            candidates_.push_back(j);
-            from_.push_back(static_cast<std::uint32_t>(m));
-          }
-      test_.resize(candidates_.size());
-      parallel_for(candidates_.size(), [&](std::size_t c) {
-        const std::uint32_t j = candidates_[c];
-        const Projection p = surface.project(at(positions_, j), out.foot[from_[c]].cast<double>());
-        const double d = std::abs(p.signed_distance);
-        const bool g1 = std::abs(p.normal.dot(normals_[j].cast<double>())) >= cos_angle_;
-        test_[c] = {p.parameters.cast<float>(), static_cast<float>(d), d < distance_ && g1};
-      }, 128);
-      for (std::size_t c = 0; c < candidates_.size(); ++c)
-        if (test_[c].accepted) append(out, candidates_[c], test_[c]);
-      begin = end;
-    }
-  }
-
- private:
-  struct Test {
-    Eigen::Vector2f foot;
-    float gap;
-    bool accepted;
-  };
-  static void append(Grown& out, std::uint32_t vertex, const Test& test) {
-    out.members.push_back(vertex);
-    out.foot.push_back(test.foot);
-    out.gap.push_back(test.gap);
-  }
-
-  std::span<const Eigen::Vector3f> positions_, normals_;
-  const NeighborGraph& graph_;
-  std::span<const std::uint8_t> sharp_;
-  std::span<const std::int32_t> region_;
-  std::vector<std::uint32_t> stamp_;
-  std::uint32_t current_ = 0;
-  double distance_, cos_angle_;
-  std::vector<std::uint32_t> candidates_, from_;
-  std::vector<Test> test_;
-};
 
 // Every m-th of `members` (m the smallest leaving at most `limit`): indices, positions, normals.
 void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
@@ -221,71 +113,6 @@ void assign(const Shape& shape, std::span<const std::uint32_t> vertices, std::in
     result.foot[i] = p.parameters.cast<float>();
     result.gap[i] = static_cast<float>(std::abs(p.signed_distance));
   }, 64);
-}
-
-// Leftover vertices join a surface whose normal is within this many eps1 of theirs: normals next to
-// a crease are rough, but not as far off as the other side's (it stops absorption crossing it).
-constexpr double k_absorb_angle_factor = 2.0;
-
-// Leftovers next to regions, in waves: each joins the adjacent region whose surface is nearest,
-// if within eps0 and 2 eps1. A wave decides its vertices from the labels before it; the next wave looks only
-// at the unassigned neighbours of those that joined.
-void absorb_leftovers(const Shape& shape, const NeighborGraph& graph, std::span<const Eigen::Vector3f> normals, int waves,
-                      MeshSegmentResult& result) {
-  const double cos_angle = std::cos(std::min(k_absorb_angle_factor * result.angle, std::numbers::pi / 2.0));
-  std::vector<std::int32_t>& region = result.region;
-  std::vector<std::uint8_t> queued(region.size(), 0);
-  std::vector<std::uint32_t> open, next;
-  const auto queue_neighbours = [&](std::uint32_t i, std::vector<std::uint32_t>& into) {
-    for (const std::uint32_t j : graph.neighbors(i))
-      if (region[j] < 0 && !queued[j]) {
-        queued[j] = 1;
-        into.push_back(j);
-      }
-  };
-  for (std::uint32_t i = 0; i < region.size(); ++i)
-    if (region[i] >= 0) queue_neighbours(i, open);
-  struct Choice {
-    std::int32_t region;
-    Eigen::Vector2f foot;
-    float gap;
-  };
-  std::vector<Choice> choice;
-  for (int wave = 0; wave < waves && !open.empty(); ++wave) {
-    choice.assign(open.size(), {-1, Eigen::Vector2f::Zero(), 0.0f});
-    parallel_for(open.size(), [&](std::size_t o) {
-      const std::uint32_t i = open[o];
-      const auto neighbours = graph.neighbors(i);
-      double best = result.distance;
-      for (std::size_t a = 0; a < neighbours.size(); ++a) {
-        const std::int32_t r = region[neighbours[a]];
-        const bool tested = std::any_of(neighbours.begin(), neighbours.begin() + static_cast<std::ptrdiff_t>(a),
-                                        [&](std::uint32_t k) { return region[k] == r; });
-        if (r < 0 || tested) continue;
-        const Projection p =
-            result.regions[r].surface.project(at(shape.positions, i), result.foot[neighbours[a]].cast<double>());
-        const double d = std::abs(p.signed_distance);
-        if (std::abs(p.normal.dot(normals[i].cast<double>())) < cos_angle) continue;
-        if (d < best || (d == best && r < choice[o].region)) {
-          best = d;
-          choice[o] = {r, p.parameters.cast<float>(), static_cast<float>(d)};
-        }
-      }
-    }, 64);
-    for (std::size_t o = 0; o < open.size(); ++o) {
-      const std::uint32_t i = open[o];
-      queued[i] = 0;  // one that stays open comes back when a neighbour joins a region
-      if (choice[o].region < 0) continue;
-      region[i] = choice[o].region;
-      result.foot[i] = choice[o].foot;
-      result.gap[i] = choice[o].gap;
-      ++result.absorbed;
-    }
-    next.clear();
-    for (const std::uint32_t i : open)
-      if (region[i] >= 0) queue_neighbours(i, next);
-    open.swap(next);
-  }
 }
 
 // The region every graph neighbour of `vertices` outside `inside` belongs to: -1 when there are
@@ -335,10 +162,6 @@ bool holds_most(const Shape& shape, const Surface& surface, std::span<const std:
   std::nth_element(gaps.begin(), middle, gaps.end());
   return *middle < distance;
 }
-
-// Passes over the leftover vertices at most; each costs O(n) besides its growth, and a pass gives
-// each connected leftover part one seed, so a large part takes as many passes as it has surfaces.
-constexpr int k_leftover_passes = 256;
 
 // Islands this small are taken for outliers: they join the region around them at any distance.
 constexpr std::size_t k_outlier_hole = 4;
@@ -406,6 +229,10 @@ void remove_holes(const Shape& shape, const NeighborGraph& graph, MeshSegmentRes
 // Each region refitted once more on all its members, the absorbed and merged ones included (their
 // distances can show a kind the grown part could not tell apart, such as a cone from a sphere on
 // a narrow band); kept when the RMS falls and no member ends beyond max(eps0, the old maximum).
+// The last refit gives the surface a designer gets: on four times the growth's sample, a spline's
+// spans follow model errors four times smaller (the refinement's test scales with the points).
+constexpr std::size_t k_final_sample_factor = 4;
+
 void refit_regions(const Shape& shape, std::span<const Eigen::Vector3f> normals, const MeshSegmentParams& params,
                    MeshSegmentResult& result) {
   const Members members(result.region, result.regions.size());
@@ -418,7 +245,7 @@ void refit_regions(const Shape& shape, std::span<const Eigen::Vector3f> normals,
     const std::span<const std::uint32_t> vertices = members[r];
     if (vertices.empty()) continue;
     SegmentRegion& record = result.regions[r];
-    fit_sample(shape.positions, normals, vertices, params.fit_sample, sample, points, sample_normals);
+    fit_sample(shape.positions, normals, vertices, k_final_sample_factor * params.fit_sample, sample, points, sample_normals);
     kinds.clear();
     for (const SurfaceKind kind : params.kinds)
       if (kind >= record.surface.kind()) kinds.push_back(kind);
@@ -448,25 +275,6 @@ void refit_regions(const Shape& shape, std::span<const Eigen::Vector3f> normals,
   }
 }
 
-// Points, RMS and maximum distance of every region, and the unassigned count.
-void region_statistics(MeshSegmentResult& result) {
-  std::vector<double> sum2(result.regions.size(), 0.0);
-  result.unassigned = 0;
-  for (std::size_t i = 0; i < result.region.size(); ++i) {
-    const std::int32_t r = result.region[i];
-    if (r < 0) {
-      ++result.unassigned;
-      continue;
-    }
-    SegmentRegion& record = result.regions[r];
-    ++record.points;
-    sum2[r] += double(result.gap[i]) * result.gap[i];
-    record.max_error = std::max(record.max_error, double(result.gap[i]));
-  }
-  for (std::size_t r = 0; r < result.regions.size(); ++r)
-    result.regions[r].rms = std::sqrt(sum2[r] / static_cast<double>(std::max<std::size_t>(result.regions[r].points, 1)));
-}
-
 // The G1 noise percentile with angles folded to [0, pi/2]: the G1 test compares normals up to
 // sign, and a normal turned over by the analysis' orientation would count as 180 degrees of noise.
 double unoriented_g1_threshold(const AnalyzeResult& analysis, double percent) {
@@ -480,12 +288,14 @@ double unoriented_g1_threshold(const AnalyzeResult& analysis, double percent) {
 }
 
 void check(const MeshSegmentParams& p, const Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis) {
-  if (!(p.distance >= 0.0) || !(p.angle >= 0.0) || !(p.g0_factor > 0.0) || !(p.g1_factor > 0.0) || p.erosion < 0 ||
-      !(p.percentile >= 0.0 && p.percentile <= 100.0) || p.min_seed < 16 || p.max_seed < p.min_seed || !(p.hold >= 1.0) || p.fit_sample < 64 || p.max_iterations < 1 || !(p.growth_stop >= 0.0) || p.absorb_waves < 0 ||
+  if (!(p.distance >= 0.0) || !(p.angle >= 0.0) || !(p.seed_radius >= 0.0) || !(p.g0_factor > 0.0) ||
+      !(p.g1_factor > 0.0) || !(p.absorb_factor >= 0.0) || p.erosion < 0 || !(p.percentile >= 0.0 && p.percentile <= 100.0) ||
+      p.min_seed < 16 || p.fit_sample < 64 || p.max_iterations < 1 || !(p.growth_stop >= 0.0) || p.absorb_waves < 0 ||
       p.kinds.empty())
     throw std::invalid_argument(
-        "segment_mesh: need thresholds >= 0, factors > 0, percentile 0 to 100, hold >= 1, erosion >= 0, 16 <= min_seed <= max_seed, fit_sample >= 64, "
-        "max_iterations >= 1, growth_stop >= 0, absorb_waves >= 0 and at least one kind");
+        "segment_mesh: need thresholds, seed_radius and absorb_factor >= 0, factors > 0, percentile 0 to 100, "
+        "erosion >= 0, min_seed >= 16, fit_sample >= 64, max_iterations >= 1, growth_stop >= 0, absorb_waves >= 0 "
+        "and at least one kind");
   const std::size_t n = shape.size();
   if (graph.size() != n || analysis.hk_label.size() != n || analysis.sharp.sharp.size() != n)
     throw std::invalid_argument("segment_mesh: graph or analysis of another shape");
@@ -519,130 +329,51 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
 
   const auto start = Clock::now();
   const std::vector<Eigen::Vector3f> normals = analysis_normals(shape, graph);
-  const Seeds seeds = find_seeds(graph, analysis.hk_label, sharp, params.erosion, params.min_seed);
+  // Seeds: the eroded clusters' deepest vertices, larger clusters first; then, for what they leave
+  // (parts too speckled in labels to keep a cluster: coarse or CAD meshes), every vertex in
+  // increasing distance to its analysis fit (the smoothest places first; ties by index).
+  std::vector<std::uint32_t> seeds = cluster_seeds(graph, analysis.hk_label, sharp, params.erosion, params.min_seed);
   result.seeds = seeds.size();
+  {
+    const std::span<const float> g0 = analysis.curvature.noise_g0;
+    std::vector<std::uint32_t> rest(n);
+    std::iota(rest.begin(), rest.end(), 0u);
+    tbb::parallel_sort(rest.begin(), rest.end(),
+                       [&](std::uint32_t a, std::uint32_t b) { return g0[a] < g0[b] || (g0[a] == g0[b] && a < b); });
+    seeds.insert(seeds.end(), rest.begin(), rest.end());
+  }
   result.seconds_seeds = seconds_since(start);
 
   const auto growth_start = Clock::now();
-  std::vector<std::int32_t>& region = result.region;
-  MeshGrower grower(positions, normals, graph, sharp, region, result.distance, result.angle);
   // The analysis' noise estimate (robust to model error: from its best-fitting balls). Below eps0 / 10
   // it is rounding (clean CAD data), not a scale to compare fits with; above eps0 / 3 G0 would reject
   // noise, so it is the estimate that is wrong (model error on a coarse mesh).
   const double sigma = std::clamp(analysis.curvature.noise_sigma, result.distance / 10.0, result.distance / 3.0);
-  Grown grown, next;
-  std::vector<std::uint32_t> seed_points, sample;
-  std::vector<Eigen::Vector3d> sample_points, sample_normals;
-  std::vector<SurfaceKind> kinds;
-  std::vector<float> gaps;
-  // Fits the simplest kind (not simpler than `simplest`) to the first `count` members of `from`,
-  // regrows with it into `to`, and says whether it holds them: the regrow keeps at least `count`
-  // vertices and their median distance, as a sigma, is within `hold` of the noise. The median, so
-  // that the thin bands a region takes beyond a tangent-continuous edge (within eps0 and eps1) do
-  // not count; over every vertex, so a model error of a fraction of the noise shows above its spread.
-  const auto refit = [&](std::span<const std::uint32_t> from, SurfaceKind simplest, Grown& to, Surface& fitted) {
-    fit_sample(positions, normals, from, params.fit_sample, sample, sample_points, sample_normals);
-    // The simplest kind that can hold them: its RMS on the sample within the hold, allowing for the
-    // RMS's spread (a kind within the usual 25% of the best would fail the hold test below).
-    const double tolerance = params.hold * sigma * (1.0 + 2.0 / std::sqrt(2.0 * static_cast<double>(sample.size())));
-    const std::size_t count = from.size();
-    // median |N(0, sigma)| = 0.6745 sigma; its relative spread over n vertices is about 1.1 / sqrt(n)
-    const double limit = params.hold * (1.0 + 2.2 / std::sqrt(static_cast<double>(count))) * sigma * 0.6745;
-    for (;;) {
-      kinds.clear();
-      for (const SurfaceKind kind : params.kinds)
-        if (kind >= simplest) kinds.push_back(kind);
-      const FitResult fit = fit_simplest(sample_points, sample_normals, kinds, tolerance);
-      if (!fit.ok) return false;
-      grower.grow(fit.surface, seed_points, to);
-      if (to.size() >= count) {
-        gaps.assign(to.gap.begin(), to.gap.begin() + static_cast<std::ptrdiff_t>(count));
-        const auto middle = gaps.begin() + static_cast<std::ptrdiff_t>(count / 2);
-        std::nth_element(gaps.begin(), middle, gaps.end());
-        if (*middle <= limit) {
-          fitted = fit.surface;
-          return true;
-        }
-      }
-      // A more complex kind may hold what this one, good enough on the sample, does not (a B-spline
-      // surface where one Bezier patch stops).
-      const auto more = std::find_if(params.kinds.begin(), params.kinds.end(),
-                                     [&](SurfaceKind kind) { return kind > fit.surface.kind(); });
-      if (more == params.kinds.end()) return false;
-      simplest = *more;
-    }
-  };
-  const auto grow_from = [&](std::span<const std::uint32_t> cluster) {
-    std::vector<std::uint32_t> available;
-    for (const std::uint32_t i : cluster)
-      if (region[i] < 0) available.push_back(i);
-    if (available.size() < params.min_seed) return;
-    ++result.seeds_grown;
-    // A large cluster may span two surfaces that meet tangentially (one label, no sharp edge
-    // between): its seed is a disc about its deepest vertex, halved while no surface holds it.
-    Surface surface;
-    bool held_seed = false;
-    for (std::size_t size = std::min(available.size(), params.max_seed); size >= params.min_seed && !held_seed; size /= 2) {
-      seed_points.assign(available.begin(), available.begin() + static_cast<std::ptrdiff_t>(size));
-      held_seed = refit(seed_points, params.kinds.front(), grown, surface);
-    }
-    if (!held_seed) return;
-    std::size_t held = seed_points.size();  // the first `held` members are what `surface` holds
-    int iterations = 1;
-    Surface candidate;
-    while (iterations < params.max_iterations) {
-      // All of the region, else its held part and half, then a quarter, of what the last regrow added.
-      std::size_t count = grown.size();
-      bool holds = refit(std::span(grown.members).first(count), surface.kind(), next, candidate);
-      for (int attempt = 0; attempt < 2 && !holds && count > held + 1; ++attempt) {
-        count = held + (count - held) / 2;
-        holds = refit(std::span(grown.members).first(count), surface.kind(), next, candidate);
-      }
-      ++iterations;
-      if (!holds) break;
-      surface = candidate;
-      std::swap(grown, next);
-      held = count;
-      if (static_cast<double>(grown.size()) <= (1.0 + params.growth_stop) * static_cast<double>(held)) break;
-    }
-    // The region is what its surface was fitted to and holds (the regrow's extrapolated margin
-    // beyond it is left to the neighbouring regions).
-    const std::size_t size = std::min(grown.size(), static_cast<std::size_t>((1.0 + params.growth_stop) * double(held)) + 1);
-    if (size < result.min_region) return;
-    const auto id = static_cast<std::int32_t>(result.regions.size());
-    for (std::size_t m = 0; m < size; ++m) {
-      const std::uint32_t i = grown.members[m];
-      region[i] = id;
-      result.foot[i] = grown.foot[m];
-      result.gap[i] = grown.gap[m];
-    }
-    SegmentRegion record;
-    record.surface = surface;
-    record.seed = seed_points.front();
-    record.iterations = iterations;
-    result.regions.push_back(record);
-  };
-  for (std::size_t s = 0; s < seeds.size(); ++s) grow_from(seeds[s]);
-  // Parts whose labels are too speckled to leave seeds (coarse or CAD meshes): the unassigned
-  // vertices eroded the same way, labels ignored.
-  // Repeated while it makes regions: a leftover cluster may span several surfaces, and its seed
-  // disc gives only one of them a region.
-  std::vector<std::int32_t> rest(n);
-  for (int pass = 0; pass < k_leftover_passes; ++pass) {
-    for (std::size_t i = 0; i < n; ++i) rest[i] = region[i] < 0 ? 0 : -1;
-    const Seeds leftover = find_seeds(graph, rest, sharp, params.erosion, params.min_seed);
-    result.seeds += leftover.size();
-    const std::size_t before = result.regions.size();
-    for (std::size_t s = 0; s < leftover.size(); ++s) grow_from(leftover[s]);
-    if (result.regions.size() == before) break;
-  }
+  growth::Output out{.region = result.region, .gap = result.gap, .foot = result.foot};
+  const growth::Params growth_params{.distance = result.distance,
+                                     .angle = result.angle,
+                                     .sigma = sigma,
+                                     .spacing = spacing,
+                                     .seed_radius = params.seed_radius > 0.0 ? params.seed_radius : 3.0 * spacing,
+                                     .min_region = result.min_region,
+                                     .fit_sample = params.fit_sample,
+                                     .max_iterations = params.max_iterations,
+                                     .growth_stop = params.growth_stop,
+                                     .absorb_factor = params.absorb_factor,
+                                     .absorb_waves = params.absorb_waves,
+                                     .kinds = params.kinds};
+  growth::grow_regions(positions, normals, growth::Adjacency(graph), sharp, seeds, growth_params, out);
+  result.regions = std::move(out.regions);
+  result.seeds_grown = out.seeds_tried;
+  result.merged_regions = out.merged;
+  result.absorbed = out.absorbed;
+  result.moved = out.moved;
   result.seconds_growth = seconds_since(growth_start);
 
   const auto holes_start = Clock::now();
-  absorb_leftovers(shape, graph, normals, params.absorb_waves, result);
   remove_holes(shape, graph, result);
   refit_regions(shape, normals, params, result);
-  region_statistics(result);
+  result.unassigned = growth::region_statistics(result.region, result.gap, result.regions);
   result.seconds_holes = seconds_since(holes_start);
   return result;
 }

@@ -1,2 +1,3 @@
 target_sources(scanfit PRIVATE src/segmentation/segment_points.cpp)
 target_sources(scanfit PRIVATE src/segmentation/segment_mesh.cpp)
+target_sources(scanfit PRIVATE src/segmentation/growth.cpp)

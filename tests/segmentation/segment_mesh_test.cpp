@@ -145,14 +145,8 @@ Figures generated_figures(const char* kind, const std::function<bool(std::int32_
 
 bool panel_crease(std::int32_t a, std::int32_t b) { return (a == 0 && b == 1) || (a == 1 && b == 0); }  // upper, lower
 
-// Purity, coverage, creases, surface errors and projection are met on the panel (see the README).
-TEST(SegmentMesh, PanelMatchesItsSurfaces) { generated_figures("panel", panel_crease); }
-
-// Disabled: not met (ARI 0.66, 10 regions). The upper piece's section radius and crease position
-// vary along the panel by a full cosine period; one bicubic patch does not follow it to the noise
-// (best fit to the noise-free piece: RMS 0.29 mm, max 1.8 mm), and B-spline surfaces hold it as
-// two regions; the fillet ends in two cylinders.
-TEST(SegmentMesh, DISABLED_PanelIsOneRegionPerSurface) {
+// One region per surface: the flange a plane, the fillet a cylinder, each freeform piece one spline.
+TEST(SegmentMesh, PanelMatchesItsSurfaces) {
   const Figures f = generated_figures("panel", panel_crease);
   EXPECT_GE(f.ari, 0.95);
 }
@@ -257,9 +251,9 @@ TEST(SegmentMesh, CadMeshesGiveSurfacesThatHoldTheirRegions) {
   }
 }
 
-// Disabled: not met. fandisk: 22% unassigned and 10% of its feature edges crossed (its analysis
-// finds half the feature-edge vertices sharp, and freeform patches bend round the edges it misses).
-TEST(SegmentMesh, DISABLED_FandiskRegionsEndAtFeatureEdges) {
+// The analysis finds about half of fandisk's feature-edge vertices sharp; growth stops at the rest
+// by G1, so few regions cross a feature edge.
+TEST(SegmentMesh, FandiskRegionsEndAtFeatureEdges) {
   const CadFigures f = cad_figures("cad_meshes/fandisk.off");
   if (f.vertices == 0) GTEST_SKIP() << "needs ../shared/data";
   EXPECT_LE(f.unassigned, f.vertices / 20);

@@ -22,7 +22,8 @@ struct FitParams {
   std::size_t start_sample = 4096;//!< candidate starts are compared on at most this many points (every k-th)
   //! Spline: the RMS distance (model units) at which span refinement stops (SplineFitParams::
   //! target_rms; the segmentation passes about 1.2 x its noise sigma). 0: fit_simplest's `tolerance`,
-  //! or its `noise_floor`, when given, else refine while another span lowers the RMS by more than 20%.
+  //! or its `noise_floor`, when given, else refine while another span lowers the RMS significantly
+  //! (SplineFitParams::target_rms).
   double spline_target_rms = 0.0;
   int spline_max_spans = 8;       //!< spline: spans per direction at most, >= 1
 };

@@ -72,8 +72,9 @@ FootPoint project(const SplineSurface& surface, const Eigen::Vector3d& x, const 
 
 struct SplineFitParams {
   //! Target RMS distance, model units: the fewest spans whose fit is within it are chosen (pass
-  //! about 1.2 x the noise sigma). 0: refine while a refinement lowers the RMS by more than 20%
-  //! (the 1.25 margin of fit_simplest), which stops where the RMS meets the noise.
+  //! about 1.2 x the noise sigma). 0: refine while a refinement lowers the mean squared distance by
+  //! more than 4 x (added control points) / (points), four times what fitting noise alone would:
+  //! it stops where the RMS meets the noise, and on many points that is close to the truth.
   double target_rms = 0.0;
   int max_spans = 8;                   //!< per direction, >= 1
   std::size_t points_per_control = 8;  //!< refinement never leaves fewer points than this per control point
@@ -106,7 +107,7 @@ struct SplineFit {
 //! fairness, parameter correction) at each span count, one span more each time in the direction whose
 //! spans are longer (extent of the projections / spans; the other when that one is capped). Each
 //! count starts again from the plane's parameters. Stops at the first fit within the target, when a
-//! span does not lower the RMS (without a target: by 20%), at max_spans in both directions, or where
+//! span does not lower the RMS (without a target: significantly, see target_rms), at max_spans in both directions, or where
 //! another span would leave fewer than points_per_control points per control point. The least
 //! squares is one dense (spans_u + 3)(spans_v + 3) system shared by x, y, z (three times that for the
 //! tangent-distance step), assembled span by span: at most 121 (363) unknowns at 8 x 8.

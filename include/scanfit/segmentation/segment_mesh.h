@@ -35,25 +35,21 @@ struct MeshSegmentParams {
   //! vertices then fail G1 by noise alone; growth goes round them and absorption or hole removal
   //! takes them, while the bands a region takes beyond a tangent-continuous edge stay narrow. > 0
   double g1_factor = 1.0;
-  //! a fit holds a region when the median distance of its vertices, as a sigma (/ 0.6745), is within
-  //! `hold` times the noise (the analysis' noise_sigma within eps0 / 10 to eps0 / 3) plus the spread of such a
-  //! median (2.2 / sqrt(n)): at 1 a model error of about 0.2 sigma shows on 20,000 vertices. >= 1
-  double hold = 1.0;
+  double seed_radius = 0.0;     //!< rho_S, model units; 0 = 3 x the analysis' mean spacing
   int erosion = 2;              //!< rings peeled off each label cluster at its border and at sharp vertices, >= 0
-  std::size_t min_seed = 30;    //!< smaller eroded clusters are no seeds, vertices; >= 16 (a patch's control points)
-  //! a seed is at most this many vertices of its cluster about the cluster's deepest vertex, halved
-  //! while no surface holds it (a cluster may span two surfaces meeting tangentially); >= min_seed
-  std::size_t max_seed = 2000;
+  std::size_t min_seed = 30;    //!< eroded clusters smaller than this give no seed, vertices; >= 16 (a patch's control points)
   std::size_t min_region = 0;   //!< a grown region smaller than this is dropped, vertices; 0 = max(min_seed, n / 2000)
   std::size_t max_hole = 0;     //!< enclosed islands up to this size are merged, vertices; 0 = n / 100
-  std::size_t fit_sample = 4096;//!< regions are fitted on every m-th member, m the smallest leaving at most this many; >= 64
-  int max_iterations = 40;      //!< refit-and-regrow rounds per region at most, >= 1
-  double growth_stop = 0.002;   //!< a region has stopped when a regrow adds less than this fraction of it, >= 0
-  int absorb_waves = 1000;      //!< waves (rings) of leftover vertices joining the nearest adjacent surface within eps0, >= 0
-  //! kinds allowed, simplest first (the principle of simplest shape picks among them); a bicubic
-  //! B-spline surface (more spans) takes over where one Bezier patch no longer holds a region
+  std::size_t fit_sample = 2048;//!< regions are fitted on every m-th member, m the smallest leaving at most this many; >= 64
+  int max_iterations = 25;      //!< refit-and-regrow rounds per region at most, >= 1
+  double growth_stop = 0.01;    //!< a region has stopped when a regrow adds less than this fraction of it, >= 0
+  double absorb_factor = 2.0;   //!< leftovers join an adjacent region within absorb_factor x eps0 (G0 only), >= 0
+  int absorb_waves = 1000;      //!< waves (rings) of leftover vertices joining the nearest adjacent surface, >= 0
+  //! kinds allowed, simplest first (the principle of simplest shape picks among them); the spline's
+  //! one-span case is the bicubic Bezier patch, and more spans take over where one patch no longer
+  //! holds a region
   std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
-                                 SurfaceKind::Bezier, SurfaceKind::Spline};
+                                 SurfaceKind::Spline};
 };
 
 struct MeshSegmentResult {
@@ -67,9 +63,10 @@ struct MeshSegmentResult {
   std::size_t max_hole = 0;            //!< largest island merged, vertices
   std::size_t seeds = 0;               //!< seed clusters of at least min_seed vertices
   std::size_t seeds_grown = 0;         //!< seeds grown (kept or dropped); the others were covered before their turn
-  std::size_t absorbed = 0;            //!< leftover vertices that joined an adjacent surface within eps0
+  std::size_t absorbed = 0;            //!< leftover vertices that joined an adjacent surface
+  std::size_t moved = 0;               //!< boundary vertices moved to a touching region whose surface is nearer
   std::size_t hole_vertices = 0;       //!< unassigned vertices merged as enclosed islands
-  std::size_t merged_regions = 0;      //!< enclosed regions merged into the one around them
+  std::size_t merged_regions = 0;      //!< fragments merged into a touching region, and enclosed regions into the one around them
   std::size_t unassigned = 0;          //!< vertices left with region -1
   double seconds_seeds = 0.0, seconds_growth = 0.0, seconds_holes = 0.0;
 };
@@ -79,33 +76,19 @@ struct MeshSegmentResult {
 //!
 //! 1. Seeds: the connected clusters of equal `hk_label` over `graph`, sharp vertices excluded, are
 //!    eroded by `erosion` rings from their borders (a neighbour of another label or a sharp vertex);
-//!    the connected remains of at least `min_seed` vertices are seed clusters, larger first (ties by
-//!    index). A seed is the cluster's first `max_seed` unassigned vertices in breadth-first order
-//!    from its deepest vertex, halved while no surface holds it. After the labelled clusters, the
-//!    unassigned vertices are clustered and eroded the same way, labels ignored, pass after pass
-//!    while a pass makes a region.
-//! 2. Growth, one seed at a time: the simplest kind whose RMS on (a sample of) the seed is within
-//!    the hold (fit_simplest() with that tolerance; Bezier: fit_bezier(), plane parametrization,
-//!    parameter correction until the RMS stops falling, fairness term; a kind that passes on the
-//!    sample but fails the hold below gives way to the next, e.g. a B-spline surface) is fitted; the region then
-//!    grows breadth first from the seed over graph edges, adding every unassigned, non-sharp vertex
-//!    that is G0 (distance to the surface < eps0) and G1 (angle between its normal and the surface's
-//!    < eps1, unoriented) compatible. The surface holds the region when the regrow keeps all the
-//!    vertices it was fitted to and their median distance / 0.6745 is within `hold` x sigma plus
-//!    2.2 / sqrt(n) of it (sigma: the analysis' noise_sigma within eps0 / 10 to eps0 / 3). It is
-//!    refitted (kinds not simpler than the current) and regrown until a regrow adds less than
-//!    `growth_stop`; a refit that does not hold is retried on the held part and a half, then a
-//!    quarter, of the last regrow, and the region stops at what its surface holds. Every grown vertex
-//!    lies within eps0 of its surface. Regions under `min_region` are dropped.
-//! 3. Leftovers (sharp bands, margins between regions): ring by ring (`absorb_waves`), an unassigned
-//!    vertex next to regions joins the one whose surface is nearest if within eps0 and 2 eps1 (the
-//!    normals are rough next to a crease, but not as far off as the other side's).
-//! 4. Hole removal: a connected set of unassigned vertices whose neighbours all belong to one region
+//!    of every connected remain of at least `min_seed` vertices the deepest vertex is a seed, larger
+//!    remains first. Then every vertex is a seed, in increasing distance to its analysis fit
+//!    (noise_g0), for the parts whose labels are too speckled to leave a cluster.
+//! 2. Growth, fragments, absorption and boundaries: segment_points()'s steps 3 to 5 (the same code),
+//!    over the mesh edges instead of growth rows, with analysis_normals(), the thresholds above and
+//!    sigma = the analysis' noise_sigma within eps0 / 10 to eps0 / 3. Growth never enters a sharp
+//!    vertex, so regions do not cross sharp edges; absorption may give one to the nearest surface.
+//! 3. Hole removal: a connected set of unassigned vertices whose neighbours all belong to one region
 //!    joins it: at any distance up to 4 vertices (outliers), up to `max_hole` vertices when its
 //!    surface is within eps0 of most (the median) of them. A region of at most `max_hole` vertices
 //!    whose neighbours all belong to one other region joins it when that one's surface holds most of
 //!    it (a split of one surface, not a feature). What is left stays -1.
-//! 5. Every region is refitted on all its vertices; the refit is kept when their RMS falls and none
+//! 4. Every region is refitted on all its vertices; the refit is kept when their RMS falls and none
 //!    ends beyond max(eps0, the old largest distance).
 //! Vertex normals for G1 are analysis_normals(shape, graph). Deterministic and independent of the
 //! thread count (candidates are tested in parallel and applied in breadth-first order).

@@ -1,0 +1,484 @@
+#include "growth.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+
+#include "scanfit/core/parallel.h"
+#include "scanfit/fitting/primitive_fit.h"
+#include "scanfit/neighbors/graph.h"
+
+namespace scanfit::growth {
+
+Adjacency::Adjacency(const NeighborGraph& graph) : targets_(graph.targets()), offsets_(graph.offsets()) {}
+
+namespace {
+
+Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
+
+// Breadth-first region growth over the adjacency. One instance per segmentation; the stamp marks
+// the points a growth has looked at, so nothing is cleared between growths.
+class Grower {
+ public:
+  Grower(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, const Adjacency& adjacency,
+         std::span<const std::uint8_t> blocked, std::span<const std::int32_t> region, double distance, double angle)
+      : positions_(positions), normals_(normals), adjacency_(adjacency), blocked_(blocked), region_(region),
+        stamp_(positions.size(), 0), distance_(distance), cos_angle_(std::cos(angle)) {}
+
+  bool open(std::uint32_t j) const { return region_[j] < 0 && (blocked_.empty() || !blocked_[j]); }
+
+  // The open points within `radius` of `seed` reachable through open points.
+  std::vector<std::uint32_t> seed_region(std::uint32_t seed, double radius) {
+    ++current_;
+    std::vector<std::uint32_t> out{seed};
+    stamp_[seed] = current_;
+    const Eigen::Vector3f centre = positions_[seed];
+    const float radius2 = static_cast<float>(radius * radius);
+    for (std::size_t q = 0; q < out.size(); ++q)
+      for (const std::uint32_t j : adjacency_(out[q]))
+        if (stamp_[j] != current_ && open(j) && (positions_[j] - centre).squaredNorm() < radius2) {
+          stamp_[j] = current_;
+          out.push_back(j);
+        }
+    return out;
+  }
+
+  struct Grown {
+    std::vector<std::uint32_t> members;  // breadth-first order, the seed region's first
+    std::vector<Eigen::Vector2f> uv;     // foot parameters (start of the neighbours' projections)
+    std::vector<float> distance;         // |distance| to the surface, model units
+  };
+
+  // The seed region (`whole_seed`) or its G0 and G1 compatible points, and every open point
+  // connected to them through compatible points. The first plane of a curved seed region is
+  // steeper than G1 allows at its rim, so it keeps the whole seed region; a refitted surface keeps
+  // only what it holds (a seed region that reached over an edge). Candidates of one breadth-first
+  // wave are tested in parallel and appended in wave order.
+  void grow(const Surface& surface, std::span<const std::uint32_t> seed, bool whole_seed, Grown& out) {
+    ++current_;
+    accepted_.assign(seed.size(), 0);
+    foot_.resize(seed.size());
+    gap_.resize(seed.size());
+    parallel_for(seed.size(), [&](std::size_t s) {
+      stamp_[seed[s]] = current_;
+      accepted_[s] = compatible(surface, seed[s], nullptr, foot_[s], gap_[s]) || whole_seed;
+    }, 64);
+    out.members.clear();
+    out.uv.clear();
+    out.distance.clear();
+    append_accepted(seed, out);
+    for (std::size_t begin = 0; begin < out.members.size();) {
+      const std::size_t end = out.members.size();
+      candidates_.clear();
+      from_.clear();
+      for (std::size_t m = begin; m < end; ++m)
+        for (const std::uint32_t j : adjacency_(out.members[m]))
+          if (stamp_[j] != current_ && open(j)) {
+            stamp_[j] = current_;
+            candidates_.push_back(j);
+            from_.push_back(static_cast<std::uint32_t>(m));
+          }
+      accepted_.assign(candidates_.size(), 0);
+      foot_.resize(candidates_.size());
+      gap_.resize(candidates_.size());
+      parallel_for(candidates_.size(), [&](std::size_t c) {
+        accepted_[c] = compatible(surface, candidates_[c], &out.uv[from_[c]], foot_[c], gap_[c]);
+      }, 128);
+      append_accepted(candidates_, out);
+      begin = end;
+    }
+  }
+
+  // G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatibility of point j with
+  // the surface; its foot parameters and distance. `start`: a neighbour's foot, where projection starts.
+  bool compatible(const Surface& surface, std::uint32_t j, const Eigen::Vector2f* start, Eigen::Vector2f& foot,
+                  float& gap) const {
+    if (!positions_[j].allFinite()) return false;
+    const Eigen::Vector3d x = at(positions_, j);
+    const Projection p = start ? surface.project(x, start->cast<double>()) : surface.project(x);
+    const double d = std::abs(p.signed_distance);
+    foot = p.parameters.cast<float>();
+    gap = static_cast<float>(d);
+    return d < distance_ && std::abs(p.normal.dot(normals_[j].cast<double>())) >= cos_angle_;
+  }
+
+  const Adjacency& adjacency() const { return adjacency_; }
+
+ private:
+  // Appends the points of `tested` whose test passed, in their order (deterministic).
+  void append_accepted(std::span<const std::uint32_t> tested, Grown& out) const {
+    for (std::size_t c = 0; c < tested.size(); ++c)
+      if (accepted_[c]) {
+        out.members.push_back(tested[c]);
+        out.uv.push_back(foot_[c]);
+        out.distance.push_back(gap_[c]);
+      }
+  }
+
+  std::span<const Eigen::Vector3f> positions_, normals_;
+  const Adjacency& adjacency_;
+  std::span<const std::uint8_t> blocked_;
+  std::span<const std::int32_t> region_;
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t current_ = 0;
+  double distance_, cos_angle_;
+  std::vector<std::uint32_t> candidates_, from_;
+  std::vector<std::uint8_t> accepted_;
+  std::vector<Eigen::Vector2f> foot_;
+  std::vector<float> gap_;
+};
+
+// Region fits: a region's points passed G0 by construction, so no trimmed refits; a kind that has not
+// converged in 30 iterations is not the region's kind; a spline gets the spans that hold the region
+// within `target` (1.2 sigma).
+FitParams region_fit(double target) { return {.trim = 0.0, .max_iterations = 30, .spline_target_rms = target}; }
+
+constexpr std::array k_seed_kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone};
+
+bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind == SurfaceKind::Spline; }
+
+// Every m-th member (m the smallest leaving at most `limit`), with its normal turned to the side of
+// the surface's normal: the cone's start uses the normals' mean, which needs one orientation.
+void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+                const Grower::Grown& grown, const Surface& surface, std::size_t limit,
+                std::vector<Eigen::Vector3d>& points, std::vector<Eigen::Vector3d>& sample_normals) {
+  const std::size_t n = grown.members.size();
+  const std::size_t stride = (n + limit - 1) / limit;
+  points.clear();
+  sample_normals.clear();
+  for (std::size_t m = 0; m < n; m += stride) {
+    const std::uint32_t i = grown.members[m];
+    points.push_back(at(positions, i));
+    Eigen::Vector3d normal = normals[i].cast<double>();
+    if (normal.dot(surface.project(points.back(), grown.uv[m].cast<double>()).normal) < 0.0) normal = -normal;
+    sample_normals.push_back(normal);
+  }
+}
+
+// Distance (and, when kept, foot) of point i on `surface`, from `start` or a global search.
+void place(std::span<const Eigen::Vector3f> positions, const Surface& surface, std::uint32_t i,
+           const Eigen::Vector2f* start, Output& out) {
+  const Eigen::Vector3d x = at(positions, i);
+  if (out.foot.empty()) {
+    out.gap[i] = static_cast<float>(surface.distance(x));
+    return;
+  }
+  const Projection p = start ? surface.project(x, start->cast<double>()) : surface.project(x);
+  out.gap[i] = static_cast<float>(std::abs(p.signed_distance));
+  out.foot[i] = p.parameters.cast<float>();
+}
+
+// Fragments: growth from one seed can stop short of the end of its surface (G1 on a stretch of
+// noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
+// as a region of its own. In increasing size, a region joins a larger touching region when that
+// one's surface, refitted (from where it is) to both, holds at least 95% of each, G0 and G1 (on
+// every m-th point, at most 256 of the smaller and 512 of the larger); the first such touching
+// region in id order. Returns the number of regions merged away; ids are compacted in their order
+// and the points of the regions that grew are placed on the refitted surface.
+std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Grower& grower, Output& out) {
+  constexpr double k_held = 0.95;
+  constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
+  const std::size_t count = out.regions.size();
+  const std::size_t n = positions.size();
+  std::vector<std::vector<std::uint32_t>> members(count);
+  std::vector<std::vector<std::int32_t>> touching(count);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::int32_t a = out.region[i];
+    if (a < 0) continue;
+    members[a].push_back(i);
+    for (const std::uint32_t j : grower.adjacency()(i))
+      if (const std::int32_t b = out.region[j]; b >= 0 && b != a) touching[a].push_back(b);
+  }
+  std::vector<std::int32_t> root(count);
+  std::iota(root.begin(), root.end(), 0);
+  const auto find = [&](std::int32_t r) {
+    while (root[r] != r) r = root[r] = root[root[r]];
+    return r;
+  };
+  const auto probe = [&](std::int32_t r, std::size_t limit) {
+    const std::vector<std::uint32_t>& points = members[r];
+    const std::size_t stride = std::max<std::size_t>(1, points.size() / limit);
+    std::vector<std::uint32_t> sample;
+    for (std::size_t m = 0; m < points.size(); m += stride) sample.push_back(points[m]);
+    return sample;
+  };
+  // The fraction of `points` G0 and G1 compatible with `surface` (G1 too: a patch bent around an
+  // edge can hold two faces within eps0, but not their normals).
+  const auto held = [&](const Surface& surface, std::span<const std::uint32_t> points) {
+    std::vector<std::uint8_t> in(points.size());
+    parallel_for(points.size(), [&](std::size_t q) {
+      Eigen::Vector2f foot;
+      float gap = 0.0f;
+      in[q] = grower.compatible(surface, points[q], nullptr, foot, gap);
+    }, 16);
+    return static_cast<double>(std::count(in.begin(), in.end(), 1)) / static_cast<double>(std::max<std::size_t>(points.size(), 1));
+  };
+  std::vector<std::int32_t> order(count);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::int32_t a, std::int32_t b) { return members[a].size() < members[b].size(); });
+  std::vector<std::uint8_t> grew(count, 0);
+  std::size_t merged = 0;
+  for (const std::int32_t a : order) {
+    std::vector<std::int32_t> candidates;
+    for (const std::int32_t t : touching[a]) candidates.push_back(find(t));
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    const std::vector<std::uint32_t> small = probe(a, k_probe_small);
+    for (const std::int32_t b : candidates) {
+      if (b == a || members[b].size() <= members[a].size()) continue;
+      const std::vector<std::uint32_t> large = probe(b, k_probe_large);
+      std::vector<Eigen::Vector3d> both;
+      for (const std::uint32_t i : large) both.push_back(at(positions, i));
+      for (const std::uint32_t i : small) both.push_back(at(positions, i));
+      const FitResult fit = refine_surface(out.regions[b].surface, both);
+      if (!fit.ok || held(fit.surface, small) < k_held || held(fit.surface, large) < k_held) continue;
+      out.regions[b].surface = fit.surface;
+      root[a] = b;
+      grew[b] = 1;
+      members[b].insert(members[b].end(), members[a].begin(), members[a].end());
+      members[a].clear();
+      touching[b].insert(touching[b].end(), touching[a].begin(), touching[a].end());
+      ++merged;
+      break;
+    }
+  }
+  if (merged == 0) return 0;
+  std::vector<std::int32_t> new_id(count, -1);
+  std::vector<SegmentRegion> kept;
+  for (std::size_t r = 0; r < count; ++r)
+    if (find(static_cast<std::int32_t>(r)) == static_cast<std::int32_t>(r)) {
+      new_id[r] = static_cast<std::int32_t>(kept.size());
+      kept.push_back(out.regions[r]);
+      if (!grew[r]) continue;
+      const std::vector<std::uint32_t>& points = members[r];
+      const Surface& surface = kept.back().surface;
+      parallel_for(points.size(), [&](std::size_t m) { place(positions, surface, points[m], nullptr, out); }, 64);
+    }
+  for (std::int32_t& r : out.region)
+    if (r >= 0) r = new_id[find(r)];
+  out.regions = std::move(kept);
+  return merged;
+}
+
+// Waves of reassignment of `open` points to the touching region (own included) whose surface is
+// nearest: an unlabeled point only within `limit`, a labeled one to any nearer touching region
+// (ties to the lower id, its own region first). Each wave decides its points from the labels before
+// it; the next wave decides again the points next to one that changed. Returns the points that changed.
+std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& grower, double limit, int waves,
+                   std::vector<std::uint32_t> open, Output& out) {
+  struct Choice {
+    std::int32_t region;
+    std::uint32_t via;  // the neighbour in that region: its foot starts the projection
+    float gap;
+  };
+  std::vector<Choice> choice;
+  std::vector<std::uint8_t> queued(positions.size(), 0);
+  std::vector<std::uint32_t> next;
+  std::size_t changed = 0;
+  for (int wave = 0; wave < waves && !open.empty(); ++wave) {
+    choice.assign(open.size(), {-1, 0, 0.0f});
+    parallel_for(open.size(), [&](std::size_t o) {
+      const std::uint32_t i = open[o];
+      const Eigen::Vector3d x = at(positions, i);
+      const std::int32_t own = out.region[i];
+      double best = own >= 0 ? out.gap[i] : limit;
+      for (const std::uint32_t j : grower.adjacency()(i)) {
+        const std::int32_t r = out.region[j];
+        if (r < 0 || r == own || r == choice[o].region) continue;
+        const double d = out.regions[r].surface.distance(x);
+        if (d < best || (d == best && choice[o].region >= 0 && r < choice[o].region))
+          best = d, choice[o] = {r, j, static_cast<float>(d)};
+      }
+    }, 64);
+    next.clear();
+    for (std::size_t o = 0; o < open.size(); ++o) {
+      if (choice[o].region < 0) continue;
+      const std::uint32_t i = open[o];
+      out.region[i] = choice[o].region;
+      const Surface& surface = out.regions[choice[o].region].surface;
+      if (out.foot.empty())
+        out.gap[i] = choice[o].gap;
+      else
+        place(positions, surface, i, &out.foot[choice[o].via], out);
+      ++changed;
+      for (const std::uint32_t j : grower.adjacency()(i))
+        if (!queued[j] && positions[j].allFinite()) queued[j] = 1, next.push_back(j);
+    }
+    for (const std::uint32_t j : next) queued[j] = 0;
+    if (next.empty()) break;
+    // Unlabeled points stay candidates of absorption only while one is being decided (limit > 0).
+    std::erase_if(next, [&](std::uint32_t j) { return (out.region[j] < 0) != (limit > 0.0); });
+    open.swap(next);
+  }
+  return changed;
+}
+
+}  // namespace
+
+void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+                  const Adjacency& adjacency, std::span<const std::uint8_t> blocked,
+                  std::span<const std::uint32_t> seeds, const Params& params, Output& out) {
+  const std::size_t n = positions.size();
+  const double target = 1.2 * params.sigma;
+  FitParams fit_params = region_fit(target);
+  const bool spline_allowed =
+      std::find(params.kinds.begin(), params.kinds.end(), SurfaceKind::Spline) != params.kinds.end();
+  std::vector<std::uint8_t> dropped(n, 0);  // points of dropped attempts: available, but never seeds
+  Grower grower(positions, normals, adjacency, blocked, out.region, params.distance, params.angle);
+  Grower::Grown grown, trial;
+  std::vector<Eigen::Vector3d> sample_points, sample_normals;
+  for (const std::uint32_t seed : seeds) {
+    if (!grower.open(seed) || dropped[seed] || !positions[seed].allFinite()) continue;
+    ++out.seeds_tried;
+    const std::vector<std::uint32_t> seed_points = grower.seed_region(seed, params.seed_radius);
+    const auto drop = [&](std::span<const std::uint32_t> points) {
+      for (const std::uint32_t i : points) dropped[i] = 1;
+    };
+    if (seed_points.size() < 6) {
+      drop(seed_points);
+      continue;
+    }
+    std::vector<Eigen::Vector3d> seed_xyz;
+    for (const std::uint32_t i : seed_points) seed_xyz.push_back(at(positions, i));
+    const FitResult initial = fit_surface(SurfaceKind::Plane, seed_xyz);
+    if (!initial.ok) {
+      drop(seed_points);
+      continue;
+    }
+    Surface surface = initial.surface;
+    grower.grow(surface, seed_points, true, grown);
+    // Edge bands and corners: the seed's plane holds no more than the seed region there, and refits
+    // would not make a region of it; dropping them at once keeps the many late seeds cheap. A plane
+    // that grew on a small curved feature (G1 stops it within a few spacings) gets its refits. A
+    // seed region on a surface curved across it (a fillet a few seed radii wide) is steeper than G1
+    // allows at its rim: the simplest primitive of the seed region gets one growth before the drop.
+    const auto stalled = [&] {
+      return 2 * grown.members.size() < params.min_region && 2 * grown.members.size() < 3 * seed_points.size();
+    };
+    if (stalled()) {
+      const FitResult curved = fit_simplest(seed_xyz, {}, k_seed_kinds, 0.0, fit_params, nullptr, target);
+      if (curved.ok && curved.surface.kind() != SurfaceKind::Plane) {
+        surface = curved.surface;
+        grower.grow(surface, seed_points, false, grown);
+      }
+    }
+    if (stalled()) {
+      drop(grown.members);
+      continue;
+    }
+    int iterations = 1;
+    const auto grew = [&](std::size_t now, std::size_t was) {
+      return static_cast<double>(now) > (1.0 + params.growth_stop) * static_cast<double>(was);
+    };
+    bool growing = grew(grown.members.size(), seed_points.size());
+    while (growing && iterations < params.max_iterations) {
+      const std::size_t before = grown.members.size();
+      fit_sample(positions, normals, grown, surface, params.fit_sample, sample_points, sample_normals);
+      growing = false;
+      // A freeform region stays freeform as it grows (no primitive held its part of it), and its
+      // surface is refitted from where it is: far fewer parameter corrections than from a plane.
+      // When its spans no longer hold it within the target, a spline chooses them again.
+      // A span shorter than k_min_span_spacings could bend around an edge within eps0 (a 20 degree
+      // crease needs about 4 spacings): the spans a region may have follow its size.
+      constexpr double k_min_span_spacings = 40.0;
+      fit_params.spline_max_spans = std::clamp(
+          static_cast<int>(2.0 * surface_frame(sample_points).scale / (k_min_span_spacings * params.spacing)), 1, 8);
+      FitResult fit;
+      if (is_freeform(surface.kind())) {
+        fit = refine_surface(surface, sample_points, fit_params);
+        if ((!fit.ok || fit.inlier_rms > target) && spline_allowed)
+          fit = fit_surface(SurfaceKind::Spline, sample_points, sample_normals, fit_params);
+      } else {
+        fit = fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, nullptr, target);
+      }
+      if (fit.ok) {
+        grower.grow(fit.surface, seed_points, false, trial);
+        ++iterations;
+        if (trial.members.size() >= before) {  // a refit that loses ground is not kept
+          surface = fit.surface;
+          std::swap(grown, trial);
+          growing = grew(grown.members.size(), before);
+        }
+      }
+      // A region that stopped may be a strip of a more complex kind that the simpler one fits as
+      // well where it has points (a plane along a cylinder of small radius): the more complex kinds
+      // are tried, and the first that grows the region is kept.
+      for (const SurfaceKind kind : params.kinds) {
+        if (growing || iterations >= params.max_iterations) break;
+        if (kind <= surface.kind()) continue;
+        const FitResult promoted = fit_surface(kind, sample_points, sample_normals, fit_params);
+        if (!promoted.ok) continue;
+        grower.grow(promoted.surface, seed_points, false, trial);
+        ++iterations;
+        if (grew(trial.members.size(), grown.members.size())) {
+          surface = promoted.surface;
+          std::swap(grown, trial);
+          growing = true;
+        }
+      }
+    }
+    if (grown.members.size() < params.min_region) {
+      drop(grown.members);
+      continue;
+    }
+    SegmentRegion region;
+    region.surface = surface;
+    region.seed = seed;
+    region.iterations = iterations;
+    const auto id = static_cast<std::int32_t>(out.regions.size());
+    for (std::size_t m = 0; m < grown.members.size(); ++m) {
+      const std::uint32_t i = grown.members[m];
+      out.region[i] = id;
+      out.gap[i] = grown.distance[m];
+      if (!out.foot.empty()) out.foot[i] = grown.uv[m];
+    }
+    out.regions.push_back(region);
+  }
+
+  out.merged = merge_fragments(positions, grower, out);
+
+  // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
+  // the outcome does not depend on the order of the points. A leftover joins the touching region
+  // whose surface is nearest, within absorb_factor x eps0 (G0 only: normals are unreliable exactly
+  // there). Then a point that touches another region moves to it when that region's surface is
+  // nearer than its own: growth took, first come, the points of a neighbouring surface within eps0
+  // of its own near their common edge.
+  constexpr int k_move_waves = 8;
+  std::vector<std::uint32_t> open;
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (out.region[i] < 0 && positions[i].allFinite()) open.push_back(i);
+  out.absorbed = settle(positions, grower, params.absorb_factor * params.distance, params.absorb_waves, std::move(open), out);
+  open.clear();
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (const std::int32_t r = out.region[i]; r >= 0)
+      for (const std::uint32_t j : adjacency(i))
+        if (out.region[j] >= 0 && out.region[j] != r) {
+          open.push_back(i);
+          break;
+        }
+  out.moved = settle(positions, grower, 0.0, k_move_waves, std::move(open), out);
+}
+
+std::size_t region_statistics(std::span<const std::int32_t> region, std::span<const float> gap,
+                              std::span<SegmentRegion> regions) {
+  std::vector<double> sum2(regions.size(), 0.0);
+  for (SegmentRegion& r : regions) r.points = 0, r.max_error = 0.0;
+  std::size_t unassigned = 0;
+  for (std::size_t i = 0; i < region.size(); ++i) {
+    const std::int32_t r = region[i];
+    if (r < 0) {
+      ++unassigned;
+      continue;
+    }
+    ++regions[r].points;
+    sum2[r] += double(gap[i]) * gap[i];
+    regions[r].max_error = std::max(regions[r].max_error, double(gap[i]));
+  }
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    regions[r].rms = std::sqrt(sum2[r] / static_cast<double>(std::max<std::size_t>(regions[r].points, 1)));
+  return unassigned;
+}
+
+}  // namespace scanfit::growth
