@@ -4,10 +4,11 @@
 //
 // Usage: segment_peers --method scanfit|pcl [--input panel|primitives|FILE] [--points N] [--noise S]
 //                      [--label NAME] [--k K] [--neighbours K] [--smoothness DEG] [--curvature C]
-//                      [--min-cluster M] [--tutorial] [--header]
+//                      [--smoothness-factor F] [--curvature-factor F] [--min-cluster M] [--tutorial] [--header]
 //   --input: a `generate` kind (default panel) or a file read by read_shape (its labels: --label,
 //   default `label`, else `segment_index`). --points / --noise: the generator's (default its own
-//   size, noise 0.05). PCL settings: 0 (the default) = chosen from the data, see pcl_settings();
+//   size, noise 0.05). PCL settings: 0 (the default) = chosen from the data, see choose_thresholds()
+//   (the factors, default 3, multiply the medians there);
 //   --tutorial = the PCL region growing tutorial's values verbatim. --header prints the table's head.
 // Prints one markdown table row on stdout and the details on stderr.
 
@@ -118,7 +119,8 @@ struct Options {
 [[noreturn]] void usage(const char* program) {
   fmt::print(stderr,
              "usage: {} --method scanfit|pcl [--input panel|primitives|FILE] [--points N] [--noise S] [--label NAME]\n"
-             "       [--k K] [--neighbours K] [--smoothness DEG] [--curvature C] [--min-cluster M] [--tutorial] [--header]\n",
+             "       [--k K] [--neighbours K] [--smoothness DEG] [--curvature C] [--smoothness-factor F]\n"
+             "       [--curvature-factor F] [--min-cluster M] [--tutorial] [--header]\n",
              program);
   std::exit(2);
 }
