@@ -115,6 +115,7 @@ MeshSegmentResult segment_mesh_shape(Run& run, Shape& shape, const NeighborGraph
   report["absorbed"] = result.absorbed;
   report["hole_vertices"] = result.hole_vertices;
   report["merged_regions"] = result.merged_regions;
+  report["moved"] = result.moved;
   report["seconds_seeds"] = result.seconds_seeds;
   report["seconds_growth"] = result.seconds_growth;
   report["seconds_holes"] = result.seconds_holes;

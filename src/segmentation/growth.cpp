@@ -172,11 +172,14 @@ void place(std::span<const Eigen::Vector3f> positions, const Surface& surface, s
 // Fragments: growth from one seed can stop short of the end of its surface (G1 on a stretch of
 // noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
 // as a region of its own. In increasing size, a region joins a larger touching region when that
-// one's surface, refitted (from where it is) to both, holds at least 95% of each, G0 and G1 (on
-// every m-th point, at most 256 of the smaller and 512 of the larger); the first such touching
-// region in id order. Returns the number of regions merged away; ids are compacted in their order
-// and the points of the regions that grew are placed on the refitted surface.
-std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Grower& grower, Output& out) {
+// one's surface, refitted to both (`refit_both(smaller's surface, larger's, their members)`),
+// holds at least 95% of each, G0 and G1 (on every m-th point, at most 256 of the smaller and 512
+// of the larger); the first such touching region in id order. Returns the number of regions
+// merged away; ids are compacted in their order and the points of the regions that grew are
+// placed on the refitted surface.
+template <class Refit>
+std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Grower& grower, Refit refit_both,
+                            Output& out) {
   constexpr double k_held = 0.95;
   constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
   const std::size_t count = out.regions.size();
@@ -229,10 +232,10 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
     for (const std::int32_t b : candidates) {
       if (b == a || members[b].size() <= members[a].size()) continue;
       const std::vector<std::uint32_t> large = probe(b, k_probe_large);
-      std::vector<Eigen::Vector3d> both;
-      for (const std::uint32_t i : large) both.push_back(at(positions, i));
-      for (const std::uint32_t i : small) both.push_back(at(positions, i));
-      const FitResult fit = refine_surface(out.regions[b].surface, both);
+      std::vector<Eigen::Vector3d> probes;
+      for (const std::uint32_t i : large) probes.push_back(at(positions, i));
+      for (const std::uint32_t i : small) probes.push_back(at(positions, i));
+      const FitResult fit = refit_both(out.regions[a].surface, out.regions[b].surface, probes, members[a], members[b]);
       if (!fit.ok || held(fit.surface, small) < k_held || held(fit.surface, large) < k_held) continue;
       out.regions[b].surface = fit.surface;
       root[a] = b;
@@ -325,6 +328,12 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Ei
   FitParams fit_params = region_fit(target);
   const bool spline_allowed =
       std::find(params.kinds.begin(), params.kinds.end(), SurfaceKind::Spline) != params.kinds.end();
+  // A span shorter than k_min_span_spacings could bend around an edge within eps0 (a 20 degree
+  // crease needs about 4 spacings): the spans a region may have follow its size.
+  constexpr double k_min_span_spacings = 40.0;
+  const auto span_cap = [&](std::span<const Eigen::Vector3d> points) {
+    return std::clamp(static_cast<int>(2.0 * surface_frame(points).scale / (k_min_span_spacings * params.spacing)), 1, 8);
+  };
   std::vector<std::uint8_t> dropped(n, 0);  // points of dropped attempts: available, but never seeds
   Grower grower(positions, normals, adjacency, blocked, out.region, params.distance, params.angle);
   Grower::Grown grown, trial;
@@ -380,11 +389,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Ei
       // A freeform region stays freeform as it grows (no primitive held its part of it), and its
       // surface is refitted from where it is: far fewer parameter corrections than from a plane.
       // When its spans no longer hold it within the target, a spline chooses them again.
-      // A span shorter than k_min_span_spacings could bend around an edge within eps0 (a 20 degree
-      // crease needs about 4 spacings): the spans a region may have follow its size.
-      constexpr double k_min_span_spacings = 40.0;
-      fit_params.spline_max_spans = std::clamp(
-          static_cast<int>(2.0 * surface_frame(sample_points).scale / (k_min_span_spacings * params.spacing)), 1, 8);
+      fit_params.spline_max_spans = span_cap(sample_points);
       FitResult fit;
       if (is_freeform(surface.kind())) {
         fit = refine_surface(surface, sample_points, fit_params);
@@ -437,7 +442,32 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Ei
     out.regions.push_back(region);
   }
 
-  out.merged = merge_fragments(positions, grower, out);
+  // A freeform surface joining two freeform regions chooses its spans again: the larger one's were
+  // chosen for its part only; the new spans must hold both within the target (they could bend
+  // round an edge between them). A primitive's region joining a freeform one keeps the spans.
+  // A primitive, or a spline keeping its spans, is refitted on the probes; new spans are chosen on
+  // every m-th point of each region, half of fit_sample at most from each.
+  const auto refit_both = [&](const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
+                              std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) {
+    if (!is_freeform(small.kind()) || !is_freeform(large.kind()) || !spline_allowed) return refine_surface(large, probes);
+    std::vector<Eigen::Vector3d> points;
+    double apart2 = 0.0;  // squared distances to their own surfaces
+    for (const std::span<const std::uint32_t> members : {a, b}) {
+      const std::size_t stride = std::max<std::size_t>(1, 2 * members.size() / params.fit_sample);
+      for (std::size_t m = 0; m < members.size(); m += stride) {
+        points.push_back(at(positions, members[m]));
+        apart2 += double(out.gap[members[m]]) * out.gap[members[m]];
+      }
+    }
+    FitParams both = fit_params;
+    both.spline_max_spans = span_cap(points);
+    FitResult fit = fit_surface(SurfaceKind::Spline, points, {}, both);
+    // Within the target, and within fit_simplest's 25% of the two surfaces apart: on clean data a
+    // spline bent round a feature edge holds both within the target, but far worse than they do.
+    const double apart = std::sqrt(apart2 / static_cast<double>(std::max<std::size_t>(points.size(), 1)));
+    return fit.ok && fit.rms <= target && fit.rms <= 1.25 * apart ? fit : refine_surface(large, probes);
+  };
+  out.merged = merge_fragments(positions, grower, refit_both, out);
 
   // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
   // the outcome does not depend on the order of the points. A leftover joins the touching region
