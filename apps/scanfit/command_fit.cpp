@@ -112,7 +112,8 @@ void add_fit_command(CLI::App& root) {
       "simplest (plane < sphere < cylinder < cone < bezier < spline) whose RMS residual is within --tolerance; by default\n"
       "within 25% of the best type's RMS, which is the noise when the best type is right.\n"
       "A spline (bicubic B-spline, uniform knots) gets the fewest spans, up to 8 x 8, whose RMS is within\n"
-      "--tolerance; without it, spans are added while each lowers the RMS by more than 20%.\n"
+      "--tolerance; without it, while one lowers the mean squared distance by more than 4 x the added control\n"
+      "points / the points (four times what fitting noise alone would).\n"
       "Each surface records `points`, `rms` and `max_error` over all its region's points.\n"
       "Example: scanfit fit segmented.ply surfaces.json --types plane,cylinder --report fit.json");
   command->add_option("IN", options->input, "segmented scan (with `region`)")->required();
