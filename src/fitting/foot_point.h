@@ -11,7 +11,7 @@
 namespace scanfit::detail {
 
 inline constexpr int k_projection_steps = 30;
-inline constexpr double k_converged = 1e-10;
+inline constexpr double k_converged = 1e-7;
 
 // Damped Newton on half the squared distance from x, parameters clamped to [low, high]; `evaluate`
 // maps (u, v) to BezierPatch::Derivatives. Every kept step lowers the distance.
@@ -38,8 +38,9 @@ FootPoint newton_foot_point(const Evaluate& evaluate, const Eigen::Vector3d& x, 
     const Eigen::Vector2d delta = -llt.solve(gradient);
     if (!delta.allFinite()) break;
     // Halve the step until the distance falls: the projection never ends farther than it began.
-    // A step below k_converged (parameter units: 1e-10 of the domain) is Newton's last: the
-    // distance changes only by rounding, which halving would spend 14 evaluations confirming.
+    // A step below k_converged (parameter units: 1e-7 of the domain, 1e-4 mm along a 1 m patch,
+    // and the distance changes by its square) is Newton's last: halving would spend up to 14
+    // evaluations confirming what rounding-level steps change.
     const bool last = delta.norm() < k_converged;
     bool improved = false;
     for (double scale = 1.0; scale > (last ? 0.75 : 1e-4); scale *= 0.5) {

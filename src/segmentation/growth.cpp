@@ -390,13 +390,18 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Ei
       // surface is refitted from where it is: far fewer parameter corrections than from a plane.
       // When its spans no longer hold it within the target, a spline chooses them again.
       fit_params.spline_max_spans = span_cap(sample_points);
+      // A primitive is refitted from where it is while that holds the region within the target
+      // (the simplest kind stays the simplest as the region grows within it); when it no longer
+      // does, every kind is fitted and the simplest within max(1.25 x the best, the target) is taken.
       FitResult fit;
       if (is_freeform(surface.kind())) {
         fit = refine_surface(surface, sample_points, fit_params);
         if ((!fit.ok || fit.inlier_rms > target) && spline_allowed)
           fit = fit_surface(SurfaceKind::Spline, sample_points, sample_normals, fit_params);
       } else {
-        fit = fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, nullptr, target);
+        if (iterations > 1) fit = refine_surface(surface, sample_points, fit_params);
+        if (!fit.ok || fit.inlier_rms > target)
+          fit = fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, nullptr, target);
       }
       if (fit.ok) {
         grower.grow(fit.surface, seed_points, false, trial);
