@@ -313,16 +313,18 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
   result.region.assign(n, -1);
   result.foot.assign(n, Eigen::Vector2f::Zero());
   result.gap.assign(n, 0.0f);
-  // Floors for noise-free data: a thousandth of the spacing and one degree are rounding there.
-  // A G0 noise beyond the spacing is model error of the analysis' quadrics (a coarse CAD mesh), not
-  // noise a scanner that samples a surface could have; a thousandth of the spacing is rounding.
+  // Floors for noise-free data or exact normals: a thousandth of the spacing is rounding; below 2
+  // degrees G1 rejects points of the right surface by its fit's own tilt (a spline within 1.2 sigma
+  // over a large region; the 1M-vertex panel mesh with the generator's normals: 11 regions at 1
+  // degree, 4 at 2). A G0 noise beyond the spacing is model error of the analysis' quadrics (a
+  // coarse CAD mesh), not noise a scanner that samples a surface could have.
   const double spacing = analysis.mean_spacing;
   result.distance = params.distance > 0.0
                         ? params.distance
                         : std::clamp(params.g0_factor * analysis.noise_g0_threshold, 1e-3 * spacing, spacing);
   result.angle = params.angle > 0.0 ? params.angle
                                     : std::clamp(params.g1_factor * unoriented_g1_threshold(analysis, params.percentile),
-                                                 std::numbers::pi / 180.0, std::numbers::pi / 6.0);
+                                                 std::numbers::pi / 90.0, std::numbers::pi / 6.0);
   result.min_region = params.min_region > 0 ? params.min_region : std::max(params.min_seed, n / 2000);
   result.max_hole = params.max_hole > 0 ? params.max_hole : n / 100;
   if (n == 0) return result;

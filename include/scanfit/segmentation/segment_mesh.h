@@ -25,7 +25,7 @@ struct MeshSegmentParams {
   //! to 1 mean spacing (a G0 noise beyond the spacing is the analysis' model error on a coarse mesh)
   double distance = 0.0;
   //! G1 threshold eps1, radians; 0 = g1_factor x the `percentile` of the analysis' G1 noise folded
-  //! to [0, 90] degrees (the test compares normals up to sign), within 1 to 30 degrees
+  //! to [0, 90] degrees (the test compares normals up to sign), within 2 to 30 degrees
   double angle = 0.0;
   double percentile = 90.0;  //!< of the G1 noise, 0 to 100: the analysis' default
   //! eps0 in G0 thresholds: at the analysis' 90th percentile (1.64 sigma for Gaussian noise) 3 gives
