@@ -80,7 +80,8 @@ struct SegmentResult {
 //!    kinds; the floor keeps facets with bumpy, not white, noise planes; a spline gets the fewest
 //!    spans within 1.2 sigma, each span at least 40 spacings long so it cannot bend around an
 //!    edge; a freeform region is refitted as freeform, from its surface, and chooses its spans
-//!    again when they no longer hold it) and
+//!    again when they no longer hold it; a primitive is refitted from where it is while that holds
+//!    the region within 1.2 sigma, and all kinds are fitted again when it does not) and
 //!    regrown from the seed region, until a regrow adds less than `growth_stop` of the region or
 //!    `max_iterations`. A regrow that loses ground is not kept. When the region has stopped, the
 //!    kinds more complex than its own are fitted and regrown in turn,
@@ -91,11 +92,17 @@ struct SegmentResult {
 //!    stay unlabeled and are not seeds again.
 //! 4. Fragments: in increasing size, a region joins a larger touching region when that one's
 //!    surface, refitted to both, holds at least 95% of each, G0 and G1 (growth from one seed can
-//!    stop short of its surface's end, and a later seed grows the rest).
+//!    stop short of its surface's end, and a later seed grows the rest). Two freeform regions
+//!    merge under a spline whose spans are chosen again for both, when it holds them within
+//!    1.2 sigma and within 25% of their own surfaces' RMS; otherwise the larger one's surface
+//!    is refitted with its spans.
 //! 5. Leftovers (points of dropped attempts, edge bands where PCA normals mix two surfaces): in
-//!    waves, an unlabeled point next to labeled ones joins the adjacent region whose surface is
+//!    waves (8), an unlabeled point next to labeled ones joins the adjacent region whose surface is
 //!    nearest, if within absorb_factor x eps0 (G0 only: normals are unreliable exactly there);
-//!    the rest stay -1.
+//!    the rest stay -1. Then, in 8 waves, a point next to another region moves to it when that
+//!    region's surface is nearer than its own (growth took, first come, the points of a
+//!    neighbouring surface within eps0 of its own near their common edge). A wave decides its
+//!    points from the labels before it; the next decides again those next to a point that changed.
 //! Deterministic and independent of the thread count (parallel loops write their own slots; growth
 //! tests candidates in parallel but applies them in breadth-first order).
 //! \param positions model units; non-finite points are never assigned
