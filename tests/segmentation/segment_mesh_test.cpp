@@ -160,7 +160,7 @@ TEST(SegmentMesh, PrimitivesMatchTheirSurfaces) {
 TEST(SegmentMesh, ResultDoesNotDependOnThreads) {
   GenerateParams params;
   params.mesh = true;
-  params.points = 20000;
+  params.points = 8000;  // small: it is the mesh method's test under the sanitizers (tests/sanitize_skip.txt)
   GenerateResult scan = generate("primitives", params);
   scan.scan.normals.clear();
   const NeighborGraph graph = neighbor_graph(scan.scan);
