@@ -12,6 +12,7 @@
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -139,7 +140,7 @@ NeighborGraph symmetric_graph(std::span<const std::uint32_t> own, std::span<cons
       offsets[v + 1] = static_cast<std::uint32_t>(total);
     }
   }
-  std::vector<std::uint32_t> targets(offsets[n]);
+  std::vector<std::uint32_t> targets = detail::huge_page_vector<std::uint32_t>(offsets[n]);
   parallel_for(n, [&](std::size_t v) {
     // Both sorted and disjoint: a merge keeps the row sorted without repeats.
     const auto row = own_row(v);

@@ -11,6 +11,7 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -135,7 +136,7 @@ double KdTree::kth_distinct_distance(const Eigen::Vector3f& q, std::size_t k) co
 std::vector<std::uint32_t> KdTree::knn_all(std::size_t k) const {
   const std::size_t n = points_.size();
   k = n == 0 ? 0 : std::min(k, n - 1);
-  std::vector<std::uint32_t> rows(n * k);
+  std::vector<std::uint32_t> rows = detail::huge_page_vector<std::uint32_t>(n * k);
   if (k == 0) return rows;
   // Queries run in Morton order: consecutive queries touch the same tree nodes and points.
   parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
