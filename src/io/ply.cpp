@@ -19,6 +19,7 @@
 #include "io/text_reader.h"
 #include "io/text_writer.h"
 #include "scanfit/core/errors.h"
+#include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 
 namespace scanfit::io {
@@ -509,7 +510,32 @@ ReadResult read_ply(std::span<const char> bytes, const std::string& name) {
 
 // ---- writer ------------------------------------------------------------------------------------
 
-std::string encode_ply(const Shape& shape, bool ascii, const std::string& name) {
+namespace {
+
+// Binary records go out in blocks of about this many bytes, each encoded in parallel: no buffer of
+// the whole file (60 MB for an analysed 1M-point cloud, whose first touch alone costs 0.15 s).
+constexpr std::size_t k_block_bytes = std::size_t{4} << 20;
+
+// Calls encode(first, last, out) for the records [first, last) in parallel, out pointing at the
+// first one's bytes, block by block; each block then goes to `sink`.
+template <class Encode>
+void write_records(std::size_t count, std::size_t record, const Sink& sink, Encode&& encode) {
+  if (count == 0 || record == 0) return;
+  const std::size_t block_records = std::max<std::size_t>(1, k_block_bytes / record);
+  std::string block;
+  for (std::size_t begin = 0; begin < count; begin += block_records) {
+    const std::size_t size = std::min(block_records, count - begin);
+    block.resize(size * record);
+    parallel_for_chunks(size, [&](std::size_t first, std::size_t last) {
+      encode(begin + first, begin + last, block.data() + first * record);
+    }, 4096);
+    sink(block);
+  }
+}
+
+}  // namespace
+
+void write_ply(const Shape& shape, bool ascii, const std::string& name, const Sink& sink) {
   const std::size_t n = shape.size();
   const bool normals = shape.has_normals();
   std::string out = "ply\nformat ";
@@ -547,39 +573,42 @@ std::string encode_ply(const Shape& shape, bool ascii, const std::string& name) 
       out += '\n';
     }
     for (const Triangle& t : shape.triangles) append_line(out, "3", t[0], t[1], t[2]);
-    return out;
+    sink(out);
+    return;
   }
+  sink(out);
 
   const bool swap = needs_swap(std::endian::little);
   std::size_t record = (normals ? 6 : 3) * sizeof(float);
   for (const Attribute& attribute : shape.attributes) record += scalar_size(attribute.type());
-  const std::size_t header_size = out.size();
+  write_records(n, record, sink, [&](std::size_t first, std::size_t last, char* vertices) {
+    // Column by column, like the reader: one tight loop per property.
+    for (std::size_t v = first; v < last; ++v)
+      for (int a = 0; a < 3; ++a) store(vertices + (v - first) * record + a * sizeof(float), shape.positions[v][a], swap);
+    std::size_t offset = 3 * sizeof(float);
+    if (normals) {
+      for (std::size_t v = first; v < last; ++v)
+        for (int a = 0; a < 3; ++a)
+          store(vertices + (v - first) * record + offset + a * sizeof(float), shape.normals[v][a], swap);
+      offset += 3 * sizeof(float);
+    }
+    for (const Attribute& attribute : shape.attributes) {
+      visit_scalar(attribute.type(), [&](auto zero) {
+        using T = decltype(zero);
+        const auto values = attribute.values<T>();
+        for (std::size_t v = first; v < last; ++v) store(vertices + (v - first) * record + offset, values[v], swap);
+      });
+      offset += scalar_size(attribute.type());
+    }
+  });
   constexpr std::size_t k_face_record = 1 + 3 * sizeof(std::int32_t);
-  out.resize(header_size + n * record + shape.triangles.size() * k_face_record);
-  char* vertices = out.data() + header_size;
-  // Column by column, like the reader: one tight loop per property.
-  for (std::size_t v = 0; v < n; ++v)
-    for (int a = 0; a < 3; ++a) store(vertices + v * record + a * sizeof(float), shape.positions[v][a], swap);
-  std::size_t offset = 3 * sizeof(float);
-  if (normals) {
-    for (std::size_t v = 0; v < n; ++v)
-      for (int a = 0; a < 3; ++a) store(vertices + v * record + offset + a * sizeof(float), shape.normals[v][a], swap);
-    offset += 3 * sizeof(float);
-  }
-  for (const Attribute& attribute : shape.attributes) {
-    visit_scalar(attribute.type(), [&](auto zero) {
-      using T = decltype(zero);
-      const auto values = attribute.values<T>();
-      for (std::size_t v = 0; v < n; ++v) store(vertices + v * record + offset, values[v], swap);
-    });
-    offset += scalar_size(attribute.type());
-  }
-  char* face = vertices + n * record;
-  for (const Triangle& t : shape.triangles) {
-    *face++ = 3;
-    for (int c = 0; c < 3; ++c, face += sizeof(std::int32_t)) store(face, static_cast<std::int32_t>(t[c]), swap);
-  }
-  return out;
+  write_records(shape.triangles.size(), k_face_record, sink, [&](std::size_t first, std::size_t last, char* face) {
+    for (std::size_t f = first; f < last; ++f) {
+      *face++ = 3;
+      for (int c = 0; c < 3; ++c, face += sizeof(std::int32_t))
+        store(face, static_cast<std::int32_t>(shape.triangles[f][c]), swap);
+    }
+  });
 }
 
 }  // namespace scanfit::io

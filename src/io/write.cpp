@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <system_error>
 
 #include "io/readers.h"
@@ -13,21 +14,36 @@
 namespace scanfit {
 namespace {
 
-// Writes `bytes` to a temporary file beside `path`, then renames it over `path`, so that readers
-// never see a partial file. The temporary is removed on any failure.
-void write_atomically(const std::filesystem::path& path, std::string_view bytes) {
+// Writes what `produce` hands its sink to a temporary file beside `path`, then renames it over
+// `path`, so that readers never see a partial file. The temporary is removed on any failure,
+// an exception from `produce` included.
+void write_atomically(const std::filesystem::path& path, const std::function<void(const io::Sink&)>& produce) {
   const std::string name = path.string();
   std::filesystem::path temporary = path;
   temporary += ".tmp-" + std::to_string(::getpid());
   std::FILE* file = std::fopen(temporary.c_str(), "wb");
   if (!file) throw InputError::at(name, "", std::string("cannot write: ") + std::strerror(errno));
-  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
-  const int write_errno = errno;
-  const bool closed = std::fclose(file) == 0;
+  bool written = true;
+  int write_errno = 0;
+  const io::Sink sink = [&](std::string_view bytes) {
+    if (written && std::fwrite(bytes.data(), 1, bytes.size(), file) != bytes.size()) {
+      written = false;
+      write_errno = errno;
+    }
+  };
   std::error_code error;
-  if (!written || !closed) {
+  try {
+    produce(sink);
+  } catch (...) {
+    std::fclose(file);
     std::filesystem::remove(temporary, error);
-    throw InputError::at(name, "", std::string("cannot write: ") + std::strerror(written ? errno : write_errno));
+    throw;
+  }
+  const bool closed = std::fclose(file) == 0;
+  if (!written || !closed) {
+    const int failure = written ? errno : write_errno;
+    std::filesystem::remove(temporary, error);
+    throw InputError::at(name, "", std::string("cannot write: ") + std::strerror(failure));
   }
   std::filesystem::rename(temporary, path, error);
   if (error) {
@@ -59,18 +75,21 @@ void write_shape(const Shape& shape, const std::filesystem::path& path, const Wr
   const std::string name = path.string();
   check_invariants(shape, name);
   const Format format = options.format.value_or(format_from_extension(path).value_or(Format::Ply));
-  std::string bytes;
-  switch (format) {
-    case Format::Ply: bytes = io::encode_ply(shape, options.ascii, name); break;
-    case Format::Stl: bytes = io::encode_stl(shape, name); break;
-    case Format::Obj: bytes = io::encode_obj(shape); break;
-    case Format::Off: bytes = io::encode_off(shape); break;
-    case Format::Xyz: bytes = io::encode_xyz(shape); break;
-    case Format::Pcd: throw InputError::at(name, "", "writing PCD is not supported (use .ply)");
-  }
-  write_atomically(path, bytes);
+  if (format == Format::Pcd) throw InputError::at(name, "", "writing PCD is not supported (use .ply)");
+  write_atomically(path, [&](const io::Sink& sink) {
+    switch (format) {
+      case Format::Ply: return io::write_ply(shape, options.ascii, name, sink);
+      case Format::Stl: return sink(io::encode_stl(shape, name));
+      case Format::Obj: return sink(io::encode_obj(shape));
+      case Format::Off: return sink(io::encode_off(shape));
+      case Format::Xyz: return sink(io::encode_xyz(shape));
+      case Format::Pcd: break;  // refused above
+    }
+  });
 }
 
-void write_text_file(const std::filesystem::path& path, const std::string& text) { write_atomically(path, text); }
+void write_text_file(const std::filesystem::path& path, const std::string& text) {
+  write_atomically(path, [&](const io::Sink& sink) { sink(text); });
+}
 
 }  // namespace scanfit
