@@ -316,17 +316,19 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   stage(result.fit_seconds);
 
   const std::span<const std::uint32_t> order = tree.order();
-  parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
+  // Runs start at fixed ranks, not where a thread's chunk does: a run's candidates (or the tree)
+  // give the same centres but distances that may differ in the last bit, and so would the result.
+  const std::size_t runs = (n + k_run - 1) / k_run;
+  parallel_for_chunks(runs, [&](std::size_t first_run, std::size_t last_run) {
     Scratch scratch;
     std::vector<Neighbor> nearest;
     CentreFit own;
     std::array<const CentreFit*, k_blended_centres> blend{};
     std::array<double, k_blended_centres> weights{};
     NearestCentres nearest_centres(centre_tree, centre_positions, k_blended_centres + 1);
-    for (std::size_t r = begin; r < end; ++r) {
+    for (std::size_t r = first_run * k_run; r < std::min(n, last_run * k_run); ++r) {
       const std::uint32_t i = order[r];
-      if (r == begin || (r - begin) % k_run == 0)
-        nearest_centres.start_run(shape.positions, order.subspan(r, std::min(k_run, end - r)));
+      if (r % k_run == 0) nearest_centres.start_run(shape.positions, order.subspan(r, std::min(k_run, n - r)));
       if (start[i].isZero()) continue;
       Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
       const Eigen::Vector3d p = shape.positions[i].cast<double>();
@@ -366,7 +368,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
       result.ball_size[i] = e.ball;
       result.fitted[i] = 1;
     }
-  });
+  }, 16);
   stage(result.blend_seconds);
   result.unfitted = static_cast<std::size_t>(std::count(result.fitted.begin(), result.fitted.end(), 0));
   result.centres = centres.size();
