@@ -13,6 +13,7 @@
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -36,11 +37,13 @@ bool consistently_wound(std::span<const Triangle> triangles) {
   return std::adjacent_find(edges.begin(), edges.end()) == edges.end();
 }
 
-std::vector<double> fitted_values(std::span<const float> values, std::span<const std::uint8_t> keep) {
-  std::vector<double> out;
-  out.reserve(values.size());
+template <class T>
+std::vector<double> fitted_values(std::span<const T> values, std::span<const std::uint8_t> keep) {
+  std::vector<double> out = detail::huge_page_vector(values.size(), 0.0);
+  std::size_t count = 0;
   for (std::size_t i = 0; i < values.size(); ++i)
-    if (keep[i]) out.push_back(values[i]);
+    if (keep[i]) out[count++] = static_cast<double>(values[i]);
+  out.resize(count);
   return out;
 }
 
@@ -96,22 +99,21 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   const CurvatureResult& c = result.curvature;
   progress(0.8);
 
-  result.normals = start;
-  for (std::size_t i = 0; i < n; ++i)
-    if (c.fitted[i]) result.normals[i] = c.normals[i];
-  result.noise_g0_threshold = percentile(fitted_values(c.noise_g0, c.fitted), params.percentile);
-  result.noise_g1_threshold = percentile(fitted_values(c.noise_g1, c.fitted), params.percentile);
+  result.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  parallel_for(n, [&](std::size_t i) { result.normals[i] = c.fitted[i] ? c.normals[i] : start[i]; });
+  result.noise_g0_threshold = percentile(fitted_values<float>(c.noise_g0, c.fitted), params.percentile);
+  result.noise_g1_threshold = percentile(fitted_values<float>(c.noise_g1, c.fitted), params.percentile);
 
   result.spacing = local_spacing(shape, graph, c);
   result.sharp = detect_sharp_edges(shape, tree, graph, c, result.spacing, params.sharp);
   stage(result.seconds.sharp);
   progress(0.9);
 
-  std::vector<float> mean(n), gaussian(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<float> mean = detail::huge_page_vector(n, 0.0f), gaussian = detail::huge_page_vector(n, 0.0f);
+  parallel_for(n, [&](std::size_t i) {
     mean[i] = 0.5f * (c.k1[i] + c.k2[i]);
     gaussian[i] = c.k1[i] * c.k2[i];
-  }
+  });
   const std::array<std::span<const float>, 2> hk = {mean, gaussian};
   const std::vector<std::vector<float>> medians = median_filter(graph, hk, params.median_passes, result.sharp.sharp, c.fitted);
   const std::array<std::span<const float>, 2> hk_medians = {medians[0], medians[1]};
@@ -119,20 +121,17 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   result.mean_filtered = std::move(means[0]);
   result.gaussian_filtered = std::move(means[1]);
 
-  std::vector<double> balls;
-  balls.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (c.fitted[i]) balls.push_back(c.ball_size[i]);
-  const double points = percentile(std::move(balls), 50.0);
+  const double points = percentile(fitted_values<std::uint32_t>(c.ball_size, c.fitted), 50.0);
   if (points > 0.0 && c.radius > 0.0)
     result.curvature_noise = k_mean_curvature_noise * c.noise_sigma / (std::sqrt(points) * c.radius * c.radius);
   result.zero_band = params.zero_band * result.curvature_noise;
 
-  result.hk_label.assign(n, static_cast<std::int32_t>(SurfaceType::flat));
-  for (std::size_t i = 0; i < n; ++i)
+  result.hk_label = detail::huge_page_vector(n, static_cast<std::int32_t>(SurfaceType::flat));
+  parallel_for(n, [&](std::size_t i) {
     if (c.fitted[i])
       result.hk_label[i] =
           static_cast<std::int32_t>(surface_type(result.mean_filtered[i], result.gaussian_filtered[i], result.zero_band));
+  });
   for (std::int32_t label : result.hk_label) ++result.label_counts[static_cast<std::size_t>(label)];
   stage(result.seconds.labels);
   progress(1.0);

@@ -18,6 +18,7 @@
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -265,15 +266,15 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   if (start.size() != n) throw std::invalid_argument("curvature: need one starting normal per vertex");
 
   CurvatureResult result;
-  result.k1.assign(n, 0.0f);
-  result.k2.assign(n, 0.0f);
-  result.d1.assign(n, Eigen::Vector3f::Zero());
-  result.d2.assign(n, Eigen::Vector3f::Zero());
-  result.normals.assign(n, Eigen::Vector3f::Zero());
-  result.noise_g0.assign(n, 0.0f);
-  result.noise_g1.assign(n, 0.0f);
+  result.k1 = detail::huge_page_vector(n, 0.0f);
+  result.k2 = detail::huge_page_vector(n, 0.0f);
+  result.d1 = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  result.d2 = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  result.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  result.noise_g0 = detail::huge_page_vector(n, 0.0f);
+  result.noise_g1 = detail::huge_page_vector(n, 0.0f);
   result.fitted.assign(n, 0);
-  result.ball_size.assign(n, 0);
+  result.ball_size = detail::huge_page_vector<std::uint32_t>(n, 0);
   result.radius = params.radius;
   auto lap = std::chrono::steady_clock::now();
   const auto stage = [&](double& seconds) {

@@ -17,6 +17,7 @@
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -274,7 +275,7 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
 
 std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph, const CurvatureResult& curvature) {
   const std::size_t n = shape.size();
-  std::vector<float> spacing(n, 0.0f);
+  std::vector<float> spacing = detail::huge_page_vector(n, 0.0f);
   parallel_for(n, [&](std::size_t i) {
     if (shape.is_mesh() && i < graph.size() && !graph.neighbors(std::uint32_t(i)).empty()) {
       double sum = 0.0;

@@ -5,6 +5,7 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -17,8 +18,9 @@ std::vector<std::vector<float>> filter(const NeighborGraph& graph, std::span<con
                                        std::span<const std::uint8_t> valid, Reduce reduce) {
   std::vector<std::vector<float>> current, next;
   for (std::span<const float> values : channels) {
-    current.emplace_back(values.begin(), values.end());
-    next.emplace_back(values.size());
+    current.push_back(detail::huge_page_vector(values.size(), 0.0f));
+    std::ranges::copy(values, current.back().begin());
+    next.push_back(detail::huge_page_vector(values.size(), 0.0f));
   }
   const std::size_t n = channels.empty() ? 0 : channels[0].size();
   for (int pass = 0; pass < passes; ++pass) {

@@ -113,7 +113,7 @@ NeighborGraph symmetric_graph(std::span<const std::uint32_t> own, std::span<cons
     const auto back = own_row(w);
     return !std::binary_search(back.begin(), back.end(), static_cast<std::uint32_t>(v));
   };
-  std::vector<std::uint64_t> reverse_start(n + 1, 0);
+  std::vector<std::uint64_t> reverse_start = detail::huge_page_vector<std::uint64_t>(n + 1, 0);
   parallel_for(n, [&](std::size_t v) {
     for (std::uint32_t w : own_row(v)) reverse_start[v + 1] += reverse_only(v, w);
   });
@@ -126,8 +126,8 @@ NeighborGraph symmetric_graph(std::span<const std::uint32_t> own, std::span<cons
   });
   tbb::parallel_sort(reverse.begin(), reverse.end());
 
-  std::vector<std::uint32_t> offsets(n + 1, 0);
-  std::vector<std::size_t> reverse_begin(n + 1, reverse.size());
+  std::vector<std::uint32_t> offsets = detail::huge_page_vector<std::uint32_t>(n + 1, 0);
+  std::vector<std::size_t> reverse_begin = detail::huge_page_vector<std::size_t>(n + 1, reverse.size());
   {
     std::uint64_t total = 0;
     std::size_t r = 0;
@@ -140,7 +140,7 @@ NeighborGraph symmetric_graph(std::span<const std::uint32_t> own, std::span<cons
       offsets[v + 1] = static_cast<std::uint32_t>(total);
     }
   }
-  std::vector<std::uint32_t> targets = detail::huge_page_vector<std::uint32_t>(offsets[n]);
+  std::vector<std::uint32_t> targets = detail::huge_page_vector<std::uint32_t>(offsets[n], 0);
   parallel_for(n, [&](std::size_t v) {
     // Both sorted and disjoint: a merge keeps the row sorted without repeats.
     const auto row = own_row(v);

@@ -6,6 +6,7 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -42,7 +43,7 @@ std::vector<std::uint32_t> grid_sample(std::span<const Eigen::Vector3f> position
     }
   };
   constexpr std::uint64_t k_none = ~std::uint64_t{0};
-  std::vector<Entry> entries(positions.size());
+  auto entries = detail::huge_page_vector(positions.size(), Entry{});
   parallel_for(positions.size(), [&](std::size_t i) {
     if (!positions[i].allFinite()) {
       entries[i] = {k_none, 0.0f, static_cast<std::uint32_t>(i)};

@@ -25,13 +25,13 @@ inline void advise_huge_pages([[maybe_unused]] const void* data, [[maybe_unused]
 #endif
 }
 
-// A vector of n value-initialised elements, its pages advised before they are first touched.
+// n copies of `value`, their pages advised before they are first touched.
 template <class T>
-std::vector<T> huge_page_vector(std::size_t n) {
+std::vector<T> huge_page_vector(std::size_t n, const T& value) {
   std::vector<T> v;
   v.reserve(n);
   advise_huge_pages(v.data(), n * sizeof(T));
-  v.resize(n);
+  v.resize(n, value);
   return v;
 }
 

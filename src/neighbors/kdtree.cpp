@@ -55,7 +55,7 @@ std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points)
   const BoundingBox box = bounding_box(points);
   const double extent = std::max(box.extent().maxCoeff(), std::numeric_limits<double>::min());
   const double scale = static_cast<double>((1u << 21) - 1) / extent;
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(points.size());
+  auto keys = detail::huge_page_vector(points.size(), std::pair<std::uint64_t, std::uint32_t>{});
   parallel_for(points.size(), [&](std::size_t i) {
     const Eigen::Vector3d q = ((points[i].cast<double>() - box.min) * scale).array().max(0.0);
     const auto cell = [](double c) { return static_cast<std::uint64_t>(std::min(c, 2097151.0)); };
@@ -63,13 +63,13 @@ std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points)
     keys[i] = {code, static_cast<std::uint32_t>(i)};
   });
   tbb::parallel_sort(keys.begin(), keys.end());
-  std::vector<std::uint32_t> order(points.size());
-  for (std::size_t r = 0; r < keys.size(); ++r) order[r] = keys[r].second;
+  std::vector<std::uint32_t> order = detail::huge_page_vector<std::uint32_t>(points.size(), 0);
+  parallel_for(keys.size(), [&](std::size_t r) { order[r] = keys[r].second; });
   return order;
 }
 
 KdTree::KdTree(std::span<const Eigen::Vector3f> points) : order_(morton_order(points)) {
-  points_.resize(points.size());
+  points_ = detail::huge_page_vector(points.size(), Eigen::Vector3f::Zero().eval());
   parallel_for(points.size(), [&](std::size_t r) { points_[r] = points[order_[r]]; });
   index_ = std::make_unique<Index>(&points_);
 }
@@ -136,7 +136,7 @@ double KdTree::kth_distinct_distance(const Eigen::Vector3f& q, std::size_t k) co
 std::vector<std::uint32_t> KdTree::knn_all(std::size_t k) const {
   const std::size_t n = points_.size();
   k = n == 0 ? 0 : std::min(k, n - 1);
-  std::vector<std::uint32_t> rows = detail::huge_page_vector<std::uint32_t>(n * k);
+  std::vector<std::uint32_t> rows = detail::huge_page_vector<std::uint32_t>(n * k, 0);
   if (k == 0) return rows;
   // Queries run in Morton order: consecutive queries touch the same tree nodes and points.
   parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {

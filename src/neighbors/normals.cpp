@@ -9,6 +9,7 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 
@@ -84,7 +85,7 @@ std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positi
 
 std::vector<Eigen::Vector3f> unoriented_pca_normals(std::span<const Eigen::Vector3f> positions,
                                                     const NeighborGraph& graph) {
-  std::vector<Eigen::Vector3f> normals(positions.size(), Eigen::Vector3f::Zero());
+  std::vector<Eigen::Vector3f> normals = detail::huge_page_vector(positions.size(), Eigen::Vector3f::Zero().eval());
   parallel_for(positions.size(), [&](std::size_t i) {
     normals[i] = pca_normal(positions, static_cast<std::uint32_t>(i), graph.neighbors(static_cast<std::uint32_t>(i)));
   });
