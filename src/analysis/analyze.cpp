@@ -152,7 +152,7 @@ void store_analysis(const AnalyzeResult& result, Shape& shape) {
   const auto put = [&](std::string_view name, auto value) {
     Attribute& column = shape.attributes.add(name, ScalarType::Float32, n);
     std::span<float> out = column.values<float>();
-    for (std::size_t i = 0; i < n; ++i) out[i] = value(i);
+    parallel_for(n, [&](std::size_t i) { out[i] = value(i); });
   };
   put(prop::k_k1, [&](std::size_t i) { return c.k1[i]; });
   put(prop::k_k2, [&](std::size_t i) { return c.k2[i]; });
@@ -172,12 +172,12 @@ void store_analysis(const AnalyzeResult& result, Shape& shape) {
   std::span<std::uint8_t> red = shape.attributes.add(prop::k_red, ScalarType::UInt8, n).values<std::uint8_t>();
   std::span<std::uint8_t> green = shape.attributes.add(prop::k_green, ScalarType::UInt8, n).values<std::uint8_t>();
   std::span<std::uint8_t> blue = shape.attributes.add(prop::k_blue, ScalarType::UInt8, n).values<std::uint8_t>();
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::size_t i) {
     const auto rgb = curvature_color(0.5 * (c.k1[i] + c.k2[i]), range);
     red[i] = rgb[0];
     green[i] = rgb[1];
     blue[i] = rgb[2];
-  }
+  });
 }
 
 }  // namespace scanfit
