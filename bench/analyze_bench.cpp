@@ -1,16 +1,22 @@
-// `analyze` (default parameters, graph included) on a 1M-point panel cloud; curvature alone at a
-// fixed radius of 3 spacings, to show what the noise-driven default radius costs; and the table of
-// curvature error against radius and centre cell on the noisy analytic shapes of the tests
-// (counters k1, k2: median relative errors; radius 0 = the default).
+// `analyze` (default parameters, graph included) on a 1M-point panel cloud, in memory and file to
+// file as `scanfit analyze panel.ply out.ply` runs it (read, kd-tree and graph, analysis, store,
+// write: the figure, at most 3 s on 2 cores); curvature alone at a fixed radius of 3
+// spacings, to show what the noise-driven default radius costs; and the table of curvature error
+// against radius and centre cell on the noisy analytic shapes of the tests (counters k1, k2:
+// median relative errors; radius 0 = the default).
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <unistd.h>
 
 #include "analysis/analytic_shapes.h"
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/percentile.h"
+#include "scanfit/io/read.h"
+#include "scanfit/io/write.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/synthetic/generate.h"
@@ -36,6 +42,26 @@ void BM_AnalyzePanel(benchmark::State& state) {
     benchmark::DoNotOptimize(result.hk_label.data());
     state.counters["radius_spacings"] = result.curvature.radius / result.mean_spacing;
   }
+}
+
+// The steps of `scanfit analyze IN OUT` (apps/scanfit: read_input with the kd-tree kept,
+// analyze_shape, write_shape) on the panel written as a binary PLY without normals.
+void BM_AnalyzePanelFile(benchmark::State& state) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path();
+  const std::filesystem::path in = folder / ("analyze_bench_in_" + std::to_string(::getpid()) + ".ply");
+  const std::filesystem::path out = folder / ("analyze_bench_out_" + std::to_string(::getpid()) + ".ply");
+  scanfit::write_shape(panel(), in);
+  for (auto _ : state) {
+    scanfit::Shape shape = scanfit::read_shape(in).shape;
+    const scanfit::KdTree tree(shape.positions);
+    const scanfit::NeighborGraph graph = scanfit::neighbor_graph(shape, tree);
+    benchmark::DoNotOptimize(scanfit::mean_spacing(shape, &graph));
+    const scanfit::AnalyzeResult result = scanfit::analyze(shape, graph, {}, &tree);
+    scanfit::store_analysis(result, shape);
+    scanfit::write_shape(shape, out);
+  }
+  std::filesystem::remove(in);
+  std::filesystem::remove(out);
 }
 
 void BM_CurvaturePanel(benchmark::State& state) {
@@ -76,5 +102,6 @@ BENCHMARK(BM_NoisyCurvatureError)
     ->ArgsProduct({{0, 1, 2, 3}, {1, 0}, {3, 5, 7, 9, 0}, {0, 33, 50, 70}})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_AnalyzePanel)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_AnalyzePanelFile)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_CurvaturePanel)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK_MAIN();
