@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <tuple>
 
+#include <tbb/parallel_invoke.h>
+
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
@@ -101,8 +103,10 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
 
   result.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
   parallel_for(n, [&](std::size_t i) { result.normals[i] = c.fitted[i] ? c.normals[i] : start[i]; });
-  result.noise_g0_threshold = percentile(fitted_values<float>(c.noise_g0, c.fitted), params.percentile);
-  result.noise_g1_threshold = percentile(fitted_values<float>(c.noise_g1, c.fitted), params.percentile);
+  // Two serial selections over a million values: side by side.
+  tbb::parallel_invoke(
+      [&] { result.noise_g0_threshold = percentile(fitted_values<float>(c.noise_g0, c.fitted), params.percentile); },
+      [&] { result.noise_g1_threshold = percentile(fitted_values<float>(c.noise_g1, c.fitted), params.percentile); });
 
   result.spacing = local_spacing(shape, graph, c);
   result.sharp = detect_sharp_edges(shape, tree, graph, c, result.spacing, params.sharp);

@@ -54,9 +54,20 @@ std::vector<std::vector<float>> median_filter(const NeighborGraph& graph, std::s
                                               std::span<const std::uint8_t> valid) {
   return filter(graph, channels, passes, group, valid, [](std::vector<float>& window) {
     // The lower median for an even count: a value of the window, never an average of two.
-    const auto middle = window.begin() + static_cast<std::ptrdiff_t>((window.size() - 1) / 2);
-    std::nth_element(window.begin(), middle, window.end());
-    return *middle;
+    const std::size_t middle = (window.size() - 1) / 2;
+    // A vertex and its dozen neighbours: insertion sort beats nth_element's partitioning there.
+    constexpr std::size_t k_small_window = 24;
+    if (window.size() <= k_small_window) {
+      for (std::size_t a = 1; a < window.size(); ++a) {
+        const float value = window[a];
+        std::size_t b = a;
+        for (; b > 0 && window[b - 1] > value; --b) window[b] = window[b - 1];
+        window[b] = value;
+      }
+      return window[middle];
+    }
+    std::nth_element(window.begin(), window.begin() + static_cast<std::ptrdiff_t>(middle), window.end());
+    return window[middle];
   });
 }
 
