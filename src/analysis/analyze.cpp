@@ -166,12 +166,14 @@ void store_analysis(const AnalyzeResult& result, Shape& shape) {
   put(prop::k_noise_g1, [&](std::size_t i) { return c.noise_g1[i]; });
   std::ranges::copy(result.sharp.sharp, shape.attributes.add(prop::k_sharp, ScalarType::UInt8, n).values<std::uint8_t>().begin());
   std::ranges::copy(result.hk_label, shape.attributes.add(prop::k_hk_label, ScalarType::Int32, n).values<std::int32_t>().begin());
-  shape.normals = result.normals;
+  shape.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  parallel_for(n, [&](std::size_t i) { shape.normals[i] = result.normals[i]; });
 
-  std::vector<double> magnitudes;
-  magnitudes.reserve(n);
+  std::vector<double> magnitudes = detail::huge_page_vector(n, 0.0);
+  std::size_t smooth = 0;
   for (std::size_t i = 0; i < n; ++i)
-    if (c.fitted[i] && !result.sharp.sharp[i]) magnitudes.push_back(std::abs(0.5 * (c.k1[i] + c.k2[i])));
+    if (c.fitted[i] && !result.sharp.sharp[i]) magnitudes[smooth++] = std::abs(0.5 * (c.k1[i] + c.k2[i]));
+  magnitudes.resize(smooth);
   const double range = percentile(std::move(magnitudes), k_color_percentile);
   std::span<std::uint8_t> red = shape.attributes.add(prop::k_red, ScalarType::UInt8, n).values<std::uint8_t>();
   std::span<std::uint8_t> green = shape.attributes.add(prop::k_green, ScalarType::UInt8, n).values<std::uint8_t>();

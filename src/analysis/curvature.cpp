@@ -295,7 +295,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
 
   // Fits around the centres only (Morton order: neighbouring queries share cache lines).
   const std::vector<std::uint32_t> centres = grid_sample(shape.positions, params.centre_cell * result.radius);
-  std::vector<CentreFit> fits(centres.size());
+  std::vector<CentreFit> fits = detail::huge_page_vector(centres.size(), CentreFit{});
   std::vector<Eigen::Vector3f> centre_positions(centres.size());
   for (std::size_t c = 0; c < centres.size(); ++c) centre_positions[c] = shape.positions[centres[c]];
   const KdTree centre_tree(centre_positions);

@@ -384,7 +384,7 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
     test.spacing = test.radius * std::sqrt(crease.area / double(scratch.ball.size()));
     return test;
   };
-  std::vector<CreaseTest> tests(tested.size());
+  std::vector<CreaseTest> tests = detail::huge_page_vector(tested.size(), CreaseTest{});
   parallel_for_chunks(tested.size(), [&](std::size_t begin, std::size_t end) {
     Scratch scratch;
     for (std::size_t t = begin; t < end; ++t) tests[t] = run_test(tested[t], scratch);
