@@ -60,16 +60,18 @@ struct Evaluation {
   std::uint32_t ball = 0;
 };
 
-// A fit's shape operator at local (u, v) as a tensor of its frame: k1 d1 d1' + k2 d2 d2' with
-// curvature_at()'s curvatures and directions, without its eigen-solve. For J = [x_u x_v] and the
-// first form I = J'J it is J I^-1 (H / w) I^-1 J', which is zero on the normal and gives the
-// second form H / w on tangent vectors J a.
-Eigen::Matrix3d shape_tensor(const Eigen::Vector2d& gradient, const Eigen::Matrix2d& hessian) {
+// A fit's shape operator at local (u, v) as a tensor in world coordinates: k1 d1 d1' + k2 d2 d2'
+// with curvature_at()'s curvatures and directions, without its eigen-solve. For J = [x_u x_v] and
+// the first form I = J'J it is J I^-1 (H / w) I^-1 J' in the fit's frame, which is zero on the
+// normal and gives the second form H / w on tangent vectors J a; turned to the world by the
+// frame's axes A before the outer product, (A K) (H / w) (A K)' with K = J I^-1.
+Eigen::Matrix3d shape_tensor(const Eigen::Matrix3d& axes, const Eigen::Vector2d& gradient,
+                             const Eigen::Matrix2d& hessian) {
   const double w = std::sqrt(1.0 + gradient.squaredNorm());
   Eigen::Matrix<double, 3, 2> J;
   J << 1.0, 0.0, 0.0, 1.0, gradient.x(), gradient.y();
   const Eigen::Matrix2d first = J.transpose() * J;
-  const Eigen::Matrix<double, 3, 2> K = J * first.inverse();
+  const Eigen::Matrix<double, 3, 2> K = axes * (J * first.inverse());
   return K * (hessian / w) * K.transpose();
 }
 
@@ -89,7 +91,7 @@ Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const dou
     const Eigen::Vector3d local_normal = Eigen::Vector3d(-gradient.x(), -gradient.y(), 1.0).normalized();
     const Eigen::Matrix3d& axes = fit.frame.axes;
     const double w = weights[k];
-    shape_operator.noalias() += w * (axes * shape_tensor(gradient, fit.field.hessian(q.x(), q.y())) * axes.transpose());
+    shape_operator.noalias() += w * shape_tensor(axes, gradient, fit.field.hessian(q.x(), q.y()));
     normal += w * (axes * local_normal);
     // The height difference times the normal's height component: the distance to first order.
     distance += w * (q.z() - fit.field.value(q.x(), q.y())) * local_normal.z();
