@@ -7,12 +7,15 @@
 #include <stdexcept>
 #include <tuple>
 
+#include <tbb/parallel_invoke.h>
+
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -36,11 +39,13 @@ bool consistently_wound(std::span<const Triangle> triangles) {
   return std::adjacent_find(edges.begin(), edges.end()) == edges.end();
 }
 
-std::vector<double> fitted_values(std::span<const float> values, std::span<const std::uint8_t> keep) {
-  std::vector<double> out;
-  out.reserve(values.size());
+template <class T>
+std::vector<double> fitted_values(std::span<const T> values, std::span<const std::uint8_t> keep) {
+  std::vector<double> out = detail::huge_page_vector(values.size(), 0.0);
+  std::size_t count = 0;
   for (std::size_t i = 0; i < values.size(); ++i)
-    if (keep[i]) out.push_back(values[i]);
+    if (keep[i]) out[count++] = static_cast<double>(values[i]);
+  out.resize(count);
   return out;
 }
 
@@ -96,22 +101,23 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   const CurvatureResult& c = result.curvature;
   progress(0.8);
 
-  result.normals = start;
-  for (std::size_t i = 0; i < n; ++i)
-    if (c.fitted[i]) result.normals[i] = c.normals[i];
-  result.noise_g0_threshold = percentile(fitted_values(c.noise_g0, c.fitted), params.percentile);
-  result.noise_g1_threshold = percentile(fitted_values(c.noise_g1, c.fitted), params.percentile);
+  result.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  parallel_for(n, [&](std::size_t i) { result.normals[i] = c.fitted[i] ? c.normals[i] : start[i]; });
+  // Two serial selections over a million values: side by side.
+  tbb::parallel_invoke(
+      [&] { result.noise_g0_threshold = percentile(fitted_values<float>(c.noise_g0, c.fitted), params.percentile); },
+      [&] { result.noise_g1_threshold = percentile(fitted_values<float>(c.noise_g1, c.fitted), params.percentile); });
 
   result.spacing = local_spacing(shape, graph, c);
   result.sharp = detect_sharp_edges(shape, tree, graph, c, result.spacing, params.sharp);
   stage(result.seconds.sharp);
   progress(0.9);
 
-  std::vector<float> mean(n), gaussian(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<float> mean = detail::huge_page_vector(n, 0.0f), gaussian = detail::huge_page_vector(n, 0.0f);
+  parallel_for(n, [&](std::size_t i) {
     mean[i] = 0.5f * (c.k1[i] + c.k2[i]);
     gaussian[i] = c.k1[i] * c.k2[i];
-  }
+  });
   const std::array<std::span<const float>, 2> hk = {mean, gaussian};
   const std::vector<std::vector<float>> medians = median_filter(graph, hk, params.median_passes, result.sharp.sharp, c.fitted);
   const std::array<std::span<const float>, 2> hk_medians = {medians[0], medians[1]};
@@ -119,20 +125,17 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   result.mean_filtered = std::move(means[0]);
   result.gaussian_filtered = std::move(means[1]);
 
-  std::vector<double> balls;
-  balls.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (c.fitted[i]) balls.push_back(c.ball_size[i]);
-  const double points = percentile(std::move(balls), 50.0);
+  const double points = percentile(fitted_values<std::uint32_t>(c.ball_size, c.fitted), 50.0);
   if (points > 0.0 && c.radius > 0.0)
     result.curvature_noise = k_mean_curvature_noise * c.noise_sigma / (std::sqrt(points) * c.radius * c.radius);
   result.zero_band = params.zero_band * result.curvature_noise;
 
-  result.hk_label.assign(n, static_cast<std::int32_t>(SurfaceType::flat));
-  for (std::size_t i = 0; i < n; ++i)
+  result.hk_label = detail::huge_page_vector(n, static_cast<std::int32_t>(SurfaceType::flat));
+  parallel_for(n, [&](std::size_t i) {
     if (c.fitted[i])
       result.hk_label[i] =
           static_cast<std::int32_t>(surface_type(result.mean_filtered[i], result.gaussian_filtered[i], result.zero_band));
+  });
   for (std::int32_t label : result.hk_label) ++result.label_counts[static_cast<std::size_t>(label)];
   stage(result.seconds.labels);
   progress(1.0);
@@ -153,7 +156,7 @@ void store_analysis(const AnalyzeResult& result, Shape& shape) {
   const auto put = [&](std::string_view name, auto value) {
     Attribute& column = shape.attributes.add(name, ScalarType::Float32, n);
     std::span<float> out = column.values<float>();
-    for (std::size_t i = 0; i < n; ++i) out[i] = value(i);
+    parallel_for(n, [&](std::size_t i) { out[i] = value(i); });
   };
   put(prop::k_k1, [&](std::size_t i) { return c.k1[i]; });
   put(prop::k_k2, [&](std::size_t i) { return c.k2[i]; });
@@ -163,22 +166,24 @@ void store_analysis(const AnalyzeResult& result, Shape& shape) {
   put(prop::k_noise_g1, [&](std::size_t i) { return c.noise_g1[i]; });
   std::ranges::copy(result.sharp.sharp, shape.attributes.add(prop::k_sharp, ScalarType::UInt8, n).values<std::uint8_t>().begin());
   std::ranges::copy(result.hk_label, shape.attributes.add(prop::k_hk_label, ScalarType::Int32, n).values<std::int32_t>().begin());
-  shape.normals = result.normals;
+  shape.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  parallel_for(n, [&](std::size_t i) { shape.normals[i] = result.normals[i]; });
 
-  std::vector<double> magnitudes;
-  magnitudes.reserve(n);
+  std::vector<double> magnitudes = detail::huge_page_vector(n, 0.0);
+  std::size_t smooth = 0;
   for (std::size_t i = 0; i < n; ++i)
-    if (c.fitted[i] && !result.sharp.sharp[i]) magnitudes.push_back(std::abs(0.5 * (c.k1[i] + c.k2[i])));
+    if (c.fitted[i] && !result.sharp.sharp[i]) magnitudes[smooth++] = std::abs(0.5 * (c.k1[i] + c.k2[i]));
+  magnitudes.resize(smooth);
   const double range = percentile(std::move(magnitudes), k_color_percentile);
   std::span<std::uint8_t> red = shape.attributes.add(prop::k_red, ScalarType::UInt8, n).values<std::uint8_t>();
   std::span<std::uint8_t> green = shape.attributes.add(prop::k_green, ScalarType::UInt8, n).values<std::uint8_t>();
   std::span<std::uint8_t> blue = shape.attributes.add(prop::k_blue, ScalarType::UInt8, n).values<std::uint8_t>();
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::size_t i) {
     const auto rgb = curvature_color(0.5 * (c.k1[i] + c.k2[i]), range);
     red[i] = rgb[0];
     green[i] = rgb[1];
     blue[i] = rgb[2];
-  }
+  });
 }
 
 }  // namespace scanfit

@@ -18,6 +18,7 @@
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -59,16 +60,18 @@ struct Evaluation {
   std::uint32_t ball = 0;
 };
 
-// A fit's shape operator at local (u, v) as a tensor of its frame: k1 d1 d1' + k2 d2 d2' with
-// curvature_at()'s curvatures and directions, without its eigen-solve. For J = [x_u x_v] and the
-// first form I = J'J it is J I^-1 (H / w) I^-1 J', which is zero on the normal and gives the
-// second form H / w on tangent vectors J a.
-Eigen::Matrix3d shape_tensor(const Eigen::Vector2d& gradient, const Eigen::Matrix2d& hessian) {
+// A fit's shape operator at local (u, v) as a tensor in world coordinates: k1 d1 d1' + k2 d2 d2'
+// with curvature_at()'s curvatures and directions, without its eigen-solve. For J = [x_u x_v] and
+// the first form I = J'J it is J I^-1 (H / w) I^-1 J' in the fit's frame, which is zero on the
+// normal and gives the second form H / w on tangent vectors J a; turned to the world by the
+// frame's axes A before the outer product, (A K) (H / w) (A K)' with K = J I^-1.
+Eigen::Matrix3d shape_tensor(const Eigen::Matrix3d& axes, const Eigen::Vector2d& gradient,
+                             const Eigen::Matrix2d& hessian) {
   const double w = std::sqrt(1.0 + gradient.squaredNorm());
   Eigen::Matrix<double, 3, 2> J;
   J << 1.0, 0.0, 0.0, 1.0, gradient.x(), gradient.y();
   const Eigen::Matrix2d first = J.transpose() * J;
-  const Eigen::Matrix<double, 3, 2> K = J * first.inverse();
+  const Eigen::Matrix<double, 3, 2> K = axes * (J * first.inverse());
   return K * (hessian / w) * K.transpose();
 }
 
@@ -88,7 +91,7 @@ Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const dou
     const Eigen::Vector3d local_normal = Eigen::Vector3d(-gradient.x(), -gradient.y(), 1.0).normalized();
     const Eigen::Matrix3d& axes = fit.frame.axes;
     const double w = weights[k];
-    shape_operator.noalias() += w * (axes * shape_tensor(gradient, fit.field.hessian(q.x(), q.y())) * axes.transpose());
+    shape_operator.noalias() += w * shape_tensor(axes, gradient, fit.field.hessian(q.x(), q.y()));
     normal += w * (axes * local_normal);
     // The height difference times the normal's height component: the distance to first order.
     distance += w * (q.z() - fit.field.value(q.x(), q.y())) * local_normal.z();
@@ -265,15 +268,15 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   if (start.size() != n) throw std::invalid_argument("curvature: need one starting normal per vertex");
 
   CurvatureResult result;
-  result.k1.assign(n, 0.0f);
-  result.k2.assign(n, 0.0f);
-  result.d1.assign(n, Eigen::Vector3f::Zero());
-  result.d2.assign(n, Eigen::Vector3f::Zero());
-  result.normals.assign(n, Eigen::Vector3f::Zero());
-  result.noise_g0.assign(n, 0.0f);
-  result.noise_g1.assign(n, 0.0f);
+  result.k1 = detail::huge_page_vector(n, 0.0f);
+  result.k2 = detail::huge_page_vector(n, 0.0f);
+  result.d1 = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  result.d2 = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  result.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  result.noise_g0 = detail::huge_page_vector(n, 0.0f);
+  result.noise_g1 = detail::huge_page_vector(n, 0.0f);
   result.fitted.assign(n, 0);
-  result.ball_size.assign(n, 0);
+  result.ball_size = detail::huge_page_vector<std::uint32_t>(n, 0);
   result.radius = params.radius;
   auto lap = std::chrono::steady_clock::now();
   const auto stage = [&](double& seconds) {
@@ -294,7 +297,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
 
   // Fits around the centres only (Morton order: neighbouring queries share cache lines).
   const std::vector<std::uint32_t> centres = grid_sample(shape.positions, params.centre_cell * result.radius);
-  std::vector<CentreFit> fits(centres.size());
+  std::vector<CentreFit> fits = detail::huge_page_vector(centres.size(), CentreFit{});
   std::vector<Eigen::Vector3f> centre_positions(centres.size());
   for (std::size_t c = 0; c < centres.size(); ++c) centre_positions[c] = shape.positions[centres[c]];
   const KdTree centre_tree(centre_positions);
@@ -316,17 +319,19 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   stage(result.fit_seconds);
 
   const std::span<const std::uint32_t> order = tree.order();
-  parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
+  // Runs start at fixed ranks, not where a thread's chunk does: a run's candidates (or the tree)
+  // give the same centres but distances that may differ in the last bit, and so would the result.
+  const std::size_t runs = (n + k_run - 1) / k_run;
+  parallel_for_chunks(runs, [&](std::size_t first_run, std::size_t last_run) {
     Scratch scratch;
     std::vector<Neighbor> nearest;
     CentreFit own;
     std::array<const CentreFit*, k_blended_centres> blend{};
     std::array<double, k_blended_centres> weights{};
     NearestCentres nearest_centres(centre_tree, centre_positions, k_blended_centres + 1);
-    for (std::size_t r = begin; r < end; ++r) {
+    for (std::size_t r = first_run * k_run; r < std::min(n, last_run * k_run); ++r) {
       const std::uint32_t i = order[r];
-      if (r == begin || (r - begin) % k_run == 0)
-        nearest_centres.start_run(shape.positions, order.subspan(r, std::min(k_run, end - r)));
+      if (r % k_run == 0) nearest_centres.start_run(shape.positions, order.subspan(r, std::min(k_run, n - r)));
       if (start[i].isZero()) continue;
       Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
       const Eigen::Vector3d p = shape.positions[i].cast<double>();
@@ -366,7 +371,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
       result.ball_size[i] = e.ball;
       result.fitted[i] = 1;
     }
-  });
+  }, 16);
   stage(result.blend_seconds);
   result.unfitted = static_cast<std::size_t>(std::count(result.fitted.begin(), result.fitted.end(), 0));
   result.centres = centres.size();

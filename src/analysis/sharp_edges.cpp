@@ -17,6 +17,7 @@
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "neighbors/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -274,7 +275,7 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
 
 std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph, const CurvatureResult& curvature) {
   const std::size_t n = shape.size();
-  std::vector<float> spacing(n, 0.0f);
+  std::vector<float> spacing = detail::huge_page_vector(n, 0.0f);
   parallel_for(n, [&](std::size_t i) {
     if (shape.is_mesh() && i < graph.size() && !graph.neighbors(std::uint32_t(i)).empty()) {
       double sum = 0.0;
@@ -383,7 +384,7 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
     test.spacing = test.radius * std::sqrt(crease.area / double(scratch.ball.size()));
     return test;
   };
-  std::vector<CreaseTest> tests(tested.size());
+  std::vector<CreaseTest> tests = detail::huge_page_vector(tested.size(), CreaseTest{});
   parallel_for_chunks(tested.size(), [&](std::size_t begin, std::size_t end) {
     Scratch scratch;
     for (std::size_t t = begin; t < end; ++t) tests[t] = run_test(tested[t], scratch);
