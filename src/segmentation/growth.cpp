@@ -156,15 +156,14 @@ void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eige
   }
 }
 
-// Distance (and, when kept, foot) of point i on `surface`, from `start` or a global search.
-void place(std::span<const Eigen::Vector3f> positions, const Surface& surface, std::uint32_t i,
-           const Eigen::Vector2f* start, Output& out) {
+// Distance (and, when kept, foot) of point i on `surface`, by a global search.
+void place(std::span<const Eigen::Vector3f> positions, const Surface& surface, std::uint32_t i, Output& out) {
   const Eigen::Vector3d x = at(positions, i);
   if (out.foot.empty()) {
     out.gap[i] = static_cast<float>(surface.distance(x));
     return;
   }
-  const Projection p = start ? surface.project(x, start->cast<double>()) : surface.project(x);
+  const Projection p = surface.project(x);
   out.gap[i] = static_cast<float>(std::abs(p.signed_distance));
   out.foot[i] = p.parameters.cast<float>();
 }
@@ -257,7 +256,7 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
       if (!grew[r]) continue;
       const std::vector<std::uint32_t>& points = members[r];
       const Surface& surface = kept.back().surface;
-      parallel_for(points.size(), [&](std::size_t m) { place(positions, surface, points[m], nullptr, out); }, 64);
+      parallel_for(points.size(), [&](std::size_t m) { place(positions, surface, points[m], out); }, 64);
     }
   for (std::int32_t& r : out.region)
     if (r >= 0) r = new_id[find(r)];
@@ -273,15 +272,15 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
                    std::vector<std::uint32_t> open, Output& out) {
   struct Choice {
     std::int32_t region;
-    std::uint32_t via;  // the neighbour in that region: its foot starts the projection
     float gap;
+    Eigen::Vector2f foot;  // kept only with out.foot
   };
   std::vector<Choice> choice;
   std::vector<std::uint8_t> queued(positions.size(), 0);
   std::vector<std::uint32_t> next;
   std::size_t changed = 0;
   for (int wave = 0; wave < waves && !open.empty(); ++wave) {
-    choice.assign(open.size(), {-1, 0, 0.0f});
+    choice.assign(open.size(), {-1, 0.0f, Eigen::Vector2f::Zero()});
     parallel_for(open.size(), [&](std::size_t o) {
       const std::uint32_t i = open[o];
       const Eigen::Vector3d x = at(positions, i);
@@ -290,9 +289,20 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
       for (const std::uint32_t j : grower.adjacency()(i)) {
         const std::int32_t r = out.region[j];
         if (r < 0 || r == own || r == choice[o].region) continue;
-        const double d = out.regions[r].surface.distance(x);
+        // With feet kept, the projection starts at the neighbour's foot on that surface: no
+        // global search, and the foot comes with it.
+        const Surface& surface = out.regions[r].surface;
+        Eigen::Vector2f foot = Eigen::Vector2f::Zero();
+        double d;
+        if (out.foot.empty()) {
+          d = surface.distance(x);
+        } else {
+          const Projection p = surface.project(x, out.foot[j].cast<double>());
+          d = std::abs(p.signed_distance);
+          foot = p.parameters.cast<float>();
+        }
         if (d < best || (d == best && choice[o].region >= 0 && r < choice[o].region))
-          best = d, choice[o] = {r, j, static_cast<float>(d)};
+          best = d, choice[o] = {r, static_cast<float>(d), foot};
       }
     }, 64);
     next.clear();
@@ -300,11 +310,8 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
       if (choice[o].region < 0) continue;
       const std::uint32_t i = open[o];
       out.region[i] = choice[o].region;
-      const Surface& surface = out.regions[choice[o].region].surface;
-      if (out.foot.empty())
-        out.gap[i] = choice[o].gap;
-      else
-        place(positions, surface, i, &out.foot[choice[o].via], out);
+      out.gap[i] = choice[o].gap;
+      if (!out.foot.empty()) out.foot[i] = choice[o].foot;
       ++changed;
       for (const std::uint32_t j : grower.adjacency()(i))
         if (!queued[j] && positions[j].allFinite()) queued[j] = 1, next.push_back(j);
