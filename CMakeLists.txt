@@ -45,7 +45,9 @@ endif()
 
 add_library(scanfit)
 target_include_directories(scanfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json PRIVATE nanoflann::nanoflann fmt::fmt liblzf::liblzf PNG::PNG PkgConfig::OSMesa scanfit_warnings)
+target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json PRIVATE nanoflann::nanoflann fmt::fmt liblzf::liblzf PNG::PNG ${CMAKE_DL_LIBS} scanfit_warnings)
+# Only Mesa's headers: src/render/frame.cpp loads the library when it draws (see there why).
+target_include_directories(scanfit PRIVATE ${OSMesa_INCLUDE_DIRS})
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
 foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching synthetic render compare)
   include(src/${module}/sources.cmake)

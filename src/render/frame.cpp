@@ -5,6 +5,8 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <limits>
 #include <mutex>
@@ -53,6 +55,63 @@ void main() {
 }
 )";
 
+// Mesa is loaded when the first picture is drawn, not at start: libOSMesa pulls in LLVM, and
+// mapping and relocating it costs every other command about 45 MB of resident memory and 0.1 s.
+// The GL functions come from OSMesaGetProcAddress; their types from the prototypes of gl.h and
+// glext.h, which are declared but never linked.
+#define SCANFIT_GL_FUNCTIONS(X) X(AttachShader) X(BindBuffer) X(BindFramebuffer) X(BindRenderbuffer) \
+  X(BindVertexArray) X(BufferData) X(CheckFramebufferStatus) X(Clear) X(ClearColor) X(ClearDepth) X(CompileShader) \
+  X(CreateProgram) X(CreateShader) X(DeleteBuffers) X(DeleteFramebuffers) X(DeleteProgram) X(DeleteRenderbuffers) \
+  X(DeleteShader) X(DeleteVertexArrays) X(DepthFunc) X(DrawBuffers) X(DrawElements) X(Enable) \
+  X(EnableVertexAttribArray) X(FramebufferRenderbuffer) X(GenBuffers) X(GenFramebuffers) X(GenRenderbuffers) \
+  X(GenVertexArrays) X(GetError) X(GetProgramiv) X(GetShaderInfoLog) X(GetShaderiv) X(GetUniformLocation) \
+  X(LinkProgram) X(PixelStorei) X(ProvokingVertex) X(ReadBuffer) X(ReadPixels) X(RenderbufferStorage) \
+  X(ShaderSource) X(Uniform2f) X(UseProgram) X(VertexAttrib2f) X(VertexAttribIPointer) X(VertexAttribPointer) \
+  X(Viewport)
+
+struct OsMesa {
+  decltype(&::OSMesaCreateContextAttribs) CreateContextAttribs = nullptr;
+  decltype(&::OSMesaMakeCurrent) MakeCurrent = nullptr;
+  decltype(&::OSMesaDestroyContext) DestroyContext = nullptr;
+#define SCANFIT_GL_POINTER(name) decltype(&::gl##name) name = nullptr;
+  SCANFIT_GL_FUNCTIONS(SCANFIT_GL_POINTER)
+#undef SCANFIT_GL_POINTER
+};
+
+// The library once per process; throws when Mesa is absent or lacks a function.
+const OsMesa& load_osmesa() {
+  static const OsMesa api = [] {
+    void* library = nullptr;
+    for (const char* name : {"libOSMesa.so.8", "libOSMesa.so"})
+      if ((library = dlopen(name, RTLD_NOW | RTLD_LOCAL))) break;
+    if (!library)
+      throw std::runtime_error("render: cannot load libOSMesa.so.8 (Debian package libosmesa6): " + std::string(dlerror()));
+    const auto symbol = [&](const char* name) {
+      void* address = dlsym(library, name);
+      if (!address) throw std::runtime_error(std::string("render: libOSMesa lacks ") + name);
+      return address;
+    };
+    OsMesa out;
+    out.CreateContextAttribs = reinterpret_cast<decltype(out.CreateContextAttribs)>(symbol("OSMesaCreateContextAttribs"));
+    out.MakeCurrent = reinterpret_cast<decltype(out.MakeCurrent)>(symbol("OSMesaMakeCurrent"));
+    out.DestroyContext = reinterpret_cast<decltype(out.DestroyContext)>(symbol("OSMesaDestroyContext"));
+    const auto proc = reinterpret_cast<decltype(&::OSMesaGetProcAddress)>(symbol("OSMesaGetProcAddress"));
+    const auto gl_function = [&](const char* name) {
+      const OSMESAproc address = proc(name);
+      if (!address) throw std::runtime_error(std::string("render: OSMesa has no ") + name);
+      return address;
+    };
+#define SCANFIT_GL_LOAD(name) out.name = reinterpret_cast<decltype(out.name)>(gl_function("gl" #name));
+    SCANFIT_GL_FUNCTIONS(SCANFIT_GL_LOAD)
+#undef SCANFIT_GL_LOAD
+    return out;
+  }();
+  return api;
+}
+
+// Set under gl_mutex() by the Context that makes a context current.
+const OsMesa* gl = nullptr;
+
 // OSMesa keeps one current context per thread; rendering is serialised so that concurrent callers
 // (tests, a future GUI-less server) never share one.
 std::mutex& gl_mutex() {
@@ -66,16 +125,17 @@ class Context {
     const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
                               OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
                               OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-    context_ = OSMesaCreateContextAttribs(attributes, nullptr);
+    gl = &load_osmesa();
+    context_ = gl->CreateContextAttribs(attributes, nullptr);
     if (!context_) throw std::runtime_error("render: cannot create an OSMesa OpenGL 3.3 context");
-    if (!OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
-      OSMesaDestroyContext(context_);
+    if (!gl->MakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
+      gl->DestroyContext(context_);
       throw std::runtime_error("render: cannot make the OSMesa context current");
     }
   }
   ~Context() {
-    OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
-    OSMesaDestroyContext(context_);
+    gl->MakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+    gl->DestroyContext(context_);
   }
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -86,15 +146,15 @@ class Context {
 };
 
 GLuint compile(GLenum kind, const char* source) {
-  const GLuint shader = glCreateShader(kind);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
+  const GLuint shader = gl->CreateShader(kind);
+  gl->ShaderSource(shader, 1, &source, nullptr);
+  gl->CompileShader(shader);
   GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  gl->GetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (!ok) {
     char log[1024] = {};
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    glDeleteShader(shader);
+    gl->GetShaderInfoLog(shader, sizeof log, nullptr, log);
+    gl->DeleteShader(shader);
     throw std::runtime_error(std::string("render: shader does not compile: ") + log);
   }
   return shader;
@@ -103,14 +163,14 @@ GLuint compile(GLenum kind, const char* source) {
 GLuint link_program() {
   const GLuint vertex = compile(GL_VERTEX_SHADER, k_vertex_shader);
   const GLuint fragment = compile(GL_FRAGMENT_SHADER, k_fragment_shader);
-  const GLuint program = glCreateProgram();
-  glAttachShader(program, vertex);
-  glAttachShader(program, fragment);
-  glLinkProgram(program);
-  glDeleteShader(vertex);
-  glDeleteShader(fragment);
+  const GLuint program = gl->CreateProgram();
+  gl->AttachShader(program, vertex);
+  gl->AttachShader(program, fragment);
+  gl->LinkProgram(program);
+  gl->DeleteShader(vertex);
+  gl->DeleteShader(fragment);
   GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  gl->GetProgramiv(program, GL_LINK_STATUS, &ok);
   if (!ok) throw std::runtime_error("render: shader program does not link");
   return program;
 }
@@ -192,9 +252,9 @@ Batch splat_batch(const Shape& shape, const Camera& camera, const RasterInputs& 
 template <class T>
 GLuint upload(GLenum target, const std::vector<T>& values) {
   GLuint buffer = 0;
-  glGenBuffers(1, &buffer);
-  glBindBuffer(target, buffer);
-  glBufferData(target, static_cast<GLsizeiptr>(values.size() * sizeof(T)), values.data(), GL_STATIC_DRAW);
+  gl->GenBuffers(1, &buffer);
+  gl->BindBuffer(target, buffer);
+  gl->BufferData(target, static_cast<GLsizeiptr>(values.size() * sizeof(T)), values.data(), GL_STATIC_DRAW);
   return buffer;
 }
 
@@ -220,70 +280,70 @@ Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& in
     std::lock_guard lock(gl_mutex());
     Context context(width, height);
     const GLuint program = link_program();
-    glUseProgram(program);
-    glUniform2f(glGetUniformLocation(program, "u_size"), static_cast<float>(width), static_cast<float>(height));
+    gl->UseProgram(program);
+    gl->Uniform2f(gl->GetUniformLocation(program, "u_size"), static_cast<float>(width), static_cast<float>(height));
 
     GLuint framebuffer = 0, targets[2] = {}, depth = 0;
-    glGenFramebuffers(1, &framebuffer);
-    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
-    glGenRenderbuffers(2, targets);
+    gl->GenFramebuffers(1, &framebuffer);
+    gl->BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+    gl->GenRenderbuffers(2, targets);
     for (int k = 0; k < 2; ++k) {
-      glBindRenderbuffer(GL_RENDERBUFFER, targets[k]);
-      glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, width, height);
-      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + k, GL_RENDERBUFFER, targets[k]);
+      gl->BindRenderbuffer(GL_RENDERBUFFER, targets[k]);
+      gl->RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, width, height);
+      gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + k, GL_RENDERBUFFER, targets[k]);
     }
-    glGenRenderbuffers(1, &depth);
-    glBindRenderbuffer(GL_RENDERBUFFER, depth);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    gl->GenRenderbuffers(1, &depth);
+    gl->BindRenderbuffer(GL_RENDERBUFFER, depth);
+    gl->RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+    gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw std::runtime_error("render: float framebuffer unsupported by this OpenGL");
     const GLenum draw[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glDrawBuffers(2, draw);
-    glViewport(0, 0, width, height);
-    glClearColor(0, 0, 0, 0);
-    glClearDepth(1.0);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // a triangle takes the region of its first corner
+    gl->DrawBuffers(2, draw);
+    gl->Viewport(0, 0, width, height);
+    gl->ClearColor(0, 0, 0, 0);
+    gl->ClearDepth(1.0);
+    gl->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    gl->Enable(GL_DEPTH_TEST);
+    gl->DepthFunc(GL_LESS);
+    gl->ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // a triangle takes the region of its first corner
 
     GLuint vao = 0;
-    glGenVertexArrays(1, &vao);
-    glBindVertexArray(vao);
+    gl->GenVertexArrays(1, &vao);
+    gl->BindVertexArray(vao);
     std::vector<GLuint> buffers;
     auto attribute = [&](GLuint location, const std::vector<float>& data, int components) {
       buffers.push_back(upload(GL_ARRAY_BUFFER, data));
-      glEnableVertexAttribArray(location);
-      glVertexAttribPointer(location, components, GL_FLOAT, GL_FALSE, 0, nullptr);
+      gl->EnableVertexAttribArray(location);
+      gl->VertexAttribPointer(location, components, GL_FLOAT, GL_FALSE, 0, nullptr);
     };
     attribute(0, batch.screen, 3);
     attribute(1, batch.normal, 3);
     attribute(2, batch.scalar, 1);
     buffers.push_back(upload(GL_ARRAY_BUFFER, batch.region));
-    glEnableVertexAttribArray(3);
-    glVertexAttribIPointer(3, 1, GL_INT, 0, nullptr);
+    gl->EnableVertexAttribArray(3);
+    gl->VertexAttribIPointer(3, 1, GL_INT, 0, nullptr);
     if (batch.disc.empty()) {
-      glVertexAttrib2f(4, 0.0f, 0.0f);
+      gl->VertexAttrib2f(4, 0.0f, 0.0f);
     } else {
       attribute(4, batch.disc, 2);
     }
     buffers.push_back(upload(GL_ELEMENT_ARRAY_BUFFER, batch.indices));
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(batch.indices.size()), GL_UNSIGNED_INT, nullptr);
+    gl->DrawElements(GL_TRIANGLES, static_cast<GLsizei>(batch.indices.size()), GL_UNSIGNED_INT, nullptr);
 
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, normals.data());
-    glReadBuffer(GL_COLOR_ATTACHMENT1);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, values.data());
-    const GLenum error = glGetError();
+    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl->ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl->ReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, normals.data());
+    gl->ReadBuffer(GL_COLOR_ATTACHMENT1);
+    gl->ReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, values.data());
+    const GLenum error = gl->GetError();
 
-    glDeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
-    glDeleteVertexArrays(1, &vao);
-    glDeleteRenderbuffers(2, targets);
-    glDeleteRenderbuffers(1, &depth);
-    glDeleteFramebuffers(1, &framebuffer);
-    glDeleteProgram(program);
+    gl->DeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
+    gl->DeleteVertexArrays(1, &vao);
+    gl->DeleteRenderbuffers(2, targets);
+    gl->DeleteRenderbuffers(1, &depth);
+    gl->DeleteFramebuffers(1, &framebuffer);
+    gl->DeleteProgram(program);
     if (error != GL_NO_ERROR) throw std::runtime_error("render: OpenGL error " + std::to_string(error));
   }
 
