@@ -11,17 +11,53 @@
 
 namespace scanfit::growth {
 
-Adjacency::Adjacency(const NeighborGraph& graph) : targets_(graph.targets()), offsets_(graph.offsets()) {}
+PackedRows::PackedRows(std::size_t points, std::size_t width)
+    : width_(width), index_bytes_(points <= (std::size_t{1} << 24) ? 3 : 4) {
+  bytes_.resize(points * width * index_bytes_ + 1);
+}
+
+void PackedRows::set(std::uint32_t i, std::span<const std::uint32_t> row) {
+  std::uint8_t* at = bytes_.data() + static_cast<std::size_t>(i) * width_ * index_bytes_;
+  for (std::size_t c = 0; c < width_; ++c, at += index_bytes_) std::memcpy(at, &row[c], index_bytes_);  // little-endian
+}
+
+Adjacency::Adjacency(const NeighborGraph& graph)
+    : bytes_(reinterpret_cast<const std::uint8_t*>(graph.targets().data())), index_bytes_(4), offsets_(graph.offsets()) {}
+
+// Octahedral map: the unit sphere onto the square |x| + |y| <= 1 (the lower half folded out to the
+// corners), 16 bits a coordinate; (-32768, -32768), never produced otherwise, is the zero normal.
+std::uint32_t Normals::pack(const Eigen::Vector3f& normal) {
+  const float l1 = std::abs(normal.x()) + std::abs(normal.y()) + std::abs(normal.z());
+  if (!(l1 > 0.0f)) return 0x80008000u;
+  float x = normal.x() / l1, y = normal.y() / l1;
+  if (normal.z() < 0.0f) {
+    const float fx = (1.0f - std::abs(y)) * (x < 0.0f ? -1.0f : 1.0f), fy = (1.0f - std::abs(x)) * (y < 0.0f ? -1.0f : 1.0f);
+    x = fx, y = fy;
+  }
+  const auto quantize = [](float c) {
+    return static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(std::clamp(c, -1.0f, 1.0f) * 32767.0f)));
+  };
+  return std::uint32_t{quantize(x)} | (std::uint32_t{quantize(y)} << 16);
+}
+
+Eigen::Vector3d Normals::unpack(std::uint32_t code) {
+  if (code == 0x80008000u) return Eigen::Vector3d::Zero();
+  const double x = static_cast<std::int16_t>(code & 0xffffu) / 32767.0, y = static_cast<std::int16_t>(code >> 16) / 32767.0;
+  const double z = 1.0 - std::abs(x) - std::abs(y);
+  Eigen::Vector3d n(x, y, z);
+  if (z < 0.0) n.head<2>() = Eigen::Vector2d((1.0 - std::abs(y)) * (x < 0.0 ? -1.0 : 1.0), (1.0 - std::abs(x)) * (y < 0.0 ? -1.0 : 1.0));
+  return n.normalized();
+}
 
 namespace {
 
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
 
 // Breadth-first region growth over the adjacency. One instance per segmentation; the stamp marks
-// the points a growth has looked at, so nothing is cleared between growths.
+// the points a growth has looked at, so nothing is cleared between most growths.
 class Grower {
  public:
-  Grower(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, const Adjacency& adjacency,
+  Grower(std::span<const Eigen::Vector3f> positions, const Normals& normals, const Adjacency& adjacency,
          std::span<const std::uint8_t> blocked, std::span<const std::int32_t> region, double distance, double angle)
       : positions_(positions), normals_(normals), adjacency_(adjacency), blocked_(blocked), region_(region),
         stamp_(positions.size(), 0), distance_(distance), cos_angle_(std::cos(angle)) {}
@@ -30,7 +66,7 @@ class Grower {
 
   // The open points within `radius` of `seed` reachable through open points.
   std::vector<std::uint32_t> seed_region(std::uint32_t seed, double radius) {
-    ++current_;
+    next_stamp();
     std::vector<std::uint32_t> out{seed};
     stamp_[seed] = current_;
     const Eigen::Vector3f centre = positions_[seed];
@@ -47,7 +83,6 @@ class Grower {
   struct Grown {
     std::vector<std::uint32_t> members;  // breadth-first order, the seed region's first
     std::vector<Eigen::Vector2f> uv;     // foot parameters (start of the neighbours' projections)
-    std::vector<float> distance;         // |distance| to the surface, model units
   };
 
   // The seed region (`whole_seed`) or its G0 and G1 compatible points, and every open point
@@ -56,7 +91,7 @@ class Grower {
   // only what it holds (a seed region that reached over an edge). Candidates of one breadth-first
   // wave are tested in parallel and appended in wave order.
   void grow(const Surface& surface, std::span<const std::uint32_t> seed, bool whole_seed, Grown& out) {
-    ++current_;
+    next_stamp();
     accepted_.assign(seed.size(), 0);
     foot_.resize(seed.size());
     gap_.resize(seed.size());
@@ -66,7 +101,6 @@ class Grower {
     }, 64);
     out.members.clear();
     out.uv.clear();
-    out.distance.clear();
     append_accepted(seed, out);
     for (std::size_t begin = 0; begin < out.members.size();) {
       const std::size_t end = out.members.size();
@@ -100,7 +134,7 @@ class Grower {
     const double d = std::abs(p.signed_distance);
     foot = p.parameters.cast<float>();
     gap = static_cast<float>(d);
-    return d < distance_ && std::abs(p.normal.dot(normals_[j].cast<double>())) >= cos_angle_;
+    return d < distance_ && std::abs(p.normal.dot(normals_(j))) >= cos_angle_;
   }
 
   const Adjacency& adjacency() const { return adjacency_; }
@@ -112,16 +146,22 @@ class Grower {
       if (accepted_[c]) {
         out.members.push_back(tested[c]);
         out.uv.push_back(foot_[c]);
-        out.distance.push_back(gap_[c]);
       }
   }
 
-  std::span<const Eigen::Vector3f> positions_, normals_;
+  std::span<const Eigen::Vector3f> positions_;
+  const Normals& normals_;
   const Adjacency& adjacency_;
   std::span<const std::uint8_t> blocked_;
   std::span<const std::int32_t> region_;
-  std::vector<std::uint32_t> stamp_;
-  std::uint32_t current_ = 0;
+  // One byte a point: when the stamps run out (every 255 growths) they are all cleared.
+  void next_stamp() {
+    if (current_ == 255) std::fill(stamp_.begin(), stamp_.end(), 0), current_ = 0;
+    ++current_;
+  }
+
+  std::vector<std::uint8_t> stamp_;
+  std::uint8_t current_ = 0;
   double distance_, cos_angle_;
   std::vector<std::uint32_t> candidates_, from_;
   std::vector<std::uint8_t> accepted_;
@@ -140,7 +180,7 @@ bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind 
 
 // Every m-th member (m the smallest leaving at most `limit`), with its normal turned to the side of
 // the surface's normal: the cone's start uses the normals' mean, which needs one orientation.
-void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+void fit_sample(std::span<const Eigen::Vector3f> positions, const Normals& normals,
                 const Grower::Grown& grown, const Surface& surface, std::size_t limit,
                 std::vector<Eigen::Vector3d>& points, std::vector<Eigen::Vector3d>& sample_normals) {
   const std::size_t n = grown.members.size();
@@ -150,7 +190,7 @@ void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eige
   for (std::size_t m = 0; m < n; m += stride) {
     const std::uint32_t i = grown.members[m];
     points.push_back(at(positions, i));
-    Eigen::Vector3d normal = normals[i].cast<double>();
+    Eigen::Vector3d normal = normals(i);
     if (normal.dot(surface.project(points.back(), grown.uv[m].cast<double>()).normal) < 0.0) normal = -normal;
     sample_normals.push_back(normal);
   }
@@ -327,7 +367,7 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
 
 }  // namespace
 
-void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& normals,
                   const Adjacency& adjacency, std::span<const std::uint8_t> blocked,
                   std::span<const std::uint32_t> seeds, const Params& params, Output& out) {
   const std::size_t n = positions.size();
@@ -341,16 +381,17 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Ei
   const auto span_cap = [&](std::span<const Eigen::Vector3d> points) {
     return std::clamp(static_cast<int>(2.0 * surface_frame(points).scale / (k_min_span_spacings * params.spacing)), 1, 8);
   };
-  std::vector<std::uint8_t> dropped(n, 0);  // points of dropped attempts: available, but never seeds
+  // Points of dropped attempts: open to growth, but never seeds again (-1 again after the seeds).
+  constexpr std::int32_t k_dropped = -2;
   Grower grower(positions, normals, adjacency, blocked, out.region, params.distance, params.angle);
   Grower::Grown grown, trial;
   std::vector<Eigen::Vector3d> sample_points, sample_normals;
   for (const std::uint32_t seed : seeds) {
-    if (!grower.open(seed) || dropped[seed] || !positions[seed].allFinite()) continue;
+    if (!grower.open(seed) || out.region[seed] == k_dropped || !positions[seed].allFinite()) continue;
     ++out.seeds_tried;
     const std::vector<std::uint32_t> seed_points = grower.seed_region(seed, params.seed_radius);
     const auto drop = [&](std::span<const std::uint32_t> points) {
-      for (const std::uint32_t i : points) dropped[i] = 1;
+      for (const std::uint32_t i : points) out.region[i] = k_dropped;
     };
     if (seed_points.size() < 6) {
       drop(seed_points);
@@ -445,14 +486,21 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Ei
     region.seed = seed;
     region.iterations = iterations;
     const auto id = static_cast<std::int32_t>(out.regions.size());
-    for (std::size_t m = 0; m < grown.members.size(); ++m) {
+    // Distances are not kept per growth (4 bytes a point less in each of the two buffers): one
+    // projection from each member's own foot gives them again, converged at once.
+    parallel_for(grown.members.size(), [&](std::size_t m) {
       const std::uint32_t i = grown.members[m];
+      const Projection p = surface.project(at(positions, i), grown.uv[m].cast<double>());
       out.region[i] = id;
-      out.gap[i] = grown.distance[m];
-      if (!out.foot.empty()) out.foot[i] = grown.uv[m];
-    }
+      out.gap[i] = static_cast<float>(std::abs(p.signed_distance));
+      if (!out.foot.empty()) out.foot[i] = p.parameters.cast<float>();
+    }, 256);
     out.regions.push_back(region);
   }
+  std::replace(out.region.begin(), out.region.end(), k_dropped, -1);
+  // The growths' buffers are as large as the largest region: freed before merging needs its own.
+  grown = {};
+  trial = {};
 
   // A freeform surface joining two freeform regions chooses its spans again: the larger one's were
   // chosen for its part only; the new spans must hold both within the target (they could bend

@@ -6,6 +6,7 @@
 // methods differ in their adjacency, normals, thresholds and seed order only.
 
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -20,20 +21,85 @@ class NeighborGraph;
 
 namespace growth {
 
+// Fixed-width rows of point indices, 3 bytes an index when every index fits in 24 bits (4
+// otherwise): a cloud's 8-wide growth rows take 24 bytes a point instead of 32.
+class PackedRows {
+ public:
+  PackedRows(std::size_t points, std::size_t width);
+  // Row i from `row` (width() indices); rows of different points may be set concurrently.
+  void set(std::uint32_t i, std::span<const std::uint32_t> row);
+  std::size_t width() const { return width_; }
+
+ private:
+  friend class Adjacency;
+  std::vector<std::uint8_t> bytes_;  // one spare byte at the end: an index is read as 4 bytes
+  std::size_t width_, index_bytes_;
+};
+
+// The indices of one row, decoded as they are read.
+class IndexRange {
+ public:
+  class iterator {
+   public:
+    iterator(const std::uint8_t* at, std::size_t bytes, std::uint32_t mask) : at_(at), bytes_(bytes), mask_(mask) {}
+    std::uint32_t operator*() const {
+      std::uint32_t value;
+      std::memcpy(&value, at_, sizeof value);
+      return value & mask_;
+    }
+    iterator& operator++() {
+      at_ += bytes_;
+      return *this;
+    }
+    bool operator!=(const iterator& other) const { return at_ != other.at_; }
+
+   private:
+    const std::uint8_t* at_;
+    std::size_t bytes_;
+    std::uint32_t mask_;
+  };
+  IndexRange(const std::uint8_t* begin, std::size_t count, std::size_t bytes)
+      : begin_(begin), count_(count), bytes_(bytes), mask_(bytes == 4 ? ~0u : (1u << (8 * bytes)) - 1) {}
+  iterator begin() const { return {begin_, bytes_, mask_}; }
+  iterator end() const { return {begin_ + count_ * bytes_, bytes_, mask_}; }
+
+ private:
+  const std::uint8_t* begin_;
+  std::size_t count_, bytes_;
+  std::uint32_t mask_;
+};
+
 // Who is next to whom: fixed-width rows (a cloud's growth rows; a short row repeats the point) or a
 // CSR graph (a mesh's one-ring).
 class Adjacency {
  public:
-  Adjacency(std::span<const std::uint32_t> rows, std::size_t width) : targets_(rows), width_(width) {}
+  explicit Adjacency(const PackedRows& rows) : bytes_(rows.bytes_.data()), index_bytes_(rows.index_bytes_), width_(rows.width_) {}
   explicit Adjacency(const NeighborGraph& graph);
-  std::span<const std::uint32_t> operator()(std::uint32_t i) const {
-    if (width_ > 0) return targets_.subspan(static_cast<std::size_t>(i) * width_, width_);
-    return targets_.subspan(offsets_[i], offsets_[i + 1] - offsets_[i]);
+  IndexRange operator()(std::uint32_t i) const {
+    if (width_ > 0) return {bytes_ + static_cast<std::size_t>(i) * width_ * index_bytes_, width_, index_bytes_};
+    return {bytes_ + std::size_t{offsets_[i]} * index_bytes_, std::size_t{offsets_[i + 1] - offsets_[i]}, index_bytes_};
   }
 
  private:
-  std::span<const std::uint32_t> targets_, offsets_;
+  const std::uint8_t* bytes_;
+  std::size_t index_bytes_;
   std::size_t width_ = 0;
+  std::span<const std::uint32_t> offsets_;
+};
+
+// Unit normals as floats, or packed in 32 bits (octahedral, 16 bits a coordinate: within 0.01
+// degrees), which a cloud's growth keeps to save 8 bytes a point. A zero normal stays zero.
+class Normals {
+ public:
+  explicit Normals(std::span<const Eigen::Vector3f> floats) : floats_(floats) {}
+  explicit Normals(std::span<const std::uint32_t> packed) : packed_(packed) {}
+  static std::uint32_t pack(const Eigen::Vector3f& normal);
+  static Eigen::Vector3d unpack(std::uint32_t code);
+  Eigen::Vector3d operator()(std::uint32_t i) const { return packed_.empty() ? floats_[i].cast<double>() : unpack(packed_[i]); }
+
+ private:
+  std::span<const Eigen::Vector3f> floats_;
+  std::span<const std::uint32_t> packed_;
 };
 
 struct Params {
@@ -65,7 +131,7 @@ struct Output {
 // documented at segment_points()). `blocked` (empty or per point) marks points growth never enters
 // (a mesh's sharp vertices: regions do not cross them); absorption may take them.
 // Deterministic and independent of the thread count.
-void grow_regions(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& normals,
                   const Adjacency& adjacency, std::span<const std::uint8_t> blocked,
                   std::span<const std::uint32_t> seeds, const Params& params, Output& out);
 

@@ -364,7 +364,7 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
                                      .absorb_factor = params.absorb_factor,
                                      .absorb_waves = params.absorb_waves,
                                      .kinds = params.kinds};
-  growth::grow_regions(positions, normals, growth::Adjacency(graph), sharp, seeds, growth_params, out);
+  growth::grow_regions(positions, growth::Normals(normals), growth::Adjacency(graph), sharp, seeds, growth_params, out);
   result.regions = std::move(out.regions);
   result.seeds_grown = out.seeds_tried;
   result.merged_regions = out.merged;

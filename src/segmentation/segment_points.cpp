@@ -58,20 +58,23 @@ void balanced_row(std::span<const Eigen::Vector3f> positions, std::uint32_t i, c
 
 // Per point: PCA normal, surface variation and the growth row, from one k-NN query. Queries run
 // in the tree's Morton order, so consecutive queries touch the same nodes.
-void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tree, std::size_t k, std::size_t width,
-                    std::vector<std::uint32_t>& rows, std::vector<Eigen::Vector3f>& normals, std::vector<float>& variation) {
+void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tree, std::size_t k,
+                    growth::PackedRows& rows, std::vector<std::uint32_t>& normals, std::vector<float>& variation) {
   const std::span<const std::uint32_t> order = tree.order();
   parallel_for_chunks(
       positions.size(),
       [&](std::size_t begin, std::size_t end) {
         std::vector<Neighbor> found;
+        std::vector<std::uint32_t> row(rows.width());
         for (std::size_t r = begin; r < end; ++r) {
           const std::uint32_t i = order[r];
-          const std::span<std::uint32_t> row(rows.data() + static_cast<std::size_t>(i) * width, width);
           std::fill(row.begin(), row.end(), i);  // a short row repeats the point itself: a no-op neighbour
-          normals[i] = Eigen::Vector3f::Zero();
+          normals[i] = growth::Normals::pack(Eigen::Vector3f::Zero());
           variation[i] = 1.0f;  // never an early seed
-          if (!positions[i].allFinite()) continue;
+          if (!positions[i].allFinite()) {
+            rows.set(i, row);
+            continue;
+          }
           tree.knn(positions[i], k, found);
           const Eigen::Vector3d origin = at(positions, i);
           Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -88,11 +91,13 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
           eigen.computeDirect(covariance);
           const Eigen::Vector3d lambda = eigen.eigenvalues().cwiseMax(0.0);
           const double total = lambda.sum();
-          if (!(total > 0.0)) continue;
-          variation[i] = static_cast<float>(lambda[0] / total);
-          const Eigen::Vector3d normal = eigen.eigenvectors().col(0).normalized();
-          normals[i] = normal.cast<float>();
-          balanced_row(positions, i, normal, found, row);
+          if (total > 0.0) {
+            variation[i] = static_cast<float>(lambda[0] / total);
+            const Eigen::Vector3d normal = eigen.eigenvectors().col(0).normalized();
+            normals[i] = growth::Normals::pack(normal.cast<float>());
+            balanced_row(positions, i, normal, found, row);
+          }
+          rows.set(i, row);
         }
       },
       64);
@@ -106,7 +111,7 @@ struct NoiseEstimate {
 
 // On a fixed stride of points: quadric residual standard error (sigma), the angle between the PCA
 // normal and the quadric normal (normal noise), and the 8th-distinct-neighbour spacing of mean_spacing().
-NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, const growth::Normals& normals,
                              const KdTree& tree, std::size_t k) {
   constexpr std::size_t k_samples = 10000;
   const std::size_t n = positions.size();
@@ -119,11 +124,12 @@ NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, std::sp
     std::vector<Eigen::Vector3d> local;
     for (std::size_t s = begin; s < end; ++s) {
       const std::uint32_t i = static_cast<std::uint32_t>(s * stride);
-      if (!positions[i].allFinite() || normals[i].isZero()) continue;
+      const Eigen::Vector3d normal = normals(i);
+      if (!positions[i].allFinite() || normal.isZero()) continue;
       spacing[s] = tree.kth_distinct_distance(positions[i], 8) * std::sqrt(std::numbers::pi / 7.0);
       tree.knn(positions[i], neighbours, found);
       if (found.size() < 10) continue;
-      const LocalFrame frame = LocalFrame::from_normal(at(positions, i), normals[i].cast<double>());
+      const LocalFrame frame = LocalFrame::from_normal(at(positions, i), normal);
       local.clear();
       for (const Neighbor& f : found) local.push_back(frame.to_local(at(positions, f.index)));
       HeightField quadric;
@@ -162,20 +168,30 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
   const auto start = Clock::now();
   const std::size_t n = positions.size();
   SegmentResult result;
-  result.region.assign(n, -1);
   if (n < params.k) {
+    result.region.assign(n, -1);
     result.unassigned = n;
     return result;
   }
-  const std::size_t width = params.growth_k;
-  std::vector<std::uint32_t> rows(n * width);
-  result.normals.resize(n);
-  result.surface_variation.resize(n);
+  // Compact per-point storage (packed rows and normals, the variation gone once the seeds are
+  // sorted): about 70 bytes a point at the peaks, the positions included.
+  growth::PackedRows rows(n, params.growth_k);
+  std::vector<std::uint32_t> normals(n);
+  const growth::Normals normal_field(std::span<const std::uint32_t>{normals});
+  std::vector<std::uint32_t> seeds;
   NoiseEstimate noise;
   {
-    const KdTree tree(positions);  // built once, gone before growth
-    point_features(positions, tree, params.k, width, rows, result.normals, result.surface_variation);
-    noise = estimate_noise(positions, result.normals, tree, params.k);
+    std::vector<float> variation(n);
+    {
+      const KdTree tree(positions);  // built once, gone before growth
+      point_features(positions, tree, params.k, rows, normals, variation);
+      noise = estimate_noise(positions, normal_field, tree, params.k);
+    }
+    seeds.resize(n);
+    std::iota(seeds.begin(), seeds.end(), 0u);
+    tbb::parallel_sort(seeds.begin(), seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return variation[a] < variation[b] || (variation[a] == variation[b] && a < b);
+    });
   }
   result.spacing = noise.spacing;
   result.noise_sigma = noise.sigma;
@@ -187,13 +203,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
   result.seconds_features = seconds_since(start);
 
   const auto growth_start = Clock::now();
-  std::vector<std::uint32_t> seeds(n);
-  std::iota(seeds.begin(), seeds.end(), 0u);
-  const std::span<const float> variation = result.surface_variation;
-  tbb::parallel_sort(seeds.begin(), seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return variation[a] < variation[b] || (variation[a] == variation[b] && a < b);
-  });
-
+  result.region.assign(n, -1);  // after the tree: the features' peak is the tree's
   std::vector<float> gap(n, 0.0f);
   growth::Output out{.region = result.region, .gap = gap, .foot = {}};
   growth::Params growth_params{.distance = result.distance,
@@ -207,7 +217,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
                                .growth_stop = params.growth_stop,
                                .absorb_factor = params.absorb_factor,
                                .kinds = params.kinds};
-  growth::grow_regions(positions, result.normals, growth::Adjacency(rows, width), {}, seeds, growth_params, out);
+  growth::grow_regions(positions, normal_field, growth::Adjacency(rows), {}, seeds, growth_params, out);
   result.regions = std::move(out.regions);
   result.seeds_tried = out.seeds_tried;
   result.merged = out.merged;

@@ -1,2 +1,2 @@
-scanfit_test(segmentation_tests segmentation/segment_points_test.cpp)
+scanfit_test(segmentation_tests segmentation/segment_points_test.cpp segmentation/growth_storage_test.cpp)
 scanfit_test(segment_mesh_tests segmentation/segment_mesh_test.cpp)

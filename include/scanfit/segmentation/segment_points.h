@@ -44,8 +44,6 @@ struct SegmentRegion {
 struct SegmentResult {
   std::vector<std::int32_t> region;     //!< per point, input order: region id, -1 unassigned
   std::vector<SegmentRegion> regions;   //!< by id, in the order they were grown
-  std::vector<float> surface_variation; //!< per point, lambda0 / (lambda0 + lambda1 + lambda2), 0 to 1/3
-  std::vector<Eigen::Vector3f> normals; //!< per point, PCA normals (unoriented: growth compares them up to sign)
   double spacing = 0.0;         //!< mean spacing (as mean_spacing()), model units
   double noise_sigma = 0.0;     //!< noise estimate, model units
   double distance = 0.0;        //!< eps0 used, model units
