@@ -2,7 +2,6 @@
 // The Newton iteration behind every freeform projection (bezier.cpp, spline.cpp): one loop, any
 // evaluator of the point and derivatives at (u, v).
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -25,25 +24,28 @@ FootPoint newton_foot_point(const Evaluate& evaluate, const Eigen::Vector3d& x, 
     const Eigen::Vector3d r = d.point - x;
     const Eigen::Vector2d gradient(r.dot(d.du), r.dot(d.dv));
     // Newton on half the squared distance; Gauss-Newton (the first fundamental form) where the
-    // full Hessian is not positive, as it may be far from the surface on its concave side.
-    Eigen::Matrix2d hessian;
-    hessian << d.du.dot(d.du) + r.dot(d.duu), d.du.dot(d.dv) + r.dot(d.duv), d.du.dot(d.dv) + r.dot(d.duv),
-        d.dv.dot(d.dv) + r.dot(d.dvv);
-    Eigen::LLT<Eigen::Matrix2d> llt(hessian);
-    if (llt.info() != Eigen::Success) {
-      hessian << d.du.dot(d.du), d.du.dot(d.dv), d.du.dot(d.dv), d.dv.dot(d.dv);
-      llt.compute(hessian);
-      if (llt.info() != Eigen::Success) break;
+    // full Hessian is not positive, as it may be far from the surface on its concave side. The
+    // 2 x 2 systems are solved in closed form (a general factorization cost more than the rest).
+    double a = d.du.dot(d.du) + r.dot(d.duu), b = d.du.dot(d.dv) + r.dot(d.duv), c = d.dv.dot(d.dv) + r.dot(d.dvv);
+    if (!(a > 0.0 && a * c - b * b > 0.0)) {
+      a = d.du.dot(d.du), b = d.du.dot(d.dv), c = d.dv.dot(d.dv);
+      if (!(a > 0.0 && a * c - b * b > 0.0)) break;
     }
-    const Eigen::Vector2d delta = -llt.solve(gradient);
+    const double det = a * c - b * b;
+    const Eigen::Vector2d delta = -Eigen::Vector2d(c * gradient.x() - b * gradient.y(), a * gradient.y() - b * gradient.x()) / det;
     if (!delta.allFinite()) break;
+    // A step below k_converged (parameter units: 1e-7 of the domain) is Newton's last, and it is
+    // taken to first order (the point moves along the tangents; its error is of the step's square,
+    // 1e-14 of the patch): evaluating the surface there would cost a quarter of a typical projection.
+    if (delta.norm() < k_converged) {
+      const Eigen::Vector2d last = (uv + delta).cwiseMax(low).cwiseMin(high);
+      const Eigen::Vector3d point = d.point + d.du * (last.x() - uv.x()) + d.dv * (last.y() - uv.y());
+      if (const double fl = (point - x).squaredNorm(); fl < f) uv = last, d.point = point, f = fl;
+      break;
+    }
     // Halve the step until the distance falls: the projection never ends farther than it began.
-    // A step below k_converged (parameter units: 1e-7 of the domain, 1e-4 mm along a 1 m patch,
-    // and the distance changes by its square) is Newton's last: halving would spend up to 14
-    // evaluations confirming what rounding-level steps change.
-    const bool last = delta.norm() < k_converged;
     bool improved = false;
-    for (double scale = 1.0; scale > (last ? 0.75 : 1e-4); scale *= 0.5) {
+    for (double scale = 1.0; scale > 1e-4; scale *= 0.5) {
       const Eigen::Vector2d trial = (uv + scale * delta).cwiseMax(low).cwiseMin(high);
       const BezierPatch::Derivatives dt = evaluate(trial.x(), trial.y());
       const double ft = (dt.point - x).squaredNorm();
@@ -57,7 +59,7 @@ FootPoint newton_foot_point(const Evaluate& evaluate, const Eigen::Vector3d& x, 
         break;
       }
     }
-    if (!improved || last) break;
+    if (!improved) break;
   }
   FootPoint foot;
   foot.uv = uv;

@@ -28,6 +28,16 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
 
+// The direction of (x, y) as a fraction of a turn, 0 to 1, measured along the diamond |x| + |y| = 1
+// rather than the circle: monotonic in the angle, exact at multiples of 45 degrees (so 8 sectors are
+// the 8 octants), and far cheaper than atan2 in the hot loop. A zero vector is at 0.
+double turn(double x, double y) {
+  const double l1 = std::abs(x) + std::abs(y);
+  if (!(l1 > 0.0)) return 0.0;
+  const double quarter = y >= 0.0 ? (x >= 0.0 ? y / l1 : 1.0 - x / l1) : (x < 0.0 ? 2.0 - y / l1 : 3.0 + x / l1);
+  return std::min(quarter * 0.25, std::nextafter(1.0, 0.0));
+}
+
 // The growth row of a point: the nearest neighbour in each of `width` equal sectors around the
 // normal first, then the nearest of the rest. Plain k nearest neighbours of a striped or
 // lattice-like scan can all lie along one line or lattice direction; growth over them then never
@@ -43,8 +53,7 @@ void balanced_row(std::span<const Eigen::Vector3f> positions, std::uint32_t i, c
   for (std::size_t f = 0; f < found.size() && f < taken.size(); ++f) {
     if (found[f].index == i) continue;
     const Eigen::Vector3d d = at(positions, found[f].index) - at(positions, i);
-    const double turn = std::atan2(d.dot(v), d.dot(u)) / (2.0 * std::numbers::pi) + 0.5;  // 0 to 1
-    const std::size_t sector = std::min(width - 1, static_cast<std::size_t>(turn * static_cast<double>(width)));
+    const std::size_t sector = std::min(width - 1, static_cast<std::size_t>(turn(d.dot(u), d.dot(v)) * static_cast<double>(width)));
     if (nearest_in_sector[sector] == k_none) nearest_in_sector[sector] = f;  // found is nearest first
   }
   std::size_t t = 0;
