@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "scanfit/core/parallel.h"
@@ -102,6 +103,36 @@ class Grower {
     out.members.clear();
     out.uv.clear();
     append_accepted(seed, out);
+    waves(surface, out);
+  }
+
+  // Extends `grown` (members kept, untested) by every open point connected to it through points
+  // compatible with `surface`, breadth first from all its members.
+  void extend(const Surface& surface, Grown& grown) {
+    next_stamp();
+    for (const std::uint32_t i : grown.members) stamp_[i] = current_;
+    waves(surface, grown);
+  }
+
+  // G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatibility of point j with
+  // the surface; its foot parameters and distance. `start`: a neighbour's foot, where projection starts.
+  bool compatible(const Surface& surface, std::uint32_t j, const Eigen::Vector2f* start, Eigen::Vector2f& foot,
+                  float& gap) const {
+    if (!positions_[j].allFinite()) return false;
+    const Eigen::Vector3d x = at(positions_, j);
+    const Projection p = start ? surface.project(x, start->cast<double>()) : surface.project(x);
+    const double d = std::abs(p.signed_distance);
+    foot = p.parameters.cast<float>();
+    gap = static_cast<float>(d);
+    return d < distance_ && std::abs(p.normal.dot(normals_(j))) >= cos_angle_;
+  }
+
+  const Adjacency& adjacency() const { return adjacency_; }
+
+ private:
+  // Breadth-first waves from all of out.members: each wave's candidates are tested in parallel and
+  // appended in wave order.
+  void waves(const Surface& surface, Grown& out) {
     for (std::size_t begin = 0; begin < out.members.size();) {
       const std::size_t end = out.members.size();
       candidates_.clear();
@@ -124,22 +155,6 @@ class Grower {
     }
   }
 
-  // G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatibility of point j with
-  // the surface; its foot parameters and distance. `start`: a neighbour's foot, where projection starts.
-  bool compatible(const Surface& surface, std::uint32_t j, const Eigen::Vector2f* start, Eigen::Vector2f& foot,
-                  float& gap) const {
-    if (!positions_[j].allFinite()) return false;
-    const Eigen::Vector3d x = at(positions_, j);
-    const Projection p = start ? surface.project(x, start->cast<double>()) : surface.project(x);
-    const double d = std::abs(p.signed_distance);
-    foot = p.parameters.cast<float>();
-    gap = static_cast<float>(d);
-    return d < distance_ && std::abs(p.normal.dot(normals_(j))) >= cos_angle_;
-  }
-
-  const Adjacency& adjacency() const { return adjacency_; }
-
- private:
   // Appends the points of `tested` whose test passed, in their order (deterministic).
   void append_accepted(std::span<const std::uint32_t> tested, Grown& out) const {
     for (std::size_t c = 0; c < tested.size(); ++c)
@@ -378,6 +393,8 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   // A span shorter than k_min_span_spacings could bend around an edge within eps0 (a 20 degree
   // crease needs about 4 spacings): the spans a region may have follow its size.
   constexpr double k_min_span_spacings = 40.0;
+  // Rounds after one that grew the region by less than this extend it rather than grow it again.
+  constexpr double k_extend_below = 0.25;
   const auto span_cap = [&](std::span<const Eigen::Vector3d> points) {
     return std::clamp(static_cast<int>(2.0 * surface_frame(points).scale / (k_min_span_spacings * params.spacing)), 1, 8);
   };
@@ -430,6 +447,8 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       return static_cast<double>(now) > (1.0 + params.growth_stop) * static_cast<double>(was);
     };
     bool growing = grew(grown.members.size(), seed_points.size());
+    bool unverified = false;  // members kept from an earlier surface, not tested against this one
+    double gain = std::numeric_limits<double>::infinity();  // the last round's growth, a fraction
     while (growing && iterations < params.max_iterations) {
       const std::size_t before = grown.members.size();
       fit_sample(positions, normals, grown, surface, params.fit_sample, sample_points, sample_normals);
@@ -442,23 +461,39 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       // (the simplest kind stays the simplest as the region grows within it); when it no longer
       // does, every kind is fitted and the simplest within max(1.25 x the best, the target) is taken.
       FitResult fit;
-      if (is_freeform(surface.kind())) {
+      bool warm = false;  // refitted from where it was, same kind and spans, within the target
+      if (is_freeform(surface.kind()) || iterations > 1) {
         fit = refine_surface(surface, sample_points, fit_params);
-        if ((!fit.ok || fit.inlier_rms > target) && spline_allowed)
-          fit = fit_surface(SurfaceKind::Spline, sample_points, sample_normals, fit_params);
-      } else {
-        if (iterations > 1) fit = refine_surface(surface, sample_points, fit_params);
-        if (!fit.ok || fit.inlier_rms > target)
-          fit = fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, nullptr, target);
+        warm = fit.ok && fit.inlier_rms <= target;
       }
+      if (!warm && is_freeform(surface.kind()) && spline_allowed)
+        fit = fit_surface(SurfaceKind::Spline, sample_points, sample_normals, fit_params);
+      else if (!warm && !is_freeform(surface.kind()))
+        fit = fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, nullptr, target);
       if (fit.ok) {
-        grower.grow(fit.surface, seed_points, false, trial);
         ++iterations;
-        if (trial.members.size() >= before) {  // a refit that loses ground is not kept
+        if (warm && gain < k_extend_below) {
+          // The region's tail: a warm refit after a small gain moves the surface little, so the
+          // region is extended from its rim, its members kept untested; it is grown again from the
+          // seed once it stops, which gives the final surface's exact region.
+          grower.extend(fit.surface, grown);
           surface = fit.surface;
-          std::swap(grown, trial);
+          unverified = true;
           growing = grew(grown.members.size(), before);
+        } else {
+          grower.grow(fit.surface, seed_points, false, trial);
+          if (trial.members.size() >= before) {  // a refit that loses ground is not kept
+            surface = fit.surface;
+            std::swap(grown, trial);
+            unverified = false;
+            growing = grew(grown.members.size(), before);
+          }
         }
+        gain = static_cast<double>(grown.members.size()) / static_cast<double>(before) - 1.0;
+      }
+      if (!growing && unverified) {
+        grower.grow(surface, seed_points, false, grown);
+        unverified = false;
       }
       // A region that stopped may be a strip of a more complex kind that the simpler one fits as
       // well where it has points (a plane along a cylinder of small radius): the more complex kinds
@@ -477,6 +512,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
         }
       }
     }
+    if (unverified) grower.grow(surface, seed_points, false, grown);
     if (grown.members.size() < params.min_region) {
       drop(grown.members);
       continue;
