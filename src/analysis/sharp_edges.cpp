@@ -207,11 +207,25 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
   std::sort(local.begin(), local.end(), [](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
     return p.x() < q.x() || (p.x() == q.x() && (p.y() < q.y() || (p.y() == q.y() && p.z() < q.z())));
   });
-  prefix.assign(local.size() + 1, Moments{});
-  for (std::size_t k = 0; k < local.size(); ++k) {
-    prefix[k + 1] = prefix[k];
-    prefix[k + 1].add(local[k]);
+  // Every `stride`-th split first, then every split around the best of those: the residual
+  // changes slowly from one split to the next, and the fits are the test's main cost.
+  const std::size_t first = k_min_side, last = local.size() - k_min_side;
+  const std::size_t stride = std::max<std::size_t>(1, local.size() / k_coarse_splits);
+  // The moments of the first k points are kept only at the coarse splits (prefix[j] at split
+  // first + j stride) and at the end; others are summed on from the one before, in the same order.
+  const std::size_t coarse_count = (last - first) / stride + 1;
+  prefix.resize(coarse_count + 1);
+  {
+    Moments sum;
+    std::size_t k = 0;
+    for (std::size_t j = 0; j < coarse_count; ++j) {
+      for (; k < first + j * stride; ++k) sum.add(local[k]);
+      prefix[j] = sum;
+    }
+    for (; k < local.size(); ++k) sum.add(local[k]);
+    prefix[coarse_count] = sum;
   }
+  const Moments& total = prefix[coarse_count];
   double best = std::numeric_limits<double>::infinity(), best_perpendicular = 0.0;
   SideTerms best_left = SideTerms::Zero(), best_right = SideTerms::Zero();
   // Distances to a side, not heights: a steep side's heights exaggerate its noise.
@@ -229,17 +243,23 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
     best_right = right;
     return true;
   };
-  // Every `stride`-th split first, then every split around the best of those: the residual
-  // changes slowly from one split to the next, and the fits are the test's main cost.
-  const std::size_t first = k_min_side, last = local.size() - k_min_side;
-  const std::size_t stride = std::max<std::size_t>(1, local.size() / k_coarse_splits);
-  std::size_t best_split = 0;
-  for (std::size_t k = first; k <= last; k += stride)
-    if (try_sides(prefix[k], prefix.back() - prefix[k])) best_split = k;
+  std::size_t coarse = 0;
+  Moments best_left_moments;
+  for (std::size_t j = 0; j < coarse_count; ++j)
+    if (try_sides(prefix[j], total - prefix[j])) {
+      coarse = first + j * stride;
+      best_left_moments = prefix[j];
+    }
   if (!std::isfinite(best)) return false;
-  const std::size_t coarse = best_split;
-  for (std::size_t k = std::max(first, coarse - std::min(coarse, stride - 1)); k <= std::min(last, coarse + stride - 1); ++k)
-    if (k != coarse && try_sides(prefix[k], prefix.back() - prefix[k])) best_split = k;
+  const std::size_t fine_begin = std::max(first, coarse - std::min(coarse, stride - 1));
+  const std::size_t fine_end = std::min(last, coarse + stride - 1);
+  // From the coarse split at or before fine_begin (fine_begin >= first).
+  const std::size_t from = (fine_begin - first) / stride;
+  Moments running = prefix[from];
+  std::size_t k = first + from * stride;
+  for (; k < fine_begin; ++k) running.add(local[k]);
+  for (; k <= fine_end; running.add(local[k++]))
+    if (k != coarse && try_sides(running, total - running)) best_left_moments = running;
   HeightField quadric;
   HeightFitStats stats;
   if (!fit_height_field(local, {}, 2, 1.0, quadric, &stats)) return false;
@@ -252,12 +272,12 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
   crease.line.left_offset = best_left[0];
   crease.line.right_offset = best_right[0];
   crease.angle = std::acos(std::clamp(crease.line.left_normal.normalized().dot(crease.line.right_normal.normalized()), -1.0, 1.0));
-  const Moments right = prefix.back() - prefix[best_split];
+  const Moments right = total - best_left_moments;
   SideTerms left_bent, right_bent;
   double left_residual, right_residual;
   const double plane_line_a =
       best_left[1] != best_right[1] ? -(best_left[0] - best_right[0]) / (best_left[1] - best_right[1]) : 0.0;
-  crease.meeting_angle = fit_side<5>(prefix[best_split], left_bent, left_residual) &&
+  crease.meeting_angle = fit_side<5>(best_left_moments, left_bent, left_residual) &&
                                  fit_side<5>(right, right_bent, right_residual)
                              ? meeting_angle(left_bent, right_bent, plane_line_a)
                              : 0.0;
@@ -265,7 +285,7 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
     return Eigen::Vector3d(m.A(0, 1), m.A(0, 2), m.b(0)) / m.A(0, 0);
   };
   crease.area = side_area(crease.line.left_normal, crease.line.left_offset, crease.line.right_normal,
-                          crease.line.right_offset, centroid(prefix[best_split])) +
+                          crease.line.right_offset, centroid(best_left_moments)) +
                 side_area(crease.line.right_normal, crease.line.right_offset, crease.line.left_normal,
                           crease.line.left_offset, centroid(right));
   return true;

@@ -4,32 +4,15 @@
 #include <cmath>
 #include <limits>
 
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
-
-#define NANOFLANN_FIRST_MATCH  // equal distances come out lowest index first: deterministic ties
-#include <nanoflann.hpp>
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
 #include "neighbors/huge_pages.h"
+#include "neighbors/kdtree_index.h"
 
 namespace scanfit {
 namespace {
-
-struct PointAdaptor {
-  const std::vector<Eigen::Vector3f>* points;
-  std::size_t kdtree_get_point_count() const { return points->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*points)[i][static_cast<Eigen::Index>(dim)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-
-using NanoTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointAdaptor>, PointAdaptor, 3, std::uint32_t>;
 
 // Spreads the low 21 bits of v so that two zero bits separate each.
 std::uint64_t spread_bits(std::uint64_t v) {
@@ -43,76 +26,6 @@ std::uint64_t spread_bits(std::uint64_t v) {
 }
 
 }  // namespace
-
-// nanoflann 1.4 builds its tree serially. This builds the same tree (the same splits by the
-// tree's own middleSplit_, the same leaves and bounds, so queries visit points in the same
-// order) with the two subtrees of a large node built in parallel: the splits of disjoint index
-// ranges do not touch each other, and each thread allocates its nodes from its own pool.
-struct KdTree::Index {
-  using Node = NanoTree::Node;
-  using BoundingBox = NanoTree::BoundingBox;
-  // Nodes with more points than this build their children as parallel tasks.
-  static constexpr std::size_t k_parallel_points = 1 << 15;
-  static constexpr std::size_t k_leaf_points = 16;
-
-  PointAdaptor adaptor;
-  NanoTree tree;
-  tbb::enumerable_thread_specific<nanoflann::PooledAllocator> pools;
-
-  explicit Index(const std::vector<Eigen::Vector3f>* points)
-      : adaptor{points},
-        tree(3, adaptor,
-             nanoflann::KDTreeSingleIndexAdaptorParams(k_leaf_points,
-                                                       nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {
-    tree.init_vind();
-    tree.m_size_at_index_build = tree.m_size;
-    if (tree.m_size == 0) return;
-    tree.computeBoundingBox(tree.root_bbox);
-    tree.root_node = divide(0, tree.m_size, tree.root_bbox);
-  }
-
-  float coordinate(std::size_t slot, int axis) const { return (*adaptor.points)[tree.vAcc[slot]][axis]; }
-
-  // Node over the slots [left, right) of tree.vAcc; `bbox` in: the cell's bounds, out: the points'.
-  Node* divide(std::size_t left, std::size_t right, BoundingBox& bbox) {
-    Node* node = pools.local().allocate<Node>();
-    if (right - left <= k_leaf_points) {
-      node->child1 = node->child2 = nullptr;
-      node->node_type.lr.left = left;
-      node->node_type.lr.right = right;
-      for (int a = 0; a < 3; ++a) bbox[a].low = bbox[a].high = coordinate(left, a);
-      for (std::size_t k = left + 1; k < right; ++k)
-        for (int a = 0; a < 3; ++a) {
-          bbox[a].low = std::min(bbox[a].low, coordinate(k, a));
-          bbox[a].high = std::max(bbox[a].high, coordinate(k, a));
-        }
-      return node;
-    }
-    std::size_t split = 0;
-    int axis = 0;
-    float cut = 0.0f;
-    tree.middleSplit_(tree, left, right - left, split, axis, cut, bbox);
-    node->node_type.sub.divfeat = axis;
-    BoundingBox left_bbox(bbox), right_bbox(bbox);
-    left_bbox[axis].high = cut;
-    right_bbox[axis].low = cut;
-    const auto build_left = [&] { node->child1 = divide(left, left + split, left_bbox); };
-    const auto build_right = [&] { node->child2 = divide(left + split, right, right_bbox); };
-    if (right - left > k_parallel_points) {
-      tbb::parallel_invoke(build_left, build_right);
-    } else {
-      build_left();
-      build_right();
-    }
-    node->node_type.sub.divlow = left_bbox[axis].high;
-    node->node_type.sub.divhigh = right_bbox[axis].low;
-    for (int a = 0; a < 3; ++a) {
-      bbox[a].low = std::min(left_bbox[a].low, right_bbox[a].low);
-      bbox[a].high = std::max(left_bbox[a].high, right_bbox[a].high);
-    }
-    return node;
-  }
-};
 
 std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points) {
   const BoundingBox box = bounding_box(points);
