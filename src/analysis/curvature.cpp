@@ -18,7 +18,7 @@
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
-#include "neighbors/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {

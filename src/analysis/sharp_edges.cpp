@@ -17,7 +17,7 @@
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
-#include "neighbors/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {

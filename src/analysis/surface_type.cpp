@@ -5,7 +5,7 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
-#include "neighbors/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {

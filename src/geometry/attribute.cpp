@@ -5,19 +5,22 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/huge_pages.h"
+
 namespace scanfit {
 namespace {
 
+// Columns of a million points: huge pages spare most of their first-touch page faults.
 Attribute::Storage make_storage(ScalarType type, std::size_t size) {
   switch (type) {
-    case ScalarType::Int8: return std::vector<std::int8_t>(size);
-    case ScalarType::UInt8: return std::vector<std::uint8_t>(size);
-    case ScalarType::Int16: return std::vector<std::int16_t>(size);
-    case ScalarType::UInt16: return std::vector<std::uint16_t>(size);
-    case ScalarType::Int32: return std::vector<std::int32_t>(size);
-    case ScalarType::UInt32: return std::vector<std::uint32_t>(size);
-    case ScalarType::Float32: return std::vector<float>(size);
-    case ScalarType::Float64: return std::vector<double>(size);
+    case ScalarType::Int8: return detail::huge_page_vector<std::int8_t>(size, 0);
+    case ScalarType::UInt8: return detail::huge_page_vector<std::uint8_t>(size, 0);
+    case ScalarType::Int16: return detail::huge_page_vector<std::int16_t>(size, 0);
+    case ScalarType::UInt16: return detail::huge_page_vector<std::uint16_t>(size, 0);
+    case ScalarType::Int32: return detail::huge_page_vector<std::int32_t>(size, 0);
+    case ScalarType::UInt32: return detail::huge_page_vector<std::uint32_t>(size, 0);
+    case ScalarType::Float32: return detail::huge_page_vector<float>(size, 0);
+    case ScalarType::Float64: return detail::huge_page_vector<double>(size, 0);
   }
   throw std::logic_error("unknown scalar type");
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/huge_pages.h"
 #include "io/binary.h"
 #include "io/faces.h"
 #include "io/readers.h"
@@ -205,8 +206,8 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, Shape& shape
   for (std::size_t i = 0; i < columns.size(); ++i)
     if (columns[i].target == VertexColumn::Target::Attribute)
       columns[i].attribute = shape.attributes.find(element.properties[i].name);
-  shape.positions.resize(element.count);
-  if (normals) shape.normals.resize(element.count);
+  shape.positions = detail::huge_page_vector(element.count, Eigen::Vector3f::Zero().eval());
+  if (normals) shape.normals = detail::huge_page_vector(element.count, Eigen::Vector3f::Zero().eval());
   return columns;
 }
 
@@ -268,17 +269,22 @@ void read_binary_vertices(BinaryBody& body, const PlyElement& element, const std
     // check_counts bounded n * record by the whole body, but list items of earlier elements may
     // have used some of it: check again against what is left, without overflow.
     if (n > body.left() / record) body.fail(k_vertex, body.left() / record, "truncated vertex data");
-    std::size_t offset = 0;
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      const PlyProperty& p = element.properties[i];
-      const VertexColumn& column = columns[i];
-      if (column.target == VertexColumn::Target::Attribute) {
-        load_column(body.here() + offset, record, n, scalar_size(p.type), body.swap(), column.attribute->bytes(0));
-      } else if (column.target != VertexColumn::Target::Skip) {
-        load_floats(body.here() + offset, record, n, p.type, body.swap(), float_target(column, shape), 3);
+    // Blocks of records in parallel, each column by column.
+    parallel_for_chunks(n, [&](std::size_t first, std::size_t last) {
+      const char* records = body.here() + first * record;
+      std::size_t offset = 0;
+      for (std::size_t i = 0; i < columns.size(); ++i) {
+        const PlyProperty& p = element.properties[i];
+        const VertexColumn& column = columns[i];
+        if (column.target == VertexColumn::Target::Attribute) {
+          load_column(records + offset, record, last - first, scalar_size(p.type), body.swap(),
+                      column.attribute->bytes(first));
+        } else if (column.target != VertexColumn::Target::Skip) {
+          load_floats(records + offset, record, last - first, p.type, body.swap(), float_target(column, shape) + 3 * first, 3);
+        }
+        offset += scalar_size(p.type);
       }
-      offset += scalar_size(p.type);
-    }
+    }, std::size_t{1} << 14);
     body.advance(n * record);
     return;
   }

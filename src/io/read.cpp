@@ -6,6 +6,7 @@
 #include <memory>
 #include <system_error>
 
+#include "core/huge_pages.h"
 #include "io/readers.h"
 #include "scanfit/core/errors.h"
 
@@ -21,7 +22,8 @@ std::vector<char> read_whole_file(const std::filesystem::path& path, const std::
   if (!file) throw InputError::at(name, "", std::string("cannot open: ") + std::strerror(errno));
   const std::uintmax_t size = std::filesystem::file_size(path, error);
   if (error) throw InputError::at(name, "", "cannot read: " + error.message());
-  std::vector<char> bytes(size);
+  // Huge pages: a 28 MB file takes 14 page faults instead of 7000.
+  std::vector<char> bytes = detail::huge_page_vector<char>(size, 0);
   // One read for the whole file: the parsers then work on memory only.
   if (size > 0 && std::fread(bytes.data(), 1, size, file.get()) != size)
     throw InputError::at(name, "", std::string("cannot read: ") + std::strerror(errno));

@@ -12,7 +12,7 @@
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/kdtree.h"
-#include "neighbors/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
-#include "neighbors/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {

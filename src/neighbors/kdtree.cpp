@@ -8,7 +8,7 @@
 
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
-#include "neighbors/huge_pages.h"
+#include "core/huge_pages.h"
 #include "neighbors/kdtree_index.h"
 
 namespace scanfit {

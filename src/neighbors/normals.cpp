@@ -9,7 +9,7 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
-#include "neighbors/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace scanfit {
 

@@ -1,5 +1,5 @@
 #pragma once
-// Large per-point arrays backed by transparent huge pages (private to the library).
+// Large per-point arrays backed by transparent huge pages (private to the library: src/ only).
 
 #include <cstddef>
 #include <cstdint>
