@@ -103,10 +103,12 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
 
   result.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
   parallel_for(n, [&](std::size_t i) { result.normals[i] = c.fitted[i] ? c.normals[i] : start[i]; });
-  // Two serial selections over a million values: side by side.
+  // Three serial selections over a million values: side by side.
+  double points = 0.0;
   tbb::parallel_invoke(
       [&] { result.noise_g0_threshold = percentile(fitted_values<float>(c.noise_g0, c.fitted), params.percentile); },
-      [&] { result.noise_g1_threshold = percentile(fitted_values<float>(c.noise_g1, c.fitted), params.percentile); });
+      [&] { result.noise_g1_threshold = percentile(fitted_values<float>(c.noise_g1, c.fitted), params.percentile); },
+      [&] { points = percentile(fitted_values<std::uint32_t>(c.ball_size, c.fitted), 50.0); });
 
   result.spacing = local_spacing(shape, graph, c);
   result.sharp = detect_sharp_edges(shape, tree, graph, c, result.spacing, params.sharp);
@@ -125,7 +127,6 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   result.mean_filtered = std::move(means[0]);
   result.gaussian_filtered = std::move(means[1]);
 
-  const double points = percentile(fitted_values<std::uint32_t>(c.ball_size, c.fitted), 50.0);
   if (points > 0.0 && c.radius > 0.0)
     result.curvature_noise = k_mean_curvature_noise * c.noise_sigma / (std::sqrt(points) * c.radius * c.radius);
   result.zero_band = params.zero_band * result.curvature_noise;
