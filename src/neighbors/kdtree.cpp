@@ -6,28 +6,13 @@
 
 #include <tbb/parallel_sort.h>
 
-#define NANOFLANN_FIRST_MATCH  // equal distances come out lowest index first: deterministic ties
-#include <nanoflann.hpp>
-
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
-#include "neighbors/huge_pages.h"
+#include "core/huge_pages.h"
+#include "neighbors/kdtree_index.h"
 
 namespace scanfit {
 namespace {
-
-struct PointAdaptor {
-  const std::vector<Eigen::Vector3f>* points;
-  std::size_t kdtree_get_point_count() const { return points->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*points)[i][static_cast<Eigen::Index>(dim)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-
-using NanoTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointAdaptor>, PointAdaptor, 3, std::uint32_t>;
 
 // Spreads the low 21 bits of v so that two zero bits separate each.
 std::uint64_t spread_bits(std::uint64_t v) {
@@ -41,15 +26,6 @@ std::uint64_t spread_bits(std::uint64_t v) {
 }
 
 }  // namespace
-
-struct KdTree::Index {
-  PointAdaptor adaptor;
-  NanoTree tree;
-  Index(const std::vector<Eigen::Vector3f>* points)
-      : adaptor{points}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
-    tree.buildIndex();
-  }
-};
 
 std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points) {
   const BoundingBox box = bounding_box(points);
