@@ -97,8 +97,12 @@ TEST(SegmentPoints, RejectsBadParameters) {
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }
 
-// The issue asks ARI >= 0.95; not met yet: 0.93, 20 regions for the 20 facets, purity 0.967 (the
-// facets' points near their edges go to the neighbour; see the README). Asserted: today's figures.
+// The issue asks ARI >= 0.95; not met: 0.930, 20 regions for the 20 facets, purity 0.968. The labels
+// are not nearest-facet: on 28 of the 30 edges the lower-numbered facet holds the points up to 0.2
+// units (5 sigma) nearer the other facet's plane than its own. Each point given to the nearest
+// plane of the true facets scores 0.928, to the nearest bicubic patch fitted to them 0.941, to the
+// planes with a 0.2 bias to the lower index 0.951: no rule blind to the label order reaches 0.95
+// (see the README). Asserted: today's figures.
 TEST(SegmentPoints, CgalBallMatchesItsSegments) {
   const std::filesystem::path path = shared("labeled/cgal_ball/ball.ply");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
@@ -124,8 +128,10 @@ TEST(SegmentPoints, BunnyRunsWithDefaults) {
 // The table of the PCL scene is one plane: the largest region is a plane, holds at least a third of
 // the points (the table fills most of the view), and no other region is a plane within 2 degrees
 // and 2 eps0 of it (the table was not split).
-// Disabled: not met yet (163 regions of a few hundred points; the stereo depth steps give PCA
-// normals whose errors have a heavy tail, and G1 rejects ~40% of the table's candidates; see the README).
+// Disabled: not met (163 regions, the largest a 70k-point spline). The table's noise at the scale of
+// a region is ~0.75 mm (its plane's RMS), 3x the local quadric's sigma (0.23 mm): the scene's depth
+// errors are correlated over many neighbours, so eps0 = 3 sigma cuts the table into pieces and
+// splines beat its plane by more than 25% (see the README).
 TEST(SegmentPoints, DISABLED_TableSceneTableIsOneRegion) {
   const std::filesystem::path path = shared("real_scans/pcl/table_scene_mug_stereo_textured.pcd");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
