@@ -3,6 +3,10 @@
 
 #include <iostream>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <CLI/CLI.hpp>
 
 #include "common.h"
@@ -10,6 +14,13 @@
 #include "scanfit/core/errors.h"
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // Blocks of 4 MiB and more (the per-point arrays of a million-point scan) are mapped on their own
+  // and given back when freed. glibc's default raises that threshold after each such free, so the
+  // later per-point arrays land in the heap, and the holes they leave stay resident into the next
+  // stage's peak: about 6 bytes a point of peak RSS in `segment`.
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+#endif
   CLI::App app{
       "scanfit: noisy 3D scans to fair, tolerance-bounded surfaces.\n"
       "Smooth, analyse curvature and sharp edges, segment into fitted surfaces, stitch them C0,\n"

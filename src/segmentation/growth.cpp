@@ -211,16 +211,48 @@ void fit_sample(std::span<const Eigen::Vector3f> positions, const Normals& norma
   }
 }
 
-// Distance (and, when kept, foot) of point i on `surface`, by a global search.
-void place(std::span<const Eigen::Vector3f> positions, const Surface& surface, std::uint32_t i, Output& out) {
-  const Eigen::Vector3d x = at(positions, i);
-  if (out.foot.empty()) {
-    out.gap[i] = static_cast<float>(surface.distance(x));
+// Distance (and, when kept, foot) of region `id`'s points on its new surface. A freeform surface's
+// points are projected breadth first over the adjacency, each from a neighbour's foot, and only the
+// first of each connected piece by a global search, which costs several times more.
+void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& adjacency, const Surface& surface,
+                  std::int32_t id, std::span<const std::uint32_t> points, std::vector<std::uint8_t>& seen, Output& out) {
+  const auto put = [&](std::uint32_t i, const Projection& p) {
+    out.gap[i] = static_cast<float>(std::abs(p.signed_distance));
+    if (!out.foot.empty()) out.foot[i] = p.parameters.cast<float>();
+  };
+  if (!is_freeform(surface.kind())) {
+    parallel_for(points.size(), [&](std::size_t m) { put(points[m], surface.project(at(positions, points[m]))); }, 64);
     return;
   }
-  const Projection p = surface.project(x);
-  out.gap[i] = static_cast<float>(std::abs(p.signed_distance));
-  out.foot[i] = p.parameters.cast<float>();
+  std::vector<std::uint32_t> wave, next, parent;
+  std::vector<Eigen::Vector2d> feet, next_feet;
+  for (const std::uint32_t first : points) {
+    if (seen[first]) continue;
+    seen[first] = 1;
+    const Projection p = surface.project(at(positions, first));
+    put(first, p);
+    wave.assign(1, first);
+    feet.assign(1, p.parameters);
+    while (!wave.empty()) {
+      next.clear();
+      parent.clear();
+      for (std::size_t w = 0; w < wave.size(); ++w)
+        for (const std::uint32_t j : adjacency(wave[w]))
+          if (!seen[j] && out.region[j] == id) {
+            seen[j] = 1;
+            next.push_back(j);
+            parent.push_back(static_cast<std::uint32_t>(w));
+          }
+      next_feet.resize(next.size());
+      parallel_for(next.size(), [&](std::size_t c) {
+        const Projection q = surface.project(at(positions, next[c]), feet[parent[c]]);
+        put(next[c], q);
+        next_feet[c] = q.parameters;
+      }, 64);
+      wave.swap(next);
+      feet.swap(next_feet);
+    }
+  }
 }
 
 // Fragments: growth from one seed can stop short of the end of its surface (G1 on a stretch of
@@ -308,14 +340,13 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
     if (find(static_cast<std::int32_t>(r)) == static_cast<std::int32_t>(r)) {
       new_id[r] = static_cast<std::int32_t>(kept.size());
       kept.push_back(out.regions[r]);
-      if (!grew[r]) continue;
-      const std::vector<std::uint32_t>& points = members[r];
-      const Surface& surface = kept.back().surface;
-      parallel_for(points.size(), [&](std::size_t m) { place(positions, surface, points[m], out); }, 64);
     }
   for (std::int32_t& r : out.region)
     if (r >= 0) r = new_id[find(r)];
   out.regions = std::move(kept);
+  std::vector<std::uint8_t> seen(n, 0);
+  for (std::size_t r = 0; r < count; ++r)
+    if (grew[r] && new_id[r] >= 0) place_region(positions, grower.adjacency(), out.regions[new_id[r]].surface, new_id[r], members[r], seen, out);
   return merged;
 }
 
