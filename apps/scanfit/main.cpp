@@ -15,11 +15,12 @@
 
 int main(int argc, char** argv) {
 #if defined(__GLIBC__)
-  // Blocks of 4 MiB and more (the per-point arrays of a million-point scan) are mapped on their own
-  // and given back when freed. glibc's default raises that threshold after each such free, so the
-  // later per-point arrays land in the heap, and the holes they leave stay resident into the next
-  // stage's peak: about 6 bytes a point of peak RSS in `segment`.
-  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+  // A fixed threshold: blocks of 8 MiB and more (per-point arrays of large scans) are mapped on their
+  // own and given back when freed. glibc's default raises it after each such free, so the next
+  // stage's arrays land in the heap beside freed ones: up to 6 bytes a point more peak RSS in
+  // `segment`. A lower threshold returns too much: fresh pages must be zeroed again (analyze
+  // slowed by 0.2 s at 1M points with 4 MiB).
+  mallopt(M_MMAP_THRESHOLD, 8 << 20);
 #endif
   CLI::App app{
       "scanfit: noisy 3D scans to fair, tolerance-bounded surfaces.\n"
