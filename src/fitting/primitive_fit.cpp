@@ -592,12 +592,13 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
   // A spline is refined until it is acceptable, unless told a target of its own.
   FitParams kind_params = params;
   if (kind_params.spline_target_rms <= 0.0) kind_params.spline_target_rms = tolerance > 0.0 ? tolerance : noise_floor;
-  std::vector<FitResult> fits;
+  // The kinds are fitted side by side (each fit is deterministic on its own; the spline's is the
+  // longest, so this saves the primitives' time).
+  std::vector<FitResult> fits(kinds.size());
+  parallel_for(kinds.size(), [&](std::size_t k) { fits[k] = fit_surface(kinds[k], chosen_points, chosen_normals, kind_params); }, 1);
   double best = std::numeric_limits<double>::infinity();
-  for (const SurfaceKind kind : kinds) {
-    fits.push_back(fit_surface(kind, chosen_points, chosen_normals, kind_params));
-    if (fits.back().ok) best = std::min(best, fits.back().inlier_rms);
-  }
+  for (const FitResult& fit : fits)
+    if (fit.ok) best = std::min(best, fit.inlier_rms);
   FitResult chosen;
   chosen.points = points.size();
   if (std::isfinite(best)) {

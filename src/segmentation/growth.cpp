@@ -434,6 +434,8 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   Grower grower(positions, normals, adjacency, blocked, out.region, params.distance, params.angle);
   Grower::Grown grown, trial;
   std::vector<Eigen::Vector3d> sample_points, sample_normals;
+  std::vector<SurfaceKind> promotions;
+  std::vector<FitResult> promoted_fits;
   for (const std::uint32_t seed : seeds) {
     if (!grower.open(seed) || out.region[seed] == k_dropped || !positions[seed].allFinite()) continue;
     ++out.seeds_tried;
@@ -528,11 +530,17 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       }
       // A region that stopped may be a strip of a more complex kind that the simpler one fits as
       // well where it has points (a plane along a cylinder of small radius): the more complex kinds
-      // are tried, and the first that grows the region is kept.
-      for (const SurfaceKind kind : params.kinds) {
+      // are tried, and the first that grows the region is kept. Their fits run side by side.
+      promotions.clear();
+      if (!growing && iterations < params.max_iterations)
+        for (const SurfaceKind kind : params.kinds)
+          if (kind > surface.kind()) promotions.push_back(kind);
+      promoted_fits.assign(promotions.size(), FitResult{});
+      parallel_for(promotions.size(), [&](std::size_t k) {
+        promoted_fits[k] = fit_surface(promotions[k], sample_points, sample_normals, fit_params);
+      }, 1);
+      for (const FitResult& promoted : promoted_fits) {
         if (growing || iterations >= params.max_iterations) break;
-        if (kind <= surface.kind()) continue;
-        const FitResult promoted = fit_surface(kind, sample_points, sample_normals, fit_params);
         if (!promoted.ok) continue;
         grower.grow(promoted.surface, seed_points, false, trial);
         ++iterations;
