@@ -3,6 +3,10 @@
 #include <cmath>
 #include <map>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <fmt/core.h>
 
 #include "common.h"
@@ -206,6 +210,13 @@ void add_segment_command(CLI::App& root) {
   command->add_flag("--ascii", options->ascii, "ascii PLY");
   add_common_options(*command, options->common);
   command->callback([options] {
+#if defined(__GLIBC__)
+    // A fixed threshold: blocks of 8 MiB and more (per-point arrays of large scans) are mapped on
+    // their own and given back when freed. glibc's default raises it after each such free, so
+    // growth's arrays land in the heap beside the freed features' arrays: up to 6 bytes a point
+    // more peak RSS. Only here: analysis runs faster reusing its freed pages (no zeroing again).
+    mallopt(M_MMAP_THRESHOLD, 8 << 20);
+#endif
     Run run("segment", options->common);
     ReadResult read = read_shape(options->input);
     Shape& shape = read.shape;

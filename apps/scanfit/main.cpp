@@ -3,10 +3,6 @@
 
 #include <iostream>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
 #include <CLI/CLI.hpp>
 
 #include "common.h"
@@ -14,14 +10,6 @@
 #include "scanfit/core/errors.h"
 
 int main(int argc, char** argv) {
-#if defined(__GLIBC__)
-  // A fixed threshold: blocks of 8 MiB and more (per-point arrays of large scans) are mapped on their
-  // own and given back when freed. glibc's default raises it after each such free, so the next
-  // stage's arrays land in the heap beside freed ones: up to 6 bytes a point more peak RSS in
-  // `segment`. A lower threshold returns too much: fresh pages must be zeroed again (analyze
-  // slowed by 0.2 s at 1M points with 4 MiB).
-  mallopt(M_MMAP_THRESHOLD, 8 << 20);
-#endif
   CLI::App app{
       "scanfit: noisy 3D scans to fair, tolerance-bounded surfaces.\n"
       "Smooth, analyse curvature and sharp edges, segment into fitted surfaces, stitch them C0,\n"
