@@ -314,32 +314,24 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
     for (const std::int32_t t : touching[a]) candidates.push_back(find(t));
     std::sort(candidates.begin(), candidates.end());
     candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-    std::erase_if(candidates, [&](std::int32_t b) { return b == a || members[b].size() <= members[a].size(); });
     const std::vector<std::uint32_t> small = probe(a, k_probe_small);
-    // Every candidate is tried side by side; the first (by id) whose refit holds both is taken,
-    // as if they were tried in turn.
-    std::vector<FitResult> fits(candidates.size());
-    std::vector<std::uint8_t> holds(candidates.size(), 0);
-    parallel_for(candidates.size(), [&](std::size_t c) {
-      const std::int32_t b = candidates[c];
+    for (const std::int32_t b : candidates) {
+      if (b == a || members[b].size() <= members[a].size()) continue;
       const std::vector<std::uint32_t> large = probe(b, k_probe_large);
       std::vector<Eigen::Vector3d> probes;
       for (const std::uint32_t i : large) probes.push_back(at(positions, i));
       for (const std::uint32_t i : small) probes.push_back(at(positions, i));
-      fits[c] = refit_both(out.regions[a].surface, out.regions[b].surface, probes, members[a], members[b]);
-      holds[c] = fits[c].ok && held(fits[c].surface, small) >= k_held && held(fits[c].surface, large) >= k_held;
-    }, 1);
-    const auto first = std::find(holds.begin(), holds.end(), 1);
-    if (first == holds.end()) continue;
-    const std::size_t c = static_cast<std::size_t>(first - holds.begin());
-    const std::int32_t b = candidates[c];
-    out.regions[b].surface = fits[c].surface;
-    root[a] = b;
-    grew[b] = 1;
-    members[b].insert(members[b].end(), members[a].begin(), members[a].end());
-    members[a].clear();
-    touching[b].insert(touching[b].end(), touching[a].begin(), touching[a].end());
-    ++merged;
+      const FitResult fit = refit_both(out.regions[a].surface, out.regions[b].surface, probes, members[a], members[b]);
+      if (!fit.ok || held(fit.surface, small) < k_held || held(fit.surface, large) < k_held) continue;
+      out.regions[b].surface = fit.surface;
+      root[a] = b;
+      grew[b] = 1;
+      members[b].insert(members[b].end(), members[a].begin(), members[a].end());
+      members[a].clear();
+      touching[b].insert(touching[b].end(), touching[a].begin(), touching[a].end());
+      ++merged;
+      break;
+    }
   }
   if (merged == 0) return 0;
   std::vector<std::int32_t> new_id(count, -1);
