@@ -433,6 +433,9 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   constexpr std::int32_t k_dropped = -2;
   Grower grower(positions, normals, adjacency, blocked, out.region, params.distance, params.angle);
   Grower::Grown grown, trial;
+  // Room for every point at once: pages never touched take no memory, and a growing buffer never
+  // holds its old and new copies together (1.5 times the largest region's, at the peak).
+  for (Grower::Grown* buffer : {&grown, &trial}) buffer->members.reserve(n), buffer->uv.reserve(n);
   std::vector<Eigen::Vector3d> sample_points, sample_normals;
   std::vector<SurfaceKind> promotions;
   std::vector<FitResult> promoted_fits;

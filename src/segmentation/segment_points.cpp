@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -65,10 +66,14 @@ void balanced_row(std::span<const Eigen::Vector3f> positions, std::uint32_t i, c
     if (!taken[f] && found[f].index != i) row[t++] = found[f].index;
 }
 
+// The seed order's key of a surface variation: its float's top 16 bits (a bfloat16: monotonic for
+// non-negative values, 0.4% apart), 2 bytes a point where the features' memory peaks.
+std::uint16_t variation_key(float variation) { return static_cast<std::uint16_t>(std::bit_cast<std::uint32_t>(variation) >> 16); }
+
 // Per point: PCA normal, surface variation and the growth row, from one k-NN query. Queries run
 // in the tree's Morton order, so consecutive queries touch the same nodes.
 void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tree, std::size_t k,
-                    growth::PackedRows& rows, std::vector<std::uint32_t>& normals, std::vector<float>& variation) {
+                    growth::PackedRows& rows, std::vector<std::uint32_t>& normals, std::vector<std::uint16_t>& variation) {
   const std::span<const std::uint32_t> order = tree.order();
   parallel_for_chunks(
       positions.size(),
@@ -79,7 +84,7 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
           const std::uint32_t i = order[r];
           std::fill(row.begin(), row.end(), i);  // a short row repeats the point itself: a no-op neighbour
           normals[i] = growth::Normals::pack(Eigen::Vector3f::Zero());
-          variation[i] = 1.0f;  // never an early seed
+          variation[i] = variation_key(1.0f);  // never an early seed
           if (!positions[i].allFinite()) {
             rows.set(i, row);
             continue;
@@ -101,7 +106,7 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
           const Eigen::Vector3d lambda = eigen.eigenvalues().cwiseMax(0.0);
           const double total = lambda.sum();
           if (total > 0.0) {
-            variation[i] = static_cast<float>(lambda[0] / total);
+            variation[i] = variation_key(static_cast<float>(lambda[0] / total));
             const Eigen::Vector3d normal = eigen.eigenvectors().col(0).normalized();
             normals[i] = growth::Normals::pack(normal.cast<float>());
             balanced_row(positions, i, normal, found, row);
@@ -190,7 +195,7 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
   std::vector<std::uint32_t> seeds;
   NoiseEstimate noise;
   {
-    std::vector<float> variation(n);
+    std::vector<std::uint16_t> variation(n);
     {
       const KdTree tree(positions);  // built once, gone before growth
       point_features(positions, tree, params.k, rows, normals, variation);

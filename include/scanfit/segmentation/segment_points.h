@@ -69,7 +69,7 @@ struct SegmentResult {
 //! 2. Noise: on every m-th point (at most 10,000), a quadric height field fitted to its
 //!    max(k, 20) nearest neighbours in its PCA frame; sigma = the median residual standard error,
 //!    the normal noise = the median angle between the PCA normal and the quadric's normal there.
-//! 3. Seeds in increasing surface variation (ties by index); a point already in a region, or in a
+//! 3. Seeds in increasing surface variation (to 0.4%, ties by index); a point already in a region, or in a
 //!    dropped attempt, is skipped. The seed region is the unlabeled points within rho_S of the seed
 //!    (walked over the rows). A plane is fitted to it; growth keeps the seed region's points that are
 //!    G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatible with the surface
