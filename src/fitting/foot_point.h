@@ -32,7 +32,8 @@ FootPoint newton_foot_point(const Evaluate& evaluate, const Eigen::Vector3d& x, 
       if (!(a > 0.0 && a * c - b * b > 0.0)) break;
     }
     const double det = a * c - b * b;
-    const Eigen::Vector2d delta = -Eigen::Vector2d(c * gradient.x() - b * gradient.y(), a * gradient.y() - b * gradient.x()) / det;
+    const Eigen::Vector2d delta =
+        -Eigen::Vector2d(c * gradient.x() - b * gradient.y(), a * gradient.y() - b * gradient.x()) / det;
     if (!delta.allFinite()) break;
     // A step below k_converged (parameter units: 1e-7 of the domain) is Newton's last, and it is
     // taken to first order (the point moves along the tangents; its error is of the step's square,

@@ -595,7 +595,9 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
   // The kinds are fitted side by side (each fit is deterministic on its own; the spline's is the
   // longest, so this saves the primitives' time).
   std::vector<FitResult> fits(kinds.size());
-  parallel_for(kinds.size(), [&](std::size_t k) { fits[k] = fit_surface(kinds[k], chosen_points, chosen_normals, kind_params); }, 1);
+  parallel_for(kinds.size(), [&](std::size_t k) {
+    fits[k] = fit_surface(kinds[k], chosen_points, chosen_normals, kind_params);
+  }, 1);
   double best = std::numeric_limits<double>::infinity();
   for (const FitResult& fit : fits)
     if (fit.ok) best = std::min(best, fit.inlier_rms);

@@ -23,31 +23,39 @@ void PackedRows::set(std::uint32_t i, std::span<const std::uint32_t> row) {
 }
 
 Adjacency::Adjacency(const NeighborGraph& graph)
-    : bytes_(reinterpret_cast<const std::uint8_t*>(graph.targets().data())), index_bytes_(4), offsets_(graph.offsets()) {}
+    : bytes_(reinterpret_cast<const std::uint8_t*>(graph.targets().data())), index_bytes_(4),
+      offsets_(graph.offsets()) {}
 
 // Octahedral map: the unit sphere onto the square |x| + |y| <= 1 (the lower half folded out to the
 // corners), 16 bits a coordinate; (-32768, -32768), never produced otherwise, is the zero normal.
+namespace {
+constexpr std::uint32_t k_zero_normal = 0x80008000u;
+
+// The fold between the lower half and the corners; its own inverse.
+Eigen::Vector2d fold(const Eigen::Vector2d& p) {
+  const auto sign = [](double c) { return c < 0.0 ? -1.0 : 1.0; };
+  return {(1.0 - std::abs(p.y())) * sign(p.x()), (1.0 - std::abs(p.x())) * sign(p.y())};
+}
+}  // namespace
+
 std::uint32_t Normals::pack(const Eigen::Vector3f& normal) {
-  const float l1 = std::abs(normal.x()) + std::abs(normal.y()) + std::abs(normal.z());
-  if (!(l1 > 0.0f)) return 0x80008000u;
-  float x = normal.x() / l1, y = normal.y() / l1;
-  if (normal.z() < 0.0f) {
-    const float fx = (1.0f - std::abs(y)) * (x < 0.0f ? -1.0f : 1.0f), fy = (1.0f - std::abs(x)) * (y < 0.0f ? -1.0f : 1.0f);
-    x = fx, y = fy;
-  }
-  const auto quantize = [](float c) {
-    return static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(std::clamp(c, -1.0f, 1.0f) * 32767.0f)));
+  const Eigen::Vector3d n = normal.cast<double>();
+  const double l1 = n.cwiseAbs().sum();
+  if (!(l1 > 0.0)) return k_zero_normal;
+  Eigen::Vector2d p = n.head<2>() / l1;
+  if (n.z() < 0.0) p = fold(p);
+  const auto quantize = [](double c) {
+    return static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(std::clamp(c, -1.0, 1.0) * 32767.0)));
   };
-  return std::uint32_t{quantize(x)} | (std::uint32_t{quantize(y)} << 16);
+  return std::uint32_t{quantize(p.x())} | (std::uint32_t{quantize(p.y())} << 16);
 }
 
 Eigen::Vector3d Normals::unpack(std::uint32_t code) {
-  if (code == 0x80008000u) return Eigen::Vector3d::Zero();
-  const double x = static_cast<std::int16_t>(code & 0xffffu) / 32767.0, y = static_cast<std::int16_t>(code >> 16) / 32767.0;
-  const double z = 1.0 - std::abs(x) - std::abs(y);
-  Eigen::Vector3d n(x, y, z);
-  if (z < 0.0) n.head<2>() = Eigen::Vector2d((1.0 - std::abs(y)) * (x < 0.0 ? -1.0 : 1.0), (1.0 - std::abs(x)) * (y < 0.0 ? -1.0 : 1.0));
-  return n.normalized();
+  if (code == k_zero_normal) return Eigen::Vector3d::Zero();
+  const Eigen::Vector2d p(static_cast<std::int16_t>(code & 0xffffu) / 32767.0, static_cast<std::int16_t>(code >> 16) / 32767.0);
+  const double z = 1.0 - p.cwiseAbs().sum();
+  const Eigen::Vector2d q = z < 0.0 ? fold(p) : p;
+  return Eigen::Vector3d(q.x(), q.y(), z).normalized();
 }
 
 namespace {
@@ -215,7 +223,8 @@ void fit_sample(std::span<const Eigen::Vector3f> positions, const Normals& norma
 // points are projected breadth first over the adjacency, each from a neighbour's foot, and only the
 // first of each connected piece by a global search, which costs several times more.
 void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& adjacency, const Surface& surface,
-                  std::int32_t id, std::span<const std::uint32_t> points, std::vector<std::uint8_t>& seen, Output& out) {
+                  std::int32_t id, std::span<const std::uint32_t> points, std::vector<std::uint8_t>& seen,
+                  Output& out) {
   const auto put = [&](std::uint32_t i, const Projection& p) {
     out.gap[i] = static_cast<float>(std::abs(p.signed_distance));
     if (!out.foot.empty()) out.foot[i] = p.parameters.cast<float>();
@@ -346,7 +355,8 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
   out.regions = std::move(kept);
   std::vector<std::uint8_t> seen(n, 0);
   for (std::size_t r = 0; r < count; ++r)
-    if (grew[r] && new_id[r] >= 0) place_region(positions, grower.adjacency(), out.regions[new_id[r]].surface, new_id[r], members[r], seen, out);
+    if (grew[r] && new_id[r] >= 0)
+      place_region(positions, grower.adjacency(), out.regions[new_id[r]].surface, new_id[r], members[r], seen, out);
   return merged;
 }
 

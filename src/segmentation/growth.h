@@ -73,7 +73,8 @@ class IndexRange {
 // CSR graph (a mesh's one-ring).
 class Adjacency {
  public:
-  explicit Adjacency(const PackedRows& rows) : bytes_(rows.bytes_.data()), index_bytes_(rows.index_bytes_), width_(rows.width_) {}
+  explicit Adjacency(const PackedRows& rows)
+      : bytes_(rows.bytes_.data()), index_bytes_(rows.index_bytes_), width_(rows.width_) {}
   explicit Adjacency(const NeighborGraph& graph);
   IndexRange operator()(std::uint32_t i) const {
     if (width_ > 0) return {bytes_ + static_cast<std::size_t>(i) * width_ * index_bytes_, width_, index_bytes_};
@@ -95,7 +96,9 @@ class Normals {
   explicit Normals(std::span<const std::uint32_t> packed) : packed_(packed) {}
   static std::uint32_t pack(const Eigen::Vector3f& normal);
   static Eigen::Vector3d unpack(std::uint32_t code);
-  Eigen::Vector3d operator()(std::uint32_t i) const { return packed_.empty() ? floats_[i].cast<double>() : unpack(packed_[i]); }
+  Eigen::Vector3d operator()(std::uint32_t i) const {
+    return packed_.empty() ? floats_[i].cast<double>() : unpack(packed_[i]);
+  }
 
  private:
   std::span<const Eigen::Vector3f> floats_;

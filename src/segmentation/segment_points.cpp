@@ -54,7 +54,8 @@ void balanced_row(std::span<const Eigen::Vector3f> positions, std::uint32_t i, c
   for (std::size_t f = 0; f < found.size() && f < taken.size(); ++f) {
     if (found[f].index == i) continue;
     const Eigen::Vector3d d = at(positions, found[f].index) - at(positions, i);
-    const std::size_t sector = std::min(width - 1, static_cast<std::size_t>(turn(d.dot(u), d.dot(v)) * static_cast<double>(width)));
+    const double at_turn = turn(d.dot(u), d.dot(v));
+    const std::size_t sector = std::min(width - 1, static_cast<std::size_t>(at_turn * static_cast<double>(width)));
     if (nearest_in_sector[sector] == k_none) nearest_in_sector[sector] = f;  // found is nearest first
   }
   std::size_t t = 0;
@@ -68,12 +69,15 @@ void balanced_row(std::span<const Eigen::Vector3f> positions, std::uint32_t i, c
 
 // The seed order's key of a surface variation: its float's top 16 bits (a bfloat16: monotonic for
 // non-negative values, 0.4% apart), 2 bytes a point where the features' memory peaks.
-std::uint16_t variation_key(float variation) { return static_cast<std::uint16_t>(std::bit_cast<std::uint32_t>(variation) >> 16); }
+std::uint16_t variation_key(float variation) {
+  return static_cast<std::uint16_t>(std::bit_cast<std::uint32_t>(variation) >> 16);
+}
 
 // Per point: PCA normal, surface variation and the growth row, from one k-NN query. Queries run
 // in the tree's Morton order, so consecutive queries touch the same nodes.
 void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tree, std::size_t k,
-                    growth::PackedRows& rows, std::vector<std::uint32_t>& normals, std::vector<std::uint16_t>& variation) {
+                    growth::PackedRows& rows, std::vector<std::uint32_t>& normals,
+                    std::vector<std::uint16_t>& variation) {
   const std::span<const std::uint32_t> order = tree.order();
   parallel_for_chunks(
       positions.size(),
