@@ -136,6 +136,8 @@ class Grower {
   }
 
   const Adjacency& adjacency() const { return adjacency_; }
+  // The G0 threshold of the growths and tests that follow (a region's own, from its noise).
+  void set_distance(double distance) { distance_ = distance; }
 
  private:
   // Breadth-first waves from all of out.members: each wave's candidates are tested in parallel and
@@ -198,6 +200,9 @@ class Grower {
 FitParams region_fit(double target) { return {.trim = 0.0, .max_iterations = 30, .spline_target_rms = target}; }
 
 constexpr std::array k_seed_kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone};
+
+// A surface holds a region when it holds at least this fraction of its points.
+constexpr double k_held = 0.95;
 
 bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind == SurfaceKind::Spline; }
 
@@ -268,14 +273,13 @@ void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& a
 // noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
 // as a region of its own. In increasing size, a region joins a larger touching region when that
 // one's surface, refitted to both (`refit_both(smaller's surface, larger's, their members)`),
-// holds at least 95% of each, G0 and G1 (on every m-th point, at most 256 of the smaller and 512
-// of the larger); the first such touching region in id order. Returns the number of regions
-// merged away; ids are compacted in their order and the points of the regions that grew are
-// placed on the refitted surface.
+// holds at least 95% of each, G0 (the larger of their `distances`) and G1 (on every m-th point, at
+// most 256 of the smaller and 512 of the larger); the first such touching region in id order.
+// Returns the number of regions merged away; ids (and `distances`) are compacted in their order and
+// the points of the regions that grew are placed on the refitted surface.
 template <class Refit>
-std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Grower& grower, Refit refit_both,
-                            Output& out) {
-  constexpr double k_held = 0.95;
+std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, Grower& grower, Refit refit_both,
+                            std::vector<double>& distances, Output& out) {
   constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
   const std::size_t count = out.regions.size();
   const std::size_t n = positions.size();
@@ -331,8 +335,11 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
       for (const std::uint32_t i : large) probes.push_back(at(positions, i));
       for (const std::uint32_t i : small) probes.push_back(at(positions, i));
       const FitResult fit = refit_both(out.regions[a].surface, out.regions[b].surface, probes, members[a], members[b]);
+      const double distance = std::max(distances[a], distances[b]);
+      grower.set_distance(distance);
       if (!fit.ok || held(fit.surface, small) < k_held || held(fit.surface, large) < k_held) continue;
       out.regions[b].surface = fit.surface;
+      distances[b] = distance;
       root[a] = b;
       grew[b] = 1;
       members[b].insert(members[b].end(), members[a].begin(), members[a].end());
@@ -345,14 +352,17 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
   if (merged == 0) return 0;
   std::vector<std::int32_t> new_id(count, -1);
   std::vector<SegmentRegion> kept;
+  std::vector<double> kept_distances;
   for (std::size_t r = 0; r < count; ++r)
     if (find(static_cast<std::int32_t>(r)) == static_cast<std::int32_t>(r)) {
       new_id[r] = static_cast<std::int32_t>(kept.size());
       kept.push_back(out.regions[r]);
+      kept_distances.push_back(distances[r]);
     }
   for (std::int32_t& r : out.region)
     if (r >= 0) r = new_id[find(r)];
   out.regions = std::move(kept);
+  distances = std::move(kept_distances);
   std::vector<std::uint8_t> seen(n, 0);
   for (std::size_t r = 0; r < count; ++r)
     if (grew[r] && new_id[r] >= 0)
@@ -361,11 +371,12 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, const Gr
 }
 
 // Waves of reassignment of `open` points to the touching region (own included) whose surface is
-// nearest: an unlabeled point only within `limit`, a labeled one to any nearer touching region
-// (ties to the lower id, its own region first). Each wave decides its points from the labels before
-// it; the next wave decides again the points next to one that changed. Returns the points that changed.
-std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& grower, double limit, int waves,
-                   std::vector<std::uint32_t> open, Output& out) {
+// nearest: an unlabeled point only within `limits[r]` of region r, a labeled one to any nearer
+// touching region (ties to the lower id, its own region first). Each wave decides its points from
+// the labels before it; the next wave decides again the points next to one that changed. Returns
+// the points that changed.
+std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& grower, std::span<const double> limits,
+                   int waves, std::vector<std::uint32_t> open, Output& out) {
   struct Choice {
     std::int32_t region;
     float gap;
@@ -381,7 +392,7 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
       const std::uint32_t i = open[o];
       const Eigen::Vector3d x = at(positions, i);
       const std::int32_t own = out.region[i];
-      double best = own >= 0 ? out.gap[i] : limit;
+      double best = own >= 0 ? out.gap[i] : std::numeric_limits<double>::infinity();
       for (const std::uint32_t j : grower.adjacency()(i)) {
         const std::int32_t r = out.region[j];
         if (r < 0 || r == own || r == choice[o].region) continue;
@@ -397,6 +408,7 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
           d = std::abs(p.signed_distance);
           foot = p.parameters.cast<float>();
         }
+        if (own < 0 && d >= limits[r]) continue;
         if (d < best || (d == best && choice[o].region >= 0 && r < choice[o].region))
           best = d, choice[o] = {r, static_cast<float>(d), foot};
       }
@@ -414,8 +426,8 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
     }
     for (const std::uint32_t j : next) queued[j] = 0;
     if (next.empty()) break;
-    // Unlabeled points stay candidates of absorption only while one is being decided (limit > 0).
-    std::erase_if(next, [&](std::uint32_t j) { return (out.region[j] < 0) != (limit > 0.0); });
+    // Unlabeled points stay candidates of absorption only while one is being decided (limits given).
+    std::erase_if(next, [&](std::uint32_t j) { return (out.region[j] < 0) != !limits.empty(); });
     open.swap(next);
   }
   return changed;
@@ -448,10 +460,12 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   for (Grower::Grown* buffer : {&grown, &trial}) buffer->members.reserve(n), buffer->uv.reserve(n);
   std::vector<Eigen::Vector3d> sample_points, sample_normals;
   std::vector<SurfaceKind> promotions;
-  std::vector<FitResult> promoted_fits;
+  std::vector<FitResult> promoted_fits, candidates;
+  std::vector<double> region_distance;  // per region: its G0 threshold
   for (const std::uint32_t seed : seeds) {
     if (!grower.open(seed) || out.region[seed] == k_dropped || !positions[seed].allFinite()) continue;
     ++out.seeds_tried;
+    grower.set_distance(params.distance);
     const std::vector<std::uint32_t> seed_points = grower.seed_region(seed, params.seed_radius);
     const auto drop = [&](std::span<const std::uint32_t> points) {
       for (const std::uint32_t i : points) out.region[i] = k_dropped;
@@ -489,11 +503,34 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       continue;
     }
     int iterations = 1;
+    // The region's noise, as a multiple of sigma (Params::noise_ceiling): 1 while a choice among all
+    // kinds finds one within the target, else the RMS of the best of them. G0 and the target of
+    // kinds follow it; a kind chosen against a smaller noise is chosen again. The spline's spans
+    // are still chosen against 1.2 sigma: a target that followed the noise would let a spline's
+    // RMS, and so the noise, rise with it round after round.
+    double noise = 1.0, kind_noise = 1.0, next_noise = 1.0;
+    const auto set_noise = [&](double scale) {
+      noise = scale;
+      grower.set_distance(scale * params.distance);
+    };
+    const auto choose = [&] {
+      candidates.clear();
+      const FitResult chosen =
+          fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, &candidates, noise * target);
+      kind_noise = noise;
+      double best = std::numeric_limits<double>::infinity();
+      for (const FitResult& c : candidates)
+        if (c.ok) best = std::min(best, c.inlier_rms);
+      if (params.noise_ceiling > 1.0 && std::isfinite(best) && best > target)
+        next_noise = std::min(best / params.sigma, params.noise_ceiling);
+      return chosen;
+    };
     const auto grew = [&](std::size_t now, std::size_t was) {
       return static_cast<double>(now) > (1.0 + params.growth_stop) * static_cast<double>(was);
     };
     bool growing = grew(grown.members.size(), seed_points.size());
     bool unverified = false;  // members kept from an earlier surface, not tested against this one
+    bool rechosen = false;    // the kind was chosen again on the whole region
     double gain = std::numeric_limits<double>::infinity();  // the last round's growth, a fraction
     while (growing && iterations < params.max_iterations) {
       const std::size_t before = grown.members.size();
@@ -508,14 +545,15 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       // does, every kind is fitted and the simplest within max(1.25 x the best, the target) is taken.
       FitResult fit;
       bool warm = false;  // refitted from where it was, same kind and spans, within the target
-      if (is_freeform(surface.kind()) || iterations > 1) {
+      const bool rechoose = noise > 1.1 * kind_noise;
+      if (!rechoose && (is_freeform(surface.kind()) || iterations > 1)) {
         fit = refine_surface(surface, sample_points, fit_params);
-        warm = fit.ok && fit.inlier_rms <= target;
+        warm = fit.ok && fit.inlier_rms <= noise * target;
       }
-      if (!warm && is_freeform(surface.kind()) && spline_allowed)
+      if (rechoose || (!warm && !is_freeform(surface.kind())))
+        fit = choose();
+      else if (!warm && spline_allowed)
         fit = fit_surface(SurfaceKind::Spline, sample_points, sample_normals, fit_params);
-      else if (!warm && !is_freeform(surface.kind()))
-        fit = fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, nullptr, target);
       if (fit.ok) {
         ++iterations;
         if (warm && gain < k_extend_below) {
@@ -533,6 +571,10 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
             std::swap(grown, trial);
             unverified = false;
             growing = grew(grown.members.size(), before);
+            if (std::abs(next_noise - noise) > 0.05 * noise) {
+              set_noise(next_noise);
+              growing = true;
+            }
           }
         }
         gain = static_cast<double>(grown.members.size()) / static_cast<double>(before) - 1.0;
@@ -541,11 +583,32 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
         grower.grow(surface, seed_points, false, grown);
         unverified = false;
       }
+      // A region whose noise was revised chooses its kind once more when it stops, on all of it: the
+      // kind was last chosen on points an earlier surface had selected (a cylinder of 20 m radius on
+      // a bowed stereo table). A simpler kind within the tolerance is kept when it holds the region
+      // (k_held of its points); its RMS is then the region's noise, and the region grows on with it.
+      if (!growing && noise > 1.0 && !rechosen && surface.kind() != SurfaceKind::Plane &&
+          iterations < params.max_iterations) {
+        rechosen = true;
+        fit_sample(positions, normals, grown, surface, params.fit_sample, sample_points, sample_normals);
+        const FitResult simplest = choose();
+        if (simplest.ok && simplest.surface.kind() < surface.kind()) {
+          grower.grow(simplest.surface, seed_points, false, trial);
+          ++iterations;
+          if (static_cast<double>(trial.members.size()) >= k_held * static_cast<double>(grown.members.size())) {
+            surface = simplest.surface;
+            std::swap(grown, trial);
+            set_noise(std::clamp(simplest.inlier_rms / params.sigma, noise, params.noise_ceiling));
+            growing = true;
+          }
+        }
+      }
       // A region that stopped may be a strip of a more complex kind that the simpler one fits as
       // well where it has points (a plane along a cylinder of small radius): the more complex kinds
-      // are tried, and the first that grows the region is kept. Their fits run side by side.
+      // are tried, and the first that grows the region is kept. Their fits run side by side. Not
+      // after the kind was chosen again on the whole region.
       promotions.clear();
-      if (!growing && iterations < params.max_iterations)
+      if (!growing && !rechosen && iterations < params.max_iterations)
         for (const SurfaceKind kind : params.kinds)
           if (kind > surface.kind()) promotions.push_back(kind);
       promoted_fits.assign(promotions.size(), FitResult{});
@@ -565,10 +628,12 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       }
     }
     if (unverified) grower.grow(surface, seed_points, false, grown);
+    const double distance = noise * params.distance;
     if (grown.members.size() < params.min_region) {
       drop(grown.members);
       continue;
     }
+    region_distance.push_back(distance);
     SegmentRegion region;
     region.surface = surface;
     region.seed = seed;
@@ -615,7 +680,8 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
     const double apart = std::sqrt(apart2 / static_cast<double>(std::max<std::size_t>(points.size(), 1)));
     return fit.ok && fit.rms <= target && fit.rms <= 1.25 * apart ? fit : refine_surface(large, probes);
   };
-  out.merged = merge_fragments(positions, grower, refit_both, out);
+  out.merged = merge_fragments(positions, grower, refit_both, region_distance, out);
+  grower.set_distance(params.distance);
 
   // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
   // the outcome does not depend on the order of the points. A leftover joins the touching region
@@ -627,7 +693,9 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   std::vector<std::uint32_t> open;
   for (std::uint32_t i = 0; i < n; ++i)
     if (out.region[i] < 0 && positions[i].allFinite()) open.push_back(i);
-  out.absorbed = settle(positions, grower, params.absorb_factor * params.distance, params.absorb_waves, std::move(open), out);
+  std::vector<double> absorb_limits;
+  for (const double d : region_distance) absorb_limits.push_back(params.absorb_factor * d);
+  out.absorbed = settle(positions, grower, absorb_limits, params.absorb_waves, std::move(open), out);
   open.clear();
   for (std::uint32_t i = 0; i < n; ++i)
     if (const std::int32_t r = out.region[i]; r >= 0)
@@ -636,7 +704,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
           open.push_back(i);
           break;
         }
-  out.moved = settle(positions, grower, 0.0, k_move_waves, std::move(open), out);
+  out.moved = settle(positions, grower, {}, k_move_waves, std::move(open), out);
 }
 
 std::size_t region_statistics(std::span<const std::int32_t> region, std::span<const float> gap,

@@ -117,6 +117,10 @@ struct Params {
   double growth_stop = 0.01;
   double absorb_factor = 2.0;  // leftovers join within absorb_factor x eps0
   int absorb_waves = 8;        // rings of leftovers absorbed at most
+  // A region's own noise may rise to this x sigma (1: sigma everywhere): the RMS of the best kind
+  // fitted to it. Where the errors are correlated over many neighbours (stereo depth), the local
+  // quadrics' sigma misses the part a region sees, and eps0 = 3 sigma cuts one surface into many.
+  double noise_ceiling = 1.0;
   std::span<const SurfaceKind> kinds;
 };
 

@@ -25,6 +25,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A region's noise may rise to 4 sigma: the table of the PCL stereo scene shows 3.3 (plane RMS
+// 0.75 mm at sigma 0.23 mm), and a higher bound would let a poor fit widen eps0 over real shape.
+constexpr double k_region_noise_ceiling = 4.0;
+
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
@@ -234,6 +238,9 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
                                .max_iterations = params.max_iterations,
                                .growth_stop = params.growth_stop,
                                .absorb_factor = params.absorb_factor,
+                               // A tolerance the user gave is a bound; sigma estimated from
+                               // neighbourhoods may be less than the noise a region sees.
+                               .noise_ceiling = params.distance > 0.0 ? 1.0 : k_region_noise_ceiling,
                                .kinds = params.kinds};
   growth::grow_regions(positions, normal_field, growth::Adjacency(rows), {}, seeds, growth_params, out);
   result.regions = std::move(out.regions);

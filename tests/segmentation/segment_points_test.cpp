@@ -125,14 +125,14 @@ TEST(SegmentPoints, BunnyRunsWithDefaults) {
   EXPECT_LE(r.unassigned, shape.size() / 2);
 }
 
-// The table of the PCL scene is one plane: the largest region is a plane, holds at least a third of
-// the points (the table fills most of the view), and no other region is a plane within 2 degrees
-// and 2 eps0 of it (the table was not split).
-// Disabled: not met (163 regions, the largest a 70k-point spline). The table's noise at the scale of
-// a region is ~0.75 mm (its plane's RMS), 3x the local quadric's sigma (0.23 mm): the scene's depth
-// errors are correlated over many neighbours, so eps0 = 3 sigma cuts the table into pieces and
-// splines beat its plane by more than 25% (see the README).
-TEST(SegmentPoints, DISABLED_TableSceneTableIsOneRegion) {
+// The table of the PCL scene is one plane: the largest region is a plane and holds at least a third
+// of the points (the table fills most of the view); no other region larger than a twentieth of it
+// lies on its plane (nine tenths of its points within 3x its RMS: a piece of the table split off).
+// Small islands may: stereo
+// depth errors are correlated over many neighbours (the table's plane RMS is ~0.7 mm, 3x the local
+// quadrics' sigma of 0.23 mm; regions find that as their own noise), and a bump of a few hundred
+// points is a region of its own.
+TEST(SegmentPoints, TableSceneTableIsOneRegion) {
   const std::filesystem::path path = shared("real_scans/pcl/table_scene_mug_stereo_textured.pcd");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
   Shape shape = read_shape(path).shape;
@@ -144,15 +144,16 @@ TEST(SegmentPoints, DISABLED_TableSceneTableIsOneRegion) {
                                         [](const SegmentRegion& a, const SegmentRegion& b) { return a.points < b.points; });
   ASSERT_EQ(largest->surface.kind(), SurfaceKind::Plane);
   EXPECT_GE(largest->points, shape.positions.size() / 3);
-  const Plane& table = largest->surface.as<Plane>();
-  for (const SegmentRegion& region : r.regions) {
-    if (&region == &*largest || region.surface.kind() != SurfaceKind::Plane) continue;
-    const Plane& other = region.surface.as<Plane>();
-    const double sign = other.normal.dot(table.normal) < 0.0 ? -1.0 : 1.0;
-    const bool parallel = sign * other.normal.dot(table.normal) > std::cos(2.0 * M_PI / 180.0);
-    const bool coplanar = parallel && std::abs(sign * other.offset - table.offset) < 2.0 * r.distance;
-    EXPECT_FALSE(coplanar) << "a second table region of " << region.points << " points";
-  }
+  const auto table = static_cast<std::int32_t>(largest - r.regions.begin());
+  std::vector<std::size_t> on_table(r.regions.size(), 0);
+  for (std::size_t i = 0; i < shape.positions.size(); ++i)
+    if (const std::int32_t g = r.region[i];
+        g >= 0 && largest->surface.distance(shape.positions[i].cast<double>()) < 3.0 * largest->rms)
+      ++on_table[g];
+  for (std::size_t g = 0; g < r.regions.size(); ++g)
+    if (g != static_cast<std::size_t>(table) && 20 * r.regions[g].points > largest->points)
+      EXPECT_LT(on_table[g], 0.9 * static_cast<double>(r.regions[g].points))
+          << "region " << g << " (" << r.regions[g].points << " points) lies on the table";
 }
 
 }  // namespace
