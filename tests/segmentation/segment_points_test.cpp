@@ -150,10 +150,11 @@ TEST(SegmentPoints, TableSceneTableIsOneRegion) {
     if (const std::int32_t g = r.region[i];
         g >= 0 && largest->surface.distance(shape.positions[i].cast<double>()) < 3.0 * largest->rms)
       ++on_table[g];
-  for (std::size_t g = 0; g < r.regions.size(); ++g)
-    if (g != static_cast<std::size_t>(table) && 20 * r.regions[g].points > largest->points)
-      EXPECT_LT(on_table[g], 0.9 * static_cast<double>(r.regions[g].points))
-          << "region " << g << " (" << r.regions[g].points << " points) lies on the table";
+  for (std::size_t g = 0; g < r.regions.size(); ++g) {
+    if (g == static_cast<std::size_t>(table) || 20 * r.regions[g].points <= largest->points) continue;
+    EXPECT_LT(on_table[g], 0.9 * static_cast<double>(r.regions[g].points))
+        << "region " << g << " (" << r.regions[g].points << " points) lies on the table";
+  }
 }
 
 }  // namespace
