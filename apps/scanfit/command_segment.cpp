@@ -171,7 +171,10 @@ void add_segment_command(CLI::App& root) {
       "1.2 sigma) (plane < sphere < cylinder < cone < spline: bicubic, the fewest spans that hold it)\n"
       "and regrown until it stops; then the more complex types are tried. Defaults come from the\n"
       "data: --tolerance 3 sigma (sigma: median residual of local quadric fits), --angle 3x the median\n"
-      "normal noise (at least 1 degree). Regions under max(100, points/2000) are dropped, fragments\n"
+      "normal noise (at least 1 degree). A region that no type holds within 1.2 sigma takes the best\n"
+      "type's RMS as its own noise (at most 4 sigma; errors correlated over many neighbours, as in\n"
+      "stereo depth): its tolerance follows, and its type is chosen again on all of it when it stops.\n"
+      "A --tolerance you give is kept everywhere. Regions under max(100, points/2000) are dropped, fragments\n"
       "merge into a touching region that holds them; leftover points join the touching region whose\n"
       "surface is within 2x --tolerance of them, else stay unassigned (region -1).\n"
       "Writes OUT with `region` (int) and red green blue per region (grey: unassigned); --surfaces\n"
@@ -199,7 +202,8 @@ void add_segment_command(CLI::App& root) {
   command->add_option("--method", options->method, "auto (mesh for inputs with faces, else points), points or mesh")
       ->check(CLI::IsMember({"auto", "points", "mesh"}));
   add_length_option(*command, "--tolerance", options->tolerance,
-                    "G0 compatibility: largest distance of a point to its region's surface (default 3 sigma)");
+                    "G0 compatibility: largest distance of a point to its region's surface (default 3 sigma, or 3x "
+                    "a region's own noise; given, it holds for every region)");
   command->add_option("--angle", options->angle_degrees,
                       "G1 compatibility: largest angle between a point's normal and the surface's, degrees "
                       "(default 3x the median normal noise)")
