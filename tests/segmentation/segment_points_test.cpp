@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -123,6 +124,42 @@ TEST(SegmentPoints, BunnyRunsWithDefaults) {
   // A freeform scan without truth: it runs, finds regions and leaves at most half the points unassigned.
   EXPECT_GE(r.regions.size(), 1u);
   EXPECT_LE(r.unassigned, shape.size() / 2);
+}
+
+// Errors correlated over many neighbours (stereo depth): a 1 m plane, 40k points, white noise of
+// 1 mm plus six smooth waves of 1.2 mm and 15-30 cm wavelength (2 mm RMS together). The local
+// quadrics see the white noise only (sigma ~1 mm), the whole plane 2.3 mm: a region takes that as
+// its own noise, and the plane is one region of plane kind, its normal the plane's.
+TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
+  std::mt19937_64 random(7);
+  const auto uniform = [&] { return static_cast<double>(random() >> 11) * 0x1.0p-53; };
+  const auto gauss = [&] { return std::sqrt(-2.0 * std::log(1.0 - uniform())) * std::cos(2.0 * M_PI * uniform()); };
+  struct Wave {
+    double cos_angle, sin_angle, wavelength, phase;
+  };
+  std::vector<Wave> waves;
+  for (int w = 0; w < 6; ++w) {
+    const double angle = 2.0 * M_PI * uniform();
+    waves.push_back({std::cos(angle), std::sin(angle), 0.15 + 0.15 * uniform(), 2.0 * M_PI * uniform()});
+  }
+  constexpr int k_side = 200;
+  std::vector<Eigen::Vector3f> positions;
+  for (int i = 0; i < k_side; ++i)
+    for (int j = 0; j < k_side; ++j) {
+      const double x = (i + 0.5 * uniform()) / k_side, y = (j + 0.5 * uniform()) / k_side;
+      double z = 0.001 * gauss();
+      for (const Wave& w : waves)
+        z += 0.0012 * std::sin(2.0 * M_PI * (x * w.cos_angle + y * w.sin_angle) / w.wavelength + w.phase);
+      positions.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    }
+  const SegmentResult r = segment_points(positions);
+  score(r, std::vector<std::int32_t>(positions.size(), 0));
+  ASSERT_FALSE(r.regions.empty());
+  const auto largest = std::max_element(r.regions.begin(), r.regions.end(),
+                                        [](const SegmentRegion& a, const SegmentRegion& b) { return a.points < b.points; });
+  ASSERT_EQ(largest->surface.kind(), SurfaceKind::Plane);
+  EXPECT_GE(largest->points, 95 * positions.size() / 100);
+  EXPECT_GT(std::abs(largest->surface.as<Plane>().normal.z()), std::cos(M_PI / 180.0));
 }
 
 // The table of the PCL scene is one plane: the largest region is a plane and holds at least a third
