@@ -273,8 +273,9 @@ void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& a
 // noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
 // as a region of its own. In increasing size, a region joins a larger touching region when that
 // one's surface, refitted to both (`refit_both(smaller's surface, larger's, their members)`),
-// holds at least 95% of each, G0 (the larger of their `distances`) and G1 (on every m-th point, at
-// most 256 of the smaller and 512 of the larger); the first such touching region in id order.
+// holds at least 95% of each, G0 (each at its own of `distances`) and G1 (on every m-th point, at
+// most 256 of the smaller and 512 of the larger); the first such touching region in id order; the
+// merged region keeps the larger distance.
 // Returns the number of regions merged away; ids (and `distances`) are compacted in their order and
 // the points of the regions that grew are placed on the refitted surface.
 template <class Refit>
@@ -335,11 +336,13 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, Grower& 
       for (const std::uint32_t i : large) probes.push_back(at(positions, i));
       for (const std::uint32_t i : small) probes.push_back(at(positions, i));
       const FitResult fit = refit_both(out.regions[a].surface, out.regions[b].surface, probes, members[a], members[b]);
-      const double distance = std::max(distances[a], distances[b]);
-      grower.set_distance(distance);
-      if (!fit.ok || held(fit.surface, small) < k_held || held(fit.surface, large) < k_held) continue;
+      if (!fit.ok) continue;
+      grower.set_distance(distances[a]);
+      if (held(fit.surface, small) < k_held) continue;
+      grower.set_distance(distances[b]);
+      if (held(fit.surface, large) < k_held) continue;
       out.regions[b].surface = fit.surface;
-      distances[b] = distance;
+      distances[b] = std::max(distances[a], distances[b]);
       root[a] = b;
       grew[b] = 1;
       members[b].insert(members[b].end(), members[a].begin(), members[a].end());
@@ -371,12 +374,12 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, Grower& 
 }
 
 // Waves of reassignment of `open` points to the touching region (own included) whose surface is
-// nearest: an unlabeled point only within `limits[r]` of region r, a labeled one to any nearer
-// touching region (ties to the lower id, its own region first). Each wave decides its points from
-// the labels before it; the next wave decides again the points next to one that changed. Returns
-// the points that changed.
+// nearest and within `limits[r]` of region r: an unlabeled point joins one, a labeled one moves to
+// a nearer one (ties to the lower id, its own region first). Each wave decides its points from the
+// labels before it; the next wave decides again the points next to one that changed, unlabeled
+// ones only while `absorbing`. Returns the points that changed.
 std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& grower, std::span<const double> limits,
-                   int waves, std::vector<std::uint32_t> open, Output& out) {
+                   bool absorbing, int waves, std::vector<std::uint32_t> open, Output& out) {
   struct Choice {
     std::int32_t region;
     float gap;
@@ -408,7 +411,7 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
           d = std::abs(p.signed_distance);
           foot = p.parameters.cast<float>();
         }
-        if (own < 0 && d >= limits[r]) continue;
+        if (d >= limits[r]) continue;
         if (d < best || (d == best && choice[o].region >= 0 && r < choice[o].region))
           best = d, choice[o] = {r, static_cast<float>(d), foot};
       }
@@ -426,8 +429,7 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
     }
     for (const std::uint32_t j : next) queued[j] = 0;
     if (next.empty()) break;
-    // Unlabeled points stay candidates of absorption only while one is being decided (limits given).
-    std::erase_if(next, [&](std::uint32_t j) { return (out.region[j] < 0) != !limits.empty(); });
+    std::erase_if(next, [&](std::uint32_t j) { return (out.region[j] < 0) != absorbing; });
     open.swap(next);
   }
   return changed;
@@ -503,9 +505,9 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       continue;
     }
     int iterations = 1;
-    // The region's noise, as a multiple of sigma (Params::noise_ceiling): 1 while a choice among all
-    // kinds finds one within the target, else the RMS of the best of them. G0 and the target of
-    // kinds follow it; a kind chosen against a smaller noise is chosen again. The spline's spans
+    // The region's noise, as a multiple of sigma (Params::noise_ceiling): 1 while the last choice
+    // among all kinds found one within 1.2 sigma, else the RMS of the best of them. G0 and the
+    // target of kinds follow it; a kind chosen against a smaller noise is chosen again. The spline's spans
     // are still chosen against 1.2 sigma: a target that followed the noise would let a spline's
     // RMS, and so the noise, rise with it round after round.
     double noise = 1.0, kind_noise = 1.0, next_noise = 1.0;
@@ -521,8 +523,8 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       double best = std::numeric_limits<double>::infinity();
       for (const FitResult& c : candidates)
         if (c.ok) best = std::min(best, c.inlier_rms);
-      if (params.noise_ceiling > 1.0 && std::isfinite(best) && best > target)
-        next_noise = std::min(best / params.sigma, params.noise_ceiling);
+      if (params.noise_ceiling > 1.0 && params.sigma > 0.0 && std::isfinite(best))
+        next_noise = best > target ? std::min(best / params.sigma, params.noise_ceiling) : 1.0;
       return chosen;
     };
     const auto grew = [&](std::size_t now, std::size_t was) {
@@ -531,6 +533,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
     bool growing = grew(grown.members.size(), seed_points.size());
     bool unverified = false;  // members kept from an earlier surface, not tested against this one
     bool rechosen = false;    // the kind was chosen again on the whole region
+    bool simpler = false;     // ... and a simpler one kept
     double gain = std::numeric_limits<double>::infinity();  // the last round's growth, a fraction
     while (growing && iterations < params.max_iterations) {
       const std::size_t before = grown.members.size();
@@ -538,7 +541,8 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       growing = false;
       // A freeform region stays freeform as it grows (no primitive held its part of it), and its
       // surface is refitted from where it is: far fewer parameter corrections than from a plane.
-      // When its spans no longer hold it within the target, a spline chooses them again.
+      // When its spans no longer hold it within the target (1.2x the region's noise), a spline
+      // chooses them again. Any region whose noise rose compares every kind again.
       fit_params.spline_max_spans = span_cap(sample_points);
       // A primitive is refitted from where it is while that holds the region within the target
       // (the simplest kind stays the simplest as the region grows within it); when it no longer
@@ -599,16 +603,17 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
             surface = simplest.surface;
             std::swap(grown, trial);
             set_noise(std::clamp(simplest.inlier_rms / params.sigma, noise, params.noise_ceiling));
-            growing = true;
+            kind_noise = next_noise = noise;
+            simpler = growing = true;
           }
         }
       }
       // A region that stopped may be a strip of a more complex kind that the simpler one fits as
       // well where it has points (a plane along a cylinder of small radius): the more complex kinds
       // are tried, and the first that grows the region is kept. Their fits run side by side. Not
-      // after the kind was chosen again on the whole region.
+      // after a simpler kind was chosen on the whole region.
       promotions.clear();
-      if (!growing && !rechosen && iterations < params.max_iterations)
+      if (!growing && !simpler && iterations < params.max_iterations)
         for (const SurfaceKind kind : params.kinds)
           if (kind > surface.kind()) promotions.push_back(kind);
       promoted_fits.assign(promotions.size(), FitResult{});
@@ -685,9 +690,9 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
 
   // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
   // the outcome does not depend on the order of the points. A leftover joins the touching region
-  // whose surface is nearest, within absorb_factor x eps0 (G0 only: normals are unreliable exactly
-  // there). Then a point that touches another region moves to it when that region's surface is
-  // nearer than its own: growth took, first come, the points of a neighbouring surface within eps0
+  // whose surface is nearest, within absorb_factor x that region's eps0 (G0 only: normals are
+  // unreliable exactly there). Then a point that touches another region moves to it when that
+  // region's surface is nearer than its own, and within the same limit: growth took, first come, the points of a neighbouring surface within eps0
   // of its own near their common edge.
   constexpr int k_move_waves = 8;
   std::vector<std::uint32_t> open;
@@ -695,7 +700,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
     if (out.region[i] < 0 && positions[i].allFinite()) open.push_back(i);
   std::vector<double> absorb_limits;
   for (const double d : region_distance) absorb_limits.push_back(params.absorb_factor * d);
-  out.absorbed = settle(positions, grower, absorb_limits, params.absorb_waves, std::move(open), out);
+  out.absorbed = settle(positions, grower, absorb_limits, true, params.absorb_waves, std::move(open), out);
   open.clear();
   for (std::uint32_t i = 0; i < n; ++i)
     if (const std::int32_t r = out.region[i]; r >= 0)
@@ -704,7 +709,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
           open.push_back(i);
           break;
         }
-  out.moved = settle(positions, grower, {}, k_move_waves, std::move(open), out);
+  out.moved = settle(positions, grower, absorb_limits, false, k_move_waves, std::move(open), out);
 }
 
 std::size_t region_statistics(std::span<const std::int32_t> region, std::span<const float> gap,
