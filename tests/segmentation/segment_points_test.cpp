@@ -129,7 +129,8 @@ TEST(SegmentPoints, BunnyRunsWithDefaults) {
 // Errors correlated over many neighbours (stereo depth): a 1 m plane, 40k points, white noise of
 // 1 mm plus six smooth waves of 1.2 mm and 15-30 cm wavelength (2 mm RMS together). The local
 // quadrics see the white noise only (sigma ~1 mm), the whole plane 2.3 mm: a region takes that as
-// its own noise, and the plane is one region of plane kind, its normal the plane's.
+// its own noise, and the plane is one region of plane kind, its normal the plane's, on any number
+// of threads.
 TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
   std::mt19937_64 random(7);
   const auto uniform = [&] { return static_cast<double>(random() >> 11) * 0x1.0p-53; };
@@ -160,6 +161,9 @@ TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
   ASSERT_EQ(largest->surface.kind(), SurfaceKind::Plane);
   EXPECT_GE(largest->points, 95 * positions.size() / 100);
   EXPECT_GT(std::abs(largest->surface.as<Plane>().normal.z()), std::cos(M_PI / 180.0));
+  // The regions' own noise is decided in seed order, whatever the threads.
+  ThreadLimit limit(1);
+  EXPECT_EQ(segment_points(positions).region, r.region);
 }
 
 // The table of the PCL scene is one plane: the largest region is a plane and holds at least a third
