@@ -46,7 +46,7 @@ struct SegmentResult {
   std::vector<SegmentRegion> regions;   //!< by id, in the order they were grown
   double spacing = 0.0;         //!< mean spacing (as mean_spacing()), model units
   double noise_sigma = 0.0;     //!< noise estimate, model units
-  double distance = 0.0;        //!< eps0 used, model units
+  double distance = 0.0;        //!< eps0 used, model units (a region with its own noise used up to 4x this)
   double angle = 0.0;           //!< eps1 used, radians
   double seed_radius = 0.0;     //!< rho_S used, model units
   std::size_t min_region = 0;   //!< smallest region kept, points
@@ -87,18 +87,27 @@ struct SegmentResult {
 //!    plane on a narrow strip of a small cylinder fits it as well as the cylinder does, and G1 stops
 //!    it there. Regions smaller than `min_region` are dropped (at once when the seed's plane reaches
 //!    fewer than half of it and not 1.5 times the seed region: edge bands and corners): their points
-//!    stay unlabeled and are not seeds again.
+//!    stay unlabeled and are not seeds again. No spline or Bezier kind is fitted to a sample of
+//!    fewer than 128 points (16 control points, 8 points each): it would fold through the noise.
+//!    A region's own noise (unless `distance` is given): when no kind holds it within 1.2 sigma,
+//!    the best kind's RMS, at most 4 sigma, is its noise, back to sigma when one does; its eps0
+//!    (3x its noise) and its kinds' tolerance (1.2x) follow, and a kind chosen against a smaller
+//!    noise is chosen again. When such a region stops, its kind is chosen again on all of it; a
+//!    simpler kind that holds 95% of it is kept (its RMS the noise) and grown on, without
+//!    promotions. Sigma comes from small neighbourhoods; errors correlated over more neighbours
+//!    (stereo depth) are seen only by a whole surface.
 //! 4. Fragments: in increasing size, a region joins a larger touching region when that one's
-//!    surface, refitted to both, holds at least 95% of each, G0 and G1 (growth from one seed can
+//!    surface, refitted to both, holds at least 95% of each, G0 (each at its own eps0; the merged
+//!    region keeps the larger) and G1 (growth from one seed can
 //!    stop short of its surface's end, and a later seed grows the rest). Two freeform regions
 //!    merge under a spline whose spans are chosen again for both, when it holds them within
 //!    1.2 sigma and within 25% of their own surfaces' RMS; otherwise the larger one's surface
 //!    is refitted with its spans.
 //! 5. Leftovers (points of dropped attempts, edge bands where PCA normals mix two surfaces): in
 //!    waves (8), an unlabeled point next to labeled ones joins the adjacent region whose surface is
-//!    nearest, if within absorb_factor x eps0 (G0 only: normals are unreliable exactly there);
-//!    the rest stay -1. Then, in 8 waves, a point next to another region moves to it when that
-//!    region's surface is nearer than its own (growth took, first come, the points of a
+//!    nearest, if within absorb_factor x that region's eps0 (G0 only: normals are unreliable
+//!    exactly there); the rest stay -1. Then, in 8 waves, a point next to another region moves to
+//!    it when that region's surface is nearer than its own and within the same limit (growth took, first come, the points of a
 //!    neighbouring surface within eps0 of its own near their common edge). A wave decides its
 //!    points from the labels before it; the next decides again those next to a point that changed.
 //! Deterministic and independent of the thread count (parallel loops write their own slots; growth
