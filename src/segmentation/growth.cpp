@@ -464,13 +464,6 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   std::vector<SurfaceKind> promotions;
   std::vector<FitResult> promoted_fits, candidates;
   std::vector<double> region_distance;  // per region: its G0 threshold
-  // The kinds a sample may be given: no freeform one on fewer than freeform_min_points.
-  std::vector<SurfaceKind> primitive_kinds;
-  for (const SurfaceKind kind : params.kinds)
-    if (!is_freeform(kind)) primitive_kinds.push_back(kind);
-  const auto kinds_for = [&](std::size_t sample) {
-    return sample < params.freeform_min_points ? std::span<const SurfaceKind>(primitive_kinds) : params.kinds;
-  };
   for (const std::uint32_t seed : seeds) {
     if (!grower.open(seed) || out.region[seed] == k_dropped || !positions[seed].allFinite()) continue;
     ++out.seeds_tried;
@@ -525,8 +518,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
     const auto choose = [&] {
       candidates.clear();
       const FitResult chosen =
-          fit_simplest(sample_points, sample_normals, kinds_for(sample_points.size()), 0.0, fit_params, &candidates,
-                       noise * target);
+          fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, &candidates, noise * target);
       kind_noise = noise;
       double best = std::numeric_limits<double>::infinity();
       for (const FitResult& c : candidates)
@@ -622,7 +614,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       // after a simpler kind was chosen on the whole region.
       promotions.clear();
       if (!growing && !simpler && iterations < params.max_iterations)
-        for (const SurfaceKind kind : kinds_for(sample_points.size()))
+        for (const SurfaceKind kind : params.kinds)
           if (kind > surface.kind()) promotions.push_back(kind);
       promoted_fits.assign(promotions.size(), FitResult{});
       parallel_for(promotions.size(), [&](std::size_t k) {

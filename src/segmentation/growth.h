@@ -121,11 +121,6 @@ struct Params {
   // fitted to it. Where the errors are correlated over many neighbours (stereo depth), the local
   // quadrics' sigma misses the part a region sees, and eps0 = 3 sigma cuts one surface into many.
   double noise_ceiling = 1.0;
-  // No freeform kind for a sample of fewer points (0: any). On a scan, a 16-control bicubic patch
-  // on fewer than 8 points a control point folds through the noise in parameter correction (31-111
-  // stereo points: 20 rounds took the RMS to 1-6% of the start) and beats every primitive for no
-  // reason. A CAD mesh's few vertices have no noise to fold through (ALSTOM_TEST4: splines of 50).
-  std::size_t freeform_min_points = 0;
   std::span<const SurfaceKind> kinds;
 };
 

@@ -28,8 +28,6 @@ using Clock = std::chrono::steady_clock;
 // A region's noise may rise to 4 sigma: the table of the PCL stereo scene shows 3.3 (plane RMS
 // 0.75 mm at sigma 0.23 mm), and a higher bound would let a poor fit widen eps0 over real shape.
 constexpr double k_region_noise_ceiling = 4.0;
-// One bicubic patch's 16 control points, 8 points each (SplineFitParams::points_per_control).
-constexpr std::size_t k_freeform_min_points = 16 * 8;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -243,7 +241,6 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
                                // A tolerance the user gave is a bound; sigma estimated from
                                // neighbourhoods may be less than the noise a region sees.
                                .noise_ceiling = params.distance > 0.0 ? 1.0 : k_region_noise_ceiling,
-                               .freeform_min_points = k_freeform_min_points,
                                .kinds = params.kinds};
   growth::grow_regions(positions, normal_field, growth::Adjacency(rows), {}, seeds, growth_params, out);
   result.regions = std::move(out.regions);
