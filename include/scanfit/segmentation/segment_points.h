@@ -87,8 +87,7 @@ struct SegmentResult {
 //!    plane on a narrow strip of a small cylinder fits it as well as the cylinder does, and G1 stops
 //!    it there. Regions smaller than `min_region` are dropped (at once when the seed's plane reaches
 //!    fewer than half of it and not 1.5 times the seed region: edge bands and corners): their points
-//!    stay unlabeled and are not seeds again. No spline or Bezier kind is fitted to a sample of
-//!    fewer than 128 points (16 control points, 8 points each): it would fold through the noise.
+//!    stay unlabeled and are not seeds again.
 //!    A region's own noise (unless `distance` is given): when no kind holds it within 1.2 sigma,
 //!    the best kind's RMS, at most 4 sigma, is its noise, back to sigma when one does; its eps0
 //!    (3x its noise) and its kinds' tolerance (1.2x) follow, and a kind chosen against a smaller
