@@ -74,7 +74,10 @@ void report_regions(nlohmann::json& report, std::span<const SegmentRegion> regio
 
 SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params) {
   run.note(fmt::format("segment: {} points, surface variation over {} neighbours, region growing", shape.size(), params.k));
-  SegmentResult result = segment_points(shape.positions, params);
+  Progress progress(run, "segment");
+  SegmentParams with_progress = params;
+  with_progress.progress = [&](double f) { progress.update(f); };
+  SegmentResult result = segment_points(shape.positions, with_progress);
   store_regions(shape, result.region);
   nlohmann::json& report = run.report();
   report["method"] = "points";
@@ -106,7 +109,10 @@ std::vector<SurfaceEntry> segment_surfaces(std::span<const SegmentRegion> region
 MeshSegmentResult segment_mesh_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis,
                                      const MeshSegmentParams& params) {
   run.note(fmt::format("segment: {} vertices, seeds from HK labels, region growing over the mesh edges", shape.size()));
-  MeshSegmentResult result = segment_mesh(shape, graph, analysis, params);
+  Progress progress(run, "segment");
+  MeshSegmentParams with_progress = params;
+  with_progress.progress = [&](double f) { progress.update(f); };
+  MeshSegmentResult result = segment_mesh(shape, graph, analysis, with_progress);
   store_regions(shape, result.region);
   nlohmann::json& report = run.report();
   report["method"] = "mesh";

@@ -464,7 +464,9 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   std::vector<SurfaceKind> promotions;
   std::vector<FitResult> promoted_fits, candidates;
   std::vector<double> region_distance;  // per region: its G0 threshold
-  for (const std::uint32_t seed : seeds) {
+  for (std::size_t s = 0; s < seeds.size(); ++s) {
+    if (params.progress && s % 4096 == 0) params.progress(static_cast<double>(s) / static_cast<double>(seeds.size()));
+    const std::uint32_t seed = seeds[s];
     if (!grower.open(seed) || out.region[seed] == k_dropped || !positions[seed].allFinite()) continue;
     ++out.seeds_tried;
     grower.set_distance(params.distance);
@@ -710,6 +712,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
           break;
         }
   out.moved = settle(positions, grower, absorb_limits, false, k_move_waves, std::move(open), out);
+  if (params.progress) params.progress(1.0);
 }
 
 std::size_t region_statistics(std::span<const std::int32_t> region, std::span<const float> gap,

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -121,6 +122,7 @@ struct Params {
   // fitted to it. Where the errors are correlated over many neighbours (stereo depth), the local
   // quadrics' sigma misses the part a region sees, and eps0 = 3 sigma cuts one surface into many.
   double noise_ceiling = 1.0;
+  std::function<void(double)> progress;  // fraction of the seeds visited, from the calling thread, or empty
   std::span<const SurfaceKind> kinds;
 };
 

@@ -363,6 +363,7 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
                                      .growth_stop = params.growth_stop,
                                      .absorb_factor = params.absorb_factor,
                                      .absorb_waves = params.absorb_waves,
+                                     .progress = params.progress,
                                      .kinds = params.kinds};
   growth::grow_regions(positions, growth::Normals(normals), growth::Adjacency(graph), sharp, seeds, growth_params, out);
   result.regions = std::move(out.regions);

@@ -242,6 +242,11 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
                                // neighbourhoods may be less than the noise a region sees.
                                .noise_ceiling = params.distance > 0.0 ? 1.0 : k_region_noise_ceiling,
                                .kinds = params.kinds};
+  // The features take about a tenth of the time on clean scans, far less on noisy ones.
+  if (params.progress) {
+    params.progress(0.1);
+    growth_params.progress = [&](double f) { params.progress(0.1 + 0.9 * f); };
+  }
   growth::grow_regions(positions, normal_field, growth::Adjacency(rows), {}, seeds, growth_params, out);
   result.regions = std::move(out.regions);
   result.seeds_tried = out.seeds_tried;

@@ -6,6 +6,7 @@
 //! refit and regrow until the region stops growing, then hole removal.
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -50,6 +51,7 @@ struct MeshSegmentParams {
   //! holds a region
   std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
                                  SurfaceKind::Spline};
+  std::function<void(double)> progress;  //!< called with the fraction of growth done, from the calling thread, or empty
 };
 
 struct MeshSegmentResult {

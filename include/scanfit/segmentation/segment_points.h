@@ -5,6 +5,7 @@
 //! compatibility with a fitted surface, refit and regrow until the region stops growing.
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -29,6 +30,7 @@ struct SegmentParams {
   //! one-span case is the bicubic Bezier patch, so Bezier is not needed beside it
   std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
                                  SurfaceKind::Spline};
+  std::function<void(double)> progress;  //!< called with the fraction done, from the calling thread, or empty
 };
 
 //! \brief One extracted region and its surface.
