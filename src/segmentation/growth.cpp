@@ -275,9 +275,9 @@ void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& a
 // one's surface, refitted to both (`refit_both(smaller's surface, larger's, their members)`),
 // holds at least 95% of each, G0 (each at its own of `distances`) and G1 (on every m-th point, at
 // most 256 of the smaller and 512 of the larger); the first such touching region in id order; the
-// merged region keeps the larger distance.
-// Returns the number of regions merged away; ids (and `distances`) are compacted in their order and
-// the points of the regions that grew are placed on the refitted surface.
+// merged region keeps the larger distance. Returns the number of regions merged away; ids (and
+// `distances`) are compacted in their order and the points of the regions that grew are placed
+// on the refitted surface.
 template <class Refit>
 std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, Grower& grower, Refit refit_both,
                             std::vector<double>& distances, Output& out) {
@@ -509,9 +509,9 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
     int iterations = 1;
     // The region's noise, as a multiple of sigma (Params::noise_ceiling): 1 while the last choice
     // among all kinds found one within 1.2 sigma, else the RMS of the best of them. G0 and the
-    // target of kinds follow it; a kind chosen against a smaller noise is chosen again. The spline's spans
-    // are still chosen against 1.2 sigma: a target that followed the noise would let a spline's
-    // RMS, and so the noise, rise with it round after round.
+    // target of kinds follow it; a kind chosen against a smaller noise is chosen again. The
+    // spline's spans are still chosen against 1.2 sigma: a target that followed the noise would
+    // let a spline's RMS, and so the noise, rise with it round after round.
     double noise = 1.0, kind_noise = 1.0, next_noise = 1.0;
     const auto set_noise = [&](double scale) {
       noise = scale;
@@ -688,14 +688,13 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
     return fit.ok && fit.rms <= target && fit.rms <= 1.25 * apart ? fit : refine_surface(large, probes);
   };
   out.merged = merge_fragments(positions, grower, refit_both, region_distance, out);
-  grower.set_distance(params.distance);
 
   // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
   // the outcome does not depend on the order of the points. A leftover joins the touching region
   // whose surface is nearest, within absorb_factor x that region's eps0 (G0 only: normals are
   // unreliable exactly there). Then a point that touches another region moves to it when that
-  // region's surface is nearer than its own, and within the same limit: growth took, first come, the points of a neighbouring surface within eps0
-  // of its own near their common edge.
+  // region's surface is nearer than its own, and within the same limit: growth took, first come,
+  // the points of a neighbouring surface within eps0 of its own near their common edge.
   constexpr int k_move_waves = 8;
   std::vector<std::uint32_t> open;
   for (std::uint32_t i = 0; i < n; ++i)
