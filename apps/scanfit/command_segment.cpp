@@ -101,7 +101,7 @@ std::vector<SurfaceEntry> segment_surfaces(std::span<const SegmentRegion> region
   for (std::size_t r = 0; r < regions.size(); ++r) {
     const SegmentRegion& region = regions[r];
     entries.push_back({static_cast<std::int64_t>(r), static_cast<std::int64_t>(r), region.surface, region.points, region.rms,
-                       region.max_error});
+                       region.max_error, region.tolerance});
   }
   return entries;
 }

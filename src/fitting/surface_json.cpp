@@ -143,6 +143,7 @@ nlohmann::json surface_to_json(const SurfaceEntry& entry) {
   out["points"] = entry.points;
   out["rms"] = entry.rms;
   out["max_error"] = entry.max_error;
+  if (entry.tolerance > 0.0) out["tolerance"] = entry.tolerance;
   return out;
 }
 
@@ -192,6 +193,7 @@ SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& fi
   if (json.contains("points") && json["points"].is_number_unsigned()) entry.points = json["points"].get<std::size_t>();
   if (json.contains("rms") && json["rms"].is_number()) entry.rms = json["rms"].get<double>();
   if (json.contains("max_error") && json["max_error"].is_number()) entry.max_error = json["max_error"].get<double>();
+  if (json.contains("tolerance") && json["tolerance"].is_number()) entry.tolerance = json["tolerance"].get<double>();
   return entry;
 }
 

@@ -273,14 +273,14 @@ void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& a
 // noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
 // as a region of its own. In increasing size, a region joins a larger touching region when that
 // one's surface, refitted to both (`refit_both(smaller's surface, larger's, their members)`),
-// holds at least 95% of each, G0 (each at its own of `distances`) and G1 (on every m-th point, at
-// most 256 of the smaller and 512 of the larger); the first such touching region in id order; the
-// merged region keeps the larger distance. Returns the number of regions merged away; ids (and
-// `distances`) are compacted in their order and the points of the regions that grew are placed
-// on the refitted surface.
+// holds at least 95% of each, G0 (each at its own tolerance) and G1 (on every m-th point, at most
+// 256 of the smaller and 512 of the larger); the first such touching region in id order; the
+// merged region keeps the larger tolerance. Returns the number of regions merged away; ids are
+// compacted in their order and the points of the regions that grew are placed on the refitted
+// surface.
 template <class Refit>
 std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, Grower& grower, Refit refit_both,
-                            std::vector<double>& distances, Output& out) {
+                            Output& out) {
   constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
   const std::size_t count = out.regions.size();
   const std::size_t n = positions.size();
@@ -337,12 +337,12 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, Grower& 
       for (const std::uint32_t i : small) probes.push_back(at(positions, i));
       const FitResult fit = refit_both(out.regions[a].surface, out.regions[b].surface, probes, members[a], members[b]);
       if (!fit.ok) continue;
-      grower.set_distance(distances[a]);
+      grower.set_distance(out.regions[a].tolerance);
       if (held(fit.surface, small) < k_held) continue;
-      grower.set_distance(distances[b]);
+      grower.set_distance(out.regions[b].tolerance);
       if (held(fit.surface, large) < k_held) continue;
       out.regions[b].surface = fit.surface;
-      distances[b] = std::max(distances[a], distances[b]);
+      out.regions[b].tolerance = std::max(out.regions[a].tolerance, out.regions[b].tolerance);
       root[a] = b;
       grew[b] = 1;
       members[b].insert(members[b].end(), members[a].begin(), members[a].end());
@@ -355,17 +355,14 @@ std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, Grower& 
   if (merged == 0) return 0;
   std::vector<std::int32_t> new_id(count, -1);
   std::vector<SegmentRegion> kept;
-  std::vector<double> kept_distances;
   for (std::size_t r = 0; r < count; ++r)
     if (find(static_cast<std::int32_t>(r)) == static_cast<std::int32_t>(r)) {
       new_id[r] = static_cast<std::int32_t>(kept.size());
       kept.push_back(out.regions[r]);
-      kept_distances.push_back(distances[r]);
     }
   for (std::int32_t& r : out.region)
     if (r >= 0) r = new_id[find(r)];
   out.regions = std::move(kept);
-  distances = std::move(kept_distances);
   std::vector<std::uint8_t> seen(n, 0);
   for (std::size_t r = 0; r < count; ++r)
     if (grew[r] && new_id[r] >= 0)
@@ -463,7 +460,6 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   std::vector<Eigen::Vector3d> sample_points, sample_normals;
   std::vector<SurfaceKind> promotions;
   std::vector<FitResult> promoted_fits, candidates;
-  std::vector<double> region_distance;  // per region: its G0 threshold
   for (std::size_t s = 0; s < seeds.size(); ++s) {
     if (params.progress && s % 4096 == 0) params.progress(static_cast<double>(s) / static_cast<double>(seeds.size()));
     const std::uint32_t seed = seeds[s];
@@ -635,14 +631,13 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
       }
     }
     if (unverified) grower.grow(surface, seed_points, false, grown);
-    const double distance = noise * params.distance;
     if (grown.members.size() < params.min_region) {
       drop(grown.members);
       continue;
     }
-    region_distance.push_back(distance);
     SegmentRegion region;
     region.surface = surface;
+    region.tolerance = noise * params.distance;
     region.seed = seed;
     region.iterations = iterations;
     const auto id = static_cast<std::int32_t>(out.regions.size());
@@ -687,7 +682,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
     const double apart = std::sqrt(apart2 / static_cast<double>(std::max<std::size_t>(points.size(), 1)));
     return fit.ok && fit.rms <= target && fit.rms <= 1.25 * apart ? fit : refine_surface(large, probes);
   };
-  out.merged = merge_fragments(positions, grower, refit_both, region_distance, out);
+  out.merged = merge_fragments(positions, grower, refit_both, out);
 
   // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
   // the outcome does not depend on the order of the points. A leftover joins the touching region
@@ -700,7 +695,7 @@ void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& nor
   for (std::uint32_t i = 0; i < n; ++i)
     if (out.region[i] < 0 && positions[i].allFinite()) open.push_back(i);
   std::vector<double> absorb_limits;
-  for (const double d : region_distance) absorb_limits.push_back(params.absorb_factor * d);
+  for (const SegmentRegion& region : out.regions) absorb_limits.push_back(params.absorb_factor * region.tolerance);
   out.absorbed = settle(positions, grower, absorb_limits, true, params.absorb_waves, std::move(open), out);
   open.clear();
   for (std::uint32_t i = 0; i < n; ++i)

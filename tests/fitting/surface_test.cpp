@@ -48,12 +48,15 @@ TEST(Surface, NormalizedParametersIgnoreScaleAndSign) {
 TEST(SurfaceJson, RoundTripAndErrors) {
   std::int64_t id = 0;
   for (const Surface& s : surfaces()) {
-    const SurfaceEntry entry{id, id + 10, s, 100, 0.01, 0.05};
+    // Every other entry records the tolerance its region was grown with; the others write none.
+    const SurfaceEntry entry{id, id + 10, s, 100, 0.01, 0.05, id % 2 == 0 ? 0.03 : 0.0};
     ++id;
     const nlohmann::json json = surface_to_json(entry);
+    EXPECT_EQ(json.contains("tolerance"), entry.tolerance > 0.0);
     const SurfaceEntry back = surface_from_json(nlohmann::json::parse(json.dump()), "s.json");
     EXPECT_EQ(back.id, entry.id);
     EXPECT_EQ(back.region, entry.region);
+    EXPECT_EQ(back.tolerance, entry.tolerance);
     EXPECT_EQ(back.surface.kind(), s.kind());
     const SurfaceFrame frame{{0, 0, 0}, 1.0};
     EXPECT_LT((back.surface.normalized_parameters(frame) - s.normalized_parameters(frame)).norm(), 1e-15);

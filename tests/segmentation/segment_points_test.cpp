@@ -67,6 +67,8 @@ void expect_issue_figures(const char* kind, std::size_t points) {
   EXPECT_LE(s.unassigned, 0.02);
   EXPECT_LE(static_cast<double>(s.regions), 1.2 * static_cast<double>(s.truth));
   for (const SegmentRegion& region : r.regions) EXPECT_LE(region.rms, 1.5 * params.noise);
+  // White noise: every region kept sigma's eps0 (no region's own noise rose).
+  for (const SegmentRegion& region : r.regions) EXPECT_EQ(region.tolerance, r.distance);
   // The noise estimate recovers the generator's sigma.
   EXPECT_NEAR(r.noise_sigma, params.noise, 0.3 * params.noise);
 }
@@ -161,6 +163,7 @@ TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
   ASSERT_EQ(largest->surface.kind(), SurfaceKind::Plane);
   EXPECT_GE(largest->points, 95 * positions.size() / 100);
   EXPECT_GT(std::abs(largest->surface.as<Plane>().normal.z()), std::cos(M_PI / 180.0));
+  EXPECT_GT(largest->tolerance, 1.5 * r.distance);  // its own noise, above sigma
   // The regions' own noise is decided in seed order, whatever the threads.
   ThreadLimit limit(1);
   EXPECT_EQ(segment_points(positions).region, r.region);

@@ -21,6 +21,7 @@ struct SurfaceEntry {
   std::size_t points = 0;  //!< points of the region
   double rms = 0.0;        //!< RMS distance of the region's points, model units
   double max_error = 0.0;  //!< largest distance of a region point, model units
+  double tolerance = 0.0;  //!< eps0 the region was grown with, model units; 0: not recorded (not written)
 };
 
 //! \brief {"id", "region", "type", the kind's fields (plane: normal, offset; sphere: center, radius;

@@ -39,6 +39,7 @@ struct SegmentRegion {
   std::size_t points = 0;   //!< points with this region id
   double rms = 0.0;         //!< RMS distance of those points to the surface, model units
   double max_error = 0.0;   //!< largest such distance, model units
+  double tolerance = 0.0;   //!< eps0 it was grown with, model units (3x its own noise where that rose)
   std::uint32_t seed = 0;   //!< the seed point it grew from
   int iterations = 0;       //!< refit-and-regrow rounds
 };
