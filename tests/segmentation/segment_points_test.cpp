@@ -172,10 +172,9 @@ TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
 // The table of the PCL scene is one plane: the largest region is a plane and holds at least a third
 // of the points (the table fills most of the view); no other region larger than a twentieth of it
 // lies on its plane (nine tenths of its points within 3x its RMS: a piece of the table split off).
-// Small islands may: stereo
-// depth errors are correlated over many neighbours (the table's plane RMS is ~0.7 mm, 3x the local
-// quadrics' sigma of 0.23 mm; regions find that as their own noise), and a bump of a few hundred
-// points is a region of its own.
+// Small islands may: stereo depth errors are correlated over many neighbours (the table's plane RMS
+// is ~0.7 mm, 3x the local quadrics' sigma of 0.23 mm; regions find that as their own noise), and a
+// bump of a few hundred points is a region of its own.
 TEST(SegmentPoints, TableSceneTableIsOneRegion) {
   const std::filesystem::path path = shared("real_scans/pcl/table_scene_mug_stereo_textured.pcd");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
