@@ -13,6 +13,8 @@
 #include <unistd.h>
 
 #include "analysis/analytic_shapes.h"
+#include "scanfit/neighbors/scan_context.h"
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/io/read.h"
@@ -35,30 +37,27 @@ const scanfit::Shape& panel() {
 void BM_AnalyzePanel(benchmark::State& state) {
   const scanfit::Shape& shape = panel();
   for (auto _ : state) {
-    // As `scanfit analyze` does: the graph's kd-tree serves the analysis too.
-    const scanfit::KdTree tree(shape.positions);
-    const scanfit::NeighborGraph graph = scanfit::neighbor_graph(shape, tree);
-    auto result = scanfit::analyze(shape, graph, {}, &tree);
+    // As `scanfit analyze` does: the context's kd-tree serves the graph and the analysis.
+    scanfit::ScanContext context(shape);
+    auto result = scanfit::analyze(context);
     benchmark::DoNotOptimize(result.hk_label.data());
     state.counters["radius_spacings"] = result.curvature.radius / result.mean_spacing;
   }
 }
 
-// The steps of `scanfit analyze IN OUT` (apps/scanfit: read_input with the kd-tree kept,
-// analyze_shape, write_shape) on the panel written as a binary PLY without normals.
+// The steps of `scanfit analyze IN OUT` (apps/scanfit: read the context, analyze, store,
+// write) on the panel written as a binary PLY without normals.
 void BM_AnalyzePanelFile(benchmark::State& state) {
   const std::filesystem::path folder = std::filesystem::temp_directory_path();
   const std::filesystem::path in = folder / ("analyze_bench_in_" + std::to_string(::getpid()) + ".ply");
   const std::filesystem::path out = folder / ("analyze_bench_out_" + std::to_string(::getpid()) + ".ply");
   scanfit::write_shape(panel(), in);
   for (auto _ : state) {
-    scanfit::Shape shape = scanfit::read_shape(in).shape;
-    const scanfit::KdTree tree(shape.positions);
-    const scanfit::NeighborGraph graph = scanfit::neighbor_graph(shape, tree);
-    benchmark::DoNotOptimize(scanfit::mean_spacing(shape, &graph));
-    const scanfit::AnalyzeResult result = scanfit::analyze(shape, graph, {}, &tree);
-    scanfit::store_analysis(result, shape);
-    scanfit::write_shape(shape, out);
+    scanfit::ScanContext context(scanfit::read_shape(in).shape);
+    benchmark::DoNotOptimize(context.spacing());
+    const scanfit::AnalyzeResult result = scanfit::analyze(context);
+    scanfit::store_analysis(result, context);
+    scanfit::write_shape(context.shape(), out);
   }
   std::filesystem::remove(in);
   std::filesystem::remove(out);

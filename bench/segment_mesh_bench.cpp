@@ -9,6 +9,7 @@
 
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/segmentation/segment_mesh.h"
 #include "scanfit/synthetic/generate.h"
 
@@ -16,7 +17,6 @@ namespace {
 
 struct Prepared {
   scanfit::Shape shape;
-  scanfit::NeighborGraph graph;
   scanfit::AnalyzeResult analysis;
   double analysis_seconds = 0.0;
 };
@@ -32,8 +32,8 @@ const Prepared& panel(std::size_t vertices) {
     p.shape = scanfit::generate("panel", params).scan;
     p.shape.normals.clear();  // a scan comes without normals
     const auto start = std::chrono::steady_clock::now();
-    p.graph = scanfit::neighbor_graph(p.shape);
-    p.analysis = scanfit::analyze(p.shape, p.graph);
+    scanfit::ScanContext context(p.shape);
+    p.analysis = scanfit::analyze(context);
     p.analysis_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return p;
@@ -43,7 +43,11 @@ void BM_SegmentPanelMesh(benchmark::State& state) {
   const Prepared& p = panel(static_cast<std::size_t>(state.range(0)));
   scanfit::MeshSegmentResult result;
   for (auto _ : state) {
-    result = scanfit::segment_mesh(p.shape, p.graph, p.analysis);
+    state.PauseTiming();  // the context's graph is the analysis', not the segmentation's
+    scanfit::ScanContext context(p.shape);
+    context.graph();
+    state.ResumeTiming();
+    result = scanfit::segment_mesh(context, p.analysis);
     benchmark::DoNotOptimize(result.region.data());
   }
   state.counters["vertices"] = static_cast<double>(p.shape.size());

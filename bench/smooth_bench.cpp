@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/smoothing/smooth.h"
 #include "scanfit/synthetic/generate.h"
 
@@ -24,10 +25,10 @@ const scanfit::Shape& panel(bool mesh) {
 void BM_SmoothPanel(benchmark::State& state) {
   const scanfit::Shape& shape = panel(state.range(0) == 1);
   for (auto _ : state) {
-    const scanfit::NeighborGraph graph = scanfit::neighbor_graph(shape);
+    scanfit::ScanContext context(shape);
     scanfit::SmoothParams params;
     params.iterations = static_cast<int>(state.range(1));
-    auto result = scanfit::smooth(shape, graph, params);
+    auto result = scanfit::smooth(context, params);
     benchmark::DoNotOptimize(result.positions.data());
   }
   state.counters["vertices"] = static_cast<double>(shape.size());

@@ -9,6 +9,7 @@
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/stitching/stitch.h"
 #include "scanfit/synthetic/generate.h"
 
@@ -19,7 +20,6 @@ struct Scene {
   std::vector<std::int32_t> regions;
   std::vector<scanfit::Surface> surfaces;
   std::vector<std::int32_t> surface_regions;
-  double spacing = 0.0;
 };
 
 const Scene& panel() {
@@ -45,20 +45,23 @@ const Scene& panel() {
     scene.surfaces.push_back(fit.surface);
     scene.surface_regions.push_back(static_cast<std::int32_t>(l));
   }
-  scene.spacing = scanfit::mean_spacing(scene.shape);
   return scene;
 }
 
 void BM_StitchPanel(benchmark::State& state) {
   const Scene& scene = panel();
   scanfit::StitchResult result;
+  scanfit::SurfaceModel model;
   for (auto _ : state) {
-    const scanfit::NeighborGraph graph = scanfit::neighbor_graph(scene.shape);
-    result = scanfit::stitch(scene.shape.positions, scene.regions, graph, scene.surfaces, scene.surface_regions,
-                             scene.spacing);
-    benchmark::DoNotOptimize(result.surfaces.data());
+    scanfit::ScanContext context(scene.shape);
+    model = {};
+    model.region = scene.regions;
+    for (std::size_t s = 0; s < scene.surfaces.size(); ++s)
+      model.surfaces.push_back({.id = static_cast<std::int64_t>(s), .region = scene.surface_regions[s], .surface = scene.surfaces[s]});
+    result = scanfit::stitch(context, model);
+    benchmark::DoNotOptimize(model.surfaces.data());
   }
-  for (const scanfit::StitchPair& p : result.pairs)
+  for (const scanfit::Seam& p : model.seams)
     std::fprintf(stderr, "pair %zu-%zu: gap max %.4g -> %.4g mm, mean %.4g -> %.4g mm, %zu points added\n", p.a, p.b,
                  p.before.gap_max, p.after.gap_max, p.before.gap_mean, p.after.gap_mean, p.points_added);
   state.counters["points"] = static_cast<double>(scene.shape.size());

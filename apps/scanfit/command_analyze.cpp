@@ -30,26 +30,17 @@ constexpr const char* k_type_names[8] = {"flat", "peak", "ridge", "saddle_ridge"
 
 }  // namespace
 
-AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
-                            double spacing, const KdTree* tree) {
-  run.note(fmt::format("analyze: {} vertices", shape.size()));
-  Progress progress(run, "analyze");
-  AnalyzeParams with_progress = params;
-  with_progress.progress = [&](double f) { progress.update(f); };
-  AnalyzeResult result = analyze(shape, graph, with_progress, tree);
-  const auto store_start = std::chrono::steady_clock::now();
-  store_analysis(result, shape);
-  nlohmann::json& report = run.report();
+nlohmann::json analyze_report(const AnalyzeResult& result, const AnalyzeParams& params, double spacing) {
   const AnalyzeSeconds& seconds = result.seconds;
   const CurvatureResult& curvature = result.curvature;
+  nlohmann::json report;
   report["analyze_seconds"] = {{"tree", seconds.tree},
                                {"normals", seconds.normals},
                                {"noise_pilot", curvature.pilot_seconds},
                                {"centre_fits", curvature.fit_seconds},
                                {"blend", curvature.blend_seconds},
                                {"sharp", seconds.sharp},
-                               {"labels", seconds.labels},
-                               {"store", seconds_since(store_start)}};
+                               {"labels", seconds.labels}};
   report["sharp_vertices"] = result.sharp.count;
   report["noise_g0_threshold"] = result.noise_g0_threshold;
   report["noise_g1_threshold"] = result.noise_g1_threshold;
@@ -65,7 +56,7 @@ AnalyzeResult analyze_shape(Run& run, Shape& shape, const NeighborGraph& graph, 
   nlohmann::json counts;
   for (std::size_t t = 0; t < 8; ++t) counts[k_type_names[t]] = result.label_counts[t];
   report["hk_labels"] = counts;
-  return result;
+  return report;
 }
 
 void add_analyze_command(CLI::App& root) {
@@ -109,16 +100,23 @@ void add_analyze_command(CLI::App& root) {
   command->callback([options] {
     Run run("analyze", options->common);
     const auto read_start = std::chrono::steady_clock::now();
-    Input input = read_input(run, options->input, KeepTree::yes);
+    ScanContext context = read_context(options->input);
+    const double spacing = context.spacing();
+    run.describe_input(context.shape(), spacing);
     run.report()["read_seconds"] = seconds_since(read_start);
-    Shape& shape = input.read.shape;
-    const NeighborGraph& graph = input.graph;
-    const double spacing = input.spacing;
     AnalyzeParams params = options->params;
     params.curvature.radius = options->radius.resolve(spacing);  // 0 = the library's default
-    const AnalyzeResult result = analyze_shape(run, shape, graph, params, spacing, input.tree.get());
+    run.note(fmt::format("analyze: {} vertices", context.size()));
+    Progress progress(run, "analyze");
+    params.progress = progress.callback();
+    const AnalyzeResult result = analyze(context, params);
+    const auto store_start = std::chrono::steady_clock::now();
+    store_analysis(result, context);
+    nlohmann::json report = analyze_report(result, params, spacing);
+    report["analyze_seconds"]["store"] = seconds_since(store_start);
+    run.report().update(report);
     const auto write_start = std::chrono::steady_clock::now();
-    write_shape(shape, options->output, {.ascii = options->ascii});
+    write_shape(context.shape(), options->output, {.ascii = options->ascii});
     run.report()["write_seconds"] = seconds_since(write_start);
     run.note(fmt::format("analyze: wrote {}; radius {:.4g}, {} sharp vertices, G0 threshold {:.4g}, G1 threshold {:.4g}",
                          options->output, result.curvature.radius, result.sharp.count, result.noise_g0_threshold,

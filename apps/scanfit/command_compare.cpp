@@ -9,7 +9,9 @@
 #include "scanfit/compare/compare.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/io/write.h"
+#include "scanfit/neighbors/scan_context.h"
 
 namespace scanfit::cli {
 namespace {
@@ -25,18 +27,12 @@ struct CompareOptions {
 
 }  // namespace
 
-CompareResult compare_shapes(Run& run, Shape& a, const Shape& b, std::size_t cloud_k) {
-  CompareResult result = compare(a, b, {.cloud_k = cloud_k});
-  Attribute& deviation = a.attributes.add(prop::k_deviation, ScalarType::Float32, a.size());
+nlohmann::json store_deviation(AttributeSet& attributes, const CompareResult& result) {
+  Attribute& deviation = attributes.add(prop::k_deviation, ScalarType::Float32, result.deviation.size());
   std::copy(result.deviation.begin(), result.deviation.end(), deviation.values<float>().begin());
-  nlohmann::json& report = run.report();
-  report["rms"] = result.rms;
-  report["max"] = result.max;
-  report["hausdorff"] = result.hausdorff;
-  report["mean"] = result.mean;
-  report["hausdorff_ab"] = result.hausdorff_ab;
-  report["hausdorff_ba"] = result.hausdorff_ba;
-  return result;
+  return {{"rms", result.rms},   {"max", result.max},
+          {"hausdorff", result.hausdorff}, {"mean", result.mean},
+          {"hausdorff_ab", result.hausdorff_ab}, {"hausdorff_ba", result.hausdorff_ba}};
 }
 
 void add_compare_command(CLI::App& root) {
@@ -58,17 +54,19 @@ void add_compare_command(CLI::App& root) {
   add_common_options(*command, options->common);
   command->callback([options] {
     Run run("compare", options->common);
-    ReadResult a = read_shape(options->a);
-    const ReadResult b = read_shape(options->b);
-    run.describe_input(a.shape, mean_spacing(a.shape));
-    const CompareResult result = compare_shapes(run, a.shape, b.shape, options->k);
-    if (!options->output.empty()) write_shape(a.shape, options->output, {.ascii = options->ascii});
-    const nlohmann::json summary = {{"rms", result.rms},
-                                    {"max", result.max},
-                                    {"mean", result.mean},
-                                    {"hausdorff", result.hausdorff},
-                                    {"hausdorff_ab", result.hausdorff_ab},
-                                    {"hausdorff_ba", result.hausdorff_ba}};
+    ScanContext a = read_context(options->a);
+    ScanContext b = read_context(options->b);
+    if (a.size() == 0) throw InputError::at(options->a, "", "no points to compare");
+    if (b.size() == 0) throw InputError::at(options->b, "", "no points to compare against");
+    run.describe_input(a.shape(), a.spacing());
+    const CompareParams params{.cloud_k = options->k};
+    // Each scan serves as the other's reference on its own kd-tree, with its own normals.
+    std::vector<float> deviation = signed_distances(a.positions(), ReferenceSurface(b, b.normals(), params));
+    const CompareResult result =
+        compare_distances(std::move(deviation), signed_distances(b.positions(), ReferenceSurface(a, a.normals(), params)));
+    const nlohmann::json summary = store_deviation(a.attributes(), result);
+    run.report().update(summary);
+    if (!options->output.empty()) write_shape(a.shape(), options->output, {.ascii = options->ascii});
     std::cout << summary.dump(2) << '\n';
     run.finish();
   });

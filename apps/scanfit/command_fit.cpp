@@ -60,12 +60,13 @@ std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, cons
   return out;
 }
 
-std::vector<SurfaceEntry> fit_regions(Run& run, const Shape& shape, std::span<const std::int32_t> segments,
-                                      std::span<const SurfaceKind> kinds, double tolerance) {
+SurfaceModel fit_regions(Run& run, const Shape& shape, std::vector<std::int32_t> segments,
+                         std::span<const SurfaceKind> kinds, double tolerance) {
   std::map<std::int32_t, std::vector<std::uint32_t>> members;
   for (std::uint32_t i = 0; i < segments.size(); ++i)
     if (segments[i] >= 0) members[segments[i]].push_back(i);
-  std::vector<SurfaceEntry> entries;
+  SurfaceModel model;
+  std::vector<SurfaceEntry>& entries = model.surfaces;
   std::vector<std::int32_t> unfitted;
   std::map<std::string, int> counts;
   Progress progress(run, "fit");
@@ -91,13 +92,13 @@ std::vector<SurfaceEntry> fit_regions(Run& run, const Shape& shape, std::span<co
   report["types"] = counts;
   report["unfitted_regions"] = unfitted;
   report["tolerance"] = tolerance;
-  return entries;
+  model.region = std::move(segments);
+  return model;
 }
 
-void write_surfaces(const std::string& path, const std::vector<SurfaceEntry>& entries, nlohmann::json extra) {
-  nlohmann::json doc{{"units", "model"}, {"surfaces", nlohmann::json::array()}};
-  for (const SurfaceEntry& e : entries) doc["surfaces"].push_back(surface_to_json(e));
-  for (auto& [key, value] : extra.items()) doc[key] = std::move(value);
+void write_surfaces(const std::string& path, const SurfaceModel& model, const nlohmann::json& extra) {
+  nlohmann::json doc = surface_model_json(model);
+  for (const auto& [key, value] : extra.items()) doc[key] = value;
   write_text_file(path, doc.dump(2) + "\n");
 }
 
@@ -125,14 +126,13 @@ void add_fit_command(CLI::App& root) {
   command->callback([options] {
     const std::vector<SurfaceKind> kinds = parse_types(options->types);
     Run run("fit", options->common);
-    ReadResult read = read_shape(options->input);
-    const Shape& shape = read.shape;
-    const double spacing = mean_spacing(shape);
-    run.describe_input(shape, spacing);
-    const std::vector<std::int32_t> segments = read_segments(run, shape, options->input);
-    const std::vector<SurfaceEntry> entries = fit_regions(run, shape, segments, kinds, options->tolerance.resolve(spacing));
-    write_surfaces(options->output, entries, nlohmann::json::object());
-    run.note(fmt::format("fit: wrote {} surface(s) to {}", entries.size(), options->output));
+    ScanContext context = read_context(options->input);
+    const double spacing = context.spacing();
+    run.describe_input(context.shape(), spacing);
+    const SurfaceModel model = fit_regions(run, context.shape(), read_segments(run, context.shape(), options->input), kinds,
+                                           options->tolerance.resolve(spacing));
+    write_surfaces(options->output, model);
+    run.note(fmt::format("fit: wrote {} surface(s) to {}", model.surfaces.size(), options->output));
     run.finish();
   });
 }

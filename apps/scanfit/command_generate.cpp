@@ -4,6 +4,7 @@
 
 #include "common.h"
 #include "scanfit/io/write.h"
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/synthetic/generate.h"
 
 namespace scanfit::cli {

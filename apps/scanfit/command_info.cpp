@@ -4,6 +4,7 @@
 
 #include "common.h"
 #include "scanfit/io/read.h"
+#include "scanfit/neighbors/spacing.h"
 
 namespace scanfit::cli {
 namespace {

@@ -1,8 +1,9 @@
-// scanfit pipeline [IN] OUTDIR: the main job, growing stage by stage as the issues land.
-// Today: (generate the built-in sample,) read, neighbourhoods and normals, smooth, deviation,
-// analyze, segment, stitch, pictures, write.
+// scanfit pipeline [IN] OUTDIR: the main job. The library's run_pipeline() computes; this writes
+// each stage's file, pictures and report keys as it finishes.
 
+#include <chrono>
 #include <filesystem>
+#include <string_view>
 #include <iostream>
 
 #include <fmt/core.h>
@@ -12,8 +13,8 @@
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
-#include "scanfit/neighbors/graph.h"
-#include "scanfit/neighbors/normals.h"
+#include "scanfit/neighbors/scan_context.h"
+#include "scanfit/pipeline/pipeline.h"
 #include "scanfit/synthetic/generate.h"
 
 namespace scanfit::cli {
@@ -30,133 +31,169 @@ constexpr std::size_t k_sample_points = 60000;
 constexpr int k_picture_width = 800;
 constexpr int k_picture_height = 600;
 
-void run_pipeline(const PipelineOptions& options) {
+// The input: the file given, or the built-in sample written into the output folder first.
+std::filesystem::path pipeline_input(const PipelineOptions& options, const std::filesystem::path& out_dir,
+                                     std::vector<std::string>& written) {
+  if (options.paths.size() == 2) return options.paths.front();
+  GenerateParams params;
+  params.points = k_sample_points;
+  params.mesh = true;
+  const GenerateResult sample = generate("panel", params);
+  const std::filesystem::path input = out_dir / "sample.ply";
+  write_shape(sample.scan, input);
+  write_shape(sample.truth, out_dir / "sample-truth.ply");
+  written.push_back(input.string() + "  built-in sample: styling panel with ground truth");
+  written.push_back((out_dir / "sample-truth.ply").string() + "  its noise-free points");
+  return input;
+}
+
+// Files, pictures and report keys after each stage of run_pipeline(); `result` fills as it goes.
+class PipelineOutputs {
+ public:
+  PipelineOutputs(Run& run, ScanContext& context, std::filesystem::path input, std::filesystem::path out_dir,
+                  std::vector<std::string>& written)
+      : run_(run), context_(context), input_(std::move(input)), out_dir_(std::move(out_dir)), written_(written) {}
+
+  void after(std::string_view stage, const PipelineResult& result) {
+    result_ = &result;
+    if (stage == "normals") after_normals();
+    if (stage == "smooth") after_smooth();
+    if (stage == "analyze") after_analyze();
+    if (stage == "segment") after_segment();
+    if (stage == "stitch") after_stitch();
+  }
+
+ private:
+  void write(const Shape& shape, const char* name, const std::string& what) {
+    write_shape(shape, out_dir_ / name);
+    written_.push_back((out_dir_ / name).string() + "  " + what);
+  }
+  // A stage's report keys under its name (CLI.md), and at the top level as earlier reports had them.
+  void record(const char* stage, const nlohmann::json& keys) {
+    run_.report()[stage] = keys;
+    run_.report().update(keys);
+  }
+  void picture(const Shape& subject, RenderParams params, const char* name, const std::string& what) {
+    params.width = k_picture_width;
+    params.height = k_picture_height;
+    params.spacing = context_.spacing();
+    render_picture(run_, subject, params, input_.string(), out_dir_ / name);
+    written_.push_back((out_dir_ / name).string() + "  " + what);
+  }
+
+  void after_normals() {
+    run_.describe_input(context_.shape(), context_.spacing());
+    write(context_.shape(), "scan.ply", "input with normals");
+    // The pictures show the surface as its points make it, not as the file's normals say (a
+    // synthetic scan carries its true normals).
+    Shape geometry;
+    geometry.positions = context_.shape().positions;
+    geometry.triangles = context_.shape().triangles;
+    const std::span<const Eigen::Vector3f> normals = context_.geometric_normals();
+    geometry.normals.assign(normals.begin(), normals.end());
+    picture(geometry, {.mode = RenderMode::Reflection}, "reflection-input.png", "reflection lines of the input");
+    const AttributeSet& attributes = context_.shape().attributes;
+    if (attributes.contains(prop::k_k1) || attributes.contains(prop::k_mean_curvature))
+      picture(context_.shape(), {.mode = RenderMode::Curvature}, "curvature-input.png", "mean curvature of the input");
+    if (attributes.contains(prop::k_region))
+      picture(context_.shape(), {.mode = RenderMode::Regions}, "regions-input.png", "regions of the input");
+  }
+
+  void after_smooth() {
+    const SmoothResult& smoothed = result_->smoothed;
+    store_displacement(context_, smoothed);
+    record("smooth", smooth_report(smoothed, {.tolerance = result_->tolerance}, context_.spacing()));
+    run_.report()["deviation"] = store_deviation(context_.attributes(), result_->deviation);
+    write(context_.shape(), "smoothed.ply",
+          fmt::format("smoothed (max displacement {:.3g}, rms {:.3g}, bound {:.3g})", smoothed.max_displacement,
+                      smoothed.rms_displacement, result_->tolerance));
+    picture(context_.shape(), {.mode = RenderMode::Reflection}, "reflection-smoothed.png",
+            "reflection lines after smoothing");
+    picture(context_.shape(), {.mode = RenderMode::Deviation, .tolerance = result_->noise.sigma}, "deviation.png",
+            fmt::format("deviation from the input (rms {:.3g}, max {:.3g}; green within the noise estimate {:.3g})",
+                        result_->deviation.rms, result_->deviation.max, result_->noise.sigma));
+  }
+
+  void after_analyze() {
+    record("analyze", analyze_report(result_->analysis, {}, context_.spacing()));
+    write(context_.shape(), "analyzed.ply",
+          fmt::format("curvature, noise, {} sharp vertices, HK labels", result_->analysis.sharp.count));
+    picture(context_.shape(), {.mode = RenderMode::Curvature}, "curvature.png", "mean curvature of the smoothed scan");
+  }
+
+  void after_segment() {
+    const SurfaceModel& model = result_->segmentation.model;
+    store_regions(context_.attributes(), model.region);
+    record("segment", segment_report(result_->segmentation));
+    write(context_.shape(), "segmented.ply",
+          fmt::format("{} regions ({} points unassigned), colour per region", model.surfaces.size(), model.unassigned()));
+    write_surfaces((out_dir_ / "surfaces.json").string(), model);
+    written_.push_back((out_dir_ / "surfaces.json").string() + "  one surface per region, the simplest that fits");
+    picture(context_.shape(), {.mode = RenderMode::Regions}, "regions.png", "regions of the segmentation");
+  }
+
+  void after_stitch() {
+    const SurfaceModel& model = result_->segmentation.model;
+    record("stitch", stitch_report(model, result_->stitched, {}));
+    write_surfaces((out_dir_ / "surfaces-stitched.json").string(), model,
+                   {{"rounds", result_->stitched.rounds}, {"converged", result_->stitched.converged}});
+    written_.push_back(fmt::format("{}  the surfaces refitted to meet their neighbours ({} adjacent pairs, gaps before "
+                                   "and after in `continuity`)",
+                                   (out_dir_ / "surfaces-stitched.json").string(), model.seams.size()));
+  }
+
+  Run& run_;
+  ScanContext& context_;
+  const PipelineResult* result_ = nullptr;
+  std::filesystem::path input_, out_dir_;
+  std::vector<std::string>& written_;
+};
+
+void run_pipeline_command(const PipelineOptions& options) {
   Run run("pipeline", options.common);
   const std::filesystem::path out_dir = options.paths.back();
   std::filesystem::create_directories(out_dir);
   std::vector<std::string> written;
-
-  std::filesystem::path input;
-  if (options.paths.size() == 2) {
-    input = options.paths.front();
-  } else {
-    GenerateParams params;
-    params.points = k_sample_points;
-    params.mesh = true;
-    const GenerateResult sample = generate("panel", params);
-    input = out_dir / "sample.ply";
-    write_shape(sample.scan, input);
-    write_shape(sample.truth, out_dir / "sample-truth.ply");
-    written.push_back((out_dir / "sample.ply").string() + "  built-in sample: styling panel with ground truth");
-    written.push_back((out_dir / "sample-truth.ply").string() + "  its noise-free points");
-  }
+  const std::filesystem::path input = pipeline_input(options, out_dir, written);
 
   run.note("pipeline: reading " + input.string());
-  ReadResult read = read_shape(input);
-  Shape& shape = read.shape;
-  run.note("pipeline: neighbourhoods and normals");
-  const NeighborGraph graph = neighbor_graph(shape);
-  const double spacing = mean_spacing(shape, &graph);
-  run.describe_input(shape, spacing);
-  if (!shape.has_normals())
-    shape.normals = shape.is_mesh() ? angle_weighted_normals(shape.positions, shape.triangles)
-                                    : graph_pca_normals(shape.positions, graph);
+  const auto read_start = std::chrono::steady_clock::now();
+  ScanContext context = read_context(input.string());
+  const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
 
-  const std::filesystem::path scan_out = out_dir / "scan.ply";
-  write_shape(shape, scan_out);
-  written.push_back(scan_out.string() + "  input with normals");
-
-  // The pictures take their normals from the geometry, not from the file, so that they show the
-  // surface as it is (a synthetic scan carries its true normals).
-  Shape geometry;
-  geometry.positions = shape.positions;
-  geometry.triangles = shape.triangles;
-  auto picture = [&](const Shape& subject, RenderParams params, const std::string& name, const std::string& what) {
-    params.width = k_picture_width;
-    params.height = k_picture_height;
-    render_picture(run, subject, params, input.string(), out_dir / name);
-    written.push_back((out_dir / name).string() + "  " + what);
+  PipelineOutputs outputs(run, context, input, out_dir, written);
+  PipelineParams params;
+  Progress progress(run, "pipeline");
+  // Shares of the whole run on a typical scan, for one bar over all stages.
+  params.smooth.progress = [&](double f) { progress.update(0.3 * f); };
+  params.analyze.progress = [&](double f) { progress.update(0.3 + 0.2 * f); };
+  params.segment.progress = [&](double f) { progress.update(0.5 + 0.4 * f); };
+  params.stitch.progress = [&](double f) { progress.update(0.9 + 0.1 * f); };
+  params.after_stage = [&](std::string_view stage, const PipelineResult& so_far) {
+    run.note(fmt::format("pipeline: {} done", stage));
+    outputs.after(stage, so_far);
   };
-  run.note("pipeline: pictures of the input");
-  picture(geometry, {.mode = RenderMode::Reflection}, "reflection-input.png", "reflection lines of the input");
-  if (shape.attributes.contains(prop::k_k1) || shape.attributes.contains(prop::k_mean_curvature))
-    picture(shape, {.mode = RenderMode::Curvature}, "curvature-input.png", "mean curvature of the input");
-  if (shape.attributes.contains(prop::k_region)) picture(shape, {.mode = RenderMode::Regions}, "regions-input.png", "regions of the input");
+  const PipelineResult result = run_pipeline(context, params);
 
-  run.note("pipeline: smoothing");
-  const SmoothResult smoothed = smooth_shape(run, shape, graph, {}, spacing);
-  run.note("pipeline: deviation of the smoothed scan from the input");
-  const CompareResult deviation = compare(shape, geometry);
-  Attribute& deviation_column = shape.attributes.add(prop::k_deviation, ScalarType::Float32, shape.size());
-  std::copy(deviation.deviation.begin(), deviation.deviation.end(), deviation_column.values<float>().begin());
-  run.report()["deviation"] = {{"rms", deviation.rms}, {"max", deviation.max}, {"hausdorff", deviation.hausdorff}};
-  const std::filesystem::path smooth_out = out_dir / "smoothed.ply";
-  write_shape(shape, smooth_out);
-  written.push_back(fmt::format("{}  smoothed (max displacement {:.3g}, rms {:.3g})", smooth_out.string(),
-                                smoothed.max_displacement, smoothed.rms_displacement));
-  geometry.positions = shape.positions;
-  picture(geometry, {.mode = RenderMode::Reflection}, "reflection-smoothed.png", "reflection lines after smoothing");
-  picture(shape, {.mode = RenderMode::Deviation, .tolerance = smoothed.noise}, "deviation.png",
-          fmt::format("deviation from the input (rms {:.3g}, max {:.3g}; green within the noise estimate {:.3g})",
-                      deviation.rms, deviation.max, smoothed.noise));
-
-  run.note("pipeline: analysis");
-  const AnalyzeResult analyzed = analyze_shape(run, shape, graph, {}, spacing);
-  const std::filesystem::path analyze_out = out_dir / "analyzed.ply";
-  write_shape(shape, analyze_out);
-  written.push_back(fmt::format("{}  curvature, noise, {} sharp vertices, HK labels", analyze_out.string(),
-                                analyzed.sharp.count));
-  picture(shape, {.mode = RenderMode::Curvature}, "curvature.png", "mean curvature of the smoothed scan");
-
-  // Meshes by region growing over their edges from the analysis' labels, clouds by surface
-  // variation and k-NN growth. The surfaces must hold the smoothed scan within the scanner's
-  // tolerance (3 sigma of the input's noise), not within the much smaller noise smoothing left.
-  run.note("pipeline: segmentation");
-  const double tolerance = 3.0 * smoothed.noise;
-  std::vector<std::int32_t> region;
-  std::vector<SurfaceEntry> entries;
-  nlohmann::json thresholds;
-  std::size_t region_count = 0, unassigned = 0;
-  const auto take = [&](const auto& segmented) {
-    region = segmented.region;
-    entries = segment_surfaces(segmented.regions);
-    thresholds = {{"noise_g0_threshold", segmented.distance}, {"noise_g1_threshold", segmented.angle}};
-    region_count = segmented.regions.size();
-    unassigned = segmented.unassigned;
-  };
-  if (shape.is_mesh())
-    take(segment_mesh_shape(run, shape, graph, analyzed, {.distance = tolerance}));
-  else
-    take(segment_shape(run, shape, {.distance = tolerance}));
-  const std::filesystem::path segment_out = out_dir / "segmented.ply";
-  write_shape(shape, segment_out);
-  written.push_back(fmt::format("{}  {} regions ({} points unassigned), colour per region", segment_out.string(),
-                                region_count, unassigned));
-  write_surfaces(out_dir / "surfaces.json", entries, thresholds);
-  written.push_back((out_dir / "surfaces.json").string() + "  one surface per region, the simplest that fits");
-  picture(shape, {.mode = RenderMode::Regions}, "regions.png", "regions of the segmentation");
-
-  run.note("pipeline: stitching");
-  const StitchStage stitched = stitch_shape(run, shape, region, graph, entries, spacing, {});
-  nlohmann::json stitched_extra = thresholds;
-  stitched_extra["continuity"] = stitched.continuity;
-  stitched_extra["rounds"] = stitched.result.rounds;
-  stitched_extra["converged"] = stitched.result.converged;
-  write_surfaces(out_dir / "surfaces-stitched.json", entries, stitched_extra);
-  written.push_back(fmt::format("{}  the surfaces refitted to meet their neighbours ({} adjacent pairs, gaps before "
-                                "and after in `continuity`)",
-                                (out_dir / "surfaces-stitched.json").string(), stitched.result.pairs.size()));
-
-  run.report()["stages"] = {"read", "neighbors", "normals", "smooth", "compare", "analyze", "segment", "stitch", "render", "write"};
-  run.report()["neighbor_edges"] = graph.edge_count() / 2;
-  run.report()["outputs"] = written;
-  const std::filesystem::path report = out_dir / "report.json";
+  nlohmann::json& report = run.report();
+  nlohmann::json stages = {{"read", read_seconds}};
+  for (const auto& [stage, seconds] : result.seconds) stages[stage] = seconds;
+  report["stages"] = stages;
+  report["noise_sigma"] = result.noise.sigma;
+  report["tolerance"] = result.tolerance;
+  const ContextBuilds& builds = context.builds();
+  report["builds"] = {{"kd_trees", builds.kd_trees},
+                      {"neighbor_graphs", builds.neighbor_graphs},
+                      {"normal_estimations", builds.normal_estimations}};
+  report["neighbor_edges"] = context.graph().edge_count() / 2;
+  report["outputs"] = written;
+  const std::filesystem::path report_path = out_dir / "report.json";
   run.finish();
-  write_text_file(report, run.report().dump(2) + "\n");
-  written.push_back(report.string() + "  summary of the run");
+  write_text_file(report_path, report.dump(2) + "\n");
+  written.push_back(report_path.string() + "  summary of the run");
 
-  std::cout << fmt::format("scanfit pipeline: {} points, {} triangles, spacing {:.4g}\n", shape.size(),
-                           shape.triangles.size(), spacing);
+  std::cout << fmt::format("scanfit pipeline: {} points, {} triangles, spacing {:.4g}\n", context.size(),
+                           context.shape().triangles.size(), context.spacing());
   for (const std::string& line : written) std::cout << "  wrote " << line << '\n';
 }
 
@@ -168,17 +205,20 @@ void add_pipeline_command(CLI::App& root) {
       "pipeline",
       "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
       "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
-      "Stages so far: read, neighbourhoods, normals, smooth, deviation of the result from the input,\n"
-      "analyze, segment (mesh or points method, by the input), stitch, with\n"
-      "the defaults of their own commands; write; pictures (800 x 600, iso view): reflection lines\n"
-      "before and after smoothing, the deviation map, mean curvature, regions.\n"
+      "One chain over one read of the scan, with one kd-tree, one neighbour graph and one normal\n"
+      "estimation (the report's `builds`): normals where the file has none; smooth, no point moving\n"
+      "more than the tolerance, 3x the noise estimate sigma (`tolerance`, `noise_sigma`); the deviation\n"
+      "from the input; analyze; segment (mesh or points method, by the input), every surface holding\n"
+      "the smoothed scan within the same tolerance; stitch; each with its own command's defaults\n"
+      "otherwise, its report keys under its name and its time in `stages`. Pictures (800 x 600, iso\n"
+      "view): reflection lines before and after smoothing, the deviation map, mean curvature, regions.\n"
       "Reconstruction joins when it lands.\n"
       "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()
       ->expected(1, 2);
   add_common_options(*command, options->common);
-  command->callback([options] { run_pipeline(*options); });
+  command->callback([options] { run_pipeline_command(*options); });
 }
 
 }  // namespace scanfit::cli

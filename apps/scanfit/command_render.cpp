@@ -128,12 +128,13 @@ void add_render_command(CLI::App& root) {
     } catch (const std::invalid_argument& e) {
       throw CLI::ValidationError(e.what());
     }
-    ReadResult read = read_shape(options->input);
-    const double spacing = mean_spacing(read.shape);
-    run.describe_input(read.shape, spacing);
+    ScanContext context = read_context(options->input);
+    const double spacing = context.spacing();
+    run.describe_input(context.shape(), spacing);
     params.tolerance = options->tolerance.resolve(spacing);
     params.splat_radius = options->splat_radius.resolve(spacing);
-    render_picture(run, read.shape, params, options->input, options->output);
+    params.spacing = spacing;
+    render_picture(run, context.shape(), params, options->input, options->output);
     run.finish();
   });
 }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
+#include <variant>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -15,6 +17,7 @@
 #include "scanfit/core/errors.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
+#include "scanfit/neighbors/scan_context.h"
 
 namespace scanfit::cli {
 namespace {
@@ -44,120 +47,108 @@ std::array<std::uint8_t, 3> region_colour(std::int32_t region) {
   return {static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]), static_cast<std::uint8_t>(rgb[2])};
 }
 
-// `region` and red green blue per region.
-void store_regions(Shape& shape, std::span<const std::int32_t> regions) {
-  Attribute& region = shape.attributes.add(prop::k_region, ScalarType::Int32, shape.size());
+}  // namespace
+
+void store_regions(AttributeSet& attributes, std::span<const std::int32_t> regions) {
+  const std::size_t n = regions.size();
+  Attribute& region = attributes.add(prop::k_region, ScalarType::Int32, n);
   std::copy(regions.begin(), regions.end(), region.values<std::int32_t>().begin());
-  std::array<std::span<std::uint8_t>, 3> colour{
-      shape.attributes.add(prop::k_red, ScalarType::UInt8, shape.size()).values<std::uint8_t>(),
-      shape.attributes.add(prop::k_green, ScalarType::UInt8, shape.size()).values<std::uint8_t>(),
-      shape.attributes.add(prop::k_blue, ScalarType::UInt8, shape.size()).values<std::uint8_t>()};
-  for (std::size_t i = 0; i < shape.size(); ++i) {
+  std::array<std::span<std::uint8_t>, 3> colour{attributes.add(prop::k_red, ScalarType::UInt8, n).values<std::uint8_t>(),
+                                                attributes.add(prop::k_green, ScalarType::UInt8, n).values<std::uint8_t>(),
+                                                attributes.add(prop::k_blue, ScalarType::UInt8, n).values<std::uint8_t>()};
+  for (std::size_t i = 0; i < n; ++i) {
     const std::array<std::uint8_t, 3> c = region_colour(regions[i]);
     for (int ch = 0; ch < 3; ++ch) colour[ch][i] = c[ch];
   }
 }
 
-// The report keys both methods share (CLI.md's, and the count of each surface type).
-void report_regions(nlohmann::json& report, std::span<const SegmentRegion> regions, std::size_t unassigned, double distance,
-                    double angle) {
+nlohmann::json segment_report(const Segmentation& segmentation) {
+  const SurfaceModel& model = segmentation.model;
   std::map<std::string, int> types;
-  for (const SegmentRegion& r : regions) ++types[std::string(surface_kind_name(r.surface.kind()))];
-  report["regions"] = regions.size();
-  report["unassigned"] = unassigned;
-  report["noise_g0_threshold"] = distance;
-  report["noise_g1_threshold"] = angle;
-  report["types"] = types;
-}
-
-}  // namespace
-
-SegmentResult segment_shape(Run& run, Shape& shape, const SegmentParams& params) {
-  run.note(fmt::format("segment: {} points, surface variation over {} neighbours, region growing", shape.size(), params.k));
-  Progress progress(run, "segment");
-  SegmentParams with_progress = params;
-  with_progress.progress = [&](double f) { progress.update(f); };
-  SegmentResult result = segment_points(shape.positions, with_progress);
-  store_regions(shape, result.region);
-  nlohmann::json& report = run.report();
-  report["method"] = "points";
-  report_regions(report, result.regions, result.unassigned, result.distance, result.angle);
-  report["merged_regions"] = result.merged;
-  report["moved"] = result.moved;
-  report["noise_sigma"] = result.noise_sigma;
-  report["seed_radius"] = result.seed_radius;
-  report["min_region"] = result.min_region;
-  report["absorbed"] = result.absorbed;
-  report["seeds_tried"] = result.seeds_tried;
-  report["seconds_features"] = result.seconds_features;
-  report["seconds_growth"] = result.seconds_growth;
-  return result;
-}
-
-std::vector<SurfaceEntry> segment_surfaces(const SegmentResult& result) { return segment_surfaces(result.regions); }
-
-std::vector<SurfaceEntry> segment_surfaces(std::span<const SegmentRegion> regions) {
-  std::vector<SurfaceEntry> entries;
-  for (std::size_t r = 0; r < regions.size(); ++r) {
-    const SegmentRegion& region = regions[r];
-    entries.push_back({static_cast<std::int64_t>(r), static_cast<std::int64_t>(r), region.surface, region.points, region.rms,
-                       region.max_error, region.tolerance});
+  for (const SurfaceEntry& e : model.surfaces) ++types[std::string(surface_kind_name(e.surface.kind()))];
+  nlohmann::json report{{"regions", model.surfaces.size()},
+                        {"unassigned", model.unassigned()},
+                        {"noise_g0_threshold", model.distance},
+                        {"noise_g1_threshold", model.angle},
+                        {"types", types}};
+  if (const auto* points = std::get_if<SegmentResult>(&segmentation.details)) {
+    report["method"] = "points";
+    report["merged_regions"] = points->merged;
+    report["moved"] = points->moved;
+    report["noise_sigma"] = points->noise_sigma;
+    report["seed_radius"] = points->seed_radius;
+    report["min_region"] = points->min_region;
+    report["absorbed"] = points->absorbed;
+    report["seeds_tried"] = points->seeds_tried;
+    report["seconds_features"] = points->seconds_features;
+    report["seconds_growth"] = points->seconds_growth;
+  } else {
+    const auto& mesh = std::get<MeshSegmentResult>(segmentation.details);
+    report["method"] = "mesh";
+    report["seeds"] = mesh.seeds;
+    report["seeds_grown"] = mesh.seeds_grown;
+    report["absorbed"] = mesh.absorbed;
+    report["hole_vertices"] = mesh.hole_vertices;
+    report["merged_regions"] = mesh.merged_regions;
+    report["moved"] = mesh.moved;
+    report["seconds_seeds"] = mesh.seconds_seeds;
+    report["seconds_growth"] = mesh.seconds_growth;
+    report["seconds_holes"] = mesh.seconds_holes;
   }
-  return entries;
-}
-
-MeshSegmentResult segment_mesh_shape(Run& run, Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis,
-                                     const MeshSegmentParams& params) {
-  run.note(fmt::format("segment: {} vertices, seeds from HK labels, region growing over the mesh edges", shape.size()));
-  Progress progress(run, "segment");
-  MeshSegmentParams with_progress = params;
-  with_progress.progress = [&](double f) { progress.update(f); };
-  MeshSegmentResult result = segment_mesh(shape, graph, analysis, with_progress);
-  store_regions(shape, result.region);
-  nlohmann::json& report = run.report();
-  report["method"] = "mesh";
-  report_regions(report, result.regions, result.unassigned, result.distance, result.angle);
-  report["analysis_noise_g0_threshold"] = analysis.noise_g0_threshold;
-  report["analysis_noise_g1_threshold"] = analysis.noise_g1_threshold;
-  report["noise_sigma"] = analysis.curvature.noise_sigma;
-  report["seeds"] = result.seeds;
-  report["seeds_grown"] = result.seeds_grown;
-  report["absorbed"] = result.absorbed;
-  report["hole_vertices"] = result.hole_vertices;
-  report["merged_regions"] = result.merged_regions;
-  report["moved"] = result.moved;
-  report["seconds_seeds"] = result.seconds_seeds;
-  report["seconds_growth"] = result.seconds_growth;
-  report["seconds_holes"] = result.seconds_holes;
-  return result;
+  return report;
 }
 
 namespace {
 
-// The mesh branch: analysis (curvature, noise, sharp edges, HK labels), then segment_mesh().
-void segment_mesh_command(Run& run, const SegmentOptions& options, Shape& shape) {
-  if (!shape.is_mesh())
+void run_segment(const SegmentOptions& options) {
+  Run run("segment", options.common);
+  // The point method frees the kd-tree after its features: growth's arrays take its place.
+  ScanContext context = read_context(options.input, {.keep_kd_tree = false});
+  SegmentationParams params;
+  params.method = options.method == "mesh" ? SegmentMethod::Mesh
+                  : options.method == "points" ? SegmentMethod::Points
+                                               : SegmentMethod::Auto;
+  if (params.method == SegmentMethod::Mesh && !context.is_mesh())
     throw InputError::at(options.input, "", "--method mesh needs a mesh (faces); this file has none (use --method points)");
-  const NeighborGraph graph = neighbor_graph(shape);
-  const double spacing = mean_spacing(shape, &graph);
-  run.describe_input(shape, spacing);
-  run.note(fmt::format("segment: analysing {} vertices", shape.size()));
-  const AnalyzeResult analysis = analyze(shape, graph);
-  MeshSegmentParams params;
-  params.distance = options.tolerance.resolve(spacing);
+  const bool mesh = params.method == SegmentMethod::Mesh || (params.method == SegmentMethod::Auto && context.is_mesh());
+  params.points.k = options.k;
   params.angle = options.angle_degrees * M_PI / 180.0;
-  const MeshSegmentResult result = segment_mesh_shape(run, shape, graph, analysis, params);
-  write_shape(shape, options.output, {.ascii = options.ascii});
-  if (!options.surfaces.empty())
-    write_surfaces(options.surfaces, segment_surfaces(result.regions),
-                   {{"noise_g0_threshold", result.distance}, {"noise_g1_threshold", result.angle}});
+  // A relative tolerance needs the spacing before segmentation measures it.
+  params.distance = options.tolerance.relative ? options.tolerance.resolve(context.spacing()) : options.tolerance.value;
+
+  // The mesh method grows from the analysis: it is stored, so G1 compares with its normals, as in
+  // `pipeline`, and the output carries it.
+  std::unique_ptr<AnalyzeResult> analysis;
+  if (mesh) {
+    run.note(fmt::format("segment: analysing {} vertices", context.size()));
+    analysis = std::make_unique<AnalyzeResult>(analyze(context));
+    store_analysis(*analysis, context);
+    run.report()["analysis_noise_g0_threshold"] = analysis->noise_g0_threshold;
+    run.report()["analysis_noise_g1_threshold"] = analysis->noise_g1_threshold;
+    run.report()["analysis_noise_sigma"] = analysis->curvature.noise_sigma;
+    run.note(fmt::format("segment: {} vertices, seeds from HK labels, region growing over the mesh edges", context.size()));
+  } else {
+    run.note(fmt::format("segment: {} points, surface variation over {} neighbours, region growing", context.size(), options.k));
+  }
+  Progress progress(run, "segment");
+  params.progress = progress.callback();
+  const Segmentation segmentation = segment(context, params, analysis.get());
+  run.describe_input(context.shape(), context.spacing());
+  store_regions(context.attributes(), segmentation.model.region);
+  run.report().update(segment_report(segmentation));
+  write_shape(context.shape(), options.output, {.ascii = options.ascii});
+  if (!options.surfaces.empty()) write_surfaces(options.surfaces, segmentation.model);
   if (!options.project.empty()) {
-    Shape projected = shape;
-    project_to_regions(result, projected.positions, projected.normals);
+    Shape projected = context.shape();
+    const auto* mesh_details = std::get_if<MeshSegmentResult>(&segmentation.details);
+    project_to_model(segmentation.model, mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot)
+                                                      : std::span<const Eigen::Vector2f>(),
+                     projected.positions, projected.normals);
     write_shape(projected, options.project, {.ascii = options.ascii});
   }
   run.note(fmt::format("segment: wrote {}; {} regions, {} unassigned, tolerance {:.4g}, angle {:.3g} deg", options.output,
-                       result.regions.size(), result.unassigned, result.distance, result.angle * 180.0 / M_PI));
+                       segmentation.model.surfaces.size(), segmentation.model.unassigned(), segmentation.model.distance,
+                       segmentation.model.angle * 180.0 / M_PI));
   run.finish();
 }
 
@@ -227,37 +218,7 @@ void add_segment_command(CLI::App& root) {
     // more peak RSS. Only here: analysis runs faster reusing its freed pages (no zeroing again).
     mallopt(M_MMAP_THRESHOLD, 8 << 20);
 #endif
-    Run run("segment", options->common);
-    ReadResult read = read_shape(options->input);
-    Shape& shape = read.shape;
-    if (options->method == "mesh" || (options->method == "auto" && shape.is_mesh())) {
-      segment_mesh_command(run, *options, shape);
-      return;
-    }
-    SegmentParams params;
-    params.k = options->k;
-    params.angle = options->angle_degrees * M_PI / 180.0;
-    // A relative tolerance needs the spacing before segmentation measures it.
-    params.distance = options->tolerance.relative ? options->tolerance.resolve(mean_spacing(shape)) : options->tolerance.value;
-    const SegmentResult result = segment_shape(run, shape, params);
-    run.describe_input(shape, result.spacing);
-    write_shape(shape, options->output, {.ascii = options->ascii});
-    if (!options->surfaces.empty())
-      write_surfaces(options->surfaces, segment_surfaces(result), {{"noise_g0_threshold", result.distance},
-                                                                   {"noise_g1_threshold", result.angle}});
-    if (!options->project.empty()) {
-      Shape projected = shape;
-      for (std::size_t i = 0; i < shape.size(); ++i)
-        if (result.region[i] >= 0) {
-          const Projection p = result.regions[result.region[i]].surface.project(shape.positions[i].cast<double>());
-          projected.positions[i] = p.foot.cast<float>();
-          if (projected.has_normals()) projected.normals[i] = p.normal.cast<float>();
-        }
-      write_shape(projected, options->project, {.ascii = options->ascii});
-    }
-    run.note(fmt::format("segment: wrote {}; {} regions, {} unassigned, tolerance {:.4g}, angle {:.3g} deg", options->output,
-                         result.regions.size(), result.unassigned, result.distance, result.angle * 180.0 / M_PI));
-    run.finish();
+    run_segment(*options);
   });
 }
 

@@ -28,29 +28,23 @@ struct SmoothOptions {
 
 }  // namespace
 
-SmoothResult smooth_shape(Run& run, Shape& shape, const NeighborGraph& graph, const SmoothParams& params,
-                          double spacing) {
-  run.note(fmt::format("smooth: {} vertices, order {}, {} iteration(s)", shape.size(), params.order, params.iterations));
-  Progress progress(run, "smooth");
-  SmoothParams with_progress = params;
-  with_progress.progress = [&](double f) { progress.update(f); };
-  SmoothResult result = smooth(shape, graph, with_progress);
-  shape.positions = result.positions;
-  shape.normals = result.normals;
-  Attribute& displacement = shape.attributes.add(prop::k_displacement, ScalarType::Float32, shape.size());
+void store_displacement(ScanContext& context, const SmoothResult& result) {
+  Attribute& displacement = context.attributes().add(prop::k_displacement, ScalarType::Float32, context.size());
   std::copy(result.displacement.begin(), result.displacement.end(), displacement.values<float>().begin());
-  nlohmann::json& report = run.report();
-  report["max_displacement"] = result.max_displacement;
-  report["rms_displacement"] = result.rms_displacement;
-  report["iterations"] = result.iterations;
-  report["width"] = result.width;
-  report["width_spacings"] = spacing > 0 ? result.width / spacing : 0.0;
-  report["order"] = params.order;
-  report["angle_degrees"] = result.angle * 180.0 / M_PI;
-  report["noise_estimate"] = result.noise;
-  report["unfitted"] = result.unfitted;
-  report["clamped"] = result.clamped;
-  return result;
+}
+
+nlohmann::json smooth_report(const SmoothResult& result, const SmoothParams& params, double spacing) {
+  return {{"max_displacement", result.max_displacement},
+          {"rms_displacement", result.rms_displacement},
+          {"iterations", result.iterations},
+          {"width", result.width},
+          {"width_spacings", spacing > 0 ? result.width / spacing : 0.0},
+          {"order", params.order},
+          {"angle_degrees", result.angle * 180.0 / M_PI},
+          {"noise_estimate", result.noise},
+          {"tolerance", params.tolerance},
+          {"unfitted", result.unfitted},
+          {"clamped", result.clamped}};
 }
 
 void add_smooth_command(CLI::App& root) {
@@ -85,18 +79,24 @@ void add_smooth_command(CLI::App& root) {
   add_common_options(*command, options->common);
   command->callback([options] {
     Run run("smooth", options->common);
-    Input input = read_input(run, options->input);
-    Shape& shape = input.read.shape;
-    const NeighborGraph& graph = input.graph;
-    const double spacing = input.spacing;
+    // The kd-tree a cloud's graph comes from is not needed after it.
+    ScanContext context = read_context(options->input, {.keep_kd_tree = false});
+    const double spacing = context.spacing();
+    run.describe_input(context.shape(), spacing);
     SmoothParams params;
     params.width = options->width.resolve(spacing);  // 0 = the library's default
     params.order = options->order;
     params.angle = options->angle_degrees * M_PI / 180.0;
     params.iterations = options->iterations;
     params.tolerance = options->tolerance.resolve(spacing);
-    const SmoothResult result = smooth_shape(run, shape, graph, params, spacing);
-    write_shape(shape, options->output, {.ascii = options->ascii});
+    run.note(fmt::format("smooth: {} vertices, order {}, {} iteration(s)", context.size(), params.order, params.iterations));
+    Progress progress(run, "smooth");
+    params.progress = progress.callback();
+    SmoothResult result = smooth(context, params);
+    store_displacement(context, result);
+    run.report().update(smooth_report(result, params, spacing));
+    context.move_points(std::move(result.positions), std::move(result.normals), NormalSource::Smoothing);
+    write_shape(context.shape(), options->output, {.ascii = options->ascii});
     run.note(fmt::format("smooth: wrote {}; max displacement {:.4g}, rms {:.4g}, noise estimate {:.4g}",
                          options->output, result.max_displacement, result.rms_displacement, result.noise));
     run.finish();

@@ -11,7 +11,6 @@
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
-#include "scanfit/neighbors/graph.h"
 #include "scanfit/stitching/stitch.h"
 
 namespace scanfit::cli {
@@ -29,34 +28,33 @@ struct StitchOptions {
   CommonOptions common;
 };
 
-nlohmann::json continuity_json(const Continuity& c) {
-  return {{"gap_max", c.gap_max}, {"gap_mean", c.gap_mean}, {"angle_max", c.angle_max}, {"angle_mean", c.angle_mean}};
-}
-
 void run_stitch(const StitchOptions& options) {
   Run run("stitch", options.common);
-  ReadResult read = read_shape(options.input);
-  Shape& shape = read.shape;
-  const double spacing = mean_spacing(shape);
-  run.describe_input(shape, spacing);
+  ScanContext context = read_context(options.input);
+  const double spacing = context.spacing();
+  run.describe_input(context.shape(), spacing);
   // Every input is checked before the first note, so an error is the only line on stderr.
-  std::vector<SurfaceEntry> entries = read_surfaces_json(options.surfaces);
-  check_one_surface_per_region(entries, options.surfaces);
-  const std::vector<std::int32_t> segments = read_segments(run, shape, options.input);
+  SurfaceModel model;
+  model.surfaces = read_surfaces_json(options.surfaces);
+  check_one_surface_per_region(model.surfaces, options.surfaces);
+  model.region = read_segments(run, context.shape(), options.input);
 
-  const NeighborGraph graph = neighbor_graph(shape);
   StitchParams params;
   params.xi = options.xi;
   params.max_rounds = options.max_rounds;
   params.gap_tolerance = options.gap_tolerance.resolve(spacing);
-  const StitchStage stitched = stitch_shape(run, shape, segments, graph, entries, spacing, params);
+  run.note(fmt::format("stitch: {} points, {} surfaces, xi {}", context.size(), model.surfaces.size(), params.xi));
+  Progress progress(run, "stitch");
+  params.progress = progress.callback();
+  const StitchResult result = stitch(context, model, params);
+  store_stitched(context, model, result);
+  run.report().update(stitch_report(model, result, params));
   // The scan first: a failure there leaves no stitched surfaces that describe a missing scan.
-  write_shape(shape, options.output, {.ascii = options.ascii});
-  write_surfaces(options.stitched_surfaces, entries,
-                 {{"continuity", stitched.continuity}, {"rounds", stitched.result.rounds},
-                  {"converged", stitched.result.converged}, {"xi", options.xi}});
-  run.note(fmt::format("stitch: {} adjacent pair(s), {} round(s); wrote {} and {}", stitched.result.pairs.size(),
-                       stitched.result.rounds, options.output, options.stitched_surfaces));
+  write_shape(context.shape(), options.output, {.ascii = options.ascii});
+  write_surfaces(options.stitched_surfaces, model,
+                 {{"rounds", result.rounds}, {"converged", result.converged}, {"xi", options.xi}});
+  run.note(fmt::format("stitch: {} adjacent pair(s), {} round(s); wrote {} and {}", model.seams.size(), result.rounds,
+                       options.output, options.stitched_surfaces));
   run.finish();
 }
 
@@ -69,51 +67,25 @@ void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const s
       throw InputError::at(file, "surface " + std::to_string(e.id), "needs a region of its own (>= 0, one surface per region)");
 }
 
-StitchStage stitch_shape(Run& run, Shape& shape, std::span<const std::int32_t> segments, const NeighborGraph& graph,
-                         std::vector<SurfaceEntry>& entries, double spacing, const StitchParams& params) {
-  std::vector<Surface> surfaces;
-  std::vector<std::int32_t> regions;
-  for (const SurfaceEntry& e : entries) {
-    surfaces.push_back(e.surface);
-    regions.push_back(static_cast<std::int32_t>(e.region));
-  }
-  run.note(fmt::format("stitch: {} points, {} surfaces, xi {}", shape.size(), surfaces.size(), params.xi));
-  Progress progress(run, "stitch");
-  StitchParams with_progress = params;
-  with_progress.progress = [&](double f) { progress.update(f); };
-  StitchStage out{stitch(shape.positions, segments, graph, surfaces, regions, spacing, with_progress),
-                  nlohmann::json::array()};
-  const StitchResult& result = out.result;
+void store_stitched(ScanContext& context, const SurfaceModel& model, const StitchResult& result) {
+  Attribute& stitched = context.attributes().add(prop::k_stitched, ScalarType::Int32, context.size());
+  for (std::size_t i = 0; i < context.size(); ++i)
+    stitched.set(i, result.taken_by[i] < 0 ? -1.0 : static_cast<double>(model.surfaces[result.taken_by[i]].id));
+}
 
-  Attribute& stitched = shape.attributes.add(prop::k_stitched, ScalarType::Int32, shape.size());
-  for (std::size_t i = 0; i < shape.size(); ++i)
-    stitched.set(i, result.taken_by[i] < 0 ? -1.0 : static_cast<double>(entries[result.taken_by[i]].id));
-
+nlohmann::json stitch_report(const SurfaceModel& model, const StitchResult& result, const StitchParams& params) {
   nlohmann::json pairs = nlohmann::json::array();
-  for (const StitchPair& p : result.pairs) {
-    const SurfaceEntry& a = entries[p.a];
-    const SurfaceEntry& b = entries[p.b];
-    pairs.push_back({{"a", a.id}, {"b", b.id}, {"gap_before", p.before.gap_max}, {"gap_after", p.after.gap_max},
-                     {"points_added", p.points_added}, {"gap_mean_before", p.before.gap_mean},
+  for (const Seam& p : model.seams)
+    pairs.push_back({{"a", model.surfaces[p.a].id}, {"b", model.surfaces[p.b].id}, {"gap_before", p.before.gap_max},
+                     {"gap_after", p.after.gap_max}, {"points_added", p.points_added}, {"gap_mean_before", p.before.gap_mean},
                      {"gap_mean_after", p.after.gap_mean}, {"angle_before", p.before.angle_mean},
                      {"angle_after", p.after.angle_mean}, {"boundary_points", p.before.boundary_points},
                      {"stitched", p.stitched}});
-    out.continuity.push_back({{"a", a.id}, {"b", b.id}, {"region_a", a.region}, {"region_b", b.region},
-                              {"boundary_points", p.before.boundary_points}, {"before", continuity_json(p.before)},
-                              {"after", continuity_json(p.after)}, {"points_added", p.points_added}});
-  }
-  for (std::size_t s = 0; s < entries.size(); ++s) {
-    entries[s].surface = result.surfaces[s];
-    entries[s].rms = result.rms[s];
-    entries[s].max_error = result.max_error[s];
-  }
-  nlohmann::json& report = run.report();
-  report["pairs"] = pairs;
-  report["rounds"] = result.rounds;
-  report["converged"] = result.converged;
-  report["xi"] = params.xi;
-  report["surfaces"] = entries.size();
-  return out;
+  return {{"pairs", pairs},
+          {"rounds", result.rounds},
+          {"converged", result.converged},
+          {"xi", params.xi},
+          {"surfaces", model.surfaces.size()}};
 }
 
 void add_stitch_command(CLI::App& root) {

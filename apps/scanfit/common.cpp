@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 
 #include "scanfit/io/write.h"
+#include "stages.h"
 
 namespace scanfit::cli {
 
@@ -98,19 +99,8 @@ std::size_t peak_rss_bytes() {
   return 0;
 }
 
-Input read_input(Run& run, const std::string& path, KeepTree keep) {
-  Input input;
-  input.read = read_shape(path);
-  const Shape& shape = input.read.shape;
-  if (keep == KeepTree::yes && !shape.is_mesh()) {
-    input.tree = std::make_unique<KdTree>(shape.positions);
-    input.graph = neighbor_graph(shape, *input.tree);
-  } else {
-    input.graph = neighbor_graph(shape);
-  }
-  input.spacing = mean_spacing(input.read.shape, &input.graph);
-  run.describe_input(input.read.shape, input.spacing);
-  return input;
+ScanContext read_context(const std::string& path, const ContextParams& params) {
+  return ScanContext(read_shape(path).shape, params);
 }
 
 }  // namespace scanfit::cli

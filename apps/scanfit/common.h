@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -12,8 +13,6 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
 #include "scanfit/io/read.h"
-#include "scanfit/neighbors/graph.h"
-#include "scanfit/neighbors/kdtree.h"
 
 namespace scanfit::cli {
 
@@ -69,6 +68,10 @@ class Progress {
   Progress(const Run& run, std::string label);
   ~Progress();
   void update(double fraction);
+  //! A stage's `progress` parameter that updates this (it must outlive the stage).
+  std::function<void(double)> callback() {
+    return [this](double fraction) { update(fraction); };
+  }
 
  private:
   bool enabled_;
@@ -89,18 +92,5 @@ void add_info_command(CLI::App& root);
 void add_generate_command(CLI::App& root);
 void add_pipeline_command(CLI::App& root);
 void add_later_commands(CLI::App& root);
-
-//! A command's input: the shape read from a file, its neighbourhood graph (neighbor_graph()) and
-//! its mean spacing (read from the graph), recorded in the report (Run::describe_input).
-struct Input {
-  ReadResult read;
-  NeighborGraph graph;
-  double spacing = 0.0;
-  std::unique_ptr<KdTree> tree;  //!< the cloud's kd-tree its graph came from, with KeepTree::yes; else null
-};
-//! Whether read_input() hands out the kd-tree a cloud's graph is built from (for a command that
-//! queries it again), or drops it (saving about 22 bytes per point).
-enum class KeepTree : bool { no, yes };
-Input read_input(Run& run, const std::string& path, KeepTree keep = KeepTree::no);
 
 }  // namespace scanfit::cli

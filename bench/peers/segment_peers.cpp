@@ -41,10 +41,12 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/region_growing.h>
 
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/geometry/shape.h"
 #include "scanfit/io/read.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/segmentation/segment_points.h"
 #include "scanfit/synthetic/generate.h"
 #include "scanfit/synthetic/score.h"
@@ -211,7 +213,10 @@ Outcome run_scanfit(const Input& in) {
   const MemoryWatch memory;
   const double cpu0 = cpu_seconds();
   const Clock::time_point t0 = Clock::now();
-  scanfit::SegmentResult result = scanfit::segment_points(in.positions);
+  scanfit::Shape shape;
+  shape.positions = in.positions;
+  scanfit::ScanContext context(std::move(shape), {.keep_kd_tree = false});
+  scanfit::SegmentResult result = scanfit::segment_points(context);
   out.wall = std::chrono::duration<double>(Clock::now() - t0).count();
   out.cpu = cpu_seconds() - cpu0;
   out.peak = memory.peak();

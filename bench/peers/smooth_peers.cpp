@@ -29,8 +29,10 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/mls.h>
 
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/smoothing/smooth.h"
 #include "scanfit/synthetic/generate.h"
 #include "scanfit/synthetic/score.h"
@@ -69,8 +71,8 @@ struct Row {
 Row run_scanfit(const scanfit::Shape& scan, const scanfit::Shape& truth) {
   const Stopwatch watch;
   // The graph is part of the time: a user smoothing a cloud has to build it.
-  const scanfit::NeighborGraph graph = scanfit::neighbor_graph(scan);
-  const scanfit::SmoothResult result = scanfit::smooth(scan, graph);
+  scanfit::ScanContext context(scan);
+  const scanfit::SmoothResult result = scanfit::smooth(context);
   const double time = watch.wall(), cpu = watch.cpu();
   return {"scanfit smooth (defaults)", fmt::format("{} (TBB)", scanfit::ThreadLimit::current()), time, cpu,
           scanfit::distance_to_truth(result.positions, truth).rms, result.positions.size()};

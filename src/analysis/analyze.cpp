@@ -14,6 +14,7 @@
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/neighbors/normals.h"
 #include "core/huge_pages.h"
 
@@ -26,18 +27,6 @@ constexpr double k_mean_curvature_noise = 7.0;
 // The colour map saturates at this percentile of |H|, so a few creases do not wash out the rest.
 constexpr double k_color_percentile = 95.0;
 
-// True when every edge shared by two triangles is traversed in opposite directions by them.
-bool consistently_wound(std::span<const Triangle> triangles) {
-  std::vector<std::tuple<std::uint32_t, std::uint32_t, bool>> edges;  // (low, high, low -> high)
-  edges.reserve(3 * triangles.size());
-  for (const Triangle& t : triangles)
-    for (int c = 0; c < 3; ++c) {
-      const std::uint32_t a = t[c], b = t[(c + 1) % 3];
-      edges.emplace_back(std::min(a, b), std::max(a, b), a < b);
-    }
-  std::sort(edges.begin(), edges.end());
-  return std::adjacent_find(edges.begin(), edges.end()) == edges.end();
-}
 
 template <class T>
 std::vector<double> fitted_values(std::span<const T> values, std::span<const std::uint8_t> keep) {
@@ -51,24 +40,13 @@ std::vector<double> fitted_values(std::span<const T> values, std::span<const std
 
 }  // namespace
 
-std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const NeighborGraph& graph) {
-  if (shape.has_normals()) return shape.normals;
-  if (!shape.is_mesh()) return graph_pca_normals(shape.positions, graph);
-  std::vector<Eigen::Vector3f> normals = angle_weighted_normals(shape.positions, shape.triangles);
-  // Consistent winding already orients a mesh (even one in separate pieces, which propagation
-  // from each piece's top could not); only a badly wound one needs propagation.
-  if (!consistently_wound(shape.triangles)) orient_normals(shape.positions, graph, normals);
-  return normals;
-}
-
-AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
-                      const KdTree* given_tree) {
+AnalyzeResult analyze(ScanContext& context, const AnalyzeParams& params) {
   if (!(params.percentile >= 0.0 && params.percentile <= 100.0))
     throw std::invalid_argument("analyze: percentile must be 0 to 100");
   if (params.median_passes < 0 || params.mean_passes < 0 || !(params.zero_band >= 0.0))
     throw std::invalid_argument("analyze: filter passes and zero band must be >= 0");
+  const Shape& shape = context.shape();
   const std::size_t n = shape.size();
-  if (graph.size() != n) throw std::invalid_argument("analyze: the graph is not the shape's");
   const auto progress = [&](double f) {
     if (params.progress) params.progress(f);
   };
@@ -80,18 +58,17 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
     seconds = std::chrono::duration<double>(now - lap).count();
     lap = now;
   };
-  result.mean_spacing = mean_spacing(shape, &graph);
   progress(0.0);
-  std::unique_ptr<KdTree> own_tree;
-  if (!given_tree) own_tree = std::make_unique<KdTree>(shape.positions);
-  const KdTree& tree = given_tree ? *given_tree : *own_tree;
-  if (tree.size() != n) throw std::invalid_argument("analyze: the kd-tree is not the shape's");
+  const NeighborGraph& graph = context.graph();
+  const KdTree& tree = context.kd_tree();
+  result.mean_spacing = context.spacing();
   stage(result.seconds.tree);
   // A cloud's PCA normals are oriented through the fits (CurvatureParams::orient_centres): far
   // cheaper than orienting them over the whole graph, which is a serial pass.
-  const bool bare_cloud = !shape.is_mesh() && !shape.has_normals();
-  const std::vector<Eigen::Vector3f> start =
-      bare_cloud ? unoriented_pca_normals(shape.positions, graph) : analysis_normals(shape, graph);
+  const bool bare_cloud = !context.is_mesh() && context.normal_source() == NormalSource::None;
+  const std::vector<Eigen::Vector3f> start = bare_cloud ? context.unoriented_normals()
+                                                        : std::vector<Eigen::Vector3f>(context.normals().begin(),
+                                                                                       context.normals().end());
   stage(result.seconds.normals);
   progress(0.1);
   CurvatureParams curvature_params = params.curvature;
@@ -151,11 +128,12 @@ std::array<std::uint8_t, 3> curvature_color(double mean, double range) {
   return t <= 0.0 ? std::array{level(1.0), level(fade), level(fade)} : std::array{level(fade), level(fade), level(1.0)};
 }
 
-void store_analysis(const AnalyzeResult& result, Shape& shape) {
-  const std::size_t n = shape.size();
+void store_analysis(const AnalyzeResult& result, ScanContext& context) {
+  const std::size_t n = context.size();
+  AttributeSet& attributes = context.attributes();
   const CurvatureResult& c = result.curvature;
   const auto put = [&](std::string_view name, auto value) {
-    Attribute& column = shape.attributes.add(name, ScalarType::Float32, n);
+    Attribute& column = attributes.add(name, ScalarType::Float32, n);
     std::span<float> out = column.values<float>();
     parallel_for(n, [&](std::size_t i) { out[i] = value(i); });
   };
@@ -165,10 +143,11 @@ void store_analysis(const AnalyzeResult& result, Shape& shape) {
   put(prop::k_gaussian_curvature, [&](std::size_t i) { return c.k1[i] * c.k2[i]; });
   put(prop::k_noise_g0, [&](std::size_t i) { return c.noise_g0[i]; });
   put(prop::k_noise_g1, [&](std::size_t i) { return c.noise_g1[i]; });
-  std::ranges::copy(result.sharp.sharp, shape.attributes.add(prop::k_sharp, ScalarType::UInt8, n).values<std::uint8_t>().begin());
-  std::ranges::copy(result.hk_label, shape.attributes.add(prop::k_hk_label, ScalarType::Int32, n).values<std::int32_t>().begin());
-  shape.normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
-  parallel_for(n, [&](std::size_t i) { shape.normals[i] = result.normals[i]; });
+  std::ranges::copy(result.sharp.sharp, attributes.add(prop::k_sharp, ScalarType::UInt8, n).values<std::uint8_t>().begin());
+  std::ranges::copy(result.hk_label, attributes.add(prop::k_hk_label, ScalarType::Int32, n).values<std::int32_t>().begin());
+  std::vector<Eigen::Vector3f> normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
+  parallel_for(n, [&](std::size_t i) { normals[i] = result.normals[i]; });
+  context.set_normals(std::move(normals), NormalSource::Analysis);
 
   std::vector<double> magnitudes = detail::huge_page_vector(n, 0.0);
   std::size_t smooth = 0;
@@ -176,9 +155,9 @@ void store_analysis(const AnalyzeResult& result, Shape& shape) {
     if (c.fitted[i] && !result.sharp.sharp[i]) magnitudes[smooth++] = std::abs(0.5 * (c.k1[i] + c.k2[i]));
   magnitudes.resize(smooth);
   const double range = percentile(std::move(magnitudes), k_color_percentile);
-  std::span<std::uint8_t> red = shape.attributes.add(prop::k_red, ScalarType::UInt8, n).values<std::uint8_t>();
-  std::span<std::uint8_t> green = shape.attributes.add(prop::k_green, ScalarType::UInt8, n).values<std::uint8_t>();
-  std::span<std::uint8_t> blue = shape.attributes.add(prop::k_blue, ScalarType::UInt8, n).values<std::uint8_t>();
+  std::span<std::uint8_t> red = attributes.add(prop::k_red, ScalarType::UInt8, n).values<std::uint8_t>();
+  std::span<std::uint8_t> green = attributes.add(prop::k_green, ScalarType::UInt8, n).values<std::uint8_t>();
+  std::span<std::uint8_t> blue = attributes.add(prop::k_blue, ScalarType::UInt8, n).values<std::uint8_t>();
   parallel_for(n, [&](std::size_t i) {
     const auto rgb = curvature_color(0.5 * (c.k1[i] + c.k2[i]), range);
     red[i] = rgb[0];

@@ -18,6 +18,7 @@
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
+#include "scanfit/neighbors/spacing.h"
 #include "core/huge_pages.h"
 
 namespace scanfit {
@@ -250,7 +251,7 @@ class NearestCentres {
 
 CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params) {
   const KdTree tree(shape.positions);
-  const double spacing = params.radius > 0.0 ? 0.0 : mean_spacing(shape);
+  const double spacing = params.radius > 0.0 ? 0.0 : mean_spacing(shape, nullptr, &tree);
   if (shape.has_normals() || shape.size() == 0) return estimate_curvature(shape, tree, shape.normals, spacing, params);
   const std::vector<Eigen::Vector3f> start =
       shape.is_mesh() ? angle_weighted_normals(shape.positions, shape.triangles) : pca_normals(shape.positions, tree);

@@ -216,4 +216,32 @@ std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path) 
   return out;
 }
 
+namespace {
+
+nlohmann::json continuity_json(const Continuity& c) {
+  return {{"gap_max", c.gap_max}, {"gap_mean", c.gap_mean}, {"angle_max", c.angle_max}, {"angle_mean", c.angle_mean}};
+}
+
+}  // namespace
+
+nlohmann::json surface_model_json(const SurfaceModel& model) {
+  nlohmann::json doc{{"units", "model"}, {"surfaces", nlohmann::json::array()}};
+  for (const SurfaceEntry& e : model.surfaces) doc["surfaces"].push_back(surface_to_json(e));
+  if (model.distance > 0.0) {
+    doc["noise_g0_threshold"] = model.distance;
+    doc["noise_g1_threshold"] = model.angle;
+  }
+  if (!model.seams.empty()) {
+    nlohmann::json& continuity = doc["continuity"] = nlohmann::json::array();
+    for (const Seam& seam : model.seams) {
+      const SurfaceEntry& a = model.surfaces.at(seam.a);
+      const SurfaceEntry& b = model.surfaces.at(seam.b);
+      continuity.push_back({{"a", a.id}, {"b", b.id}, {"region_a", a.region}, {"region_b", b.region},
+                            {"boundary_points", seam.before.boundary_points}, {"before", continuity_json(seam.before)},
+                            {"after", continuity_json(seam.after)}, {"points_added", seam.points_added}});
+    }
+  }
+  return doc;
+}
+
 }  // namespace scanfit

@@ -1,11 +1,15 @@
 #include "scanfit/neighbors/kdtree.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <tuple>
 
 #include <tbb/parallel_sort.h>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
 #include "core/huge_pages.h"
@@ -51,31 +55,111 @@ KdTree::KdTree(std::span<const Eigen::Vector3f> points) : order_(morton_order(po
 }
 
 KdTree::~KdTree() = default;
-KdTree::KdTree(KdTree&&) noexcept = default;
-KdTree& KdTree::operator=(KdTree&&) noexcept = default;
+
+// The index reads the points through a pointer to the vector it was built on, which moves with us.
+KdTree::KdTree(KdTree&& other) noexcept { *this = std::move(other); }
+
+KdTree& KdTree::operator=(KdTree&& other) noexcept {
+  points_ = std::move(other.points_);
+  indexed_ = std::move(other.indexed_);
+  order_ = std::move(other.order_);
+  index_ = std::move(other.index_);
+  max_move_ = other.max_move_;
+  if (index_) index_->adaptor.points = indexed_.empty() ? &points_ : &indexed_;
+  return *this;
+}
+
+void KdTree::move_points(std::span<const Eigen::Vector3f> moved) {
+  if (moved.size() != points_.size())
+    throw InputError::at("", "", "kd-tree: " + std::to_string(moved.size()) + " moved points for a tree of " +
+                                     std::to_string(points_.size()));
+  if (indexed_.empty()) {
+    indexed_ = points_;
+    index_->adaptor.points = &indexed_;
+  }
+  std::vector<float> moves(points_.size(), 0.0f);
+  std::atomic<bool> finite = true;
+  parallel_for(points_.size(), [&](std::size_t r) {
+    points_[r] = moved[order_[r]];
+    if (indexed_[r].allFinite() && !points_[r].allFinite()) finite = false;
+    if (points_[r].allFinite()) moves[r] = (points_[r] - indexed_[r]).norm();
+  });
+  if (!finite) throw InputError::at("", "", "kd-tree: a moved point is not finite");
+  max_move_ = moves.empty() ? 0.0f : *std::max_element(moves.begin(), moves.end());
+}
+
+namespace {
+
+// nanoflann's L2_Simple_Adaptor distance, term for term, so a moved tree's distances are the ones a
+// tree built on the moved points would report.
+float distance2(const Eigen::Vector3f& q, const Eigen::Vector3f& p) {
+  float result = 0.0f;
+  for (int a = 0; a < 3; ++a) {
+    const float diff = q[a] - p[a];
+    result += diff * diff;
+  }
+  return result;
+}
+
+// A search radius that surely covers `radius` + `slack` in float arithmetic.
+float widened(float radius, float slack) { return (radius + slack) * (1.0f + 1e-5f) + 1e-30f; }
+
+bool nearer(const std::pair<std::uint32_t, float>& a, const std::pair<std::uint32_t, float>& b) {
+  return a.second < b.second || (a.second == b.second && a.first < b.first);
+}
+
+}  // namespace
+
+void KdTree::nearest(const Eigen::Vector3f& q, std::size_t k, std::vector<std::uint32_t>& ranks,
+                     std::vector<float>& distances) const {
+  k = std::min(k, points_.size());
+  ranks.resize(k);
+  distances.resize(k);
+  if (k == 0) return;
+  nanoflann::KNNResultSet<float, std::uint32_t> result(k);
+  result.init(ranks.data(), distances.data());
+  index_->tree.findNeighbors(result, q.data(), nanoflann::SearchParams());
+  ranks.resize(result.size());
+  distances.resize(result.size());
+  if (indexed_.empty()) return;
+  // The k found over the old positions are within their farthest new distance of q; every point
+  // nearer than that after the move was within that plus the largest move before it.
+  float reach = 0.0f;
+  for (const std::uint32_t r : ranks) reach = std::max(reach, distance2(q, points_[r]));
+  thread_local std::vector<std::pair<std::uint32_t, float>> found;
+  found.clear();
+  const float radius = widened(std::sqrt(reach), max_move_);
+  index_->tree.radiusSearch(q.data(), radius * radius, found, nanoflann::SearchParams(32, 0.0f, false));
+  for (auto& [rank, d2] : found) d2 = distance2(q, points_[rank]);
+  const std::size_t kept = std::min(k, found.size());
+  std::partial_sort(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(kept), found.end(), nearer);
+  ranks.resize(kept);
+  distances.resize(kept);
+  for (std::size_t j = 0; j < kept; ++j) std::tie(ranks[j], distances[j]) = found[j];
+}
 
 void KdTree::knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out) const {
-  k = std::min(k, points_.size());
-  out.resize(k);
-  if (k == 0) return;
-  thread_local std::vector<std::uint32_t> indices;
+  thread_local std::vector<std::uint32_t> ranks;
   thread_local std::vector<float> distances;
-  indices.resize(k);
-  distances.resize(k);
-  nanoflann::KNNResultSet<float, std::uint32_t> result(k);
-  result.init(indices.data(), distances.data());
-  index_->tree.findNeighbors(result, q.data(), nanoflann::SearchParams());
-  const std::size_t found = result.size();
-  out.resize(found);
-  for (std::size_t j = 0; j < found; ++j) out[j] = {order_[indices[j]], distances[j]};
+  nearest(q, k, ranks, distances);
+  out.resize(ranks.size());
+  for (std::size_t j = 0; j < ranks.size(); ++j) out[j] = {order_[ranks[j]], distances[j]};
 }
 
 void KdTree::radius_unordered(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const {
   thread_local std::vector<std::pair<std::uint32_t, float>> found;
   found.clear();
-  index_->tree.radiusSearch(q.data(), radius * radius, found, nanoflann::SearchParams(32, 0.0f, false));
-  out.resize(found.size());
-  for (std::size_t j = 0; j < found.size(); ++j) out[j] = {order_[found[j].first], found[j].second};
+  const float reach = indexed_.empty() ? radius : widened(radius, max_move_);
+  index_->tree.radiusSearch(q.data(), reach * reach, found, nanoflann::SearchParams(32, 0.0f, false));
+  out.clear();
+  const float radius2 = radius * radius;
+  for (const auto& [rank, d2] : found) {
+    if (indexed_.empty()) {
+      out.push_back({order_[rank], d2});
+    } else if (const float moved2 = distance2(q, points_[rank]); moved2 < radius2) {
+      out.push_back({order_[rank], moved2});
+    }
+  }
 }
 
 void KdTree::radius(const Eigen::Vector3f& q, float radius, std::vector<Neighbor>& out) const {
@@ -92,14 +176,10 @@ double KdTree::kth_distinct_distance(const Eigen::Vector3f& q, std::size_t k) co
   std::vector<float> distances;
   std::vector<Eigen::Vector3f> seen;
   for (std::size_t want = std::min(points_.size(), k + 1);; want = std::min(points_.size(), want * 4)) {
-    ranks.resize(want);
-    distances.resize(want);
-    nanoflann::KNNResultSet<float, std::uint32_t> result(want);
-    result.init(ranks.data(), distances.data());
-    index_->tree.findNeighbors(result, q.data(), nanoflann::SearchParams());
+    nearest(q, want, ranks, distances);
     // Count positions, not points: a doubled scan has the same spacing as a single one.
     seen.clear();
-    for (std::size_t j = 0; j < result.size(); ++j) {
+    for (std::size_t j = 0; j < ranks.size(); ++j) {
       const Eigen::Vector3f& p = points_[ranks[j]];
       if (distances[j] == 0.0f || std::find(seen.begin(), seen.end(), p) != seen.end()) continue;
       seen.push_back(p);
@@ -119,10 +199,8 @@ std::vector<std::uint32_t> KdTree::knn_all(std::size_t k) const {
     std::vector<std::uint32_t> indices(k + 1);
     std::vector<float> distances(k + 1);
     for (std::size_t r = begin; r < end; ++r) {
-      nanoflann::KNNResultSet<float, std::uint32_t> result(k + 1);
-      result.init(indices.data(), distances.data());
-      index_->tree.findNeighbors(result, points_[r].data(), nanoflann::SearchParams());
-      const std::size_t found = result.size();
+      nearest(points_[r], k + 1, indices, distances);
+      const std::size_t found = indices.size();
       // The point itself is normally first, but among duplicates it may sit anywhere or be cut off.
       std::size_t self = found;
       for (std::size_t j = 0; j < found; ++j)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <tuple>
 
 #include <Eigen/Eigenvalues>
 #include <tbb/parallel_sort.h>
@@ -65,6 +66,45 @@ Eigen::Vector3f pca_normal(std::span<const Eigen::Vector3f> positions, std::uint
 }
 
 }  // namespace
+
+NeighborhoodPca neighborhood_pca(std::span<const Eigen::Vector3f> positions, std::uint32_t i,
+                                 std::span<const Neighbor> found) {
+  // Relative to the point itself: scans far from the origin keep their small eigenvalues.
+  const Eigen::Vector3d origin = positions[i].cast<double>();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Neighbor& f : found) {
+    const Eigen::Vector3d d = positions[f.index].cast<double>() - origin;
+    mean += d;
+    scatter += d * d.transpose();
+  }
+  NeighborhoodPca pca;
+  if (found.empty()) return pca;
+  const double m = static_cast<double>(found.size());
+  mean /= m;
+  const Eigen::Matrix3d covariance = scatter / m - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+  eigen.computeDirect(covariance);
+  const Eigen::Vector3d lambda = eigen.eigenvalues().cwiseMax(0.0);
+  const double total = lambda.sum();
+  if (!(total > 0.0)) return pca;
+  pca.variation = lambda[0] / total;
+  pca.normal = eigen.eigenvectors().col(0).normalized();
+  pca.valid = true;
+  return pca;
+}
+
+bool consistently_wound(std::span<const Triangle> triangles) {
+  std::vector<std::tuple<std::uint32_t, std::uint32_t, bool>> edges;  // (low, high, low -> high)
+  edges.reserve(3 * triangles.size());
+  for (const Triangle& t : triangles)
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t a = t[c], b = t[(c + 1) % 3];
+      edges.emplace_back(std::min(a, b), std::max(a, b), a < b);
+    }
+  std::sort(edges.begin(), edges.end());
+  return std::adjacent_find(edges.begin(), edges.end()) == edges.end();
+}
 
 std::vector<Eigen::Vector3f> pca_normals(std::span<const Eigen::Vector3f> positions, const KdTree& tree,
                                          const PcaNormalParams& params) {

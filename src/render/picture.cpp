@@ -14,6 +14,7 @@
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
+#include "scanfit/neighbors/spacing.h"
 
 namespace scanfit {
 namespace {
@@ -246,7 +247,8 @@ RenderResult render(const Shape& input, const RenderParams& params) {
   RasterInputs inputs;
   inputs.scalar = values;
   inputs.region = regions;
-  if (!shape->is_mesh()) inputs.splat_radius = params.splat_radius > 0 ? params.splat_radius : 0.9 * mean_spacing(*shape);
+  if (!shape->is_mesh()) inputs.splat_radius =
+        params.splat_radius > 0 ? params.splat_radius : 0.9 * (params.spacing > 0 ? params.spacing : mean_spacing(*shape));
   if (!shape->is_mesh() && !(inputs.splat_radius > 0)) inputs.splat_radius = 1.0 / result.camera.scale;
   // Discs of at least a pixel, so sparse clouds rendered small still cover the surface.
   inputs.splat_radius = std::max(inputs.splat_radius, 0.75 / result.camera.scale);

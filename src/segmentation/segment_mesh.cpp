@@ -1,5 +1,7 @@
 #include "scanfit/segmentation/segment_mesh.h"
 
+#include "scanfit/neighbors/scan_context.h"
+
 #include "growth.h"
 
 #include <algorithm>
@@ -303,8 +305,9 @@ void check(const MeshSegmentParams& p, const Shape& shape, const NeighborGraph& 
 
 }  // namespace
 
-MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis,
-                               const MeshSegmentParams& params) {
+MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analysis, const MeshSegmentParams& params) {
+  const Shape& shape = context.shape();
+  const NeighborGraph& graph = context.graph();
   check(params, shape, graph, analysis);
   const std::size_t n = shape.size();
   const std::span<const Eigen::Vector3f> positions = shape.positions;
@@ -330,7 +333,7 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
   if (n == 0) return result;
 
   const auto start = Clock::now();
-  const std::vector<Eigen::Vector3f> normals = analysis_normals(shape, graph);
+  const std::span<const Eigen::Vector3f> normals = context.normals();
   // Seeds: the eroded clusters' deepest vertices, larger clusters first; then, for what they leave
   // (parts too speckled in labels to keep a cluster: coarse or CAD meshes), every vertex in
   // increasing distance to its analysis fit (the smoothest places first; ties by index).
@@ -379,19 +382,6 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
   result.unassigned = growth::region_statistics(result.region, result.gap, result.regions);
   result.seconds_holes = seconds_since(holes_start);
   return result;
-}
-
-void project_to_regions(const MeshSegmentResult& result, std::span<Eigen::Vector3f> positions,
-                        std::span<Eigen::Vector3f> normals) {
-  if (positions.size() != result.region.size() || (!normals.empty() && normals.size() != positions.size()))
-    throw std::invalid_argument("project_to_regions: sizes differ from the segmentation's");
-  parallel_for(positions.size(), [&](std::size_t i) {
-    const std::int32_t r = result.region[i];
-    if (r < 0) return;
-    const Projection p = result.regions[r].surface.project(positions[i].cast<double>(), result.foot[i].cast<double>());
-    positions[i] = p.foot.cast<float>();
-    if (!normals.empty()) normals[i] = (normals[i].cast<double>().dot(p.normal) < 0.0 ? -p.normal : p.normal).cast<float>();
-  });
 }
 
 }  // namespace scanfit

@@ -18,7 +18,10 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/fitting/primitive_fit.h"
+#include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/normals.h"
+#include "scanfit/neighbors/scan_context.h"
 
 namespace scanfit {
 namespace {
@@ -98,26 +101,10 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
             continue;
           }
           tree.knn(positions[i], k, found);
-          const Eigen::Vector3d origin = at(positions, i);
-          Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-          Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-          for (const Neighbor& f : found) {
-            const Eigen::Vector3d d = at(positions, f.index) - origin;
-            mean += d;
-            scatter += d * d.transpose();
-          }
-          const double m = static_cast<double>(found.size());
-          mean /= m;
-          const Eigen::Matrix3d covariance = scatter / m - mean * mean.transpose();
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
-          eigen.computeDirect(covariance);
-          const Eigen::Vector3d lambda = eigen.eigenvalues().cwiseMax(0.0);
-          const double total = lambda.sum();
-          if (total > 0.0) {
-            variation[i] = variation_key(static_cast<float>(lambda[0] / total));
-            const Eigen::Vector3d normal = eigen.eigenvectors().col(0).normalized();
-            normals[i] = growth::Normals::pack(normal.cast<float>());
-            balanced_row(positions, i, normal, found, row);
+          if (const NeighborhoodPca pca = neighborhood_pca(positions, i, found); pca.valid) {
+            variation[i] = variation_key(static_cast<float>(pca.variation));
+            normals[i] = growth::Normals::pack(pca.normal.cast<float>());
+            balanced_row(positions, i, pca.normal, found, row);
           }
           rows.set(i, row);
         }
@@ -125,69 +112,16 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
       64);
 }
 
-struct NoiseEstimate {
-  double sigma = 0.0;         // model units
-  double normal_noise = 0.0;  // radians
-  double spacing = 0.0;       // model units
-};
-
-// On a fixed stride of points: quadric residual standard error (sigma), the angle between the PCA
-// normal and the quadric normal (normal noise), and the 8th-distinct-neighbour spacing of mean_spacing().
-NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, const growth::Normals& normals,
-                             const KdTree& tree, std::size_t k) {
-  constexpr std::size_t k_samples = 10000;
-  const std::size_t n = positions.size();
-  const std::size_t samples = std::min(n, k_samples);
-  const std::size_t stride = std::max<std::size_t>(1, n / std::max<std::size_t>(samples, 1));
-  const std::size_t neighbours = std::max<std::size_t>(k, 60);
-  std::vector<double> residual(samples, -1.0), angle(samples, -1.0), spacing(samples, -1.0);
-  parallel_for_chunks(samples, [&](std::size_t begin, std::size_t end) {
-    std::vector<Neighbor> found;
-    std::vector<Eigen::Vector3d> local;
-    for (std::size_t s = begin; s < end; ++s) {
-      const std::uint32_t i = static_cast<std::uint32_t>(s * stride);
-      const Eigen::Vector3d normal = normals(i);
-      if (!positions[i].allFinite() || normal.isZero()) continue;
-      spacing[s] = tree.kth_distinct_distance(positions[i], 8) * std::sqrt(std::numbers::pi / 7.0);
-      tree.knn(positions[i], neighbours, found);
-      if (found.size() < 10) continue;
-      const LocalFrame frame = LocalFrame::from_normal(at(positions, i), normal);
-      local.clear();
-      for (const Neighbor& f : found) local.push_back(frame.to_local(at(positions, f.index)));
-      HeightField quadric;
-      HeightFitStats stats;
-      const double radius = std::sqrt(static_cast<double>(found.back().distance2));
-      if (!(radius > 0.0) || !fit_height_field(local, {}, 2, radius, quadric, &stats)) continue;
-      residual[s] = std::sqrt(std::max(0.0, stats.residual) / static_cast<double>(found.size() - 6));
-      angle[s] = std::acos(std::min(1.0, std::abs(quadric.normal(0.0, 0.0).z())));
-    }
-  });
-  const auto median_of_valid = [](const std::vector<double>& values) {
-    std::vector<double> valid;
-    for (const double v : values)
-      if (v >= 0.0) valid.push_back(v);
-    return percentile(std::move(valid), 50.0);
-  };
-  NoiseEstimate out;
-  out.sigma = median_of_valid(residual);
-  out.normal_noise = median_of_valid(angle);
-  double sum = 0.0;
-  std::size_t count = 0;
-  for (const double d : spacing)
-    if (d > 0.0) sum += d, ++count;
-  out.spacing = count > 0 ? sum / static_cast<double>(count) : 0.0;
-  return out;
-}
-
 }  // namespace
 
-SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const SegmentParams& params) {
+SegmentResult segment_points(ScanContext& context, const SegmentParams& params) {
   if (params.k < 4 || params.k > 64 || params.growth_k < 1 || params.growth_k >= params.k || params.growth_k > 16)
     throw std::invalid_argument("segment_points: need 4 <= k <= 64 and 1 <= growth_k < k, growth_k <= 16");
   if (params.kinds.empty() || params.fit_sample < 64 || params.max_iterations < 1 || params.distance < 0.0 ||
       params.angle < 0.0 || params.seed_radius < 0.0)
     throw std::invalid_argument("segment_points: kinds, fit_sample >= 64, max_iterations >= 1, non-negative thresholds");
   const auto start = Clock::now();
+  const std::span<const Eigen::Vector3f> positions = context.positions();
   const std::size_t n = positions.size();
   SegmentResult result;
   if (n < params.k) {
@@ -202,25 +136,25 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
   const growth::Normals normal_field(std::span<const std::uint32_t>{normals});
   std::vector<std::uint32_t> seeds;
   NoiseEstimate noise;
+  double spacing = 0.0;
   {
     std::vector<std::uint16_t> variation(n);
-    {
-      const KdTree tree(positions);  // built once, gone before growth
-      point_features(positions, tree, params.k, rows, normals, variation);
-      noise = estimate_noise(positions, normal_field, tree, params.k);
-    }
+    point_features(positions, context.kd_tree(), params.k, rows, normals, variation);
+    noise = context.noise();
+    spacing = context.spacing();
+    context.done_with_kd_tree();
     seeds.resize(n);
     std::iota(seeds.begin(), seeds.end(), 0u);
     tbb::parallel_sort(seeds.begin(), seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
       return variation[a] < variation[b] || (variation[a] == variation[b] && a < b);
     });
   }
-  result.spacing = noise.spacing;
+  result.spacing = spacing;
   result.noise_sigma = noise.sigma;
   // Floors for noise-free data: a 1e-3 spacing distance and a 1 degree angle are rounding-level there.
-  result.distance = params.distance > 0.0 ? params.distance : std::max(3.0 * noise.sigma, 1e-3 * noise.spacing);
+  result.distance = params.distance > 0.0 ? params.distance : std::max(3.0 * noise.sigma, 1e-3 * spacing);
   result.angle = params.angle > 0.0 ? params.angle : std::max(3.0 * noise.normal_noise, std::numbers::pi / 180.0);
-  result.seed_radius = params.seed_radius > 0.0 ? params.seed_radius : 3.0 * noise.spacing;
+  result.seed_radius = params.seed_radius > 0.0 ? params.seed_radius : 3.0 * spacing;
   result.min_region = params.min_region > 0 ? params.min_region : std::max<std::size_t>(100, n / 2000);
   result.seconds_features = seconds_since(start);
 
@@ -247,7 +181,11 @@ SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const S
     params.progress(0.1);
     growth_params.progress = [&](double f) { params.progress(0.1 + 0.9 * f); };
   }
-  growth::grow_regions(positions, normal_field, growth::Adjacency(rows), {}, seeds, growth_params, out);
+  // The analysis' sharp points, where it is there: regions do not grow across a crease.
+  std::span<const std::uint8_t> sharp;
+  if (const Attribute* column = context.shape().attributes.find(prop::k_sharp); column && column->type() == ScalarType::UInt8)
+    sharp = column->values<std::uint8_t>();
+  growth::grow_regions(positions, normal_field, growth::Adjacency(rows), sharp, seeds, growth_params, out);
   result.regions = std::move(out.regions);
   result.seeds_tried = out.seeds_tried;
   result.merged = out.merged;

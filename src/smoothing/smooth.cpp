@@ -1,5 +1,7 @@
 #include "scanfit/smoothing/smooth.h"
 
+#include "scanfit/neighbors/scan_context.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -54,19 +56,6 @@ struct CentreFit {
   float sigma = 0.0f;    // weighted residual RMS, model units
   bool valid = false;
 };
-
-// Normals the angle test can trust on noisy data: estimated from the geometry itself (stored
-// normals of a scan may come from elsewhere), turned to agree with stored normals where present.
-std::vector<Eigen::Vector3f> geometry_normals(const Shape& shape, const NeighborGraph& graph) {
-  std::vector<Eigen::Vector3f> normals = shape.is_mesh() ? angle_weighted_normals(shape.positions, shape.triangles)
-                                                         : graph_pca_normals(shape.positions, graph);
-  if (shape.has_normals()) {
-    parallel_for(normals.size(), [&](std::size_t i) {
-      if (normals[i].dot(shape.normals[i]) < 0.0f) normals[i] = -normals[i];
-    });
-  }
-  return normals;
-}
 
 class Smoother {
  public:
@@ -293,7 +282,7 @@ std::size_t hold_within(std::span<const Eigen::Vector3f> input, double tolerance
 
 }  // namespace
 
-SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const SmoothParams& params) {
+SmoothResult smooth(ScanContext& context, const SmoothParams& params) {
   if (params.order < 1 || params.order > k_max_height_order)
     throw std::invalid_argument("smooth: order must be 1 to 4, not " + std::to_string(params.order));
   if (params.iterations < 0) throw std::invalid_argument("smooth: iterations must be >= 0");
@@ -301,11 +290,15 @@ SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const Smooth
     throw std::invalid_argument("smooth: width and tolerance must be >= 0");
 
   SmoothResult result;
+  const Shape& shape = context.shape();
   const std::size_t n = shape.size();
+  const NeighborGraph& graph = context.graph();
   result.positions = shape.positions;
-  result.normals = geometry_normals(shape, graph);
+  // Normals the angle test can trust on noisy data: a scan's stored normals may come from elsewhere.
+  const std::span<const Eigen::Vector3f> start = context.geometric_normals();
+  result.normals.assign(start.begin(), start.end());
   result.displacement.assign(n, 0.0f);
-  result.width = params.width > 0.0 ? params.width : k_default_width_spacings * mean_spacing(shape, &graph);
+  result.width = params.width > 0.0 ? params.width : k_default_width_spacings * context.spacing();
   if (n == 0 || !(result.width > 0.0)) return result;
 
   Smoother smoother(graph, shape.positions, result.width, params.order);

@@ -4,11 +4,14 @@
 #include <cmath>
 #include <map>
 #include <numbers>
-#include <stdexcept>
+#include <string>
+#include <tuple>
 
 #include <Eigen/Cholesky>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/fitting/primitive_fit.h"
 
 namespace scanfit {
@@ -61,14 +64,250 @@ struct Segment {
 };
 
 struct Pair {
-  std::size_t a, b;
-  std::vector<std::uint32_t> boundary;
+  std::size_t a, b;  // surface indices, a < b
+  std::span<const std::uint32_t> boundary;
   std::vector<double> reach;  // per boundary point, the gap search radius
-  Continuity current;
+  Continuity before, current;
   std::size_t added = 0;
   bool stitched = false;
   bool stalled = false;  // a refit for it made no pair closer or opened one: not offered again
 };
+
+// Seed 001's Algorithms 1 to 3 over a surface model, round by round (the rule is stated at stitch()).
+class Stitcher {
+ public:
+  Stitcher(std::span<const Eigen::Vector3f> positions, SurfaceModel& model, double radius, const StitchParams& params)
+      : positions_(positions), model_(model), params_(params), segment_of_(positions.size(), -1),
+        segments_(model.surfaces.size()), mark_(positions.size(), 0), distance_(positions.size(), 0.0f) {
+    for (std::uint32_t i = 0; i < positions.size(); ++i) {
+      const std::int64_t s = model.region[i] < 0 ? -1 : surface_index_.at(model.region[i], model);
+      if (s < 0) continue;
+      segment_of_[i] = static_cast<std::int32_t>(s);
+      segments_[static_cast<std::size_t>(s)].members.push_back(i);
+    }
+    find_supports();
+    find_pairs(radius);
+  }
+
+  StitchResult run();
+
+ private:
+  // Region id -> surface index, checked to be one to one.
+  struct SurfaceIndex {
+    std::map<std::int64_t, std::int64_t> of;
+    std::int64_t at(std::int64_t region, const SurfaceModel& model) {
+      if (of.empty())
+        for (std::size_t s = 0; s < model.surfaces.size(); ++s)
+          if (!of.emplace(model.surfaces[s].region, static_cast<std::int64_t>(s)).second)
+            throw InputError::at("", "", "stitch: region " + std::to_string(model.surfaces[s].region) + " has two surfaces");
+      const auto found = of.find(region);
+      return found == of.end() ? -1 : found->second;
+    }
+  };
+
+  Eigen::Vector3d at(std::uint32_t i) const { return positions_[i].cast<double>(); }
+  const Surface& surface(std::size_t s) const { return model_.surfaces[s].surface; }
+  void find_supports();
+  void find_pairs(double radius);
+  double tolerance(const Pair& pair) const;
+  bool apart(const Pair& pair) const { return !pair.stalled && pair.current.gap_max > tolerance(pair); }
+  std::vector<std::pair<float, std::uint32_t>> candidates(std::size_t s);
+  bool refit(std::size_t s);
+  void finish(StitchResult& result);
+
+  std::span<const Eigen::Vector3f> positions_;
+  SurfaceModel& model_;
+  const StitchParams& params_;
+  SurfaceIndex surface_index_;
+  std::vector<std::int32_t> segment_of_;
+  std::vector<Segment> segments_;
+  std::vector<Pair> pairs_;
+  std::vector<std::int32_t> taken_by_;
+  std::vector<std::uint8_t> mark_;  // the current surface's accepted points
+  std::vector<float> distance_;     // scratch: a neighbouring segment's distances to the current surface
+};
+
+// Own supports: the segment's points less its outliers (robust sigma of the residuals).
+void Stitcher::find_supports() {
+  parallel_for(
+      segments_.size(),
+      [&](std::size_t s) {
+        Segment& seg = segments_[s];
+        std::vector<Eigen::Vector3d> points;
+        std::vector<double> residual;
+        for (const std::uint32_t i : seg.members) {
+          points.push_back(at(i));
+          residual.push_back(surface(s).distance(points.back()));
+        }
+        seg.frame = surface_frame(points);
+        if (!(seg.frame.scale > 0.0)) seg.frame.scale = 1.0;
+        std::vector<double> sorted = residual;
+        double limit = std::numeric_limits<double>::infinity();
+        if (!sorted.empty() && params_.trim > 0.0) {
+          std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+          if (sorted[sorted.size() / 2] > 0.0) limit = params_.trim * 1.4826 * sorted[sorted.size() / 2];
+        }
+        double sum = 0.0;
+        std::size_t count = 0;
+        seg.inlier.resize(seg.members.size());
+        for (std::size_t m = 0; m < residual.size(); ++m)
+          if ((seg.inlier[m] = residual[m] <= limit)) sum += residual[m] * residual[m], ++count;
+        seg.noise = count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
+      },
+      1);
+}
+
+// The model's boundaries between regions that both have a surface. Each boundary point searches
+// for the gap within twice its longest edge into the other region (the boundary lies between
+// them), and at least `radius`.
+void Stitcher::find_pairs(double radius) {
+  for (const RegionBoundary& boundary : model_.boundaries) {
+    const std::int64_t sa = surface_index_.at(boundary.a, model_), sb = surface_index_.at(boundary.b, model_);
+    if (sa < 0 || sb < 0) continue;
+    Pair pair{.a = static_cast<std::size_t>(std::min(sa, sb)), .b = static_cast<std::size_t>(std::max(sa, sb)),
+              .boundary = boundary.points};
+    for (const double edge : boundary.edge) pair.reach.push_back(std::max(radius, 2.0 * edge));
+    pairs_.push_back(std::move(pair));
+  }
+  std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
+  for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    Pair& pair = pairs_[p];
+    segments_[pair.a].pairs.push_back(p);
+    segments_[pair.b].pairs.push_back(p);
+    pair.current = measure_continuity(surface(pair.a), surface(pair.b), positions_, pair.boundary, pair.reach);
+    pair.before = pair.current;
+  }
+}
+
+// The floor: float coordinates carry about 1e-7 of the part's size, so smaller gaps are rounding.
+double Stitcher::tolerance(const Pair& pair) const {
+  if (params_.gap_tolerance > 0.0) return params_.gap_tolerance;
+  const Segment &a = segments_[pair.a], &b = segments_[pair.b];
+  return std::max(0.1 * std::max(a.noise, b.noise), 1e-6 * std::max(a.frame.scale, b.frame.scale));
+}
+
+// Algorithms 1 and 2: from each adjacent segment still apart, its points within their mean distance
+// to surface s, in one array nearest first. Points s took in an earlier round count neither in the
+// mean nor as candidates, so every round offers the nearer part of what is left, and two segments
+// of one surface end in one support.
+std::vector<std::pair<float, std::uint32_t>> Stitcher::candidates(std::size_t s) {
+  const Segment& seg = segments_[s];
+  for (const std::uint32_t i : seg.accepted) mark_[i] = 1;
+  std::vector<std::pair<float, std::uint32_t>> out;
+  for (const std::size_t p : seg.pairs) {
+    if (!apart(pairs_[p])) continue;
+    pairs_[p].stitched = true;
+    const Segment& other = segments_[pairs_[p].a == s ? pairs_[p].b : pairs_[p].a];
+    parallel_for(other.members.size(), [&](std::size_t m) {
+      const std::uint32_t i = other.members[m];
+      distance_[m] = other.inlier[m] && !mark_[i] ? static_cast<float>(surface(s).distance(at(i))) : -1.0f;
+    });
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (std::size_t m = 0; m < other.members.size(); ++m)
+      if (distance_[m] >= 0.0f) sum += distance_[m], ++count;
+    const double delta = count > 0 ? sum / static_cast<double>(count) : 0.0;
+    for (std::size_t m = 0; m < other.members.size(); ++m)
+      if (distance_[m] >= 0.0f && distance_[m] <= delta) out.emplace_back(distance_[m], other.members[m]);
+  }
+  for (const std::uint32_t i : seg.accepted) mark_[i] = 0;
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Algorithm 3 for surface s: add the candidates nearest first while the surface stays within xi of
+// where this refit began. The refit is kept only if it brings an apart pair closer and opens no pair
+// beyond its tolerance or its gap before; otherwise the pairs it was for cannot be collected and
+// are not offered again. Returns whether s changed.
+bool Stitcher::refit(std::size_t s) {
+  const std::vector<std::pair<float, std::uint32_t>> offered = candidates(s);
+  if (offered.empty()) return false;
+  Segment& seg = segments_[s];
+  std::vector<Eigen::Vector3d> support;
+  support.reserve(seg.members.size() + seg.accepted.size());
+  for (std::size_t m = 0; m < seg.members.size(); ++m)
+    if (seg.inlier[m]) support.push_back(at(seg.members[m]));
+  for (const std::uint32_t i : seg.accepted) support.push_back(at(i));
+  IncrementalFit fit(surface(s), seg.frame, support);
+  const Eigen::Vector3d direction = surface(s).direction();
+  const Eigen::VectorXd start = surface(s).normalized_parameters(seg.frame, direction);
+  std::vector<std::uint32_t> taken;
+  for (const auto& [d, i] : offered) {
+    const Surface trial = fit.try_add(at(i));
+    if ((trial.normalized_parameters(seg.frame, direction) - start).norm() >= params_.xi) break;
+    fit.commit();
+    taken.push_back(i);
+  }
+  if (taken.empty()) return false;
+  const Surface refitted = fit.current();
+  std::vector<Continuity> after(seg.pairs.size());
+  bool closer = false, worse = false;
+  for (std::size_t k = 0; k < seg.pairs.size(); ++k) {
+    const Pair& pair = pairs_[seg.pairs[k]];
+    after[k] = measure_continuity(pair.a == s ? refitted : surface(pair.a), pair.b == s ? refitted : surface(pair.b),
+                                  positions_, pair.boundary, pair.reach);
+    closer |= apart(pair) && after[k].gap_max < pair.current.gap_max;
+    worse |= after[k].gap_max > std::max(pair.current.gap_max, tolerance(pair));
+  }
+  if (!closer || worse) {
+    for (const std::size_t p : seg.pairs)
+      if (apart(pairs_[p])) pairs_[p].stalled = true;
+    return false;
+  }
+  model_.surfaces[s].surface = refitted;
+  for (std::size_t k = 0; k < seg.pairs.size(); ++k) pairs_[seg.pairs[k]].current = after[k];
+  for (const std::uint32_t i : taken) {
+    seg.accepted.push_back(i);
+    taken_by_[i] = static_cast<std::int32_t>(s);
+    for (const std::size_t p : seg.pairs)
+      if (pairs_[p].a == static_cast<std::size_t>(segment_of_[i]) || pairs_[p].b == static_cast<std::size_t>(segment_of_[i]))
+        ++pairs_[p].added;
+  }
+  return true;
+}
+
+StitchResult Stitcher::run() {
+  StitchResult result;
+  taken_by_.assign(positions_.size(), -1);
+  for (int round = 1; round <= params_.max_rounds; ++round) {
+    bool changed = false;
+    for (std::size_t s = 0; s < segments_.size(); ++s) changed |= refit(s);
+    result.rounds = round;
+    if (params_.progress) params_.progress(static_cast<double>(round) / params_.max_rounds);
+    if (!changed) {
+      result.converged = true;
+      break;
+    }
+  }
+  finish(result);
+  return result;
+}
+
+// The seams, and every surface's figures on its own segment after the refits.
+void Stitcher::finish(StitchResult& result) {
+  model_.seams.clear();
+  for (const Pair& pair : pairs_)
+    model_.seams.push_back({pair.a, pair.b, pair.before, pair.current, pair.added, pair.stitched});
+  result.points_added.assign(segments_.size(), 0);
+  for (std::size_t s = 0; s < segments_.size(); ++s) result.points_added[s] = segments_[s].accepted.size();
+  parallel_for(
+      segments_.size(),
+      [&](std::size_t s) {
+        double sum = 0.0, worst = 0.0;
+        for (const std::uint32_t i : segments_[s].members) {
+          const double d = surface(s).distance(at(i));
+          sum += d * d;
+          worst = std::max(worst, d);
+        }
+        const std::size_t count = segments_[s].members.size();
+        SurfaceEntry& entry = model_.surfaces[s];
+        entry.points = count;
+        entry.rms = count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
+        entry.max_error = worst;
+      },
+      1);
+  result.taken_by = std::move(taken_by_);
+}
 
 }  // namespace
 
@@ -91,210 +330,14 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
   return c;
 }
 
-StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const std::int32_t> regions,
-                    const NeighborGraph& graph, std::span<const Surface> surfaces,
-                    std::span<const std::int32_t> surface_regions, double spacing, const StitchParams& params) {
-  if (regions.size() != positions.size() || graph.size() != positions.size())
-    throw std::invalid_argument("stitch: regions and graph must have one entry per point");
-  if (surface_regions.size() != surfaces.size()) throw std::invalid_argument("stitch: one region per surface");
-  if (!(params.xi > 0.0)) throw std::invalid_argument("stitch: xi must be positive");
-  const double radius = params.boundary_radius > 0.0 ? params.boundary_radius : 3.0 * spacing;
-
-  std::map<std::int32_t, std::int32_t> surface_of;
-  for (std::size_t s = 0; s < surfaces.size(); ++s)
-    if (!surface_of.emplace(surface_regions[s], static_cast<std::int32_t>(s)).second)
-      throw std::invalid_argument("stitch: region " + std::to_string(surface_regions[s]) + " has two surfaces");
-  const std::size_t n = positions.size();
-  std::vector<std::int32_t> segment_of(n, -1);
-  std::vector<Segment> segments(surfaces.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto found = surface_of.find(regions[i]);
-    if (found == surface_of.end()) continue;
-    segment_of[i] = found->second;
-    segments[found->second].members.push_back(static_cast<std::uint32_t>(i));
-  }
-
-  StitchResult result;
-  result.surfaces.assign(surfaces.begin(), surfaces.end());
-  result.taken_by.assign(n, -1);
-  result.points_added.assign(surfaces.size(), 0);
-
-  // Own supports: the segment's points less its outliers (robust sigma of the residuals).
-  parallel_for(
-      segments.size(),
-      [&](std::size_t s) {
-        Segment& seg = segments[s];
-        std::vector<Eigen::Vector3d> points;
-        std::vector<double> residual;
-        for (const std::uint32_t i : seg.members) {
-          points.push_back(at(positions, i));
-          residual.push_back(result.surfaces[s].distance(points.back()));
-        }
-        seg.frame = surface_frame(points);
-        if (!(seg.frame.scale > 0.0)) seg.frame.scale = 1.0;
-        std::vector<double> sorted = residual;
-        double limit = std::numeric_limits<double>::infinity();
-        if (!sorted.empty() && params.trim > 0.0) {
-          std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-          if (sorted[sorted.size() / 2] > 0.0) limit = params.trim * 1.4826 * sorted[sorted.size() / 2];
-        }
-        double sum = 0.0;
-        std::size_t count = 0;
-        seg.inlier.resize(seg.members.size());
-        for (std::size_t m = 0; m < residual.size(); ++m)
-          if ((seg.inlier[m] = residual[m] <= limit)) sum += residual[m] * residual[m], ++count;
-        seg.noise = count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
-      },
-      1);
-
-  // Adjacency and shared boundaries from the graph's edges between segments.
-  // Each boundary point searches for the gap within twice its longest edge into the other segment
-  // (the boundary lies between them), and at least `radius`.
-  std::map<std::pair<std::size_t, std::size_t>, std::vector<std::pair<std::uint32_t, double>>> boundaries;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    if (segment_of[i] < 0) continue;
-    for (const std::uint32_t j : graph.neighbors(i)) {
-      if (segment_of[j] < 0 || segment_of[j] == segment_of[i]) continue;
-      const auto a = static_cast<std::size_t>(segment_of[i]), b = static_cast<std::size_t>(segment_of[j]);
-      boundaries[{std::min(a, b), std::max(a, b)}].emplace_back(i, 2.0 * (positions[i] - positions[j]).cast<double>().norm());
-    }
-  }
-  std::vector<Pair> pairs;
-  for (auto& [key, entries] : boundaries) {
-    std::sort(entries.begin(), entries.end());
-    Pair pair{key.first, key.second, {}, {}, {}, 0, false, false};
-    for (const auto& [i, reach] : entries) {
-      if (!pair.boundary.empty() && pair.boundary.back() == i) {
-        pair.reach.back() = std::max(pair.reach.back(), reach);
-        continue;
-      }
-      pair.boundary.push_back(i);
-      pair.reach.push_back(std::max(radius, reach));
-    }
-    segments[key.first].pairs.push_back(pairs.size());
-    segments[key.second].pairs.push_back(pairs.size());
-    pairs.push_back(std::move(pair));
-  }
-  std::vector<Continuity> before(pairs.size());
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    Pair& pair = pairs[p];
-    pair.current = measure_continuity(result.surfaces[pair.a], result.surfaces[pair.b], positions, pair.boundary, pair.reach);
-    before[p] = pair.current;
-  }
-  // The floor: float coordinates carry about 1e-7 of the part's size, so smaller gaps are rounding.
-  const auto tolerance = [&](const Pair& pair) {
-    if (params.gap_tolerance > 0.0) return params.gap_tolerance;
-    const Segment &a = segments[pair.a], &b = segments[pair.b];
-    return std::max(0.1 * std::max(a.noise, b.noise), 1e-6 * std::max(a.frame.scale, b.frame.scale));
-  };
-  const auto apart = [&](const Pair& pair) { return !pair.stalled && pair.current.gap_max > tolerance(pair); };
-
-  std::vector<std::uint8_t> mark(n, 0);  // the current surface's accepted points
-  std::vector<float> distance(n, 0.0f);
-  for (int round = 1; round <= params.max_rounds; ++round) {
-    bool changed = false;
-    for (std::size_t s = 0; s < segments.size(); ++s) {
-      Segment& seg = segments[s];
-      const Surface& surface = result.surfaces[s];
-      // Algorithm 1: from each adjacent segment still apart, its points within their mean distance.
-      // Points S took in an earlier round count neither in the mean nor as candidates, so every round
-      // offers the nearer part of what is left, and two segments of one surface end in one support.
-      for (const std::uint32_t i : seg.accepted) mark[i] = 1;
-      std::vector<std::pair<float, std::uint32_t>> candidates;
-      for (const std::size_t p : seg.pairs) {
-        if (!apart(pairs[p])) continue;
-        pairs[p].stitched = true;
-        const Segment& other = segments[pairs[p].a == s ? pairs[p].b : pairs[p].a];
-        parallel_for(other.members.size(), [&](std::size_t m) {
-          const std::uint32_t i = other.members[m];
-          distance[m] = other.inlier[m] && !mark[i] ? static_cast<float>(surface.distance(at(positions, i))) : -1.0f;
-        });
-        double sum = 0.0;
-        std::size_t count = 0;
-        for (std::size_t m = 0; m < other.members.size(); ++m)
-          if (distance[m] >= 0.0f) sum += distance[m], ++count;
-        const double delta = count > 0 ? sum / static_cast<double>(count) : 0.0;
-        for (std::size_t m = 0; m < other.members.size(); ++m)
-          if (distance[m] >= 0.0f && distance[m] <= delta)
-            candidates.emplace_back(distance[m], other.members[m]);
-      }
-      for (const std::uint32_t i : seg.accepted) mark[i] = 0;
-      if (candidates.empty()) continue;
-      // Algorithm 2: one array, nearest first.
-      std::sort(candidates.begin(), candidates.end());
-      // Algorithm 3: add nearest first while the surface stays within xi of where this refit began.
-      std::vector<Eigen::Vector3d> support;
-      support.reserve(seg.members.size() + seg.accepted.size());
-      for (std::size_t m = 0; m < seg.members.size(); ++m)
-        if (seg.inlier[m]) support.push_back(at(positions, seg.members[m]));
-      for (const std::uint32_t i : seg.accepted) support.push_back(at(positions, i));
-      IncrementalFit fit(surface, seg.frame, support);
-      const Eigen::Vector3d direction = surface.direction();
-      const Eigen::VectorXd start = surface.normalized_parameters(seg.frame, direction);
-      std::vector<std::uint32_t> taken;
-      for (const auto& [d, i] : candidates) {
-        const Surface trial = fit.try_add(at(positions, i));
-        if ((trial.normalized_parameters(seg.frame, direction) - start).norm() >= params.xi) break;
-        fit.commit();
-        taken.push_back(i);
-      }
-      if (taken.empty()) continue;
-      // Keep the refit only if it brings an apart pair closer and opens no pair beyond its tolerance
-      // or its gap before; otherwise the pairs it was for cannot be collected and are not offered again.
-      const Surface refit = fit.current();
-      std::vector<Continuity> after(seg.pairs.size());
-      bool closer = false, worse = false;
-      for (std::size_t k = 0; k < seg.pairs.size(); ++k) {
-        const Pair& pair = pairs[seg.pairs[k]];
-        after[k] = measure_continuity(pair.a == s ? refit : result.surfaces[pair.a], pair.b == s ? refit : result.surfaces[pair.b],
-                                      positions, pair.boundary, pair.reach);
-        closer |= apart(pair) && after[k].gap_max < pair.current.gap_max;
-        worse |= after[k].gap_max > std::max(pair.current.gap_max, tolerance(pair));
-      }
-      if (!closer || worse) {
-        for (const std::size_t p : seg.pairs)
-          if (apart(pairs[p])) pairs[p].stalled = true;
-        continue;
-      }
-      changed = true;
-      result.surfaces[s] = refit;
-      for (std::size_t k = 0; k < seg.pairs.size(); ++k) pairs[seg.pairs[k]].current = after[k];
-      for (const std::uint32_t i : taken) {
-        seg.accepted.push_back(i);
-        result.taken_by[i] = static_cast<std::int32_t>(s);
-        ++result.points_added[s];
-        for (const std::size_t p : seg.pairs)
-          if (pairs[p].a == static_cast<std::size_t>(segment_of[i]) || pairs[p].b == static_cast<std::size_t>(segment_of[i]))
-            ++pairs[p].added;
-      }
-    }
-    result.rounds = round;
-    if (params.progress) params.progress(static_cast<double>(round) / params.max_rounds);
-    if (!changed) {
-      result.converged = true;
-      break;
-    }
-  }
-
-  for (std::size_t p = 0; p < pairs.size(); ++p)
-    result.pairs.push_back({pairs[p].a, pairs[p].b, before[p], pairs[p].current, pairs[p].added, pairs[p].stitched});
-  result.rms.resize(segments.size());
-  result.max_error.resize(segments.size());
-  parallel_for(
-      segments.size(),
-      [&](std::size_t s) {
-        double sum = 0.0, worst = 0.0;
-        for (const std::uint32_t i : segments[s].members) {
-          const double d = result.surfaces[s].distance(at(positions, i));
-          sum += d * d;
-          worst = std::max(worst, d);
-        }
-        const std::size_t count = segments[s].members.size();
-        result.rms[s] = count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
-        result.max_error[s] = worst;
-      },
-      1);
-  return result;
+StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParams& params) {
+  if (model.region.size() != context.size())
+    throw InputError::at("", "", "stitch: " + std::to_string(model.region.size()) + " regions for " +
+                                     std::to_string(context.size()) + " points");
+  if (!(params.xi > 0.0)) throw InputError::at("", "", "stitch: xi must be positive");
+  if (model.boundaries.empty()) model.find_boundaries(context.positions(), context.graph());
+  const double radius = params.boundary_radius > 0.0 ? params.boundary_radius : 3.0 * context.spacing();
+  return Stitcher(context.positions(), model, radius, params).run();
 }
 
 }  // namespace scanfit

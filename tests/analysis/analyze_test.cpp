@@ -2,6 +2,7 @@
 // crease geometry), HK labels on analytic shapes and on the primitives' parts, G0/G1 thresholds,
 // agreement with fandisk's feature edges, and independence of the thread count.
 
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/analysis/analyze.h"
 
 #include <cmath>
@@ -12,6 +13,8 @@
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
+
+#include "../scan_context_util.h"
 
 #include "analysis/analytic_shapes.h"
 #include "scanfit/analysis/percentile.h"
@@ -126,7 +129,7 @@ void check_sharp(const char* kind, bool mesh, const std::function<std::vector<do
     const Eigen::Matrix3d turn = scale * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     for (Eigen::Vector3f& p : g.scan.positions) p = (turn * p.cast<double>()).cast<float>();
   }
-  const AnalyzeResult result = analyze(g.scan, neighbor_graph(g.scan));
+  const AnalyzeResult result = test::analyzed(g.scan);
   const std::vector<double> distance = truth_distance(g.truth);
   const double band = 1.5 * truth_spacing(g.truth);
   const Agreement a = score_sharp(result.sharp.sharp, distance, band);
@@ -162,7 +165,7 @@ TEST(SurfaceTypes, NoisyAnalyticParts) {
     for (const bool mesh : {true, false}) {
       std::vector<test::Truth> truth;
       const Shape shape = test::sample(a, mesh, truth, 0.05);
-      const AnalyzeResult result = analyze(shape, neighbor_graph(shape));
+      const AnalyzeResult result = test::analyzed(shape);
       std::size_t correct = 0;
       for (std::int32_t label : result.hk_label) correct += expected(a.name, label);
       const double share = double(correct) / double(shape.size());
@@ -176,15 +179,14 @@ TEST(SurfaceTypes, NoisyAnalyticParts) {
 // Thresholds are percentiles of the per-vertex noise, and the result is the same on any thread count.
 TEST(Analyze, ThresholdsAndThreads) {
   const GenerateResult g = scan_of("panel", false, 30000);
-  const NeighborGraph graph = neighbor_graph(g.scan);
   AnalyzeResult one, two;
   {
     ThreadLimit limit(1);
-    one = analyze(g.scan, graph);
+    one = test::analyzed(g.scan);
   }
   {
     ThreadLimit limit(2);
-    two = analyze(g.scan, graph);
+    two = test::analyzed(g.scan);
   }
   EXPECT_EQ(one.curvature.k1, two.curvature.k1);
   EXPECT_EQ(one.sharp.sharp, two.sharp.sharp);
@@ -192,11 +194,13 @@ TEST(Analyze, ThresholdsAndThreads) {
   std::size_t below = 0;
   for (float g0 : one.curvature.noise_g0) below += g0 <= one.noise_g0_threshold;
   EXPECT_NEAR(double(below) / double(g.scan.size()), 0.9, 0.01);
-  Shape shape = g.scan;
-  store_analysis(one, shape);
+  ScanContext context(g.scan);
+  store_analysis(one, context);
   for (std::string_view name : {prop::k_k1, prop::k_k2, prop::k_mean_curvature, prop::k_gaussian_curvature,
                                 prop::k_noise_g0, prop::k_noise_g1, prop::k_sharp, prop::k_hk_label, prop::k_red})
-    EXPECT_TRUE(shape.attributes.contains(name)) << name;
+    EXPECT_TRUE(context.shape().attributes.contains(name)) << name;
+  EXPECT_EQ(context.normal_source(), NormalSource::Analysis);
+  EXPECT_EQ(context.normals()[0], one.normals[0]);
 }
 
 // fandisk.off (a clean CAD mesh): agreement with its feature edges (dihedral angle above 30
@@ -221,7 +225,7 @@ TEST(SharpEdges, FandiskFeatureEdges) {
       feature[edge.first] = feature[edge.second] = 1;
       segments.emplace_back(shape.positions[edge.first].cast<double>(), shape.positions[edge.second].cast<double>());
     }
-  const AnalyzeResult result = analyze(shape, neighbor_graph(shape));
+  const AnalyzeResult result = test::analyzed(shape);
   const double band = 1.5 * mean_spacing(shape);
   std::size_t features = 0, found = 0, sharp = 0, near = 0;
   for (std::size_t i = 0; i < shape.size(); ++i) {

@@ -117,6 +117,18 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_EQ(stitched["surfaces"].size(), surfaces["surfaces"].size());
   EXPECT_EQ(stitched["continuity"].size(), r["pairs"].size());
   EXPECT_GE(r["pairs"].size(), 3u);  // upper-lower, lower-fillet, fillet-flange at least
+  // One straight chain: each stage's keys under its name, its time, and one of each build.
+  for (const char* stage : {"smooth", "analyze", "segment", "stitch"}) {
+    EXPECT_TRUE(r.contains(stage)) << stage;
+    EXPECT_GE(r["stages"][stage].get<double>(), 0.0) << stage;
+  }
+  EXPECT_EQ(r["segment"]["regions"], r["regions"]);
+  EXPECT_EQ(r["builds"]["kd_trees"], 1);
+  EXPECT_EQ(r["builds"]["neighbor_graphs"], 1);
+  EXPECT_EQ(r["builds"]["normal_estimations"], 1);
+  // The displacement bound: 3 sigma of the input's noise, and no point moved farther.
+  EXPECT_NEAR(r["tolerance"].get<double>(), 3.0 * r["noise_sigma"].get<double>(), 1e-12);
+  EXPECT_LE(r["smooth"]["max_displacement"].get<double>(), r["tolerance"].get<double>() * (1.0 + 1e-6));
 }
 
 TEST_F(Cli, RenderWritesPicturesAndSaysWhatIsMissing) {

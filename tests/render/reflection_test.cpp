@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../scan_context_util.h"
+
 #include "render/test_shapes.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/render/picture.h"
@@ -60,7 +62,7 @@ TEST(Reflection, StripeRoughnessOfThePanelFallsFourfoldBySmoothing) {
   Shape scan = generate("panel", params).scan;
   scan.normals.clear();  // a scan has none: estimated for the picture as for smoothing
   Shape smoothed = scan;
-  const SmoothResult result = smooth(scan, neighbor_graph(scan));
+  const SmoothResult result = test::smoothed(scan);
   smoothed.positions = result.positions;
   smoothed.normals = result.normals;
 

@@ -12,11 +12,14 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "../scan_context_util.h"
+
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/segmentation/segment.h"
 #include "scanfit/segmentation/segment_mesh.h"
 #include "scanfit/synthetic/generate.h"
 #include "scanfit/synthetic/score.h"
@@ -31,10 +34,9 @@ struct Segmented {
 
 Segmented run(const Shape& shape, const MeshSegmentParams& params = {}) {
   const auto start = std::chrono::steady_clock::now();
-  const NeighborGraph graph = neighbor_graph(shape);
-  const AnalyzeResult analysis = analyze(shape, graph);
+  const AnalyzeResult analysis = test::analyzed(shape);
   const auto middle = std::chrono::steady_clock::now();
-  Segmented s{segment_mesh(shape, graph, analysis, params)};
+  Segmented s{test::mesh_segmented(shape, analysis, params)};
   s.seconds_analysis = std::chrono::duration<double>(middle - start).count();
   s.seconds_segment = std::chrono::duration<double>(std::chrono::steady_clock::now() - middle).count();
   const MeshSegmentResult& r = s.result;
@@ -122,7 +124,8 @@ Figures generated_figures(const char* kind, const std::function<bool(std::int32_
   f.unassigned = double(r.unassigned) / double(scan.scan.size());
   f.crossing = regions_crossing_creases(scan.scan, r, label, crease);
   std::vector<Eigen::Vector3f> projected = scan.scan.positions;
-  project_to_regions(r, projected, {});
+  MeshSegmentResult taken = r;
+  project_to_model(take_model(taken), r.foot, projected, {});
   const double rms_in = distance_to_truth(scan.scan.positions, scan.truth).rms;
   f.projected_rms = distance_to_truth(projected, scan.truth).rms;
   std::printf("%s: ARI %.4f, purity %.4f, unassigned %.2f%%, %zu regions crossing a crease, RMS to truth %.4f -> %.4f "
@@ -163,14 +166,13 @@ TEST(SegmentMesh, ResultDoesNotDependOnThreads) {
   params.points = 8000;  // small: it is the mesh method's test under the sanitizers (tests/sanitize_skip.txt)
   GenerateResult scan = generate("primitives", params);
   scan.scan.normals.clear();
-  const NeighborGraph graph = neighbor_graph(scan.scan);
-  const AnalyzeResult analysis = analyze(scan.scan, graph);
+  const AnalyzeResult analysis = test::analyzed(scan.scan);
   MeshSegmentResult one;
   {
     ThreadLimit limit(1);
-    one = segment_mesh(scan.scan, graph, analysis);
+    one = test::mesh_segmented(scan.scan, analysis);
   }
-  const MeshSegmentResult all = segment_mesh(scan.scan, graph, analysis);
+  const MeshSegmentResult all = test::mesh_segmented(scan.scan, analysis);
   EXPECT_EQ(one.region, all.region);
   EXPECT_EQ(one.gap, all.gap);
   ASSERT_FALSE(one.regions.empty());
@@ -181,11 +183,9 @@ TEST(SegmentMesh, RejectsBadInput) {
   params.mesh = true;
   params.points = 2000;
   const Shape shape = generate("primitives", params).scan;
-  const NeighborGraph graph = neighbor_graph(shape);
-  const AnalyzeResult analysis = analyze(shape, graph);
-  EXPECT_THROW(segment_mesh(shape, graph, analysis, {.min_seed = 8}), std::invalid_argument);
-  EXPECT_THROW(segment_mesh(shape, graph, analysis, {.erosion = -1}), std::invalid_argument);
-  EXPECT_THROW(segment_mesh(shape, NeighborGraph{}, analysis), std::invalid_argument);
+  const AnalyzeResult analysis = test::analyzed(shape);
+  EXPECT_THROW(test::mesh_segmented(shape, analysis, {.min_seed = 8}), std::invalid_argument);
+  EXPECT_THROW(test::mesh_segmented(shape, analysis, {.erosion = -1}), std::invalid_argument);
 }
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../scan_context_util.h"
+
 #include "scanfit/core/parallel.h"
 #include "scanfit/io/read.h"
 #include "scanfit/segmentation/segment_points.h"
@@ -60,7 +62,7 @@ void expect_issue_figures(const char* kind, std::size_t points) {
   params.points = points;
   params.noise = 0.05;
   const GenerateResult scan = generate(kind, params);
-  const SegmentResult r = segment_points(scan.scan.positions);
+  const SegmentResult r = test::segmented(scan.scan.positions);
   const Scores s = score(r, int_column(scan.scan, "label"));
   EXPECT_GE(s.ari, 0.95);
   EXPECT_GE(s.purity, 0.98);
@@ -85,17 +87,17 @@ TEST(SegmentPoints, ResultDoesNotDependOnThreads) {
   SegmentResult one;
   {
     ThreadLimit limit(1);
-    one = segment_points(scan.scan.positions);
+    one = test::segmented(scan.scan.positions);
   }
-  const SegmentResult all = segment_points(scan.scan.positions);
+  const SegmentResult all = test::segmented(scan.scan.positions);
   EXPECT_EQ(one.region, all.region);
   EXPECT_EQ(one.distance, all.distance);
 }
 
 TEST(SegmentPoints, RejectsBadParameters) {
   const std::vector<Eigen::Vector3f> points(100, Eigen::Vector3f::Zero());
-  EXPECT_THROW(segment_points(points, {.k = 3}), std::invalid_argument);
-  EXPECT_THROW(segment_points(points, {.k = 8, .growth_k = 8}), std::invalid_argument);
+  EXPECT_THROW(test::segmented(points, {.k = 3}), std::invalid_argument);
+  EXPECT_THROW(test::segmented(points, {.k = 8, .growth_k = 8}), std::invalid_argument);
 }
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }
@@ -110,7 +112,7 @@ TEST(SegmentPoints, CgalBallMatchesItsSegments) {
   const std::filesystem::path path = shared("labeled/cgal_ball/ball.ply");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
   const Shape shape = read_shape(path).shape;
-  const SegmentResult r = segment_points(shape.positions);
+  const SegmentResult r = test::segmented(shape.positions);
   const Scores s = score(r, int_column(shape, "segment_index"));
   EXPECT_GE(s.ari, 0.92);
   EXPECT_GE(s.purity, 0.96);
@@ -121,7 +123,7 @@ TEST(SegmentPoints, BunnyRunsWithDefaults) {
   const std::filesystem::path path = shared("real_scans/stanford_bunny/bun000.ply");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
   const Shape shape = read_shape(path).shape;
-  const SegmentResult r = segment_points(shape.positions);
+  const SegmentResult r = test::segmented(shape.positions);
   score(r, std::vector<std::int32_t>(shape.size(), 0));
   // A freeform scan without truth: it runs, finds regions and leaves at most half the points unassigned.
   EXPECT_GE(r.regions.size(), 1u);
@@ -155,7 +157,7 @@ TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
         z += 0.0012 * std::sin(2.0 * M_PI * (x * w.cos_angle + y * w.sin_angle) / w.wavelength + w.phase);
       positions.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
     }
-  const SegmentResult r = segment_points(positions);
+  const SegmentResult r = test::segmented(positions);
   score(r, std::vector<std::int32_t>(positions.size(), 0));
   ASSERT_FALSE(r.regions.empty());
   const auto largest = std::max_element(r.regions.begin(), r.regions.end(),
@@ -166,7 +168,7 @@ TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
   EXPECT_GT(largest->tolerance, 1.5 * r.distance);  // its own noise, above sigma
   // The regions' own noise is decided in seed order, whatever the threads.
   ThreadLimit limit(1);
-  EXPECT_EQ(segment_points(positions).region, r.region);
+  EXPECT_EQ(test::segmented(positions).region, r.region);
 }
 
 // The table of the PCL scene is one plane: the largest region is a plane and holds at least a third
@@ -180,7 +182,7 @@ TEST(SegmentPoints, TableSceneTableIsOneRegion) {
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
   Shape shape = read_shape(path).shape;
   std::erase_if(shape.positions, [](const Eigen::Vector3f& p) { return !p.allFinite(); });
-  const SegmentResult r = segment_points(shape.positions);
+  const SegmentResult r = test::segmented(shape.positions);
   score(r, std::vector<std::int32_t>(shape.positions.size(), 0));
   ASSERT_FALSE(r.regions.empty());
   const auto largest = std::max_element(r.regions.begin(), r.regions.end(),

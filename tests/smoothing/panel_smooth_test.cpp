@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "../scan_context_util.h"
+
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
@@ -78,8 +81,7 @@ Figures smooth_panel(bool mesh) {
   scan.normals.clear();
   const double spacing = mean_spacing(scan);
   const auto start = std::chrono::steady_clock::now();
-  const NeighborGraph graph = neighbor_graph(scan);
-  const SmoothResult result = smooth(scan, graph);
+  const SmoothResult result = test::smoothed(scan);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const std::vector<Eigen::Vector3f> input_normals =

@@ -8,6 +8,9 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "../scan_context_util.h"
+
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/io/read.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/smoothing/smooth.h"
@@ -47,7 +50,7 @@ TEST(SmoothRealData, FandiskFeatureEdgesStaySharp) {
   const ReadResult read = read_or_skip("cad_meshes/fandisk.off");
   if (read.shape.size() == 0) GTEST_SKIP() << "needs ../shared/data (not in a user's clone)";
   const Shape& shape = read.shape;
-  const SmoothResult result = smooth(shape, neighbor_graph(shape));
+  const SmoothResult result = test::smoothed(shape);
   const auto before = dihedral_angles(shape.positions, shape.triangles);
   const auto after = dihedral_angles(result.positions, shape.triangles);
   double worst = 0.0, sum = 0.0;
@@ -71,7 +74,7 @@ TEST(SmoothRealData, ScansRunWithDefaults) {
     const ReadResult read = read_or_skip(file);
     if (read.shape.size() == 0) GTEST_SKIP() << "needs ../shared/data (not in a user's clone)";
     const Shape& shape = read.shape;
-    const SmoothResult result = smooth(shape, neighbor_graph(shape));
+    const SmoothResult result = test::smoothed(shape);
     const double spacing = mean_spacing(shape);
     std::cout << file << ": " << shape.size() << " points, spacing " << spacing << ", noise estimate "
               << result.noise << ", angle " << result.angle * 180 / M_PI << " deg, rms displacement "

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../scan_context_util.h"
+
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
 
@@ -63,9 +65,8 @@ TEST(Smooth, LeavesNoiseFreeQuadricsInPlace) {
     for (const auto& [name, shape_of] : std::vector<std::pair<const char*, Analytic>>{
              {"plane", plane()}, {"sphere", sphere()}, {"cylinder", cylinder()}}) {
       const Shape shape = grid_mesh(shape_of, 121, mesh);
-      const NeighborGraph graph = neighbor_graph(shape);
       for (int order = 2; order <= 4; ++order) {
-        const SmoothResult result = smooth(shape, graph, {.order = order});
+        const SmoothResult result = test::smoothed(shape, {.order = order});
         EXPECT_LT(result.max_displacement, 1e-6 * shape_of.size)
             << name << (mesh ? " mesh" : " cloud") << " order " << order;
         EXPECT_EQ(result.unfitted, 0u);
@@ -85,15 +86,14 @@ TEST(Smooth, ReducesNoiseOnASphereAndHonoursTheTolerance) {
     p = (q + noise(rng) * q.normalized()).cast<float>();
     input2 += std::pow(truth.distance(p.cast<double>()), 2);
   }
-  const NeighborGraph graph = neighbor_graph(shape);
-  const SmoothResult result = smooth(shape, graph);
+  const SmoothResult result = test::smoothed(shape);
   double output2 = 0.0;
   for (const auto& p : result.positions) output2 += std::pow(truth.distance(p.cast<double>()), 2);
   const double input_rms = std::sqrt(input2 / shape.size()), output_rms = std::sqrt(output2 / shape.size());
   EXPECT_LT(output_rms, 0.25 * input_rms) << input_rms << " -> " << output_rms;
   EXPECT_NEAR(result.noise, 0.05, 0.01);
 
-  const SmoothResult held = smooth(shape, graph, {.iterations = 3, .tolerance = 0.02});
+  const SmoothResult held = test::smoothed(shape, {.iterations = 3, .tolerance = 0.02});
   EXPECT_GT(held.clamped, 0u);
   for (std::size_t i = 0; i < shape.size(); ++i)
     ASSERT_LE((held.positions[i].cast<double>() - shape.positions[i].cast<double>()).norm(), 0.02) << i;
@@ -105,20 +105,19 @@ TEST(Smooth, ResultDoesNotDependOnTheThreadCount) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<float> jitter(-0.05f, 0.05f);
   for (auto& p : shape.positions) p += Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng));
-  const NeighborGraph graph = neighbor_graph(shape);
   std::vector<Eigen::Vector3f> first, second;
   {
     const ThreadLimit one(1);
-    first = smooth(shape, graph, {.iterations = 2}).positions;
+    first = test::smoothed(shape, {.iterations = 2}).positions;
   }
   {
     const ThreadLimit two(2);
-    second = smooth(shape, graph, {.iterations = 2}).positions;
+    second = test::smoothed(shape, {.iterations = 2}).positions;
   }
   std::vector<Eigen::Vector3f> many;
   {
     const ThreadLimit eight(8);  // more threads than cores: other chunkings of the same work
-    many = smooth(shape, graph, {.iterations = 2}).positions;
+    many = test::smoothed(shape, {.iterations = 2}).positions;
   }
   ASSERT_EQ(first.size(), second.size());
   ASSERT_EQ(first.size(), many.size());
@@ -144,7 +143,7 @@ TEST(Smooth, SmoothsTheNoisyPartOfAMostlyCleanScan) {
     input2 += std::pow(plane().distance(shape.positions[i].cast<double>()), 2);
     ++count;
   }
-  const SmoothResult result = smooth(shape, neighbor_graph(shape));
+  const SmoothResult result = test::smoothed(shape);
   double output2 = 0.0;
   for (std::size_t i = 0; i < shape.size(); ++i)
     if (noisy[i]) output2 += std::pow(plane().distance(result.positions[i].cast<double>()), 2);
@@ -154,10 +153,9 @@ TEST(Smooth, SmoothsTheNoisyPartOfAMostlyCleanScan) {
 
 TEST(Smooth, RejectsBadParameters) {
   const Shape shape = grid_mesh(plane(), 10, true);
-  const NeighborGraph graph = neighbor_graph(shape);
-  EXPECT_THROW(smooth(shape, graph, {.order = 5}), std::invalid_argument);
-  EXPECT_THROW(smooth(shape, graph, {.order = 0}), std::invalid_argument);
-  EXPECT_THROW(smooth(shape, graph, {.tolerance = -1.0}), std::invalid_argument);
+  EXPECT_THROW(test::smoothed(shape, {.order = 5}), std::invalid_argument);
+  EXPECT_THROW(test::smoothed(shape, {.order = 0}), std::invalid_argument);
+  EXPECT_THROW(test::smoothed(shape, {.tolerance = -1.0}), std::invalid_argument);
 }
 
 }  // namespace

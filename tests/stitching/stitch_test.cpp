@@ -1,6 +1,7 @@
 // The paper's two experiments (seed 001, section 3) on their synthetic twins, and the gap table of
 // the machined block, against ground truth (`label` as the segmentation).
 
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/stitching/stitch.h"
 
 #include <cmath>
@@ -54,16 +55,30 @@ Scene fitted(std::string_view kind, const GenerateParams& params, const std::vec
   return scene;
 }
 
-StitchResult stitched(const Scene& scene, const StitchParams& params = {}) {
-  const NeighborGraph graph = neighbor_graph(scene.scan);
-  return stitch(scene.scan.positions, scene.labels, graph, scene.surfaces, scene.surface_labels, mean_spacing(scene.scan),
-                params);
+// The scene's surfaces stitched through a surface model, and what came out.
+struct Stitched {
+  std::vector<Seam> pairs;
+  std::vector<Surface> surfaces;
+  int rounds = 0;
+  bool converged = false;
+};
+
+Stitched stitched(const Scene& scene, const StitchParams& params = {}) {
+  ScanContext context(scene.scan);
+  SurfaceModel model;
+  model.region = scene.labels;
+  for (std::size_t s = 0; s < scene.surfaces.size(); ++s)
+    model.surfaces.push_back({.id = static_cast<std::int64_t>(s), .region = scene.surface_labels[s], .surface = scene.surfaces[s]});
+  const StitchResult result = stitch(context, model, params);
+  Stitched out{model.seams, {}, result.rounds, result.converged};
+  for (const SurfaceEntry& e : model.surfaces) out.surfaces.push_back(e.surface);
+  return out;
 }
 
-void print_pairs(const char* title, const StitchResult& r) {
+void print_pairs(const char* title, const Stitched& r) {
   std::printf("%s: %d round(s)%s\n", title, r.rounds, r.converged ? "" : " (not converged)");
   std::printf("  pair   boundary  gap max before  gap mean before  angle before  gap max after  gap mean after  angle after  added\n");
-  for (const StitchPair& p : r.pairs)
+  for (const Seam& p : r.pairs)
     std::printf("  %zu-%zu  %8zu  %14.3g  %15.3g  %10.3f deg  %13.3g  %14.3g  %9.3f deg  %5zu\n", p.a, p.b,
                 p.before.boundary_points, p.before.gap_max, p.before.gap_mean, p.before.angle_mean / k_degree,
                 p.after.gap_max, p.after.gap_mean, p.after.angle_mean / k_degree, p.points_added);
@@ -109,7 +124,7 @@ std::string describe(const Surface& s) {
 // a gap; stitched they become one plane.
 TEST(Stitch, PlanesGapBecomeOnePlane) {
   const Scene scene = fitted("planes-gap", {}, {{SurfaceKind::Plane}});
-  const StitchResult r = stitched(scene);
+  const Stitched r = stitched(scene);
   std::printf("planes-gap before: A %s\n                   B %s\n", describe(scene.surfaces[0]).c_str(),
               describe(scene.surfaces[1]).c_str());
   std::printf("planes-gap after:  A %s\n                   B %s\n", describe(r.surfaces[0]).c_str(),
@@ -126,7 +141,7 @@ TEST(Stitch, PlanesGapBecomeOnePlane) {
 // Example 2: a cylinder on a hemisphere, both of radius 2, meeting tangentially.
 TEST(Stitch, CylinderAndSphereMeet) {
   const Scene scene = fitted("cylinder-sphere", {}, {{SurfaceKind::Cylinder}, {SurfaceKind::Sphere}});
-  const StitchResult r = stitched(scene);
+  const Stitched r = stitched(scene);
   std::printf("cylinder-sphere before: %s\n                        %s\n", describe(scene.surfaces[0]).c_str(),
               describe(scene.surfaces[1]).c_str());
   std::printf("cylinder-sphere after:  %s\n                        %s\n", describe(r.surfaces[0]).c_str(),
@@ -148,10 +163,10 @@ TEST(Stitch, PrimitivesGapTable) {
     EXPECT_EQ(scene.surfaces[s].kind(), expected[s]) << "label " << s;
     std::printf("primitives label %zu: %s, rms %.4f\n", s, describe(scene.surfaces[s]).c_str(), scene.fits[s].inlier_rms);
   }
-  const StitchResult r = stitched(scene);
+  const Stitched r = stitched(scene);
   print_pairs("primitives", r);
   EXPECT_GE(r.pairs.size(), 12u);
-  for (const StitchPair& p : r.pairs) EXPECT_LT(p.after.gap_max, 0.05) << p.a << "-" << p.b;  // the noise sigma
+  for (const Seam& p : r.pairs) EXPECT_LT(p.after.gap_max, 0.05) << p.a << "-" << p.b;  // the noise sigma
 }
 
 // A stand-in for segmentation on a CAD mesh: triangles flood-filled across edges whose dihedral
@@ -229,11 +244,11 @@ TEST(Stitch, CouplingdownGapTable) {
     scene.surface_labels.push_back(region);
   }
   ASSERT_GE(scene.surfaces.size(), 5u);
-  const StitchResult r = stitched(scene);
+  const Stitched r = stitched(scene);
   print_pairs("couplingdown (dihedral regions)", r);
   EXPECT_GT(r.pairs.size(), 4u);
   // Stitching never opens a gap beyond its tolerance.
-  for (const StitchPair& p : r.pairs) EXPECT_LE(p.after.gap_max, std::max(p.before.gap_max, 1e-3)) << p.a << "-" << p.b;
+  for (const Seam& p : r.pairs) EXPECT_LE(p.after.gap_max, std::max(p.before.gap_max, 1e-3)) << p.a << "-" << p.b;
 }
 
 }  // namespace

@@ -17,8 +17,7 @@
 
 namespace scanfit {
 
-class KdTree;
-class NeighborGraph;
+class ScanContext;
 
 struct AnalyzeParams {
   CurvatureParams curvature;  //!< ball radius (0 = from the noise, see CurvatureParams) and order
@@ -58,12 +57,6 @@ struct AnalyzeResult {
   AnalyzeSeconds seconds;
 };
 
-//! \brief Starting normals of the analysis, oriented consistently over each connected part of
-//! `graph` so that curvature signs mean the same on a whole part: the shape's own if it has them;
-//! a mesh's angle-weighted normals (oriented by orient_normals() only if its faces are wound
-//! inconsistently); a cloud's PCA normals over `graph`, oriented by orient_normals().
-std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const NeighborGraph& graph);
-
 //! \brief Runs the analysis (seed 000, "Noise and Curvature Estimation", "Sharp Edge Detection",
 //! "Surface-Type Labeling"): quadric fits over a ball at every vertex; G0 and G1 thresholds as
 //! percentiles over the fitted vertices; sharp edges (detect_sharp_edges()); H and K median- then
@@ -71,20 +64,18 @@ std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const Neighbor
 //! into its neighbours); HK labels with a zero band of `zero_band` times the curvature noise,
 //! 7 sigma / (sqrt(N) r^2) for noise sigma, N points per ball (median) and radius r (the standard
 //! deviation of H of a quadric fitted to N noisy points spread over a disc, with these weights).
-//! Starting normals are analysis_normals()'s, except for a cloud without normals: its PCA normals
+//! Starting normals are the context's normals(), except for a cloud that has none: its PCA normals
 //! are oriented through the fits (CurvatureParams::orient_centres), to the same convention.
-//! \param graph the shape's neighbourhood graph (neighbor_graph())
-//! \param tree  a kd-tree of `shape.positions` the caller already has (the one its graph came
-//!              from), or null to build one here
-//! \throw std::invalid_argument for parameters out of range or a graph of another size.
-AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params = {},
-                      const KdTree* tree = nullptr);
+//! Uses the context's graph, kd-tree and spacing.
+//! \throw std::invalid_argument for parameters out of range.
+AnalyzeResult analyze(ScanContext& context, const AnalyzeParams& params = {});
 
-//! \brief Writes the results into `shape` as CLI.md's vertex properties: k1 k2 mean_curvature
-//! gaussian_curvature noise_g0 noise_g1 (float), sharp (uchar), hk_label (int), the normals, and
+//! \brief Writes the results into the context as CLI.md's vertex properties: k1 k2 mean_curvature
+//! gaussian_curvature noise_g0 noise_g1 (float), sharp (uchar), hk_label (int), and
 //! red green blue (uchar): mean curvature on a diverging map, red where convex (H < 0), blue where
 //! concave, white at zero, saturated at the 95th percentile of |H| over the smooth vertices.
-void store_analysis(const AnalyzeResult& result, Shape& shape);
+//! The fitted normals become the context's (NormalSource::Analysis).
+void store_analysis(const AnalyzeResult& result, ScanContext& context);
 
 //! \brief The display colour of a mean curvature `mean` on the map above with saturation `range`.
 std::array<std::uint8_t, 3> curvature_color(double mean, double range);

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -12,6 +13,8 @@
 #include "scanfit/geometry/shape.h"
 
 namespace scanfit {
+
+class ScanContext;
 
 struct CompareParams {
   std::size_t cloud_k = 12;  //!< neighbours of the local plane fit when the reference is a cloud, 3 or more
@@ -27,6 +30,9 @@ class ReferenceSurface {
  public:
   //! \throw std::invalid_argument for an empty reference or cloud_k < 3.
   explicit ReferenceSurface(const Shape& reference, const CompareParams& params = {});
+  //! \brief The context's scan as it is now, with `normals`, on the context's kd-tree (a cloud; a
+  //! mesh builds its triangles' tree). The context must outlive it and keep its points meanwhile.
+  ReferenceSurface(ScanContext& context, std::span<const Eigen::Vector3f> normals, const CompareParams& params = {});
   ~ReferenceSurface();
   ReferenceSurface(ReferenceSurface&&) noexcept;
   ReferenceSurface& operator=(ReferenceSurface&&) noexcept;
@@ -54,5 +60,11 @@ struct CompareResult {
 //! count. O((n_a + n_b) log n).
 //! \throw std::invalid_argument when either shape is empty.
 CompareResult compare(const Shape& a, const Shape& b, const CompareParams& params = {});
+
+//! \brief Signed distances of `from` to `to`, in parallel, `from`'s order.
+std::vector<float> signed_distances(std::span<const Eigen::Vector3f> from, const ReferenceSurface& to);
+//! \brief The figures of compare() from the distances of A's vertices to B (`deviation`) and of
+//! B's vertices to A (`back`).
+CompareResult compare_distances(std::vector<float> deviation, std::span<const float> back);
 
 }  // namespace scanfit

@@ -1,6 +1,7 @@
 #pragma once
 //! \file
-//! \brief surfaces.json (the file contract in CLI.md): one entry per fitted surface.
+//! \brief surfaces.json (the file contract in CLI.md): the file form of a SurfaceModel, one entry
+//! per fitted surface.
 
 #include <cstdint>
 #include <filesystem>
@@ -9,20 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scanfit/fitting/surface.h"
+#include "scanfit/fitting/surface_model.h"
 
 namespace scanfit {
-
-//! \brief One entry of surfaces.json: the surface, the region it was fitted to and its statistics.
-struct SurfaceEntry {
-  std::int64_t id = 0;
-  std::int64_t region = -1;
-  Surface surface;
-  std::size_t points = 0;  //!< points of the region
-  double rms = 0.0;        //!< RMS distance of the region's points, model units
-  double max_error = 0.0;  //!< largest distance of a region point, model units
-  double tolerance = 0.0;  //!< eps0 the region was grown with, model units; 0: not recorded (not written)
-};
 
 //! \brief {"id", "region", "type", the kind's fields (plane: normal, offset; sphere: center, radius;
 //! cylinder: point, axis, radius; cone: apex, axis, half_angle in radians; bezier: degree_u = degree_v = 3
@@ -38,6 +28,12 @@ nlohmann::json surface_to_json(const SurfaceEntry& entry);
 //! control net is not (spans_u + 3)(spans_v + 3) points, or whose knots (optional) are not its
 //! clamped uniform ones.
 SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& file);
+
+//! \brief The document: "units", "surfaces" (surface_to_json() each), "noise_g0_threshold" and
+//! "noise_g1_threshold" when the model was segmented, and "continuity" when it was stitched: per
+//! seam the surfaces' ids and regions, boundary_points, gap and angle `before` and `after`
+//! (gap_max, gap_mean, angle_max, angle_mean) and points_added.
+nlohmann::json surface_model_json(const SurfaceModel& model);
 
 //! \brief The entries of a surfaces.json file, in file order.
 //! \throw InputError naming the file when it cannot be read, is not JSON, has no `surfaces` array,

@@ -15,8 +15,6 @@
 
 namespace scanfit {
 
-class NeighborGraph;
-
 using Triangle = std::array<std::uint32_t, 3>;
 
 //! \brief Axis-aligned bounding box; empty when min > max.
@@ -55,12 +53,5 @@ struct Shape {
 
 //! \brief Bounding box of the positions.
 BoundingBox bounding_box(std::span<const Eigen::Vector3f> positions);
-
-//! \brief Mean point spacing: the mean edge length for a mesh; for a cloud, the square root of the
-//! area per point, estimated from the distance to the 8th distinct neighbour over a deterministic
-//! sample of up to 10,000 points (a regular grid of step h gives 0.95 h). 0 for fewer than 2 points.
-//! Given the cloud's k-NN graph (neighbor_graph(), k >= 8) it reads the neighbours from it rather
-//! than build a kd-tree, with the same result up to float rounding.
-double mean_spacing(const Shape& shape, const NeighborGraph* graph = nullptr);
 
 }  // namespace scanfit

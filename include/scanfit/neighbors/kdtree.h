@@ -52,11 +52,26 @@ class KdTree {
   //! \brief Morton rank -> original index (iterate in this order for coherent access).
   std::span<const std::uint32_t> order() const { return order_; }
 
+  //! \brief Makes every query answer for `moved` (the same points, each moved by a little: the
+  //! smoothed scan) without a new build. The tree keeps its cells over the old positions and widens
+  //! each search by the largest move, then measures and ranks on the new positions, so every query
+  //! returns exactly the points it would over `moved` (ties in old Morton order). Radius queries
+  //! then cost a search a little wider; k-NN queries a k-NN and a radius search. May be called again.
+  //! \throw InputError when `moved` has another size or a non-finite point where the old was finite.
+  void move_points(std::span<const Eigen::Vector3f> moved);
+  //! \brief The largest distance a point moved (move_points()), 0 before any move.
+  double max_move() const { return max_move_; }
+
  private:
   struct Index;
-  std::vector<Eigen::Vector3f> points_;  // Morton order
-  std::vector<std::uint32_t> order_;     // Morton rank -> original index
+  // The k nearest as Morton ranks and squared distances, nearest first (ties by rank), moved or not.
+  void nearest(const Eigen::Vector3f& q, std::size_t k, std::vector<std::uint32_t>& ranks,
+               std::vector<float>& distances) const;
+  std::vector<Eigen::Vector3f> points_;   // Morton order: the positions queries answer for
+  std::vector<Eigen::Vector3f> indexed_;  // Morton order: the positions the cells were built on, once moved
+  std::vector<std::uint32_t> order_;      // Morton rank -> original index
   std::unique_ptr<Index> index_;
+  float max_move_ = 0.0f;
 };
 
 }  // namespace scanfit

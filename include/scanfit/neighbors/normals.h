@@ -14,12 +14,29 @@ namespace scanfit {
 
 class KdTree;
 class NeighborGraph;
+struct Neighbor;
+
+//! \brief Principal components of a neighbourhood: the normal (eigenvector of the smallest
+//! eigenvalue of the covariance, arbitrary sign) and the surface variation l0 / (l0 + l1 + l2).
+struct NeighborhoodPca {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double variation = 1.0;
+  bool valid = false;  //!< false when the points coincide
+};
+
+//! \brief PCA of `found` (which normally holds point `i` itself), centred at point i in double.
+NeighborhoodPca neighborhood_pca(std::span<const Eigen::Vector3f> positions, std::uint32_t i,
+                                 std::span<const Neighbor> found);
 
 //! \brief Angle-weighted vertex normals (Thürmer and Wüthrich): each incident triangle contributes
 //! its unit normal times its corner angle at the vertex. Vertices in no non-degenerate triangle get
 //! (0, 0, 0).
 std::vector<Eigen::Vector3f> angle_weighted_normals(std::span<const Eigen::Vector3f> positions,
                                                     std::span<const Triangle> triangles);
+
+//! \brief True when every edge shared by two triangles is traversed in opposite directions by them
+//! (the faces are wound consistently, so their normals are oriented consistently).
+bool consistently_wound(std::span<const Triangle> triangles);
 
 struct PcaNormalParams {
   std::size_t k = 16;       //!< neighbours in each covariance (the point itself included)

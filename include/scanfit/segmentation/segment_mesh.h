@@ -18,7 +18,7 @@
 
 namespace scanfit {
 
-class NeighborGraph;
+class ScanContext;
 struct AnalyzeResult;
 
 struct MeshSegmentParams {
@@ -74,37 +74,19 @@ struct MeshSegmentResult {
 };
 
 //! \brief Segments a mesh into regions, each with one surface (seed 000, "Seed Regions",
-//! "Region Growing", "Geometric Compatibility", "Surface Fitting").
-//!
-//! 1. Seeds: the connected clusters of equal `hk_label` over `graph`, sharp vertices excluded, are
-//!    eroded by `erosion` rings from their borders (a neighbour of another label or a sharp vertex);
-//!    of every connected remain of at least `min_seed` vertices the deepest vertex is a seed, larger
-//!    remains first. Then every vertex is a seed, in increasing distance to its analysis fit
-//!    (noise_g0), for the parts whose labels are too speckled to leave a cluster.
-//! 2. Growth, fragments, absorption and boundaries: segment_points()'s steps 3 to 5 (the same code),
-//!    over the mesh edges instead of growth rows, with analysis_normals(), the thresholds above and
-//!    sigma = the analysis' noise_sigma within eps0 / 10 to eps0 / 3. Growth never enters a sharp
-//!    vertex, so regions do not cross sharp edges; absorption may give one to the nearest surface.
-//! 3. Hole removal: a connected set of unassigned vertices whose neighbours all belong to one region
-//!    joins it: at any distance up to 4 vertices (outliers), up to `max_hole` vertices when its
-//!    surface is within eps0 of most (the median) of them. A region of at most `max_hole` vertices
-//!    whose neighbours all belong to one other region joins it when that one's surface holds most of
-//!    it (a split of one surface, not a feature). What is left stays -1.
-//! 4. Every region is refitted on all its vertices; the refit is kept when their RMS falls and none
-//!    ends beyond max(eps0, the old largest distance).
-//! Vertex normals for G1 are analysis_normals(shape, graph). Deterministic and independent of the
-//! thread count (candidates are tested in parallel and applied in breadth-first order).
-//! \param shape mesh (or cloud: then `graph` is its k-NN graph), model units
-//! \param graph neighbor_graph(shape)
-//! \param analysis analyze(shape, graph): hk_label, sharp, noise thresholds, spacing
-//! \throw std::invalid_argument for parameters out of range or a graph or analysis of another size
-MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis,
-                               const MeshSegmentParams& params = {});
-
-//! \brief Moves every assigned vertex onto its region's surface (the foot point, from `result.foot`)
-//! and, when `normals` is not empty, gives it the surface normal (turned to the side of the old one).
-//! Unassigned vertices stay. In parallel; sizes must match result.region.
-void project_to_regions(const MeshSegmentResult& result, std::span<Eigen::Vector3f> positions,
-                        std::span<Eigen::Vector3f> normals);
+//! "Region Growing", "Geometric Compatibility", "Surface Fitting"; the README's "Segmentation of
+//! meshes" states every rule and figure).
+//! 1. Seeds: the deepest vertex of every connected cluster of one `hk_label`, eroded by `erosion`
+//!    rings from its border and from sharp vertices, larger clusters first; then every vertex in
+//!    increasing noise_g0, for parts too speckled in labels to leave a cluster.
+//! 2. Growth over the context's graph (the mesh edges), as segment_points() steps 3 and 4, with G1
+//!    against the context's normals (the analysis' once store_analysis() gave them); growth never
+//!    enters a sharp vertex.
+//! 3. Hole removal: unassigned islands and small regions enclosed by one region join it when its
+//!    surface holds them. 4. Every region is refitted on all its vertices where that does better.
+//! Deterministic and independent of the thread count.
+//! \param analysis analyze(context): hk_label, sharp, noise thresholds, spacing
+//! \throw std::invalid_argument for parameters out of range or an analysis of another size
+MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analysis, const MeshSegmentParams& params = {});
 
 }  // namespace scanfit

@@ -15,6 +15,8 @@
 
 namespace scanfit {
 
+class ScanContext;
+
 struct SegmentParams {
   std::size_t k = 16;           //!< neighbours of each covariance (normal, surface variation), the point included; >= 4
   std::size_t growth_k = 8;     //!< neighbours per point that growth walks (the stored graph); 1 to min(k - 1, 16)
@@ -62,60 +64,23 @@ struct SegmentResult {
   double seconds_growth = 0.0;  //!< region growing and absorption
 };
 
-//! \brief Segments a point cloud into regions, each with the simplest surface that fits it.
-//!
-//! 1. One k-NN query per point (kd-tree, in parallel) gives the covariance of its k neighbours:
-//!    its eigenvectors give the PCA normal and its eigenvalues the surface variation. A row of
-//!    `growth_k` of them is kept (the only adjacency stored): the nearest in each of `growth_k`
-//!    equal sectors around the normal, then the nearest of the rest, so that growth crosses from
-//!    line to line of a striped scan, whose nearest neighbours may all lie along one line.
-//! 2. Noise: on every m-th point (at most 10,000), a quadric height field fitted to its
-//!    max(k, 20) nearest neighbours in its PCA frame; sigma = the median residual standard error,
-//!    the normal noise = the median angle between the PCA normal and the quadric's normal there.
-//! 3. Seeds in increasing surface variation (to 0.4%, ties by index); a point already in a region, or in a
-//!    dropped attempt, is skipped. The seed region is the unlabeled points within rho_S of the seed
-//!    (walked over the rows). A plane is fitted to it; growth keeps the seed region's points that are
-//!    G0 (|distance| < eps0) and G1 (normal angle, unoriented, < eps1) compatible with the surface
-//!    and adds, breadth first, every compatible unlabeled row neighbour; then the region is refitted
-//!    with the simplest kind within max(1.25 x the best one's RMS, 1.2 sigma) (fit_simplest(), all
-//!    kinds; the floor keeps facets with bumpy, not white, noise planes; a spline gets the fewest
-//!    spans within 1.2 sigma, each span at least 40 spacings long so it cannot bend around an
-//!    edge; a freeform region is refitted as freeform, from its surface, and chooses its spans
-//!    again when they no longer hold it; a primitive is refitted from where it is while that holds
-//!    the region within 1.2 sigma, and all kinds are fitted again when it does not) and
-//!    regrown from the seed region, until a regrow adds less than `growth_stop` of the region or
-//!    `max_iterations`. A regrow that loses ground is not kept. When the region has stopped, the
-//!    kinds more complex than its own are fitted and regrown in turn,
-//!    and the first that grows it by more than `growth_stop` is kept and refitting goes on: a
-//!    plane on a narrow strip of a small cylinder fits it as well as the cylinder does, and G1 stops
-//!    it there. Regions smaller than `min_region` are dropped (at once when the seed's plane reaches
-//!    fewer than half of it and not 1.5 times the seed region: edge bands and corners): their points
-//!    stay unlabeled and are not seeds again.
-//!    A region's own noise (unless `distance` is given): when no kind holds it within 1.2 sigma,
-//!    the best kind's RMS, at most 4 sigma, is its noise, back to sigma when one does; its eps0
-//!    (3x its noise) and its kinds' tolerance (1.2x) follow, and a kind chosen against a smaller
-//!    noise is chosen again. When such a region stops, its kind is chosen again on all of it; a
-//!    simpler kind that holds 95% of it is kept (its RMS the noise) and grown on, without
-//!    promotions. Sigma comes from small neighbourhoods; errors correlated over more neighbours
-//!    (stereo depth) are seen only by a whole surface.
-//! 4. Fragments: in increasing size, a region joins a larger touching region when that one's
-//!    surface, refitted to both, holds at least 95% of each, G0 (each at its own eps0; the merged
-//!    region keeps the larger) and G1 (growth from one seed can
-//!    stop short of its surface's end, and a later seed grows the rest). Two freeform regions
-//!    merge under a spline whose spans are chosen again for both, when it holds them within
-//!    1.2 sigma and within 25% of their own surfaces' RMS; otherwise the larger one's surface
-//!    is refitted with its spans.
-//! 5. Leftovers (points of dropped attempts, edge bands where PCA normals mix two surfaces): in
-//!    waves (8), an unlabeled point next to labeled ones joins the adjacent region whose surface is
-//!    nearest, if within absorb_factor x that region's eps0 (G0 only: normals are unreliable
-//!    exactly there); the rest stay -1. Then, in 8 waves, a point next to another region moves to
-//!    it when that region's surface is nearer than its own and within the same limit (growth took, first come, the points of a
-//!    neighbouring surface within eps0 of its own near their common edge). A wave decides its
-//!    points from the labels before it; the next decides again those next to a point that changed.
-//! Deterministic and independent of the thread count (parallel loops write their own slots; growth
-//! tests candidates in parallel but applies them in breadth-first order).
-//! \param positions model units; non-finite points are never assigned
+//! \brief Segments a point cloud into regions, each with the simplest surface that fits it (seed
+//! 000, "Surface Extraction from Point-Sampled Data"; the README's "Segmentation of point clouds" states
+//! every rule and figure).
+//! 1. One k-NN query per point gives its PCA normal, surface variation and a growth row of
+//!    `growth_k` neighbours, one per sector around the normal (so growth crosses scanner stripes).
+//! 2. Thresholds from the context's noise() and spacing(): eps0 = 3 sigma, eps1 = 3x the normal
+//!    noise, rho_S = 3 spacings.
+//! 3. Seeds in increasing surface variation; each grows by G0 and G1 compatibility with its
+//!    surface, refitted with the simplest kind that holds it (fit_simplest()) and regrown until it
+//!    stops; then the more complex kinds are tried. A region no kind holds within 1.2 sigma takes
+//!    its own noise (at most 4 sigma) unless `distance` is given.
+//! 4. Fragments merge into a touching region whose surface holds both; leftovers join the nearest
+//!    touching surface within absorb_factor x eps0; boundary points settle on the nearer surface.
+//! Where the context carries the analysis' `sharp` column, growth never enters a sharp point.
+//! Frees the context's kd-tree after the features unless it keeps it (ContextParams::keep_kd_tree).
+//! Deterministic and independent of the thread count. Non-finite points are never assigned.
 //! \throw std::invalid_argument for parameters out of range
-SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const SegmentParams& params = {});
+SegmentResult segment_points(ScanContext& context, const SegmentParams& params = {});
 
 }  // namespace scanfit

@@ -11,9 +11,10 @@
 #include <Eigen/Core>
 
 #include "scanfit/geometry/shape.h"
-#include "scanfit/neighbors/graph.h"
 
 namespace scanfit {
+
+class ScanContext;
 
 struct SmoothParams {
   double width = 0.0;      //!< neighbourhood radius, model units; 0 = 6 x mean spacing
@@ -62,9 +63,9 @@ struct SmoothResult {
 //!    erosion, done by choice and by the narrower refit), and the edge stays sharp.
 //! Default angle: four times the median angle between input normals and fitted normals, clamped to
 //! [10, 30] degrees. Displacement from the input is clamped to `tolerance` after every iteration.
-//! \param shape  positions, and normals (computed when absent)
-//! \param graph  neighbourhood graph of the shape (neighbor_graph())
+//! Takes the context's graph, geometric_normals() and spacing; leaves the context as it was (the
+//! caller moves its points: ScanContext::move_points()).
 //! \throw std::invalid_argument for order outside 1..4, iterations < 0, negative width or tolerance.
-SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const SmoothParams& params = {});
+SmoothResult smooth(ScanContext& context, const SmoothParams& params = {});
 
 }  // namespace scanfit

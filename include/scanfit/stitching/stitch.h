@@ -10,10 +10,11 @@
 
 #include <Eigen/Core>
 
-#include "scanfit/fitting/surface.h"
-#include "scanfit/neighbors/graph.h"
+#include "scanfit/fitting/surface_model.h"
 
 namespace scanfit {
+
+class ScanContext;
 
 struct StitchParams {
   double xi = 0.001;          //!< limit on the change of a surface's normalized_parameters() during one
@@ -30,70 +31,34 @@ struct StitchParams {
   std::function<void(double)> progress;  //!< called with the fraction of rounds done, or empty
 };
 
-//! \brief How well two surfaces meet along the boundary between their segments. At each boundary
-//! point p (a point of one segment with a neighbour of the other in the graph) the gap is
-//! |d_a(x)| + |d_b(x)| at the x within a search radius of p (the boundary lies between p and its
-//! neighbours) that minimises d_a^2 + d_b^2 (Gauss-Newton from p): 0 where the surfaces intersect near p, their separation where they do not (two parallel
-//! planes at distance h give h). The angle is the acute angle between the two normal lines at x.
-struct Continuity {
-  std::size_t boundary_points = 0;
-  double gap_max = 0.0;     //!< model units
-  double gap_mean = 0.0;    //!< model units
-  double angle_max = 0.0;   //!< radians, in [0, pi/2]
-  double angle_mean = 0.0;  //!< radians
-};
-
-//! \brief One pair of adjacent surfaces (indices into the surfaces given to stitch()).
-struct StitchPair {
-  std::size_t a = 0, b = 0;  //!< a < b
-  Continuity before, after;
-  std::size_t points_added = 0;  //!< points of b that a took in, plus points of a that b took in
-  bool stitched = false;         //!< the pair was offered in some round (apart by more than the tolerance)
-};
-
+//! \brief What stitching did beyond the model it refined.
 struct StitchResult {
-  std::vector<Surface> surfaces;        //!< refitted, in the order given
-  std::vector<StitchPair> pairs;        //!< every adjacent pair, ordered by (a, b)
   std::vector<std::size_t> points_added;//!< per surface: points of other segments it took in
-  std::vector<double> rms;              //!< per surface: RMS distance of its own segment's points, after
-  std::vector<double> max_error;        //!< per surface: largest distance of its own segment's points, after
   std::vector<std::int32_t> taken_by;   //!< per point: index of the last surface that took it in, -1 if none
   int rounds = 0;                       //!< rounds run
   bool converged = false;               //!< the last round changed nothing (else max_rounds stopped it)
 };
 
-//! \brief Continuity of `a` and `b` at the given boundary points (see Continuity), searching within
-//! `radius[i]` (model units) of boundary point i.
+//! \brief Continuity of two surfaces along their regions' boundary. At each boundary point p the
+//! gap is |d_a(x)| + |d_b(x)| at the x within `radius[i]` of p (the boundary lies between p and its
+//! neighbours) that minimises d_a^2 + d_b^2 (Gauss-Newton from p): 0 where the surfaces intersect
+//! near p, their separation where they do not (two parallel planes at distance h give h). The
+//! angle is the acute angle between the two normal lines at x.
 Continuity measure_continuity(const Surface& a, const Surface& b, std::span<const Eigen::Vector3f> positions,
                               std::span<const std::uint32_t> boundary, std::span<const double> radius);
 
-//! \brief Collects adjacent surfaces into a C0 complex (seed 001). Two segments are adjacent when an
-//! edge of `graph` joins them. For each surface S in turn and each adjacent segment S_k whose pair is
-//! still apart (gap above the tolerance): delta = mean |d(S, p)| over S_k's points; the points with
-//! |d| <= delta (Algorithm 1), joined into one array sorted by |d|, ties by index (Algorithm 2), are
-//! added to S's support nearest first, each by a rank-one update of its Gauss-Newton system
-//! (IncrementalFit), while S's normalised parameters stay within `xi` of those S had when this refit
-//! began; the first point that would move it farther ends the refit and the rest are rejected
-//! (Algorithm 3). A point enters a support once, and points S took in earlier rounds count neither
-//! in delta nor as candidates, so each round offers the nearer part of what is left (two segments of
-//! one surface then end with one support: one plane). Rounds over all surfaces repeat until one
-//! changes nothing, at most `max_rounds`.
-//!
-//! Two departures from the paper keep the rounds from bending surfaces that cannot meet: pairs that
-//! already meet (gap at most the tolerance, e.g. two faces intersecting at a sharp edge) are not
-//! offered, and a refit is kept only if it brings one of the pairs it was for closer and opens none
-//! of S's pairs beyond max(its gap before, tolerance); otherwise it is undone and those pairs are not
-//! offered again (a freeform piece approximated by a primitive stops there instead of dragging its
-//! neighbours by xi each round).
-//! \param positions        the points, model units
-//! \param regions          per point, its segment id (any int; ids without a surface are ignored)
-//! \param graph            neighbourhood graph of the points (neighbor_graph())
-//! \param surfaces         fitted surfaces
-//! \param surface_regions  per surface, the segment id it was fitted to
-//! \param spacing          mean point spacing, model units (for the default boundary radius)
-//! \throw std::invalid_argument when the sizes disagree, a region has two surfaces, or xi <= 0
-StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const std::int32_t> regions,
-                    const NeighborGraph& graph, std::span<const Surface> surfaces,
-                    std::span<const std::int32_t> surface_regions, double spacing, const StitchParams& params = {});
+//! \brief Collects the model's adjacent surfaces into a C0 complex (seed 001, Algorithms 1 to 3;
+//! the README's "Fitting and stitching" gives the figures). Regions are adjacent along
+//! model.boundaries (found over the context's graph when empty). For each surface S in turn and
+//! each adjacent segment S_k whose pair is still apart: the points of S_k within their mean
+//! distance to S, nearest first, are added to S's fit one by one (IncrementalFit) while S's
+//! normalised parameters stay within `xi` of where the refit began. Rounds repeat until one changes
+//! nothing, at most `max_rounds`. Pairs already within their gap tolerance are not offered, and a
+//! refit is kept only if it brings a pair closer and opens none, so a freeform piece approximated by
+//! a primitive does not drag its neighbours. Updates the surfaces (and their points, rms and
+//! max_error on their own segments) and writes one Seam per adjacent pair, before and after.
+//! \throw InputError when the model is not over the context's points, a region has two surfaces,
+//! or xi <= 0
+StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParams& params = {});
 
 }  // namespace scanfit

@@ -1,0 +1,134 @@
+#include "scanfit/neighbors/scan_context.h"
+
+#include <string>
+
+#include "scanfit/core/errors.h"
+#include "scanfit/core/parallel.h"
+#include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/normals.h"
+#include "scanfit/neighbors/spacing.h"
+
+namespace scanfit {
+namespace {
+
+void check_size(std::size_t got, std::size_t want, const char* what) {
+  if (got != want)
+    throw InputError::at("", "", std::string("scan context: ") + std::to_string(got) + " " + what + " for " +
+                                     std::to_string(want) + " points");
+}
+
+}  // namespace
+
+std::string_view normal_source_name(NormalSource source) {
+  switch (source) {
+    case NormalSource::None: return "none";
+    case NormalSource::File: return "file";
+    case NormalSource::Mesh: return "mesh";
+    case NormalSource::Pca: return "pca";
+    case NormalSource::Smoothing: return "smoothing";
+    case NormalSource::Analysis: return "analysis";
+  }
+  return "none";
+}
+
+ScanContext::ScanContext(Shape shape, const ContextParams& params) : shape_(std::move(shape)), params_(params) {
+  if (params_.cloud_k == 0) throw InputError::at("", "", "scan context: cloud_k must be at least 1");
+  if (shape_.has_normals()) normal_source_ = NormalSource::File;
+}
+
+ScanContext::~ScanContext() = default;
+ScanContext::ScanContext(ScanContext&&) noexcept = default;
+ScanContext& ScanContext::operator=(ScanContext&&) noexcept = default;
+
+const KdTree& ScanContext::kd_tree() {
+  if (!tree_) {
+    tree_ = std::make_unique<KdTree>(shape_.positions);
+    ++builds_.kd_trees;
+  }
+  return *tree_;
+}
+
+void ScanContext::done_with_kd_tree() {
+  if (!params_.keep_kd_tree) tree_.reset();
+}
+
+const NeighborGraph& ScanContext::graph() {
+  if (!has_graph_) {
+    // A cloud's graph is the tree's k-NN rows; a mesh asks the tree only for isolated vertices.
+    graph_ = is_mesh() && !tree_ ? neighbor_graph(shape_, params_.cloud_k) : neighbor_graph(shape_, kd_tree(), params_.cloud_k);
+    has_graph_ = true;
+    ++builds_.neighbor_graphs;
+  }
+  return graph_;
+}
+
+double ScanContext::spacing() {
+  // A cloud's from the kd-tree whether or not the graph exists yet: the graph's rows would give
+  // it rounded otherwise, and the spacing would depend on the order stages asked.
+  if (spacing_ < 0.0) spacing_ = is_mesh() ? mean_spacing(shape_) : mean_spacing(shape_, nullptr, &kd_tree());
+  return spacing_;
+}
+
+const NoiseEstimate& ScanContext::noise() {
+  // A mesh measures it over its edges: a kd-tree built for it on the input would serve the stages
+  // after smoothing only as a moved tree, whose balls come in another order than a new tree's.
+  if (!noise_)
+    noise_ = std::make_unique<NoiseEstimate>(is_mesh() ? estimate_noise(shape_.positions, graph())
+                                                       : estimate_noise(shape_.positions, kd_tree()));
+  return *noise_;
+}
+
+std::vector<Eigen::Vector3f> ScanContext::estimate_normals() {
+  ++builds_.normal_estimations;
+  if (!is_mesh()) return graph_pca_normals(shape_.positions, graph());
+  std::vector<Eigen::Vector3f> normals = angle_weighted_normals(shape_.positions, shape_.triangles);
+  // Consistent winding already orients a mesh (even one in separate pieces, which propagation
+  // from each piece's top could not); only a badly wound one needs propagation.
+  if (!consistently_wound(shape_.triangles)) orient_normals(shape_.positions, graph(), normals);
+  return normals;
+}
+
+std::span<const Eigen::Vector3f> ScanContext::normals() {
+  if (normal_source_ == NormalSource::None) {
+    shape_.normals = estimate_normals();
+    normal_source_ = is_mesh() ? NormalSource::Mesh : NormalSource::Pca;
+  }
+  return shape_.normals;
+}
+
+std::span<const Eigen::Vector3f> ScanContext::geometric_normals() {
+  if (normal_source_ == NormalSource::None || normal_source_ == NormalSource::Mesh || normal_source_ == NormalSource::Pca)
+    return normals();
+  if (geometric_normals_.empty()) {
+    geometric_normals_ = estimate_normals();
+    parallel_for(geometric_normals_.size(), [&](std::size_t i) {
+      if (geometric_normals_[i].dot(shape_.normals[i]) < 0.0f) geometric_normals_[i] = -geometric_normals_[i];
+    });
+  }
+  return geometric_normals_;
+}
+
+std::vector<Eigen::Vector3f> ScanContext::unoriented_normals() {
+  ++builds_.normal_estimations;
+  return unoriented_pca_normals(shape_.positions, graph());
+}
+
+void ScanContext::set_normals(std::vector<Eigen::Vector3f> normals, NormalSource source) {
+  check_size(normals.size(), size(), "normals");
+  shape_.normals = std::move(normals);
+  normal_source_ = source;
+}
+
+void ScanContext::move_points(std::vector<Eigen::Vector3f> positions, std::vector<Eigen::Vector3f> normals,
+                              NormalSource source) {
+  check_size(positions.size(), size(), "positions");
+  check_size(normals.size(), size(), "normals");
+  if (tree_) tree_->move_points(positions);
+  shape_.positions = std::move(positions);
+  set_normals(std::move(normals), source);
+  geometric_normals_.clear();
+  spacing_ = -1.0;
+  noise_.reset();
+}
+
+}  // namespace scanfit
