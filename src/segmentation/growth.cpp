@@ -269,107 +269,6 @@ void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& a
   }
 }
 
-// Fragments: growth from one seed can stop short of the end of its surface (G1 on a stretch of
-// noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
-// as a region of its own. In increasing size, a region joins a larger touching region when that
-// one's surface, refitted to both (`refit_both(smaller's surface, larger's, their members)`),
-// holds at least 95% of each, G0 (each at its own tolerance) and G1 (on every m-th point, at most
-// 256 of the smaller and 512 of the larger); the first such touching region in id order; the
-// merged region keeps the larger tolerance. Returns the number of regions merged away; ids are
-// compacted in their order and the points of the regions that grew are placed on the refitted
-// surface.
-template <class Refit>
-std::size_t merge_fragments(std::span<const Eigen::Vector3f> positions, Grower& grower, Refit refit_both,
-                            Output& out) {
-  constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
-  const std::size_t count = out.regions.size();
-  const std::size_t n = positions.size();
-  std::vector<std::vector<std::uint32_t>> members(count);
-  std::vector<std::vector<std::int32_t>> touching(count);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::int32_t a = out.region[i];
-    if (a < 0) continue;
-    members[a].push_back(i);
-    for (const std::uint32_t j : grower.adjacency()(i))
-      if (const std::int32_t b = out.region[j]; b >= 0 && b != a) touching[a].push_back(b);
-  }
-  std::vector<std::int32_t> root(count);
-  std::iota(root.begin(), root.end(), 0);
-  const auto find = [&](std::int32_t r) {
-    while (root[r] != r) r = root[r] = root[root[r]];
-    return r;
-  };
-  const auto probe = [&](std::int32_t r, std::size_t limit) {
-    const std::vector<std::uint32_t>& points = members[r];
-    const std::size_t stride = std::max<std::size_t>(1, points.size() / limit);
-    std::vector<std::uint32_t> sample;
-    for (std::size_t m = 0; m < points.size(); m += stride) sample.push_back(points[m]);
-    return sample;
-  };
-  // The fraction of `points` G0 and G1 compatible with `surface` (G1 too: a patch bent around an
-  // edge can hold two faces within eps0, but not their normals).
-  const auto held = [&](const Surface& surface, std::span<const std::uint32_t> points) {
-    std::vector<std::uint8_t> in(points.size());
-    parallel_for(points.size(), [&](std::size_t q) {
-      Eigen::Vector2f foot;
-      float gap = 0.0f;
-      in[q] = grower.compatible(surface, points[q], nullptr, foot, gap);
-    }, 16);
-    return static_cast<double>(std::count(in.begin(), in.end(), 1)) / static_cast<double>(std::max<std::size_t>(points.size(), 1));
-  };
-  std::vector<std::int32_t> order(count);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::int32_t a, std::int32_t b) { return members[a].size() < members[b].size(); });
-  std::vector<std::uint8_t> grew(count, 0);
-  std::size_t merged = 0;
-  for (const std::int32_t a : order) {
-    std::vector<std::int32_t> candidates;
-    for (const std::int32_t t : touching[a]) candidates.push_back(find(t));
-    std::sort(candidates.begin(), candidates.end());
-    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-    const std::vector<std::uint32_t> small = probe(a, k_probe_small);
-    for (const std::int32_t b : candidates) {
-      if (b == a || members[b].size() <= members[a].size()) continue;
-      const std::vector<std::uint32_t> large = probe(b, k_probe_large);
-      std::vector<Eigen::Vector3d> probes;
-      for (const std::uint32_t i : large) probes.push_back(at(positions, i));
-      for (const std::uint32_t i : small) probes.push_back(at(positions, i));
-      const FitResult fit = refit_both(out.regions[a].surface, out.regions[b].surface, probes, members[a], members[b]);
-      if (!fit.ok) continue;
-      grower.set_distance(out.regions[a].tolerance);
-      if (held(fit.surface, small) < k_held) continue;
-      grower.set_distance(out.regions[b].tolerance);
-      if (held(fit.surface, large) < k_held) continue;
-      out.regions[b].surface = fit.surface;
-      out.regions[b].tolerance = std::max(out.regions[a].tolerance, out.regions[b].tolerance);
-      root[a] = b;
-      grew[b] = 1;
-      members[b].insert(members[b].end(), members[a].begin(), members[a].end());
-      members[a].clear();
-      touching[b].insert(touching[b].end(), touching[a].begin(), touching[a].end());
-      ++merged;
-      break;
-    }
-  }
-  if (merged == 0) return 0;
-  std::vector<std::int32_t> new_id(count, -1);
-  std::vector<SegmentRegion> kept;
-  for (std::size_t r = 0; r < count; ++r)
-    if (find(static_cast<std::int32_t>(r)) == static_cast<std::int32_t>(r)) {
-      new_id[r] = static_cast<std::int32_t>(kept.size());
-      kept.push_back(out.regions[r]);
-    }
-  for (std::int32_t& r : out.region)
-    if (r >= 0) r = new_id[find(r)];
-  out.regions = std::move(kept);
-  std::vector<std::uint8_t> seen(n, 0);
-  for (std::size_t r = 0; r < count; ++r)
-    if (grew[r] && new_id[r] >= 0)
-      place_region(positions, grower.adjacency(), out.regions[new_id[r]].surface, new_id[r], members[r], seen, out);
-  return merged;
-}
-
 // Waves of reassignment of `open` points to the touching region (own included) whose surface is
 // nearest and within `limits[r]` of region r: an unlabeled point joins one, a labeled one moves to
 // a nearer one (ties to the lower id, its own region first). Each wave decides its points from the
@@ -432,281 +331,546 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
   return changed;
 }
 
+// Points of dropped attempts: open to growth, but never seeds again (-1 again after the seeds).
+constexpr std::int32_t k_dropped = -2;
+// A span shorter than k_min_span_spacings could bend around an edge within eps0 (a 20 degree
+// crease needs about 4 spacings): the spans a region may have follow its size.
+constexpr double k_min_span_spacings = 40.0;
+// Rounds after one that grew the region by less than this extend it rather than grow it again.
+constexpr double k_extend_below = 0.25;
+
+// One seed's attempt at a region: its surface, the noise its tolerances follow, and where its
+// refit-and-regrow rounds stand. The region's points are the solver's `grown_`.
+struct Attempt {
+  std::uint32_t seed = 0;
+  std::vector<std::uint32_t> seed_points;  // the seed region: every growth but an extension starts from it
+  Surface surface;
+  int iterations = 1;
+  // The region's noise, as a multiple of sigma (Params::noise_ceiling): 1 while the last choice
+  // among all kinds found one within 1.2 sigma, else the RMS of the best of them. G0 and the
+  // target of kinds follow it; a kind chosen against a smaller noise is chosen again. The
+  // spline's spans are still chosen against 1.2 sigma: a target that followed the noise would
+  // let a spline's RMS, and so the noise, rise with it round after round.
+  double noise = 1.0;
+  double kind_noise = 1.0;  // the noise the kind was last chosen against
+  double next_noise = 1.0;  // the noise the last choice among all kinds measured
+  bool growing = false;     // the last round grew the region (or revised its noise): another round
+  bool unverified = false;  // members kept from an earlier surface, not tested against this one
+  bool rechosen = false;    // the kind was chosen again on the whole region
+  bool simpler = false;     // ... and a simpler one kept
+  double gain = std::numeric_limits<double>::infinity();  // the last round's growth, a fraction
+};
+
+// The regions as fragment merging sees them: each one's points, the regions it touches (with
+// repeats), and the region it joined (union-find).
+struct Fragments {
+  std::vector<std::vector<std::uint32_t>> members;
+  std::vector<std::vector<std::int32_t>> touching;
+  std::vector<std::int32_t> root;
+  std::vector<std::uint8_t> grew;  // took another one in: its points are placed on the refitted surface
+
+  std::int32_t find(std::int32_t r) {
+    while (root[r] != r) r = root[r] = root[root[r]];
+    return r;
+  }
+};
+
+// Every m-th of `points`, m = max(1, size / limit): the probes of a region's fit.
+std::vector<std::uint32_t> thinned(std::span<const std::uint32_t> points, std::size_t limit) {
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / limit);
+  std::vector<std::uint32_t> sample;
+  for (std::size_t m = 0; m < points.size(); m += stride) sample.push_back(points[m]);
+  return sample;
+}
+
+// The whole growth of grow_regions(), one seed at a time, then fragment merging, absorption and
+// boundary settling. One instance per segmentation: the growths' buffers, the fit samples and the
+// fit parameters carry from seed to seed.
+class RegionGrower {
+ public:
+  RegionGrower(std::span<const Eigen::Vector3f> positions, const Normals& normals, const Adjacency& adjacency,
+               std::span<const std::uint8_t> blocked, const Params& params, Output& out);
+  void grow_all(std::span<const std::uint32_t> seeds);
+
+ private:
+  void grow_from(std::uint32_t seed);
+  bool seed_surface(Attempt& attempt);
+  bool stalled(const Attempt& attempt) const;
+  void round(Attempt& attempt);
+  void refit(Attempt& attempt, std::size_t before);
+  FitResult choose_kind(Attempt& attempt);
+  void rechoose_kind(Attempt& attempt);
+  void promote(Attempt& attempt);
+  void keep(const Attempt& attempt);
+
+  std::size_t trial_growth(const Attempt& attempt, const Surface& surface);
+  void adopt(Attempt& attempt, const Surface& surface);
+  void regrow(const Attempt& attempt);
+  void set_noise(Attempt& attempt, double scale);
+  void drop(std::span<const std::uint32_t> points);
+  bool grew(std::size_t now, std::size_t was) const;
+  int span_cap(std::span<const Eigen::Vector3d> points) const;
+
+  std::size_t merge_fragments();
+  Fragments collect_fragments() const;
+  bool join_larger(Fragments& fragments, std::int32_t a);
+  FitResult refit_pair(const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
+                       std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) const;
+  double held(const Surface& surface, std::span<const std::uint32_t> points) const;
+  void renumber(Fragments& fragments);
+
+  std::vector<double> absorb_limits() const;
+  std::size_t absorb(std::span<const double> limits);
+  std::size_t settle_boundaries(std::span<const double> limits);
+
+  std::span<const Eigen::Vector3f> positions_;
+  const Normals& normals_;
+  const Adjacency& adjacency_;
+  const Params& params_;
+  Output& out_;
+  const double target_;  // 1.2 sigma: the RMS a region's fit should stay within
+  FitParams fit_params_;
+  const bool spline_allowed_;
+  Grower grower_;
+  Grower::Grown grown_, trial_;  // the attempt's region, and the one a trial surface would grow
+  std::vector<Eigen::Vector3d> sample_points_, sample_normals_;
+  std::vector<SurfaceKind> promotions_;
+  std::vector<FitResult> promoted_fits_, kind_fits_;
+};
+
+RegionGrower::RegionGrower(std::span<const Eigen::Vector3f> positions, const Normals& normals,
+                           const Adjacency& adjacency, std::span<const std::uint8_t> blocked, const Params& params,
+                           Output& out)
+    : positions_(positions), normals_(normals), adjacency_(adjacency), params_(params), out_(out),
+      target_(1.2 * params.sigma), fit_params_(region_fit(target_)),
+      spline_allowed_(std::find(params.kinds.begin(), params.kinds.end(), SurfaceKind::Spline) != params.kinds.end()),
+      grower_(positions, normals, adjacency, blocked, out.region, params.distance, params.angle) {
+  // Room for every point at once: pages never touched take no memory, and a growing buffer never
+  // holds its old and new copies together (1.5 times the largest region's, at the peak).
+  for (Grower::Grown* buffer : {&grown_, &trial_})
+    buffer->members.reserve(positions.size()), buffer->uv.reserve(positions.size());
+}
+
+void RegionGrower::grow_all(std::span<const std::uint32_t> seeds) {
+  for (std::size_t s = 0; s < seeds.size(); ++s) {
+    if (params_.progress && s % 4096 == 0) params_.progress(static_cast<double>(s) / static_cast<double>(seeds.size()));
+    const std::uint32_t seed = seeds[s];
+    if (!grower_.open(seed) || out_.region[seed] == k_dropped || !positions_[seed].allFinite()) continue;
+    grow_from(seed);
+  }
+  std::replace(out_.region.begin(), out_.region.end(), k_dropped, -1);
+  // The growths' buffers are as large as the largest region: freed before merging needs its own.
+  grown_ = {};
+  trial_ = {};
+  out_.merged = merge_fragments();
+  const std::vector<double> limits = absorb_limits();
+  out_.absorbed = absorb(limits);
+  out_.moved = settle_boundaries(limits);
+  if (params_.progress) params_.progress(1.0);
+}
+
+// An attempt from `seed`: its first surface, then rounds until the region stops growing; kept when
+// it reaches min_region, else dropped.
+void RegionGrower::grow_from(std::uint32_t seed) {
+  ++out_.seeds_tried;
+  grower_.set_distance(params_.distance);
+  Attempt attempt{.seed = seed, .seed_points = grower_.seed_region(seed, params_.seed_radius)};
+  if (!seed_surface(attempt)) return;
+  attempt.growing = grew(grown_.members.size(), attempt.seed_points.size());
+  while (attempt.growing && attempt.iterations < params_.max_iterations) round(attempt);
+  if (attempt.unverified) regrow(attempt);
+  if (grown_.members.size() < params_.min_region) {
+    drop(grown_.members);
+    return;
+  }
+  keep(attempt);
+}
+
+// The seed region's plane and the region it grows; false, its points dropped, where the attempt
+// ends there. Edge bands and corners: the seed's plane holds no more than the seed region there,
+// and refits would not make a region of it; dropping them at once keeps the many late seeds cheap.
+// A plane that grew on a small curved feature (G1 stops it within a few spacings) gets its refits.
+// A seed region on a surface curved across it (a fillet a few seed radii wide) is steeper than G1
+// allows at its rim: the simplest primitive of the seed region gets one growth before the drop.
+bool RegionGrower::seed_surface(Attempt& attempt) {
+  if (attempt.seed_points.size() < 6) {
+    drop(attempt.seed_points);
+    return false;
+  }
+  std::vector<Eigen::Vector3d> seed_xyz;
+  for (const std::uint32_t i : attempt.seed_points) seed_xyz.push_back(at(positions_, i));
+  const FitResult initial = fit_surface(SurfaceKind::Plane, seed_xyz);
+  if (!initial.ok) {
+    drop(attempt.seed_points);
+    return false;
+  }
+  attempt.surface = initial.surface;
+  grower_.grow(attempt.surface, attempt.seed_points, true, grown_);
+  if (stalled(attempt)) {
+    const FitResult curved = fit_simplest(seed_xyz, {}, k_seed_kinds, 0.0, fit_params_, nullptr, target_);
+    if (curved.ok && curved.surface.kind() != SurfaceKind::Plane) {
+      attempt.surface = curved.surface;
+      regrow(attempt);
+    }
+  }
+  if (stalled(attempt)) {
+    drop(grown_.members);
+    return false;
+  }
+  return true;
+}
+
+bool RegionGrower::stalled(const Attempt& attempt) const {
+  const std::size_t grown = grown_.members.size();
+  return 2 * grown < params_.min_region && 2 * grown < 3 * attempt.seed_points.size();
+}
+
+// One round: the surface refitted on a sample of the region and the region grown on it; where it
+// stopped, a simpler kind on all of it, or a more complex one.
+void RegionGrower::round(Attempt& attempt) {
+  const std::size_t before = grown_.members.size();
+  fit_sample(positions_, normals_, grown_, attempt.surface, params_.fit_sample, sample_points_, sample_normals_);
+  attempt.growing = false;
+  refit(attempt, before);
+  if (!attempt.growing && attempt.unverified) {
+    regrow(attempt);
+    attempt.unverified = false;
+  }
+  rechoose_kind(attempt);
+  promote(attempt);
+}
+
+// A freeform region stays freeform as it grows (no primitive held its part of it), and its surface
+// is refitted from where it is: far fewer parameter corrections than from a plane. When its spans
+// no longer hold it within the target (1.2x the region's noise), a spline chooses them again. A
+// primitive is refitted from where it is while that holds the region within the target (the
+// simplest kind stays the simplest as the region grows within it); when it no longer does, every
+// kind is fitted and the simplest within max(1.25 x the best, the target) is taken. Any region
+// whose noise rose compares every kind again.
+void RegionGrower::refit(Attempt& attempt, std::size_t before) {
+  fit_params_.spline_max_spans = span_cap(sample_points_);
+  FitResult fit;
+  bool warm = false;  // refitted from where it was, same kind and spans, within the target
+  const bool rechoose = attempt.noise > 1.1 * attempt.kind_noise;
+  const bool freeform = is_freeform(attempt.surface.kind());
+  if (!rechoose && (freeform || attempt.iterations > 1)) {
+    fit = refine_surface(attempt.surface, sample_points_, fit_params_);
+    warm = fit.ok && fit.inlier_rms <= attempt.noise * target_;
+  }
+  if (rechoose || (!warm && !freeform))
+    fit = choose_kind(attempt);
+  else if (!warm && spline_allowed_)
+    fit = fit_surface(SurfaceKind::Spline, sample_points_, sample_normals_, fit_params_);
+  if (!fit.ok) return;
+  ++attempt.iterations;
+  if (warm && attempt.gain < k_extend_below) {
+    // The region's tail: a warm refit after a small gain moves the surface little, so the region
+    // is extended from its rim, its members kept untested; it is grown again from the seed once
+    // it stops, which gives the final surface's exact region.
+    grower_.extend(fit.surface, grown_);
+    attempt.surface = fit.surface;
+    attempt.unverified = true;
+    attempt.growing = grew(grown_.members.size(), before);
+  } else if (trial_growth(attempt, fit.surface) >= before) {  // a refit that loses ground is not kept
+    adopt(attempt, fit.surface);
+    attempt.unverified = false;
+    attempt.growing = grew(grown_.members.size(), before);
+    if (std::abs(attempt.next_noise - attempt.noise) > 0.05 * attempt.noise) {
+      set_noise(attempt, attempt.next_noise);
+      attempt.growing = true;
+    }
+  }
+  attempt.gain = static_cast<double>(grown_.members.size()) / static_cast<double>(before) - 1.0;
+}
+
+// The simplest kind within the target on the sample (fit_simplest); the noise the best of all
+// kinds measures becomes the next one.
+FitResult RegionGrower::choose_kind(Attempt& attempt) {
+  kind_fits_.clear();
+  const FitResult chosen = fit_simplest(sample_points_, sample_normals_, params_.kinds, 0.0, fit_params_,
+                                        &kind_fits_, attempt.noise * target_);
+  attempt.kind_noise = attempt.noise;
+  double best = std::numeric_limits<double>::infinity();
+  for (const FitResult& fit : kind_fits_)
+    if (fit.ok) best = std::min(best, fit.inlier_rms);
+  if (params_.noise_ceiling > 1.0 && params_.sigma > 0.0 && std::isfinite(best))
+    attempt.next_noise = best > target_ ? std::min(best / params_.sigma, params_.noise_ceiling) : 1.0;
+  return chosen;
+}
+
+// A region whose noise was revised chooses its kind once more when it stops, on all of it: the kind
+// was last chosen on points an earlier surface had selected (a cylinder of 20 m radius on a bowed
+// stereo table). A simpler kind within the tolerance is kept when it holds the region (k_held of
+// its points); its RMS is then the region's noise, and the region grows on with it.
+void RegionGrower::rechoose_kind(Attempt& attempt) {
+  if (!(!attempt.growing && attempt.noise > 1.0 && !attempt.rechosen && attempt.surface.kind() != SurfaceKind::Plane &&
+        attempt.iterations < params_.max_iterations))
+    return;
+  attempt.rechosen = true;
+  fit_sample(positions_, normals_, grown_, attempt.surface, params_.fit_sample, sample_points_, sample_normals_);
+  const FitResult simplest = choose_kind(attempt);
+  if (!simplest.ok || !(simplest.surface.kind() < attempt.surface.kind())) return;
+  const std::size_t held_points = trial_growth(attempt, simplest.surface);
+  ++attempt.iterations;
+  if (static_cast<double>(held_points) >= k_held * static_cast<double>(grown_.members.size())) {
+    adopt(attempt, simplest.surface);
+    set_noise(attempt, std::clamp(simplest.inlier_rms / params_.sigma, attempt.noise, params_.noise_ceiling));
+    attempt.kind_noise = attempt.next_noise = attempt.noise;
+    attempt.simpler = attempt.growing = true;
+  }
+}
+
+// A region that stopped may be a strip of a more complex kind that the simpler one fits as well
+// where it has points (a plane along a cylinder of small radius): the more complex kinds are tried,
+// and the first that grows the region is kept. Their fits run side by side. Not after a simpler
+// kind was chosen on the whole region.
+void RegionGrower::promote(Attempt& attempt) {
+  if (attempt.growing || attempt.simpler || attempt.iterations >= params_.max_iterations) return;
+  promotions_.clear();
+  for (const SurfaceKind kind : params_.kinds)
+    if (kind > attempt.surface.kind()) promotions_.push_back(kind);
+  promoted_fits_.assign(promotions_.size(), FitResult{});
+  parallel_for(promotions_.size(), [&](std::size_t k) {
+    promoted_fits_[k] = fit_surface(promotions_[k], sample_points_, sample_normals_, fit_params_);
+  }, 1);
+  for (const FitResult& promoted : promoted_fits_) {
+    if (attempt.growing || attempt.iterations >= params_.max_iterations) break;
+    if (!promoted.ok) continue;
+    const std::size_t grown_points = trial_growth(attempt, promoted.surface);
+    ++attempt.iterations;
+    if (grew(grown_points, grown_.members.size())) {
+      adopt(attempt, promoted.surface);
+      attempt.growing = true;
+    }
+  }
+}
+
+// The attempt becomes the next region. Distances are not kept per growth (4 bytes a point less in
+// each of the two buffers): one projection from each member's own foot gives them again,
+// converged at once.
+void RegionGrower::keep(const Attempt& attempt) {
+  SegmentRegion region;
+  region.surface = attempt.surface;
+  region.tolerance = attempt.noise * params_.distance;
+  region.seed = attempt.seed;
+  region.iterations = attempt.iterations;
+  const auto id = static_cast<std::int32_t>(out_.regions.size());
+  parallel_for(grown_.members.size(), [&](std::size_t m) {
+    const std::uint32_t i = grown_.members[m];
+    const Projection p = attempt.surface.project(at(positions_, i), grown_.uv[m].cast<double>());
+    out_.region[i] = id;
+    out_.gap[i] = static_cast<float>(std::abs(p.signed_distance));
+    if (!out_.foot.empty()) out_.foot[i] = p.parameters.cast<float>();
+  }, 256);
+  out_.regions.push_back(region);
+}
+
+// The region `surface` grows from the attempt's seed region, into trial_; its size.
+std::size_t RegionGrower::trial_growth(const Attempt& attempt, const Surface& surface) {
+  grower_.grow(surface, attempt.seed_points, false, trial_);
+  return trial_.members.size();
+}
+
+// The trial's surface and region become the attempt's.
+void RegionGrower::adopt(Attempt& attempt, const Surface& surface) {
+  attempt.surface = surface;
+  std::swap(grown_, trial_);
+}
+
+// The attempt's region grown again from its seed region on its own surface: exactly what it holds.
+void RegionGrower::regrow(const Attempt& attempt) { grower_.grow(attempt.surface, attempt.seed_points, false, grown_); }
+
+void RegionGrower::set_noise(Attempt& attempt, double scale) {
+  attempt.noise = scale;
+  grower_.set_distance(scale * params_.distance);
+}
+
+void RegionGrower::drop(std::span<const std::uint32_t> points) {
+  for (const std::uint32_t i : points) out_.region[i] = k_dropped;
+}
+
+bool RegionGrower::grew(std::size_t now, std::size_t was) const {
+  return static_cast<double>(now) > (1.0 + params_.growth_stop) * static_cast<double>(was);
+}
+
+int RegionGrower::span_cap(std::span<const Eigen::Vector3d> points) const {
+  return std::clamp(static_cast<int>(2.0 * surface_frame(points).scale / (k_min_span_spacings * params_.spacing)), 1, 8);
+}
+
+// Fragments: growth from one seed can stop short of the end of its surface (G1 on a stretch of
+// noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
+// as a region of its own. In increasing size, a region joins a larger touching region when that
+// one's surface, refitted to both (refit_pair()), holds at least 95% of each, G0 (each at its own
+// tolerance) and G1 (on every m-th point, at most 256 of the smaller and 512 of the larger); the
+// first such touching region in id order; the merged region keeps the larger tolerance. Returns
+// the number of regions merged away; ids are compacted in their order and the points of the
+// regions that grew are placed on the refitted surface.
+std::size_t RegionGrower::merge_fragments() {
+  Fragments fragments = collect_fragments();
+  std::vector<std::int32_t> order(out_.regions.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
+    return fragments.members[a].size() < fragments.members[b].size();
+  });
+  std::size_t merged = 0;
+  for (const std::int32_t a : order)
+    if (join_larger(fragments, a)) ++merged;
+  if (merged == 0) return 0;
+  renumber(fragments);
+  return merged;
+}
+
+Fragments RegionGrower::collect_fragments() const {
+  const std::size_t count = out_.regions.size();
+  Fragments fragments{.members = std::vector<std::vector<std::uint32_t>>(count),
+                      .touching = std::vector<std::vector<std::int32_t>>(count),
+                      .root = std::vector<std::int32_t>(count),
+                      .grew = std::vector<std::uint8_t>(count, 0)};
+  for (std::uint32_t i = 0; i < positions_.size(); ++i) {
+    const std::int32_t a = out_.region[i];
+    if (a < 0) continue;
+    fragments.members[a].push_back(i);
+    for (const std::uint32_t j : adjacency_(i))
+      if (const std::int32_t b = out_.region[j]; b >= 0 && b != a) fragments.touching[a].push_back(b);
+  }
+  std::iota(fragments.root.begin(), fragments.root.end(), 0);
+  return fragments;
+}
+
+// Region `a` joins the first larger touching region whose refitted surface holds both; whether it did.
+bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
+  constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
+  std::vector<std::int32_t> neighbours;
+  for (const std::int32_t t : fragments.touching[a]) neighbours.push_back(fragments.find(t));
+  std::sort(neighbours.begin(), neighbours.end());
+  neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
+  std::vector<std::uint32_t>& members_a = fragments.members[a];
+  const std::vector<std::uint32_t> small = thinned(members_a, k_probe_small);
+  for (const std::int32_t b : neighbours) {
+    std::vector<std::uint32_t>& members_b = fragments.members[b];
+    if (b == a || members_b.size() <= members_a.size()) continue;
+    const std::vector<std::uint32_t> large = thinned(members_b, k_probe_large);
+    std::vector<Eigen::Vector3d> probes;
+    for (const std::uint32_t i : large) probes.push_back(at(positions_, i));
+    for (const std::uint32_t i : small) probes.push_back(at(positions_, i));
+    SegmentRegion& region_a = out_.regions[a];
+    SegmentRegion& region_b = out_.regions[b];
+    const FitResult fit = refit_pair(region_a.surface, region_b.surface, probes, members_a, members_b);
+    if (!fit.ok) continue;
+    grower_.set_distance(region_a.tolerance);
+    if (held(fit.surface, small) < k_held) continue;
+    grower_.set_distance(region_b.tolerance);
+    if (held(fit.surface, large) < k_held) continue;
+    region_b.surface = fit.surface;
+    region_b.tolerance = std::max(region_a.tolerance, region_b.tolerance);
+    fragments.root[a] = b;
+    fragments.grew[b] = 1;
+    members_b.insert(members_b.end(), members_a.begin(), members_a.end());
+    members_a.clear();
+    fragments.touching[b].insert(fragments.touching[b].end(), fragments.touching[a].begin(),
+                                 fragments.touching[a].end());
+    return true;
+  }
+  return false;
+}
+
+// The larger region's surface refitted to hold both regions. A freeform surface joining two
+// freeform regions chooses its spans again: the larger one's were chosen for its part only; the new
+// spans must hold both within the target (they could bend round an edge between them). A
+// primitive's region joining a freeform one keeps the spans. A primitive, or a spline keeping its
+// spans, is refitted on the probes; new spans are chosen on every m-th point of each region (`a`,
+// `b`), half of fit_sample at most from each.
+FitResult RegionGrower::refit_pair(const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
+                                   std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) const {
+  if (!is_freeform(small.kind()) || !is_freeform(large.kind()) || !spline_allowed_) return refine_surface(large, probes);
+  std::vector<Eigen::Vector3d> points;
+  double apart2 = 0.0;  // squared distances to their own surfaces
+  for (const std::span<const std::uint32_t> members : {a, b}) {
+    const std::size_t stride = std::max<std::size_t>(1, 2 * members.size() / params_.fit_sample);
+    for (std::size_t m = 0; m < members.size(); m += stride) {
+      points.push_back(at(positions_, members[m]));
+      apart2 += double(out_.gap[members[m]]) * out_.gap[members[m]];
+    }
+  }
+  FitParams both = fit_params_;
+  both.spline_max_spans = span_cap(points);
+  FitResult fit = fit_surface(SurfaceKind::Spline, points, {}, both);
+  // Within the target, and within fit_simplest's 25% of the two surfaces apart: on clean data a
+  // spline bent round a feature edge holds both within the target, but far worse than they do.
+  const double apart = std::sqrt(apart2 / static_cast<double>(std::max<std::size_t>(points.size(), 1)));
+  return fit.ok && fit.rms <= target_ && fit.rms <= 1.25 * apart ? fit : refine_surface(large, probes);
+}
+
+// The fraction of `points` G0 and G1 compatible with `surface` (G1 too: a patch bent around an
+// edge can hold two faces within eps0, but not their normals).
+double RegionGrower::held(const Surface& surface, std::span<const std::uint32_t> points) const {
+  std::vector<std::uint8_t> in(points.size());
+  parallel_for(points.size(), [&](std::size_t q) {
+    Eigen::Vector2f foot;
+    float gap = 0.0f;
+    in[q] = grower_.compatible(surface, points[q], nullptr, foot, gap);
+  }, 16);
+  return static_cast<double>(std::count(in.begin(), in.end(), 1)) / static_cast<double>(std::max<std::size_t>(points.size(), 1));
+}
+
+// Ids compacted in their order; the points of the regions that took others in placed on their
+// refitted surfaces.
+void RegionGrower::renumber(Fragments& fragments) {
+  const std::size_t count = out_.regions.size();
+  std::vector<std::int32_t> new_id(count, -1);
+  std::vector<SegmentRegion> kept;
+  for (std::size_t r = 0; r < count; ++r)
+    if (fragments.find(static_cast<std::int32_t>(r)) == static_cast<std::int32_t>(r)) {
+      new_id[r] = static_cast<std::int32_t>(kept.size());
+      kept.push_back(out_.regions[r]);
+    }
+  for (std::int32_t& r : out_.region)
+    if (r >= 0) r = new_id[fragments.find(r)];
+  out_.regions = std::move(kept);
+  std::vector<std::uint8_t> seen(positions_.size(), 0);
+  for (std::size_t r = 0; r < count; ++r)
+    if (fragments.grew[r] && new_id[r] >= 0)
+      place_region(positions_, adjacency_, out_.regions[new_id[r]].surface, new_id[r], fragments.members[r], seen, out_);
+}
+
+// Leftovers, then boundaries, settle in waves (settle()) within absorb_factor x each region's eps0.
+std::vector<double> RegionGrower::absorb_limits() const {
+  std::vector<double> limits;
+  for (const SegmentRegion& region : out_.regions) limits.push_back(params_.absorb_factor * region.tolerance);
+  return limits;
+}
+
+// A leftover joins the touching region whose surface is nearest, within its limit (G0 only:
+// normals are unreliable exactly there).
+std::size_t RegionGrower::absorb(std::span<const double> limits) {
+  std::vector<std::uint32_t> open;
+  for (std::uint32_t i = 0; i < positions_.size(); ++i)
+    if (out_.region[i] < 0 && positions_[i].allFinite()) open.push_back(i);
+  return settle(positions_, grower_, limits, true, params_.absorb_waves, std::move(open), out_);
+}
+
+// A point that touches another region moves to it when that region's surface is nearer than its
+// own, and within the same limit: growth took, first come, the points of a neighbouring surface
+// within eps0 of its own near their common edge.
+std::size_t RegionGrower::settle_boundaries(std::span<const double> limits) {
+  constexpr int k_move_waves = 8;
+  std::vector<std::uint32_t> open;
+  for (std::uint32_t i = 0; i < positions_.size(); ++i)
+    if (const std::int32_t r = out_.region[i]; r >= 0)
+      for (const std::uint32_t j : adjacency_(i))
+        if (out_.region[j] >= 0 && out_.region[j] != r) {
+          open.push_back(i);
+          break;
+        }
+  return settle(positions_, grower_, limits, false, k_move_waves, std::move(open), out_);
+}
+
 }  // namespace
 
 void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& normals,
                   const Adjacency& adjacency, std::span<const std::uint8_t> blocked,
                   std::span<const std::uint32_t> seeds, const Params& params, Output& out) {
-  const std::size_t n = positions.size();
-  const double target = 1.2 * params.sigma;
-  FitParams fit_params = region_fit(target);
-  const bool spline_allowed =
-      std::find(params.kinds.begin(), params.kinds.end(), SurfaceKind::Spline) != params.kinds.end();
-  // A span shorter than k_min_span_spacings could bend around an edge within eps0 (a 20 degree
-  // crease needs about 4 spacings): the spans a region may have follow its size.
-  constexpr double k_min_span_spacings = 40.0;
-  // Rounds after one that grew the region by less than this extend it rather than grow it again.
-  constexpr double k_extend_below = 0.25;
-  const auto span_cap = [&](std::span<const Eigen::Vector3d> points) {
-    return std::clamp(static_cast<int>(2.0 * surface_frame(points).scale / (k_min_span_spacings * params.spacing)), 1, 8);
-  };
-  // Points of dropped attempts: open to growth, but never seeds again (-1 again after the seeds).
-  constexpr std::int32_t k_dropped = -2;
-  Grower grower(positions, normals, adjacency, blocked, out.region, params.distance, params.angle);
-  Grower::Grown grown, trial;
-  // Room for every point at once: pages never touched take no memory, and a growing buffer never
-  // holds its old and new copies together (1.5 times the largest region's, at the peak).
-  for (Grower::Grown* buffer : {&grown, &trial}) buffer->members.reserve(n), buffer->uv.reserve(n);
-  std::vector<Eigen::Vector3d> sample_points, sample_normals;
-  std::vector<SurfaceKind> promotions;
-  std::vector<FitResult> promoted_fits, candidates;
-  for (std::size_t s = 0; s < seeds.size(); ++s) {
-    if (params.progress && s % 4096 == 0) params.progress(static_cast<double>(s) / static_cast<double>(seeds.size()));
-    const std::uint32_t seed = seeds[s];
-    if (!grower.open(seed) || out.region[seed] == k_dropped || !positions[seed].allFinite()) continue;
-    ++out.seeds_tried;
-    grower.set_distance(params.distance);
-    const std::vector<std::uint32_t> seed_points = grower.seed_region(seed, params.seed_radius);
-    const auto drop = [&](std::span<const std::uint32_t> points) {
-      for (const std::uint32_t i : points) out.region[i] = k_dropped;
-    };
-    if (seed_points.size() < 6) {
-      drop(seed_points);
-      continue;
-    }
-    std::vector<Eigen::Vector3d> seed_xyz;
-    for (const std::uint32_t i : seed_points) seed_xyz.push_back(at(positions, i));
-    const FitResult initial = fit_surface(SurfaceKind::Plane, seed_xyz);
-    if (!initial.ok) {
-      drop(seed_points);
-      continue;
-    }
-    Surface surface = initial.surface;
-    grower.grow(surface, seed_points, true, grown);
-    // Edge bands and corners: the seed's plane holds no more than the seed region there, and refits
-    // would not make a region of it; dropping them at once keeps the many late seeds cheap. A plane
-    // that grew on a small curved feature (G1 stops it within a few spacings) gets its refits. A
-    // seed region on a surface curved across it (a fillet a few seed radii wide) is steeper than G1
-    // allows at its rim: the simplest primitive of the seed region gets one growth before the drop.
-    const auto stalled = [&] {
-      return 2 * grown.members.size() < params.min_region && 2 * grown.members.size() < 3 * seed_points.size();
-    };
-    if (stalled()) {
-      const FitResult curved = fit_simplest(seed_xyz, {}, k_seed_kinds, 0.0, fit_params, nullptr, target);
-      if (curved.ok && curved.surface.kind() != SurfaceKind::Plane) {
-        surface = curved.surface;
-        grower.grow(surface, seed_points, false, grown);
-      }
-    }
-    if (stalled()) {
-      drop(grown.members);
-      continue;
-    }
-    int iterations = 1;
-    // The region's noise, as a multiple of sigma (Params::noise_ceiling): 1 while the last choice
-    // among all kinds found one within 1.2 sigma, else the RMS of the best of them. G0 and the
-    // target of kinds follow it; a kind chosen against a smaller noise is chosen again. The
-    // spline's spans are still chosen against 1.2 sigma: a target that followed the noise would
-    // let a spline's RMS, and so the noise, rise with it round after round.
-    double noise = 1.0, kind_noise = 1.0, next_noise = 1.0;
-    const auto set_noise = [&](double scale) {
-      noise = scale;
-      grower.set_distance(scale * params.distance);
-    };
-    const auto choose = [&] {
-      candidates.clear();
-      const FitResult chosen =
-          fit_simplest(sample_points, sample_normals, params.kinds, 0.0, fit_params, &candidates, noise * target);
-      kind_noise = noise;
-      double best = std::numeric_limits<double>::infinity();
-      for (const FitResult& c : candidates)
-        if (c.ok) best = std::min(best, c.inlier_rms);
-      if (params.noise_ceiling > 1.0 && params.sigma > 0.0 && std::isfinite(best))
-        next_noise = best > target ? std::min(best / params.sigma, params.noise_ceiling) : 1.0;
-      return chosen;
-    };
-    const auto grew = [&](std::size_t now, std::size_t was) {
-      return static_cast<double>(now) > (1.0 + params.growth_stop) * static_cast<double>(was);
-    };
-    bool growing = grew(grown.members.size(), seed_points.size());
-    bool unverified = false;  // members kept from an earlier surface, not tested against this one
-    bool rechosen = false;    // the kind was chosen again on the whole region
-    bool simpler = false;     // ... and a simpler one kept
-    double gain = std::numeric_limits<double>::infinity();  // the last round's growth, a fraction
-    while (growing && iterations < params.max_iterations) {
-      const std::size_t before = grown.members.size();
-      fit_sample(positions, normals, grown, surface, params.fit_sample, sample_points, sample_normals);
-      growing = false;
-      // A freeform region stays freeform as it grows (no primitive held its part of it), and its
-      // surface is refitted from where it is: far fewer parameter corrections than from a plane.
-      // When its spans no longer hold it within the target (1.2x the region's noise), a spline
-      // chooses them again. Any region whose noise rose compares every kind again.
-      fit_params.spline_max_spans = span_cap(sample_points);
-      // A primitive is refitted from where it is while that holds the region within the target
-      // (the simplest kind stays the simplest as the region grows within it); when it no longer
-      // does, every kind is fitted and the simplest within max(1.25 x the best, the target) is taken.
-      FitResult fit;
-      bool warm = false;  // refitted from where it was, same kind and spans, within the target
-      const bool rechoose = noise > 1.1 * kind_noise;
-      if (!rechoose && (is_freeform(surface.kind()) || iterations > 1)) {
-        fit = refine_surface(surface, sample_points, fit_params);
-        warm = fit.ok && fit.inlier_rms <= noise * target;
-      }
-      if (rechoose || (!warm && !is_freeform(surface.kind())))
-        fit = choose();
-      else if (!warm && spline_allowed)
-        fit = fit_surface(SurfaceKind::Spline, sample_points, sample_normals, fit_params);
-      if (fit.ok) {
-        ++iterations;
-        if (warm && gain < k_extend_below) {
-          // The region's tail: a warm refit after a small gain moves the surface little, so the
-          // region is extended from its rim, its members kept untested; it is grown again from the
-          // seed once it stops, which gives the final surface's exact region.
-          grower.extend(fit.surface, grown);
-          surface = fit.surface;
-          unverified = true;
-          growing = grew(grown.members.size(), before);
-        } else {
-          grower.grow(fit.surface, seed_points, false, trial);
-          if (trial.members.size() >= before) {  // a refit that loses ground is not kept
-            surface = fit.surface;
-            std::swap(grown, trial);
-            unverified = false;
-            growing = grew(grown.members.size(), before);
-            if (std::abs(next_noise - noise) > 0.05 * noise) {
-              set_noise(next_noise);
-              growing = true;
-            }
-          }
-        }
-        gain = static_cast<double>(grown.members.size()) / static_cast<double>(before) - 1.0;
-      }
-      if (!growing && unverified) {
-        grower.grow(surface, seed_points, false, grown);
-        unverified = false;
-      }
-      // A region whose noise was revised chooses its kind once more when it stops, on all of it: the
-      // kind was last chosen on points an earlier surface had selected (a cylinder of 20 m radius on
-      // a bowed stereo table). A simpler kind within the tolerance is kept when it holds the region
-      // (k_held of its points); its RMS is then the region's noise, and the region grows on with it.
-      if (!growing && noise > 1.0 && !rechosen && surface.kind() != SurfaceKind::Plane &&
-          iterations < params.max_iterations) {
-        rechosen = true;
-        fit_sample(positions, normals, grown, surface, params.fit_sample, sample_points, sample_normals);
-        const FitResult simplest = choose();
-        if (simplest.ok && simplest.surface.kind() < surface.kind()) {
-          grower.grow(simplest.surface, seed_points, false, trial);
-          ++iterations;
-          if (static_cast<double>(trial.members.size()) >= k_held * static_cast<double>(grown.members.size())) {
-            surface = simplest.surface;
-            std::swap(grown, trial);
-            set_noise(std::clamp(simplest.inlier_rms / params.sigma, noise, params.noise_ceiling));
-            kind_noise = next_noise = noise;
-            simpler = growing = true;
-          }
-        }
-      }
-      // A region that stopped may be a strip of a more complex kind that the simpler one fits as
-      // well where it has points (a plane along a cylinder of small radius): the more complex kinds
-      // are tried, and the first that grows the region is kept. Their fits run side by side. Not
-      // after a simpler kind was chosen on the whole region.
-      promotions.clear();
-      if (!growing && !simpler && iterations < params.max_iterations)
-        for (const SurfaceKind kind : params.kinds)
-          if (kind > surface.kind()) promotions.push_back(kind);
-      promoted_fits.assign(promotions.size(), FitResult{});
-      parallel_for(promotions.size(), [&](std::size_t k) {
-        promoted_fits[k] = fit_surface(promotions[k], sample_points, sample_normals, fit_params);
-      }, 1);
-      for (const FitResult& promoted : promoted_fits) {
-        if (growing || iterations >= params.max_iterations) break;
-        if (!promoted.ok) continue;
-        grower.grow(promoted.surface, seed_points, false, trial);
-        ++iterations;
-        if (grew(trial.members.size(), grown.members.size())) {
-          surface = promoted.surface;
-          std::swap(grown, trial);
-          growing = true;
-        }
-      }
-    }
-    if (unverified) grower.grow(surface, seed_points, false, grown);
-    if (grown.members.size() < params.min_region) {
-      drop(grown.members);
-      continue;
-    }
-    SegmentRegion region;
-    region.surface = surface;
-    region.tolerance = noise * params.distance;
-    region.seed = seed;
-    region.iterations = iterations;
-    const auto id = static_cast<std::int32_t>(out.regions.size());
-    // Distances are not kept per growth (4 bytes a point less in each of the two buffers): one
-    // projection from each member's own foot gives them again, converged at once.
-    parallel_for(grown.members.size(), [&](std::size_t m) {
-      const std::uint32_t i = grown.members[m];
-      const Projection p = surface.project(at(positions, i), grown.uv[m].cast<double>());
-      out.region[i] = id;
-      out.gap[i] = static_cast<float>(std::abs(p.signed_distance));
-      if (!out.foot.empty()) out.foot[i] = p.parameters.cast<float>();
-    }, 256);
-    out.regions.push_back(region);
-  }
-  std::replace(out.region.begin(), out.region.end(), k_dropped, -1);
-  // The growths' buffers are as large as the largest region: freed before merging needs its own.
-  grown = {};
-  trial = {};
-
-  // A freeform surface joining two freeform regions chooses its spans again: the larger one's were
-  // chosen for its part only; the new spans must hold both within the target (they could bend
-  // round an edge between them). A primitive's region joining a freeform one keeps the spans.
-  // A primitive, or a spline keeping its spans, is refitted on the probes; new spans are chosen on
-  // every m-th point of each region, half of fit_sample at most from each.
-  const auto refit_both = [&](const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
-                              std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) {
-    if (!is_freeform(small.kind()) || !is_freeform(large.kind()) || !spline_allowed) return refine_surface(large, probes);
-    std::vector<Eigen::Vector3d> points;
-    double apart2 = 0.0;  // squared distances to their own surfaces
-    for (const std::span<const std::uint32_t> members : {a, b}) {
-      const std::size_t stride = std::max<std::size_t>(1, 2 * members.size() / params.fit_sample);
-      for (std::size_t m = 0; m < members.size(); m += stride) {
-        points.push_back(at(positions, members[m]));
-        apart2 += double(out.gap[members[m]]) * out.gap[members[m]];
-      }
-    }
-    FitParams both = fit_params;
-    both.spline_max_spans = span_cap(points);
-    FitResult fit = fit_surface(SurfaceKind::Spline, points, {}, both);
-    // Within the target, and within fit_simplest's 25% of the two surfaces apart: on clean data a
-    // spline bent round a feature edge holds both within the target, but far worse than they do.
-    const double apart = std::sqrt(apart2 / static_cast<double>(std::max<std::size_t>(points.size(), 1)));
-    return fit.ok && fit.rms <= target && fit.rms <= 1.25 * apart ? fit : refine_surface(large, probes);
-  };
-  out.merged = merge_fragments(positions, grower, refit_both, out);
-
-  // Leftovers, then boundaries, in waves: each wave decides its points from the labels before it, so
-  // the outcome does not depend on the order of the points. A leftover joins the touching region
-  // whose surface is nearest, within absorb_factor x that region's eps0 (G0 only: normals are
-  // unreliable exactly there). Then a point that touches another region moves to it when that
-  // region's surface is nearer than its own, and within the same limit: growth took, first come,
-  // the points of a neighbouring surface within eps0 of its own near their common edge.
-  constexpr int k_move_waves = 8;
-  std::vector<std::uint32_t> open;
-  for (std::uint32_t i = 0; i < n; ++i)
-    if (out.region[i] < 0 && positions[i].allFinite()) open.push_back(i);
-  std::vector<double> absorb_limits;
-  for (const SegmentRegion& region : out.regions) absorb_limits.push_back(params.absorb_factor * region.tolerance);
-  out.absorbed = settle(positions, grower, absorb_limits, true, params.absorb_waves, std::move(open), out);
-  open.clear();
-  for (std::uint32_t i = 0; i < n; ++i)
-    if (const std::int32_t r = out.region[i]; r >= 0)
-      for (const std::uint32_t j : adjacency(i))
-        if (out.region[j] >= 0 && out.region[j] != r) {
-          open.push_back(i);
-          break;
-        }
-  out.moved = settle(positions, grower, absorb_limits, false, k_move_waves, std::move(open), out);
-  if (params.progress) params.progress(1.0);
+  RegionGrower(positions, normals, adjacency, blocked, params, out).grow_all(seeds);
 }
 
 std::size_t region_statistics(std::span<const std::int32_t> region, std::span<const float> gap,
