@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <span>
 #include <stdexcept>
 
 #include <fmt/core.h>
@@ -170,133 +171,148 @@ Colour scaled(const Colour& c, double f) {
           static_cast<std::uint8_t>(std::min(255.0, c[2] * f))};
 }
 
-}  // namespace
-
-RenderResult render(const Shape& input, const RenderParams& params) {
+void check_params(const Shape& input, const RenderParams& params) {
   if (params.width < 64 || params.height < 64 || params.width > 16384 || params.height > 16384)
     throw std::invalid_argument("render: width and height must be 64 to 16384 pixels");
   if (input.size() == 0) throw std::invalid_argument("render: nothing to draw (no points)");
   if (!(params.range >= 0) || !(params.tolerance >= 0) || !(params.splat_radius >= 0))
     throw std::invalid_argument("render: range, tolerance and splat radius must not be negative");
+}
 
-  RenderResult result;
+// What a mode colours by: per-vertex values (a signed map's banded about zero) or region ids.
+struct Colouring {
   std::vector<float> values;
   std::vector<std::int32_t> regions;
   bool signed_map = false;
+};
+
+// The mode's colouring from the shape's properties, and the name of what it shows.
+Colouring colouring(const Shape& input, const RenderParams& params, std::string& quantity) {
+  Colouring out;
   switch (params.mode) {
-    case RenderMode::Shaded: result.quantity = "shading"; break;
-    case RenderMode::Reflection: result.quantity = "reflection lines"; break;
+    case RenderMode::Shaded: quantity = "shading"; break;
+    case RenderMode::Reflection: quantity = "reflection lines"; break;
     case RenderMode::Curvature:
-      values = curvature_values(input, params.curvature, result.quantity);
-      signed_map = true;
+      out.values = curvature_values(input, params.curvature, quantity);
+      out.signed_map = true;
       break;
     case RenderMode::Deviation: {
       auto deviation = column(input, prop::k_deviation);
       if (!deviation) throw std::invalid_argument("no deviation property: run `scanfit compare A B OUT` first");
-      values = std::move(*deviation);
-      result.quantity = "deviation";
-      signed_map = true;
+      out.values = std::move(*deviation);
+      quantity = "deviation";
+      out.signed_map = true;
       break;
     }
     case RenderMode::Scalar: {
       auto scalar = column(input, params.scalar);
       if (!scalar) throw std::invalid_argument("no vertex property '" + params.scalar + "'");
-      values = std::move(*scalar);
-      result.quantity = params.scalar;
+      out.values = std::move(*scalar);
+      quantity = params.scalar;
       break;
     }
     case RenderMode::Regions: {
       const Attribute* region = input.attributes.find(prop::k_region);
       if (!region) throw std::invalid_argument("no region property: run `scanfit segment` first");
-      regions.resize(input.size());
-      for (std::size_t i = 0; i < regions.size(); ++i) regions[i] = static_cast<std::int32_t>(region->get(i));
-      result.quantity = "regions";
+      out.regions.resize(input.size());
+      for (std::size_t i = 0; i < out.regions.size(); ++i) out.regions[i] = static_cast<std::int32_t>(region->get(i));
+      quantity = "regions";
       break;
     }
   }
-  if (signed_map) {
-    result.range = params.range > 0 ? params.range : robust_range(values);
+  return out;
+}
+
+// A signed map's half-range (and deviation's green band), or the extremes of the values shown.
+void set_range(const Colouring& colouring, const RenderParams& params, RenderResult& result) {
+  if (colouring.signed_map) {
+    result.range = params.range > 0 ? params.range : robust_range(colouring.values);
     if (params.mode == RenderMode::Deviation) result.tolerance = params.tolerance > 0 ? params.tolerance : result.range / 4;
-  } else if (!values.empty()) {
+  } else if (!colouring.values.empty()) {
     result.minimum = std::numeric_limits<double>::infinity();
     result.maximum = -result.minimum;
-    for (const float v : values)
+    for (const float v : colouring.values)
       if (std::isfinite(v)) result.minimum = std::min<double>(result.minimum, v), result.maximum = std::max<double>(result.maximum, v);
     if (result.minimum > result.maximum) result.minimum = result.maximum = 0;
   }
+}
 
-  // Normals: the shape's, else estimated; only then is a copy of the geometry made.
-  const Shape* shape = &input;
-  Shape with_normals;
-  if (!input.has_normals()) {
-    with_normals.positions = input.positions;
-    with_normals.triangles = input.triangles;
-    if (input.is_mesh()) {
-      with_normals.normals = angle_weighted_normals(input.positions, input.triangles);
-    } else {
-      const KdTree tree(input.positions);
-      with_normals.normals = pca_normals(input.positions, tree);
-    }
-    shape = &with_normals;
+// The shape's normals, else estimated ones on a copy of its geometry in `copy`: only then is one made.
+const Shape& with_normals(const Shape& input, Shape& copy) {
+  if (input.has_normals()) return input;
+  copy.positions = input.positions;
+  copy.triangles = input.triangles;
+  if (input.is_mesh()) {
+    copy.normals = angle_weighted_normals(input.positions, input.triangles);
+  } else {
+    const KdTree tree(input.positions);
+    copy.normals = pca_normals(input.positions, tree);
   }
+  return copy;
+}
 
-  const bool legend = params.legend && (signed_map || params.mode == RenderMode::Scalar);
-  const int legend_w = legend ? std::min(legend_width(params.height), params.width / 2) : 0;
-  result.camera = fit_camera(shape->positions, params.eye, params.width - legend_w, params.height);
+RasterInputs raster_inputs(const Shape& shape, const Colouring& colouring, const RenderParams& params,
+                           const Camera& camera) {
   RasterInputs inputs;
-  inputs.scalar = values;
-  inputs.region = regions;
-  if (!shape->is_mesh()) inputs.splat_radius = params.splat_radius > 0 ? params.splat_radius : 0.9 * mean_spacing(*shape);
-  if (!shape->is_mesh() && !(inputs.splat_radius > 0)) inputs.splat_radius = 1.0 / result.camera.scale;
+  inputs.scalar = colouring.values;
+  inputs.region = colouring.regions;
+  if (!shape.is_mesh()) inputs.splat_radius = params.splat_radius > 0 ? params.splat_radius : 0.9 * mean_spacing(shape);
+  if (!shape.is_mesh() && !(inputs.splat_radius > 0)) inputs.splat_radius = 1.0 / camera.scale;
   // Discs of at least a pixel, so sparse clouds rendered small still cover the surface.
-  inputs.splat_radius = std::max(inputs.splat_radius, 0.75 / result.camera.scale);
-  result.frame = rasterize(*shape, result.camera, inputs);
-  const Frame& frame = result.frame;
+  inputs.splat_radius = std::max(inputs.splat_radius, 0.75 / camera.scale);
+  return inputs;
+}
 
-  std::vector<float> stripes;
-  if (params.mode == RenderMode::Reflection) {
-    LineLights lights = params.lights;
-    if (!(lights.direction.norm() > 0)) {
-      const Eigen::Vector3d extent = bounding_box(shape->positions).extent();
-      Eigen::Index axis = 0;
-      extent.maxCoeff(&axis);
-      lights.direction = Eigen::Vector3d::Unit(axis);
-    }
-    stripes = reflection_field(frame, result.camera, lights);
-    result.lights = lights;
+// Reflection mode's stripe field of the frame; the lights run along the box's longest axis unless
+// given, and the result records the ones used.
+std::vector<float> reflection_stripes(const Shape& shape, const RenderParams& params, RenderResult& result) {
+  LineLights lights = params.lights;
+  if (!(lights.direction.norm() > 0)) {
+    const Eigen::Vector3d extent = bounding_box(shape.positions).extent();
+    Eigen::Index axis = 0;
+    extent.maxCoeff(&axis);
+    lights.direction = Eigen::Vector3d::Unit(axis);
   }
+  result.lights = lights;
+  return reflection_field(result.frame, result.camera, lights);
+}
 
+// A reflection stripe's grey at pixel (x, y), anti-aliased: the signed distance to the stripe
+// boundary is about g / |grad g|.
+Colour stripe_colour(const Frame& frame, std::span<const float> stripes, int x, int y) {
+  const int w = frame.width, h = frame.height;
+  const float g = stripes[frame.index(x, y)];
+  auto at = [&](int xx, int yy) {
+    xx = std::clamp(xx, 0, w - 1), yy = std::clamp(yy, 0, h - 1);
+    const float v = stripes[frame.index(xx, yy)];
+    return std::isnan(v) ? g : v;
+  };
+  const double gx = 0.5 * (at(x + 1, y) - at(x - 1, y)), gy = 0.5 * (at(x, y + 1) - at(x, y - 1));
+  const double gradient = std::hypot(gx, gy);
+  const double lit = gradient > 1e-9 ? std::clamp(0.5 + g / gradient, 0.0, 1.0) : (g >= 0 ? 1.0 : 0.0);
+  const auto v = static_cast<std::uint8_t>(24 + 224 * lit);
+  return {v, v, v};
+}
+
+// Colours the frame's covered pixels into the image by the mode; the model is lit from above and
+// to the left of the eye.
+void paint(RenderResult& result, RenderMode mode, std::span<const float> stripes) {
+  const Frame& frame = result.frame;
   const Eigen::Vector3f eye = result.camera.eye.cast<float>();
   const Eigen::Vector3f light =
       (result.camera.eye + 0.35 * result.camera.up - 0.25 * result.camera.right).normalized().cast<float>();
   const Eigen::Vector3f half = (light + eye).normalized();
   const double range = std::max(result.range, 1e-300);
   const int w = frame.width, h = frame.height;
-  result.image = Image(params.width, params.height);
-  fill(result.image, 0, 0, params.width, params.height, k_background);
   parallel_for(static_cast<std::size_t>(h), [&](std::size_t row) {
     const int y = static_cast<int>(row);
     for (int x = 0; x < w; ++x) {
       const std::size_t i = frame.index(x, y);
       if (!frame.covered[i]) continue;
       Colour c{};
-      switch (params.mode) {
+      switch (mode) {
         case RenderMode::Shaded: c = scaled({214, 214, 220}, diffuse(frame.normal[i], light, half)); break;
-        case RenderMode::Reflection: {
-          // Anti-aliased edge: the signed distance to the stripe boundary is about g / |grad g|.
-          const float g = stripes[i];
-          auto at = [&](int xx, int yy) {
-            xx = std::clamp(xx, 0, w - 1), yy = std::clamp(yy, 0, h - 1);
-            const float v = stripes[frame.index(xx, yy)];
-            return std::isnan(v) ? g : v;
-          };
-          const double gx = 0.5 * (at(x + 1, y) - at(x - 1, y)), gy = 0.5 * (at(x, y + 1) - at(x, y - 1));
-          const double gradient = std::hypot(gx, gy);
-          const double lit = gradient > 1e-9 ? std::clamp(0.5 + g / gradient, 0.0, 1.0) : (g >= 0 ? 1.0 : 0.0);
-          const auto v = static_cast<std::uint8_t>(24 + 224 * lit);
-          c = {v, v, v};
-          break;
-        }
+        case RenderMode::Reflection: c = stripe_colour(frame, stripes, x, y); break;
         case RenderMode::Curvature: c = band_colour(signed_band(frame.scalar[i] / range)); break;
         case RenderMode::Deviation: c = deviation_colour(frame.scalar[i], result.tolerance, result.range); break;
         case RenderMode::Scalar:
@@ -314,18 +330,42 @@ RenderResult render(const Shape& input, const RenderParams& params) {
       p[0] = c[0], p[1] = c[1], p[2] = c[2];
     }
   }, 8);
+}
 
-  if (legend) {
-    if (params.mode == RenderMode::Deviation) {
-      draw_legend(result.image, w, deviation_legend(result.tolerance, result.range));
-    } else if (signed_map) {
-      draw_legend(result.image, w, banded_legend(result.quantity, result.range));
-    } else {
-      Legend sequential_legend{result.quantity, {}, {}};
-      for (int e = 4; e >= 0; --e) sequential_legend.labels.push_back(number(result.minimum + (result.maximum - result.minimum) * e / 4));
-      draw_legend(result.image, w, sequential_legend);
-    }
+// The legend of a signed or scalar map, right of the model's pixels (from x0).
+void draw_map_legend(RenderResult& result, RenderMode mode, bool signed_map, int x0) {
+  if (mode == RenderMode::Deviation) {
+    draw_legend(result.image, x0, deviation_legend(result.tolerance, result.range));
+  } else if (signed_map) {
+    draw_legend(result.image, x0, banded_legend(result.quantity, result.range));
+  } else {
+    Legend sequential_legend{result.quantity, {}, {}};
+    for (int e = 4; e >= 0; --e) sequential_legend.labels.push_back(number(result.minimum + (result.maximum - result.minimum) * e / 4));
+    draw_legend(result.image, x0, sequential_legend);
   }
+}
+
+}  // namespace
+
+RenderResult render(const Shape& input, const RenderParams& params) {
+  check_params(input, params);
+  RenderResult result;
+  const Colouring colours = colouring(input, params, result.quantity);
+  set_range(colours, params, result);
+  Shape copy;
+  const Shape& shape = with_normals(input, copy);
+
+  const bool legend = params.legend && (colours.signed_map || params.mode == RenderMode::Scalar);
+  const int legend_w = legend ? std::min(legend_width(params.height), params.width / 2) : 0;
+  result.camera = fit_camera(shape.positions, params.eye, params.width - legend_w, params.height);
+  result.frame = rasterize(shape, result.camera, raster_inputs(shape, colours, params, result.camera));
+  const std::vector<float> stripes =
+      params.mode == RenderMode::Reflection ? reflection_stripes(shape, params, result) : std::vector<float>{};
+
+  result.image = Image(params.width, params.height);
+  fill(result.image, 0, 0, params.width, params.height, k_background);
+  paint(result, params.mode, stripes);
+  if (legend) draw_map_legend(result, params.mode, colours.signed_map, result.frame.width);
   return result;
 }
 
