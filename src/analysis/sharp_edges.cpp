@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
@@ -291,6 +292,152 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
   return true;
 }
 
+// Candidates: 1/|k_max| < factor l_avg, or G1 noise above k_g1_candidate x its median; then
+// widened by k_candidate_rings rings of the graph.
+std::vector<std::uint8_t> nominate_candidates(const NeighborGraph& graph, const CurvatureResult& curvature,
+                                              std::span<const float> spacing, double factor) {
+  const std::size_t n = spacing.size();
+  std::vector<double> g1;
+  g1.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (curvature.fitted[i]) g1.push_back(curvature.noise_g1[i]);
+  const double g1_limit = k_g1_candidate * percentile(std::move(g1), 50.0);
+
+  std::vector<std::uint8_t> candidate(n, 0);
+  parallel_for(n, [&](std::size_t i) {
+    if (!curvature.fitted[i]) return;
+    const double k_max = std::max(std::abs(curvature.k1[i]), std::abs(curvature.k2[i]));
+    candidate[i] = k_max * factor * spacing[i] > 1.0 || curvature.noise_g1[i] > g1_limit;
+  });
+  for (int ring = 0; ring < k_candidate_rings; ++ring) {
+    std::vector<std::uint8_t> wider = candidate;
+    parallel_for(n, [&](std::size_t i) {
+      if (wider[i] || !curvature.fitted[i]) return;
+      for (std::uint32_t j : graph.neighbors(std::uint32_t(i)))
+        if (candidate[j]) {
+          wider[i] = 1;
+          break;
+        }
+    });
+    candidate.swap(wider);
+  }
+  return candidate;
+}
+
+// The candidates with a spacing, and the grid sample of them (cells of k_test_cell_spacings
+// median spacings) whose tests run first.
+struct TestSample {
+  std::vector<std::uint32_t> candidates;
+  std::vector<std::uint32_t> tested;  // vertex ids
+  std::vector<Eigen::Vector3f> tested_positions;
+};
+
+TestSample sample_candidates(const Shape& shape, std::span<const std::uint8_t> candidate, std::span<const float> spacing) {
+  TestSample sample;
+  std::vector<double> candidate_spacing;
+  for (std::size_t i = 0; i < candidate.size(); ++i)
+    if (candidate[i] && spacing[i] > 0.0f) {
+      sample.candidates.push_back(std::uint32_t(i));
+      candidate_spacing.push_back(spacing[i]);
+    }
+  std::vector<Eigen::Vector3f> candidate_positions(sample.candidates.size());
+  for (std::size_t k = 0; k < sample.candidates.size(); ++k) candidate_positions[k] = shape.positions[sample.candidates[k]];
+  sample.tested = grid_sample(candidate_positions, k_test_cell_spacings * percentile(std::move(candidate_spacing), 50.0));
+  sample.tested_positions.resize(sample.tested.size());
+  for (std::size_t t = 0; t < sample.tested.size(); ++t) {
+    sample.tested[t] = sample.candidates[sample.tested[t]];
+    sample.tested_positions[t] = shape.positions[sample.tested[t]];
+  }
+  return sample;
+}
+
+// The two-sided test at a vertex, over a ball of the test radius in the vertex's curvature frame.
+class CreaseTester {
+ public:
+  struct Scratch {
+    std::vector<Neighbor> ball;
+    std::vector<Eigen::Vector3d> local;
+    std::vector<Moments> prefix;
+  };
+
+  CreaseTester(const Shape& shape, const KdTree& tree, const CurvatureResult& curvature, std::span<const float> spacing,
+               const SharpEdgeParams& params)
+      : shape_(shape), tree_(tree), curvature_(curvature), spacing_(spacing), params_(params),
+        min_angle_(1.0 / params.factor) {}
+
+  CreaseTest operator()(std::uint32_t i, Scratch& scratch) const {
+    CreaseTest test;
+    test.radius = params_.test_radius > 0.0 ? params_.test_radius * spacing_[i]
+                                            : std::clamp(curvature_.radius, k_min_test_spacings * double(spacing_[i]),
+                                                         k_max_test_spacings * double(spacing_[i]));
+    tree_.radius_unordered(shape_.positions[i], static_cast<float>(test.radius), scratch.ball);
+    // Frame: u across the crease (direction of the larger |k|), v along it, h the fitted normal;
+    // coordinates in units of the ball radius so that the moments are conditioned alike.
+    const Eigen::Vector3d normal = curvature_.normals[i].cast<double>();
+    const bool first = std::abs(curvature_.k1[i]) >= std::abs(curvature_.k2[i]);
+    const Eigen::Vector3d across = (first ? curvature_.d1[i] : curvature_.d2[i]).cast<double>();
+    test.axes << across, normal.cross(across), normal;
+    test.origin = shape_.positions[i].cast<double>();
+    scratch.local.clear();
+    for (const Neighbor& nb : scratch.ball)
+      scratch.local.push_back(test.axes.transpose() * (shape_.positions[nb.index].cast<double>() - test.origin) /
+                              test.radius);
+    // Clean data (a CAD mesh) has almost no noise; then the planes' own model error over a
+    // ball of curved sides sets the scale instead.
+    const double sigma = std::max(curvature_.noise_sigma, k_min_noise_spacings * spacing_[i]);
+    const double noise2 = sigma * sigma, min_gain = k_min_improvement * noise2;
+    const double radius2 = test.radius * test.radius;
+    const Crease& crease = test.crease;
+    test.passed = locate_crease(scratch.local, scratch.prefix, test.crease) && crease.angle > min_angle_ &&
+                  crease.meeting_angle > min_angle_ &&
+                  crease.improvement * radius2 > min_gain &&
+                  crease.variance <
+                      std::max(k_max_plane_variance * noise2 / radius2, k_max_plane_share * crease.quadric_variance);
+    test.spacing = test.radius * std::sqrt(crease.area / double(scratch.ball.size()));
+    return test;
+  }
+
+ private:
+  const Shape& shape_;
+  const KdTree& tree_;
+  const CurvatureResult& curvature_;
+  std::span<const float> spacing_;
+  const SharpEdgeParams& params_;
+  const double min_angle_;
+};
+
+// Every candidate near a crease line that one of its sampled neighbours located decides by its own
+// test (the sampled ones by theirs, the others by a new one), which decides as if every candidate
+// had had one; `sharp` set where it passed. Returns the new tests made.
+std::size_t decide_candidates(const Shape& shape, const TestSample& sample, std::span<const CreaseTest> tests,
+                              const CreaseTester& run_test, std::span<const float> spacing, double width,
+                              std::vector<std::uint8_t>& sharp) {
+  const KdTree tested_tree(sample.tested_positions);
+  std::vector<std::uint8_t> tested_own(shape.size(), 0);
+  parallel_for_chunks(sample.candidates.size(), [&](std::size_t begin, std::size_t end) {
+    CreaseTester::Scratch scratch;
+    std::vector<Neighbor> nearest;
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t i = sample.candidates[k];
+      tested_tree.knn(shape.positions[i], k_tested_neighbors, nearest);
+      const Eigen::Vector3d p = shape.positions[i].cast<double>();
+      const double reach = (width + k_test_slack_spacings) * spacing[i];
+      const auto located = std::find_if(nearest.begin(), nearest.end(), [&](const Neighbor& nb) {
+        return tests[nb.index].passed && tests[nb.index].distance(p) <= reach;
+      });
+      if (located == nearest.end()) continue;
+      const bool sampled = nearest[0].distance2 == 0.0f;
+      const CreaseTest own = sampled ? tests[nearest[0].index] : run_test(i, scratch);
+      tested_own[i] = !sampled;
+      // A cloud's l_avg from its curvature ball reads low near a crease (the ball holds both
+      // sides, more surface than the disc the estimate assumes); the test's two sides measure it.
+      const double band = width * (shape.is_mesh() ? double(spacing[i]) : own.spacing);
+      sharp[i] = own.passed && own.distance(p) <= band;
+    }
+  });
+  return static_cast<std::size_t>(std::count(tested_own.begin(), tested_own.end(), 1));
+}
+
 }  // namespace
 
 std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph, const CurvatureResult& curvature) {
@@ -321,122 +468,18 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
   result.sharp.assign(n, 0);
   if (n == 0) return result;
 
-  std::vector<double> g1;
-  g1.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (curvature.fitted[i]) g1.push_back(curvature.noise_g1[i]);
-  const double g1_limit = k_g1_candidate * percentile(std::move(g1), 50.0);
-
-  std::vector<std::uint8_t> candidate(n, 0);
-  parallel_for(n, [&](std::size_t i) {
-    if (!curvature.fitted[i]) return;
-    const double k_max = std::max(std::abs(curvature.k1[i]), std::abs(curvature.k2[i]));
-    candidate[i] = k_max * params.factor * spacing[i] > 1.0 || curvature.noise_g1[i] > g1_limit;
-  });
-  for (int ring = 0; ring < k_candidate_rings; ++ring) {
-    std::vector<std::uint8_t> wider = candidate;
-    parallel_for(n, [&](std::size_t i) {
-      if (wider[i] || !curvature.fitted[i]) return;
-      for (std::uint32_t j : graph.neighbors(std::uint32_t(i)))
-        if (candidate[j]) {
-          wider[i] = 1;
-          break;
-        }
-    });
-    candidate.swap(wider);
-  }
-
-  // The tests run first on a grid sample of the candidates (cells of k_test_cell_spacings median
-  // spacings); then only the candidates near a crease line one of those located get their own
-  // test, which decides as if every candidate had had one.
-  std::vector<std::uint32_t> candidates;
-  std::vector<double> candidate_spacing;
-  for (std::size_t i = 0; i < n; ++i)
-    if (candidate[i] && spacing[i] > 0.0f) {
-      candidates.push_back(std::uint32_t(i));
-      candidate_spacing.push_back(spacing[i]);
-    }
-  std::vector<Eigen::Vector3f> candidate_positions(candidates.size());
-  for (std::size_t k = 0; k < candidates.size(); ++k) candidate_positions[k] = shape.positions[candidates[k]];
-  std::vector<std::uint32_t> tested =
-      grid_sample(candidate_positions, k_test_cell_spacings * percentile(std::move(candidate_spacing), 50.0));
-  std::vector<Eigen::Vector3f> tested_positions(tested.size());
-  for (std::size_t t = 0; t < tested.size(); ++t) {
-    tested[t] = candidates[tested[t]];
-    tested_positions[t] = shape.positions[tested[t]];
-  }
-
-  const double min_angle = 1.0 / params.factor;
-  const double noise = curvature.noise_sigma;
-  struct Scratch {
-    std::vector<Neighbor> ball;
-    std::vector<Eigen::Vector3d> local;
-    std::vector<Moments> prefix;
-  };
-  const auto run_test = [&](std::uint32_t i, Scratch& scratch) {
-    CreaseTest test;
-    test.radius = params.test_radius > 0.0 ? params.test_radius * spacing[i]
-                                           : std::clamp(curvature.radius, k_min_test_spacings * double(spacing[i]),
-                                                        k_max_test_spacings * double(spacing[i]));
-    tree.radius_unordered(shape.positions[i], static_cast<float>(test.radius), scratch.ball);
-    // Frame: u across the crease (direction of the larger |k|), v along it, h the fitted normal;
-    // coordinates in units of the ball radius so that the moments are conditioned alike.
-    const Eigen::Vector3d normal = curvature.normals[i].cast<double>();
-    const bool first = std::abs(curvature.k1[i]) >= std::abs(curvature.k2[i]);
-    const Eigen::Vector3d across = (first ? curvature.d1[i] : curvature.d2[i]).cast<double>();
-    test.axes << across, normal.cross(across), normal;
-    test.origin = shape.positions[i].cast<double>();
-    scratch.local.clear();
-    for (const Neighbor& nb : scratch.ball)
-      scratch.local.push_back(test.axes.transpose() * (shape.positions[nb.index].cast<double>() - test.origin) /
-                              test.radius);
-    // Clean data (a CAD mesh) has almost no noise; then the planes' own model error over a
-    // ball of curved sides sets the scale instead.
-    const double sigma = std::max(noise, k_min_noise_spacings * spacing[i]);
-    const double noise2 = sigma * sigma, min_gain = k_min_improvement * noise2;
-    const double radius2 = test.radius * test.radius;
-    const Crease& crease = test.crease;
-    test.passed = locate_crease(scratch.local, scratch.prefix, test.crease) && crease.angle > min_angle &&
-                  crease.meeting_angle > min_angle &&
-                  crease.improvement * radius2 > min_gain &&
-                  crease.variance <
-                      std::max(k_max_plane_variance * noise2 / radius2, k_max_plane_share * crease.quadric_variance);
-    test.spacing = test.radius * std::sqrt(crease.area / double(scratch.ball.size()));
-    return test;
-  };
-  std::vector<CreaseTest> tests = detail::huge_page_vector(tested.size(), CreaseTest{});
-  parallel_for_chunks(tested.size(), [&](std::size_t begin, std::size_t end) {
-    Scratch scratch;
-    for (std::size_t t = begin; t < end; ++t) tests[t] = run_test(tested[t], scratch);
+  const std::vector<std::uint8_t> candidate = nominate_candidates(graph, curvature, spacing, params.factor);
+  // The tests run first on a grid sample of the candidates; then only the candidates near a crease
+  // line one of those located get their own test.
+  const TestSample sample = sample_candidates(shape, candidate, spacing);
+  const CreaseTester run_test(shape, tree, curvature, spacing, params);
+  std::vector<CreaseTest> tests = detail::huge_page_vector(sample.tested.size(), CreaseTest{});
+  parallel_for_chunks(sample.tested.size(), [&](std::size_t begin, std::size_t end) {
+    CreaseTester::Scratch scratch;
+    for (std::size_t t = begin; t < end; ++t) tests[t] = run_test(sample.tested[t], scratch);
   }, 16);
-  std::size_t own_tests = 0;
-  if (!tests.empty()) {
-    const KdTree tested_tree(tested_positions);
-    std::vector<std::uint8_t> tested_own(n, 0);
-    parallel_for_chunks(candidates.size(), [&](std::size_t begin, std::size_t end) {
-      Scratch scratch;
-      std::vector<Neighbor> nearest;
-      for (std::size_t k = begin; k < end; ++k) {
-        const std::uint32_t i = candidates[k];
-        tested_tree.knn(shape.positions[i], k_tested_neighbors, nearest);
-        const Eigen::Vector3d p = shape.positions[i].cast<double>();
-        // Only a candidate near a crease a sampled neighbour located can be sharp; it decides by its own test.
-        const double reach = (params.width + k_test_slack_spacings) * spacing[i];
-        const auto located = std::find_if(nearest.begin(), nearest.end(), [&](const Neighbor& nb) {
-          return tests[nb.index].passed && tests[nb.index].distance(p) <= reach;
-        });
-        if (located == nearest.end()) continue;
-        const bool sampled = nearest[0].distance2 == 0.0f;
-        const CreaseTest own = sampled ? tests[nearest[0].index] : run_test(i, scratch);
-        tested_own[i] = !sampled;
-        // A cloud's l_avg from its curvature ball reads low near a crease (the ball holds both
-        // sides, more surface than the disc the estimate assumes); the test's two sides measure it.
-        const double band = params.width * (shape.is_mesh() ? double(spacing[i]) : own.spacing);
-        result.sharp[i] = own.passed && own.distance(p) <= band;
-      }
-    });
-    own_tests = static_cast<std::size_t>(std::count(tested_own.begin(), tested_own.end(), 1));
-  }
+  const std::size_t own_tests =
+      tests.empty() ? 0 : decide_candidates(shape, sample, tests, run_test, spacing, params.width, result.sharp);
   result.tested = tests.size() + own_tests;
   result.candidates = static_cast<std::size_t>(std::count(candidate.begin(), candidate.end(), 1));
   result.count = static_cast<std::size_t>(std::count(result.sharp.begin(), result.sharp.end(), 1));
