@@ -603,8 +603,8 @@ FitResult RegionGrower::choose_kind(Attempt& attempt) {
 // stereo table). A simpler kind within the tolerance is kept when it holds the region (k_held of
 // its points); its RMS is then the region's noise, and the region grows on with it.
 void RegionGrower::rechoose_kind(Attempt& attempt) {
-  if (!(!attempt.growing && attempt.noise > 1.0 && !attempt.rechosen && attempt.surface.kind() != SurfaceKind::Plane &&
-        attempt.iterations < params_.max_iterations))
+  if (attempt.growing || !(attempt.noise > 1.0) || attempt.rechosen || attempt.surface.kind() == SurfaceKind::Plane ||
+      attempt.iterations >= params_.max_iterations)
     return;
   attempt.rechosen = true;
   fit_sample(positions_, normals_, grown_, attempt.surface, params_.fit_sample, sample_points_, sample_normals_);
