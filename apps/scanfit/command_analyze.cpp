@@ -112,6 +112,7 @@ void add_analyze_command(CLI::App& root) {
     const AnalyzeResult result = analyze(context, params);
     const auto store_start = std::chrono::steady_clock::now();
     store_analysis(result, context);
+    context.set_normals(result.normals, NormalSource::Analysis);  // the output carries the fitted normals
     nlohmann::json report = analyze_report(result, params, spacing);
     report["analyze_seconds"]["store"] = seconds_since(store_start);
     run.report().update(report);

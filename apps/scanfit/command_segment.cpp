@@ -116,13 +116,12 @@ void run_segment(const SegmentOptions& options) {
   // A relative tolerance needs the spacing before segmentation measures it.
   params.distance = options.tolerance.relative ? options.tolerance.resolve(context.spacing()) : options.tolerance.value;
 
-  // The mesh method grows from the analysis: it is stored, so G1 compares with its normals, as in
-  // `pipeline`, and the output carries it.
+  // The mesh method grows from the analysis of the scan as it is (G1 against its normals), as the
+  // pipeline's segment stage does.
   std::unique_ptr<AnalyzeResult> analysis;
   if (mesh) {
     run.note(fmt::format("segment: analysing {} vertices", context.size()));
     analysis = std::make_unique<AnalyzeResult>(analyze(context));
-    store_analysis(*analysis, context);
     run.report()["analysis_noise_g0_threshold"] = analysis->noise_g0_threshold;
     run.report()["analysis_noise_g1_threshold"] = analysis->noise_g1_threshold;
     run.report()["analysis_noise_sigma"] = analysis->curvature.noise_sigma;

@@ -145,9 +145,6 @@ void store_analysis(const AnalyzeResult& result, ScanContext& context) {
   put(prop::k_noise_g1, [&](std::size_t i) { return c.noise_g1[i]; });
   std::ranges::copy(result.sharp.sharp, attributes.add(prop::k_sharp, ScalarType::UInt8, n).values<std::uint8_t>().begin());
   std::ranges::copy(result.hk_label, attributes.add(prop::k_hk_label, ScalarType::Int32, n).values<std::int32_t>().begin());
-  std::vector<Eigen::Vector3f> normals = detail::huge_page_vector(n, Eigen::Vector3f::Zero().eval());
-  parallel_for(n, [&](std::size_t i) { normals[i] = result.normals[i]; });
-  context.set_normals(std::move(normals), NormalSource::Analysis);
 
   std::vector<double> magnitudes = detail::huge_page_vector(n, 0.0);
   std::size_t smooth = 0;

@@ -40,7 +40,10 @@ NoiseEstimate sample_noise(std::span<const Eigen::Vector3f> positions, std::size
       const NeighborhoodPca pca =
           neighborhood_pca(positions, i, std::span<const Neighbor>(found).first(std::min(pca_k, found.size())));
       if (!pca.valid) continue;
-      const LocalFrame frame = LocalFrame::from_normal(positions[i].cast<double>(), pca.normal);
+      // The frame at the precision the point method's growth keeps normals in (pack_normal()), so
+      // that the noise it measures is the one its growth sees.
+      const LocalFrame frame =
+          LocalFrame::from_normal(positions[i].cast<double>(), unpack_normal(pack_normal(pca.normal.cast<float>())));
       local.clear();
       for (const Neighbor& f : found) local.push_back(frame.to_local(positions[f.index].cast<double>()));
       HeightField quadric;

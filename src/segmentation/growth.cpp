@@ -26,38 +26,6 @@ Adjacency::Adjacency(const NeighborGraph& graph)
     : bytes_(reinterpret_cast<const std::uint8_t*>(graph.targets().data())), index_bytes_(4),
       offsets_(graph.offsets()) {}
 
-// Octahedral map: the unit sphere onto the square |x| + |y| <= 1 (the lower half folded out to the
-// corners), 16 bits a coordinate; (-32768, -32768), never produced otherwise, is the zero normal.
-namespace {
-constexpr std::uint32_t k_zero_normal = 0x80008000u;
-
-// The fold between the lower half and the corners; its own inverse.
-Eigen::Vector2d fold(const Eigen::Vector2d& p) {
-  const auto sign = [](double c) { return c < 0.0 ? -1.0 : 1.0; };
-  return {(1.0 - std::abs(p.y())) * sign(p.x()), (1.0 - std::abs(p.x())) * sign(p.y())};
-}
-}  // namespace
-
-std::uint32_t Normals::pack(const Eigen::Vector3f& normal) {
-  const Eigen::Vector3d n = normal.cast<double>();
-  const double l1 = n.cwiseAbs().sum();
-  if (!(l1 > 0.0)) return k_zero_normal;
-  Eigen::Vector2d p = n.head<2>() / l1;
-  if (n.z() < 0.0) p = fold(p);
-  const auto quantize = [](double c) {
-    return static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(std::clamp(c, -1.0, 1.0) * 32767.0)));
-  };
-  return std::uint32_t{quantize(p.x())} | (std::uint32_t{quantize(p.y())} << 16);
-}
-
-Eigen::Vector3d Normals::unpack(std::uint32_t code) {
-  if (code == k_zero_normal) return Eigen::Vector3d::Zero();
-  const Eigen::Vector2d p(static_cast<std::int16_t>(code & 0xffffu) / 32767.0, static_cast<std::int16_t>(code >> 16) / 32767.0);
-  const double z = 1.0 - p.cwiseAbs().sum();
-  const Eigen::Vector2d q = z < 0.0 ? fold(p) : p;
-  return Eigen::Vector3d(q.x(), q.y(), z).normalized();
-}
-
 namespace {
 
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "scanfit/fitting/surface.h"
+#include "scanfit/neighbors/normals.h"
 #include "scanfit/segmentation/segment_points.h"
 
 namespace scanfit {
@@ -89,16 +90,14 @@ class Adjacency {
   std::span<const std::uint32_t> offsets_;
 };
 
-// Unit normals as floats, or packed in 32 bits (octahedral, 16 bits a coordinate: within 0.01
-// degrees), which a cloud's growth keeps to save 8 bytes a point. A zero normal stays zero.
+// Unit normals as floats, or packed in 32 bits (pack_normal()), which a cloud's growth keeps to
+// save 8 bytes a point.
 class Normals {
  public:
   explicit Normals(std::span<const Eigen::Vector3f> floats) : floats_(floats) {}
   explicit Normals(std::span<const std::uint32_t> packed) : packed_(packed) {}
-  static std::uint32_t pack(const Eigen::Vector3f& normal);
-  static Eigen::Vector3d unpack(std::uint32_t code);
   Eigen::Vector3d operator()(std::uint32_t i) const {
-    return packed_.empty() ? floats_[i].cast<double>() : unpack(packed_[i]);
+    return packed_.empty() ? floats_[i].cast<double>() : unpack_normal(packed_[i]);
   }
 
  private:

@@ -18,7 +18,6 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/fitting/primitive_fit.h"
-#include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
 #include "scanfit/neighbors/scan_context.h"
@@ -94,7 +93,7 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
         for (std::size_t r = begin; r < end; ++r) {
           const std::uint32_t i = order[r];
           std::fill(row.begin(), row.end(), i);  // a short row repeats the point itself: a no-op neighbour
-          normals[i] = growth::Normals::pack(Eigen::Vector3f::Zero());
+          normals[i] = pack_normal(Eigen::Vector3f::Zero());
           variation[i] = variation_key(1.0f);  // never an early seed
           if (!positions[i].allFinite()) {
             rows.set(i, row);
@@ -103,7 +102,7 @@ void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tr
           tree.knn(positions[i], k, found);
           if (const NeighborhoodPca pca = neighborhood_pca(positions, i, found); pca.valid) {
             variation[i] = variation_key(static_cast<float>(pca.variation));
-            normals[i] = growth::Normals::pack(pca.normal.cast<float>());
+            normals[i] = pack_normal(pca.normal.cast<float>());
             balanced_row(positions, i, pca.normal, found, row);
           }
           rows.set(i, row);
@@ -181,11 +180,7 @@ SegmentResult segment_points(ScanContext& context, const SegmentParams& params) 
     params.progress(0.1);
     growth_params.progress = [&](double f) { params.progress(0.1 + 0.9 * f); };
   }
-  // The analysis' sharp points, where it is there: regions do not grow across a crease.
-  std::span<const std::uint8_t> sharp;
-  if (const Attribute* column = context.shape().attributes.find(prop::k_sharp); column && column->type() == ScalarType::UInt8)
-    sharp = column->values<std::uint8_t>();
-  growth::grow_regions(positions, normal_field, growth::Adjacency(rows), sharp, seeds, growth_params, out);
+  growth::grow_regions(positions, normal_field, growth::Adjacency(rows), {}, seeds, growth_params, out);
   result.regions = std::move(out.regions);
   result.seeds_tried = out.seeds_tried;
   result.merged = out.merged;

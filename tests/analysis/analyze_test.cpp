@@ -199,8 +199,7 @@ TEST(Analyze, ThresholdsAndThreads) {
   for (std::string_view name : {prop::k_k1, prop::k_k2, prop::k_mean_curvature, prop::k_gaussian_curvature,
                                 prop::k_noise_g0, prop::k_noise_g1, prop::k_sharp, prop::k_hk_label, prop::k_red})
     EXPECT_TRUE(context.shape().attributes.contains(name)) << name;
-  EXPECT_EQ(context.normal_source(), NormalSource::Analysis);
-  EXPECT_EQ(context.normals()[0], one.normals[0]);
+  EXPECT_EQ(context.normal_source(), NormalSource::None);  // the context's normals are the caller's to set
 }
 
 // fandisk.off (a clean CAD mesh): agreement with its feature edges (dihedral angle above 30

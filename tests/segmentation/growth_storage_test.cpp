@@ -47,13 +47,13 @@ TEST(PackedNormals, WithinAHundredthOfADegree) {
   for (int k = 0; k < 100000; ++k) normals.push_back(Eigen::Vector3f(gauss(random), gauss(random), gauss(random)).normalized());
   double worst = 0.0;
   for (const Eigen::Vector3f& n : normals) {
-    const Eigen::Vector3d back = Normals::unpack(Normals::pack(n));
+    const Eigen::Vector3d back = unpack_normal(pack_normal(n));
     EXPECT_NEAR(back.norm(), 1.0, 1e-12);
     const Eigen::Vector3d truth = n.cast<double>().normalized();
     worst = std::max(worst, std::atan2(back.cross(truth).norm(), back.dot(truth)) * 180.0 / M_PI);  // acos is blind near 1
   }
   EXPECT_LT(worst, 0.01);
-  EXPECT_TRUE(Normals::unpack(Normals::pack(Eigen::Vector3f::Zero())).isZero());
+  EXPECT_TRUE(unpack_normal(pack_normal(Eigen::Vector3f::Zero())).isZero());
 }
 
 }  // namespace

@@ -74,7 +74,8 @@ AnalyzeResult analyze(ScanContext& context, const AnalyzeParams& params = {});
 //! gaussian_curvature noise_g0 noise_g1 (float), sharp (uchar), hk_label (int), and
 //! red green blue (uchar): mean curvature on a diverging map, red where convex (H < 0), blue where
 //! concave, white at zero, saturated at the 95th percentile of |H| over the smooth vertices.
-//! The fitted normals become the context's (NormalSource::Analysis).
+//! The context's normals stay: a caller that wants the fitted ones sets them
+//! (ScanContext::set_normals(result.normals, NormalSource::Analysis)).
 void store_analysis(const AnalyzeResult& result, ScanContext& context);
 
 //! \brief The display colour of a mean curvature `mean` on the map above with saturation `range`.

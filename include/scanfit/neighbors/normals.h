@@ -70,4 +70,9 @@ std::vector<Eigen::Vector3f> unoriented_pca_normals(std::span<const Eigen::Vecto
 void orient_normals(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph,
                     std::span<Eigen::Vector3f> normals);
 
+//! \brief A unit normal in 32 bits (octahedral, 16 bits a coordinate: within 0.01 degrees), for
+//! per-point state that must stay small; a zero normal stays zero.
+std::uint32_t pack_normal(const Eigen::Vector3f& normal);
+Eigen::Vector3d unpack_normal(std::uint32_t code);
+
 }  // namespace scanfit

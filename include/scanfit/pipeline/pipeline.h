@@ -50,7 +50,7 @@ struct PipelineResult {
 //! \brief Runs the chain on `context`: estimates the normals it lacks; smooths, bounded by the
 //! tolerance, measures the deviation from the input and moves the context's points (its graph and
 //! kd-tree kept); analyses and stores
-//! the analysis (its normals become the context's); segments with the analysis, the surfaces held
+//! the analysis (the context keeps the smoothing's normals); segments with the analysis, the surfaces held
 //! within the tolerance; finds the regions' boundaries and stitches. Each stage takes what the
 //! context holds, so a run builds one kd-tree, one neighbour graph and one normal field
 //! (context.builds()).

@@ -45,8 +45,8 @@ SurfaceModel take_model(SegmentResult& result);
 SurfaceModel take_model(MeshSegmentResult& result);
 
 //! \brief Segments the context's scan. The mesh method needs the analysis: `analysis` when given
-//! (the pipeline's), else analyze(context) here. The point method uses the analysis through the
-//! context's `sharp` column where store_analysis() (or the file) put it.
+//! (the pipeline's), else analyze(context) here. The point method has its own features (its
+//! growth never entering the analysis' sharp points cost it regions: README).
 //! \throw InputError for the mesh method on a scan without faces
 //! \throw std::invalid_argument for parameters out of range
 Segmentation segment(ScanContext& context, const SegmentationParams& params = {}, const AnalyzeResult* analysis = nullptr);

@@ -77,7 +77,6 @@ struct SegmentResult {
 //!    its own noise (at most 4 sigma) unless `distance` is given.
 //! 4. Fragments merge into a touching region whose surface holds both; leftovers join the nearest
 //!    touching surface within absorb_factor x eps0; boundary points settle on the nearer surface.
-//! Where the context carries the analysis' `sharp` column, growth never enters a sharp point.
 //! Frees the context's kd-tree after the features unless it keeps it (ContextParams::keep_kd_tree).
 //! Deterministic and independent of the thread count. Non-finite points are never assigned.
 //! \throw std::invalid_argument for parameters out of range
