@@ -42,6 +42,7 @@ bench: build
 	$(BUILD)/bin/neighbors_bench
 	$(BUILD)/bin/smooth_bench
 	$(BUILD)/bin/render_bench
+	$(BUILD)/bin/spline_bench
 
 # libFuzzer targets, one per reader (clang); see fuzz/README.md for running them.
 fuzz:

@@ -14,6 +14,7 @@ target_include_directories(analyze_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  #
 scanfit_bench(stitch_bench stitch_bench.cpp)
 scanfit_bench(render_bench render_bench.cpp)
 scanfit_bench(segment_mesh_bench segment_mesh_bench.cpp)
+scanfit_bench(spline_bench spline_bench.cpp)
 
 if(SCANFIT_PEERS)
   add_subdirectory(peers)

@@ -1,6 +1,5 @@
 #include "scanfit/fitting/spline.h"
 
-#include <chrono>
 #include <cstdio>
 #include <random>
 
@@ -246,17 +245,15 @@ TEST_P(PanelUpper, HeldWithinTheNoiseByFewSpans) {
   std::vector<Eigen::Vector3d> sample;
   for (std::size_t i = 0; i < points.size(); i += stride) sample.push_back(points[i]);
 
-  const auto start = std::chrono::steady_clock::now();
   const SplineFit fit = fit_spline(sample, {.target_rms = 1.2 * sigma});
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_TRUE(fit.ok);
   const Surface surface = fit.surface;
   const auto [rms, worst] = distances(surface, points);
   const auto [truth_rms, truth_worst] = distances(surface, truth);
   const BezierFit patch = fit_bezier(sample);
-  std::printf("panel upper, noise %.2f: %zu points, fit on %zu in %.3f s: %d x %d spans, RMS %.4f max %.4f "
+  std::printf("panel upper, noise %.2f: %zu points, fit on %zu: %d x %d spans, RMS %.4f max %.4f "
               "(to the noise-free points %.4f, max %.4f); one bicubic patch: RMS %.4f max %.4f\n",
-              GetParam(), points.size(), sample.size(), seconds, fit.surface.spans_u(), fit.surface.spans_v(), rms,
+              GetParam(), points.size(), sample.size(), fit.surface.spans_u(), fit.surface.spans_v(), rms,
               worst, truth_rms, truth_worst, patch.rms, patch.max);
   EXPECT_LE(rms, 1.2 * sigma);
   EXPECT_GT(patch.rms, 1.2 * sigma);  // the reason for the kind
@@ -264,18 +261,6 @@ TEST_P(PanelUpper, HeldWithinTheNoiseByFewSpans) {
   EXPECT_LT(truth_worst, 3.0 * sigma);
   EXPECT_LT(truth_rms, 0.8 * sigma);
   EXPECT_LE(fit.surface.spans_u() * fit.surface.spans_v(), 4);
-
-  // The segmentation's hot path: projections from a nearby foot.
-  constexpr std::size_t k_calls = 1000000;
-  double checksum = 0.0;
-  const auto project_start = std::chrono::steady_clock::now();
-  for (std::size_t k = 0; k < k_calls; ++k) {
-    const std::size_t i = k % sample.size();
-    checksum += surface.project(sample[i], fit.parameters[(i + 1) % sample.size()]).signed_distance;
-  }
-  const double project_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - project_start).count();
-  std::printf("  1M project() calls with a neighbour's foot as start: %.3f s on one thread (checksum %.3g)\n",
-              project_seconds, checksum);
 }
 
 INSTANTIATE_TEST_SUITE_P(Noise, PanelUpper, ::testing::Values(0.0, 0.05));
