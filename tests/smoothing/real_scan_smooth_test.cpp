@@ -3,11 +3,11 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
-#include <map>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "common/mesh_edges.h"
 #include "scanfit/io/read.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/smoothing/smooth.h"
@@ -23,39 +23,20 @@ ReadResult read_or_skip(const std::string& relative) {
   return read_shape(path);
 }
 
-// Dihedral angle (degrees, 0 = flat) of every interior edge, keyed by its sorted vertex pair.
-std::map<std::pair<std::uint32_t, std::uint32_t>, double> dihedral_angles(std::span<const Eigen::Vector3f> positions,
-                                                                         std::span<const Triangle> triangles) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Eigen::Vector3d>> faces;
-  for (const Triangle& t : triangles) {
-    const Eigen::Vector3d a = positions[t[0]].cast<double>(), b = positions[t[1]].cast<double>(),
-                          c = positions[t[2]].cast<double>();
-    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
-    for (int e = 0; e < 3; ++e) {
-      const auto key = std::minmax(t[e], t[(e + 1) % 3]);
-      faces[{key.first, key.second}].push_back(n);
-    }
-  }
-  std::map<std::pair<std::uint32_t, std::uint32_t>, double> angles;
-  for (const auto& [edge, normals] : faces)
-    if (normals.size() == 2)
-      angles[edge] = std::acos(std::clamp(normals[0].dot(normals[1]), -1.0, 1.0)) * 180.0 / M_PI;
-  return angles;
-}
-
 TEST(SmoothRealData, FandiskFeatureEdgesStaySharp) {
   const ReadResult read = read_or_skip("cad_meshes/fandisk.off");
   if (read.shape.size() == 0) GTEST_SKIP() << "needs ../shared/data (not in a user's clone)";
   const Shape& shape = read.shape;
   const SmoothResult result = smooth(shape, neighbor_graph(shape));
-  const auto before = dihedral_angles(shape.positions, shape.triangles);
-  const auto after = dihedral_angles(result.positions, shape.triangles);
+  // The same triangles give the same edges at the same indices, before and after.
+  const auto before = test::mesh_edges(shape.positions, shape.triangles);
+  const auto after = test::mesh_edges(result.positions, shape.triangles);
   double worst = 0.0, sum = 0.0;
   std::size_t features = 0;
-  for (const auto& [edge, angle] : before) {
-    if (angle <= 30.0) continue;
+  for (std::size_t e = 0; e < before.size(); ++e) {
+    if (before[e].dihedral <= 30.0) continue;
     ++features;
-    const double change = std::abs(after.at(edge) - angle);
+    const double change = std::abs(after[e].dihedral - before[e].dihedral);
     worst = std::max(worst, change);
     sum += change;
   }
