@@ -7,13 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
-#include <map>
-#include <set>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "analysis/analytic_shapes.h"
+#include "common/mesh_edges.h"
+#include "common/shortfall.h"
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
@@ -201,26 +201,21 @@ TEST(Analyze, ThresholdsAndThreads) {
 
 // fandisk.off (a clean CAD mesh): agreement with its feature edges (dihedral angle above 30
 // degrees). Recall: feature-edge vertices flagged; precision: flagged vertices within the sharp band
-// (1.5 mean spacings) of a feature edge. The issue asks only for the figures (README); the floors
-// are today's, so that the detector cannot get worse.
+// (1.5 mean spacings) of a feature edge. Measured: recall 0.5815 (414 of 712), precision 0.9427
+// (1316 of 1396). The targets are the issue's for generated scans, recall 0.95 and precision 0.90:
+// precision meets it; recall is a known shortfall (the narrow strips between close creases, where
+// the ball sees three faces; README). Floors about 1% under the measured figures (some 8 and 18
+// vertices), so that the detector cannot get worse unseen.
 TEST(SharpEdges, FandiskFeatureEdges) {
   const std::filesystem::path path = std::filesystem::path(SCANFIT_SHARED_DATA) / "cad_meshes" / "fandisk.off";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
   const Shape shape = read_shape(path).shape;
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Eigen::Vector3d>> faces_of_edge;
-  for (const Triangle& t : shape.triangles) {
-    const Eigen::Vector3d n = (shape.positions[t[1]] - shape.positions[t[0]])
-                                  .cross(shape.positions[t[2]] - shape.positions[t[0]]).cast<double>().normalized();
-    for (int c = 0; c < 3; ++c)
-      faces_of_edge[{std::min(t[c], t[(c + 1) % 3]), std::max(t[c], t[(c + 1) % 3])}].push_back(n);
-  }
   std::vector<std::uint8_t> feature(shape.size(), 0);
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> segments;
-  for (const auto& [edge, normals] : faces_of_edge)
-    if (normals.size() == 2 && std::acos(std::clamp(normals[0].dot(normals[1]), -1.0, 1.0)) > 30.0 * M_PI / 180.0) {
-      feature[edge.first] = feature[edge.second] = 1;
-      segments.emplace_back(shape.positions[edge.first].cast<double>(), shape.positions[edge.second].cast<double>());
-    }
+  for (const test::MeshEdge& e : test::feature_edges(shape, 30.0)) {
+    feature[e.a] = feature[e.b] = 1;
+    segments.emplace_back(shape.positions[e.a].cast<double>(), shape.positions[e.b].cast<double>());
+  }
   const AnalyzeResult result = analyze(shape, neighbor_graph(shape));
   const double band = 1.5 * mean_spacing(shape);
   std::size_t features = 0, found = 0, sharp = 0, near = 0;
@@ -237,8 +232,10 @@ TEST(SharpEdges, FandiskFeatureEdges) {
   const double recall = double(found) / double(features), precision = double(near) / double(sharp);
   std::cout << "fandisk: " << shape.size() << " vertices, " << features << " on feature edges, " << sharp
             << " sharp; recall " << recall << ", precision " << precision << "\n";
-  EXPECT_GE(recall, 0.55);
-  EXPECT_GE(precision, 0.92);
+  test::record_shortfall("recall", recall, 0.95);
+  test::record_shortfall("precision", precision, 0.90);
+  EXPECT_GE(recall, 0.57);
+  EXPECT_GE(precision, 0.93);
 }
 
 }  // namespace

@@ -43,15 +43,19 @@ Errors measure(const Analytic& a, bool mesh, double sigma = 0.0) {
   return errors;
 }
 
+// Measured: median relative errors at most 0.136% (cylinder mesh, k2; the others 0.0002-0.1%),
+// directions at most 0.032 degrees (torus mesh). Bounds 0.3% and 0.1 degrees, 2-3x: the exact
+// shapes leave only the quadric's truncation error, which moves with the centre grid and the blend's
+// float rounding, not with noise.
 TEST(Curvature, NoiseFreeAnalyticShapes) {
   for (const Analytic& a : test::curved_shapes()) {
     for (const bool mesh : {true, false}) {
       const Errors e = measure(a, mesh);
       std::cout << a.name << (mesh ? " mesh" : " cloud") << ": median relative error k1 " << e.k1 << " k2 " << e.k2
                 << ", direction " << e.direction << " deg\n";
-      EXPECT_LE(e.k1, 0.01) << a.name << (mesh ? " mesh" : " cloud");
-      EXPECT_LE(e.k2, 0.01) << a.name << (mesh ? " mesh" : " cloud");
-      EXPECT_LE(e.direction, 2.0) << a.name << (mesh ? " mesh" : " cloud");
+      EXPECT_LE(e.k1, 0.003) << a.name << (mesh ? " mesh" : " cloud");
+      EXPECT_LE(e.k2, 0.003) << a.name << (mesh ? " mesh" : " cloud");
+      EXPECT_LE(e.direction, 0.1) << a.name << (mesh ? " mesh" : " cloud");
     }
   }
 }
