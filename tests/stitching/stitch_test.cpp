@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/mesh_edges.h"
 #include "fitting/primitive_test_util.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/geometry/property_names.h"
@@ -117,9 +118,12 @@ TEST(Stitch, PlanesGapBecomeOnePlane) {
   print_pairs("planes-gap", r);
   ASSERT_EQ(r.pairs.size(), 1u);
   const double angle = std::acos(std::min(1.0, std::abs(r.surfaces[0].as<Plane>().normal.dot(r.surfaces[1].as<Plane>().normal))));
-  EXPECT_LT(angle, 0.05 * k_degree);
-  EXPECT_LT(r.pairs[0].after.gap_max, 0.0002);  // the noise sigma
-  EXPECT_GT(r.pairs[0].before.gap_max, 0.0003);
+  // Measured: gap 0.000439 -> 1.96e-5 (a tenth of the noise sigma 0.0002), normals 0.018 degrees
+  // apart, 9 rounds. Bounds 2x: the result is a least-squares plane of ~4k noisy points, whose
+  // last digits follow the order the points are taken in.
+  EXPECT_LT(angle, 0.036 * k_degree);
+  EXPECT_LT(r.pairs[0].after.gap_max, 4e-5);
+  EXPECT_GT(r.pairs[0].before.gap_max, 0.0003);  // the generator's gap, for the test to mean anything
   EXPECT_GE(r.rounds, 2);
 }
 
@@ -133,9 +137,15 @@ TEST(Stitch, CylinderAndSphereMeet) {
               describe(r.surfaces[1]).c_str());
   print_pairs("cylinder-sphere", r);
   ASSERT_EQ(r.pairs.size(), 1u);
-  EXPECT_LT(r.pairs[0].after.gap_max, 0.002);
+  // Measured: gap max 0.011 -> 1.58e-5; bound 2.5x (a tangent join: the gap is a difference of two
+  // radii near the tangent line, sensitive to the last points taken in).
+  EXPECT_LT(r.pairs[0].after.gap_max, 4e-5);
+  EXPECT_GT(r.pairs[0].before.gap_max, 1e-3);
+  // The cylinder gives up some radius to meet the sphere (1.99993 -> 1.99821, within the noise
+  // sigma 0.002, as the bound says); the sphere stays within 3 standard errors (sigma / sqrt(3200)
+  // = 3.5e-5) of the truth: measured 1.5e-5 off.
   EXPECT_NEAR(r.surfaces[0].as<Cylinder>().radius, 2.0, 0.002);
-  EXPECT_NEAR(r.surfaces[1].as<Sphere>().radius, 2.0, 0.002);
+  EXPECT_NEAR(r.surfaces[1].as<Sphere>().radius, 2.0, 1e-4);
 }
 
 TEST(Stitch, PrimitivesGapTable) {
@@ -150,35 +160,29 @@ TEST(Stitch, PrimitivesGapTable) {
   }
   const StitchResult r = stitched(scene);
   print_pairs("primitives", r);
-  EXPECT_GE(r.pairs.size(), 12u);
-  for (const StitchPair& p : r.pairs) EXPECT_LT(p.after.gap_max, 0.05) << p.a << "-" << p.b;  // the noise sigma
+  // The block's 13 adjacent pairs: top with the four sides, the boss, the countersink and the cap;
+  // the four vertical edges; boss wall and top; hole and countersink.
+  EXPECT_EQ(r.pairs.size(), 13u);
+  // The fitted surfaces intersect: measured gaps 0.9e-6 to 2.39e-6 mm (the sampling of the boundary
+  // against the intersection line), nothing to stitch. Bound 2x the largest.
+  for (const StitchPair& p : r.pairs) EXPECT_LT(p.after.gap_max, 5e-6) << p.a << "-" << p.b;
 }
 
 // A stand-in for segmentation on a CAD mesh: triangles flood-filled across edges whose dihedral
 // angle is below 20 degrees; a vertex takes the region of its largest incident face area.
 std::vector<std::int32_t> dihedral_regions(const Shape& mesh, std::size_t min_vertices) {
   const std::size_t nf = mesh.triangles.size();
-  std::vector<Eigen::Vector3d> normal(nf);
   std::vector<double> area(nf);
   for (std::size_t f = 0; f < nf; ++f) {
     const auto& t = mesh.triangles[f];
-    const Eigen::Vector3d a = mesh.positions[t[0]].cast<double>(), b = mesh.positions[t[1]].cast<double>(),
-                          c = mesh.positions[t[2]].cast<double>();
-    const Eigen::Vector3d cross = (b - a).cross(c - a);
-    area[f] = 0.5 * cross.norm();
-    normal[f] = cross.normalized();
+    const Eigen::Vector3d a = mesh.positions[t[0]].cast<double>();
+    area[f] = 0.5 * (mesh.positions[t[1]].cast<double>() - a).cross(mesh.positions[t[2]].cast<double>() - a).norm();
   }
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edges;
-  for (std::size_t f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t u = mesh.triangles[f][k], v = mesh.triangles[f][(k + 1) % 3];
-      edges[{std::min(u, v), std::max(u, v)}].push_back(f);
-    }
   std::vector<std::vector<std::size_t>> across(nf);
-  for (const auto& [edge, faces] : edges)
-    if (faces.size() == 2 && normal[faces[0]].dot(normal[faces[1]]) > std::cos(20.0 * k_degree)) {
-      across[faces[0]].push_back(faces[1]);
-      across[faces[1]].push_back(faces[0]);
+  for (const test::MeshEdge& e : test::mesh_edges(mesh.positions, mesh.triangles))
+    if (e.dihedral < 20.0) {
+      across[e.triangle[0]].push_back(e.triangle[1]);
+      across[e.triangle[1]].push_back(e.triangle[0]);
     }
   std::vector<std::int32_t> face_region(nf, -1);
   std::int32_t next = 0;
@@ -228,12 +232,25 @@ TEST(Stitch, CouplingdownGapTable) {
     scene.surfaces.push_back(fit.surface);
     scene.surface_labels.push_back(region);
   }
-  ASSERT_GE(scene.surfaces.size(), 5u);
+  // The flood fill is the mesh's own truth: 15 regions of 30 vertices or more, 18 adjacent pairs.
+  ASSERT_EQ(scene.surfaces.size(), 15u);
   const StitchResult r = stitched(scene);
   print_pairs("couplingdown (dihedral regions)", r);
-  EXPECT_GT(r.pairs.size(), 4u);
-  // Stitching never opens a gap beyond its tolerance.
-  for (const StitchPair& p : r.pairs) EXPECT_LE(p.after.gap_max, std::max(p.before.gap_max, 1e-3)) << p.a << "-" << p.b;
+  ASSERT_EQ(r.pairs.size(), 18u);
+  // Measured: 13 pairs meet already (gap at most 9.3e-8: exact CAD vertices); 5 are coaxial bands
+  // 0.007-0.036 apart that primitives fitted to vertex rings cannot close (README), of which one
+  // closes from 0.0082 to 0.0070. Bounds: at least 13 meeting within 1e-6 (10x, vertices stored as
+  // float), every gap within 0.045 (1.25x the widest band), that one pair still closing by 10%.
+  std::size_t meeting = 0, closing = 0;
+  for (const StitchPair& p : r.pairs) {
+    meeting += p.after.gap_max < 1e-6;
+    closing += p.before.gap_max > 1e-3 && p.after.gap_max < 0.9 * p.before.gap_max;
+    EXPECT_LT(p.after.gap_max, 0.045) << p.a << "-" << p.b;
+    // Stitching never opens a gap beyond its tolerance.
+    EXPECT_LE(p.after.gap_max, std::max(p.before.gap_max, 1e-3)) << p.a << "-" << p.b;
+  }
+  EXPECT_GE(meeting, 13u);
+  EXPECT_GE(closing, 1u);
 }
 
 }  // namespace
