@@ -37,8 +37,10 @@ TEST(Reflection, CylinderUnderLightsAlongItsAxisGivesStraightStripes) {
   }
   std::cout << "cylinder: " << curves.size() << " stripe boundaries, line-fit residual rms <= " << worst_rms
             << " px, max <= " << worst_max << " px\n";
-  EXPECT_LT(worst_rms, 0.25);
-  EXPECT_LT(worst_max, 1.0);
+  // Measured: RMS 0.0033 px, max 0.0055 px. Bounds 3-4x, a few of llvmpipe's 1/256-pixel
+  // subpixel steps, which another Mesa version may round differently.
+  EXPECT_LT(worst_rms, 0.01);
+  EXPECT_LT(worst_max, 0.02);
 }
 
 TEST(Reflection, ASphereBendsTheStripes) {
@@ -54,7 +56,9 @@ TEST(Reflection, ASphereBendsTheStripes) {
   EXPECT_GT(worst, 5.0);
 }
 
-TEST(Reflection, StripeRoughnessOfThePanelFallsFourfoldBySmoothing) {
+// Measured: 2.57 px before smoothing, 0.319 px after, ratio 0.124; bound 0.19 (1.5x: the roughness
+// is a mean over some 20k boundary points, it moves little with rounding).
+TEST(Reflection, StripeRoughnessOfThePanelFallsFivefoldBySmoothing) {
   GenerateParams params;
   params.mesh = true;
   Shape scan = generate("panel", params).scan;
@@ -80,7 +84,7 @@ TEST(Reflection, StripeRoughnessOfThePanelFallsFourfoldBySmoothing) {
             << after.rms << " px (" << after.points << " points, " << after.curves << " curves), ratio "
             << after.rms / before.rms << "\n";
   ASSERT_GT(after.points, 1000u);
-  EXPECT_LE(after.rms, 0.25 * before.rms);
+  EXPECT_LE(after.rms, 0.19 * before.rms);
 }
 
 }  // namespace
