@@ -7,11 +7,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
-#include <tuple>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "common/mesh_edges.h"
+#include "common/shortfall.h"
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
@@ -136,25 +137,33 @@ Figures generated_figures(const char* kind, const std::function<bool(std::int32_
                 distance_to_truth(projected, scan.truth, mask).rms);
   }
   for (const SegmentRegion& region : r.regions) EXPECT_LE(region.max_error, r.distance) << "a surface beyond eps0";
-  EXPECT_LE(f.projected_rms, 0.2 * params.noise);
-  EXPECT_LE(f.unassigned, 0.01);
+  // Measured 0% on both; 0.1% (200 vertices) leaves room for a few boundary vertices.
+  EXPECT_LE(f.unassigned, 0.001);
   EXPECT_EQ(f.crossing, 0u);
-  EXPECT_GE(f.purity, 0.98);
   return f;
 }
 
 bool panel_crease(std::int32_t a, std::int32_t b) { return (a == 0 && b == 1) || (a == 1 && b == 0); }  // upper, lower
 
 // One region per surface: the flange a plane, the fillet a cylinder, each freeform piece one spline.
+// The issue asks ARI 0.95 and purity 0.98 (met). Measured ARI 0.9863, purity 0.9913, projected RMS
+// 0.132 sigma (the upper piece's model error and the fillet's tangent lines, README); bounds 1.5-2x
+// the measured shortfall from 1 and the measured RMS.
 TEST(SegmentMesh, PanelMatchesItsSurfaces) {
   const Figures f = generated_figures("panel", panel_crease);
-  EXPECT_GE(f.ari, 0.95);
+  EXPECT_GE(f.ari, 0.975);
+  EXPECT_GE(f.purity, 0.985);
+  EXPECT_LE(f.projected_rms, 0.2 * 0.05);
 }
 
+// Measured ARI 1.0000, purity 1.0000, projected RMS 0.019 sigma (0.0010 mm: every surface a
+// primitive fitted to 20k vertices). ARI within 0.005 (a few hundred boundary vertices), RMS 2x.
 TEST(SegmentMesh, PrimitivesMatchTheirSurfaces) {
   // Every pair of the block's surfaces meets at an angle.
   const Figures f = generated_figures("primitives", [](std::int32_t, std::int32_t) { return true; });
-  EXPECT_GE(f.ari, 0.95);
+  EXPECT_GE(f.ari, 0.995);
+  EXPECT_GE(f.purity, 0.998);
+  EXPECT_LE(f.projected_rms, 0.04 * 0.05);
 }
 
 TEST(SegmentMesh, ResultDoesNotDependOnThreads) {
@@ -190,39 +199,15 @@ TEST(SegmentMesh, RejectsBadInput) {
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }
 
-// Mesh edges whose two triangles' normals differ by more than `degrees`, as the pair of the
-// triangles' third vertices (each on one side of the edge).
-std::vector<std::pair<std::uint32_t, std::uint32_t>> feature_edges(const Shape& shape, double degrees) {
-  struct Side {
-    std::uint32_t a, b, opposite, triangle;
-  };
-  std::vector<Side> sides;
-  for (std::uint32_t t = 0; t < shape.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = shape.triangles[t][k], b = shape.triangles[t][(k + 1) % 3];
-      sides.push_back({std::min(a, b), std::max(a, b), shape.triangles[t][(k + 2) % 3], t});
-    }
-  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
-  const auto normal = [&](std::uint32_t t) {
-    const auto& tri = shape.triangles[t];
-    const Eigen::Vector3d p = shape.positions[tri[0]].cast<double>();
-    return (shape.positions[tri[1]].cast<double>() - p).cross(shape.positions[tri[2]].cast<double>() - p).normalized().eval();
-  };
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
-  for (std::size_t k = 0; k + 1 < sides.size(); ++k)
-    if (sides[k].a == sides[k + 1].a && sides[k].b == sides[k + 1].b &&
-        std::abs(normal(sides[k].triangle).dot(normal(sides[k + 1].triangle))) < std::cos(degrees * M_PI / 180.0))
-      out.emplace_back(sides[k].opposite, sides[k + 1].opposite);
-  return out;
-}
-
 struct CadFigures {
-  std::size_t vertices = 0, unassigned = 0, features = 0, crossed = 0;
+  std::size_t vertices = 0, regions = 0, unassigned = 0, features = 0, crossed = 0;
+  double worst_error = 0.0;  // the largest max error of a region, in eps0
 };
 
 // CAD meshes without labels: their feature edges (dihedral angle over 45 degrees) are the truth
-// known; a region crosses one when it holds the vertices on both sides of it. Every surface holds
-// its region: RMS within eps0.
+// known; a region crosses one when it holds the vertices on both sides of it. An edge over 135
+// degrees is a triangle wound the other way (ALSTOM_TEST4 has 15 on a smooth sheet), not a crease.
+// Every surface holds its region: RMS within eps0.
 CadFigures cad_figures(const char* relative) {
   CadFigures f;
   const std::filesystem::path path = shared(relative);
@@ -231,33 +216,69 @@ CadFigures cad_figures(const char* relative) {
   std::printf("%s\n", relative);
   const MeshSegmentResult r = run(shape).result;
   EXPECT_FALSE(r.regions.empty());
-  for (const SegmentRegion& region : r.regions) EXPECT_LE(region.rms, r.distance);
-  const auto features = feature_edges(shape, 45.0);
-  for (const auto& [a, b] : features) f.crossed += r.region[a] >= 0 && r.region[a] == r.region[b];
+  for (const SegmentRegion& region : r.regions) {
+    EXPECT_LE(region.rms, r.distance);
+    f.worst_error = std::max(f.worst_error, region.max_error / r.distance);
+  }
+  auto features = test::feature_edges(shape, 45.0);
+  std::erase_if(features, [](const test::MeshEdge& e) { return e.dihedral >= 135.0; });
+  for (const test::MeshEdge& e : features)
+    f.crossed += r.region[e.opposite[0]] >= 0 && r.region[e.opposite[0]] == r.region[e.opposite[1]];
   f.vertices = shape.size();
+  f.regions = r.regions.size();
   f.unassigned = r.unassigned;
   f.features = features.size();
   std::printf("  %zu feature edges over 45 degrees, %zu crossed by a region; max errors:", f.features, f.crossed);
   for (const SegmentRegion& region : r.regions) std::printf(" %.3g", region.max_error);
-  std::printf(" (eps0 %.3g)\n", r.distance);
+  std::printf(" (eps0 %.3g; the largest %.3g eps0)\n", r.distance, f.worst_error);
   return f;
 }
 
+// Bounds at the measured figures: region counts within about 20%, unassigned shares and crossed
+// feature edges about 1.3x (they move by a few vertices per boundary shift), the largest max error
+// about 1.3x.
 TEST(SegmentMesh, CadMeshesGiveSurfacesThatHoldTheirRegions) {
   if (!std::filesystem::exists(shared("cad_meshes"))) GTEST_SKIP() << shared("cad_meshes") << " absent (needs ../shared/data)";
-  for (const char* mesh : {"cad_meshes/fandisk.off", "cad_meshes/couplingdown.off", "cad_meshes/ALSTOM_TEST4.off"}) {
-    const CadFigures f = cad_figures(mesh);
-    EXPECT_GT(f.vertices, 0u) << mesh;
+  // couplingdown is beyond the analysis on its coarse, anisotropic mesh: regions interleave along
+  // its cylinders' thin triangles and cross a third of its feature edges (README). Measured: 13
+  // regions, none unassigned, 341 of 988 feature edges crossed, max error 1.23 eps0.
+  {
+    const CadFigures f = cad_figures("cad_meshes/couplingdown.off");
+    EXPECT_EQ(f.vertices, 1841u);
+    EXPECT_GE(f.regions, 10u);
+    EXPECT_LE(f.regions, 16u);
+    EXPECT_LE(f.unassigned, f.vertices / 100);
+    EXPECT_EQ(f.features, 988u);
+    EXPECT_LE(f.crossed, 440u);
+    EXPECT_LE(f.worst_error, 1.6);
+  }
+  // ALSTOM_TEST4, a smooth open sheet: measured 12 spline regions, 176 vertices (15.5%) unassigned
+  // between them, 1 feature edge (crossed), max error 0.25 eps0.
+  {
+    const CadFigures f = cad_figures("cad_meshes/ALSTOM_TEST4.off");
+    EXPECT_EQ(f.vertices, 1138u);
+    EXPECT_GE(f.regions, 9u);
+    EXPECT_LE(f.regions, 15u);
+    EXPECT_LE(f.unassigned, 230u);
+    EXPECT_LE(f.worst_error, 0.35);
   }
 }
 
 // The analysis finds about half of fandisk's feature-edge vertices sharp; growth stops at the rest
-// by G1, so few regions cross a feature edge.
+// by G1, so few regions cross a feature edge. Measured: 18 regions, none unassigned, 8 of 706
+// feature edges crossed (2x allowed: each is a region boundary off by a vertex). Known shortfall: a
+// pair of freeform fragments merged under one spline carries points up to 1.42 eps0 from it (the
+// generated meshes keep every point within eps0); floor 1.7 eps0, target 1.
 TEST(SegmentMesh, FandiskRegionsEndAtFeatureEdges) {
   const CadFigures f = cad_figures("cad_meshes/fandisk.off");
   if (f.vertices == 0) GTEST_SKIP() << "needs ../shared/data";
-  EXPECT_LE(f.unassigned, f.vertices / 20);
-  EXPECT_LE(f.crossed, f.features / 20);
+  EXPECT_GE(f.regions, 15u);
+  EXPECT_LE(f.regions, 22u);
+  EXPECT_LE(f.unassigned, f.vertices / 200);  // 0.5%, 32 vertices: was 22% before the shared engine
+  EXPECT_EQ(f.features, 706u);
+  EXPECT_LE(f.crossed, 16u);
+  test::record_shortfall("max_error_in_eps0", f.worst_error, 1.0, false);
+  EXPECT_LE(f.worst_error, 1.7);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/shortfall.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/io/read.h"
 #include "scanfit/segmentation/segment_points.h"
@@ -51,6 +52,21 @@ Scores score(const SegmentResult& r, std::span<const std::int32_t> labels) {
                 std::string(surface_kind_name(r.regions[i].surface.kind())).c_str(), r.regions[i].points,
                 r.regions[i].rms, r.regions[i].max_error, r.regions[i].iterations);
   return s;
+}
+
+// Regions whose surface does not describe them: a point beyond 8x the eps0 the region was grown
+// with. Growth keeps points within eps0, absorption within 2 eps0, and boundary settling moved some
+// to 4.9 eps0 (small planes of the table scene); a point far beyond all of that is off its surface.
+std::size_t regions_not_held(const SegmentResult& r) {
+  std::size_t count = 0;
+  for (std::size_t g = 0; g < r.regions.size(); ++g)
+    if (r.regions[g].max_error > 8.0 * r.regions[g].tolerance) {
+      std::printf("  region %zu (%s, %zu points): max error %.3g beyond 8x its eps0 %.3g\n", g,
+                  std::string(surface_kind_name(r.regions[g].surface.kind())).c_str(), r.regions[g].points,
+                  r.regions[g].max_error, r.regions[g].tolerance);
+      ++count;
+    }
+  return count;
 }
 
 // The issue's figures on a generated scan (noise 0.05 mm): ARI >= 0.95, purity >= 0.98, at most 2%
@@ -100,32 +116,50 @@ TEST(SegmentPoints, RejectsBadParameters) {
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }
 
-// The issue asks ARI >= 0.95; not met: 0.930, 20 regions for the 20 facets, purity 0.968. The labels
-// are not nearest-facet: on 28 of the 30 edges the lower-numbered facet holds the points up to 0.2
-// units (5 sigma) nearer the other facet's plane than its own. Each point given to the nearest
+// The issue asks ARI >= 0.95; not met: 0.9296, 20 regions for the 20 facets, purity 0.9668. The
+// labels are not nearest-facet: on 28 of the 30 edges the lower-numbered facet holds the points up to
+// 0.2 units (5 sigma) nearer the other facet's plane than its own. Each point given to the nearest
 // plane of the true facets scores 0.928, to the nearest bicubic patch fitted to them 0.941, to the
 // planes with a 0.2 bias to the lower index 0.951: no rule blind to the label order reaches 0.95
-// (see the README). Asserted: today's figures.
+// (see the README). Asserted: regression floors a little under the measured figures (ARI and purity
+// move by 1e-4 per few points changing region; the floors allow some 150 of the 31k points), the
+// target recorded as a known shortfall.
 TEST(SegmentPoints, CgalBallMatchesItsSegments) {
   const std::filesystem::path path = shared("labeled/cgal_ball/ball.ply");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
   const Shape shape = read_shape(path).shape;
   const SegmentResult r = segment_points(shape.positions);
   const Scores s = score(r, int_column(shape, "segment_index"));
-  EXPECT_GE(s.ari, 0.92);
-  EXPECT_GE(s.purity, 0.96);
-  EXPECT_LE(s.regions, 24u);  // 20 facets
+  test::record_shortfall("ari", s.ari, 0.95);
+  EXPECT_GE(s.ari, 0.925);        // measured 0.9296
+  EXPECT_GE(s.purity, 0.962);     // measured 0.9668
+  EXPECT_LE(s.unassigned, 0.01);  // measured 0.41%; 2.4x: a band of edge points left out would show
+  EXPECT_EQ(s.regions, 20u);      // one per facet, as measured
+  EXPECT_EQ(regions_not_held(r), 0u);
 }
 
-TEST(SegmentPoints, BunnyRunsWithDefaults) {
+// bun000 (40k points of a range scan, no truth): what is known is the scan's noise (the smoother's
+// own estimate is 6.0e-5 m, README) and that each region's surface must hold it. Measured: sigma
+// 6.81e-5, 85 regions, 9.39% unassigned (the ragged border and the ears' silhouettes). Known
+// shortfall: one spline region (1,707 points) is not held by its surface (RMS 90 sigma, max error
+// 111 eps0); the target is none. The other regions' max errors are within 2 eps0.
+TEST(SegmentPoints, BunnyRegionsAreHeldByTheirSurfaces) {
   const std::filesystem::path path = shared("real_scans/stanford_bunny/bun000.ply");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
   const Shape shape = read_shape(path).shape;
   const SegmentResult r = segment_points(shape.positions);
   score(r, std::vector<std::int32_t>(shape.size(), 0));
-  // A freeform scan without truth: it runs, finds regions and leaves at most half the points unassigned.
-  EXPECT_GE(r.regions.size(), 1u);
-  EXPECT_LE(r.unassigned, shape.size() / 2);
+  // Within 20% of the smoother's independent estimate (measured 13.5% above it).
+  EXPECT_NEAR(r.noise_sigma, 6.0e-5, 0.2 * 6.0e-5);
+  EXPECT_LE(static_cast<double>(r.unassigned), 0.12 * static_cast<double>(shape.size()));  // measured 9.39%; 1.3x
+  EXPECT_LE(r.regions.size(), 105u);  // measured 85; 1.25x: a scan falling apart into fragments would show
+  const std::size_t not_held = regions_not_held(r);
+  test::record_shortfall("regions_not_held", static_cast<double>(not_held), 0.0, false);
+  EXPECT_LE(not_held, 1u);
+  // Every other region within 2.5 sigma RMS (measured at most 2.39: small regions whose own noise rose).
+  std::size_t beyond = 0;
+  for (const SegmentRegion& region : r.regions) beyond += region.rms > 2.5 * r.noise_sigma;
+  EXPECT_LE(beyond, not_held);
 }
 
 // Errors correlated over many neighbours (stereo depth): a 1 m plane, 40k points, white noise of
@@ -170,11 +204,12 @@ TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
 }
 
 // The table of the PCL scene is one plane: the largest region is a plane and holds at least a third
-// of the points (the table fills most of the view); no other region larger than a twentieth of it
-// lies on its plane (nine tenths of its points within 3x its RMS: a piece of the table split off).
-// Small islands may: stereo depth errors are correlated over many neighbours (the table's plane RMS
-// is ~0.7 mm, 3x the local quadrics' sigma of 0.23 mm; regions find that as their own noise), and a
-// bump of a few hundred points is a region of its own.
+// of the points (the table fills most of the view). Stereo depth errors are correlated over many
+// neighbours (the table's plane RMS is ~0.7 mm, 3x the local quadrics' sigma of 0.23 mm; regions find
+// that as their own noise). Known shortfall: the table is not yet all one region. A strip along its
+// far edge and a few bumps are regions of their own that lie on its plane (nine tenths of their
+// points within 3x its RMS): asserted at their measured number and size, so that a split of the
+// table cannot grow unseen; the target is none.
 TEST(SegmentPoints, TableSceneTableIsOneRegion) {
   const std::filesystem::path path = shared("real_scans/pcl/table_scene_mug_stereo_textured.pcd");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
@@ -188,16 +223,42 @@ TEST(SegmentPoints, TableSceneTableIsOneRegion) {
   ASSERT_EQ(largest->surface.kind(), SurfaceKind::Plane);
   EXPECT_GE(largest->points, shape.positions.size() / 3);
   const auto table = static_cast<std::int32_t>(largest - r.regions.begin());
-  std::vector<std::size_t> on_table(r.regions.size(), 0);
+  std::vector<std::size_t> on_table(r.regions.size(), 0), within_2mm(r.regions.size(), 0);
   for (std::size_t i = 0; i < shape.positions.size(); ++i)
-    if (const std::int32_t g = r.region[i];
-        g >= 0 && largest->surface.distance(shape.positions[i].cast<double>()) < 3.0 * largest->rms)
-      ++on_table[g];
+    if (const std::int32_t g = r.region[i]; g >= 0) {
+      const double d = largest->surface.distance(shape.positions[i].cast<double>());
+      on_table[g] += d < 3.0 * largest->rms;
+      within_2mm[g] += d < 0.002;
+    }
+  std::size_t fragments = 0, fragment_points = 0, largest_fragment = 0;
   for (std::size_t g = 0; g < r.regions.size(); ++g) {
-    if (g == static_cast<std::size_t>(table) || 20 * r.regions[g].points <= largest->points) continue;
-    EXPECT_LT(on_table[g], 0.9 * static_cast<double>(r.regions[g].points))
-        << "region " << g << " (" << r.regions[g].points << " points) lies on the table";
+    if (g == static_cast<std::size_t>(table) || on_table[g] < 0.9 * static_cast<double>(r.regions[g].points)) continue;
+    ++fragments;
+    fragment_points += r.regions[g].points;
+    largest_fragment = std::max(largest_fragment, r.regions[g].points);
+    std::printf("  on the table's plane: region %zu, %s, %zu points, %.1f%% within 2 mm\n", g,
+                std::string(surface_kind_name(r.regions[g].surface.kind())).c_str(), r.regions[g].points,
+                100.0 * double(within_2mm[g]) / double(r.regions[g].points));
   }
+  std::printf("table: region %d, %zu points, RMS %.3g; %zu fragments on its plane, %zu points, the largest %zu\n", table,
+              largest->points, largest->rms, fragments, fragment_points, largest_fragment);
+  test::record_shortfall("table_fragments", static_cast<double>(fragments), 0.0, false);
+  // Measured: the table 103,973 points at RMS 0.691 mm; 21 fragments of 11,121 points, the largest
+  // the spline strip along the far edge (4,474 points, 92.5% within 2 mm of the table's plane), the
+  // rest bumps of 215-676 points. Bounds about 1.2x (counts of a few hundred points move when one
+  // seed or merge changes), the table's own figures 4% and 10%.
+  EXPECT_GE(largest->points, 100000u);
+  EXPECT_LE(largest->rms, 0.00076);
+  EXPECT_LE(fragments, 25u);
+  EXPECT_LE(fragment_points, 13500u);
+  EXPECT_LE(largest_fragment, 5400u);
+  EXPECT_LE(static_cast<double>(r.unassigned), 0.31 * static_cast<double>(shape.positions.size()));  // measured 27.6%
+  EXPECT_LE(r.regions.size(), 113u);  // measured 94
+  // Known shortfall: a 5,712-point spline of the background is not held by its surface (max error
+  // 29 eps0; every other region within 4.9 eps0). Target none.
+  const std::size_t not_held = regions_not_held(r);
+  test::record_shortfall("regions_not_held", static_cast<double>(not_held), 0.0, false);
+  EXPECT_LE(not_held, 1u);
 }
 
 }  // namespace
