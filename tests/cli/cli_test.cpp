@@ -1,6 +1,7 @@
 // End-to-end tests of the command-line contract (../shared/design/CLI.md): exit codes, one-line
 // errors naming the file, reports, determinism across thread counts.
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_fixture.h"
+#include "common/shortfall.h"
 #include "scanfit/io/read.h"
+#include "scanfit/synthetic/score.h"
 
 namespace {
 
@@ -105,12 +108,23 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
     EXPECT_EQ(slurp(out / picture).substr(1, 3), "PNG") << picture;
   EXPECT_EQ(r["pictures"].size(), 5u);
   EXPECT_GT(r["deviation"]["rms"].get<double>(), 0.0);
-  // Segmentation and stitching: the sample panel has 4 true surfaces (label), so at least 4 regions,
-  // one surface each, nearly every point in one; stitching reports every adjacent pair.
+  // Segmentation against the sample's truth (`label`, 4 surfaces), stitching reporting every
+  // adjacent pair. Measured (mesh method on the smoothed 61k-vertex sample): 5 regions, ARI 0.9811,
+  // purity 0.9903, none unassigned. Floors 1.6x the measured shortfall from 1 (a few hundred
+  // boundary vertices), 0.1% unassigned. Known shortfall: one region more than the true surfaces.
   const Shape segmented = read_shape(out / "segmented.ply").shape;
   ASSERT_TRUE(segmented.attributes.contains("region") && segmented.attributes.contains("label"));
+  const auto region = segmented.attributes.find("region")->values<std::int32_t>();
+  const auto label = segmented.attributes.find("label")->values<std::int32_t>();
+  const double ari = scanfit::adjusted_rand_index(region, label), purity = scanfit::purity(region, label);
+  std::printf("pipeline sample: %d regions, ARI %.4f, purity %.4f, unassigned %g of %zu\n", r["regions"].get<int>(), ari,
+              purity, r["unassigned"].get<double>(), segmented.size());
+  EXPECT_GE(ari, 0.97);
+  EXPECT_GE(purity, 0.985);
+  scanfit::test::record_shortfall("regions", r["regions"].get<double>(), 4.0, false);
   EXPECT_GE(r["regions"].get<int>(), 4);
-  EXPECT_LE(r["unassigned"].get<double>(), 0.1 * static_cast<double>(segmented.size()));
+  EXPECT_LE(r["regions"].get<int>(), 5);
+  EXPECT_LE(r["unassigned"].get<double>(), 0.001 * static_cast<double>(segmented.size()));
   const auto surfaces = nlohmann::json::parse(slurp(out / "surfaces.json"));
   const auto stitched = nlohmann::json::parse(slurp(out / "surfaces-stitched.json"));
   EXPECT_EQ(surfaces["surfaces"].size(), r["regions"].get<std::size_t>());
