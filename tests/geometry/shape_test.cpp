@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "grid_shape.h"
+#include "common/grid_shape.h"
 
 namespace scanfit {
 namespace {

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../geometry/grid_shape.h"
+#include "common/grid_shape.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/spacing.h"

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../geometry/grid_shape.h"
+#include "common/grid_shape.h"
 #include "scanfit/neighbors/graph.h"
 
 namespace scanfit {

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../scan_context_util.h"
+#include "common/scan_context.h"
 
 #include "scanfit/neighbors/spacing.h"
 #include "scanfit/geometry/property_names.h"
