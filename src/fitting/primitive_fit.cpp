@@ -519,6 +519,11 @@ SurfaceFrame surface_frame(std::span<const Eigen::Vector3d> points) {
   return frame;
 }
 
+// Starts: the plane is the PCA plane (already the geometric optimum); the sphere an algebraic
+// (Kasa) fit; cylinder and cone try as axis each principal axis of the points and, with normals,
+// the axis the normals are perpendicular to (cylinder) or make one angle with (cone), take an
+// algebraic circle fit across the axis (and, for the cone, a line fit of radius against height),
+// and keep the start that LM brings lowest on the sample.
 FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                       const FitParams& params) {
   if (is_freeform(kind)) {

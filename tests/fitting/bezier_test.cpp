@@ -99,7 +99,8 @@ TEST(Bezier, ReproducesBilinearAndBicubicPatchesWithoutNoise) {
     ASSERT_TRUE(exact.ok);
     EXPECT_LT(exact.max, 1e-9 * 100.0);
     EXPECT_LT(surface_distance(truth, exact.patch), 1e-8 * 100.0);
-    // The default fairness costs a bicubic's genuine bending little.
+    // The default fairness costs a bicubic's genuine bending little: bending by +-25 over 80 x 50,
+    // the patch moves by about 0.09.
     const BezierFit fair = fit_bezier(points);
     ASSERT_TRUE(fair.ok);
     EXPECT_LT(surface_distance(truth, fair.patch), 1e-3 * 100.0);

@@ -98,6 +98,7 @@ TEST(PrimitiveFit, NoisyFitsAreWithinAFewStandardErrors) {
   }
 }
 
+// 10% gross outliers at 10 to 30 sigma: the trimmed refit's design case (fit_surface()).
 TEST(PrimitiveFit, OutliersAreTrimmed) {
   const double sigma = 0.05;
   for (const Case& c : cases()) {

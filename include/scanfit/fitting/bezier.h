@@ -42,7 +42,7 @@ struct BezierFitParams {
   //! Weight of the thin-plate energy of the patch over [0, 1]^2 against the mean squared distance
   //! of the points: dimensionless, so it means the same at any scale and point count. It holds
   //! the patch where no point does (needless undulation) and costs a genuinely cubic patch a
-  //! little: at 1e-8, a patch bending by +-25 over 80 x 50 moves by 0.09; 0 turns it off.
+  //! little (bezier_test.cpp measures how little); 0 turns it off.
   double fairness = 1e-8;
   int max_corrections = 20;       //!< rounds of parameter correction at most
   double min_improvement = 1e-3;  //!< stop when a round lowers the RMS distance by less than this fraction

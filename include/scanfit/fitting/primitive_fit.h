@@ -46,21 +46,15 @@ SurfaceFrame surface_frame(std::span<const Eigen::Vector3d> points);
 
 //! \brief Fits one kind to `points` by least squares on the true point-to-surface distances.
 //!
-//! Points are centred on their centroid and divided by their RMS radius first, so the problem is
-//! conditioned the same at every scale. Starts: the plane is the PCA plane (already the geometric
-//! optimum); the sphere an algebraic (Kasa) fit; cylinder and cone try as axis each principal axis of
-//! the points and, with normals, the axis the normals are perpendicular to (cylinder) or make one angle
-//! with (cone), take an algebraic circle fit across the axis (and, for the cone, a line fit of radius
-//! against height), and keep the start that Levenberg-Marquardt brings lowest on a sample of
-//! `start_sample` points. Then LM on all points, then the robust step: points farther than `trim`
-//! robust sigmas (1.4826 x median |residual|) are dropped and LM is rerun from the current fit, up to
-//! `trim_passes` times. Tested with 10% gross outliers at 10 to 30 sigma; the starts themselves are
-//! not robust, so a majority of outliers, or outliers far beyond the part, can still mislead them.
-//! \param points  model units; at least 3 (plane), 4 (sphere), 5 (cylinder), 6 (cone)
-//! \param normals one unit normal per point, or empty; used only for starts
-//! Bezier: fit_bezier() (fairness, parameter correction), then one trimmed refit from the inliers'
-//! parameters; at least 16 points; `normals` unused. Spline: the same with fit_spline(), spans
-//! chosen for `spline_target_rms` up to `spline_max_spans` (the trimmed refit keeps them).
+//! Points are centred and scaled to unit RMS radius first, so the problem is conditioned the same
+//! at every scale. Several algebraic starts (axes from the points and, with normals, from them) are
+//! compared by Levenberg-Marquardt on `start_sample` points (primitive_fit.cpp lists them); the best
+//! is refined on all points, then refitted without the points beyond `trim` robust sigmas
+//! (1.4826 x median |residual|), up to `trim_passes` times. The starts are not robust: a majority of
+//! outliers, or outliers far beyond the part, can still mislead them. Bezier and spline: fit_bezier()
+//! or fit_spline() (spans for `spline_target_rms`, at most `spline_max_spans`), then one trimmed refit.
+//! \param points  model units; at least 3 (plane), 4 (sphere), 5 (cylinder), 6 (cone), 16 (bezier, spline)
+//! \param normals one unit normal per point, or empty; used only for the starts of primitives
 //! \return FitResult; `ok` false when the points do not determine the kind (never throws for data)
 FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
                       std::span<const Eigen::Vector3d> normals = {}, const FitParams& params = {});

@@ -80,8 +80,7 @@ struct SplineFitParams {
   std::size_t points_per_control = 8;  //!< refinement never leaves fewer points than this per control point
   //! The fairness weight of BezierFitParams (third-derivative energy over [0, 1]^2 against the mean
   //! squared distance; dimensionless): holds the surface where no point does. Lower than the
-  //! patch's 1e-8, which costs a genuinely curved panel: on `generate panel`'s upper piece it holds
-  //! a 6 x 2 fit 0.021 mm RMS from the exact points (1e-10: 0.007, 0: 0.004).
+  //! patch's 1e-8, which holds a genuinely curved panel measurably off it (README, "Freeform surfaces").
   double fairness = 1e-10;
   //! Smallest weight of the tangential distance in a parameter-correction round (dimensionless, in
   //! (0, 1)): rounds start at 1e-2 and divide it by 10 after each success down to this, and multiply
@@ -102,15 +101,13 @@ struct SplineFit {
 
 //! \brief Fits a spline with the fewest spans that holds the points within params.target_rms.
 //!
-//! Parameters from the least-squares plane (the points' projections, mapped to [0, 1]^2 by their
-//! extent), as fit_bezier(); then, from 1 x 1 on, the fit of fit_spline_from() (least squares plus
-//! fairness, parameter correction) at each span count, one span more each time in the direction whose
-//! spans are longer (extent of the projections / spans; the other when that one is capped). Each
-//! count starts again from the plane's parameters. Stops at the first fit within the target, when a
-//! span does not lower the RMS (without a target: significantly, see target_rms), at max_spans in both directions, or where
-//! another span would leave fewer than points_per_control points per control point. The least
-//! squares is one dense (spans_u + 3)(spans_v + 3) system shared by x, y, z (three times that for the
-//! tangent-distance step), assembled span by span: at most 121 (363) unknowns at 8 x 8.
+//! Parameters from the least-squares plane, as fit_bezier(); then, from 1 x 1 on, fit_spline_from()
+//! at each span count (each from the plane's parameters again), one span more each time in the
+//! direction whose spans are longer (the other when that one is capped). Stops at the first fit
+//! within the target, when a span does not lower the RMS (without a target: significantly, see
+//! target_rms), at max_spans in both directions, or where another span would leave fewer than
+//! points_per_control points per control point. The least squares is one dense
+//! (spans_u + 3)(spans_v + 3) system shared by x, y, z: at most 121 unknowns at 8 x 8.
 //! \param points model units; at least 16
 //! \return SplineFit; `ok` false for fewer than 16 points or points that span no area
 SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitParams& params = {});

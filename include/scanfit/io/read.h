@@ -33,23 +33,15 @@ struct ReadResult {
 
 //! \brief Reads a file, choosing the reader by content, then extension.
 //!
-//! What each format gives (details at the top of src/io/<format>.cpp):
-//! - PLY: x y z -> positions, nx ny nz -> normals (all three present), every other vertex scalar an
-//!   attribute of its exact type; the `face` element's vertex_indices/vertex_index list -> triangles;
-//!   other elements and properties are skipped with a warning.
-//! - STL: corners with identical float bits welded (ReadInfo::welded_vertices); facet normals ignored.
-//! - OBJ: v, vn, f (every index form). Normals are kept when the faces give each vertex one vn, or when
-//!   there are as many vn as v and no corner contradicts that order; otherwise skipped with a warning.
-//! - OFF/NOFF/COFF/CNOFF: COFF colours -> red green blue uchar (integers as 0..255, decimals as 0..1).
-//! - XYZ/PTS/ASC/TXT: the first data line fixes the column count (a lone integer first line is a point
-//!   count and skipped); 3: x y z; 6: x y z nx ny nz; other n >= 4: extra float attributes column_4...
-//! - PCD: normal_x/y/z -> normals, rgb/rgba -> red green blue, COUNT k <= 64 fields -> name_0..name_k-1
-//!   (larger ones skipped with a warning), points with non-finite x y z dropped (nonfinite_points).
-//! Faces of n > 3 corners are fan-triangulated; a face repeating a vertex index is dropped and counted.
-//! \throw InputError naming the file and the place for anything malformed: truncated data, declared
-//! counts the file cannot hold, NaN/inf coordinates (except PCD, where such points are dropped and
-//! counted), non-numeric tokens, face indices out of range, faces with fewer than 3 corners, empty
-//! or unknown files. The place is "line N" for text, "byte N" (with "vertex N"/"face N") for binary.
+//! Positions, normals where the format has them (PLY nx ny nz, OBJ vn, PCD normal_x/y/z, six XYZ
+//! columns), triangles, and the other per-vertex values as attributes: every PLY vertex scalar with
+//! its exact type, COFF and PCD colours as red green blue, extra XYZ columns as column_4..., PCD
+//! fields of COUNT k as name_0..name_k-1. Faces of more than 3 corners are fan-triangulated, faces
+//! repeating a vertex dropped, identical STL corners welded, non-finite PCD points dropped; ReadInfo
+//! counts each. The rules of each format: the top of src/io/<format>.cpp.
+//! \throw InputError naming the file and the place ("line N" for text, "byte N" for binary) for
+//! anything malformed: truncated data, counts the file cannot hold, NaN/inf coordinates (but PCD),
+//! non-numeric tokens, face indices out of range, faces under 3 corners, empty or unknown files.
 ReadResult read_shape(const std::filesystem::path& path);
 
 //! \brief Reads from bytes already in memory; `name` is used in error messages only. Used by the
