@@ -49,7 +49,7 @@ RenderResult render_picture(Run& run, const Shape& shape, const RenderParams& pa
   RenderResult result;
   try {
     result = render(shape, params);
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     throw InputError::at(input, "", e.what());  // e.g. a property the picture needs is missing
   }
   write_png(result.image, output);
@@ -125,7 +125,7 @@ void add_render_command(CLI::App& root) {
     try {
       params.eye = view_direction(options->view);
       if (!options->stripe_direction.empty()) params.lights.direction = view_direction(options->stripe_direction);
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       throw CLI::ValidationError(e.what());
     }
     ReadResult read = read_shape(options->input);

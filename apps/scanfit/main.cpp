@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   } catch (const scanfit::cli::NotImplemented& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
-  } catch (const scanfit::InputError& e) {
+  } catch (const scanfit::Error& e) {  // every failure the library reports: bad input, a failed fit, no GL
     std::cerr << "error: " << e.what() << '\n';
     return 1;
   } catch (const std::bad_alloc&) {

@@ -4,18 +4,18 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
-#include <stdexcept>
 #include <tuple>
 
 #include <tbb/parallel_invoke.h>
 
+#include "core/huge_pages.h"
 #include "scanfit/analysis/percentile.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
-#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -64,11 +64,12 @@ std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const Neighbor
 AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params,
                       const KdTree* given_tree) {
   if (!(params.percentile >= 0.0 && params.percentile <= 100.0))
-    throw std::invalid_argument("analyze: percentile must be 0 to 100");
-  if (params.median_passes < 0 || params.mean_passes < 0 || !(params.zero_band >= 0.0))
-    throw std::invalid_argument("analyze: filter passes and zero band must be >= 0");
+    throw InputError::parameter("analyze", "percentile", "0 to 100", params.percentile);
+  if (params.median_passes < 0) throw InputError::parameter("analyze", "median_passes", ">= 0", params.median_passes);
+  if (params.mean_passes < 0) throw InputError::parameter("analyze", "mean_passes", ">= 0", params.mean_passes);
+  if (!(params.zero_band >= 0.0)) throw InputError::parameter("analyze", "zero_band", ">= 0", params.zero_band);
   const std::size_t n = shape.size();
-  if (graph.size() != n) throw std::invalid_argument("analyze: the graph is not the shape's");
+  if (graph.size() != n) throw InputError("analyze: the graph is not the shape's");
   const auto progress = [&](double f) {
     if (params.progress) params.progress(f);
   };
@@ -85,7 +86,7 @@ AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const Anal
   std::unique_ptr<KdTree> own_tree;
   if (!given_tree) own_tree = std::make_unique<KdTree>(shape.positions);
   const KdTree& tree = given_tree ? *given_tree : *own_tree;
-  if (tree.size() != n) throw std::invalid_argument("analyze: the kd-tree is not the shape's");
+  if (tree.size() != n) throw InputError("analyze: the kd-tree is not the shape's");
   stage(result.seconds.tree);
   // A cloud's PCA normals are oriented through the fits (CurvatureParams::orient_centres): far
   // cheaper than orienting them over the whole graph, which is a serial pass.

@@ -4,13 +4,13 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "core/huge_pages.h"
 #include "scanfit/analysis/percentile.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/curvature.h"
 #include "scanfit/fitting/height_field.h"
@@ -18,7 +18,6 @@
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
-#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -260,12 +259,12 @@ CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& pa
 CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::span<const Eigen::Vector3f> start,
                                    double spacing, const CurvatureParams& params) {
   if (params.order < 2 || params.order > k_max_height_order)
-    throw std::invalid_argument("curvature: order must be 2 to 4, not " + std::to_string(params.order));
-  if (!(params.radius >= 0.0)) throw std::invalid_argument("curvature: radius must be >= 0");
+    throw InputError::parameter("curvature", "order", "2 to 4", params.order);
+  if (!(params.radius >= 0.0)) throw InputError::parameter("curvature", "radius", ">= 0", params.radius);
   if (!(params.centre_cell >= 0.0 && params.centre_cell <= 1.0))
-    throw std::invalid_argument("curvature: centre_cell must be 0 to 1");
+    throw InputError::parameter("curvature", "centre_cell", "0 to 1", params.centre_cell);
   const std::size_t n = shape.size();
-  if (start.size() != n) throw std::invalid_argument("curvature: need one starting normal per vertex");
+  if (start.size() != n) throw InputError("curvature: need one starting normal per vertex");
 
   CurvatureResult result;
   result.k1 = detail::huge_page_vector(n, 0.0f);

@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
+
+#include "scanfit/core/errors.h"
 
 namespace scanfit {
 
 double percentile(std::vector<double> values, double percent) {
-  if (!(percent >= 0.0 && percent <= 100.0)) throw std::invalid_argument("percentile must be 0 to 100");
+  if (!(percent >= 0.0 && percent <= 100.0)) throw InputError::parameter("percentile", "percent", "0 to 100", percent);
   if (values.empty()) return 0.0;
   const auto rank = std::min(values.size() - 1, static_cast<std::size_t>(std::floor(percent / 100.0 * double(values.size()))));
   const auto nth = values.begin() + static_cast<std::ptrdiff_t>(rank);

@@ -5,19 +5,19 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <stdexcept>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/Geometry>
 
+#include "core/huge_pages.h"
 #include "scanfit/analysis/percentile.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/grid_sample.h"
 #include "scanfit/neighbors/kdtree.h"
-#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -308,15 +308,32 @@ std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph,
   return spacing;
 }
 
+// The test of detect_sharp_edges(), in full. Candidates are widened by two rings of `graph` (the
+// crease line itself has a symmetric, quiet G1). The test runs first on a grid sample of the
+// candidates (cells of two median spacings), then on the candidates within the band plus two
+// spacings of a crease one of their four nearest sampled ones located, so most candidates far from
+// a crease cost one lookup. Each tested ball is split by every line across the direction of largest
+// curvature; each side is h = c0 + c1 a + c2 b + c3 b^2 (so creases round holes and bosses
+// qualify), and the split whose two sides leave the least residual locates the crease where their
+// planes meet. The vertex is sharp when the two sides explain the ball better than one quadric by
+// more than 25 sigma^2 (sigma the fits' noise; a fillet is a quadric and fails this) and leave at
+// most 2 sigma^2 per point (so a rounded edge wider than the noise is not a crease) or, on data
+// cleaner than that, a tenth of the quadric's residual variance (sides that bend within the ball);
+// when they meet at more than 1/factor radians (the turn a radius of factor l_avg makes over one
+// spacing), both as planes and as sides bent across (so a tangent join, such as a fillet's end, is
+// not a crease); and when the vertex is within `width` l_avg of the crease line. For a cloud that
+// l_avg is the test's own, sqrt(area / points) of the two sides within its ball, because the
+// curvature ball's estimate reads low near a crease.
 SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const NeighborGraph& graph,
                               const CurvatureResult& curvature, std::span<const float> spacing,
                               const SharpEdgeParams& params) {
-  if (!(params.factor > 0.0) || !(params.width > 0.0) ||
-      !(params.test_radius == 0.0 || params.test_radius > params.width))
-    throw std::invalid_argument("sharp edges: need factor > 0, width > 0 and test_radius 0 or > width");
+  if (!(params.factor > 0.0)) throw InputError::parameter("sharp edges", "factor", "> 0", params.factor);
+  if (!(params.width > 0.0)) throw InputError::parameter("sharp edges", "width", "> 0", params.width);
+  if (!(params.test_radius == 0.0 || params.test_radius > params.width))
+    throw InputError::parameter("sharp edges", "test_radius", "0 or > width", params.test_radius);
   const std::size_t n = shape.size();
   if (spacing.size() != n || curvature.k1.size() != n || graph.size() != n)
-    throw std::invalid_argument("sharp edges: sizes of spacing, curvature and graph must match the shape");
+    throw InputError("sharp edges: sizes of spacing, curvature and graph must match the shape");
   SharpEdges result;
   result.sharp.assign(n, 0);
   if (n == 0) return result;

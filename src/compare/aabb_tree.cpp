@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <limits>
-#include <stdexcept>
+
+#include "scanfit/core/errors.h"
 
 namespace scanfit {
 
@@ -62,14 +63,13 @@ ClosestPoint closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d
 }
 
 AabbTree::AabbTree(std::span<const Eigen::Vector3f> positions, std::span<const Triangle> triangles) {
-  if (triangles.empty()) throw std::invalid_argument("AabbTree: no triangles");
-  if (triangles.size() >= std::numeric_limits<std::uint32_t>::max() / 2)
-    throw std::invalid_argument("AabbTree: too many triangles");
+  if (triangles.empty()) throw InputError("AabbTree: no triangles");
+  if (triangles.size() >= std::numeric_limits<std::uint32_t>::max() / 2) throw InputError("AabbTree: too many triangles");
   std::vector<Corners> corners(triangles.size());
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     const Triangle& tri = triangles[t];
     if (tri[0] >= positions.size() || tri[1] >= positions.size() || tri[2] >= positions.size())
-      throw std::invalid_argument("AabbTree: triangle corner out of range");
+      throw TopologyError("AabbTree: triangle corner out of range");
     corners[t] = {positions[tri[0]], positions[tri[1]], positions[tri[2]], static_cast<std::uint32_t>(t)};
   }
   nodes_.reserve(2 * triangles.size() / 2 + 1);

@@ -1,13 +1,13 @@
 #include "scanfit/compare/compare.h"
 
 #include <algorithm>
-#include <optional>
 #include <cmath>
-#include <stdexcept>
+#include <optional>
 
 #include <Eigen/Dense>
 
 #include "scanfit/compare/aabb_tree.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
@@ -60,8 +60,8 @@ struct ReferenceSurface::Impl {
 };
 
 ReferenceSurface::ReferenceSurface(const Shape& reference, const CompareParams& params) : impl_(std::make_unique<Impl>()) {
-  if (reference.size() == 0) throw std::invalid_argument("compare: the reference has no points");
-  if (params.cloud_k < 3) throw std::invalid_argument("compare: cloud_k must be at least 3");
+  if (reference.size() == 0) throw InputError("compare: the reference has no points");
+  if (params.cloud_k < 3) throw InputError::parameter("compare", "cloud_k", ">= 3", params.cloud_k);
   impl_->k = params.cloud_k;
   if (reference.is_mesh()) {
     impl_->normals = reference.has_normals() ? reference.normals
@@ -95,7 +95,7 @@ std::vector<float> distances(const Shape& from, const ReferenceSurface& to) {
 }  // namespace
 
 CompareResult compare(const Shape& a, const Shape& b, const CompareParams& params) {
-  if (a.size() == 0) throw std::invalid_argument("compare: A has no points");
+  if (a.size() == 0) throw InputError("compare: A has no points");
   CompareResult result;
   result.deviation = distances(a, ReferenceSurface(b, params));
   const std::vector<float> back = distances(b, ReferenceSurface(a, params));

@@ -1,9 +1,9 @@
 #include "scanfit/geometry/attribute.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include "core/huge_pages.h"
 
@@ -22,7 +22,8 @@ Attribute::Storage make_storage(ScalarType type, std::size_t size) {
     case ScalarType::Float32: return detail::huge_page_vector<float>(size, 0);
     case ScalarType::Float64: return detail::huge_page_vector<double>(size, 0);
   }
-  throw std::logic_error("unknown scalar type");
+  assert(false && "make_storage: a ScalarType outside the enum");
+  return {};
 }
 
 template <class T>
@@ -73,22 +74,6 @@ Attribute::Attribute(std::string name, ScalarType type, std::size_t size)
 std::size_t Attribute::size() const {
   return std::visit([](const auto& v) { return v.size(); }, values_);
 }
-
-template <class T>
-std::vector<T>& Attribute::checked() {
-  auto* v = std::get_if<std::vector<T>>(&values_);
-  if (!v) throw std::logic_error("attribute '" + name_ + "' is stored as " + std::string(scalar_name(type())));
-  return *v;
-}
-
-template std::vector<std::int8_t>& Attribute::checked<std::int8_t>();
-template std::vector<std::uint8_t>& Attribute::checked<std::uint8_t>();
-template std::vector<std::int16_t>& Attribute::checked<std::int16_t>();
-template std::vector<std::uint16_t>& Attribute::checked<std::uint16_t>();
-template std::vector<std::int32_t>& Attribute::checked<std::int32_t>();
-template std::vector<std::uint32_t>& Attribute::checked<std::uint32_t>();
-template std::vector<float>& Attribute::checked<float>();
-template std::vector<double>& Attribute::checked<double>();
 
 double Attribute::get(std::size_t i) const {
   return std::visit([i](const auto& v) { return static_cast<double>(v[i]); }, values_);

@@ -4,7 +4,6 @@
 #include <atomic>
 #include <limits>
 #include <memory>
-#include <stdexcept>
 #include <string>
 
 #include <tbb/parallel_sort.h>
@@ -37,7 +36,7 @@ NeighborGraph build_csr(std::size_t vertex_count, std::size_t item_count, Emit&&
     for (std::size_t v = 0; v < vertex_count; ++v) {
       total += counts[v + 1];
       if (total > std::numeric_limits<std::uint32_t>::max())
-        throw std::length_error("neighbourhood graph too large: more than 2^32 vertex pairs");
+        throw InputError("neighbourhood graph too large: more than 2^32 vertex pairs");
       offsets[v + 1] = static_cast<std::uint32_t>(total);
     }
   }
@@ -136,7 +135,7 @@ NeighborGraph symmetric_graph(std::span<const std::uint32_t> own, std::span<cons
       while (r < reverse.size() && reverse[r].first == v) ++r;
       total += own_size[v] + (r - reverse_begin[v]);
       if (total > std::numeric_limits<std::uint32_t>::max())
-        throw std::length_error("neighbourhood graph too large: more than 2^32 vertex pairs");
+        throw InputError("neighbourhood graph too large: more than 2^32 vertex pairs");
       offsets[v + 1] = static_cast<std::uint32_t>(total);
     }
   }

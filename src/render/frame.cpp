@@ -10,9 +10,9 @@
 #include <algorithm>
 #include <limits>
 #include <mutex>
-#include <stdexcept>
 #include <string>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 
 namespace scanfit {
@@ -84,11 +84,10 @@ const OsMesa& load_osmesa() {
     void* library = nullptr;
     for (const char* name : {"libOSMesa.so.8", "libOSMesa.so"})
       if ((library = dlopen(name, RTLD_NOW | RTLD_LOCAL))) break;
-    if (!library)
-      throw std::runtime_error("render: cannot load libOSMesa.so.8 (Debian package libosmesa6): " + std::string(dlerror()));
+    if (!library) throw Error("render: cannot load libOSMesa.so.8 (Debian package libosmesa6): " + std::string(dlerror()));
     const auto symbol = [&](const char* name) {
       void* address = dlsym(library, name);
-      if (!address) throw std::runtime_error(std::string("render: libOSMesa lacks ") + name);
+      if (!address) throw Error(std::string("render: libOSMesa lacks ") + name);
       return address;
     };
     OsMesa out;
@@ -98,7 +97,7 @@ const OsMesa& load_osmesa() {
     const auto proc = reinterpret_cast<decltype(&::OSMesaGetProcAddress)>(symbol("OSMesaGetProcAddress"));
     const auto gl_function = [&](const char* name) {
       const OSMESAproc address = proc(name);
-      if (!address) throw std::runtime_error(std::string("render: OSMesa has no ") + name);
+      if (!address) throw Error(std::string("render: OSMesa has no ") + name);
       return address;
     };
 #define SCANFIT_GL_LOAD(name) out.name = reinterpret_cast<decltype(out.name)>(gl_function("gl" #name));
@@ -127,10 +126,10 @@ class Context {
                               OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
     gl = &load_osmesa();
     context_ = gl->CreateContextAttribs(attributes, nullptr);
-    if (!context_) throw std::runtime_error("render: cannot create an OSMesa OpenGL 3.3 context");
+    if (!context_) throw Error("render: cannot create an OSMesa OpenGL 3.3 context");
     if (!gl->MakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
       gl->DestroyContext(context_);
-      throw std::runtime_error("render: cannot make the OSMesa context current");
+      throw Error("render: cannot make the OSMesa context current");
     }
   }
   ~Context() {
@@ -155,7 +154,7 @@ GLuint compile(GLenum kind, const char* source) {
     char log[1024] = {};
     gl->GetShaderInfoLog(shader, sizeof log, nullptr, log);
     gl->DeleteShader(shader);
-    throw std::runtime_error(std::string("render: shader does not compile: ") + log);
+    throw Error(std::string("render: shader does not compile: ") + log);
   }
   return shader;
 }
@@ -171,7 +170,7 @@ GLuint link_program() {
   gl->DeleteShader(fragment);
   GLint ok = 0;
   gl->GetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("render: shader program does not link");
+  if (!ok) throw Error("render: shader program does not link");
   return program;
 }
 
@@ -262,14 +261,12 @@ GLuint upload(GLenum target, const std::vector<T>& values) {
 
 Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& inputs) {
   const std::size_t n = shape.size();
-  if (shape.normals.size() != n) throw std::invalid_argument("rasterize: the shape needs one normal per vertex");
-  if (!inputs.scalar.empty() && inputs.scalar.size() != n)
-    throw std::invalid_argument("rasterize: one scalar per vertex expected");
-  if (!inputs.region.empty() && inputs.region.size() != n)
-    throw std::invalid_argument("rasterize: one region per vertex expected");
+  if (shape.normals.size() != n) throw InputError("rasterize: the shape needs one normal per vertex");
+  if (!inputs.scalar.empty() && inputs.scalar.size() != n) throw InputError("rasterize: one scalar per vertex expected");
+  if (!inputs.region.empty() && inputs.region.size() != n) throw InputError("rasterize: one region per vertex expected");
   if (!shape.is_mesh() && n > 0 && !(inputs.splat_radius > 0))
-    throw std::invalid_argument("rasterize: a point cloud needs a positive splat radius");
-  if (4 * n > std::numeric_limits<std::uint32_t>::max()) throw std::invalid_argument("rasterize: too many points");
+    throw InputError::parameter("rasterize", "splat_radius", "> 0 for a point cloud", inputs.splat_radius);
+  if (4 * n > std::numeric_limits<std::uint32_t>::max()) throw InputError("rasterize: too many points");
 
   const int width = camera.width, height = camera.height;
   const Batch batch = shape.is_mesh() ? mesh_batch(shape, camera, inputs) : splat_batch(shape, camera, inputs);
@@ -297,7 +294,7 @@ Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& in
     gl->RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
     gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
     if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw std::runtime_error("render: float framebuffer unsupported by this OpenGL");
+      throw Error("render: float framebuffer unsupported by this OpenGL");
     const GLenum draw[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     gl->DrawBuffers(2, draw);
     gl->Viewport(0, 0, width, height);
@@ -344,7 +341,7 @@ Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& in
     gl->DeleteRenderbuffers(1, &depth);
     gl->DeleteFramebuffers(1, &framebuffer);
     gl->DeleteProgram(program);
-    if (error != GL_NO_ERROR) throw std::runtime_error("render: OpenGL error " + std::to_string(error));
+    if (error != GL_NO_ERROR) throw Error("render: OpenGL error " + std::to_string(error));
   }
 
   Frame frame;

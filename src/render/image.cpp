@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
-#include <stdexcept>
+#include <new>
 
 #include "scanfit/core/errors.h"
 #include "scanfit/io/write.h"
@@ -38,12 +38,12 @@ std::string encode_png(const Image& image) {
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!info) {
     png_destroy_write_struct(&png, nullptr);
-    throw std::runtime_error("png: out of memory");
+    throw std::bad_alloc();
   }
   // libpng reports errors by longjmp; nothing with a destructor is created between here and the end.
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw std::runtime_error("png: encoding failed");
+    throw Error("png: encoding failed");
   }
   png_set_write_fn(png, &bytes, append, nullptr);
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8,
@@ -70,7 +70,7 @@ Image read_png(const std::filesystem::path& path) {
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!info) {
     png_destroy_read_struct(&png, nullptr, nullptr);
-    throw std::runtime_error("png: out of memory");
+    throw std::bad_alloc();
   }
   Source source{&bytes, 0};
   Image* image = new Image;  // raw while libpng may longjmp over it

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <stdexcept>
 
 #include <fmt/core.h>
 
 #include "render/colormap.h"
 #include "render/font.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/kdtree.h"
@@ -41,24 +41,24 @@ std::vector<float> curvature_values(const Shape& shape, CurvatureKind kind, std:
     case CurvatureKind::Mean:
       quantity = "mean curvature";
       if (auto h = column(shape, prop::k_mean_curvature)) return *h;
-      if (!principal) throw std::invalid_argument("no mean_curvature or k1/k2 properties: run `scanfit analyze` first");
+      if (!principal) throw InputError("no mean_curvature or k1/k2 properties: run `scanfit analyze` first");
       return from_principal([](double a, double b) { return 0.5 * (a + b); });
     case CurvatureKind::Gaussian:
       quantity = "gaussian curvature";
       if (auto k = column(shape, prop::k_gaussian_curvature)) return *k;
-      if (!principal) throw std::invalid_argument("no gaussian_curvature or k1/k2 properties: run `scanfit analyze` first");
+      if (!principal) throw InputError("no gaussian_curvature or k1/k2 properties: run `scanfit analyze` first");
       return from_principal([](double a, double b) { return a * b; });
     case CurvatureKind::K1:
       quantity = "k1";
-      if (!k1) throw std::invalid_argument(missing);
+      if (!k1) throw InputError(missing);
       return *k1;
     case CurvatureKind::K2:
       quantity = "k2";
-      if (!k2) throw std::invalid_argument(missing);
+      if (!k2) throw InputError(missing);
       return *k2;
     case CurvatureKind::MaxAbs:
       quantity = "max |k|";
-      if (!principal) throw std::invalid_argument(missing);
+      if (!principal) throw InputError(missing);
       return from_principal([](double a, double b) { return std::max(std::abs(a), std::abs(b)); });
   }
   return {};
@@ -173,11 +173,14 @@ Colour scaled(const Colour& c, double f) {
 }  // namespace
 
 RenderResult render(const Shape& input, const RenderParams& params) {
-  if (params.width < 64 || params.height < 64 || params.width > 16384 || params.height > 16384)
-    throw std::invalid_argument("render: width and height must be 64 to 16384 pixels");
-  if (input.size() == 0) throw std::invalid_argument("render: nothing to draw (no points)");
-  if (!(params.range >= 0) || !(params.tolerance >= 0) || !(params.splat_radius >= 0))
-    throw std::invalid_argument("render: range, tolerance and splat radius must not be negative");
+  if (params.width < 64 || params.width > 16384)
+    throw InputError::parameter("render", "width", "64 to 16384 pixels", params.width);
+  if (params.height < 64 || params.height > 16384)
+    throw InputError::parameter("render", "height", "64 to 16384 pixels", params.height);
+  if (input.size() == 0) throw InputError("render: nothing to draw (no points)");
+  if (!(params.range >= 0)) throw InputError::parameter("render", "range", ">= 0", params.range);
+  if (!(params.tolerance >= 0)) throw InputError::parameter("render", "tolerance", ">= 0", params.tolerance);
+  if (!(params.splat_radius >= 0)) throw InputError::parameter("render", "splat_radius", ">= 0", params.splat_radius);
 
   RenderResult result;
   std::vector<float> values;
@@ -192,7 +195,7 @@ RenderResult render(const Shape& input, const RenderParams& params) {
       break;
     case RenderMode::Deviation: {
       auto deviation = column(input, prop::k_deviation);
-      if (!deviation) throw std::invalid_argument("no deviation property: run `scanfit compare A B OUT` first");
+      if (!deviation) throw InputError("no deviation property: run `scanfit compare A B OUT` first");
       values = std::move(*deviation);
       result.quantity = "deviation";
       signed_map = true;
@@ -200,14 +203,14 @@ RenderResult render(const Shape& input, const RenderParams& params) {
     }
     case RenderMode::Scalar: {
       auto scalar = column(input, params.scalar);
-      if (!scalar) throw std::invalid_argument("no vertex property '" + params.scalar + "'");
+      if (!scalar) throw InputError("no vertex property '" + params.scalar + "'");
       values = std::move(*scalar);
       result.quantity = params.scalar;
       break;
     }
     case RenderMode::Regions: {
       const Attribute* region = input.attributes.find(prop::k_region);
-      if (!region) throw std::invalid_argument("no region property: run `scanfit segment` first");
+      if (!region) throw InputError("no region property: run `scanfit segment` first");
       regions.resize(input.size());
       for (std::size_t i = 0; i < regions.size(); ++i) regions[i] = static_cast<std::int32_t>(region->get(i));
       result.quantity = "regions";

@@ -3,18 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include <Eigen/Dense>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 
 namespace scanfit {
 
 std::vector<float> reflection_field(const Frame& frame, const Camera& camera, const LineLights& lights) {
-  if (!(lights.direction.norm() > 1e-12)) throw std::invalid_argument("reflection lines: zero light direction");
+  if (!(lights.direction.norm() > 1e-12)) throw InputError("reflection lines: zero light direction");
   if (!(lights.spacing > 0 && lights.spacing <= M_PI))
-    throw std::invalid_argument("reflection lines: light spacing must be in (0, 180] degrees");
+    throw InputError::parameter("reflection lines", "spacing", "in (0, pi] radians", lights.spacing);
   const Eigen::Vector3d along = lights.direction.normalized();
   const Eigen::Vector3d eye = camera.eye.normalized();
   // Angles measured from the reflection straight back at the viewer, so that stripes stay put when

@@ -4,8 +4,9 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 #include <string>
+
+#include "scanfit/core/errors.h"
 
 namespace scanfit {
 
@@ -26,18 +27,19 @@ Eigen::Vector3d view_direction(std::string_view text) {
     const std::string_view part = rest.substr(0, comma);
     const auto [end, error] = std::from_chars(part.data(), part.data() + part.size(), eye[c]);
     if (part.empty() || error != std::errc() || end != part.data() + part.size() || (c < 2) == (comma == rest.npos))
-      throw std::invalid_argument("view '" + std::string(text) +
-                                  "': give iso, top, bottom, front, back, left, right or a direction x,y,z");
+      throw InputError("view '" + std::string(text) +
+                       "': give iso, top, bottom, front, back, left, right or a direction x,y,z");
     if (comma != rest.npos) rest.remove_prefix(comma + 1);
   }
-  if (!eye.allFinite() || eye.norm() < 1e-12) throw std::invalid_argument("view '" + std::string(text) + "': zero direction");
+  if (!eye.allFinite() || eye.norm() < 1e-12) throw InputError("view '" + std::string(text) + "': zero direction");
   return eye.normalized();
 }
 
 Camera fit_camera(std::span<const Eigen::Vector3f> positions, const Eigen::Vector3d& eye, int width, int height,
                   double margin) {
-  if (!(eye.norm() > 1e-12)) throw std::invalid_argument("camera: zero view direction");
-  if (width < 8 || height < 8) throw std::invalid_argument("camera: the picture must be at least 8 x 8 pixels");
+  if (!(eye.norm() > 1e-12)) throw InputError("camera: zero view direction");
+  if (width < 8) throw InputError::parameter("camera", "width", ">= 8 pixels", width);
+  if (height < 8) throw InputError::parameter("camera", "height", ">= 8 pixels", height);
   Camera camera;
   camera.eye = eye.normalized();
   const Eigen::Vector3d world_up = std::abs(camera.eye.z()) > 0.999 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();

@@ -8,12 +8,12 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
-#include <stdexcept>
 
 #include <tbb/parallel_sort.h>
 
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/percentile.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/neighbors/graph.h"
@@ -292,13 +292,13 @@ void check(const MeshSegmentParams& p, const Shape& shape, const NeighborGraph& 
       !(p.g1_factor > 0.0) || !(p.absorb_factor >= 0.0) || p.erosion < 0 || !(p.percentile >= 0.0 && p.percentile <= 100.0) ||
       p.min_seed < 16 || p.fit_sample < 64 || p.max_iterations < 1 || !(p.growth_stop >= 0.0) || p.absorb_waves < 0 ||
       p.kinds.empty())
-    throw std::invalid_argument(
+    throw InputError(
         "segment_mesh: need thresholds, seed_radius and absorb_factor >= 0, factors > 0, percentile 0 to 100, "
         "erosion >= 0, min_seed >= 16, fit_sample >= 64, max_iterations >= 1, growth_stop >= 0, absorb_waves >= 0 "
         "and at least one kind");
   const std::size_t n = shape.size();
   if (graph.size() != n || analysis.hk_label.size() != n || analysis.sharp.sharp.size() != n)
-    throw std::invalid_argument("segment_mesh: graph or analysis of another shape");
+    throw InputError("segment_mesh: graph or analysis of another shape");
 }
 
 }  // namespace
@@ -384,7 +384,7 @@ MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, c
 void project_to_regions(const MeshSegmentResult& result, std::span<Eigen::Vector3f> positions,
                         std::span<Eigen::Vector3f> normals) {
   if (positions.size() != result.region.size() || (!normals.empty() && normals.size() != positions.size()))
-    throw std::invalid_argument("project_to_regions: sizes differ from the segmentation's");
+    throw InputError("project_to_regions: sizes differ from the segmentation's");
   parallel_for(positions.size(), [&](std::size_t i) {
     const std::int32_t r = result.region[i];
     if (r < 0) return;

@@ -9,12 +9,12 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
-#include <stdexcept>
 
 #include <Eigen/Eigenvalues>
 #include <tbb/parallel_sort.h>
 
 #include "scanfit/analysis/percentile.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/fitting/primitive_fit.h"
@@ -183,10 +183,10 @@ NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, const g
 
 SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const SegmentParams& params) {
   if (params.k < 4 || params.k > 64 || params.growth_k < 1 || params.growth_k >= params.k || params.growth_k > 16)
-    throw std::invalid_argument("segment_points: need 4 <= k <= 64 and 1 <= growth_k < k, growth_k <= 16");
+    throw InputError("segment_points: need 4 <= k <= 64 and 1 <= growth_k < k, growth_k <= 16");
   if (params.kinds.empty() || params.fit_sample < 64 || params.max_iterations < 1 || params.distance < 0.0 ||
       params.angle < 0.0 || params.seed_radius < 0.0)
-    throw std::invalid_argument("segment_points: kinds, fit_sample >= 64, max_iterations >= 1, non-negative thresholds");
+    throw InputError("segment_points: kinds, fit_sample >= 64, max_iterations >= 1, non-negative thresholds");
   const auto start = Clock::now();
   const std::size_t n = positions.size();
   SegmentResult result;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 #include <tbb/enumerable_thread_specific.h>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/neighbors/grid_sample.h"
@@ -293,12 +293,31 @@ std::size_t hold_within(std::span<const Eigen::Vector3f> input, double tolerance
 
 }  // namespace
 
+// The steps of smooth(); each iteration, from the previous positions:
+// 1. Fits are made around centres: one vertex per occupied cell of a grid 0.4 x width wide (about
+//    a sixth of the vertices at the default width). Each grows a neighbourhood by breadth-first
+//    search over `graph` (mesh edges, or the k-NN graph of a cloud) within `width` of it and within
+//    `angle` of its normal, and fits a height field of `order` in its local frame by weighted least
+//    squares (weights (1 - d^2/w^2)^2). A fit whose residual is over 3 times the median of all fits
+//    (its neighbourhood spans an edge the angle test let through, or an abrupt change of curvature)
+//    is refitted within 0.6 x width. The normals of the angle test are the input's (angle-weighted
+//    for meshes, PCA for clouds) in the first iteration and the fitted normals after it.
+// 2. Each vertex then blends the fits of the centres within width/2 of it (no angle limit here)
+//    with weights exp(-(cost - best cost) / sigma^2), cost being a fit's residual variance plus the
+//    square of how much farther than 3 sigma it passes from the vertex, and moves onto the blend;
+//    sigma is the smallest residual among those fits, so clean and noisy parts of a scan each get
+//    their own scale. The normal is blended likewise, leaning on the nearer centres. A vertex with
+//    no centre in reach, or whose centres all fit worse than twice the median residual, adds a fit
+//    of its own. A vertex the blend would move farther than 6 sigma (or 6 times the median
+//    residual, if larger) stays: no fit around it describes it. A vertex near a sharp edge so takes
+//    a fit from its own side whose neighbourhood does not reach the edge (the seeds' neighbourhood
+//    erosion, done by choice and by the narrower refit), and the edge stays sharp.
 SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const SmoothParams& params) {
   if (params.order < 1 || params.order > k_max_height_order)
-    throw std::invalid_argument("smooth: order must be 1 to 4, not " + std::to_string(params.order));
-  if (params.iterations < 0) throw std::invalid_argument("smooth: iterations must be >= 0");
-  if (params.width < 0.0 || !(params.tolerance >= 0.0))
-    throw std::invalid_argument("smooth: width and tolerance must be >= 0");
+    throw InputError::parameter("smooth", "order", "1 to 4", params.order);
+  if (params.iterations < 0) throw InputError::parameter("smooth", "iterations", ">= 0", params.iterations);
+  if (!(params.width >= 0.0)) throw InputError::parameter("smooth", "width", ">= 0", params.width);
+  if (!(params.tolerance >= 0.0)) throw InputError::parameter("smooth", "tolerance", ">= 0", params.tolerance);
 
   SmoothResult result;
   const std::size_t n = shape.size();

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <map>
 #include <numbers>
-#include <stdexcept>
 
 #include <Eigen/Cholesky>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/primitive_fit.h"
 
@@ -95,15 +95,15 @@ StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const 
                     const NeighborGraph& graph, std::span<const Surface> surfaces,
                     std::span<const std::int32_t> surface_regions, double spacing, const StitchParams& params) {
   if (regions.size() != positions.size() || graph.size() != positions.size())
-    throw std::invalid_argument("stitch: regions and graph must have one entry per point");
-  if (surface_regions.size() != surfaces.size()) throw std::invalid_argument("stitch: one region per surface");
-  if (!(params.xi > 0.0)) throw std::invalid_argument("stitch: xi must be positive");
+    throw InputError("stitch: regions and graph must have one entry per point");
+  if (surface_regions.size() != surfaces.size()) throw InputError("stitch: one region per surface");
+  if (!(params.xi > 0.0)) throw InputError::parameter("stitch", "xi", "> 0", params.xi);
   const double radius = params.boundary_radius > 0.0 ? params.boundary_radius : 3.0 * spacing;
 
   std::map<std::int32_t, std::int32_t> surface_of;
   for (std::size_t s = 0; s < surfaces.size(); ++s)
     if (!surface_of.emplace(surface_regions[s], static_cast<std::int32_t>(s)).second)
-      throw std::invalid_argument("stitch: region " + std::to_string(surface_regions[s]) + " has two surfaces");
+      throw InputError("stitch: region " + std::to_string(surface_regions[s]) + " has two surfaces");
   const std::size_t n = positions.size();
   std::vector<std::int32_t> segment_of(n, -1);
   std::vector<Segment> segments(surfaces.size());

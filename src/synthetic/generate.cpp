@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
 
+#include "scanfit/core/errors.h"
 #include "synthetic/kinds.h"
 #include "synthetic/sampling.h"
 
@@ -33,7 +33,7 @@ constexpr double k_radius = 2.0;   // cylinder-sphere
 constexpr double k_height = 1.0;   // cylinder-sphere: of the cylinder
 
 void require_cloud(const GenerateParams& params, std::string_view kind) {
-  if (params.mesh) throw std::invalid_argument("generate: " + std::string(kind) + " has no mesh variant (panel and primitives have)");
+  if (params.mesh) throw InputError("generate: " + std::string(kind) + " has no mesh variant (panel and primitives have)");
 }
 
 }  // namespace
@@ -100,15 +100,17 @@ const std::vector<std::string>& generate_kinds() {
 }
 
 GenerateResult generate(std::string_view kind, const GenerateParams& params) {
-  if (!std::isfinite(params.noise)) throw std::invalid_argument("generate: noise must be finite");
-  if (!(params.outliers >= 0.0 && params.outliers <= 1.0)) throw std::invalid_argument("generate: outliers must be in [0, 1]");
+  if (!std::isfinite(params.noise)) throw InputError::parameter("generate", "noise", "finite", params.noise);
+  if (!(params.outliers >= 0.0 && params.outliers <= 1.0))
+    throw InputError::parameter("generate", "outliers", "0 to 1", params.outliers);
   // 100 million points is about 4 GB of scan and truth; beyond that a typo is likelier than intent.
-  if (params.points > 100'000'000) throw std::invalid_argument("generate: at most 100,000,000 points");
+  if (params.points > 100'000'000)
+    throw InputError::parameter("generate", "points", "at most 100,000,000", static_cast<double>(params.points));
   if (kind == "panel") return synthetic::generate_panel(params);
   if (kind == "planes-gap") return synthetic::generate_planes_gap(params);
   if (kind == "cylinder-sphere") return synthetic::generate_cylinder_sphere(params);
   if (kind == "primitives") return synthetic::generate_primitives(params);
-  throw std::invalid_argument("generate: unknown kind '" + std::string(kind) + "' (panel, planes-gap, cylinder-sphere, primitives)");
+  throw InputError("generate: unknown kind '" + std::string(kind) + "' (panel, planes-gap, cylinder-sphere, primitives)");
 }
 
 }  // namespace scanfit

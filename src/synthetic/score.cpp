@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/kdtree.h"
 
@@ -16,7 +16,7 @@ namespace scanfit {
 namespace {
 
 void check_mask(std::span<const std::uint8_t> mask, std::size_t n, const char* what) {
-  if (!mask.empty() && mask.size() != n) throw std::invalid_argument(std::string(what) + ": mask size differs from the points");
+  if (!mask.empty() && mask.size() != n) throw InputError(std::string(what) + ": mask size differs from the points");
 }
 
 // RMS, max and mean of per-point values, summed in index order so that the result does not depend
@@ -70,7 +70,7 @@ std::uint64_t pair_key(std::int32_t a, std::int32_t b) {
 DistanceStats distance_to_truth(std::span<const Eigen::Vector3f> points, const Shape& truth,
                                 std::span<const std::uint8_t> mask) {
   check_mask(mask, points.size(), "distance_to_truth");
-  if (truth.size() == 0 || !truth.has_normals()) throw std::invalid_argument("distance_to_truth: truth needs points and normals");
+  if (truth.size() == 0 || !truth.has_normals()) throw InputError("distance_to_truth: truth needs points and normals");
   const KdTree tree(truth.positions);
   std::vector<double> distances(points.size(), 0.0);
   parallel_for_chunks(points.size(), [&](std::size_t begin, std::size_t end) {
@@ -87,7 +87,7 @@ DistanceStats distance_to_truth(std::span<const Eigen::Vector3f> points, const S
 
 DistanceStats normal_angle_error(std::span<const Eigen::Vector3f> normals, std::span<const Eigen::Vector3f> truth,
                                  bool unoriented, std::span<const std::uint8_t> mask) {
-  if (normals.size() != truth.size()) throw std::invalid_argument("normal_angle_error: normals and truth differ in size");
+  if (normals.size() != truth.size()) throw InputError("normal_angle_error: normals and truth differ in size");
   check_mask(mask, normals.size(), "normal_angle_error");
   std::vector<double> angles(normals.size(), 0.0);
   parallel_for(normals.size(), [&](std::size_t i) {
@@ -101,7 +101,7 @@ DistanceStats normal_angle_error(std::span<const Eigen::Vector3f> normals, std::
 }
 
 double adjusted_rand_index(std::span<const std::int32_t> a, std::span<const std::int32_t> b) {
-  if (a.size() != b.size()) throw std::invalid_argument("adjusted_rand_index: labelings differ in size");
+  if (a.size() != b.size()) throw InputError("adjusted_rand_index: labelings differ in size");
   std::vector<std::int32_t> rows(a.begin(), a.end());
   std::vector<std::int32_t> columns(b.begin(), b.end());
   std::vector<std::uint64_t> cells(a.size());
@@ -121,7 +121,7 @@ double adjusted_rand_index(std::span<const std::int32_t> a, std::span<const std:
 }
 
 double purity(std::span<const std::int32_t> regions, std::span<const std::int32_t> labels) {
-  if (regions.size() != labels.size()) throw std::invalid_argument("purity: regions and labels differ in size");
+  if (regions.size() != labels.size()) throw InputError("purity: regions and labels differ in size");
   std::vector<std::uint64_t> cells;
   cells.reserve(regions.size());
   for (std::size_t i = 0; i < regions.size(); ++i)

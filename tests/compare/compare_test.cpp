@@ -10,6 +10,7 @@
 #include "render/test_shapes.h"
 #include "scanfit/compare/aabb_tree.h"
 #include "scanfit/compare/compare.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/synthetic/generate.h"
 
@@ -125,8 +126,8 @@ TEST(Compare, SameResultForAnyThreadCount) {
 }
 
 TEST(Compare, RejectsEmptyInput) {
-  EXPECT_THROW(compare(Shape{}, test::grid_plane(2, 1.0)), std::invalid_argument);
-  EXPECT_THROW(compare(test::grid_plane(2, 1.0), Shape{}), std::invalid_argument);
+  EXPECT_THROW(compare(Shape{}, test::grid_plane(2, 1.0)), InputError);
+  EXPECT_THROW(compare(test::grid_plane(2, 1.0), Shape{}), InputError);
 }
 
 }  // namespace

@@ -10,7 +10,7 @@ TEST(Attribute, KeepsItsTypeAndConverts) {
   Attribute& label = set.add("label", ScalarType::Int32, 3);
   label.values<std::int32_t>()[1] = -7;
   EXPECT_EQ(set.find("label")->get(1), -7.0);
-  EXPECT_THROW(label.values<float>(), std::logic_error);
+  EXPECT_THROW(label.values<float>(), std::bad_variant_access);  // the caller's bug, not a misread
 
   Attribute& red = set.add("red", ScalarType::UInt8, 3);
   red.set(0, 300.0);  // clamped, not wrapped

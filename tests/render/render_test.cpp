@@ -41,9 +41,9 @@ TEST(View, PresetsAndDirections) {
   EXPECT_TRUE(view_direction("top").isApprox(Eigen::Vector3d::UnitZ()));
   EXPECT_TRUE(view_direction("front").isApprox(-Eigen::Vector3d::UnitY()));
   EXPECT_TRUE(view_direction("1,2,2").isApprox(Eigen::Vector3d(1, 2, 2) / 3.0));
-  EXPECT_THROW(view_direction("sideways"), std::invalid_argument);
-  EXPECT_THROW(view_direction("1,2"), std::invalid_argument);
-  EXPECT_THROW(view_direction("0,0,0"), std::invalid_argument);
+  EXPECT_THROW(view_direction("sideways"), InputError);
+  EXPECT_THROW(view_direction("1,2"), InputError);
+  EXPECT_THROW(view_direction("0,0,0"), InputError);
 }
 
 TEST(View, FitsTheModelIntoThePicture) {
@@ -158,14 +158,14 @@ TEST(Render, MissingPropertiesSaySo) {
   try {
     render(plane, params);
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("analyze"), std::string::npos) << e.what();
   }
   params.mode = RenderMode::Deviation;
-  EXPECT_THROW(render(plane, params), std::invalid_argument);
+  EXPECT_THROW(render(plane, params), InputError);
   params.mode = RenderMode::Scalar;
   params.scalar = "no_such";
-  EXPECT_THROW(render(plane, params), std::invalid_argument);
+  EXPECT_THROW(render(plane, params), InputError);
 }
 
 TEST(Render, ScalarLegendAndPngRoundTrip) {

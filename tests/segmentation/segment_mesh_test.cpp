@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "scanfit/analysis/analyze.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
@@ -183,9 +184,9 @@ TEST(SegmentMesh, RejectsBadInput) {
   const Shape shape = generate("primitives", params).scan;
   const NeighborGraph graph = neighbor_graph(shape);
   const AnalyzeResult analysis = analyze(shape, graph);
-  EXPECT_THROW(segment_mesh(shape, graph, analysis, {.min_seed = 8}), std::invalid_argument);
-  EXPECT_THROW(segment_mesh(shape, graph, analysis, {.erosion = -1}), std::invalid_argument);
-  EXPECT_THROW(segment_mesh(shape, NeighborGraph{}, analysis), std::invalid_argument);
+  EXPECT_THROW(segment_mesh(shape, graph, analysis, {.min_seed = 8}), InputError);
+  EXPECT_THROW(segment_mesh(shape, graph, analysis, {.erosion = -1}), InputError);
+  EXPECT_THROW(segment_mesh(shape, NeighborGraph{}, analysis), InputError);
 }
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/io/read.h"
 #include "scanfit/segmentation/segment_points.h"
@@ -94,8 +95,8 @@ TEST(SegmentPoints, ResultDoesNotDependOnThreads) {
 
 TEST(SegmentPoints, RejectsBadParameters) {
   const std::vector<Eigen::Vector3f> points(100, Eigen::Vector3f::Zero());
-  EXPECT_THROW(segment_points(points, {.k = 3}), std::invalid_argument);
-  EXPECT_THROW(segment_points(points, {.k = 8, .growth_k = 8}), std::invalid_argument);
+  EXPECT_THROW(segment_points(points, {.k = 3}), InputError);
+  EXPECT_THROW(segment_points(points, {.k = 8, .growth_k = 8}), InputError);
 }
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
 
@@ -155,9 +156,9 @@ TEST(Smooth, SmoothsTheNoisyPartOfAMostlyCleanScan) {
 TEST(Smooth, RejectsBadParameters) {
   const Shape shape = grid_mesh(plane(), 10, true);
   const NeighborGraph graph = neighbor_graph(shape);
-  EXPECT_THROW(smooth(shape, graph, {.order = 5}), std::invalid_argument);
-  EXPECT_THROW(smooth(shape, graph, {.order = 0}), std::invalid_argument);
-  EXPECT_THROW(smooth(shape, graph, {.tolerance = -1.0}), std::invalid_argument);
+  EXPECT_THROW(smooth(shape, graph, {.order = 5}), InputError);
+  EXPECT_THROW(smooth(shape, graph, {.order = 0}), InputError);
+  EXPECT_THROW(smooth(shape, graph, {.tolerance = -1.0}), InputError);
 }
 
 }  // namespace

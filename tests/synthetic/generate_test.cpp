@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "synthetic/sampling.h"
@@ -210,9 +211,9 @@ TEST(Generate, OutliersAreMarkedAndBounded) {
 }
 
 TEST(Generate, RejectsBadRequests) {
-  EXPECT_THROW(generate("teapot"), std::invalid_argument);
-  EXPECT_THROW(generate("panel", options(0, 1.5)), std::invalid_argument);
-  EXPECT_THROW(generate("planes-gap", options(0, 0.0, 1, true)), std::invalid_argument);
+  EXPECT_THROW(generate("teapot"), InputError);
+  EXPECT_THROW(generate("panel", options(0, 1.5)), InputError);
+  EXPECT_THROW(generate("planes-gap", options(0, 0.0, 1, true)), InputError);
   EXPECT_EQ(generate_kinds().size(), 4u);
 }
 

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "scanfit/core/errors.h"
+
 namespace scanfit {
 namespace {
 
@@ -42,7 +44,7 @@ TEST(AdjustedRandIndex, RandomLabelingsScoreAboutZero) {
 }
 
 TEST(AdjustedRandIndex, RejectsDifferentSizes) {
-  EXPECT_THROW(adjusted_rand_index(std::vector<std::int32_t>{0, 1}, std::vector<std::int32_t>{0}), std::invalid_argument);
+  EXPECT_THROW(adjusted_rand_index(std::vector<std::int32_t>{0, 1}, std::vector<std::int32_t>{0}), InputError);
 }
 
 TEST(Purity, KnownExampleIgnoresUnassigned) {

@@ -76,7 +76,7 @@ std::vector<Eigen::Vector3f> analysis_normals(const Shape& shape, const Neighbor
 //! \param graph the shape's neighbourhood graph (neighbor_graph())
 //! \param tree  a kd-tree of `shape.positions` the caller already has (the one its graph came
 //!              from), or null to build one here
-//! \throw std::invalid_argument for parameters out of range or a graph of another size.
+//! \throw InputError for parameters out of range or a graph of another size.
 AnalyzeResult analyze(const Shape& shape, const NeighborGraph& graph, const AnalyzeParams& params = {},
                       const KdTree* tree = nullptr);
 

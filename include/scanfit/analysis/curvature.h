@@ -17,16 +17,13 @@ class KdTree;
 
 struct CurvatureParams {
   //! ball radius, model units; 0 = from the noise: 25 l (sigma / l)^(1/3) at mean spacing l and noise
-  //! sigma (noise_sigma's estimate from 3-spacing fits on up to 10,000 vertices), clamped to 3 to 12 spacings:
-  //! 3 on clean data, 9.2 at sigma = 0.05 l, where the median curvature error is then about 5% of
-  //! the curvature of a radius of 100 spacings (curvature noise falls like r^-3).
+  //! sigma (noise_sigma's estimate from 3-spacing fits on up to 10,000 vertices), clamped to 3 to 12
+  //! spacings, because curvature noise falls like r^-3 (README, "Analysis", has the errors).
   double radius = 0.0;
   int order = 2;        //!< height-field order, 2 to 4 (2: the seeds' quadric)
   //! Fits are made around centres, one per occupied cube of this side in radii (grid_sample()),
   //! 0 to 1; 0 = around every vertex. Every vertex evaluates the fits of its three nearest centres
-  //! at its own position. At 0.7 of the default radius that is about 1 vertex in 45 on a surface
-  //! at noise 0.05 spacings, and the median curvature error is no larger than with a fit per
-  //! vertex (the blend averages a little noise away; README, "Analysis").
+  //! at its own position, so the error is no larger than with a fit per vertex (README, "Analysis").
   double centre_cell = 0.7;
   //! The starting normals' signs are arbitrary (a cloud's PCA normals): the centres' are made
   //! consistent over their 8-NN graph by orient_normals() (a part faces +z at its highest point),
@@ -60,12 +57,11 @@ struct CurvatureResult {
 //! evaluates the full Monge formulas of its three nearest centres' fits at its own position and
 //! blends them (modified Shepard weights, so the field is continuous and exact at a centre);
 //! G0 and G1 compare the vertex with that blended surface. A vertex with no fitted centre near
-//! fits its own ball. Starting normals are
-//! the shape's own if present, else angle-weighted (mesh) or PCA (cloud); results are oriented like
-//! them. Weights (1 - d^2/r^2)^2. Runs in parallel; the result does not depend on the thread count.
-//! \throw std::invalid_argument for an order outside 2..4, a negative radius, a centre cell outside
-//! 0..1, or (below) a normal count
-//! other than the vertex count.
+//! fits its own ball. Starting normals are the shape's own if present, else angle-weighted (mesh)
+//! or PCA (cloud); results are oriented like them. Weights (1 - d^2/r^2)^2. Runs in parallel; the
+//! result does not depend on the thread count.
+//! \throw InputError for an order outside 2..4, a negative radius, a centre cell outside 0..1, or
+//! (below) a normal count other than the vertex count.
 CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params = {});
 
 //! \brief The same over a kd-tree of `shape.positions`, starting normals the caller chose (one

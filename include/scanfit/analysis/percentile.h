@@ -12,7 +12,7 @@ namespace scanfit {
 //! even n). Takes the values by value because it partially sorts them. O(n).
 //! \param percent 0 to 100
 //! \return 0 for no values.
-//! \throw std::invalid_argument for a percent outside 0..100.
+//! \throw InputError for a percent outside 0..100.
 double percentile(std::vector<double> values, double percent);
 
 }  // namespace scanfit

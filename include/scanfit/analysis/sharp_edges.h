@@ -37,30 +37,18 @@ struct SharpEdges {
 //! with edges; otherwise sqrt(area per point) of its curvature ball, r sqrt(pi / points in it).
 std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph, const CurvatureResult& curvature);
 
-//! \brief Sharp vertices. A quadric over a ball of radius r cannot show a radius of curvature much
-//! below r and smears a crease over the whole ball, so the seed's rule only nominates candidates:
-//! a vertex is a candidate when 1/|k_max| < factor * l_avg, or when its G1 noise (input normal
-//! against fitted normal, which opens up on both flanks of a crease) exceeds three times the
-//! median G1 noise; candidates are then widened by two rings of `graph` (the crease line itself
-//! has a symmetric, quiet G1). The test runs first on a grid sample of the candidates (cells of
-//! two median spacings), then on the candidates within the band plus two spacings of a crease one of
-//! their four nearest sampled ones located, so most candidates far from a crease cost one lookup.
-//! Each tested candidate's ball of `test_radius` l_avg is split by every line across its direction
-//! of largest curvature; each side is a plane across the crease, bent along it
-//! (h = c0 + c1 a + c2 b + c3 b^2, so creases round holes and bosses qualify), and the split whose
-//! two sides leave the least residual locates the crease where their planes meet. The vertex is
-//! sharp when the two sides explain the ball better than one quadric by more than 25 sigma^2
-//! (sigma the fits' noise; a smooth bend, a fillet, is a quadric and fails this) and leave at
-//! most 2 sigma^2 per point (so a rounded edge wider than the noise is not a crease) or, on data
-//! cleaner than that, a tenth of the quadric's residual variance (sides that bend within the
-//! ball); when they meet at more than 1/factor radians (the turn a radius of factor l_avg makes
-//! over one spacing), both as planes and as sides bent across (so a tangent join, such as a
-//! fillet's end, is not a crease); and when the Euclidean distance from the vertex to the crease
-//! line is at most `width` l_avg. For a cloud that l_avg is the test's own, sqrt(area / points)
-//! of the two sides within its ball, because the curvature ball's estimate reads low near a crease.
+//! \brief Sharp vertices. The seed's rule (1/|k_max| < factor * l_avg) and a G1 noise above three
+//! times its median only nominate candidates, because a quadric over a ball smears a crease over
+//! the whole ball. A candidate is sharp when a two-sided test locates a crease: its ball of
+//! `test_radius` l_avg, split by a line across its direction of largest curvature into two sides
+//! (each a plane bent along the crease), is explained much better by the two sides than by one
+//! quadric and to the noise; the sides meet at more than 1/factor radians; and the vertex lies
+//! within `width` l_avg of the line where they meet. The test runs on a grid sample of the
+//! candidates first, then only near the creases it located. The steps and their thresholds are
+//! explained where they are defined (sharp_edges.cpp).
 //! O(n log n); parallel, independent of the thread count.
 //! \param spacing l_avg per vertex (local_spacing())
-//! \throw std::invalid_argument for parameters out of range or sizes that do not match.
+//! \throw InputError for parameters out of range or sizes that do not match.
 SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const NeighborGraph& graph,
                               const CurvatureResult& curvature, std::span<const float> spacing,
                               const SharpEdgeParams& params = {});

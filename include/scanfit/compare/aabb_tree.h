@@ -26,7 +26,7 @@ struct ClosestPoint {
 //! (float) so the input may go away.
 class AabbTree {
  public:
-  //! \throw std::invalid_argument for no triangles or a corner index out of range.
+  //! \throw InputError for no triangles; TopologyError for a corner index out of range.
   AabbTree(std::span<const Eigen::Vector3f> positions, std::span<const Triangle> triangles);
 
   //! \brief The exact closest point on any triangle (Ericson's Voronoi-region test, in double).

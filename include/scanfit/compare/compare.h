@@ -25,7 +25,7 @@ struct CompareParams {
 //! (angle-weighted on a mesh, PCA on a cloud). Positive on the side the normals point to.
 class ReferenceSurface {
  public:
-  //! \throw std::invalid_argument for an empty reference or cloud_k < 3.
+  //! \throw InputError for an empty reference or cloud_k < 3.
   explicit ReferenceSurface(const Shape& reference, const CompareParams& params = {});
   ~ReferenceSurface();
   ReferenceSurface(ReferenceSurface&&) noexcept;
@@ -52,7 +52,7 @@ struct CompareResult {
 //! distance both ways (b's vertices against a as well). Parallel over vertices; every vertex
 //! writes its own slot and the sums run in index order, so results do not depend on the thread
 //! count. O((n_a + n_b) log n).
-//! \throw std::invalid_argument when either shape is empty.
+//! \throw InputError when either shape is empty.
 CompareResult compare(const Shape& a, const Shape& b, const CompareParams& params = {});
 
 }  // namespace scanfit

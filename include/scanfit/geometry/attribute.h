@@ -34,14 +34,15 @@ class Attribute {
   ScalarType type() const { return static_cast<ScalarType>(values_.index()); }
   std::size_t size() const;
 
-  //! \brief Typed view; T must be the storage type exactly (throws std::logic_error otherwise).
+  //! \brief Typed view; T must be the storage type exactly (type() tells it). Another T is the
+  //! caller's bug, stopped by std::bad_variant_access rather than reading the wrong bytes.
   template <class T>
   std::span<T> values() {
-    return std::span<T>(checked<T>());
+    return std::span<T>(std::get<std::vector<T>>(values_));
   }
   template <class T>
   std::span<const T> values() const {
-    return std::span<const T>(const_cast<Attribute*>(this)->checked<T>());
+    return std::span<const T>(std::get<std::vector<T>>(values_));
   }
 
   //! \brief Value i converted to double, whatever the storage type.
@@ -57,9 +58,6 @@ class Attribute {
   std::byte* bytes(std::size_t i);
 
  private:
-  template <class T>
-  std::vector<T>& checked();
-
   std::string name_;
   Storage values_;
 };

@@ -38,8 +38,8 @@ struct RasterInputs {
 //! per pixel (so reflection lines are as smooth as the surface), or, for a cloud, one disc of
 //! `splat_radius` per point in the plane of its normal. Depth-tested; deterministic.
 //! \param shape  positions and unit normals (required)
-//! \throw std::invalid_argument when normals or the splat radius are missing or an input has the
-//! wrong length; std::runtime_error when no off-screen GL context can be made.
+//! \throw InputError when normals or the splat radius are missing or an input has the wrong length;
+//! Error when no off-screen GL context can be made.
 Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& inputs = {});
 
 }  // namespace scanfit

@@ -21,7 +21,7 @@ struct Image {
 };
 
 //! \brief The PNG encoding of an image (8-bit RGB, default compression).
-//! \throw std::runtime_error if libpng fails.
+//! \throw Error if libpng fails, std::bad_alloc if it cannot allocate.
 std::string encode_png(const Image& image);
 
 //! \brief Writes the image as PNG: a temporary file beside `path`, then renamed over it.

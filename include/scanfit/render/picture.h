@@ -56,8 +56,8 @@ struct RenderResult {
 //! - Regions: int `region`, one colour per id (-1 grey), boundaries dark.
 //! - Deviation: float `deviation`, green within +-tolerance, blue below, red above, banded to +-range.
 //! - Scalar: any vertex property, sequential map from its minimum to its maximum.
-//! \throw std::invalid_argument naming the missing property (e.g. "no k1/k2 properties: run
-//! `scanfit analyze` first") or a bad parameter; std::runtime_error when GL is unavailable.
+//! \throw InputError naming the missing property (e.g. "no k1/k2 properties: run `scanfit analyze`
+//! first") or a parameter out of range; Error when GL is unavailable.
 RenderResult render(const Shape& shape, const RenderParams& params = {});
 
 }  // namespace scanfit

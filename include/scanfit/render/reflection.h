@@ -27,7 +27,7 @@ struct LineLights {
 //! \brief Per-pixel stripe field g = sin(2 pi phi / spacing), phi the angle of the reflected view
 //! vector about the light direction (zero where the reflection points back at the viewer): g > 0 lit,
 //! g < 0 dark, stripe boundaries at g = 0. NaN where the frame is not covered.
-//! \throw std::invalid_argument for a zero light direction or a spacing outside (0, pi].
+//! \throw InputError for a zero light direction or a spacing outside (0, pi].
 std::vector<float> reflection_field(const Frame& frame, const Camera& camera, const LineLights& lights);
 
 //! \brief A curve in pixel coordinates (x right, y down, pixel centres at integers + 0.5).

@@ -36,13 +36,13 @@ struct Camera {
 
 //! \brief The eye direction of a view: iso (from +x -y +z), top (+z), bottom (-z), front (-y),
 //! back (+y), left (-x), right (+x), or a vector "x,y,z" pointing from the model to the viewer.
-//! \throw std::invalid_argument for anything else (or a zero vector).
+//! \throw InputError for anything else (or a zero vector).
 Eigen::Vector3d view_direction(std::string_view text);
 
 //! \brief Camera looking along -eye that fits every point into a width x height viewport with
 //! `margin` (fraction of the smaller side) left free on each side. Screen up is world +z projected,
 //! or +y when looking along z.
-//! \throw std::invalid_argument for a zero eye vector or a viewport under 8 pixels.
+//! \throw InputError for a zero eye vector or a viewport under 8 pixels.
 Camera fit_camera(std::span<const Eigen::Vector3f> positions, const Eigen::Vector3d& eye, int width, int height,
                   double margin = 0.04);
 

@@ -97,7 +97,7 @@ struct MeshSegmentResult {
 //! \param shape mesh (or cloud: then `graph` is its k-NN graph), model units
 //! \param graph neighbor_graph(shape)
 //! \param analysis analyze(shape, graph): hk_label, sharp, noise thresholds, spacing
-//! \throw std::invalid_argument for parameters out of range or a graph or analysis of another size
+//! \throw InputError for parameters out of range or a graph or analysis of another size
 MeshSegmentResult segment_mesh(const Shape& shape, const NeighborGraph& graph, const AnalyzeResult& analysis,
                                const MeshSegmentParams& params = {});
 

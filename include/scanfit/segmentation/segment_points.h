@@ -115,7 +115,7 @@ struct SegmentResult {
 //! Deterministic and independent of the thread count (parallel loops write their own slots; growth
 //! tests candidates in parallel but applies them in breadth-first order).
 //! \param positions model units; non-finite points are never assigned
-//! \throw std::invalid_argument for parameters out of range
+//! \throw InputError for parameters out of range
 SegmentResult segment_points(std::span<const Eigen::Vector3f> positions, const SegmentParams& params = {});
 
 }  // namespace scanfit

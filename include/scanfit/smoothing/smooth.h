@@ -39,32 +39,18 @@ struct SmoothResult {
 };
 
 //! \brief Smooths a mesh or point cloud by moving every vertex onto a polynomial fitted to its
-//! neighbourhood.
+//! neighbourhood (seed 000, "Mesh Smoothing").
 //!
-//! Each iteration, from the previous positions:
-//! 1. Fits are made around centres: one vertex per occupied cell of a grid 0.4 x width wide (about
-//!    a sixth of the vertices at the default width). Each grows a neighbourhood by breadth-first
-//!    search over `graph` (mesh edges, or the k-NN graph of a cloud) within `width` of it and within
-//!    `angle` of its normal, and fits a height field of `order` in its local frame by weighted least
-//!    squares (weights (1 - d^2/w^2)^2). A fit whose residual is over 3 times the median of all fits
-//!    (its neighbourhood spans an edge the angle test let through, or an abrupt change of curvature)
-//!    is refitted within 0.6 x width. The normals of the angle test are the input's (angle-weighted
-//!    for meshes, PCA for clouds) in the first iteration and the fitted normals after it.
-//! 2. Each vertex then blends the fits of the centres within width/2 of it (no angle limit here)
-//!    with weights exp(-(cost - best cost) / sigma^2), cost being a fit's residual variance plus the
-//!    square of how much farther than 3 sigma it passes from the vertex, and moves onto the blend;
-//!    sigma is the smallest residual among those fits, so clean and noisy parts of a scan each get
-//!    their own scale. The normal is blended likewise, leaning on the nearer centres. A vertex with
-//!    no centre in reach, or whose centres all fit worse than twice the median residual, adds a fit
-//!    of its own. A vertex the blend would move farther than 6 sigma (or 6 times the median
-//!    residual, if larger) stays: no fit around it describes it. A vertex near a sharp edge so takes
-//!    a fit from its own side whose neighbourhood does not reach the edge (the seeds' neighbourhood
-//!    erosion, done by choice and by the narrower refit), and the edge stays sharp.
-//! Default angle: four times the median angle between input normals and fitted normals, clamped to
-//! [10, 30] degrees. Displacement from the input is clamped to `tolerance` after every iteration.
+//! Each iteration fits height fields of `order` around centres (a grid sample of the vertices),
+//! each over the vertices within `width` and `angle` of it reached over `graph`, by weighted least
+//! squares; then each vertex moves onto a blend of the fits near it that favours those with the
+//! smallest residual, so a vertex near a sharp edge takes a fit from its own side and the edge
+//! stays sharp. A vertex no fit describes stays (`unfitted`). Default angle: four times the median
+//! angle between input and fitted normals, clamped to [10, 30] degrees. Displacement from the input
+//! is clamped to `tolerance` after every iteration. The steps in full: smooth.cpp.
 //! \param shape  positions, and normals (computed when absent)
 //! \param graph  neighbourhood graph of the shape (neighbor_graph())
-//! \throw std::invalid_argument for order outside 1..4, iterations < 0, negative width or tolerance.
+//! \throw InputError for order outside 1..4, iterations < 0, negative width or tolerance.
 SmoothResult smooth(const Shape& shape, const NeighborGraph& graph, const SmoothParams& params = {});
 
 }  // namespace scanfit

@@ -91,7 +91,7 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 //! \param surfaces         fitted surfaces
 //! \param surface_regions  per surface, the segment id it was fitted to
 //! \param spacing          mean point spacing, model units (for the default boundary radius)
-//! \throw std::invalid_argument when the sizes disagree, a region has two surfaces, or xi <= 0
+//! \throw InputError when the sizes disagree, a region has two surfaces, or xi <= 0
 StitchResult stitch(std::span<const Eigen::Vector3f> positions, std::span<const std::int32_t> regions,
                     const NeighborGraph& graph, std::span<const Surface> surfaces,
                     std::span<const std::int32_t> surface_regions, double spacing, const StitchParams& params = {});

@@ -34,7 +34,7 @@ struct GenerateResult {
 const std::vector<std::string>& generate_kinds();
 
 //! \brief Generates a synthetic scan.
-//! \throw std::invalid_argument for an unknown kind or out-of-range parameters.
+//! \throw InputError for an unknown kind, a mesh of a kind without one, or a parameter out of range.
 GenerateResult generate(std::string_view kind, const GenerateParams& params = {});
 
 }  // namespace scanfit

@@ -21,7 +21,7 @@ struct DistanceStats {
 //! normals (as `generate` writes): the distance to the tangent plane at the nearest truth sample.
 //! Accurate when the truth is sampled at least as densely as the points and curvature radii are
 //! large against the spacing. `mask`, when not empty, selects the points scored.
-//! \throw std::invalid_argument when `truth` is empty or has no normals, or `mask` has the wrong size.
+//! \throw InputError when `truth` is empty or has no normals, or `mask` has the wrong size.
 DistanceStats distance_to_truth(std::span<const Eigen::Vector3f> points, const Shape& truth,
                                 std::span<const std::uint8_t> mask = {});
 
