@@ -4,19 +4,19 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
-#include <stdexcept>
 #include <tuple>
 
 #include <tbb/parallel_invoke.h>
 
+#include "core/huge_pages.h"
 #include "scanfit/analysis/percentile.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/neighbors/normals.h"
-#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {
@@ -42,9 +42,10 @@ std::vector<double> fitted_values(std::span<const T> values, std::span<const std
 
 AnalyzeResult analyze(ScanContext& context, const AnalyzeParams& params) {
   if (!(params.percentile >= 0.0 && params.percentile <= 100.0))
-    throw std::invalid_argument("analyze: percentile must be 0 to 100");
-  if (params.median_passes < 0 || params.mean_passes < 0 || !(params.zero_band >= 0.0))
-    throw std::invalid_argument("analyze: filter passes and zero band must be >= 0");
+    throw InputError::parameter("analyze", "percentile", "0 to 100", params.percentile);
+  if (params.median_passes < 0) throw InputError::parameter("analyze", "median_passes", ">= 0", params.median_passes);
+  if (params.mean_passes < 0) throw InputError::parameter("analyze", "mean_passes", ">= 0", params.mean_passes);
+  if (!(params.zero_band >= 0.0)) throw InputError::parameter("analyze", "zero_band", ">= 0", params.zero_band);
   const Shape& shape = context.shape();
   const std::size_t n = shape.size();
   const auto progress = [&](double f) {

@@ -3,13 +3,13 @@
 #include "scanfit/neighbors/scan_context.h"
 
 #include <algorithm>
-#include <optional>
 #include <cmath>
-#include <stdexcept>
+#include <optional>
 
 #include <Eigen/Dense>
 
 #include "scanfit/compare/aabb_tree.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
@@ -64,8 +64,8 @@ struct ReferenceSurface::Impl {
 };
 
 ReferenceSurface::ReferenceSurface(const Shape& reference, const CompareParams& params) : impl_(std::make_unique<Impl>()) {
-  if (reference.size() == 0) throw std::invalid_argument("compare: the reference has no points");
-  if (params.cloud_k < 3) throw std::invalid_argument("compare: cloud_k must be at least 3");
+  if (reference.size() == 0) throw InputError("compare: the reference has no points");
+  if (params.cloud_k < 3) throw InputError::parameter("compare", "cloud_k", ">= 3", params.cloud_k);
   impl_->k = params.cloud_k;
   if (reference.is_mesh()) {
     impl_->normals = reference.has_normals() ? reference.normals
@@ -83,9 +83,9 @@ ReferenceSurface::ReferenceSurface(const Shape& reference, const CompareParams& 
 ReferenceSurface::ReferenceSurface(ScanContext& context, std::span<const Eigen::Vector3f> normals,
                                    const CompareParams& params)
     : impl_(std::make_unique<Impl>()) {
-  if (context.size() == 0) throw std::invalid_argument("compare: the reference has no points");
-  if (params.cloud_k < 3) throw std::invalid_argument("compare: cloud_k must be at least 3");
-  if (normals.size() != context.size()) throw std::invalid_argument("compare: one normal per reference point");
+  if (context.size() == 0) throw InputError("compare: the reference has no points");
+  if (params.cloud_k < 3) throw InputError::parameter("compare", "cloud_k", ">= 3", params.cloud_k);
+  if (normals.size() != context.size()) throw InputError("compare: one normal per reference point");
   impl_->k = params.cloud_k;
   impl_->normals.assign(normals.begin(), normals.end());
   if (context.is_mesh()) {
@@ -117,7 +117,7 @@ std::vector<float> signed_distances(std::span<const Eigen::Vector3f> from, const
 }
 
 CompareResult compare(const Shape& a, const Shape& b, const CompareParams& params) {
-  if (a.size() == 0) throw std::invalid_argument("compare: A has no points");
+  if (a.size() == 0) throw InputError("compare: A has no points");
   return compare_distances(signed_distances(a.positions, ReferenceSurface(b, params)),
                            signed_distances(b.positions, ReferenceSurface(a, params)));
 }

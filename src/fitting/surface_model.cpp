@@ -22,7 +22,7 @@ std::size_t SurfaceModel::unassigned() const {
 
 void SurfaceModel::find_boundaries(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {
   if (graph.size() != region.size() || positions.size() != region.size())
-    throw InputError::at("", "", "surface model: a graph of " + std::to_string(graph.size()) + " points for " +
+    throw InputError("surface model: a graph of " + std::to_string(graph.size()) + " points for " +
                                      std::to_string(region.size()) + " regions");
   // (a, b) -> (point, longest edge into the other region), in point order (a point meets the other
   // region over several edges); the map gives the pairs sorted by (a, b).
@@ -54,7 +54,7 @@ void project_to_model(const SurfaceModel& model, std::span<const Eigen::Vector2f
                       std::span<Eigen::Vector3f> positions, std::span<Eigen::Vector3f> normals) {
   const std::size_t n = model.region.size();
   if (positions.size() != n || (!normals.empty() && normals.size() != n) || (!foot.empty() && foot.size() != n))
-    throw InputError::at("", "", "project: positions, normals or feet of another size than the model's " +
+    throw InputError("project: positions, normals or feet of another size than the model's " +
                                      std::to_string(n) + " points");
   std::int32_t largest = -1;
   for (const std::int32_t r : model.region) largest = std::max(largest, r);

@@ -71,7 +71,7 @@ KdTree& KdTree::operator=(KdTree&& other) noexcept {
 
 void KdTree::move_points(std::span<const Eigen::Vector3f> moved) {
   if (moved.size() != points_.size())
-    throw InputError::at("", "", "kd-tree: " + std::to_string(moved.size()) + " moved points for a tree of " +
+    throw InputError("kd-tree: " + std::to_string(moved.size()) + " moved points for a tree of " +
                                      std::to_string(points_.size()));
   if (indexed_.empty()) {
     indexed_ = points_;
@@ -84,7 +84,7 @@ void KdTree::move_points(std::span<const Eigen::Vector3f> moved) {
     if (indexed_[r].allFinite() && !points_[r].allFinite()) finite = false;
     if (points_[r].allFinite()) moves[r] = (points_[r] - indexed_[r]).norm();
   });
-  if (!finite) throw InputError::at("", "", "kd-tree: a moved point is not finite");
+  if (!finite) throw InputError("kd-tree: a moved point is not finite");
   max_move_ = moves.empty() ? 0.0f : *std::max_element(moves.begin(), moves.end());
 }
 

@@ -13,7 +13,7 @@ namespace {
 
 void check_size(std::size_t got, std::size_t want, const char* what) {
   if (got != want)
-    throw InputError::at("", "", std::string("scan context: ") + std::to_string(got) + " " + what + " for " +
+    throw InputError(std::string("scan context: ") + std::to_string(got) + " " + what + " for " +
                                      std::to_string(want) + " points");
 }
 
@@ -32,7 +32,7 @@ std::string_view normal_source_name(NormalSource source) {
 }
 
 ScanContext::ScanContext(Shape shape, const ContextParams& params) : shape_(std::move(shape)), params_(params) {
-  if (params_.cloud_k == 0) throw InputError::at("", "", "scan context: cloud_k must be at least 1");
+  if (params_.cloud_k == 0) throw InputError::parameter("scan context", "cloud_k", ">= 1", params_.cloud_k);
   if (shape_.has_normals()) normal_source_ = NormalSource::File;
 }
 

@@ -10,7 +10,7 @@
 namespace scanfit {
 
 PipelineResult run_pipeline(ScanContext& context, const PipelineParams& params) {
-  if (!(params.tolerance_sigmas > 0.0)) throw InputError::at("", "", "pipeline: tolerance_sigmas must be positive");
+  if (!(params.tolerance_sigmas > 0.0)) throw InputError::parameter("pipeline", "tolerance_sigmas", "> 0", params.tolerance_sigmas);
   PipelineResult result;
   auto lap = std::chrono::steady_clock::now();
   const auto done = [&](const char* stage) {

@@ -5,12 +5,12 @@
 #include <limits>
 #include <optional>
 #include <span>
-#include <stdexcept>
 
 #include <fmt/core.h>
 
 #include "render/colormap.h"
 #include "render/font.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/kdtree.h"
@@ -43,24 +43,24 @@ std::vector<float> curvature_values(const Shape& shape, CurvatureKind kind, std:
     case CurvatureKind::Mean:
       quantity = "mean curvature";
       if (auto h = column(shape, prop::k_mean_curvature)) return *h;
-      if (!principal) throw std::invalid_argument("no mean_curvature or k1/k2 properties: run `scanfit analyze` first");
+      if (!principal) throw InputError("no mean_curvature or k1/k2 properties: run `scanfit analyze` first");
       return from_principal([](double a, double b) { return 0.5 * (a + b); });
     case CurvatureKind::Gaussian:
       quantity = "gaussian curvature";
       if (auto k = column(shape, prop::k_gaussian_curvature)) return *k;
-      if (!principal) throw std::invalid_argument("no gaussian_curvature or k1/k2 properties: run `scanfit analyze` first");
+      if (!principal) throw InputError("no gaussian_curvature or k1/k2 properties: run `scanfit analyze` first");
       return from_principal([](double a, double b) { return a * b; });
     case CurvatureKind::K1:
       quantity = "k1";
-      if (!k1) throw std::invalid_argument(missing);
+      if (!k1) throw InputError(missing);
       return *k1;
     case CurvatureKind::K2:
       quantity = "k2";
-      if (!k2) throw std::invalid_argument(missing);
+      if (!k2) throw InputError(missing);
       return *k2;
     case CurvatureKind::MaxAbs:
       quantity = "max |k|";
-      if (!principal) throw std::invalid_argument(missing);
+      if (!principal) throw InputError(missing);
       return from_principal([](double a, double b) { return std::max(std::abs(a), std::abs(b)); });
   }
   return {};
@@ -173,11 +173,14 @@ Colour scaled(const Colour& c, double f) {
 }
 
 void check_params(const Shape& input, const RenderParams& params) {
-  if (params.width < 64 || params.height < 64 || params.width > 16384 || params.height > 16384)
-    throw std::invalid_argument("render: width and height must be 64 to 16384 pixels");
-  if (input.size() == 0) throw std::invalid_argument("render: nothing to draw (no points)");
-  if (!(params.range >= 0) || !(params.tolerance >= 0) || !(params.splat_radius >= 0))
-    throw std::invalid_argument("render: range, tolerance and splat radius must not be negative");
+  if (params.width < 64 || params.width > 16384)
+    throw InputError::parameter("render", "width", "64 to 16384 pixels", params.width);
+  if (params.height < 64 || params.height > 16384)
+    throw InputError::parameter("render", "height", "64 to 16384 pixels", params.height);
+  if (input.size() == 0) throw InputError("render: nothing to draw (no points)");
+  if (!(params.range >= 0)) throw InputError::parameter("render", "range", ">= 0", params.range);
+  if (!(params.tolerance >= 0)) throw InputError::parameter("render", "tolerance", ">= 0", params.tolerance);
+  if (!(params.splat_radius >= 0)) throw InputError::parameter("render", "splat_radius", ">= 0", params.splat_radius);
 }
 
 // What a mode colours by: per-vertex values (a signed map's banded about zero) or region ids.
@@ -199,7 +202,7 @@ Colouring colouring(const Shape& input, const RenderParams& params, std::string&
       break;
     case RenderMode::Deviation: {
       auto deviation = column(input, prop::k_deviation);
-      if (!deviation) throw std::invalid_argument("no deviation property: run `scanfit compare A B OUT` first");
+      if (!deviation) throw InputError("no deviation property: run `scanfit compare A B OUT` first");
       out.values = std::move(*deviation);
       quantity = "deviation";
       out.signed_map = true;
@@ -207,14 +210,14 @@ Colouring colouring(const Shape& input, const RenderParams& params, std::string&
     }
     case RenderMode::Scalar: {
       auto scalar = column(input, params.scalar);
-      if (!scalar) throw std::invalid_argument("no vertex property '" + params.scalar + "'");
+      if (!scalar) throw InputError("no vertex property '" + params.scalar + "'");
       out.values = std::move(*scalar);
       quantity = params.scalar;
       break;
     }
     case RenderMode::Regions: {
       const Attribute* region = input.attributes.find(prop::k_region);
-      if (!region) throw std::invalid_argument("no region property: run `scanfit segment` first");
+      if (!region) throw InputError("no region property: run `scanfit segment` first");
       out.regions.resize(input.size());
       for (std::size_t i = 0; i < out.regions.size(); ++i) out.regions[i] = static_cast<std::int32_t>(region->get(i));
       quantity = "regions";

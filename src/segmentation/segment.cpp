@@ -36,7 +36,7 @@ Segmentation segment(ScanContext& context, const SegmentationParams& params, con
                                                     : params.method;
   if (out.method == SegmentMethod::Mesh) {
     if (!context.is_mesh())
-      throw InputError::at("", "", "the mesh method needs a mesh (faces); this scan has none (use the points method)");
+      throw InputError("the mesh method needs a mesh (faces); this scan has none (use the points method)");
     MeshSegmentParams mesh = params.mesh;
     mesh.distance = params.distance;
     mesh.angle = params.angle;

@@ -99,7 +99,7 @@ class Stitcher {
       if (of.empty())
         for (std::size_t s = 0; s < model.surfaces.size(); ++s)
           if (!of.emplace(model.surfaces[s].region, static_cast<std::int64_t>(s)).second)
-            throw InputError::at("", "", "stitch: region " + std::to_string(model.surfaces[s].region) + " has two surfaces");
+            throw InputError("stitch: region " + std::to_string(model.surfaces[s].region) + " has two surfaces");
       const auto found = of.find(region);
       return found == of.end() ? -1 : found->second;
     }
@@ -332,9 +332,9 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 
 StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParams& params) {
   if (model.region.size() != context.size())
-    throw InputError::at("", "", "stitch: " + std::to_string(model.region.size()) + " regions for " +
+    throw InputError("stitch: " + std::to_string(model.region.size()) + " regions for " +
                                      std::to_string(context.size()) + " points");
-  if (!(params.xi > 0.0)) throw InputError::at("", "", "stitch: xi must be positive");
+  if (!(params.xi > 0.0)) throw InputError::parameter("stitch", "xi", "> 0", params.xi);
   if (model.boundaries.empty()) model.find_boundaries(context.positions(), context.graph());
   const double radius = params.boundary_radius > 0.0 ? params.boundary_radius : 3.0 * context.spacing();
   return Stitcher(context.positions(), model, radius, params).run();

@@ -15,6 +15,7 @@
 #include "common/shortfall.h"
 #include "common/scan_context.h"
 #include "scanfit/analysis/analyze.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
@@ -192,8 +193,8 @@ TEST(SegmentMesh, RejectsBadInput) {
   params.points = 2000;
   const Shape shape = generate("primitives", params).scan;
   const AnalyzeResult analysis = test::analyzed(shape);
-  EXPECT_THROW(test::mesh_segmented(shape, analysis, {.min_seed = 8}), std::invalid_argument);
-  EXPECT_THROW(test::mesh_segmented(shape, analysis, {.erosion = -1}), std::invalid_argument);
+  EXPECT_THROW(test::mesh_segmented(shape, analysis, {.min_seed = 8}), InputError);
+  EXPECT_THROW(test::mesh_segmented(shape, analysis, {.erosion = -1}), InputError);
 }
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }

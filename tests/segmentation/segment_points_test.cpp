@@ -12,6 +12,7 @@
 
 #include "common/shortfall.h"
 #include "common/scan_context.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/io/read.h"
 #include "scanfit/segmentation/segment_points.h"
@@ -111,8 +112,8 @@ TEST(SegmentPoints, ResultDoesNotDependOnThreads) {
 
 TEST(SegmentPoints, RejectsBadParameters) {
   const std::vector<Eigen::Vector3f> points(100, Eigen::Vector3f::Zero());
-  EXPECT_THROW(test::segmented(points, {.k = 3}), std::invalid_argument);
-  EXPECT_THROW(test::segmented(points, {.k = 8, .growth_k = 8}), std::invalid_argument);
+  EXPECT_THROW(test::segmented(points, {.k = 3}), InputError);
+  EXPECT_THROW(test::segmented(points, {.k = 8, .growth_k = 8}), InputError);
 }
 
 std::filesystem::path shared(const char* relative) { return std::filesystem::path(SCANFIT_SHARED_DATA) / relative; }

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "common/scan_context.h"
-
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
 
@@ -153,9 +153,9 @@ TEST(Smooth, SmoothsTheNoisyPartOfAMostlyCleanScan) {
 
 TEST(Smooth, RejectsBadParameters) {
   const Shape shape = grid_mesh(plane(), 10, true);
-  EXPECT_THROW(test::smoothed(shape, {.order = 5}), std::invalid_argument);
-  EXPECT_THROW(test::smoothed(shape, {.order = 0}), std::invalid_argument);
-  EXPECT_THROW(test::smoothed(shape, {.tolerance = -1.0}), std::invalid_argument);
+  EXPECT_THROW(test::smoothed(shape, {.order = 5}), InputError);
+  EXPECT_THROW(test::smoothed(shape, {.order = 0}), InputError);
+  EXPECT_THROW(test::smoothed(shape, {.tolerance = -1.0}), InputError);
 }
 
 }  // namespace

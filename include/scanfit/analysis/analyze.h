@@ -67,7 +67,7 @@ struct AnalyzeResult {
 //! Starting normals are the context's normals(), except for a cloud that has none: its PCA normals
 //! are oriented through the fits (CurvatureParams::orient_centres), to the same convention.
 //! Uses the context's graph, kd-tree and spacing.
-//! \throw std::invalid_argument for parameters out of range.
+//! \throw InputError for parameters out of range.
 AnalyzeResult analyze(ScanContext& context, const AnalyzeParams& params = {});
 
 //! \brief Writes the results into the context as CLI.md's vertex properties: k1 k2 mean_curvature

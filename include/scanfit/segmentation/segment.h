@@ -48,7 +48,7 @@ SurfaceModel take_model(MeshSegmentResult& result);
 //! (the pipeline's), else analyze(context) here. The point method has its own features (its
 //! growth never entering the analysis' sharp points cost it regions: README).
 //! \throw InputError for the mesh method on a scan without faces
-//! \throw std::invalid_argument for parameters out of range
+//! \throw InputError for parameters out of range
 Segmentation segment(ScanContext& context, const SegmentationParams& params = {}, const AnalyzeResult* analysis = nullptr);
 
 }  // namespace scanfit

@@ -85,7 +85,7 @@ struct MeshSegmentResult {
 //!    surface holds them. 4. Every region is refitted on all its vertices where that does better.
 //! Deterministic and independent of the thread count.
 //! \param analysis analyze(context): hk_label, sharp, noise thresholds, spacing
-//! \throw std::invalid_argument for parameters out of range or an analysis of another size
+//! \throw InputError for parameters out of range or an analysis of another size
 MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analysis, const MeshSegmentParams& params = {});
 
 }  // namespace scanfit

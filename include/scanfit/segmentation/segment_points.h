@@ -79,7 +79,7 @@ struct SegmentResult {
 //!    touching surface within absorb_factor x eps0; boundary points settle on the nearer surface.
 //! Frees the context's kd-tree after the features unless it keeps it (ContextParams::keep_kd_tree).
 //! Deterministic and independent of the thread count. Non-finite points are never assigned.
-//! \throw std::invalid_argument for parameters out of range
+//! \throw InputError for parameters out of range
 SegmentResult segment_points(ScanContext& context, const SegmentParams& params = {});
 
 }  // namespace scanfit
