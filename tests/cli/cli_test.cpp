@@ -5,9 +5,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -143,6 +145,53 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   // The displacement bound: 3 sigma of the input's noise, and no point moved farther.
   EXPECT_NEAR(r["tolerance"].get<double>(), 3.0 * r["noise_sigma"].get<double>(), 1e-12);
   EXPECT_LE(r["smooth"]["max_displacement"].get<double>(), r["tolerance"].get<double>() * (1.0 + 1e-6));
+}
+
+// The regions of a file's `region` column, or empty when it has none.
+std::vector<std::int32_t> regions_of(const fs::path& file) {
+  const Shape shape = read_shape(file).shape;
+  const scanfit::Attribute* region = shape.attributes.find("region");
+  if (!region) return {};
+  const auto values = region->values<std::int32_t>();
+  return {values.begin(), values.end()};
+}
+
+// `segment` on the file the pipeline's segment stage started from, at the tolerance the pipeline
+// reported, gives the pipeline's regions point for point: one segmentation, whoever calls it.
+void expect_segment_as_pipeline(const std::function<Outcome(const std::string&)>& run, const fs::path& out,
+                                const fs::path& stage_input) {
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  std::ostringstream tolerance;
+  tolerance.precision(17);
+  tolerance << report["tolerance"].get<double>();
+  const fs::path alone = out / "segment-alone.ply";
+  const Outcome o = run("segment " + stage_input.string() + " " + alone.string() + " --tolerance " + tolerance.str() + " -q");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const std::vector<std::int32_t> pipeline = regions_of(out / "segmented.ply"), segment = regions_of(alone);
+  ASSERT_FALSE(pipeline.empty());
+  EXPECT_EQ(pipeline, segment);
+  EXPECT_GE(report["regions"].get<int>(), 4);
+}
+
+// A mesh: its analysis is the segment stage's own, from the smoothed scan and its normals.
+TEST_F(Cli, SegmentGivesThePipelinesRegionsOnAMesh) {
+  const fs::path out = dir_ / "mesh";
+  ASSERT_EQ(run("pipeline " + out.string() + " -q").status, 0);
+  expect_segment_as_pipeline([this](const std::string& args) { return run(args); }, out, out / "smoothed.ply");
+}
+
+// A cloud: the point method from the analysed scan, whose kd-tree in the pipeline is the input's,
+// moved with the smoothing.
+TEST_F(Cli, SegmentGivesThePipelinesRegionsOnACloud) {
+  const fs::path cloud = dir_ / "cloud.ply", out = dir_ / "cloud";
+  ASSERT_EQ(run("generate primitives " + cloud.string() + " --n 30000 -q").status, 0);
+  const Outcome o = run("pipeline " + cloud.string() + " " + out.string() + " -q");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(report["builds"]["kd_trees"], 1);
+  EXPECT_EQ(report["builds"]["neighbor_graphs"], 1);
+  EXPECT_EQ(report["builds"]["normal_estimations"], 1);
+  expect_segment_as_pipeline([this](const std::string& args) { return run(args); }, out, out / "analyzed.ply");
 }
 
 TEST_F(Cli, RenderWritesPicturesAndSaysWhatIsMissing) {
