@@ -13,14 +13,14 @@
 #include <unistd.h>
 
 #include "analysis/analytic_shapes.h"
-#include "scanfit/neighbors/scan_context.h"
-#include "scanfit/neighbors/spacing.h"
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/scan_context.h"
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/synthetic/generate.h"
 
 namespace {

@@ -57,7 +57,8 @@ void BM_StitchPanel(benchmark::State& state) {
     model = {};
     model.region = scene.regions;
     for (std::size_t s = 0; s < scene.surfaces.size(); ++s)
-      model.surfaces.push_back({.id = static_cast<std::int64_t>(s), .region = scene.surface_regions[s], .surface = scene.surfaces[s]});
+      model.surfaces.push_back(
+          {.id = static_cast<std::int64_t>(s), .region = scene.surface_regions[s], .surface = scene.surfaces[s]});
     result = scanfit::stitch(context, model);
     benchmark::DoNotOptimize(model.surfaces.data());
   }

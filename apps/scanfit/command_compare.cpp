@@ -5,13 +5,13 @@
 #include <fmt/core.h>
 
 #include "common.h"
-#include "stages.h"
 #include "scanfit/compare/compare.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
-#include "scanfit/core/errors.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/scan_context.h"
+#include "stages.h"
 
 namespace scanfit::cli {
 namespace {
@@ -30,9 +30,12 @@ struct CompareOptions {
 nlohmann::json store_deviation(AttributeSet& attributes, const CompareResult& result) {
   Attribute& deviation = attributes.add(prop::k_deviation, ScalarType::Float32, result.deviation.size());
   std::copy(result.deviation.begin(), result.deviation.end(), deviation.values<float>().begin());
-  return {{"rms", result.rms},   {"max", result.max},
-          {"hausdorff", result.hausdorff}, {"mean", result.mean},
-          {"hausdorff_ab", result.hausdorff_ab}, {"hausdorff_ba", result.hausdorff_ba}};
+  return {{"rms", result.rms},
+          {"max", result.max},
+          {"hausdorff", result.hausdorff},
+          {"mean", result.mean},
+          {"hausdorff_ab", result.hausdorff_ab},
+          {"hausdorff_ba", result.hausdorff_ba}};
 }
 
 void add_compare_command(CLI::App& root) {

@@ -3,19 +3,19 @@
 
 #include <chrono>
 #include <filesystem>
-#include <string_view>
 #include <iostream>
+#include <string_view>
 
 #include <fmt/core.h>
 
 #include "common.h"
-#include "stages.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/pipeline/pipeline.h"
 #include "scanfit/synthetic/generate.h"
+#include "stages.h"
 
 namespace scanfit::cli {
 namespace {
@@ -137,9 +137,10 @@ class PipelineOutputs {
     record("stitch", stitch_report(model, result_->stitched, {}));
     write_surfaces((out_dir_ / "surfaces-stitched.json").string(), model,
                    {{"rounds", result_->stitched.rounds}, {"converged", result_->stitched.converged}});
-    written_.push_back(fmt::format("{}  the surfaces refitted to meet their neighbours ({} adjacent pairs, gaps before "
-                                   "and after in `continuity`)",
-                                   (out_dir_ / "surfaces-stitched.json").string(), model.seams.size()));
+    written_.push_back(
+        fmt::format("{}  the surfaces refitted to meet their neighbours ({} adjacent pairs, gaps before "
+                    "and after in `continuity`)",
+                    (out_dir_ / "surfaces-stitched.json").string(), model.seams.size()));
   }
 
   Run& run_;

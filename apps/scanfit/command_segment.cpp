@@ -12,12 +12,12 @@
 #include <fmt/core.h>
 
 #include "common.h"
-#include "stages.h"
-#include "scanfit/geometry/property_names.h"
 #include "scanfit/core/errors.h"
+#include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/scan_context.h"
+#include "stages.h"
 
 namespace scanfit::cli {
 namespace {
@@ -105,7 +105,7 @@ void run_segment(const SegmentOptions& options) {
   // The point method frees the kd-tree after its features: growth's arrays take its place.
   ScanContext context = read_context(options.input, {.keep_kd_tree = false});
   SegmentationParams params;
-  params.method = options.method == "mesh" ? SegmentMethod::Mesh
+  params.method = options.method == "mesh"     ? SegmentMethod::Mesh
                   : options.method == "points" ? SegmentMethod::Points
                                                : SegmentMethod::Auto;
   if (params.method == SegmentMethod::Mesh && !context.is_mesh())
@@ -127,7 +127,8 @@ void run_segment(const SegmentOptions& options) {
     run.report()["analysis_noise_sigma"] = analysis->curvature.noise_sigma;
     run.note(fmt::format("segment: {} vertices, seeds from HK labels, region growing over the mesh edges", context.size()));
   } else {
-    run.note(fmt::format("segment: {} points, surface variation over {} neighbours, region growing", context.size(), options.k));
+    run.note(
+        fmt::format("segment: {} points, surface variation over {} neighbours, region growing", context.size(), options.k));
   }
   Progress progress(run, "segment");
   params.progress = progress.callback();
@@ -140,9 +141,10 @@ void run_segment(const SegmentOptions& options) {
   if (!options.project.empty()) {
     Shape projected = context.shape();
     const auto* mesh_details = std::get_if<MeshSegmentResult>(&segmentation.details);
-    project_to_model(segmentation.model, mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot)
-                                                      : std::span<const Eigen::Vector2f>(),
-                     projected.positions, projected.normals);
+    project_to_model(
+        segmentation.model,
+        mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>(),
+        projected.positions, projected.normals);
     write_shape(projected, options.project, {.ascii = options.ascii});
   }
   run.note(fmt::format("segment: wrote {}; {} regions, {} unassigned, tolerance {:.4g}, angle {:.3g} deg", options.output,

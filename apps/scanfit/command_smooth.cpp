@@ -89,7 +89,8 @@ void add_smooth_command(CLI::App& root) {
     params.angle = options->angle_degrees * M_PI / 180.0;
     params.iterations = options->iterations;
     params.tolerance = options->tolerance.resolve(spacing);
-    run.note(fmt::format("smooth: {} vertices, order {}, {} iteration(s)", context.size(), params.order, params.iterations));
+    run.note(
+        fmt::format("smooth: {} vertices, order {}, {} iteration(s)", context.size(), params.order, params.iterations));
     Progress progress(run, "smooth");
     params.progress = progress.callback();
     SmoothResult result = smooth(context, params);

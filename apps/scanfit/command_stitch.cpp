@@ -5,13 +5,13 @@
 #include <fmt/core.h>
 
 #include "common.h"
-#include "stages.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/fitting/surface_json.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/stitching/stitch.h"
+#include "stages.h"
 
 namespace scanfit::cli {
 namespace {
@@ -76,10 +76,16 @@ void store_stitched(ScanContext& context, const SurfaceModel& model, const Stitc
 nlohmann::json stitch_report(const SurfaceModel& model, const StitchResult& result, const StitchParams& params) {
   nlohmann::json pairs = nlohmann::json::array();
   for (const Seam& p : model.seams)
-    pairs.push_back({{"a", model.surfaces[p.a].id}, {"b", model.surfaces[p.b].id}, {"gap_before", p.before.gap_max},
-                     {"gap_after", p.after.gap_max}, {"points_added", p.points_added}, {"gap_mean_before", p.before.gap_mean},
-                     {"gap_mean_after", p.after.gap_mean}, {"angle_before", p.before.angle_mean},
-                     {"angle_after", p.after.angle_mean}, {"boundary_points", p.before.boundary_points},
+    pairs.push_back({{"a", model.surfaces[p.a].id},
+                     {"b", model.surfaces[p.b].id},
+                     {"gap_before", p.before.gap_max},
+                     {"gap_after", p.after.gap_max},
+                     {"points_added", p.points_added},
+                     {"gap_mean_before", p.before.gap_mean},
+                     {"gap_mean_after", p.after.gap_mean},
+                     {"angle_before", p.before.angle_mean},
+                     {"angle_after", p.after.angle_mean},
+                     {"boundary_points", p.before.boundary_points},
                      {"stitched", p.stitched}});
   return {{"pairs", pairs},
           {"rounds", result.rounds},

@@ -42,7 +42,8 @@ std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, cons
 SurfaceModel fit_regions(Run& run, const Shape& shape, std::vector<std::int32_t> segments,
                          std::span<const SurfaceKind> kinds, double tolerance);
 //! Writes surfaces.json (atomically): surface_model_json(), then the keys of `extra`.
-void write_surfaces(const std::string& path, const SurfaceModel& model, const nlohmann::json& extra = nlohmann::json::object());
+void write_surfaces(const std::string& path, const SurfaceModel& model,
+                    const nlohmann::json& extra = nlohmann::json::object());
 //! \throw InputError naming `file` unless every surface has a region of its own (>= 0).
 void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const std::string& file);
 

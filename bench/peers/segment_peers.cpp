@@ -41,12 +41,12 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/region_growing.h>
 
-#include "scanfit/neighbors/spacing.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/geometry/shape.h"
 #include "scanfit/io/read.h"
 #include "scanfit/neighbors/scan_context.h"
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/segmentation/segment_points.h"
 #include "scanfit/synthetic/generate.h"
 #include "scanfit/synthetic/score.h"

@@ -29,10 +29,10 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/mls.h>
 
-#include "scanfit/neighbors/spacing.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/scan_context.h"
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/smoothing/smooth.h"
 #include "scanfit/synthetic/generate.h"
 #include "scanfit/synthetic/score.h"

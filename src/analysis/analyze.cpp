@@ -15,8 +15,8 @@
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
-#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/neighbors/normals.h"
+#include "scanfit/neighbors/scan_context.h"
 
 namespace scanfit {
 namespace {
@@ -26,7 +26,6 @@ namespace {
 constexpr double k_mean_curvature_noise = 7.0;
 // The colour map saturates at this percentile of |H|, so a few creases do not wash out the rest.
 constexpr double k_color_percentile = 95.0;
-
 
 template <class T>
 std::vector<double> fitted_values(std::span<const T> values, std::span<const std::uint8_t> keep) {
@@ -67,9 +66,9 @@ AnalyzeResult analyze(ScanContext& context, const AnalyzeParams& params) {
   // A cloud's PCA normals are oriented through the fits (CurvatureParams::orient_centres): far
   // cheaper than orienting them over the whole graph, which is a serial pass.
   const bool bare_cloud = !context.is_mesh() && context.normal_source() == NormalSource::None;
-  const std::vector<Eigen::Vector3f> start = bare_cloud ? context.unoriented_normals()
-                                                        : std::vector<Eigen::Vector3f>(context.normals().begin(),
-                                                                                       context.normals().end());
+  const std::vector<Eigen::Vector3f> start =
+      bare_cloud ? context.unoriented_normals()
+                 : std::vector<Eigen::Vector3f>(context.normals().begin(), context.normals().end());
   stage(result.seconds.normals);
   progress(0.1);
   CurvatureParams curvature_params = params.curvature;

@@ -19,7 +19,6 @@
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
 #include "scanfit/neighbors/spacing.h"
-#include "core/huge_pages.h"
 
 namespace scanfit {
 namespace {

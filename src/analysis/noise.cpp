@@ -4,10 +4,10 @@
 #include <cmath>
 #include <vector>
 
+#include <tbb/enumerable_thread_specific.h>
 #include "scanfit/analysis/percentile.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
-#include <tbb/enumerable_thread_specific.h>
 
 #include "scanfit/neighbors/growth.h"
 #include "scanfit/neighbors/kdtree.h"
@@ -63,7 +63,8 @@ NoiseEstimate sample_noise(std::span<const Eigen::Vector3f> positions, std::size
   NoiseEstimate out;
   out.sigma = median_of_valid(residual);
   out.normal_noise = median_of_valid(angle);
-  out.samples = static_cast<std::size_t>(std::count_if(residual.begin(), residual.end(), [](double r) { return r >= 0.0; }));
+  out.samples =
+      static_cast<std::size_t>(std::count_if(residual.begin(), residual.end(), [](double r) { return r >= 0.0; }));
   return out;
 }
 

@@ -362,7 +362,11 @@ class CreaseTester {
 
   CreaseTester(const Shape& shape, const KdTree& tree, const CurvatureResult& curvature, std::span<const float> spacing,
                const SharpEdgeParams& params)
-      : shape_(shape), tree_(tree), curvature_(curvature), spacing_(spacing), params_(params),
+      : shape_(shape),
+        tree_(tree),
+        curvature_(curvature),
+        spacing_(spacing),
+        params_(params),
         min_angle_(1.0 / params.factor) {}
 
   CreaseTest operator()(std::uint32_t i, Scratch& scratch) const {
@@ -388,11 +392,10 @@ class CreaseTester {
     const double noise2 = sigma * sigma, min_gain = k_min_improvement * noise2;
     const double radius2 = test.radius * test.radius;
     const Crease& crease = test.crease;
-    test.passed = locate_crease(scratch.local, scratch.prefix, test.crease) && crease.angle > min_angle_ &&
-                  crease.meeting_angle > min_angle_ &&
-                  crease.improvement * radius2 > min_gain &&
-                  crease.variance <
-                      std::max(k_max_plane_variance * noise2 / radius2, k_max_plane_share * crease.quadric_variance);
+    test.passed =
+        locate_crease(scratch.local, scratch.prefix, test.crease) && crease.angle > min_angle_ &&
+        crease.meeting_angle > min_angle_ && crease.improvement * radius2 > min_gain &&
+        crease.variance < std::max(k_max_plane_variance * noise2 / radius2, k_max_plane_share * crease.quadric_variance);
     test.spacing = test.radius * std::sqrt(crease.area / double(scratch.ball.size()));
     return test;
   }
@@ -491,10 +494,13 @@ SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const Neig
   const TestSample sample = sample_candidates(shape, candidate, spacing);
   const CreaseTester run_test(shape, tree, curvature, spacing, params);
   std::vector<CreaseTest> tests = detail::huge_page_vector(sample.tested.size(), CreaseTest{});
-  parallel_for_chunks(sample.tested.size(), [&](std::size_t begin, std::size_t end) {
-    CreaseTester::Scratch scratch;
-    for (std::size_t t = begin; t < end; ++t) tests[t] = run_test(sample.tested[t], scratch);
-  }, 16);
+  parallel_for_chunks(
+      sample.tested.size(),
+      [&](std::size_t begin, std::size_t end) {
+        CreaseTester::Scratch scratch;
+        for (std::size_t t = begin; t < end; ++t) tests[t] = run_test(sample.tested[t], scratch);
+      },
+      16);
   const std::size_t own_tests =
       tests.empty() ? 0 : decide_candidates(shape, sample, tests, run_test, spacing, params.width, result.sharp);
   result.tested = tests.size() + own_tests;

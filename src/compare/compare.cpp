@@ -20,8 +20,8 @@ struct ReferenceSurface::Impl {
   std::vector<Eigen::Vector3f> normals;
   std::vector<Triangle> triangles;   // mesh
   std::optional<AabbTree> tree;      // mesh
-  std::vector<Eigen::Vector3f> positions;  // cloud, unless borrowed
-  std::optional<KdTree> own_kdtree;  // cloud, unless borrowed
+  std::vector<Eigen::Vector3f> positions;   // cloud, unless borrowed
+  std::optional<KdTree> own_kdtree;         // cloud, unless borrowed
   std::span<const Eigen::Vector3f> points;  // cloud: `positions` or a context's
   const KdTree* kdtree = nullptr;           // cloud: `own_kdtree` or a context's
   std::size_t k = 12;
@@ -105,14 +105,12 @@ double ReferenceSurface::signed_distance(const Eigen::Vector3d& p) const {
   return impl_->tree ? impl_->mesh_distance(p) : impl_->cloud_distance(p);
 }
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 std::vector<float> signed_distances(std::span<const Eigen::Vector3f> from, const ReferenceSurface& to) {
   std::vector<float> d(from.size());
-  parallel_for(from.size(), [&](std::size_t i) { d[i] = static_cast<float>(to.signed_distance(from[i].cast<double>())); },
-               1024);
+  parallel_for(
+      from.size(), [&](std::size_t i) { d[i] = static_cast<float>(to.signed_distance(from[i].cast<double>())); }, 1024);
   return d;
 }
 

@@ -236,9 +236,14 @@ nlohmann::json surface_model_json(const SurfaceModel& model) {
     for (const Seam& seam : model.seams) {
       const SurfaceEntry& a = model.surfaces.at(seam.a);
       const SurfaceEntry& b = model.surfaces.at(seam.b);
-      continuity.push_back({{"a", a.id}, {"b", b.id}, {"region_a", a.region}, {"region_b", b.region},
-                            {"boundary_points", seam.before.boundary_points}, {"before", continuity_json(seam.before)},
-                            {"after", continuity_json(seam.after)}, {"points_added", seam.points_added}});
+      continuity.push_back({{"a", a.id},
+                            {"b", b.id},
+                            {"region_a", a.region},
+                            {"region_b", b.region},
+                            {"boundary_points", seam.before.boundary_points},
+                            {"before", continuity_json(seam.before)},
+                            {"after", continuity_json(seam.after)},
+                            {"points_added", seam.points_added}});
     }
   }
   return doc;

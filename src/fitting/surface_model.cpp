@@ -23,7 +23,7 @@ std::size_t SurfaceModel::unassigned() const {
 void SurfaceModel::find_boundaries(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {
   if (graph.size() != region.size() || positions.size() != region.size())
     throw InputError("surface model: a graph of " + std::to_string(graph.size()) + " points for " +
-                                     std::to_string(region.size()) + " regions");
+                     std::to_string(region.size()) + " regions");
   // (a, b) -> (point, longest edge into the other region), in point order (a point meets the other
   // region over several edges); the map gives the pairs sorted by (a, b).
   std::map<std::pair<std::int32_t, std::int32_t>, std::vector<std::pair<std::uint32_t, double>>> found;
@@ -54,8 +54,8 @@ void project_to_model(const SurfaceModel& model, std::span<const Eigen::Vector2f
                       std::span<Eigen::Vector3f> positions, std::span<Eigen::Vector3f> normals) {
   const std::size_t n = model.region.size();
   if (positions.size() != n || (!normals.empty() && normals.size() != n) || (!foot.empty() && foot.size() != n))
-    throw InputError("project: positions, normals or feet of another size than the model's " +
-                                     std::to_string(n) + " points");
+    throw InputError("project: positions, normals or feet of another size than the model's " + std::to_string(n) +
+                     " points");
   std::int32_t largest = -1;
   for (const std::int32_t r : model.region) largest = std::max(largest, r);
   std::vector<std::int64_t> surface(static_cast<std::size_t>(largest + 1), -1);  // region -> surface index
@@ -70,7 +70,8 @@ void project_to_model(const SurfaceModel& model, std::span<const Eigen::Vector2f
     const Projection projected = foot.empty() ? on.project(p) : on.project(p, foot[i].cast<double>());
     positions[i] = projected.foot.cast<float>();
     if (!normals.empty())
-      normals[i] = (normals[i].cast<double>().dot(projected.normal) < 0.0 ? -projected.normal : projected.normal).cast<float>();
+      normals[i] =
+          (normals[i].cast<double>().dot(projected.normal) < 0.0 ? -projected.normal : projected.normal).cast<float>();
   });
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <limits>
 
-
 namespace scanfit {
 
 void Shape::keep_vertices(std::span<const std::uint32_t> kept) {

@@ -9,11 +9,11 @@
 
 #include <tbb/parallel_sort.h>
 
+#include "core/huge_pages.h"
+#include "neighbors/kdtree_index.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
-#include "core/huge_pages.h"
-#include "neighbors/kdtree_index.h"
 
 namespace scanfit {
 namespace {
@@ -72,7 +72,7 @@ KdTree& KdTree::operator=(KdTree&& other) noexcept {
 void KdTree::move_points(std::span<const Eigen::Vector3f> moved) {
   if (moved.size() != points_.size())
     throw InputError("kd-tree: " + std::to_string(moved.size()) + " moved points for a tree of " +
-                                     std::to_string(points_.size()));
+                     std::to_string(points_.size()));
   if (indexed_.empty()) {
     indexed_ = points_;
     index_->adaptor.points = &indexed_;

@@ -1,7 +1,7 @@
 #include "scanfit/neighbors/normals.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 
 #include <Eigen/Eigenvalues>
@@ -225,7 +225,8 @@ std::uint32_t pack_normal(const Eigen::Vector3f& normal) {
 
 Eigen::Vector3d unpack_normal(std::uint32_t code) {
   if (code == k_zero_normal) return Eigen::Vector3d::Zero();
-  const Eigen::Vector2d p(static_cast<std::int16_t>(code & 0xffffu) / 32767.0, static_cast<std::int16_t>(code >> 16) / 32767.0);
+  const Eigen::Vector2d p(static_cast<std::int16_t>(code & 0xffffu) / 32767.0,
+                          static_cast<std::int16_t>(code >> 16) / 32767.0);
   const double z = 1.0 - p.cwiseAbs().sum();
   const Eigen::Vector2d q = z < 0.0 ? fold(p) : p;
   return Eigen::Vector3d(q.x(), q.y(), z).normalized();

@@ -13,8 +13,8 @@ namespace {
 
 void check_size(std::size_t got, std::size_t want, const char* what) {
   if (got != want)
-    throw InputError(std::string("scan context: ") + std::to_string(got) + " " + what + " for " +
-                                     std::to_string(want) + " points");
+    throw InputError(std::string("scan context: ") + std::to_string(got) + " " + what + " for " + std::to_string(want) +
+                     " points");
 }
 
 }  // namespace
@@ -55,7 +55,8 @@ void ScanContext::done_with_kd_tree() {
 const NeighborGraph& ScanContext::graph() {
   if (!has_graph_) {
     // A cloud's graph is the tree's k-NN rows; a mesh asks the tree only for isolated vertices.
-    graph_ = is_mesh() && !tree_ ? neighbor_graph(shape_, params_.cloud_k) : neighbor_graph(shape_, kd_tree(), params_.cloud_k);
+    graph_ =
+        is_mesh() && !tree_ ? neighbor_graph(shape_, params_.cloud_k) : neighbor_graph(shape_, kd_tree(), params_.cloud_k);
     has_graph_ = true;
     ++builds_.neighbor_graphs;
   }

@@ -10,7 +10,8 @@
 namespace scanfit {
 
 PipelineResult run_pipeline(ScanContext& context, const PipelineParams& params) {
-  if (!(params.tolerance_sigmas > 0.0)) throw InputError::parameter("pipeline", "tolerance_sigmas", "> 0", params.tolerance_sigmas);
+  if (!(params.tolerance_sigmas > 0.0))
+    throw InputError::parameter("pipeline", "tolerance_sigmas", "> 0", params.tolerance_sigmas);
   PipelineResult result;
   auto lap = std::chrono::steady_clock::now();
   const auto done = [&](const char* stage) {
@@ -34,7 +35,8 @@ PipelineResult run_pipeline(ScanContext& context, const PipelineParams& params) 
       signed_distances(result.smoothed.positions, ReferenceSurface(context, context.geometric_normals()));
   const std::vector<Eigen::Vector3f> input(context.positions().begin(), context.positions().end());
   context.move_points(std::move(result.smoothed.positions), std::move(result.smoothed.normals), NormalSource::Smoothing);
-  result.deviation = compare_distances(std::move(deviation), signed_distances(input, ReferenceSurface(context, context.normals())));
+  result.deviation =
+      compare_distances(std::move(deviation), signed_distances(input, ReferenceSurface(context, context.normals())));
   done("smooth");
 
   result.analysis = analyze(context, params.analyze);

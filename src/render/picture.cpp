@@ -346,7 +346,8 @@ void draw_map_legend(RenderResult& result, RenderMode mode, bool signed_map, int
     draw_legend(result.image, x0, banded_legend(result.quantity, result.range));
   } else {
     Legend sequential_legend{result.quantity, {}, {}};
-    for (int e = 4; e >= 0; --e) sequential_legend.labels.push_back(number(result.minimum + (result.maximum - result.minimum) * e / 4));
+    for (int e = 4; e >= 0; --e)
+      sequential_legend.labels.push_back(number(result.minimum + (result.maximum - result.minimum) * e / 4));
     draw_legend(result.image, x0, sequential_legend);
   }
 }

@@ -406,11 +406,15 @@ class RegionGrower {
   std::vector<FitResult> promoted_fits_, kind_fits_;
 };
 
-RegionGrower::RegionGrower(std::span<const Eigen::Vector3f> positions, const Normals& normals,
-                           const Adjacency& adjacency, std::span<const std::uint8_t> blocked, const Params& params,
-                           Output& out)
-    : positions_(positions), normals_(normals), adjacency_(adjacency), params_(params), out_(out),
-      target_(1.2 * params.sigma), fit_params_(region_fit(target_)),
+RegionGrower::RegionGrower(std::span<const Eigen::Vector3f> positions, const Normals& normals, const Adjacency& adjacency,
+                           std::span<const std::uint8_t> blocked, const Params& params, Output& out)
+    : positions_(positions),
+      normals_(normals),
+      adjacency_(adjacency),
+      params_(params),
+      out_(out),
+      target_(1.2 * params.sigma),
+      fit_params_(region_fit(target_)),
       spline_allowed_(std::find(params.kinds.begin(), params.kinds.end(), SurfaceKind::Spline) != params.kinds.end()),
       grower_(positions, normals, adjacency, blocked, out.region, params.distance, params.angle) {
   // Room for every point at once: pages never touched take no memory, and a growing buffer never
@@ -555,8 +559,8 @@ void RegionGrower::refit(Attempt& attempt, std::size_t before) {
 // kinds measures becomes the next one.
 FitResult RegionGrower::choose_kind(Attempt& attempt) {
   kind_fits_.clear();
-  const FitResult chosen = fit_simplest(sample_points_, sample_normals_, params_.kinds, 0.0, fit_params_,
-                                        &kind_fits_, attempt.noise * target_);
+  const FitResult chosen =
+      fit_simplest(sample_points_, sample_normals_, params_.kinds, 0.0, fit_params_, &kind_fits_, attempt.noise * target_);
   attempt.kind_noise = attempt.noise;
   double best = std::numeric_limits<double>::infinity();
   for (const FitResult& fit : kind_fits_)
@@ -598,9 +602,10 @@ void RegionGrower::promote(Attempt& attempt) {
   for (const SurfaceKind kind : params_.kinds)
     if (kind > attempt.surface.kind()) promotions_.push_back(kind);
   promoted_fits_.assign(promotions_.size(), FitResult{});
-  parallel_for(promotions_.size(), [&](std::size_t k) {
-    promoted_fits_[k] = fit_surface(promotions_[k], sample_points_, sample_normals_, fit_params_);
-  }, 1);
+  parallel_for(
+      promotions_.size(),
+      [&](std::size_t k) { promoted_fits_[k] = fit_surface(promotions_[k], sample_points_, sample_normals_, fit_params_); },
+      1);
   for (const FitResult& promoted : promoted_fits_) {
     if (attempt.growing || attempt.iterations >= params_.max_iterations) break;
     if (!promoted.ok) continue;
@@ -623,13 +628,16 @@ void RegionGrower::keep(const Attempt& attempt) {
   region.seed = attempt.seed;
   region.iterations = attempt.iterations;
   const auto id = static_cast<std::int32_t>(out_.regions.size());
-  parallel_for(grown_.members.size(), [&](std::size_t m) {
-    const std::uint32_t i = grown_.members[m];
-    const Projection p = attempt.surface.project(at(positions_, i), grown_.uv[m].cast<double>());
-    out_.region[i] = id;
-    out_.gap[i] = static_cast<float>(std::abs(p.signed_distance));
-    if (!out_.foot.empty()) out_.foot[i] = p.parameters.cast<float>();
-  }, 256);
+  parallel_for(
+      grown_.members.size(),
+      [&](std::size_t m) {
+        const std::uint32_t i = grown_.members[m];
+        const Projection p = attempt.surface.project(at(positions_, i), grown_.uv[m].cast<double>());
+        out_.region[i] = id;
+        out_.gap[i] = static_cast<float>(std::abs(p.signed_distance));
+        if (!out_.foot.empty()) out_.foot[i] = p.parameters.cast<float>();
+      },
+      256);
   out_.regions.push_back(region);
 }
 
@@ -735,8 +743,7 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
     fragments.grew[b] = 1;
     members_b.insert(members_b.end(), members_a.begin(), members_a.end());
     members_a.clear();
-    fragments.touching[b].insert(fragments.touching[b].end(), fragments.touching[a].begin(),
-                                 fragments.touching[a].end());
+    fragments.touching[b].insert(fragments.touching[b].end(), fragments.touching[a].begin(), fragments.touching[a].end());
     return true;
   }
   return false;
@@ -773,12 +780,16 @@ FitResult RegionGrower::refit_pair(const Surface& small, const Surface& large, s
 // edge can hold two faces within eps0, but not their normals).
 double RegionGrower::held(const Surface& surface, std::span<const std::uint32_t> points) const {
   std::vector<std::uint8_t> in(points.size());
-  parallel_for(points.size(), [&](std::size_t q) {
-    Eigen::Vector2f foot;
-    float gap = 0.0f;
-    in[q] = grower_.compatible(surface, points[q], nullptr, foot, gap);
-  }, 16);
-  return static_cast<double>(std::count(in.begin(), in.end(), 1)) / static_cast<double>(std::max<std::size_t>(points.size(), 1));
+  parallel_for(
+      points.size(),
+      [&](std::size_t q) {
+        Eigen::Vector2f foot;
+        float gap = 0.0f;
+        in[q] = grower_.compatible(surface, points[q], nullptr, foot, gap);
+      },
+      16);
+  return static_cast<double>(std::count(in.begin(), in.end(), 1)) /
+         static_cast<double>(std::max<std::size_t>(points.size(), 1));
 }
 
 // Ids compacted in their order; the points of the regions that took others in placed on their
@@ -835,9 +846,9 @@ std::size_t RegionGrower::settle_boundaries(std::span<const double> limits) {
 
 }  // namespace
 
-void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& normals,
-                  const Adjacency& adjacency, std::span<const std::uint8_t> blocked,
-                  std::span<const std::uint32_t> seeds, const Params& params, Output& out) {
+void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& normals, const Adjacency& adjacency,
+                  std::span<const std::uint8_t> blocked, std::span<const std::uint32_t> seeds, const Params& params,
+                  Output& out) {
   RegionGrower(positions, normals, adjacency, blocked, params, out).grow_all(seeds);
 }
 

@@ -41,7 +41,8 @@ Segmentation segment(ScanContext& context, const SegmentationParams& params, con
     mesh.distance = params.distance;
     mesh.angle = params.angle;
     mesh.progress = params.progress;
-    MeshSegmentResult result = analysis ? segment_mesh(context, *analysis, mesh) : segment_mesh(context, analyze(context), mesh);
+    MeshSegmentResult result =
+        analysis ? segment_mesh(context, *analysis, mesh) : segment_mesh(context, analyze(context), mesh);
     out.model = model_of(result);
     out.details = std::move(result);
   } else {

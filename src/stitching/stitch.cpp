@@ -11,8 +11,8 @@
 
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
-#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/fitting/primitive_fit.h"
+#include "scanfit/neighbors/scan_context.h"
 
 namespace scanfit {
 namespace {
@@ -77,8 +77,13 @@ struct Pair {
 class Stitcher {
  public:
   Stitcher(std::span<const Eigen::Vector3f> positions, SurfaceModel& model, double radius, const StitchParams& params)
-      : positions_(positions), model_(model), params_(params), segment_of_(positions.size(), -1),
-        segments_(model.surfaces.size()), mark_(positions.size(), 0), distance_(positions.size(), 0.0f) {
+      : positions_(positions),
+        model_(model),
+        params_(params),
+        segment_of_(positions.size(), -1),
+        segments_(model.surfaces.size()),
+        mark_(positions.size(), 0),
+        distance_(positions.size(), 0.0f) {
     for (std::uint32_t i = 0; i < positions.size(); ++i) {
       const std::int64_t s = model.region[i] < 0 ? -1 : surface_index_.at(model.region[i], model);
       if (s < 0) continue;
@@ -164,12 +169,14 @@ void Stitcher::find_pairs(double radius) {
   for (const RegionBoundary& boundary : model_.boundaries) {
     const std::int64_t sa = surface_index_.at(boundary.a, model_), sb = surface_index_.at(boundary.b, model_);
     if (sa < 0 || sb < 0) continue;
-    Pair pair{.a = static_cast<std::size_t>(std::min(sa, sb)), .b = static_cast<std::size_t>(std::max(sa, sb)),
+    Pair pair{.a = static_cast<std::size_t>(std::min(sa, sb)),
+              .b = static_cast<std::size_t>(std::max(sa, sb)),
               .boundary = boundary.points};
     for (const double edge : boundary.edge) pair.reach.push_back(std::max(radius, 2.0 * edge));
     pairs_.push_back(std::move(pair));
   }
-  std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
+  std::sort(pairs_.begin(), pairs_.end(),
+            [](const Pair& x, const Pair& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
     Pair& pair = pairs_[p];
     segments_[pair.a].pairs.push_back(p);
@@ -260,7 +267,8 @@ bool Stitcher::refit(std::size_t s) {
     seg.accepted.push_back(i);
     taken_by_[i] = static_cast<std::int32_t>(s);
     for (const std::size_t p : seg.pairs)
-      if (pairs_[p].a == static_cast<std::size_t>(segment_of_[i]) || pairs_[p].b == static_cast<std::size_t>(segment_of_[i]))
+      if (pairs_[p].a == static_cast<std::size_t>(segment_of_[i]) ||
+          pairs_[p].b == static_cast<std::size_t>(segment_of_[i]))
         ++pairs_[p].added;
   }
   return true;
@@ -314,7 +322,8 @@ void Stitcher::finish(StitchResult& result) {
 Continuity measure_continuity(const Surface& a, const Surface& b, std::span<const Eigen::Vector3f> positions,
                               std::span<const std::uint32_t> boundary, std::span<const double> radius) {
   std::vector<PairGap> gaps(boundary.size());
-  parallel_for(boundary.size(), [&](std::size_t i) { gaps[i] = gap_at(a, b, at(positions, boundary[i]), radius[i]); }, 64);
+  parallel_for(
+      boundary.size(), [&](std::size_t i) { gaps[i] = gap_at(a, b, at(positions, boundary[i]), radius[i]); }, 64);
   Continuity c;
   c.boundary_points = boundary.size();
   for (const PairGap& g : gaps) {
@@ -332,8 +341,8 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 
 StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParams& params) {
   if (model.region.size() != context.size())
-    throw InputError("stitch: " + std::to_string(model.region.size()) + " regions for " +
-                                     std::to_string(context.size()) + " points");
+    throw InputError("stitch: " + std::to_string(model.region.size()) + " regions for " + std::to_string(context.size()) +
+                     " points");
   if (!(params.xi > 0.0)) throw InputError::parameter("stitch", "xi", "> 0", params.xi);
   if (model.boundaries.empty()) model.find_boundaries(context.positions(), context.graph());
   const double radius = params.boundary_radius > 0.0 ? params.boundary_radius : 3.0 * context.spacing();

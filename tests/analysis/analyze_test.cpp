@@ -2,8 +2,8 @@
 // crease geometry), HK labels on analytic shapes and on the primitives' parts, G0/G1 thresholds,
 // agreement with fandisk's feature edges, and independence of the thread count.
 
-#include "scanfit/neighbors/spacing.h"
 #include "scanfit/analysis/analyze.h"
+#include "scanfit/neighbors/spacing.h"
 
 #include <cmath>
 #include <filesystem>
@@ -14,6 +14,8 @@
 
 #include "common/scan_context.h"
 
+#include <functional>
+#include <string>
 #include "analysis/analytic_shapes.h"
 #include "common/mesh_edges.h"
 #include "common/shortfall.h"
@@ -25,8 +27,6 @@
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/synthetic/generate.h"
 #include "synthetic/panel.h"
-#include <functional>
-#include <string>
 
 namespace scanfit {
 namespace {

@@ -165,7 +165,8 @@ void expect_segment_as_pipeline(const std::function<Outcome(const std::string&)>
   tolerance.precision(17);
   tolerance << report["tolerance"].get<double>();
   const fs::path alone = out / "segment-alone.ply";
-  const Outcome o = run("segment " + stage_input.string() + " " + alone.string() + " --tolerance " + tolerance.str() + " -q");
+  const Outcome o =
+      run("segment " + stage_input.string() + " " + alone.string() + " --tolerance " + tolerance.str() + " -q");
   ASSERT_EQ(o.status, 0) << o.err;
   const std::vector<std::int32_t> pipeline = regions_of(out / "segmented.ply"), segment = regions_of(alone);
   ASSERT_FALSE(pipeline.empty());

@@ -19,10 +19,10 @@ namespace scanfit::test {
 // An interior edge: shared by exactly two triangles (boundary and non-manifold edges are left out,
 // their dihedral angle is not defined).
 struct MeshEdge {
-  std::uint32_t a = 0, b = 0;             // its vertices, a < b
-  std::uint32_t triangle[2] = {0, 0};     // the two triangles
-  std::uint32_t opposite[2] = {0, 0};     // their third vertices, one on each side of the edge
-  double dihedral = 0.0;                  // degrees between the triangles' normals: 0 flat, 180 folded back
+  std::uint32_t a = 0, b = 0;          // its vertices, a < b
+  std::uint32_t triangle[2] = {0, 0};  // the two triangles
+  std::uint32_t opposite[2] = {0, 0};  // their third vertices, one on each side of the edge
+  double dihedral = 0.0;               // degrees between the triangles' normals: 0 flat, 180 folded back
 };
 
 // Every interior edge of the mesh, ordered by (a, b); the order depends only on `triangles`, so the
@@ -42,7 +42,10 @@ inline std::vector<MeshEdge> mesh_edges(std::span<const Eigen::Vector3f> positio
             [](const Side& x, const Side& y) { return std::tie(x.a, x.b, x.triangle) < std::tie(y.a, y.b, y.triangle); });
   const auto normal = [&](std::uint32_t t) {
     const Eigen::Vector3d p = positions[triangles[t][0]].cast<double>();
-    return (positions[triangles[t][1]].cast<double>() - p).cross(positions[triangles[t][2]].cast<double>() - p).normalized().eval();
+    return (positions[triangles[t][1]].cast<double>() - p)
+        .cross(positions[triangles[t][2]].cast<double>() - p)
+        .normalized()
+        .eval();
   };
   std::vector<MeshEdge> edges;
   for (std::size_t k = 0; k < sides.size();) {
@@ -56,7 +59,8 @@ inline std::vector<MeshEdge> mesh_edges(std::span<const Eigen::Vector3f> positio
       e.triangle[1] = sides[k + 1].triangle;
       e.opposite[0] = sides[k].opposite;
       e.opposite[1] = sides[k + 1].opposite;
-      e.dihedral = std::acos(std::clamp(normal(e.triangle[0]).dot(normal(e.triangle[1])), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+      e.dihedral =
+          std::acos(std::clamp(normal(e.triangle[0]).dot(normal(e.triangle[1])), -1.0, 1.0)) * 180.0 / std::numbers::pi;
       edges.push_back(e);
     }
     k = end;

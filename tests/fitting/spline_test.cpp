@@ -251,10 +251,11 @@ TEST_P(PanelUpper, HeldWithinTheNoiseByFewSpans) {
   const auto [rms, worst] = distances(surface, points);
   const auto [truth_rms, truth_worst] = distances(surface, truth);
   const BezierFit patch = fit_bezier(sample);
-  std::printf("panel upper, noise %.2f: %zu points, fit on %zu: %d x %d spans, RMS %.4f max %.4f "
-              "(to the noise-free points %.4f, max %.4f); one bicubic patch: RMS %.4f max %.4f\n",
-              GetParam(), points.size(), sample.size(), fit.surface.spans_u(), fit.surface.spans_v(), rms,
-              worst, truth_rms, truth_worst, patch.rms, patch.max);
+  std::printf(
+      "panel upper, noise %.2f: %zu points, fit on %zu: %d x %d spans, RMS %.4f max %.4f "
+      "(to the noise-free points %.4f, max %.4f); one bicubic patch: RMS %.4f max %.4f\n",
+      GetParam(), points.size(), sample.size(), fit.surface.spans_u(), fit.surface.spans_v(), rms, worst, truth_rms,
+      truth_worst, patch.rms, patch.max);
   EXPECT_LE(rms, 1.2 * sigma);
   EXPECT_GT(patch.rms, 1.2 * sigma);  // the reason for the kind
   // Within the growth's G0 threshold (3 sigma) everywhere, so no true point is left out.

@@ -12,8 +12,8 @@
 #include <gtest/gtest.h>
 
 #include "common/mesh_edges.h"
-#include "common/shortfall.h"
 #include "common/scan_context.h"
+#include "common/shortfall.h"
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"

@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "common/shortfall.h"
 #include "common/scan_context.h"
+#include "common/shortfall.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/io/read.h"
@@ -255,7 +255,7 @@ TEST(SegmentPoints, TableSceneTableIsOneRegion) {
   EXPECT_LE(fragment_points, 13500u);
   EXPECT_LE(largest_fragment, 5400u);
   EXPECT_LE(static_cast<double>(r.unassigned), 0.31 * static_cast<double>(shape.positions.size()));  // measured 27.6%
-  EXPECT_LE(r.regions.size(), 113u);  // measured 94
+  EXPECT_LE(r.regions.size(), 113u);                                                                 // measured 94
   // Known shortfall: a 5,712-point spline of the background is not held by its surface (max error
   // 29 eps0; every other region within 4.9 eps0). Target none.
   const std::size_t not_held = regions_not_held(r);

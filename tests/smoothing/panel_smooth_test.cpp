@@ -8,11 +8,11 @@
 
 #include "common/scan_context.h"
 
-#include "scanfit/neighbors/spacing.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/graph.h"
 #include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/normals.h"
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/smoothing/smooth.h"
 #include "scanfit/synthetic/generate.h"
 #include "scanfit/synthetic/score.h"

@@ -9,9 +9,9 @@
 
 #include "common/mesh_edges.h"
 #include "common/scan_context.h"
-#include "scanfit/neighbors/spacing.h"
 #include "scanfit/io/read.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/spacing.h"
 #include "scanfit/smoothing/smooth.h"
 
 namespace scanfit {

@@ -1,8 +1,8 @@
 // The paper's two experiments (seed 001, section 3) on their synthetic twins, and the gap table of
 // the machined block, against ground truth (`label` as the segmentation).
 
-#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/stitching/stitch.h"
+#include "scanfit/neighbors/scan_context.h"
 
 #include <cmath>
 #include <cstdio>
@@ -69,7 +69,8 @@ Stitched stitched(const Scene& scene, const StitchParams& params = {}) {
   SurfaceModel model;
   model.region = scene.labels;
   for (std::size_t s = 0; s < scene.surfaces.size(); ++s)
-    model.surfaces.push_back({.id = static_cast<std::int64_t>(s), .region = scene.surface_labels[s], .surface = scene.surfaces[s]});
+    model.surfaces.push_back(
+        {.id = static_cast<std::int64_t>(s), .region = scene.surface_labels[s], .surface = scene.surfaces[s]});
   const StitchResult result = stitch(context, model, params);
   Stitched out{model.seams, {}, result.rounds, result.converged};
   for (const SurfaceEntry& e : model.surfaces) out.surfaces.push_back(e.surface);

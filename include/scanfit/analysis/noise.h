@@ -27,6 +27,7 @@ struct NoiseEstimate {
 NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, const KdTree& tree, std::size_t pca_k = 16);
 //! \brief The same with the neighbours taken from a mesh's graph (the nearest of twice as many
 //! vertices reached breadth first): a mesh needs no kd-tree for it.
-NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph, std::size_t pca_k = 16);
+NoiseEstimate estimate_noise(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph,
+                             std::size_t pca_k = 16);
 
 }  // namespace scanfit

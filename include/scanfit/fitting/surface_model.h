@@ -30,9 +30,9 @@ struct SurfaceEntry {
 
 //! \brief Two regions that touch: every point of either with a graph neighbour in the other.
 struct RegionBoundary {
-  std::int32_t a = 0, b = 0;           //!< region ids, a < b
-  std::vector<std::uint32_t> points;   //!< ascending
-  std::vector<double> edge;            //!< per point, its longest graph edge into the other region, model units
+  std::int32_t a = 0, b = 0;          //!< region ids, a < b
+  std::vector<std::uint32_t> points;  //!< ascending
+  std::vector<double> edge;           //!< per point, its longest graph edge into the other region, model units
 };
 
 //! \brief How well two surfaces meet along the boundary between their regions (measure_continuity()).
@@ -53,12 +53,12 @@ struct Seam {
 };
 
 struct SurfaceModel {
-  std::vector<SurfaceEntry> surfaces;    //!< at most one per region
-  std::vector<std::int32_t> region;      //!< per point: region id, -1 unassigned
-  std::vector<RegionBoundary> boundaries;//!< by (a, b); find_boundaries() fills them (stitch() when empty)
-  std::vector<Seam> seams;               //!< stitch() fills them
-  double distance = 0.0;                 //!< G0 threshold the regions were grown with, model units (0: not segmented)
-  double angle = 0.0;                    //!< G1 threshold, radians
+  std::vector<SurfaceEntry> surfaces;      //!< at most one per region
+  std::vector<std::int32_t> region;        //!< per point: region id, -1 unassigned
+  std::vector<RegionBoundary> boundaries;  //!< by (a, b); find_boundaries() fills them (stitch() when empty)
+  std::vector<Seam> seams;                 //!< stitch() fills them
+  double distance = 0.0;                   //!< G0 threshold the regions were grown with, model units (0: not segmented)
+  double angle = 0.0;                      //!< G1 threshold, radians
 
   //! \brief The index in `surfaces` of region r's surface, or -1.
   std::int64_t surface_of_region(std::int64_t r) const;

@@ -27,9 +27,9 @@ struct PipelineParams {
   //! smoothed scan within it (unless segment.distance is given); 3 sigma, which noise alone exceeds
   //! at about one point in 400. > 0
   double tolerance_sigmas = 3.0;
-  SmoothParams smooth;            //!< tolerance: infinity = tolerance_sigmas x sigma
+  SmoothParams smooth;  //!< tolerance: infinity = tolerance_sigmas x sigma
   AnalyzeParams analyze;
-  SegmentationParams segment;     //!< distance: 0 = tolerance_sigmas x sigma
+  SegmentationParams segment;  //!< distance: 0 = tolerance_sigmas x sigma
   StitchParams stitch;
   //! called after each stage with its name ("normals", "smooth", "analyze", "segment", "stitch")
   //! and the result so far
@@ -39,8 +39,8 @@ struct PipelineParams {
 struct PipelineResult {
   NoiseEstimate noise;      //!< of the input, before smoothing
   double tolerance = 0.0;   //!< tolerance_sigmas x noise.sigma, model units
-  SmoothResult smoothed;     //!< its positions and normals moved into the context
-  CompareResult deviation;   //!< of the smoothed scan from the input (compare()'s figures)
+  SmoothResult smoothed;    //!< its positions and normals moved into the context
+  CompareResult deviation;  //!< of the smoothed scan from the input (compare()'s figures)
   AnalyzeResult analysis;
   Segmentation segmentation;  //!< its model stitched
   StitchResult stitched;

@@ -31,7 +31,7 @@ struct RenderParams {
                                         //!< 0 = the 98th percentile of |value| (outliers saturate)
   double tolerance = 0.0;               //!< Deviation mode: half-width of the green band, model units; 0 = range / 4
   double splat_radius = 0.0;            //!< clouds: disc radius, model units; 0 = 0.9 x mean spacing
-  double spacing = 0.0;       //!< the shape's mean spacing when the caller has it, model units; 0 = measured here
+  double spacing = 0.0;                 //!< the shape's mean spacing when the caller has it, model units; 0 = measured here
   bool legend = true;                   //!< colour bar with tick values beside the model
 };
 

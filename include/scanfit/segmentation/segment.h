@@ -25,15 +25,15 @@ enum class SegmentMethod : std::uint8_t {
 
 struct SegmentationParams {
   SegmentMethod method = SegmentMethod::Auto;
-  double distance = 0.0;  //!< G0 threshold eps0, model units; 0 = the method's default (a given one is a bound)
-  double angle = 0.0;     //!< G1 threshold eps1, radians; 0 = the method's default
-  SegmentParams points;   //!< the point method's other settings (its distance and angle are the ones above)
-  MeshSegmentParams mesh; //!< the mesh method's other settings (likewise)
+  double distance = 0.0;   //!< G0 threshold eps0, model units; 0 = the method's default (a given one is a bound)
+  double angle = 0.0;      //!< G1 threshold eps1, radians; 0 = the method's default
+  SegmentParams points;    //!< the point method's other settings (its distance and angle are the ones above)
+  MeshSegmentParams mesh;  //!< the mesh method's other settings (likewise)
   std::function<void(double)> progress;  //!< fraction done, from the calling thread, or empty
 };
 
 struct Segmentation {
-  SurfaceModel model;         //!< surfaces (id = region id), region per point, boundaries, thresholds
+  SurfaceModel model;                            //!< surfaces (id = region id), region per point, boundaries, thresholds
   SegmentMethod method = SegmentMethod::Points;  //!< the method used
   //! the method's figures (its `region` and `regions` moved into the model)
   std::variant<SegmentResult, MeshSegmentResult> details;

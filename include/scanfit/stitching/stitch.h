@@ -33,7 +33,7 @@ struct StitchParams {
 
 //! \brief What stitching did beyond the model it refined.
 struct StitchResult {
-  std::vector<std::size_t> points_added;//!< per surface: points of other segments it took in
+  std::vector<std::size_t> points_added;  //!< per surface: points of other segments it took in
   std::vector<std::int32_t> taken_by;   //!< per point: index of the last surface that took it in, -1 if none
   int rounds = 0;                       //!< rounds run
   bool converged = false;               //!< the last round changed nothing (else max_rounds stopped it)
