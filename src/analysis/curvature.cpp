@@ -246,6 +246,102 @@ class NearestCentres {
   bool use_tree_ = true;
 };
 
+// The fits around the centres (a grid sample of the vertices), with the centres' own kd-tree for
+// the blend's nearest-centre queries.
+struct CentreFits {
+  std::vector<std::uint32_t> centres;
+  std::vector<CentreFit> fits;
+  std::vector<Eigen::Vector3f> positions;
+  std::unique_ptr<KdTree> tree;
+};
+
+CentreFits fit_centres(const Shape& shape, const KdTree& tree, std::span<const Eigen::Vector3f> start, double radius,
+                       const CurvatureParams& params) {
+  CentreFits out;
+  // Fits around the centres only (Morton order: neighbouring queries share cache lines).
+  out.centres = grid_sample(shape.positions, params.centre_cell * radius);
+  const std::vector<std::uint32_t>& centres = out.centres;
+  out.fits = detail::huge_page_vector(centres.size(), CentreFit{});
+  out.positions.resize(centres.size());
+  for (std::size_t c = 0; c < centres.size(); ++c) out.positions[c] = shape.positions[centres[c]];
+  out.tree = std::make_unique<KdTree>(out.positions);
+  std::vector<Eigen::Vector3f> centre_normals(centres.size());
+  for (std::size_t c = 0; c < centres.size(); ++c) centre_normals[c] = start[centres[c]];
+  if (params.orient_centres) orient_normals(out.positions, knn_graph(*out.tree, k_orientation_neighbors), centre_normals);
+  const std::span<const std::uint32_t> centre_order = out.tree->order();
+  parallel_for_chunks(centres.size(), [&](std::size_t begin, std::size_t end) {
+    Scratch scratch;
+    for (std::size_t r = begin; r < end; ++r) {
+      const std::uint32_t c = centre_order[r], i = centres[c];
+      if (centre_normals[c].isZero()) continue;
+      CentreFit& fit = out.fits[c];
+      fit.valid = fit_vertex(shape, tree, i, centre_normals[c].cast<double>().normalized(), radius, params.order,
+                             scratch, fit);
+      fit.ball = static_cast<std::uint32_t>(scratch.ball.size());
+    }
+  }, 64);
+  return out;
+}
+
+// What one vertex's blend needs, reused across the vertices of a thread.
+struct BlendScratch {
+  Scratch scratch;
+  std::vector<Neighbor> nearest;
+  CentreFit own;
+  std::array<const CentreFit*, k_blended_centres> blend{};
+  std::array<double, k_blended_centres> weights{};
+};
+
+// Vertex i from the fits of its nearest centres (its own fit where none near has one) into `result`.
+void blend_vertex(const Shape& shape, const KdTree& tree, std::span<const Eigen::Vector3f> start, std::uint32_t i,
+                  const CentreFits& centres, NearestCentres& nearest_centres, const CurvatureParams& params,
+                  BlendScratch& s, CurvatureResult& result) {
+  std::vector<Neighbor>& nearest = s.nearest;
+  CentreFit& own = s.own;
+  std::array<const CentreFit*, k_blended_centres>& blend = s.blend;
+  std::array<double, k_blended_centres>& weights = s.weights;
+  const std::vector<CentreFit>& fits = centres.fits;
+  Scratch& scratch = s.scratch;
+  if (start[i].isZero()) return;
+  Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
+  const Eigen::Vector3d p = shape.positions[i].cast<double>();
+  // Modified Shepard weights over the nearest valid centres, ((D - d) / (D d))^2 with D the
+  // distance of the next centre: continuous as the nearest ones change, and a vertex at a
+  // centre takes that centre's fit alone (so with every vertex a centre this is a fit per vertex).
+  nearest_centres.find(shape.positions[i], nearest);
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < nearest.size() && count < k_blended_centres; ++k)
+    if (fits[nearest[k].index].valid) blend[count++] = &fits[nearest[k].index];
+  const double far = count < nearest.size() ? std::sqrt(double(nearest.back().distance2)) : 0.0;
+  if (count > 0 && (nearest[0].distance2 == 0.0f || !(far > 0.0))) count = 1;
+  for (std::size_t k = 0; k < count; ++k) {
+    const double d = (blend[k]->frame.origin - p).norm();
+    const double shepard = std::max(0.0, far - d) / (far * d);
+    weights[k] = count == 1 ? 1.0 : d > 0.0 ? shepard * shepard : 1e300;
+  }
+  if (count == 0) {
+    // No centre near has a fit (a sparse or ragged part): the vertex fits its own ball.
+    own.valid = fit_vertex(shape, tree, i, input_normal, result.radius, params.order, scratch, own);
+    own.ball = static_cast<std::uint32_t>(scratch.ball.size());
+    result.ball_size[i] = own.ball;
+    if (!own.valid) return;
+    blend[0] = &own;
+    weights[0] = 1.0;
+    count = 1;
+  }
+  const Evaluation e = evaluate(std::span(blend.data(), count), std::span(weights.data(), count), p);
+  if (params.orient_centres && e.normal.dot(input_normal) < 0.0) input_normal = -input_normal;
+  result.k1[i] = static_cast<float>(e.k1);
+  result.k2[i] = static_cast<float>(e.k2);
+  result.d1[i] = e.d1.cast<float>();
+  result.d2[i] = e.d2.cast<float>();
+  result.normals[i] = e.normal.cast<float>();
+  result.noise_g0[i] = static_cast<float>(std::abs(e.distance));
+  result.noise_g1[i] = static_cast<float>(std::acos(std::clamp(e.normal.dot(input_normal), -1.0, 1.0)));
+  result.ball_size[i] = e.ball;
+  result.fitted[i] = 1;
+}
+
 }  // namespace
 
 CurvatureResult estimate_curvature(const Shape& shape, const CurvatureParams& params) {
@@ -295,27 +391,7 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
     return result;
   }
 
-  // Fits around the centres only (Morton order: neighbouring queries share cache lines).
-  const std::vector<std::uint32_t> centres = grid_sample(shape.positions, params.centre_cell * result.radius);
-  std::vector<CentreFit> fits = detail::huge_page_vector(centres.size(), CentreFit{});
-  std::vector<Eigen::Vector3f> centre_positions(centres.size());
-  for (std::size_t c = 0; c < centres.size(); ++c) centre_positions[c] = shape.positions[centres[c]];
-  const KdTree centre_tree(centre_positions);
-  std::vector<Eigen::Vector3f> centre_normals(centres.size());
-  for (std::size_t c = 0; c < centres.size(); ++c) centre_normals[c] = start[centres[c]];
-  if (params.orient_centres) orient_normals(centre_positions, knn_graph(centre_tree, k_orientation_neighbors), centre_normals);
-  const std::span<const std::uint32_t> centre_order = centre_tree.order();
-  parallel_for_chunks(centres.size(), [&](std::size_t begin, std::size_t end) {
-    Scratch scratch;
-    for (std::size_t r = begin; r < end; ++r) {
-      const std::uint32_t c = centre_order[r], i = centres[c];
-      if (centre_normals[c].isZero()) continue;
-      CentreFit& fit = fits[c];
-      fit.valid = fit_vertex(shape, tree, i, centre_normals[c].cast<double>().normalized(), result.radius,
-                             params.order, scratch, fit);
-      fit.ball = static_cast<std::uint32_t>(scratch.ball.size());
-    }
-  }, 64);
+  const CentreFits centres = fit_centres(shape, tree, start, result.radius, params);
   stage(result.fit_seconds);
 
   const std::span<const std::uint32_t> order = tree.order();
@@ -323,63 +399,21 @@ CurvatureResult estimate_curvature(const Shape& shape, const KdTree& tree, std::
   // give the same centres but distances that may differ in the last bit, and so would the result.
   const std::size_t runs = (n + k_run - 1) / k_run;
   parallel_for_chunks(runs, [&](std::size_t first_run, std::size_t last_run) {
-    Scratch scratch;
-    std::vector<Neighbor> nearest;
-    CentreFit own;
-    std::array<const CentreFit*, k_blended_centres> blend{};
-    std::array<double, k_blended_centres> weights{};
-    NearestCentres nearest_centres(centre_tree, centre_positions, k_blended_centres + 1);
+    BlendScratch scratch;
+    NearestCentres nearest_centres(*centres.tree, centres.positions, k_blended_centres + 1);
     for (std::size_t r = first_run * k_run; r < std::min(n, last_run * k_run); ++r) {
-      const std::uint32_t i = order[r];
       if (r % k_run == 0) nearest_centres.start_run(shape.positions, order.subspan(r, std::min(k_run, n - r)));
-      if (start[i].isZero()) continue;
-      Eigen::Vector3d input_normal = start[i].cast<double>().normalized();
-      const Eigen::Vector3d p = shape.positions[i].cast<double>();
-      // Modified Shepard weights over the nearest valid centres, ((D - d) / (D d))^2 with D the
-      // distance of the next centre: continuous as the nearest ones change, and a vertex at a
-      // centre takes that centre's fit alone (so with every vertex a centre this is a fit per vertex).
-      nearest_centres.find(shape.positions[i], nearest);
-      std::size_t count = 0;
-      for (std::size_t k = 0; k < nearest.size() && count < k_blended_centres; ++k)
-        if (fits[nearest[k].index].valid) blend[count++] = &fits[nearest[k].index];
-      const double far = count < nearest.size() ? std::sqrt(double(nearest.back().distance2)) : 0.0;
-      if (count > 0 && (nearest[0].distance2 == 0.0f || !(far > 0.0))) count = 1;
-      for (std::size_t k = 0; k < count; ++k) {
-        const double d = (blend[k]->frame.origin - p).norm();
-        const double shepard = std::max(0.0, far - d) / (far * d);
-        weights[k] = count == 1 ? 1.0 : d > 0.0 ? shepard * shepard : 1e300;
-      }
-      if (count == 0) {
-        // No centre near has a fit (a sparse or ragged part): the vertex fits its own ball.
-        own.valid = fit_vertex(shape, tree, i, input_normal, result.radius, params.order, scratch, own);
-        own.ball = static_cast<std::uint32_t>(scratch.ball.size());
-        result.ball_size[i] = own.ball;
-        if (!own.valid) continue;
-        blend[0] = &own;
-        weights[0] = 1.0;
-        count = 1;
-      }
-      const Evaluation e = evaluate(std::span(blend.data(), count), std::span(weights.data(), count), p);
-      if (params.orient_centres && e.normal.dot(input_normal) < 0.0) input_normal = -input_normal;
-      result.k1[i] = static_cast<float>(e.k1);
-      result.k2[i] = static_cast<float>(e.k2);
-      result.d1[i] = e.d1.cast<float>();
-      result.d2[i] = e.d2.cast<float>();
-      result.normals[i] = e.normal.cast<float>();
-      result.noise_g0[i] = static_cast<float>(std::abs(e.distance));
-      result.noise_g1[i] = static_cast<float>(std::acos(std::clamp(e.normal.dot(input_normal), -1.0, 1.0)));
-      result.ball_size[i] = e.ball;
-      result.fitted[i] = 1;
+      blend_vertex(shape, tree, start, order[r], centres, nearest_centres, params, scratch, result);
     }
   }, 16);
   stage(result.blend_seconds);
   result.unfitted = static_cast<std::size_t>(std::count(result.fitted.begin(), result.fitted.end(), 0));
-  result.centres = centres.size();
+  result.centres = centres.centres.size();
   // The noise figure comes from the residual RMS of the centres' fits (|a00| itself is shrunk by
   // the pull of the vertex on its own fit, to about 0.8 sigma on a 30-point ball).
   std::vector<double> sigmas;
-  sigmas.reserve(fits.size());
-  for (const CentreFit& fit : fits)
+  sigmas.reserve(centres.fits.size());
+  for (const CentreFit& fit : centres.fits)
     if (fit.valid) sigmas.push_back(fit.residual_sigma);
   result.noise_sigma = noise_of(std::move(sigmas));
   return result;
