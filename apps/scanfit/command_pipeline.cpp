@@ -181,6 +181,7 @@ void run_pipeline_command(const PipelineOptions& options) {
   for (const auto& [stage, seconds] : result.seconds) stages[stage] = seconds;
   report["stages"] = stages;
   report["noise_sigma"] = result.noise.sigma;
+  report["input_normals"] = normal_source_name(result.input_normals);
   report["tolerance"] = result.tolerance;
   const ContextBuilds& builds = context.builds();
   report["builds"] = {{"kd_trees", builds.kd_trees},

@@ -10,12 +10,6 @@
 
 namespace scanfit {
 
-std::int64_t SurfaceModel::surface_of_region(std::int64_t r) const {
-  for (std::size_t s = 0; s < surfaces.size(); ++s)
-    if (surfaces[s].region == r) return static_cast<std::int64_t>(s);
-  return -1;
-}
-
 std::size_t SurfaceModel::unassigned() const {
   return static_cast<std::size_t>(std::count(region.begin(), region.end(), -1));
 }

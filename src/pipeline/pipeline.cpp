@@ -21,6 +21,7 @@ PipelineResult run_pipeline(ScanContext& context, const PipelineParams& params) 
     lap = std::chrono::steady_clock::now();  // the caller's files and pictures are not the stage's
   };
 
+  result.input_normals = context.normal_source();
   context.geometric_normals();
   result.noise = context.noise();
   result.tolerance = params.tolerance_sigmas * result.noise.sigma;
@@ -50,7 +51,6 @@ PipelineResult run_pipeline(ScanContext& context, const PipelineParams& params) 
   result.segmentation = segment(context, segment_params, &result.analysis);
   done("segment");
 
-  result.segmentation.model.find_boundaries(context.positions(), context.graph());
   result.stitched = stitch(context, result.segmentation.model, params.stitch);
   done("stitch");
   return result;

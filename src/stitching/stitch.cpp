@@ -80,12 +80,13 @@ class Stitcher {
       : positions_(positions),
         model_(model),
         params_(params),
+        surface_of_(index_surfaces(model)),
         segment_of_(positions.size(), -1),
         segments_(model.surfaces.size()),
         mark_(positions.size(), 0),
         distance_(positions.size(), 0.0f) {
     for (std::uint32_t i = 0; i < positions.size(); ++i) {
-      const std::int64_t s = model.region[i] < 0 ? -1 : surface_index_.at(model.region[i], model);
+      const std::int64_t s = model.region[i] < 0 ? -1 : surface_index(model.region[i]);
       if (s < 0) continue;
       segment_of_[i] = static_cast<std::int32_t>(s);
       segments_[static_cast<std::size_t>(s)].members.push_back(i);
@@ -98,17 +99,17 @@ class Stitcher {
 
  private:
   // Region id -> surface index, checked to be one to one.
-  struct SurfaceIndex {
+  static std::map<std::int64_t, std::int64_t> index_surfaces(const SurfaceModel& model) {
     std::map<std::int64_t, std::int64_t> of;
-    std::int64_t at(std::int64_t region, const SurfaceModel& model) {
-      if (of.empty())
-        for (std::size_t s = 0; s < model.surfaces.size(); ++s)
-          if (!of.emplace(model.surfaces[s].region, static_cast<std::int64_t>(s)).second)
-            throw InputError("stitch: region " + std::to_string(model.surfaces[s].region) + " has two surfaces");
-      const auto found = of.find(region);
-      return found == of.end() ? -1 : found->second;
-    }
-  };
+    for (std::size_t s = 0; s < model.surfaces.size(); ++s)
+      if (!of.emplace(model.surfaces[s].region, static_cast<std::int64_t>(s)).second)
+        throw InputError("stitch: region " + std::to_string(model.surfaces[s].region) + " has two surfaces");
+    return of;
+  }
+  std::int64_t surface_index(std::int64_t region) const {
+    const auto found = surface_of_.find(region);
+    return found == surface_of_.end() ? -1 : found->second;
+  }
 
   Eigen::Vector3d at(std::uint32_t i) const { return positions_[i].cast<double>(); }
   const Surface& surface(std::size_t s) const { return model_.surfaces[s].surface; }
@@ -123,7 +124,7 @@ class Stitcher {
   std::span<const Eigen::Vector3f> positions_;
   SurfaceModel& model_;
   const StitchParams& params_;
-  SurfaceIndex surface_index_;
+  std::map<std::int64_t, std::int64_t> surface_of_;
   std::vector<std::int32_t> segment_of_;
   std::vector<Segment> segments_;
   std::vector<Pair> pairs_;
@@ -167,7 +168,7 @@ void Stitcher::find_supports() {
 // them), and at least `radius`.
 void Stitcher::find_pairs(double radius) {
   for (const RegionBoundary& boundary : model_.boundaries) {
-    const std::int64_t sa = surface_index_.at(boundary.a, model_), sb = surface_index_.at(boundary.b, model_);
+    const std::int64_t sa = surface_index(boundary.a), sb = surface_index(boundary.b);
     if (sa < 0 || sb < 0) continue;
     Pair pair{.a = static_cast<std::size_t>(std::min(sa, sb)),
               .b = static_cast<std::size_t>(std::max(sa, sb)),

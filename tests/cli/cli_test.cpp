@@ -142,6 +142,7 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_EQ(r["builds"]["kd_trees"], 1);
   EXPECT_EQ(r["builds"]["neighbor_graphs"], 1);
   EXPECT_EQ(r["builds"]["normal_estimations"], 1);
+  EXPECT_EQ(r["input_normals"], "file");  // the sample carries its true normals
   // The displacement bound: 3 sigma of the input's noise, and no point moved farther.
   EXPECT_NEAR(r["tolerance"].get<double>(), 3.0 * r["noise_sigma"].get<double>(), 1e-12);
   EXPECT_LE(r["smooth"]["max_displacement"].get<double>(), r["tolerance"].get<double>() * (1.0 + 1e-6));

@@ -82,7 +82,8 @@ TEST(ScanContext, BuildsEachThingOnceAndSaysWhereNormalsCameFrom) {
   // A sheet over the xy plane seen from above: PCA normals oriented to +z.
   for (const Eigen::Vector3f& n : normals) EXPECT_GT(n.z(), 0.8f);
   EXPECT_GT(context.noise().samples, 1000u);
-  EXPECT_LT(context.noise().sigma, 1e-3 * spacing * 50);  // noise-free: rounding and model error only
+  // Noise-free: only the quadrics' model error on the waves, far under a spacing.
+  EXPECT_LT(context.noise().sigma, 0.05 * spacing);
   EXPECT_EQ(context.builds().kd_trees, 1u);
   EXPECT_EQ(context.builds().neighbor_graphs, 1u);
   EXPECT_EQ(context.builds().normal_estimations, 1u);

@@ -60,8 +60,6 @@ struct SurfaceModel {
   double distance = 0.0;                   //!< G0 threshold the regions were grown with, model units (0: not segmented)
   double angle = 0.0;                      //!< G1 threshold, radians
 
-  //! \brief The index in `surfaces` of region r's surface, or -1.
-  std::int64_t surface_of_region(std::int64_t r) const;
   //! \brief Points with region -1.
   std::size_t unassigned() const;
   //! \brief The boundaries of `region` over `graph` (one per touching pair), replacing any before.

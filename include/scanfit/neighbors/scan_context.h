@@ -66,13 +66,11 @@ class ScanContext {
 
   //! \brief A kd-tree of the positions; after move_points() the same tree answers for the moved ones.
   const KdTree& kd_tree();
-  bool has_kd_tree() const { return tree_ != nullptr; }
   //! \brief A stage is done with the kd-tree: freed unless the context keeps it; asked again, it is rebuilt.
   void done_with_kd_tree();
   //! \brief The graph the stages walk: the mesh's one-ring, or a cloud's symmetric k-NN graph
   //! (neighbor_graph()); kept through move_points() (smoothing moves points far less than the spacing).
   const NeighborGraph& graph();
-  bool has_graph() const { return has_graph_; }
   //! \brief Mean spacing (mean_spacing()), from the graph or the kd-tree the context already has.
   double spacing();
   //! \brief The noise estimate (estimate_noise()) of the current positions.

@@ -13,6 +13,7 @@
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/noise.h"
 #include "scanfit/compare/compare.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/segmentation/segment.h"
 #include "scanfit/smoothing/smooth.h"
 #include "scanfit/stitching/stitch.h"
@@ -37,6 +38,7 @@ struct PipelineParams {
 };
 
 struct PipelineResult {
+  NormalSource input_normals = NormalSource::None;  //!< where the input's normals came from
   NoiseEstimate noise;      //!< of the input, before smoothing
   double tolerance = 0.0;   //!< tolerance_sigmas x noise.sigma, model units
   SmoothResult smoothed;    //!< its positions and normals moved into the context
@@ -51,7 +53,7 @@ struct PipelineResult {
 //! tolerance, measures the deviation from the input and moves the context's points (its graph and
 //! kd-tree kept); analyses and stores
 //! the analysis (the context keeps the smoothing's normals); segments with the analysis, the surfaces held
-//! within the tolerance; finds the regions' boundaries and stitches. Each stage takes what the
+//! within the tolerance; stitches (the boundaries found over the context's graph). Each stage takes what the
 //! context holds, so a run builds one kd-tree, one neighbour graph and one normal field
 //! (context.builds()).
 //! \throw InputError when tolerance_sigmas <= 0, and what the stages throw
