@@ -257,93 +257,93 @@ GLuint upload(GLenum target, const std::vector<T>& values) {
   return buffer;
 }
 
-}  // namespace
+// The two float colour targets (normal; scalar, region, depth) and the depth buffer drawn into.
+struct Targets {
+  GLuint framebuffer = 0, colour[2] = {}, depth = 0;
+};
 
-Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& inputs) {
-  const std::size_t n = shape.size();
-  if (shape.normals.size() != n) throw InputError("rasterize: the shape needs one normal per vertex");
-  if (!inputs.scalar.empty() && inputs.scalar.size() != n) throw InputError("rasterize: one scalar per vertex expected");
-  if (!inputs.region.empty() && inputs.region.size() != n) throw InputError("rasterize: one region per vertex expected");
-  if (!shape.is_mesh() && n > 0 && !(inputs.splat_radius > 0))
-    throw InputError::parameter("rasterize", "splat_radius", "> 0 for a point cloud", inputs.splat_radius);
-  if (4 * n > std::numeric_limits<std::uint32_t>::max()) throw InputError("rasterize: too many points");
-
-  const int width = camera.width, height = camera.height;
-  const Batch batch = shape.is_mesh() ? mesh_batch(shape, camera, inputs) : splat_batch(shape, camera, inputs);
-
-  std::vector<float> normals(static_cast<std::size_t>(width) * height * 4);
-  std::vector<float> values(normals.size());
-  {
-    std::lock_guard lock(gl_mutex());
-    Context context(width, height);
-    const GLuint program = link_program();
-    gl->UseProgram(program);
-    gl->Uniform2f(gl->GetUniformLocation(program, "u_size"), static_cast<float>(width), static_cast<float>(height));
-
-    GLuint framebuffer = 0, targets[2] = {}, depth = 0;
-    gl->GenFramebuffers(1, &framebuffer);
-    gl->BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
-    gl->GenRenderbuffers(2, targets);
-    for (int k = 0; k < 2; ++k) {
-      gl->BindRenderbuffer(GL_RENDERBUFFER, targets[k]);
-      gl->RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, width, height);
-      gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + k, GL_RENDERBUFFER, targets[k]);
-    }
-    gl->GenRenderbuffers(1, &depth);
-    gl->BindRenderbuffer(GL_RENDERBUFFER, depth);
-    gl->RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
-    gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-    if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw Error("render: float framebuffer unsupported by this OpenGL");
-    const GLenum draw[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    gl->DrawBuffers(2, draw);
-    gl->Viewport(0, 0, width, height);
-    gl->ClearColor(0, 0, 0, 0);
-    gl->ClearDepth(1.0);
-    gl->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    gl->Enable(GL_DEPTH_TEST);
-    gl->DepthFunc(GL_LESS);
-    gl->ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // a triangle takes the region of its first corner
-
-    GLuint vao = 0;
-    gl->GenVertexArrays(1, &vao);
-    gl->BindVertexArray(vao);
-    std::vector<GLuint> buffers;
-    auto attribute = [&](GLuint location, const std::vector<float>& data, int components) {
-      buffers.push_back(upload(GL_ARRAY_BUFFER, data));
-      gl->EnableVertexAttribArray(location);
-      gl->VertexAttribPointer(location, components, GL_FLOAT, GL_FALSE, 0, nullptr);
-    };
-    attribute(0, batch.screen, 3);
-    attribute(1, batch.normal, 3);
-    attribute(2, batch.scalar, 1);
-    buffers.push_back(upload(GL_ARRAY_BUFFER, batch.region));
-    gl->EnableVertexAttribArray(3);
-    gl->VertexAttribIPointer(3, 1, GL_INT, 0, nullptr);
-    if (batch.disc.empty()) {
-      gl->VertexAttrib2f(4, 0.0f, 0.0f);
-    } else {
-      attribute(4, batch.disc, 2);
-    }
-    buffers.push_back(upload(GL_ELEMENT_ARRAY_BUFFER, batch.indices));
-    gl->DrawElements(GL_TRIANGLES, static_cast<GLsizei>(batch.indices.size()), GL_UNSIGNED_INT, nullptr);
-
-    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
-    gl->ReadBuffer(GL_COLOR_ATTACHMENT0);
-    gl->ReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, normals.data());
-    gl->ReadBuffer(GL_COLOR_ATTACHMENT1);
-    gl->ReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, values.data());
-    const GLenum error = gl->GetError();
-
-    gl->DeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
-    gl->DeleteVertexArrays(1, &vao);
-    gl->DeleteRenderbuffers(2, targets);
-    gl->DeleteRenderbuffers(1, &depth);
-    gl->DeleteFramebuffers(1, &framebuffer);
-    gl->DeleteProgram(program);
-    if (error != GL_NO_ERROR) throw Error("render: OpenGL error " + std::to_string(error));
+Targets make_targets(int width, int height) {
+  Targets t;
+  gl->GenFramebuffers(1, &t.framebuffer);
+  gl->BindFramebuffer(GL_FRAMEBUFFER, t.framebuffer);
+  gl->GenRenderbuffers(2, t.colour);
+  for (int k = 0; k < 2; ++k) {
+    gl->BindRenderbuffer(GL_RENDERBUFFER, t.colour[k]);
+    gl->RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, width, height);
+    gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + k, GL_RENDERBUFFER, t.colour[k]);
   }
+  gl->GenRenderbuffers(1, &t.depth);
+  gl->BindRenderbuffer(GL_RENDERBUFFER, t.depth);
+  gl->RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+  gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth);
+  if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error("render: float framebuffer unsupported by this OpenGL");
+  return t;
+}
 
+// Draws `batch` into float targets of width x height and reads them back (RGBA per pixel, GL's
+// bottom-up rows) into `normals` and `values`.
+void draw_batch(const Batch& batch, int width, int height, std::vector<float>& normals, std::vector<float>& values) {
+  std::lock_guard lock(gl_mutex());
+  Context context(width, height);
+  const GLuint program = link_program();
+  gl->UseProgram(program);
+  gl->Uniform2f(gl->GetUniformLocation(program, "u_size"), static_cast<float>(width), static_cast<float>(height));
+
+  const Targets targets = make_targets(width, height);
+  const GLenum draw[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  gl->DrawBuffers(2, draw);
+  gl->Viewport(0, 0, width, height);
+  gl->ClearColor(0, 0, 0, 0);
+  gl->ClearDepth(1.0);
+  gl->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl->Enable(GL_DEPTH_TEST);
+  gl->DepthFunc(GL_LESS);
+  gl->ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // a triangle takes the region of its first corner
+
+  GLuint vao = 0;
+  gl->GenVertexArrays(1, &vao);
+  gl->BindVertexArray(vao);
+  std::vector<GLuint> buffers;
+  auto attribute = [&](GLuint location, const std::vector<float>& data, int components) {
+    buffers.push_back(upload(GL_ARRAY_BUFFER, data));
+    gl->EnableVertexAttribArray(location);
+    gl->VertexAttribPointer(location, components, GL_FLOAT, GL_FALSE, 0, nullptr);
+  };
+  attribute(0, batch.screen, 3);
+  attribute(1, batch.normal, 3);
+  attribute(2, batch.scalar, 1);
+  buffers.push_back(upload(GL_ARRAY_BUFFER, batch.region));
+  gl->EnableVertexAttribArray(3);
+  gl->VertexAttribIPointer(3, 1, GL_INT, 0, nullptr);
+  if (batch.disc.empty()) {
+    gl->VertexAttrib2f(4, 0.0f, 0.0f);
+  } else {
+    attribute(4, batch.disc, 2);
+  }
+  buffers.push_back(upload(GL_ELEMENT_ARRAY_BUFFER, batch.indices));
+  gl->DrawElements(GL_TRIANGLES, static_cast<GLsizei>(batch.indices.size()), GL_UNSIGNED_INT, nullptr);
+
+  gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl->ReadBuffer(GL_COLOR_ATTACHMENT0);
+  gl->ReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, normals.data());
+  gl->ReadBuffer(GL_COLOR_ATTACHMENT1);
+  gl->ReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, values.data());
+  const GLenum error = gl->GetError();
+
+  gl->DeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
+  gl->DeleteVertexArrays(1, &vao);
+  gl->DeleteRenderbuffers(2, targets.colour);
+  gl->DeleteRenderbuffers(1, &targets.depth);
+  gl->DeleteFramebuffers(1, &targets.framebuffer);
+  gl->DeleteProgram(program);
+  if (error != GL_NO_ERROR) throw Error("render: OpenGL error " + std::to_string(error));
+}
+
+// The frame of the pixels read back: covered pixels get their unit normal (turned to the eye),
+// scalar, region and depth; rows top-down like the picture's.
+Frame frame_of(const Camera& camera, const std::vector<float>& normals, const std::vector<float>& values) {
+  const int width = camera.width, height = camera.height;
   Frame frame;
   frame.width = width;
   frame.height = height;
@@ -375,6 +375,26 @@ Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& in
     }
   }, 16);
   return frame;
+}
+
+}  // namespace
+
+Frame rasterize(const Shape& shape, const Camera& camera, const RasterInputs& inputs) {
+  const std::size_t n = shape.size();
+  if (shape.normals.size() != n) throw InputError("rasterize: the shape needs one normal per vertex");
+  if (!inputs.scalar.empty() && inputs.scalar.size() != n) throw InputError("rasterize: one scalar per vertex expected");
+  if (!inputs.region.empty() && inputs.region.size() != n) throw InputError("rasterize: one region per vertex expected");
+  if (!shape.is_mesh() && n > 0 && !(inputs.splat_radius > 0))
+    throw InputError::parameter("rasterize", "splat_radius", "> 0 for a point cloud", inputs.splat_radius);
+  if (4 * n > std::numeric_limits<std::uint32_t>::max()) throw InputError("rasterize: too many points");
+
+  const int width = camera.width, height = camera.height;
+  const Batch batch = shape.is_mesh() ? mesh_batch(shape, camera, inputs) : splat_batch(shape, camera, inputs);
+
+  std::vector<float> normals(static_cast<std::size_t>(width) * height * 4);
+  std::vector<float> values(normals.size());
+  draw_batch(batch, width, height, normals, values);
+  return frame_of(camera, normals, values);
 }
 
 }  // namespace scanfit
