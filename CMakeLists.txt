@@ -49,7 +49,7 @@ target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohm
 # Only Mesa's headers: src/render/frame.cpp loads the library when it draws (see there why).
 target_include_directories(scanfit PRIVATE ${OSMesa_INCLUDE_DIRS})
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
-foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching synthetic render compare pipeline)
+foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction synthetic render compare pipeline)
   include(src/${module}/sources.cmake)
 endforeach()
 

@@ -82,15 +82,9 @@ class Progress {
 //! Peak resident set size of this process (VmHWM), bytes; 0 where /proc is unavailable.
 std::size_t peak_rss_bytes();
 
-//! Thrown by commands whose algorithm comes in a later issue: exit status 2.
-struct NotImplemented : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 // One registration function per command file.
 void add_info_command(CLI::App& root);
 void add_generate_command(CLI::App& root);
 void add_pipeline_command(CLI::App& root);
-void add_later_commands(CLI::App& root);
 
 }  // namespace scanfit::cli

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   scanfit::cli::add_segment_command(app);
   scanfit::cli::add_fit_command(app);
   scanfit::cli::add_stitch_command(app);
-  scanfit::cli::add_later_commands(app);
+  scanfit::cli::add_reconstruct_command(app);
   scanfit::cli::add_render_command(app);
   scanfit::cli::add_compare_command(app);
   scanfit::cli::add_pipeline_command(app);
@@ -40,9 +40,6 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
-    return 2;
-  } catch (const scanfit::cli::NotImplemented& e) {
-    std::cerr << "error: " << e.what() << '\n';
     return 2;
   } catch (const scanfit::Error& e) {  // every failure the library reports: bad input, a failed fit, no GL
     std::cerr << "error: " << e.what() << '\n';

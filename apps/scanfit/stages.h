@@ -12,6 +12,7 @@
 #include "scanfit/compare/compare.h"
 #include "scanfit/fitting/surface_json.h"
 #include "scanfit/neighbors/scan_context.h"
+#include "scanfit/reconstruction/reconstruct.h"
 #include "scanfit/render/picture.h"
 #include "scanfit/segmentation/segment.h"
 #include "scanfit/smoothing/smooth.h"
@@ -52,6 +53,9 @@ void store_stitched(ScanContext& context, const SurfaceModel& model, const Stitc
 //! Report keys of `stitch` (`pairs`, `rounds`, `converged`, `xi`, `surfaces`).
 nlohmann::json stitch_report(const SurfaceModel& model, const StitchResult& result, const StitchParams& params);
 
+//! Report keys of `reconstruct` (CLI.md's vertices, faces, max_error, rms_error, cells, and the rest of the result).
+nlohmann::json reconstruct_report(const ReconstructResult& result);
+
 //! Renders `shape` and writes the PNG; appends an entry to the report's `pictures`. A property the
 //! picture needs but `shape` lacks is an InputError naming `input`.
 RenderResult render_picture(Run& run, const Shape& shape, const RenderParams& params, const std::string& input,
@@ -65,6 +69,7 @@ void add_analyze_command(CLI::App& root);
 void add_segment_command(CLI::App& root);
 void add_fit_command(CLI::App& root);
 void add_stitch_command(CLI::App& root);
+void add_reconstruct_command(CLI::App& root);
 void add_render_command(CLI::App& root);
 void add_compare_command(CLI::App& root);
 

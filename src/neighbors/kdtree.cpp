@@ -31,6 +31,10 @@ std::uint64_t spread_bits(std::uint64_t v) {
 
 }  // namespace
 
+std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  return spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2;
+}
+
 std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points) {
   const BoundingBox box = bounding_box(points);
   const double extent = std::max(box.extent().maxCoeff(), std::numeric_limits<double>::min());
@@ -38,8 +42,8 @@ std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points)
   auto keys = detail::huge_page_vector(points.size(), std::pair<std::uint64_t, std::uint32_t>{});
   parallel_for(points.size(), [&](std::size_t i) {
     const Eigen::Vector3d q = ((points[i].cast<double>() - box.min) * scale).array().max(0.0);
-    const auto cell = [](double c) { return static_cast<std::uint64_t>(std::min(c, 2097151.0)); };
-    const std::uint64_t code = spread_bits(cell(q.x())) | spread_bits(cell(q.y())) << 1 | spread_bits(cell(q.z())) << 2;
+    const auto cell = [](double c) { return static_cast<std::uint32_t>(std::min(c, 2097151.0)); };
+    const std::uint64_t code = morton_code(cell(q.x()), cell(q.y()), cell(q.z()));
     keys[i] = {code, static_cast<std::uint32_t>(i)};
   });
   tbb::parallel_sort(keys.begin(), keys.end());

@@ -50,12 +50,6 @@ TEST_F(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("info a.ply --threads -3").status, 2);
 }
 
-TEST_F(Cli, LaterCommandsSaySoAndExitTwo) {
-  const Outcome o = run("reconstruct in.ply out.ply --tolerance 3x");
-  EXPECT_EQ(o.status, 2);
-  EXPECT_NE(o.err.find("not implemented yet"), std::string::npos) << o.err;
-}
-
 TEST_F(Cli, GenerateInfoAndReport) {
   const fs::path scan = dir_ / "panel.ply";
   const fs::path truth = dir_ / "truth.ply";

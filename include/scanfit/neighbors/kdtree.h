@@ -17,6 +17,10 @@ struct Neighbor {
   float distance2;
 };
 
+//! \brief The Morton (Z-order) code of a cell of a grid of up to 2^21 cells a side: the bits of x,
+//! y and z interleaved, x lowest.
+std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z);
+
 //! \brief Permutation that sorts points along a Morton (Z-order) curve of their bounding box:
 //! `order[r]` is the point of rank r. Ties broken by index, so it is deterministic.
 std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points);

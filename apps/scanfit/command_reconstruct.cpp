@@ -1,0 +1,126 @@
+// scanfit reconstruct IN OUT.ply: the partition-of-unity implicit of the scan, polygonized with its creases.
+
+#include <cmath>
+#include <numbers>
+
+#include <fmt/core.h>
+
+#include "common.h"
+#include "stages.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/io/write.h"
+
+namespace scanfit::cli {
+namespace {
+
+struct ReconstructOptions {
+  std::string input;
+  std::string output;
+  std::string surfaces;
+  std::string tolerance;  // parsed in the run: 0 or below is an input error (exit 1), not a usage error
+  int depth = 0;
+  double crease_degrees = 8.0;
+  double max_gap = 2.5;
+  bool ascii = false;
+  CommonOptions common;
+};
+
+double tolerance_of(const std::string& text, double spacing) {
+  const bool negative = text.starts_with('-');
+  Length length;
+  if (!negative) try {
+      length = parse_length(text);
+    } catch (const CLI::ValidationError& e) {
+      throw InputError(std::string("reconstruct: --tolerance: ") + e.what());
+    }
+  const double tolerance = negative ? -1.0 : length.resolve(spacing);
+  if (!(tolerance > 0.0)) throw InputError("reconstruct: --tolerance must be above 0, not " + text);
+  return tolerance;
+}
+
+void run_reconstruct(const ReconstructOptions& options) {
+  Run run("reconstruct", options.common);
+  ScanContext context = read_context(options.input);
+  const double spacing = context.spacing();
+  run.describe_input(context.shape(), spacing);
+  // Every input is checked before the first note, so an error is the only line on stderr.
+  std::optional<SurfaceModel> model;
+  if (!options.surfaces.empty()) {
+    model.emplace();
+    model->surfaces = read_surfaces_json(options.surfaces);
+    if (model->surfaces.empty()) throw InputError::at(options.surfaces, "", "no surfaces in the file");
+    check_one_surface_per_region(model->surfaces, options.surfaces);
+    model->region = read_segments(run, context.shape(), options.input);
+  }
+  ReconstructParams params;
+  if (!options.tolerance.empty()) params.tolerance = tolerance_of(options.tolerance, spacing);
+  params.depth = options.depth;
+  params.crease_angle = options.crease_degrees * std::numbers::pi / 180.0;
+  params.max_gap = options.max_gap;
+  run.note(fmt::format("reconstruct: {} points{}", context.size(), model ? fmt::format(", {} surfaces", model->surfaces.size()) : ""));
+  Progress progress(run, "reconstruct");
+  params.progress = progress.callback();
+  const ReconstructResult result = reconstruct(context, model ? &*model : nullptr, params);
+  run.report().update(reconstruct_report(result));
+  write_shape(result.mesh, options.output, {.ascii = options.ascii});
+  run.note(fmt::format("reconstruct: wrote {}: {} vertices, {} faces; {} cells ({} sharp); error rms {:.4g}, max {:.4g}",
+                       options.output, result.mesh.size(), result.mesh.triangles.size(), result.cells, result.sharp_cells,
+                       result.rms_error, result.max_error));
+  run.finish();
+}
+
+}  // namespace
+
+nlohmann::json reconstruct_report(const ReconstructResult& result) {
+  return {{"vertices", result.mesh.size()},
+          {"faces", result.mesh.triangles.size()},
+          {"max_error", result.max_error},
+          {"rms_error", result.rms_error},
+          {"cells", result.cells},
+          {"sharp_cells", result.sharp_cells},
+          {"lattice_cells", result.lattice_cells},
+          {"trimmed_vertices", result.trimmed_vertices},
+          {"depth", result.depth},
+          {"cell_size", result.cell_size},
+          {"tolerance", result.tolerance},
+          {"stage_seconds", {{"octree", result.seconds.octree}, {"contour", result.seconds.contour}, {"error", result.seconds.error}}}};
+}
+
+void add_reconstruct_command(CLI::App& root) {
+  auto options = std::make_shared<ReconstructOptions>();
+  CLI::App* command = root.add_subcommand(
+      "reconstruct",
+      "Reconstruct a scan as one triangle mesh that keeps every crease and invents no surface.\n"
+      "An octree over the points is refined until each cell's local implicit (a quadric, or two or\n"
+      "three of them meeting at a sharp edge or corner, combined by max where convex and min where\n"
+      "concave) holds its points within --tolerance; the implicits are blended with the thesis' C1\n"
+      "partition-of-unity weights, and the zero set is polygonized by dual contouring with vertices\n"
+      "on the creases. Vertices farther than --max-gap spacings from the scan are dropped, so an\n"
+      "open scan stays open and holes stay holes; a closed scan gives a closed mesh.\n"
+      "With --surfaces (from `segment`, and IN its segmented scan) the pieces are the extracted\n"
+      "surfaces: points move onto their regions' surfaces first, and regions meeting at more than\n"
+      "--crease-angle meet at a crease.\n"
+      "Defaults work on millimetres and metres: tolerance 3x the noise estimate, cells about twice\n"
+      "the mean spacing. Normals come from the file if it has them, else PCA (oriented).\n"
+      "Example: scanfit reconstruct scan.ply mesh.ply --report reconstruct.json\n"
+      "         scanfit reconstruct segmented.ply mesh.ply --surfaces surfaces.json");
+  command->add_option("IN", options->input, "scan or mesh (its vertices are used)")->required();
+  command->add_option("OUT", options->output, "the mesh (.ply, .obj, .off, .stl)")->required();
+  command->add_option("--surfaces", options->surfaces, "surfaces.json of IN's regions (from segment)");
+  command->add_option("--tolerance", options->tolerance,
+                      "how far a cell's implicit may leave its points, model units or a multiple of the spacing "
+                      "like 0.1x (default 3x the noise estimate)")
+      ->type_name("LENGTH")
+      ->allow_extra_args(false);
+  command->add_option("--depth", options->depth, "finest octree level, 1 to 20 (default: cells about 2 spacings)")
+      ->check(CLI::Range(1, 20));
+  command->add_option("--crease-angle", options->crease_degrees, "degrees: pieces meeting at less are one surface (default 8)")
+      ->check(CLI::Range(1.0, 89.0));
+  command->add_option("--max-gap", options->max_gap, "spacings: no vertex farther from the scan (default 2.5)")
+      ->check(CLI::PositiveNumber);
+  command->add_flag("--ascii", options->ascii, "ascii PLY");
+  add_common_options(*command, options->common);
+  command->callback([options] { run_reconstruct(*options); });
+}
+
+}  // namespace scanfit::cli

@@ -1,0 +1,292 @@
+#include "reconstruction/local_implicit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "scanfit/fitting/height_field.h"
+
+namespace scanfit::reconstruction {
+namespace {
+
+// Points of one piece's group, as indices into the support.
+using Group = std::vector<std::uint32_t>;
+
+Eigen::Vector3d mean_normal(const SupportPoints& support, const Group& group) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (std::uint32_t i : group) sum += support.normals[i];
+  return sum.norm() > 0.0 ? Eigen::Vector3d(sum.normalized()) : Eigen::Vector3d::UnitZ();
+}
+
+// A quadric over the frame of the group's centroid and mean normal; a plane when the group is too
+// small to hold six coefficients against the noise. False when even a plane is undetermined.
+bool fit_piece(const SupportPoints& support, const Group& group, QuadricPiece& piece) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (std::uint32_t i : group) centroid += support.positions[i];
+  centroid /= static_cast<double>(group.size());
+  const LocalFrame frame = LocalFrame::from_normal(centroid, mean_normal(support, group));
+  std::vector<Eigen::Vector3d> local;
+  local.reserve(group.size());
+  double radius2 = 0.0;
+  for (std::uint32_t i : group) {
+    local.push_back(frame.to_local(support.positions[i]));
+    radius2 += local.back().head<2>().squaredNorm();
+  }
+  const double scale = std::sqrt(radius2 / static_cast<double>(group.size()));
+  if (!(scale > 0.0)) return false;
+  HeightField field;
+  const int order = group.size() >= 15 ? 2 : 1;
+  if (fit_height_field_adaptive(local, {}, order, scale, field) < 1) return false;
+  piece.origin = frame.origin;
+  piece.axes = frame.axes;
+  piece.a.fill(0.0);
+  const int terms = height_coefficient_count(field.order);
+  for (int t = 0; t < std::min(terms, 6); ++t) piece.a[static_cast<std::size_t>(t)] = field.a[static_cast<std::size_t>(t)];
+  return true;
+}
+
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// Splits the support by its normals into `k` groups (k-means on the sphere, started from the
+// normals farthest apart, so it is deterministic).
+std::vector<Group> cluster_normals(const SupportPoints& support, int k, std::vector<std::int32_t>& label) {
+  const std::size_t n = support.normals.size();
+  std::vector<Eigen::Vector3d> centre;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& normal : support.normals) mean += normal;
+  centre.push_back(mean.normalized());
+  for (int c = 0; c < k; ++c) {
+    // The normal least like every centre so far starts the next cluster.
+    std::size_t best = 0;
+    double best_dot = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < n; ++i) {
+      double closest = -1.0;
+      for (const auto& z : centre) closest = std::max(closest, z.dot(support.normals[i]));
+      if (closest < best_dot) best_dot = closest, best = i;
+    }
+    centre.push_back(support.normals[best]);
+  }
+  centre.erase(centre.begin());  // the overall mean only seeded the first
+  label.assign(n, 0);
+  for (int round = 0; round < 6; ++round) {
+    std::vector<Eigen::Vector3d> sum(static_cast<std::size_t>(k), Eigen::Vector3d::Zero());
+    for (std::size_t i = 0; i < n; ++i) {
+      int best = 0;
+      for (int c = 1; c < k; ++c)
+        if (centre[static_cast<std::size_t>(c)].dot(support.normals[i]) > centre[static_cast<std::size_t>(best)].dot(support.normals[i])) best = c;
+      label[i] = best;
+      sum[static_cast<std::size_t>(best)] += support.normals[i];
+    }
+    for (int c = 0; c < k; ++c)
+      if (sum[static_cast<std::size_t>(c)].norm() > 0.0) centre[static_cast<std::size_t>(c)] = sum[static_cast<std::size_t>(c)].normalized();
+  }
+  std::vector<Group> groups(static_cast<std::size_t>(k));
+  for (std::size_t i = 0; i < n; ++i) groups[static_cast<std::size_t>(label[i])].push_back(static_cast<std::uint32_t>(i));
+  return groups;
+}
+
+// The regions of a model with enough of the support to carry a piece; the points of no region are left out.
+std::vector<Group> region_groups(const SupportPoints& support, std::size_t min_points) {
+  std::vector<std::pair<std::int32_t, std::uint32_t>> by_region;
+  for (std::size_t i = 0; i < support.regions.size(); ++i)
+    if (support.regions[i] >= 0) by_region.emplace_back(support.regions[i], static_cast<std::uint32_t>(i));
+  std::sort(by_region.begin(), by_region.end());
+  std::vector<Group> groups;
+  for (std::size_t i = 0; i < by_region.size();) {
+    Group group;
+    const std::int32_t region = by_region[i].first;
+    for (; i < by_region.size() && by_region[i].first == region; ++i) group.push_back(by_region[i].second);
+    if (group.size() >= min_points) groups.push_back(std::move(group));
+  }
+  // The largest three: a cell sees at most a corner.
+  std::stable_sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.size() > b.size(); });
+  if (groups.size() > 3) groups.resize(3);
+  return groups;
+}
+
+// The angle at which two pieces meet: their normals at the middle of the closest pair of their
+// points (a sample of each), where a tangent join has equal normals and a crease does not.
+double meeting_angle(const SupportPoints& support, const Group& a, const Group& b, const QuadricPiece& pa,
+                     const QuadricPiece& pb) {
+  const std::size_t step_a = std::max<std::size_t>(1, a.size() / 48), step_b = std::max<std::size_t>(1, b.size() / 48);
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d middle = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < a.size(); i += step_a)
+    for (std::size_t j = 0; j < b.size(); j += step_b) {
+      const double d = (support.positions[a[i]] - support.positions[b[j]]).squaredNorm();
+      if (d < best) best = d, middle = 0.5 * (support.positions[a[i]] + support.positions[b[j]]);
+    }
+  return angle_between(pa.normal(middle), pb.normal(middle));
+}
+
+// Max where each piece's points lie on the inner side of the others (a convex edge), min where
+// outside (concave); undecided (nullopt) for a corner whose edges disagree.
+std::optional<Combine> convexity(const SupportPoints& support, const std::vector<Group>& groups,
+                                 const std::vector<QuadricPiece>& pieces) {
+  int convex = 0, concave = 0;
+  for (std::size_t p = 0; p < pieces.size(); ++p)
+    for (std::size_t q = 0; q < pieces.size(); ++q) {
+      if (p == q) continue;
+      double side = 0.0;
+      for (std::uint32_t i : groups[q]) side += pieces[p].evaluate(support.positions[i]).value;
+      (side < 0.0 ? convex : concave) += 1;
+    }
+  if (concave == 0) return Combine::Max;
+  if (convex == 0) return Combine::Min;
+  return std::nullopt;
+}
+
+struct Residuals {
+  double rms = 0.0;
+  double normal_rms = 0.0;  // radians
+  bool holds = false;
+};
+
+Residuals residuals(const SupportPoints& support, std::span<const QuadricPiece> pieces, Combine combine,
+                    const CellFitParams& params) {
+  const CellImplicit cell{0, static_cast<std::uint8_t>(pieces.size()), combine};
+  double sum2 = 0.0, angle2 = 0.0;
+  std::size_t outside = 0;
+  const std::size_t n = support.positions.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const FieldSample s = cell.evaluate(pieces, support.positions[i]);
+    sum2 += s.value * s.value;
+    if (std::abs(s.value) > params.tolerance) ++outside;
+    const double angle = angle_between(s.gradient, support.normals[i]);
+    angle2 += angle * angle;
+  }
+  Residuals r;
+  r.rms = std::sqrt(sum2 / static_cast<double>(n));
+  r.normal_rms = std::sqrt(angle2 / static_cast<double>(n));
+  r.holds = static_cast<double>(outside) <= params.outside_share * static_cast<double>(n);
+  return r;
+}
+
+struct Candidate {
+  std::vector<QuadricPiece> pieces;
+  Combine combine = Combine::Single;
+  Residuals fit;
+};
+
+// Pieces for `groups` (each its own quadric) combined by their convexity; nullopt when a group
+// cannot be fitted or a corner's convexity is mixed.
+std::optional<Candidate> combined(const SupportPoints& support, const std::vector<Group>& groups,
+                                  const CellFitParams& params) {
+  Candidate candidate;
+  for (const Group& group : groups) {
+    if (group.size() < params.min_piece_points) return std::nullopt;
+    QuadricPiece piece;
+    if (!fit_piece(support, group, piece)) return std::nullopt;
+    candidate.pieces.push_back(piece);
+  }
+  if (candidate.pieces.size() > 1) {
+    const auto combine = convexity(support, groups, candidate.pieces);
+    if (!combine) return std::nullopt;
+    candidate.combine = *combine;
+  }
+  candidate.fit = residuals(support, candidate.pieces, candidate.combine, params);
+  return candidate;
+}
+
+CellFit to_fit(Candidate c) {
+  CellFit fit;
+  fit.sharp = c.pieces.size() > 1;
+  fit.pieces = std::move(c.pieces);
+  fit.combine = c.combine;
+  fit.holds = c.fit.holds;
+  fit.rms = c.fit.rms;
+  return fit;
+}
+
+// Groups whose pieces meet at less than the crease angle are one smooth surface here (a tangent
+// fillet and its face): they are fitted as one, since min or max would drop one of them.
+std::vector<Group> merge_smooth_joins(const SupportPoints& support, std::vector<Group> groups, const CellFitParams& params) {
+  for (bool merged = true; merged && groups.size() > 1;) {
+    merged = false;
+    std::vector<QuadricPiece> pieces(groups.size());
+    for (std::size_t g = 0; g < groups.size(); ++g)
+      if (!fit_piece(support, groups[g], pieces[g])) return {};
+    for (std::size_t a = 0; a < groups.size() && !merged; ++a)
+      for (std::size_t b = a + 1; b < groups.size() && !merged; ++b)
+        if (meeting_angle(support, groups[a], groups[b], pieces[a], pieces[b]) < params.crease_angle) {
+          groups[a].insert(groups[a].end(), groups[b].begin(), groups[b].end());
+          groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(b));
+          merged = true;
+        }
+  }
+  return groups;
+}
+
+}  // namespace
+
+FieldSample QuadricPiece::evaluate(const Eigen::Vector3d& x) const {
+  const Eigen::Vector3d q = axes.transpose() * (x - origin);
+  const double u = q.x(), v = q.y();
+  const double h = a[0] + a[1] * u + a[2] * v + a[3] * u * u + a[4] * u * v + a[5] * v * v;
+  const double hu = a[1] + 2.0 * a[3] * u + a[4] * v;
+  const double hv = a[2] + a[4] * u + 2.0 * a[5] * v;
+  const double inverse_length = 1.0 / std::sqrt(1.0 + hu * hu + hv * hv);
+  return {(q.z() - h) * inverse_length, axes * (Eigen::Vector3d(-hu, -hv, 1.0) * inverse_length)};
+}
+
+Eigen::Vector3d QuadricPiece::normal(const Eigen::Vector3d& x) const { return evaluate(x).gradient; }
+
+FieldSample CellImplicit::evaluate(std::span<const QuadricPiece> pieces, const Eigen::Vector3d& x) const {
+  FieldSample best = pieces[first].evaluate(x);
+  for (std::uint32_t p = first + 1; p < first + count; ++p) {
+    const FieldSample s = pieces[p].evaluate(x);
+    if (combine == Combine::Max ? s.value > best.value : s.value < best.value) best = s;
+  }
+  return best;
+}
+
+CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std::vector<std::int32_t>& scratch) {
+  const std::size_t n = support.positions.size();
+  Group all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = static_cast<std::uint32_t>(i);
+  std::vector<Group> regions = support.regions.empty() ? std::vector<Group>{} : region_groups(support, params.min_piece_points);
+  if (!regions.empty()) regions = merge_smooth_joins(support, std::move(regions), params);
+  // With a model, its regions decide the pieces; a cell of one region (or none) is one surface.
+  const bool by_regions = regions.size() > 1;
+  auto single = combined(support, regions.size() == 1 ? regions : std::vector<Group>{all}, params);
+  if (!single) return {};
+  if (by_regions) {
+    auto pieces = combined(support, regions, params);
+    if (pieces && (pieces->fit.holds || !single->fit.holds || pieces->fit.rms < single->fit.rms)) return to_fit(std::move(*pieces));
+    return to_fit(std::move(*single));
+  }
+  if (!regions.empty()) return to_fit(std::move(*single));
+  // Without a model the normals tell a crease: the quadric's normals miss the points' normals
+  // near it, pieces fitted to the normal clusters do not.
+  Candidate best = std::move(*single);
+  const auto sharper = [&](const Candidate& c) {
+    return (c.fit.holds || !best.fit.holds) && c.fit.normal_rms * 1.5 + 0.5 * (3.14159265358979 / 180.0) < best.fit.normal_rms;
+  };
+  for (int k = 2; k <= 3; ++k) {
+    if (best.fit.holds && best.pieces.size() > 1) break;
+    std::vector<Group> groups = cluster_normals(support, k, scratch);
+    const auto means_apart = [&] {
+      for (std::size_t a = 0; a < groups.size(); ++a)
+        for (std::size_t b = a + 1; b < groups.size(); ++b)
+          if (groups[a].empty() || groups[b].empty() ||
+              angle_between(mean_normal(support, groups[a]), mean_normal(support, groups[b])) < params.crease_angle)
+            return false;
+      return true;
+    };
+    if (!means_apart()) break;
+    auto pieces = combined(support, groups, params);
+    if (pieces && sharper(*pieces)) best = std::move(*pieces);
+  }
+  return to_fit(std::move(best));
+}
+
+std::array<double, 2> partition_weight(double t) {
+  if (t >= 1.0) return {0.0, 0.0};
+  if (t < 1.0 / 3.0) return {0.75 - 2.25 * t * t, -4.5 * t};
+  return {1.125 * (1.0 - t) * (1.0 - t), -2.25 * (1.0 - t)};
+}
+
+}  // namespace scanfit::reconstruction

@@ -1,0 +1,152 @@
+#include "scanfit/reconstruction/reconstruct.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+
+#include "reconstruction/dual_contour.h"
+#include "reconstruction/octree.h"
+#include "scanfit/analysis/noise.h"
+#include "scanfit/compare/aabb_tree.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/core/parallel.h"
+#include "scanfit/fitting/surface_model.h"
+#include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/scan_context.h"
+
+namespace scanfit {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// Noise-free CAD data has no noise to bound the fit by; a fiftieth of the spacing is far below
+// what the lattice resolves.
+constexpr double k_tolerance_per_spacing = 0.02;
+// The finest cells are about this many spacings: enough points per cell for the fits, and the
+// lattice no coarser than the curvature of a styling surface asks for.
+constexpr double k_cell_per_spacing = 2.0;
+
+void check_params(const ReconstructParams& params) {
+  if (!(params.tolerance >= 0.0) || !std::isfinite(params.tolerance))
+    throw InputError::parameter("reconstruct", "tolerance", "> 0 (or 0 for the default)", params.tolerance);
+  if (params.depth < 0 || params.depth > 20) throw InputError::parameter("reconstruct", "depth", "1 to 20 (or 0 for the default)", params.depth);
+  if (!(params.crease_angle > 0.0 && params.crease_angle < std::numbers::pi / 2))
+    throw InputError::parameter("reconstruct", "crease_angle", "in (0, pi/2) radians", params.crease_angle);
+  if (params.min_support < 8) throw InputError::parameter("reconstruct", "min_support", ">= 8", static_cast<double>(params.min_support));
+  if (!(params.max_gap > 0.0) || !std::isfinite(params.max_gap))
+    throw InputError::parameter("reconstruct", "max_gap", "> 0 spacings", params.max_gap);
+}
+
+// Reconstruction needs a surface: points spread in two directions at least.
+void check_points(std::span<const Eigen::Vector3f> positions, std::size_t min_support) {
+  if (positions.size() < min_support)
+    throw InputError(fmt::format("reconstruct: {} points; at least {} are needed", positions.size(), min_support));
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : positions) mean += p.cast<double>();
+  mean /= static_cast<double>(positions.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const auto& p : positions) covariance += (p.cast<double>() - mean) * (p.cast<double>() - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+  eigen.computeDirect(covariance);
+  // float coordinates: a spread below 1e-6 of the largest in the second direction is rounding.
+  if (!(eigen.eigenvalues()[1] > 1e-12 * eigen.eigenvalues()[2]))
+    throw InputError("reconstruct: the points all lie on a line (or at one place); there is no surface to reconstruct");
+}
+
+int default_depth(double side, double spacing) {
+  return std::clamp(static_cast<int>(std::ceil(std::log2(side / (k_cell_per_spacing * spacing)))), 1, 20);
+}
+
+// The points the octree is fitted to: the scan's, or with a model their feet on their regions'
+// surfaces (with the surfaces' normals), so the pieces are the extracted surfaces' local forms.
+struct FitPoints {
+  std::vector<Eigen::Vector3f> positions, normals;
+  std::unique_ptr<KdTree> tree;
+};
+
+FitPoints model_points(ScanContext& context, const SurfaceModel& model) {
+  if (model.region.size() != context.size())
+    throw InputError(fmt::format("reconstruct: the surface model has {} points, the scan {}", model.region.size(), context.size()));
+  if (model.surfaces.empty()) throw InputError("reconstruct: the surface model has no surfaces");
+  FitPoints points;
+  points.positions.assign(context.positions().begin(), context.positions().end());
+  const auto normals = context.normals();
+  points.normals.assign(normals.begin(), normals.end());
+  project_to_model(model, {}, points.positions, points.normals);
+  points.tree = std::make_unique<KdTree>(points.positions);
+  return points;
+}
+
+void measure_errors(std::span<const Eigen::Vector3f> scan, ReconstructResult& result) {
+  if (result.mesh.triangles.empty()) return;
+  const AabbTree tree(result.mesh.positions, result.mesh.triangles);
+  std::vector<double> distance2(scan.size());
+  parallel_for(scan.size(), [&](std::size_t i) { distance2[i] = tree.closest(scan[i].cast<double>()).distance2; });
+  double sum = 0.0, largest = 0.0;
+  for (double d : distance2) sum += d, largest = std::max(largest, d);
+  result.rms_error = std::sqrt(sum / static_cast<double>(scan.size()));
+  result.max_error = std::sqrt(largest);
+}
+
+}  // namespace
+
+ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, const ReconstructParams& params) {
+  check_params(params);
+  check_points(context.positions(), params.min_support);
+  const auto report = [&](double fraction) {
+    if (params.progress) params.progress(fraction);
+  };
+  ReconstructResult result;
+  result.spacing = context.spacing();
+  result.tolerance = params.tolerance > 0.0 ? params.tolerance
+                                            : std::max(3.0 * context.noise().sigma, k_tolerance_per_spacing * result.spacing);
+  const FitPoints fitted = model ? model_points(context, *model) : FitPoints{};
+  const auto normals = context.normals();
+  reconstruction::OctreeInput input{context.positions(), normals, {}, &context.kd_tree()};
+  if (model) input = {fitted.positions, fitted.normals, model->region, fitted.tree.get()};
+
+  auto start = Clock::now();
+  reconstruction::OctreeParams octree;
+  octree.fit.tolerance = result.tolerance;
+  octree.fit.crease_angle = params.crease_angle;
+  octree.min_support = params.min_support;
+  const BoundingBox box = bounding_box(context.positions());
+  octree.depth = params.depth > 0 ? params.depth : default_depth(box.extent().maxCoeff() * 1.02, result.spacing);
+  octree.progress = [&](double f) { report(0.6 * f); };
+  const reconstruction::PartitionOfUnity implicit(input, octree);
+  result.seconds.octree = since(start);
+  result.depth = implicit.depth();
+  result.cells = implicit.leaves().size();
+  result.sharp_cells = implicit.sharp_leaves();
+  result.cell_size = implicit.side() / std::ldexp(1.0, implicit.depth());
+
+  start = Clock::now();
+  const KdTree& scan_tree = context.kd_tree();
+  const double reach = params.max_gap * result.spacing;
+  const reconstruction::VertexFilter near_scan = [&](const Eigen::Vector3d& x) {
+    thread_local std::vector<Neighbor> nearest;
+    scan_tree.knn(x.cast<float>(), 1, nearest);
+    return !nearest.empty() && std::sqrt(static_cast<double>(nearest.front().distance2)) <= reach;
+  };
+  const reconstruction::Field field = [&](const Eigen::Vector3d& x) { return implicit.evaluate(x); };
+  auto contour = reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size}, near_scan);
+  result.mesh = std::move(contour.mesh);
+  result.lattice_cells = contour.cells;
+  result.trimmed_vertices = contour.dropped;
+  result.seconds.contour = since(start);
+  report(0.9);
+
+  start = Clock::now();
+  measure_errors(context.positions(), result);
+  result.seconds.error = since(start);
+  report(1.0);
+  return result;
+}
+
+}  // namespace scanfit
