@@ -160,4 +160,30 @@ ClosestPoint AabbTree::closest(const Eigen::Vector3d& q) const {
   return best;
 }
 
+void AabbTree::overlapping(const Eigen::Vector3f& low, const Eigen::Vector3f& high, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  auto meets = [&](const float* node_low, const float* node_high) {
+    for (int k = 0; k < 3; ++k)
+      if (node_low[k] > high[k] || node_high[k] < low[k]) return false;
+    return true;
+  };
+  std::uint32_t stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (!meets(node.low, node.high)) continue;
+    if (node.count == 0) {
+      stack[top++] = node.first;
+      stack[top++] = static_cast<std::uint32_t>(&node - nodes_.data()) + 1;
+      continue;
+    }
+    for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const Corners& t = triangles_[i];
+      const Eigen::Vector3f t_low = t.a.cwiseMin(t.b).cwiseMin(t.c), t_high = t.a.cwiseMax(t.b).cwiseMax(t.c);
+      if (meets(t_low.data(), t_high.data())) out.push_back(t.index);
+    }
+  }
+}
+
 }  // namespace scanfit

@@ -33,6 +33,10 @@ class AabbTree {
   //! Ties between triangles go to the lower triangle index, so the answer is deterministic.
   ClosestPoint closest(const Eigen::Vector3d& query) const;
 
+  //! \brief The triangles whose bounding boxes meet the closed box [low, high] (touching counts),
+  //! in the tree's order, which depends only on the mesh and the box. Replaces `out`'s contents.
+  void overlapping(const Eigen::Vector3f& low, const Eigen::Vector3f& high, std::vector<std::uint32_t>& out) const;
+
   std::size_t triangle_count() const { return triangles_.size(); }
 
  private:
