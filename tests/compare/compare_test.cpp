@@ -49,6 +49,38 @@ TEST(AabbTree, AgreesWithBruteForce) {
   }
 }
 
+TEST(AabbTree, OverlappingBoxesAgreeWithBruteForce) {
+  GenerateParams params;
+  params.points = 4000;
+  params.mesh = true;
+  const Shape mesh = generate("primitives", params).scan;
+  const AabbTree tree(mesh.positions, mesh.triangles);
+  const BoundingBox box = bounding_box(mesh.positions);
+  std::mt19937 random(11);
+  std::vector<std::uint32_t> found;
+  std::size_t total = 0;
+  for (int q = 0; q < 100; ++q) {
+    // About a random vertex, up to 3% of the diagonal each way.
+    const Eigen::Vector3f centre = mesh.positions[std::uniform_int_distribution<std::size_t>(0, mesh.size() - 1)(random)];
+    const float reach = float(std::uniform_real_distribution<double>(0.0, 0.03)(random) * box.diagonal());
+    const Eigen::Vector3f low = centre.array() - reach, high = centre.array() + reach;
+    std::vector<std::uint32_t> expected;
+    for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+      const Eigen::Vector3f& a = mesh.positions[mesh.triangles[t][0]];
+      const Eigen::Vector3f& b = mesh.positions[mesh.triangles[t][1]];
+      const Eigen::Vector3f& c = mesh.positions[mesh.triangles[t][2]];
+      if ((a.cwiseMin(b).cwiseMin(c).array() <= high.array()).all() &&
+          (a.cwiseMax(b).cwiseMax(c).array() >= low.array()).all())
+        expected.push_back(t);
+    }
+    tree.overlapping(low, high, found);
+    std::sort(found.begin(), found.end());
+    EXPECT_EQ(found, expected);
+    total += found.size();
+  }
+  EXPECT_GT(total, 1000u);  // the boxes do hold triangles
+}
+
 TEST(AabbTree, ClosestPointOnATriangleByRegion) {
   const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   EXPECT_NEAR(closest_on_triangle({0.2, 0.2, 3}, a, b, c).distance2, 9.0, 1e-12);          // face
