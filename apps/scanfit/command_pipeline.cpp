@@ -61,6 +61,7 @@ class PipelineOutputs {
     if (stage == "analyze") after_analyze();
     if (stage == "segment") after_segment();
     if (stage == "stitch") after_stitch();
+    if (stage == "reconstruct") after_reconstruct();
   }
 
  private:
@@ -143,6 +144,17 @@ class PipelineOutputs {
                     (out_dir_ / "surfaces-stitched.json").string(), model.seams.size()));
   }
 
+  void after_reconstruct() {
+    const ReconstructResult& reconstructed = result_->reconstructed;
+    record("reconstruct", reconstruct_report(reconstructed));
+    write(reconstructed.mesh, "reconstructed.ply",
+          fmt::format("the reconstruction: {} vertices, {} faces, creases kept (data within rms {:.3g}, max {:.3g})",
+                      reconstructed.mesh.size(), reconstructed.mesh.triangles.size(), reconstructed.rms_error,
+                      reconstructed.max_error));
+    picture(reconstructed.mesh, {.mode = RenderMode::Reflection}, "reflection-reconstructed.png",
+            "reflection lines of the reconstruction");
+  }
+
   Run& run_;
   ScanContext& context_;
   const PipelineResult* result_ = nullptr;
@@ -168,8 +180,9 @@ void run_pipeline_command(const PipelineOptions& options) {
   // Shares of the whole run on a typical scan, for one bar over all stages.
   params.smooth.progress = [&](double f) { progress.update(0.3 * f); };
   params.analyze.progress = [&](double f) { progress.update(0.3 + 0.2 * f); };
-  params.segment.progress = [&](double f) { progress.update(0.5 + 0.4 * f); };
-  params.stitch.progress = [&](double f) { progress.update(0.9 + 0.1 * f); };
+  params.segment.progress = [&](double f) { progress.update(0.45 + 0.35 * f); };
+  params.stitch.progress = [&](double f) { progress.update(0.8 + 0.05 * f); };
+  params.reconstruct.progress = [&](double f) { progress.update(0.85 + 0.15 * f); };
   params.after_stage = [&](std::string_view stage, const PipelineResult& so_far) {
     run.note(fmt::format("pipeline: {} done", stage));
     outputs.after(stage, so_far);
@@ -211,11 +224,11 @@ void add_pipeline_command(CLI::App& root) {
       "estimation (the report's `builds`): normals from the geometry (turned to the file's, if any);\n"
       "smooth, no point moving more than the tolerance, 3x the noise estimate sigma (`tolerance`,\n"
       "`noise_sigma`); the deviation from the input; analyze; segment (mesh or points method, by the\n"
-      "input), every surface holding the smoothed scan within the same tolerance; stitch; each with its\n"
-      "own command's defaults otherwise, its report keys under its name and its time in `stages`.\n"
-      "Pictures (800 x 600, iso view): reflection lines before and after smoothing, the deviation map,\n"
-      "mean curvature, regions.\n"
-      "Reconstruction joins when it lands.\n"
+      "input), every surface holding the smoothed scan within the same tolerance; stitch; reconstruct\n"
+      "the smoothed scan with the stitched surfaces (reconstructed.ply); each with its own command's\n"
+      "defaults otherwise, its report keys under its name and its time in `stages`.\n"
+      "Pictures (800 x 600, iso view): reflection lines before and after smoothing and of the\n"
+      "reconstruction, the deviation map, mean curvature, regions.\n"
       "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()

@@ -163,6 +163,10 @@ void orient_normals(std::span<const Eigen::Vector3f> positions, const NeighborGr
   const auto push_neighbors = [&](std::uint32_t v) {
     for (std::uint32_t w : graph.neighbors(v)) {
       if (done[w] || normals[w].isZero()) continue;
+      // A neighbour more than 45 degrees off v's tangent plane is across a thin wall (or a sharp
+      // edge): its outward normal is opposite, and agreeing with it would flip the whole far side.
+      const Eigen::Vector3f offset = positions[w] - positions[v];
+      if (2.0f * normals[v].dot(offset) * normals[v].dot(offset) > offset.squaredNorm()) continue;
       const float closeness = std::max(0.0f, 1.0f - std::abs(normals[v].dot(normals[w])));
       const std::size_t b = std::min<std::size_t>(k_buckets - 1, static_cast<std::size_t>(std::sqrt(closeness) * k_buckets));
       buckets[b].push_back({w, v});

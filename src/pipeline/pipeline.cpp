@@ -53,6 +53,9 @@ PipelineResult run_pipeline(ScanContext& context, const PipelineParams& params) 
 
   result.stitched = stitch(context, result.segmentation.model, params.stitch);
   done("stitch");
+
+  result.reconstructed = reconstruct(context, &result.segmentation.model, params.reconstruct);
+  done("reconstruct");
   return result;
 }
 

@@ -19,8 +19,8 @@ constexpr int k_block_bits = 2;  // blocks of 4^3 sites: a sheet through one use
 constexpr int k_block = 1 << k_block_bits;
 constexpr std::uint32_t k_block_sites = k_block * k_block * k_block;
 constexpr std::uint32_t k_none = std::numeric_limits<std::uint32_t>::max();
-// Lattice coordinates are cell coordinates plus this, so that the dilation around the scan stays positive.
-constexpr int k_margin = 2;
+// Lattice coordinates are cell coordinates plus this, so that the reach around the scan stays positive.
+constexpr int k_margin = 5;
 // Eigenvalues of the quadric error below this share of the largest are dropped: 1 - cos(8 deg) over
 // 1 + cos(8 deg), so the vertex of a crease of more than about 8 degrees stays on it.
 constexpr double k_eigen_share = 0.005;
@@ -153,7 +153,7 @@ class Contourer {
  private:
   Eigen::Vector3i seed_cell(const Eigen::Vector3f& p) const {
     const Eigen::Vector3d q = (p.cast<double>() - lattice_.origin) / lattice_.cell;
-    return (q.array().floor().cast<int>() + k_margin).max(k_margin - 1).matrix();
+    return (q.array().floor().cast<int>() + k_margin).max(k_margin).matrix();
   }
   Eigen::Vector3d world(const Eigen::Vector3i& site) const {
     return lattice_.origin + (site.array() - k_margin).cast<double>().matrix() * lattice_.cell;
@@ -211,7 +211,7 @@ class Contourer {
   std::vector<std::uint8_t> seed_, active_, needed_;      // per site: a scan point's cell; a cell polygonized; a corner of one
   std::vector<float> values_;                             // per site: f, NaN where not needed or undefined
   std::vector<std::array<std::uint32_t, 3>> crossing_of_;  // per site: the crossing on each axis' edge from it
-  std::vector<Eigen::Vector3d> crossing_point_, crossing_normal_;
+  std::vector<Eigen::Vector3f> crossing_point_, crossing_normal_;  // float: the lattice is far coarser
   std::vector<std::uint8_t> crossing_rises_;  // f < 0 at the edge's start: the surface faces along the axis
   std::vector<std::array<std::uint32_t, 4>> ring_;              // per crossing, the vertices of its four cells
   std::vector<Eigen::Vector3d> vertex_point_, vertex_normal_;
@@ -232,10 +232,10 @@ void Contourer::make_blocks(std::span<const Eigen::Vector3f> seeds) {
       [&](std::size_t c) {
         std::vector<std::uint64_t>& out = found[c];
         for (std::size_t i = c * k_chunk; i < std::min(seeds.size(), (c + 1) * k_chunk); ++i) {
-          // Sites from one below a seed's cell to two above: the corners of the cells within one of it.
+          // Sites from `reach` below a seed's cell to reach + 1 above: the corners of the cells within reach.
           const Eigen::Vector3i cell = seed_cell(seeds[i]);
-          const Eigen::Vector3i low = block_at(cell - Eigen::Vector3i::Ones());
-          const Eigen::Vector3i high = block_at(cell + Eigen::Vector3i::Constant(2));
+          const Eigen::Vector3i low = block_at(cell - Eigen::Vector3i::Constant(lattice_.reach));
+          const Eigen::Vector3i high = block_at(cell + Eigen::Vector3i::Constant(lattice_.reach + 1));
           for (int z = low.z(); z <= high.z(); ++z)
             for (int y = low.y(); y <= high.y(); ++y)
               for (int x = low.x(); x <= high.x(); ++x) out.push_back(pack({x, y, z}));
@@ -267,7 +267,7 @@ void Contourer::mark(std::span<const Eigen::Vector3f> seeds) {
     const std::uint32_t block = block_of(block_at(cell));
     std::atomic_ref<std::uint8_t>(seed_[block * k_block_sites + local(cell)]).store(1, std::memory_order_relaxed);
   });
-  // A cell is polygonized when a seed lies within one cell of it; its corners are needed.
+  // A cell is polygonized when a seed lies within `reach` cells of it; its corners are needed.
   const auto any_around = [&](const std::vector<std::uint8_t>& flag, std::uint32_t b, const Eigen::Vector3i& p, int from, int to) {
     for (int z = from; z <= to; ++z)
       for (int y = from; y <= to; ++y)
@@ -279,7 +279,7 @@ void Contourer::mark(std::span<const Eigen::Vector3f> seeds) {
   };
   for_each_block([&](std::uint32_t b) {
     for (std::uint32_t offset = 0; offset < k_block_sites; ++offset)
-      active_[b * k_block_sites + offset] = any_around(seed_, b, site_position(b, offset), -1, 1) ? 1 : 0;
+      active_[b * k_block_sites + offset] = any_around(seed_, b, site_position(b, offset), -lattice_.reach, lattice_.reach) ? 1 : 0;
   });
   for_each_block([&](std::uint32_t b) {
     for (std::uint32_t offset = 0; offset < k_block_sites; ++offset)
@@ -347,8 +347,8 @@ void Contourer::find_crossings() {
         const Eigen::Vector3i at = site_position(b, offset);
         const Eigen::Vector3d p0 = world(at), p1 = world(at + Eigen::Vector3i::Unit(axis));
         const FieldSample crossing = crossing_at(p0, values_[site], p1, values_[other]);
-        crossing_point_[next] = p0 + crossing.value * (p1 - p0);
-        crossing_normal_[next] = crossing.gradient;
+        crossing_point_[next] = (p0 + crossing.value * (p1 - p0)).cast<float>();
+        crossing_normal_[next] = crossing.gradient.cast<float>();
         crossing_rises_[next] = values_[site] < 0.0f ? 1 : 0;
         crossing_of_[site][static_cast<std::size_t>(axis)] = static_cast<std::uint32_t>(next);
         ++next;
@@ -410,8 +410,8 @@ void Contourer::place_vertices() {
         for (int e = 0; e < 12; ++e) {
           if (component[static_cast<std::size_t>(e)] != k) continue;
           const std::uint32_t c = crossing[static_cast<std::size_t>(e)];
-          points.push_back(crossing_point_[c]);
-          normals.push_back(crossing_normal_[c]);
+          points.push_back(crossing_point_[c].cast<double>());
+          normals.push_back(crossing_normal_[c].cast<double>());
           const CellEdge& edge = k_edges[static_cast<std::size_t>(e)];
           ring_[c][static_cast<std::size_t>(ring_slot(edge.eb, edge.ec))] = static_cast<std::uint32_t>(next);
         }
@@ -457,27 +457,36 @@ std::array<Triangle, 2> Contourer::split_quad(const std::array<std::uint32_t, 4>
 }
 
 ContourResult Contourer::make_mesh() {
+  // The lattice and the crossings' points are done with: memory for the mesh.
+  std::vector<float>().swap(values_);
+  std::vector<std::array<std::uint32_t, 3>>().swap(crossing_of_);
+  std::vector<Eigen::Vector3f>().swap(crossing_point_);
   const std::size_t crossings = ring_.size();
-  std::vector<std::array<Triangle, 2>> quads(crossings);
-  std::vector<std::uint8_t> made(crossings, 0);
-  parallel_for(crossings, [&](std::size_t c) {
+  const auto quad_of = [&](std::size_t c) -> std::optional<std::array<std::uint32_t, 4>> {
     std::array<std::uint32_t, 4> quad = ring_[c];
     for (std::uint32_t v : quad)
-      if (v == k_none || !vertex_kept_[v]) return;
+      if (v == k_none || !vertex_kept_[v]) return std::nullopt;
     if (!crossing_rises_[c]) std::reverse(quad.begin(), quad.end());
-    quads[c] = split_quad(quad, crossing_normal_[c]);
-    made[c] = 1;
-  });
+    return quad;
+  };
+  std::vector<std::uint32_t> first(crossings + 1, 0);  // 2 x the quads before each crossing's
+  parallel_for(crossings, [&](std::size_t c) { first[c + 1] = quad_of(c) ? 2 : 0; });
+  std::partial_sum(first.begin(), first.end(), first.begin());
   ContourResult result;
   result.cells = cells_;
   result.crossings = crossings;
-  std::vector<std::uint32_t> index(vertex_point_.size(), k_none);
-  for (std::size_t c = 0; c < crossings; ++c)
-    if (made[c])
-      for (const Triangle& t : quads[c]) result.mesh.triangles.push_back(t);
-  for (const Triangle& t : result.mesh.triangles)
-    for (std::uint32_t v : t) index[v] = 0;
   Shape& mesh = result.mesh;
+  mesh.triangles.resize(first.back());
+  parallel_for(crossings, [&](std::size_t c) {
+    if (const auto quad = quad_of(c)) {
+      const auto halves = split_quad(*quad, crossing_normal_[c].cast<double>());
+      mesh.triangles[first[c]] = halves[0];
+      mesh.triangles[first[c] + 1] = halves[1];
+    }
+  });
+  std::vector<std::uint32_t> index(vertex_point_.size(), k_none);
+  for (const Triangle& t : mesh.triangles)
+    for (std::uint32_t v : t) index[v] = 0;
   for (std::size_t v = 0; v < vertex_point_.size(); ++v) {
     result.dropped += vertex_kept_[v] ? 0 : 1;
     if (index[v] == k_none) continue;

@@ -24,6 +24,7 @@ using VertexFilter = std::function<bool(const Eigen::Vector3d&)>;
 struct LatticeParams {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  //!< corner (0, 0, 0) of the lattice, model units
   double cell = 1.0;                                 //!< cell side, model units, > 0
+  int reach = 1;  //!< cells polygonized around each seed's cell, 1 to 4: the gaps between seeds must be covered
 };
 
 struct ContourResult {
@@ -33,7 +34,7 @@ struct ContourResult {
   std::size_t dropped = 0;     //!< vertices the filter refused
 };
 
-//! \brief Contours f = 0 over the cells within one cell of any `seeds` point (the scan): f at the
+//! \brief Contours f = 0 over the cells within `reach` cells of any `seeds` point (the scan): f at the
 //! corners, the crossing of every edge where it changes sign (false position), one vertex per
 //! surface component of a cell (the components of Marching Cubes' polygons, ambiguous faces
 //! resolved the same way from both sides, so every edge of the result is shared by at most two

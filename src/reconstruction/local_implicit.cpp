@@ -10,6 +10,8 @@
 namespace scanfit::reconstruction {
 namespace {
 
+constexpr double k_degree = 3.14159265358979323846 / 180.0;
+
 // Points of one piece's group, as indices into the support.
 using Group = std::vector<std::uint32_t>;
 
@@ -19,18 +21,20 @@ Eigen::Vector3d mean_normal(const SupportPoints& support, const Group& group) {
   return sum.norm() > 0.0 ? Eigen::Vector3d(sum.normalized()) : Eigen::Vector3d::UnitZ();
 }
 
-// A quadric over the frame of the group's centroid and mean normal; a plane when the group is too
-// small to hold six coefficients against the noise. False when even a plane is undetermined.
-bool fit_piece(const SupportPoints& support, const Group& group, QuadricPiece& piece) {
+// A quadric over the frame of the group's centroid and mean normal, fitted to `positions` (the
+// support's points, or their feet on their surfaces); a plane when the group is too small to hold
+// six coefficients against the noise. False when even a plane is undetermined.
+bool fit_piece(const SupportPoints& support, std::span<const Eigen::Vector3d> positions, const Group& group,
+               QuadricPiece& piece) {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (std::uint32_t i : group) centroid += support.positions[i];
+  for (std::uint32_t i : group) centroid += positions[i];
   centroid /= static_cast<double>(group.size());
   const LocalFrame frame = LocalFrame::from_normal(centroid, mean_normal(support, group));
   std::vector<Eigen::Vector3d> local;
   local.reserve(group.size());
   double radius2 = 0.0;
   for (std::uint32_t i : group) {
-    local.push_back(frame.to_local(support.positions[i]));
+    local.push_back(frame.to_local(positions[i]));
     radius2 += local.back().head<2>().squaredNorm();
   }
   const double scale = std::sqrt(radius2 / static_cast<double>(group.size()));
@@ -165,6 +169,22 @@ Residuals residuals(const SupportPoints& support, std::span<const QuadricPiece> 
   return r;
 }
 
+double rms_over(const SupportPoints& support, const Group& group, const QuadricPiece& piece) {
+  double sum = 0.0;
+  for (std::uint32_t i : group) sum += std::pow(piece.evaluate(support.positions[i]).value, 2);
+  return std::sqrt(sum / static_cast<double>(group.size()));
+}
+
+// With a model, the piece is the region's extracted surface (fitted to the points' feet on it)
+// wherever that surface holds the points as well as a fit of their own: a surface fitted to a
+// whole region may miss a part of it by more than the noise, and then the points' own fit is kept.
+void prefer_surface(const SupportPoints& support, const Group& group, QuadricPiece& piece) {
+  QuadricPiece on_surface;
+  if (!fit_piece(support, support.feet, group, on_surface)) return;
+  // 1.1 in RMS: 1.21 in mean square, about two standard errors of a mean square over 100 points.
+  if (rms_over(support, group, on_surface) <= 1.1 * rms_over(support, group, piece)) piece = on_surface;
+}
+
 struct Candidate {
   std::vector<QuadricPiece> pieces;
   Combine combine = Combine::Single;
@@ -179,7 +199,8 @@ std::optional<Candidate> combined(const SupportPoints& support, const std::vecto
   for (const Group& group : groups) {
     if (group.size() < params.min_piece_points) return std::nullopt;
     QuadricPiece piece;
-    if (!fit_piece(support, group, piece)) return std::nullopt;
+    if (!fit_piece(support, support.positions, group, piece)) return std::nullopt;
+    if (!support.feet.empty()) prefer_surface(support, group, piece);
     candidate.pieces.push_back(piece);
   }
   if (candidate.pieces.size() > 1) {
@@ -188,6 +209,28 @@ std::optional<Candidate> combined(const SupportPoints& support, const std::vecto
     candidate.combine = *combine;
   }
   candidate.fit = residuals(support, candidate.pieces, candidate.combine, params);
+  return candidate;
+}
+
+// Normal clusters misplace the points whose normals are smeared over a crease (PCA normals of
+// noise-free data): each point moves to the piece it lies closest to, and the pieces are refitted.
+std::optional<Candidate> refined(const SupportPoints& support, std::vector<Group> groups, const CellFitParams& params) {
+  auto candidate = combined(support, groups, params);
+  for (int round = 0; round < 2 && candidate; ++round) {
+    for (Group& group : groups) group.clear();
+    for (std::uint32_t i = 0; i < support.positions.size(); ++i) {
+      std::size_t closest = 0;
+      double distance = std::numeric_limits<double>::infinity();
+      for (std::size_t p = 0; p < candidate->pieces.size(); ++p) {
+        const double d = std::abs(candidate->pieces[p].evaluate(support.positions[i]).value);
+        if (d < distance) distance = d, closest = p;
+      }
+      groups[closest].push_back(i);
+    }
+    auto better = combined(support, groups, params);
+    if (!better || better->fit.rms >= candidate->fit.rms) break;
+    candidate = std::move(better);
+  }
   return candidate;
 }
 
@@ -208,7 +251,7 @@ std::vector<Group> merge_smooth_joins(const SupportPoints& support, std::vector<
     merged = false;
     std::vector<QuadricPiece> pieces(groups.size());
     for (std::size_t g = 0; g < groups.size(); ++g)
-      if (!fit_piece(support, groups[g], pieces[g])) return {};
+      if (!fit_piece(support, support.positions, groups[g], pieces[g])) return {};
     for (std::size_t a = 0; a < groups.size() && !merged; ++a)
       for (std::size_t b = a + 1; b < groups.size() && !merged; ++b)
         if (meeting_angle(support, groups[a], groups[b], pieces[a], pieces[b]) < params.crease_angle) {
@@ -263,7 +306,10 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
   // near it, pieces fitted to the normal clusters do not.
   Candidate best = std::move(*single);
   const auto sharper = [&](const Candidate& c) {
-    return (c.fit.holds || !best.fit.holds) && c.fit.normal_rms * 1.5 + 0.5 * (3.14159265358979 / 180.0) < best.fit.normal_rms;
+    if (c.fit.holds != best.fit.holds) return c.fit.holds;
+    // Both hold or both fail: the crease shows in the normals, or (noise-free data, whose normals
+    // are smeared over the crease) in a much better fit.
+    return c.fit.normal_rms * 1.5 + 0.5 * k_degree < best.fit.normal_rms || (!c.fit.holds && c.fit.rms < 0.5 * best.fit.rms);
   };
   for (int k = 2; k <= 3; ++k) {
     if (best.fit.holds && best.pieces.size() > 1) break;
@@ -277,7 +323,7 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
       return true;
     };
     if (!means_apart()) break;
-    auto pieces = combined(support, groups, params);
+    auto pieces = refined(support, std::move(groups), params);
     if (pieces && sharper(*pieces)) best = std::move(*pieces);
   }
   return to_fit(std::move(best));

@@ -49,15 +49,17 @@ struct CellImplicit {
 };
 
 //! \brief The points of one cell's support, in double, with their (oriented) normals and, when a
-//! surface model is given, their regions (-1: none).
+//! surface model is given, their regions (-1: none) and their feet on their regions' surfaces.
 struct SupportPoints {
   std::vector<Eigen::Vector3d> positions;
   std::vector<Eigen::Vector3d> normals;
   std::vector<std::int32_t> regions;  //!< empty without a model
+  std::vector<Eigen::Vector3d> feet;  //!< empty without a model; a point of no region is its own foot
   void clear() {
     positions.clear();
     normals.clear();
     regions.clear();
+    feet.clear();
   }
 };
 

@@ -19,12 +19,13 @@ class KdTree;
 
 namespace scanfit::reconstruction {
 
-//! \brief What the octree is built from. Normals are oriented (one side outward); regions per
-//! point, or empty without a surface model.
+//! \brief What the octree is built from. Normals are oriented (one side outward); regions and the
+//! points' feet on their regions' surfaces per point, or empty without a surface model.
 struct OctreeInput {
   std::span<const Eigen::Vector3f> positions;
   std::span<const Eigen::Vector3f> normals;
   std::span<const std::int32_t> regions;
+  std::span<const Eigen::Vector3f> feet;
   const KdTree* tree = nullptr;
 };
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <numbers>
 
 #include <Eigen/Eigenvalues>
@@ -25,9 +24,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// Noise-free CAD data has no noise to bound the fit by; a fiftieth of the spacing is far below
-// what the lattice resolves.
-constexpr double k_tolerance_per_spacing = 0.02;
+// The tolerance lies between these shares of the spacing: noise-free CAD data has no noise to
+// bound the fit by, and there the noise estimate measures the tessellation's flats instead, which
+// a tolerance above a quarter of the spacing would let round the creases.
+constexpr double k_min_tolerance_per_spacing = 0.02;
+constexpr double k_max_tolerance_per_spacing = 0.25;
 // The finest cells are about this many spacings: enough points per cell for the fits, and the
 // lattice no coarser than the curvature of a styling surface asks for.
 constexpr double k_cell_per_spacing = 2.0;
@@ -63,24 +64,14 @@ int default_depth(double side, double spacing) {
   return std::clamp(static_cast<int>(std::ceil(std::log2(side / (k_cell_per_spacing * spacing)))), 1, 20);
 }
 
-// The points the octree is fitted to: the scan's, or with a model their feet on their regions'
-// surfaces (with the surfaces' normals), so the pieces are the extracted surfaces' local forms.
-struct FitPoints {
-  std::vector<Eigen::Vector3f> positions, normals;
-  std::unique_ptr<KdTree> tree;
-};
-
-FitPoints model_points(ScanContext& context, const SurfaceModel& model) {
+// The points' feet on their regions' surfaces, for pieces that are the extracted surfaces' local forms.
+std::vector<Eigen::Vector3f> model_feet(ScanContext& context, const SurfaceModel& model) {
   if (model.region.size() != context.size())
     throw InputError(fmt::format("reconstruct: the surface model has {} points, the scan {}", model.region.size(), context.size()));
   if (model.surfaces.empty()) throw InputError("reconstruct: the surface model has no surfaces");
-  FitPoints points;
-  points.positions.assign(context.positions().begin(), context.positions().end());
-  const auto normals = context.normals();
-  points.normals.assign(normals.begin(), normals.end());
-  project_to_model(model, {}, points.positions, points.normals);
-  points.tree = std::make_unique<KdTree>(points.positions);
-  return points;
+  std::vector<Eigen::Vector3f> feet(context.positions().begin(), context.positions().end());
+  project_to_model(model, {}, feet, {});
+  return feet;
 }
 
 void measure_errors(std::span<const Eigen::Vector3f> scan, ReconstructResult& result) {
@@ -105,11 +96,12 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
   ReconstructResult result;
   result.spacing = context.spacing();
   result.tolerance = params.tolerance > 0.0 ? params.tolerance
-                                            : std::max(3.0 * context.noise().sigma, k_tolerance_per_spacing * result.spacing);
-  const FitPoints fitted = model ? model_points(context, *model) : FitPoints{};
+                                            : std::clamp(3.0 * context.noise().sigma, k_min_tolerance_per_spacing * result.spacing,
+                                                         k_max_tolerance_per_spacing * result.spacing);
+  const std::vector<Eigen::Vector3f> feet = model ? model_feet(context, *model) : std::vector<Eigen::Vector3f>{};
   const auto normals = context.normals();
-  reconstruction::OctreeInput input{context.positions(), normals, {}, &context.kd_tree()};
-  if (model) input = {fitted.positions, fitted.normals, model->region, fitted.tree.get()};
+  const reconstruction::OctreeInput input{context.positions(), normals, model ? std::span<const std::int32_t>(model->region) : std::span<const std::int32_t>{},
+                                          feet, &context.kd_tree()};
 
   auto start = Clock::now();
   reconstruction::OctreeParams octree;
@@ -135,7 +127,9 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
     return !nearest.empty() && std::sqrt(static_cast<double>(nearest.front().distance2)) <= reach;
   };
   const reconstruction::Field field = [&](const Eigen::Vector3d& x) { return implicit.evaluate(x); };
-  auto contour = reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size}, near_scan);
+  // Cells within the largest gap allowed, so a lattice finer than the spacing has no holes between points.
+  const int reach_cells = std::clamp(static_cast<int>(std::ceil(reach / result.cell_size)), 1, 4);
+  auto contour = reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size, reach_cells}, near_scan);
   result.mesh = std::move(contour.mesh);
   result.lattice_cells = contour.cells;
   result.trimmed_vertices = contour.dropped;

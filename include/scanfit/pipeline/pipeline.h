@@ -14,6 +14,7 @@
 #include "scanfit/analysis/noise.h"
 #include "scanfit/compare/compare.h"
 #include "scanfit/neighbors/scan_context.h"
+#include "scanfit/reconstruction/reconstruct.h"
 #include "scanfit/segmentation/segment.h"
 #include "scanfit/smoothing/smooth.h"
 #include "scanfit/stitching/stitch.h"
@@ -32,8 +33,9 @@ struct PipelineParams {
   AnalyzeParams analyze;
   SegmentationParams segment;  //!< distance: 0 = tolerance_sigmas x sigma
   StitchParams stitch;
-  //! called after each stage with its name ("normals", "smooth", "analyze", "segment", "stitch")
-  //! and the result so far
+  ReconstructParams reconstruct;  //!< tolerance: 0 = its default from the input's noise
+  //! called after each stage with its name ("normals", "smooth", "analyze", "segment", "stitch",
+  //! "reconstruct") and the result so far
   std::function<void(std::string_view stage, const struct PipelineResult& result)> after_stage;
 };
 
@@ -46,6 +48,7 @@ struct PipelineResult {
   AnalyzeResult analysis;
   Segmentation segmentation;  //!< its model stitched
   StitchResult stitched;
+  ReconstructResult reconstructed;  //!< of the smoothed scan with the stitched model
   std::vector<std::pair<std::string, double>> seconds;  //!< wall time per stage, in order
 };
 
@@ -53,7 +56,8 @@ struct PipelineResult {
 //! tolerance, measures the deviation from the input and moves the context's points (its graph and
 //! kd-tree kept); analyses and stores
 //! the analysis (the context keeps the smoothing's normals); segments with the analysis, the surfaces held
-//! within the tolerance; stitches (the boundaries found over the context's graph). Each stage takes what the
+//! within the tolerance; stitches (the boundaries found over the context's graph); reconstructs the
+//! smoothed scan with the stitched model. Each stage takes what the
 //! context holds, so a run builds one kd-tree, one neighbour graph and one normal field
 //! (context.builds()).
 //! \throw InputError when tolerance_sigmas <= 0, and what the stages throw

@@ -15,7 +15,8 @@ struct SurfaceModel;
 
 struct ReconstructParams {
   //! model units; a cell is split until its implicit holds its support's points within this; 0 = 3
-  //! times the context's noise estimate, at least 1/50 of the spacing (for noise-free CAD data)
+  //! times the context's noise estimate, clamped to 1/50 to 1/4 of the spacing (on noise-free CAD
+  //! data the estimate measures the tessellation, not noise)
   double tolerance = 0.0;
   //! finest octree level, 1 to 20; its cells are the polygonizer's; 0 = the level whose cells are
   //! about twice the mean spacing

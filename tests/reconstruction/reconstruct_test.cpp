@@ -1,0 +1,162 @@
+#include "scanfit/reconstruction/reconstruct.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "scanfit/compare/mesh_checks.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/core/parallel.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/io/read.h"
+#include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/scan_context.h"
+#include "scanfit/segmentation/segment.h"
+#include "scanfit/synthetic/generate.h"
+
+namespace scanfit {
+namespace {
+
+constexpr double k_degree = std::numbers::pi / 180.0;
+
+std::vector<std::int32_t> labels_of(const Shape& shape) {
+  const Attribute* column = shape.attributes.find(prop::k_label);
+  EXPECT_NE(column, nullptr);
+  std::vector<std::int32_t> out(shape.size(), -1);
+  if (column)
+    for (std::size_t i = 0; i < shape.size(); ++i) out[i] = static_cast<std::int32_t>(column->get(i));
+  return out;
+}
+
+double rms(std::span<const double> values) {
+  double sum = 0.0;
+  for (double v : values) sum += v * v;
+  return values.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(values.size()));
+}
+
+// The figures the issue asks of a reconstruction, against a generated scan's truth.
+struct Quality {
+  double far_rms = 0.0, near_rms = 0.0;  // truth to mesh, farther / nearer than 3 mm from a crease
+  double crease_share = 0.0;             // crease samples whose dihedral is within `angle_limit`
+  double farthest_vertex = 0.0;          // spacings from the scan
+  MeshTopology topology;
+  std::size_t self_intersections = 0;
+};
+
+Quality measure(const GenerateResult& scan, const ReconstructResult& result, double angle_limit) {
+  Quality q;
+  const Shape& mesh = result.mesh;
+  const auto labels = labels_of(scan.scan);
+  const auto creases = truth_creases(scan.truth.positions, scan.scan.normals, labels, 3.0 * result.spacing, 5.0 * k_degree);
+  EXPECT_GT(creases.size(), 100u);
+  std::vector<Eigen::Vector3f> crease_points;
+  for (const auto& c : creases) crease_points.push_back(c.point.cast<float>());
+  const KdTree crease_tree(crease_points);
+  const auto distance = distances_to_mesh(scan.truth.positions, mesh);
+  std::vector<double> far, near;
+  std::vector<Neighbor> found;
+  for (std::size_t i = 0; i < distance.size(); ++i) {
+    crease_tree.knn(scan.truth.positions[i], 1, found);
+    (found.front().distance2 < 9.0f ? near : far).push_back(distance[i]);
+  }
+  q.far_rms = rms(far);
+  q.near_rms = rms(near);
+  const auto errors = crease_angle_errors(mesh, creases, 2.5 * result.cell_size);
+  q.crease_share = static_cast<double>(std::count_if(errors.begin(), errors.end(), [&](double e) { return std::abs(e) <= angle_limit; })) /
+                   static_cast<double>(errors.size());
+  const KdTree scan_tree(scan.scan.positions);
+  for (const auto& v : mesh.positions) {
+    scan_tree.knn(v, 1, found);
+    q.farthest_vertex = std::max(q.farthest_vertex, std::sqrt(static_cast<double>(found.front().distance2)) / result.spacing);
+  }
+  q.topology = mesh_topology(mesh);
+  q.self_intersections = count_self_intersections(mesh, 100);
+  std::printf("  %zu vertices, %zu faces, %zu cells (%zu sharp); truth rms far %.4g near %.4g; crease within %.1f deg: %.3f;"
+              " farthest vertex %.2f spacings; boundary edges %zu, non-manifold %zu, misoriented %zu, components %zu,"
+              " self-intersections %zu\n",
+              mesh.size(), mesh.triangles.size(), result.cells, result.sharp_cells, q.far_rms, q.near_rms, angle_limit / k_degree,
+              q.crease_share, q.farthest_vertex, q.topology.boundary_edges, q.topology.nonmanifold_edges,
+              q.topology.misoriented_edges, q.topology.components, q.self_intersections);
+  return q;
+}
+
+void expect_sound(const Quality& q) {
+  EXPECT_TRUE(q.topology.edge_manifold());
+  EXPECT_TRUE(q.topology.oriented());
+  EXPECT_EQ(q.topology.degenerate_triangles, 0u);
+  EXPECT_EQ(q.self_intersections, 0u);
+  EXPECT_LE(q.farthest_vertex, 3.0);
+}
+
+SurfaceModel segmented_model(ScanContext& context) {
+  return segment(context, {}).model;
+}
+
+TEST(Reconstruct, PanelKeepsItsCharacterLineAndStaysOpen) {
+  const GenerateResult scan = generate("panel", {.points = 300000});
+  for (const bool with_model : {false, true}) {
+    SCOPED_TRACE(with_model ? "with the segmentation's surfaces" : "from the points");
+    ScanContext context(scan.scan);
+    const SurfaceModel model = with_model ? segmented_model(context) : SurfaceModel{};
+    const ReconstructResult result = reconstruct(context, with_model ? &model : nullptr);
+    const Quality q = measure(scan, result, 1.0 * k_degree);
+    EXPECT_LE(q.far_rms, 0.015);
+    EXPECT_LE(q.near_rms, 0.03);
+    EXPECT_GE(q.crease_share, 0.9);
+    expect_sound(q);
+    // One sheet, open along the scan's rim.
+    EXPECT_EQ(q.topology.components, 1u);
+    EXPECT_GT(q.topology.boundary_edges, 0u);
+    EXPECT_LE(result.rms_error, 1.2 * 0.05);
+  }
+}
+
+TEST(Reconstruct, PrimitivesKeepEverySharpEdge) {
+  const GenerateResult scan = generate("primitives", {});
+  ScanContext context(scan.scan);
+  const ReconstructResult result = reconstruct(context);
+  const Quality q = measure(scan, result, 2.0 * k_degree);
+  EXPECT_LE(q.far_rms, 0.015);
+  EXPECT_LE(q.near_rms, 0.03);
+  EXPECT_GE(q.crease_share, 0.9);
+  expect_sound(q);
+  EXPECT_EQ(q.topology.components, 1u);
+}
+
+// Hoppe's fandisk, its vertices only: a closed CAD part of sharp feature lines and blends.
+TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
+  const std::filesystem::path path = std::filesystem::path(SCANFIT_SHARED_DATA) / "cad_meshes" / "fandisk.off";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "needs " << path << " (../shared/data, absent in a user's clone)";
+  const Shape reference = read_shape(path).shape;
+  Shape cloud;
+  cloud.positions = reference.positions;
+  ScanContext context(cloud);
+  const ReconstructResult result = reconstruct(context);
+  const Shape& mesh = result.mesh;
+  const MeshTopology topology = mesh_topology(mesh);
+  const double diagonal = bounding_box(reference.positions).diagonal();
+  const double hausdorff = hausdorff_distance(mesh, reference);
+  const auto creases = mesh_creases(reference, 30.0 * k_degree);
+  const auto errors = crease_angle_errors(mesh, creases, 2.5 * result.cell_size);
+  const double kept = static_cast<double>(std::count_if(errors.begin(), errors.end(), [](double e) { return std::abs(e) <= 2.0 * k_degree; })) /
+                      static_cast<double>(errors.size());
+  const std::size_t crossings = count_self_intersections(mesh, 100);
+  std::printf("  %zu vertices, %zu faces, %zu cells (%zu sharp); hausdorff %.4g (%.3f%% of the diagonal); %zu feature samples, "
+              "%.3f within 2 deg; boundary edges %zu, non-manifold %zu, misoriented %zu, components %zu, self-intersections %zu\n",
+              mesh.size(), mesh.triangles.size(), result.cells, result.sharp_cells, hausdorff, 100.0 * hausdorff / diagonal,
+              creases.size(), kept, topology.boundary_edges, topology.nonmanifold_edges, topology.misoriented_edges,
+              topology.components, crossings);
+  EXPECT_TRUE(topology.closed());
+  EXPECT_TRUE(topology.oriented());
+  EXPECT_EQ(topology.components, 1u);
+  EXPECT_EQ(crossings, 0u);
+  EXPECT_LE(hausdorff, 0.005 * diagonal);
+  EXPECT_GE(kept, 0.9);
+}
+
+}  // namespace
+}  // namespace scanfit

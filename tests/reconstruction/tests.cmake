@@ -1,0 +1,1 @@
+scanfit_test(reconstruction_tests reconstruction/reconstruct_test.cpp)
