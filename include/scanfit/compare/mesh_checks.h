@@ -59,9 +59,9 @@ struct CreaseSample {
 //! \brief Creases of a labelled truth (as `generate` writes it: points, true normals, `label`):
 //! every pair of points of different labels that are each other's nearest point of another label,
 //! closer than `max_gap` and with normals more than `min_angle` apart, gives one sample at its
-//! midpoint, so a crease is sampled about once per point spacing along it, within half a spacing
-//! of it. Tangent boundaries (a fillet meeting a plane) give none. normal_a is the normal of the
-//! pair's lower index. Ordered by that index.
+//! midpoint, within half a spacing of the crease: one a spacing along it on a regular grid, one
+//! every 1.7 spacings on the panel's striped truth. Tangent boundaries (a fillet meeting a plane)
+//! give none. normal_a is the normal of the pair's lower index. Ordered by that index.
 //! \param max_gap model units, > 0: the widest gap across a crease (a few spacings)
 //! \param min_angle radians, 0 to pi
 //! \throw InputError when the spans differ in size or are empty, or for a parameter out of range.
