@@ -15,6 +15,9 @@ scanfit_bench(stitch_bench stitch_bench.cpp)
 scanfit_bench(render_bench render_bench.cpp)
 scanfit_bench(segment_mesh_bench segment_mesh_bench.cpp)
 scanfit_bench(spline_bench spline_bench.cpp)
+# Not a Google Benchmark: scores a reconstruction against a synthetic truth (peers/reconstruct_peers.sh).
+add_executable(reconstruct_score reconstruct_score.cpp)
+target_link_libraries(reconstruct_score PRIVATE scanfit fmt::fmt scanfit_warnings)
 
 if(SCANFIT_PEERS)
   add_subdirectory(peers)
