@@ -6,9 +6,9 @@
 #include <fmt/core.h>
 
 #include "common.h"
-#include "stages.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/io/write.h"
+#include "stages.h"
 
 namespace scanfit::cli {
 namespace {
@@ -57,7 +57,8 @@ void run_reconstruct(const ReconstructOptions& options) {
   params.depth = options.depth;
   params.crease_angle = options.crease_degrees * std::numbers::pi / 180.0;
   params.max_gap = options.max_gap;
-  run.note(fmt::format("reconstruct: {} points{}", context.size(), model ? fmt::format(", {} surfaces", model->surfaces.size()) : ""));
+  run.note(fmt::format("reconstruct: {} points{}", context.size(),
+                       model ? fmt::format(", {} surfaces", model->surfaces.size()) : ""));
   Progress progress(run, "reconstruct");
   params.progress = progress.callback();
   const ReconstructResult result = reconstruct(context, model ? &*model : nullptr, params);
@@ -83,38 +84,41 @@ nlohmann::json reconstruct_report(const ReconstructResult& result) {
           {"depth", result.depth},
           {"cell_size", result.cell_size},
           {"tolerance", result.tolerance},
-          {"stage_seconds", {{"octree", result.seconds.octree}, {"contour", result.seconds.contour}, {"error", result.seconds.error}}}};
+          {"stage_seconds",
+           {{"octree", result.seconds.octree}, {"contour", result.seconds.contour}, {"error", result.seconds.error}}}};
 }
 
 void add_reconstruct_command(CLI::App& root) {
   auto options = std::make_shared<ReconstructOptions>();
-  CLI::App* command = root.add_subcommand(
-      "reconstruct",
-      "Reconstruct a scan as one triangle mesh that keeps every crease and invents no surface.\n"
-      "An octree over the points is refined until each cell's local implicit (a quadric, or two or\n"
-      "three of them meeting at a sharp edge or corner, combined by max where convex and min where\n"
-      "concave) holds its points within --tolerance; the implicits are blended with the thesis' C1\n"
-      "partition-of-unity weights, and the zero set is polygonized by dual contouring with vertices\n"
-      "on the creases. Vertices farther than --max-gap spacings from the scan are dropped, so an\n"
-      "open scan stays open and holes stay holes; a closed scan gives a closed mesh.\n"
-      "With --surfaces (from `segment`, and IN its segmented scan) the pieces are the extracted\n"
-      "surfaces: points move onto their regions' surfaces first, and regions meeting at more than\n"
-      "--crease-angle meet at a crease.\n"
-      "Defaults work on millimetres and metres: tolerance 3x the noise estimate, cells about twice\n"
-      "the mean spacing. Normals come from the file if it has them, else PCA (oriented).\n"
-      "Example: scanfit reconstruct scan.ply mesh.ply --report reconstruct.json\n"
-      "         scanfit reconstruct segmented.ply mesh.ply --surfaces surfaces.json");
+  CLI::App* command =
+      root.add_subcommand("reconstruct",
+                          "Reconstruct a scan as one triangle mesh that keeps every crease and invents no surface.\n"
+                          "An octree over the points is refined until each cell's local implicit (a quadric, or two or\n"
+                          "three of them meeting at a sharp edge or corner, combined by max where convex and min where\n"
+                          "concave) holds its points within --tolerance; the implicits are blended with the thesis' C1\n"
+                          "partition-of-unity weights, and the zero set is polygonized by dual contouring with vertices\n"
+                          "on the creases. Vertices farther than --max-gap spacings from the scan are dropped, so an\n"
+                          "open scan stays open and holes stay holes; a closed scan gives a closed mesh.\n"
+                          "With --surfaces (from `segment`, and IN its segmented scan) the pieces are the extracted\n"
+                          "surfaces: points move onto their regions' surfaces first, and regions meeting at more than\n"
+                          "--crease-angle meet at a crease.\n"
+                          "Defaults work on millimetres and metres: tolerance 3x the noise estimate, cells about twice\n"
+                          "the mean spacing. Normals come from the file if it has them, else PCA (oriented).\n"
+                          "Example: scanfit reconstruct scan.ply mesh.ply --report reconstruct.json\n"
+                          "         scanfit reconstruct segmented.ply mesh.ply --surfaces surfaces.json");
   command->add_option("IN", options->input, "scan or mesh (its vertices are used)")->required();
   command->add_option("OUT", options->output, "the mesh (.ply, .obj, .off, .stl)")->required();
   command->add_option("--surfaces", options->surfaces, "surfaces.json of IN's regions (from segment)");
-  command->add_option("--tolerance", options->tolerance,
-                      "how far a cell's implicit may leave its points, model units or a multiple of the spacing "
-                      "like 0.1x (default 3x the noise estimate)")
+  command
+      ->add_option("--tolerance", options->tolerance,
+                   "how far a cell's implicit may leave its points, model units or a multiple of the spacing "
+                   "like 0.1x (default 3x the noise estimate)")
       ->type_name("LENGTH")
       ->allow_extra_args(false);
   command->add_option("--depth", options->depth, "finest octree level, 1 to 20 (default: cells about 2 spacings)")
       ->check(CLI::Range(1, 20));
-  command->add_option("--crease-angle", options->crease_degrees, "degrees: pieces meeting at less are one surface (default 8)")
+  command
+      ->add_option("--crease-angle", options->crease_degrees, "degrees: pieces meeting at less are one surface (default 8)")
       ->check(CLI::Range(1.0, 89.0));
   command->add_option("--max-gap", options->max_gap, "spacings: no vertex farther from the scan (default 2.5)")
       ->check(CLI::PositiveNumber);

@@ -7,8 +7,8 @@
 #include <limits>
 #include <numeric>
 
-#include <Eigen/Eigenvalues>
 #include <tbb/parallel_sort.h>
+#include <Eigen/Eigenvalues>
 
 #include "scanfit/core/parallel.h"
 
@@ -26,7 +26,8 @@ constexpr int k_margin = 5;
 constexpr double k_eigen_share = 0.005;
 
 std::uint64_t pack(const Eigen::Vector3i& b) {
-  return static_cast<std::uint64_t>(b.x()) | static_cast<std::uint64_t>(b.y()) << 21 | static_cast<std::uint64_t>(b.z()) << 42;
+  return static_cast<std::uint64_t>(b.x()) | static_cast<std::uint64_t>(b.y()) << 21 |
+         static_cast<std::uint64_t>(b.z()) << 42;
 }
 // The block of a lattice point (coordinates are never negative).
 Eigen::Vector3i block_at(const Eigen::Vector3i& p) {
@@ -62,7 +63,8 @@ struct UnionFind {
   std::array<int, 12> parent;
   UnionFind() { std::iota(parent.begin(), parent.end(), 0); }
   int find(int e) {
-    while (parent[static_cast<std::size_t>(e)] != e) e = parent[static_cast<std::size_t>(e)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(e)])];
+    while (parent[static_cast<std::size_t>(e)] != e)
+      e = parent[static_cast<std::size_t>(e)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(e)])];
     return e;
   }
   void unite(int a, int b) { parent[static_cast<std::size_t>(find(a))] = find(b); }
@@ -175,7 +177,8 @@ class Contourer {
     return block == k_none ? k_none : block * k_block_sites + local(p);
   }
   Eigen::Vector3i site_position(std::uint32_t block, std::uint32_t offset) const {
-    const Eigen::Vector3i in(static_cast<int>(offset & (k_block - 1)), static_cast<int>((offset >> k_block_bits) & (k_block - 1)),
+    const Eigen::Vector3i in(static_cast<int>(offset & (k_block - 1)),
+                             static_cast<int>((offset >> k_block_bits) & (k_block - 1)),
                              static_cast<int>(offset >> (2 * k_block_bits)));
     return block_coordinates(block) * k_block + in;
   }
@@ -184,13 +187,15 @@ class Contourer {
   template <class Count>
   std::vector<std::size_t> block_offsets(Count&& count) const {
     std::vector<std::size_t> offsets(keys_.size() + 1, 0);
-    parallel_for(keys_.size(), [&](std::size_t b) { offsets[b + 1] = count(static_cast<std::uint32_t>(b)); }, 16);
+    parallel_for(
+        keys_.size(), [&](std::size_t b) { offsets[b + 1] = count(static_cast<std::uint32_t>(b)); }, 16);
     std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
     return offsets;
   }
   template <class Fn>
   void for_each_block(Fn&& fn) const {
-    parallel_for(keys_.size(), [&](std::size_t b) { fn(static_cast<std::uint32_t>(b)); }, 16);
+    parallel_for(
+        keys_.size(), [&](std::size_t b) { fn(static_cast<std::uint32_t>(b)); }, 16);
   }
 
   void make_blocks(std::span<const Eigen::Vector3f> seeds);
@@ -206,14 +211,14 @@ class Contourer {
   LatticeParams lattice_;
   const VertexFilter& keep_;
 
-  std::vector<std::uint64_t> keys_;                       // blocks, sorted
+  std::vector<std::uint64_t> keys_;                        // blocks, sorted
   std::vector<std::array<std::uint32_t, 27>> neighbours_;  // per block, the blocks around it (k_none: absent)
-  std::vector<std::uint8_t> seed_, active_, needed_;      // per site: a scan point's cell; a cell polygonized; a corner of one
-  std::vector<float> values_;                             // per site: f, NaN where not needed or undefined
-  std::vector<std::array<std::uint32_t, 3>> crossing_of_;  // per site: the crossing on each axis' edge from it
+  std::vector<std::uint8_t> seed_, active_, needed_;  // per site: a scan point's cell; a cell polygonized; a corner of one
+  std::vector<float> values_;                         // per site: f, NaN where not needed or undefined
+  std::vector<std::array<std::uint32_t, 3>> crossing_of_;          // per site: the crossing on each axis' edge from it
   std::vector<Eigen::Vector3f> crossing_point_, crossing_normal_;  // float: the lattice is far coarser
-  std::vector<std::uint8_t> crossing_rises_;  // f < 0 at the edge's start: the surface faces along the axis
-  std::vector<std::array<std::uint32_t, 4>> ring_;              // per crossing, the vertices of its four cells
+  std::vector<std::uint8_t> crossing_rises_;        // f < 0 at the edge's start: the surface faces along the axis
+  std::vector<std::array<std::uint32_t, 4>> ring_;  // per crossing, the vertices of its four cells
   std::vector<Eigen::Vector3d> vertex_point_, vertex_normal_;
   std::vector<std::uint8_t> vertex_kept_;
   std::size_t cells_ = 0;
@@ -268,7 +273,8 @@ void Contourer::mark(std::span<const Eigen::Vector3f> seeds) {
     std::atomic_ref<std::uint8_t>(seed_[block * k_block_sites + local(cell)]).store(1, std::memory_order_relaxed);
   });
   // A cell is polygonized when a seed lies within `reach` cells of it; its corners are needed.
-  const auto any_around = [&](const std::vector<std::uint8_t>& flag, std::uint32_t b, const Eigen::Vector3i& p, int from, int to) {
+  const auto any_around = [&](const std::vector<std::uint8_t>& flag, std::uint32_t b, const Eigen::Vector3i& p, int from,
+                              int to) {
     for (int z = from; z <= to; ++z)
       for (int y = from; y <= to; ++y)
         for (int x = from; x <= to; ++x) {
@@ -279,7 +285,8 @@ void Contourer::mark(std::span<const Eigen::Vector3f> seeds) {
   };
   for_each_block([&](std::uint32_t b) {
     for (std::uint32_t offset = 0; offset < k_block_sites; ++offset)
-      active_[b * k_block_sites + offset] = any_around(seed_, b, site_position(b, offset), -lattice_.reach, lattice_.reach) ? 1 : 0;
+      active_[b * k_block_sites + offset] =
+          any_around(seed_, b, site_position(b, offset), -lattice_.reach, lattice_.reach) ? 1 : 0;
   });
   for_each_block([&](std::uint32_t b) {
     for (std::uint32_t offset = 0; offset < k_block_sites; ++offset)
@@ -308,13 +315,17 @@ FieldSample Contourer::crossing_at(const Eigen::Vector3d& p0, double f0, const E
     if (!f) break;
     best = *f;
     if (step == 2 || f->value == 0.0) break;
-    if ((f->value < 0.0) == (f0 < 0.0)) t0 = t, f0 = f->value;
-    else t1 = t, f1 = f->value;
+    if ((f->value < 0.0) == (f0 < 0.0))
+      t0 = t, f0 = f->value;
+    else
+      t1 = t, f1 = f->value;
     t = t0 + (t1 - t0) * f0 / (f0 - f1);
   }
   best.value = t;  // the caller wants where, not f
-  if (best.gradient.squaredNorm() > 0.0) best.gradient.normalize();
-  else best.gradient = (p1 - p0).normalized() * (f1 > f0 ? 1.0 : -1.0);
+  if (best.gradient.squaredNorm() > 0.0)
+    best.gradient.normalize();
+  else
+    best.gradient = (p1 - p0).normalized() * (f1 > f0 ? 1.0 : -1.0);
   return best;
 }
 
@@ -401,8 +412,10 @@ void Contourer::place_vertices() {
       const Eigen::Vector3i at = site_position(b, offset);
       for (int e = 0; e < 12; ++e) {
         const CellEdge& edge = k_edges[static_cast<std::size_t>(e)];
-        const std::uint32_t from = near_site(b, at + Eigen::Vector3i(edge.from & 1, (edge.from >> 1) & 1, (edge.from >> 2) & 1));
-        crossing[static_cast<std::size_t>(e)] = component[static_cast<std::size_t>(e)] < 0 ? k_none : crossing_of_[from][static_cast<std::size_t>(edge.axis)];
+        const std::uint32_t from =
+            near_site(b, at + Eigen::Vector3i(edge.from & 1, (edge.from >> 1) & 1, (edge.from >> 2) & 1));
+        crossing[static_cast<std::size_t>(e)] =
+            component[static_cast<std::size_t>(e)] < 0 ? k_none : crossing_of_[from][static_cast<std::size_t>(edge.axis)];
       }
       for (int k = 0; k < components; ++k, ++next) {
         points.clear();

@@ -50,9 +50,7 @@ bool fit_piece(const SupportPoints& support, std::span<const Eigen::Vector3d> po
   return true;
 }
 
-double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
 // Splits the support by its normals into `k` groups (k-means on the sphere, started from the
 // normals farthest apart, so it is deterministic).
@@ -80,12 +78,15 @@ std::vector<Group> cluster_normals(const SupportPoints& support, int k, std::vec
     for (std::size_t i = 0; i < n; ++i) {
       int best = 0;
       for (int c = 1; c < k; ++c)
-        if (centre[static_cast<std::size_t>(c)].dot(support.normals[i]) > centre[static_cast<std::size_t>(best)].dot(support.normals[i])) best = c;
+        if (centre[static_cast<std::size_t>(c)].dot(support.normals[i]) >
+            centre[static_cast<std::size_t>(best)].dot(support.normals[i]))
+          best = c;
       label[i] = best;
       sum[static_cast<std::size_t>(best)] += support.normals[i];
     }
     for (int c = 0; c < k; ++c)
-      if (sum[static_cast<std::size_t>(c)].norm() > 0.0) centre[static_cast<std::size_t>(c)] = sum[static_cast<std::size_t>(c)].normalized();
+      if (sum[static_cast<std::size_t>(c)].norm() > 0.0)
+        centre[static_cast<std::size_t>(c)] = sum[static_cast<std::size_t>(c)].normalized();
   }
   std::vector<Group> groups(static_cast<std::size_t>(k));
   for (std::size_t i = 0; i < n; ++i) groups[static_cast<std::size_t>(label[i])].push_back(static_cast<std::uint32_t>(i));
@@ -126,21 +127,36 @@ double meeting_angle(const SupportPoints& support, const Group& a, const Group& 
   return angle_between(pa.normal(middle), pb.normal(middle));
 }
 
-// Max where each piece's points lie on the inner side of the others (a convex edge), min where
-// outside (concave); undecided (nullopt) for a corner whose edges disagree.
-std::optional<Combine> convexity(const SupportPoints& support, const std::vector<Group>& groups,
-                                 const std::vector<QuadricPiece>& pieces) {
-  int convex = 0, concave = 0;
-  for (std::size_t p = 0; p < pieces.size(); ++p)
-    for (std::size_t q = 0; q < pieces.size(); ++q) {
-      if (p == q) continue;
-      double side = 0.0;
-      for (std::uint32_t i : groups[q]) side += pieces[p].evaluate(support.positions[i]).value;
-      (side < 0.0 ? convex : concave) += 1;
-    }
-  if (concave == 0) return Combine::Max;
-  if (convex == 0) return Combine::Min;
-  return std::nullopt;
+// Whether two pieces meet at a convex edge: each one's points lie on the inner side of the other.
+bool convex_pair(const SupportPoints& support, const Group& a, const Group& b, const QuadricPiece& pa,
+                 const QuadricPiece& pb) {
+  double side = 0.0;
+  for (std::uint32_t i : b) side += pa.evaluate(support.positions[i]).value;
+  for (std::uint32_t i : a) side += pb.evaluate(support.positions[i]).value;
+  return side < 0.0;
+}
+
+// How the pieces combine: max at a convex edge or corner (the solid is the intersection of their
+// inner sides), min at a concave one (the union). A corner of two convex edges and one concave
+// one is max(x, min(y, z)) with y, z the concave pair, and the other way round; `pieces` and
+// `groups` are reordered so x comes first.
+Combine convexity(const SupportPoints& support, std::vector<Group>& groups, std::vector<QuadricPiece>& pieces) {
+  if (pieces.size() == 2)
+    return convex_pair(support, groups[0], groups[1], pieces[0], pieces[1]) ? Combine::Max : Combine::Min;
+  // Pair k is the pair without piece k.
+  std::array<bool, 3> convex{};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t y = (k + 1) % 3, z = (k + 2) % 3;
+    convex[k] = convex_pair(support, groups[y], groups[z], pieces[y], pieces[z]);
+  }
+  const auto count = std::count(convex.begin(), convex.end(), true);
+  if (count == 3) return Combine::Max;
+  if (count == 0) return Combine::Min;
+  // The odd pair is the one of the minority kind; the piece outside it goes first.
+  const std::size_t odd = static_cast<std::size_t>(std::find(convex.begin(), convex.end(), count == 1) - convex.begin());
+  std::swap(pieces[0], pieces[odd]);
+  std::swap(groups[0], groups[odd]);
+  return count == 2 ? Combine::MaxOfMin : Combine::MinOfMax;
 }
 
 struct Residuals {
@@ -192,9 +208,8 @@ struct Candidate {
 };
 
 // Pieces for `groups` (each its own quadric) combined by their convexity; nullopt when a group
-// cannot be fitted or a corner's convexity is mixed.
-std::optional<Candidate> combined(const SupportPoints& support, const std::vector<Group>& groups,
-                                  const CellFitParams& params) {
+// cannot be fitted.
+std::optional<Candidate> combined(const SupportPoints& support, std::vector<Group> groups, const CellFitParams& params) {
   Candidate candidate;
   for (const Group& group : groups) {
     if (group.size() < params.min_piece_points) return std::nullopt;
@@ -203,11 +218,7 @@ std::optional<Candidate> combined(const SupportPoints& support, const std::vecto
     if (!support.feet.empty()) prefer_surface(support, group, piece);
     candidate.pieces.push_back(piece);
   }
-  if (candidate.pieces.size() > 1) {
-    const auto combine = convexity(support, groups, candidate.pieces);
-    if (!combine) return std::nullopt;
-    candidate.combine = *combine;
-  }
+  if (candidate.pieces.size() > 1) candidate.combine = convexity(support, groups, candidate.pieces);
   candidate.fit = residuals(support, candidate.pieces, candidate.combine, params);
   return candidate;
 }
@@ -246,7 +257,8 @@ CellFit to_fit(Candidate c) {
 
 // Groups whose pieces meet at less than the crease angle are one smooth surface here (a tangent
 // fillet and its face): they are fitted as one, since min or max would drop one of them.
-std::vector<Group> merge_smooth_joins(const SupportPoints& support, std::vector<Group> groups, const CellFitParams& params) {
+std::vector<Group> merge_smooth_joins(const SupportPoints& support, std::vector<Group> groups,
+                                      const CellFitParams& params) {
   for (bool merged = true; merged && groups.size() > 1;) {
     merged = false;
     std::vector<QuadricPiece> pieces(groups.size());
@@ -278,19 +290,27 @@ FieldSample QuadricPiece::evaluate(const Eigen::Vector3d& x) const {
 Eigen::Vector3d QuadricPiece::normal(const Eigen::Vector3d& x) const { return evaluate(x).gradient; }
 
 FieldSample CellImplicit::evaluate(std::span<const QuadricPiece> pieces, const Eigen::Vector3d& x) const {
-  FieldSample best = pieces[first].evaluate(x);
-  for (std::uint32_t p = first + 1; p < first + count; ++p) {
-    const FieldSample s = pieces[p].evaluate(x);
-    if (combine == Combine::Max ? s.value > best.value : s.value < best.value) best = s;
+  const auto larger = [](const FieldSample& a, const FieldSample& b) { return a.value >= b.value ? a : b; };
+  const auto smaller = [](const FieldSample& a, const FieldSample& b) { return a.value <= b.value ? a : b; };
+  FieldSample f = pieces[first].evaluate(x);
+  if (count == 1) return f;
+  FieldSample g = pieces[first + 1].evaluate(x);
+  if (count == 2) return combine == Combine::Max ? larger(f, g) : smaller(f, g);
+  const FieldSample h = pieces[first + 2].evaluate(x);
+  switch (combine) {
+    case Combine::Max: return larger(f, larger(g, h));
+    case Combine::Min: return smaller(f, smaller(g, h));
+    case Combine::MaxOfMin: return larger(f, smaller(g, h));
+    default: return smaller(f, larger(g, h));
   }
-  return best;
 }
 
 CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std::vector<std::int32_t>& scratch) {
   const std::size_t n = support.positions.size();
   Group all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = static_cast<std::uint32_t>(i);
-  std::vector<Group> regions = support.regions.empty() ? std::vector<Group>{} : region_groups(support, params.min_piece_points);
+  std::vector<Group> regions =
+      support.regions.empty() ? std::vector<Group>{} : region_groups(support, params.min_piece_points);
   if (!regions.empty()) regions = merge_smooth_joins(support, std::move(regions), params);
   // With a model, its regions decide the pieces; a cell of one region (or none) is one surface.
   const bool by_regions = regions.size() > 1;
@@ -298,7 +318,8 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
   if (!single) return {};
   if (by_regions) {
     auto pieces = combined(support, regions, params);
-    if (pieces && (pieces->fit.holds || !single->fit.holds || pieces->fit.rms < single->fit.rms)) return to_fit(std::move(*pieces));
+    if (pieces && (pieces->fit.holds || !single->fit.holds || pieces->fit.rms < single->fit.rms))
+      return to_fit(std::move(*pieces));
     return to_fit(std::move(*single));
   }
   if (!regions.empty()) return to_fit(std::move(*single));
@@ -309,7 +330,9 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
     if (c.fit.holds != best.fit.holds) return c.fit.holds;
     // Both hold or both fail: the crease shows in the normals, or (noise-free data, whose normals
     // are smeared over the crease) in a much better fit.
-    return c.fit.normal_rms * 1.5 + 0.5 * k_degree < best.fit.normal_rms || (!c.fit.holds && c.fit.rms < 0.5 * best.fit.rms);
+    // (A fifth of the tolerance: a residual the smooth fit leaves below that is no crease's.)
+    return c.fit.normal_rms * 1.5 + 0.5 * k_degree < best.fit.normal_rms ||
+           (best.fit.rms > 0.2 * params.tolerance && c.fit.rms < 0.5 * best.fit.rms);
   };
   for (int k = 2; k <= 3; ++k) {
     if (best.fit.holds && best.pieces.size() > 1) break;

@@ -26,7 +26,7 @@ struct FieldSample {
 struct QuadricPiece {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  //!< columns u, v, normal
-  std::array<double, 6> a{};  //!< h = a0 + a1 u + a2 v + a3 u^2 + a4 u v + a5 v^2, model units
+  std::array<double, 6> a{};                           //!< h = a0 + a1 u + a2 v + a3 u^2 + a4 u v + a5 v^2, model units
 
   //! \brief The value, and its gradient without the term of the normalisation's own derivative
   //! (which vanishes on the surface: the normals there are exact).
@@ -36,8 +36,9 @@ struct QuadricPiece {
 };
 
 //! \brief How the pieces of a cell combine: one piece; the largest (a convex edge or corner: the
-//! solid is the intersection of the pieces' inner sides); the smallest (concave: their union).
-enum class Combine : std::uint8_t { Single, Max, Min };
+//! solid is the intersection of the pieces' inner sides); the smallest (concave: their union);
+//! max(p0, min(p1, p2)) and min(p0, max(p1, p2)) at corners of convex and concave edges.
+enum class Combine : std::uint8_t { Single, Max, Min, MaxOfMin, MinOfMax };
 
 //! \brief The local implicit of one cell: pieces [first, first + count) of the shared piece list.
 struct CellImplicit {
@@ -65,9 +66,9 @@ struct SupportPoints {
 
 //! \brief Thresholds of the cell fit (reconstruct.h explains the defaults).
 struct CellFitParams {
-  double tolerance = 0.0;        //!< model units, > 0
-  double outside_share = 0.05;   //!< share of the support's points allowed beyond the tolerance (noise, outliers)
-  double crease_angle = 0.0;     //!< radians: pieces whose mean normals differ by less are one smooth surface
+  double tolerance = 0.0;       //!< model units, > 0
+  double outside_share = 0.05;  //!< share of the support's points allowed beyond the tolerance (noise, outliers)
+  double crease_angle = 0.0;    //!< radians: pieces whose mean normals differ by less are one smooth surface
   std::size_t min_piece_points = 8;
 };
 
@@ -75,9 +76,9 @@ struct CellFitParams {
 struct CellFit {
   std::vector<QuadricPiece> pieces;  //!< 1 to 3
   Combine combine = Combine::Single;
-  bool holds = false;            //!< the support's points are within the tolerance (CellFitParams)
-  double rms = 0.0;              //!< RMS residual over the support, model units
-  bool sharp = false;            //!< more than one piece
+  bool holds = false;  //!< the support's points are within the tolerance (CellFitParams)
+  double rms = 0.0;    //!< RMS residual over the support, model units
+  bool sharp = false;  //!< more than one piece
 };
 
 //! \brief Fits one cell: a single quadric; where the normals say the support holds a crease (the

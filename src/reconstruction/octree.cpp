@@ -109,8 +109,9 @@ void PartitionOfUnity::build(const OctreeInput& input, const OctreeParams& param
       if (!out.split) {
         settled += task.end - task.begin;
         if (!out.fit) continue;
-        Leaf leaf{out.centre, out.radius, CellImplicit{static_cast<std::uint32_t>(pieces_.size()),
-                                                       static_cast<std::uint8_t>(out.fit->pieces.size()), out.fit->combine}};
+        Leaf leaf{out.centre, out.radius,
+                  CellImplicit{static_cast<std::uint32_t>(pieces_.size()),
+                               static_cast<std::uint8_t>(out.fit->pieces.size()), out.fit->combine}};
         pieces_.insert(pieces_.end(), out.fit->pieces.begin(), out.fit->pieces.end());
         sharp_leaves_ += out.fit->sharp ? 1 : 0;
         nodes_[task.node].leaf = static_cast<std::int32_t>(leaves_.size());
@@ -170,7 +171,8 @@ std::optional<FieldSample> PartitionOfUnity::evaluate(const Eigen::Vector3d& x) 
       const auto [w, dw] = partition_weight(distance / leaf.radius);
       if (w > 0.0) {
         const FieldSample f = leaf.implicit.evaluate(pieces_, x);
-        const Eigen::Vector3d gw = distance > 0.0 ? Eigen::Vector3d(offset * (dw / (distance * leaf.radius))) : Eigen::Vector3d::Zero();
+        const Eigen::Vector3d gw =
+            distance > 0.0 ? Eigen::Vector3d(offset * (dw / (distance * leaf.radius))) : Eigen::Vector3d::Zero();
         weight += w;
         weighted += w * f.value;
         weight_gradient += gw;

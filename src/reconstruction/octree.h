@@ -31,9 +31,10 @@ struct OctreeInput {
 
 struct OctreeParams {
   CellFitParams fit;
-  int depth = 10;                   //!< finest level, 1 to 20
-  std::size_t min_support = 24;     //!< points a support ball is grown to hold
-  std::size_t max_fit_points = 2048;  //!< cells holding more are split without a fit (a fit that large would fail anyway, and costs)
+  int depth = 10;                //!< finest level, 1 to 20
+  std::size_t min_support = 24;  //!< points a support ball is grown to hold
+  std::size_t max_fit_points =
+      2048;  //!< cells holding more are split without a fit (a fit that large would fail anyway, and costs)
   std::function<void(double)> progress;
 };
 

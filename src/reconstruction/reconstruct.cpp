@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
+#include <Eigen/Eigenvalues>
 
 #include "reconstruction/dual_contour.h"
 #include "reconstruction/octree.h"
@@ -31,15 +31,17 @@ constexpr double k_min_tolerance_per_spacing = 0.02;
 constexpr double k_max_tolerance_per_spacing = 0.25;
 // The finest cells are about this many spacings: enough points per cell for the fits, and the
 // lattice no coarser than the curvature of a styling surface asks for.
-constexpr double k_cell_per_spacing = 2.0;
+constexpr double k_cell_per_spacing = 1.5;
 
 void check_params(const ReconstructParams& params) {
   if (!(params.tolerance >= 0.0) || !std::isfinite(params.tolerance))
     throw InputError::parameter("reconstruct", "tolerance", "> 0 (or 0 for the default)", params.tolerance);
-  if (params.depth < 0 || params.depth > 20) throw InputError::parameter("reconstruct", "depth", "1 to 20 (or 0 for the default)", params.depth);
+  if (params.depth < 0 || params.depth > 20)
+    throw InputError::parameter("reconstruct", "depth", "1 to 20 (or 0 for the default)", params.depth);
   if (!(params.crease_angle > 0.0 && params.crease_angle < std::numbers::pi / 2))
     throw InputError::parameter("reconstruct", "crease_angle", "in (0, pi/2) radians", params.crease_angle);
-  if (params.min_support < 8) throw InputError::parameter("reconstruct", "min_support", ">= 8", static_cast<double>(params.min_support));
+  if (params.min_support < 8)
+    throw InputError::parameter("reconstruct", "min_support", ">= 8", static_cast<double>(params.min_support));
   if (!(params.max_gap > 0.0) || !std::isfinite(params.max_gap))
     throw InputError::parameter("reconstruct", "max_gap", "> 0 spacings", params.max_gap);
 }
@@ -53,8 +55,8 @@ void check_points(std::span<const Eigen::Vector3f> positions, std::size_t min_su
   mean /= static_cast<double>(positions.size());
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (const auto& p : positions) covariance += (p.cast<double>() - mean) * (p.cast<double>() - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
-  eigen.computeDirect(covariance);
+  // The iterative solver: the closed form loses the small eigenvalues of a near-singular matrix.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance, Eigen::EigenvaluesOnly);
   // float coordinates: a spread below 1e-6 of the largest in the second direction is rounding.
   if (!(eigen.eigenvalues()[1] > 1e-12 * eigen.eigenvalues()[2]))
     throw InputError("reconstruct: the points all lie on a line (or at one place); there is no surface to reconstruct");
@@ -67,7 +69,8 @@ int default_depth(double side, double spacing) {
 // The points' feet on their regions' surfaces, for pieces that are the extracted surfaces' local forms.
 std::vector<Eigen::Vector3f> model_feet(ScanContext& context, const SurfaceModel& model) {
   if (model.region.size() != context.size())
-    throw InputError(fmt::format("reconstruct: the surface model has {} points, the scan {}", model.region.size(), context.size()));
+    throw InputError(
+        fmt::format("reconstruct: the surface model has {} points, the scan {}", model.region.size(), context.size()));
   if (model.surfaces.empty()) throw InputError("reconstruct: the surface model has no surfaces");
   std::vector<Eigen::Vector3f> feet(context.positions().begin(), context.positions().end());
   project_to_model(model, {}, feet, {});
@@ -95,13 +98,15 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
   };
   ReconstructResult result;
   result.spacing = context.spacing();
-  result.tolerance = params.tolerance > 0.0 ? params.tolerance
-                                            : std::clamp(3.0 * context.noise().sigma, k_min_tolerance_per_spacing * result.spacing,
-                                                         k_max_tolerance_per_spacing * result.spacing);
+  result.tolerance = params.tolerance > 0.0
+                         ? params.tolerance
+                         : std::clamp(3.0 * context.noise().sigma, k_min_tolerance_per_spacing * result.spacing,
+                                      k_max_tolerance_per_spacing * result.spacing);
   const std::vector<Eigen::Vector3f> feet = model ? model_feet(context, *model) : std::vector<Eigen::Vector3f>{};
   const auto normals = context.normals();
-  const reconstruction::OctreeInput input{context.positions(), normals, model ? std::span<const std::int32_t>(model->region) : std::span<const std::int32_t>{},
-                                          feet, &context.kd_tree()};
+  const reconstruction::OctreeInput input{
+      context.positions(), normals, model ? std::span<const std::int32_t>(model->region) : std::span<const std::int32_t>{},
+      feet, &context.kd_tree()};
 
   auto start = Clock::now();
   reconstruction::OctreeParams octree;
@@ -129,7 +134,8 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
   const reconstruction::Field field = [&](const Eigen::Vector3d& x) { return implicit.evaluate(x); };
   // Cells within the largest gap allowed, so a lattice finer than the spacing has no holes between points.
   const int reach_cells = std::clamp(static_cast<int>(std::ceil(reach / result.cell_size)), 1, 4);
-  auto contour = reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size, reach_cells}, near_scan);
+  auto contour =
+      reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size, reach_cells}, near_scan);
   result.mesh = std::move(contour.mesh);
   result.lattice_cells = contour.cells;
   result.trimmed_vertices = contour.dropped;

@@ -100,8 +100,8 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_EQ(r["command"], "pipeline");
   EXPECT_GT(r["input"]["points"].get<int>(), 10000);
   EXPECT_TRUE(r.contains("sharp_vertices") && r.contains("noise_g0_threshold") && r.contains("noise_g1_threshold"));
-  for (const char* picture : {"reflection-input.png", "reflection-smoothed.png", "deviation.png", "curvature.png", "regions.png",
-                              "reflection-reconstructed.png"})
+  for (const char* picture : {"reflection-input.png", "reflection-smoothed.png", "deviation.png", "curvature.png",
+                              "regions.png", "reflection-reconstructed.png"})
     EXPECT_EQ(slurp(out / picture).substr(1, 3), "PNG") << picture;
   EXPECT_EQ(r["pictures"].size(), 6u);
   EXPECT_GT(r["deviation"]["rms"].get<double>(), 0.0);

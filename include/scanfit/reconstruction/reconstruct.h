@@ -36,17 +36,17 @@ struct ReconstructSeconds {
 };
 
 struct ReconstructResult {
-  Shape mesh;                      //!< vertices with unit normals, triangles wound outwards (by the normals)
-  std::size_t cells = 0;           //!< octree leaves, each one local implicit
-  std::size_t sharp_cells = 0;     //!< leaves of two or three pieces (an edge or a corner)
-  std::size_t lattice_cells = 0;   //!< cells the polygonizer visited
+  Shape mesh;                        //!< vertices with unit normals, triangles wound outwards (by the normals)
+  std::size_t cells = 0;             //!< octree leaves, each one local implicit
+  std::size_t sharp_cells = 0;       //!< leaves of two or three pieces (an edge or a corner)
+  std::size_t lattice_cells = 0;     //!< cells the polygonizer visited
   std::size_t trimmed_vertices = 0;  //!< vertices dropped as farther than max_gap from the scan
-  int depth = 0;                   //!< the finest level used
-  double cell_size = 0.0;          //!< its cell side, model units
-  double tolerance = 0.0;          //!< model units, the one used
-  double spacing = 0.0;            //!< mean spacing of the input, model units
-  double max_error = 0.0;          //!< largest distance of an input point to the mesh, model units
-  double rms_error = 0.0;          //!< RMS of those distances, model units
+  int depth = 0;                     //!< the finest level used
+  double cell_size = 0.0;            //!< its cell side, model units
+  double tolerance = 0.0;            //!< model units, the one used
+  double spacing = 0.0;              //!< mean spacing of the input, model units
+  double max_error = 0.0;            //!< largest distance of an input point to the mesh, model units
+  double rms_error = 0.0;            //!< RMS of those distances, model units
   ReconstructSeconds seconds;
 };
 
@@ -64,6 +64,7 @@ struct ReconstructResult {
 //! \param model the surface model of a segmentation of the same points, or null
 //! \throw InputError for parameters out of range, fewer than min_support points, points all on a
 //! line, or a model of other points or without surfaces.
-ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model = nullptr, const ReconstructParams& params = {});
+ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model = nullptr,
+                              const ReconstructParams& params = {});
 
 }  // namespace scanfit
