@@ -216,20 +216,20 @@ void run_pipeline_command(const PipelineOptions& options) {
 
 void add_pipeline_command(CLI::App& root) {
   auto options = std::make_shared<PipelineOptions>();
-  CLI::App* command = root.add_subcommand(
-      "pipeline",
-      "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
-      "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
-      "One chain over one read of the scan, with one kd-tree, one neighbour graph and one normal\n"
-      "estimation (the report's `builds`): normals from the geometry (turned to the file's, if any);\n"
-      "smooth, no point moving more than the tolerance, 3x the noise estimate sigma (`tolerance`,\n"
-      "`noise_sigma`); the deviation from the input; analyze; segment (mesh or points method, by the\n"
-      "input), every surface holding the smoothed scan within the same tolerance; stitch; reconstruct\n"
-      "the smoothed scan with the stitched surfaces (reconstructed.ply); each with its own command's\n"
-      "defaults otherwise, its report keys under its name and its time in `stages`.\n"
-      "Pictures (800 x 600, iso view): reflection lines before and after smoothing and of the\n"
-      "reconstruction, the deviation map, mean curvature, regions.\n"
-      "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
+  CLI::App* command =
+      root.add_subcommand("pipeline",
+                          "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
+                          "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
+                          "One chain over one read of the scan, with one kd-tree, one neighbour graph and one normal\n"
+                          "estimation (the report's `builds`): normals from the geometry (turned to the file's, if any);\n"
+                          "smooth, no point moving more than the tolerance, 3x the noise estimate sigma (`tolerance`,\n"
+                          "`noise_sigma`); the deviation from the input; analyze; segment (mesh or points method, by the\n"
+                          "input), every surface holding the smoothed scan within the same tolerance; stitch; reconstruct\n"
+                          "the smoothed scan with the stitched surfaces (reconstructed.ply); each with its own command's\n"
+                          "defaults otherwise, its report keys under its name and its time in `stages`.\n"
+                          "Pictures (800 x 600, iso view): reflection lines before and after smoothing and of the\n"
+                          "reconstruction, the deviation map, mean curvature, regions.\n"
+                          "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()
       ->expected(1, 2);

@@ -49,7 +49,7 @@ constexpr std::array<CellEdge, 12> make_edges() {
     for (int bits = 0; bits < 4; ++bits) {
       const int eb = bits & 1, ec = bits >> 1;
       const int from = eb << ((a + 1) % 3) | ec << ((a + 2) % 3);
-      edges[static_cast<std::size_t>(a * 4 + bits)] = {a, from, from | 1 << a, eb, ec};
+      edges[static_cast<std::size_t>(a) * 4 + static_cast<std::size_t>(bits)] = {a, from, from | 1 << a, eb, ec};
     }
   return edges;
 }
@@ -173,7 +173,8 @@ class Contourer {
   // The site at lattice point p, p in the block `home` or one next to it; k_none where no block holds it.
   std::uint32_t near_site(std::uint32_t home, const Eigen::Vector3i& p) const {
     const Eigen::Vector3i d = block_at(p) - block_coordinates(home) + Eigen::Vector3i::Ones();
-    const std::uint32_t block = neighbours_[home][static_cast<std::size_t>(d.x() + 3 * d.y() + 9 * d.z())];
+    const std::uint32_t block = neighbours_[home][static_cast<std::size_t>(d.x()) + 3 * static_cast<std::size_t>(d.y()) +
+                                                  9 * static_cast<std::size_t>(d.z())];
     return block == k_none ? k_none : block * k_block_sites + local(p);
   }
   Eigen::Vector3i site_position(std::uint32_t block, std::uint32_t offset) const {
@@ -423,8 +424,8 @@ void Contourer::place_vertices() {
         for (int e = 0; e < 12; ++e) {
           if (component[static_cast<std::size_t>(e)] != k) continue;
           const std::uint32_t c = crossing[static_cast<std::size_t>(e)];
-          points.push_back(crossing_point_[c].cast<double>());
-          normals.push_back(crossing_normal_[c].cast<double>());
+          points.emplace_back(crossing_point_[c].cast<double>());
+          normals.emplace_back(crossing_normal_[c].cast<double>());
           const CellEdge& edge = k_edges[static_cast<std::size_t>(e)];
           ring_[c][static_cast<std::size_t>(ring_slot(edge.eb, edge.ec))] = static_cast<std::uint32_t>(next);
         }
@@ -504,8 +505,8 @@ ContourResult Contourer::make_mesh() {
     result.dropped += vertex_kept_[v] ? 0 : 1;
     if (index[v] == k_none) continue;
     index[v] = static_cast<std::uint32_t>(mesh.positions.size());
-    mesh.positions.push_back(vertex_point_[v].cast<float>());
-    mesh.normals.push_back(vertex_normal_[v].cast<float>());
+    mesh.positions.emplace_back(vertex_point_[v].cast<float>());
+    mesh.normals.emplace_back(vertex_normal_[v].cast<float>());
   }
   for (Triangle& t : mesh.triangles)
     for (std::uint32_t& v : t) v = index[v];

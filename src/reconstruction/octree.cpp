@@ -76,10 +76,10 @@ void PartitionOfUnity::build(const OctreeInput& input, const OctreeParams& param
     SupportPoints& support = scratch.support;
     support.clear();
     for (const Neighbor& nb : scratch.found) {
-      support.positions.push_back(input.positions[nb.index].cast<double>());
-      support.normals.push_back(input.normals[nb.index].cast<double>());
+      support.positions.emplace_back(input.positions[nb.index].cast<double>());
+      support.normals.emplace_back(input.normals[nb.index].cast<double>());
       if (!input.regions.empty()) support.regions.push_back(input.regions[nb.index]);
-      if (!input.feet.empty()) support.feet.push_back(input.feet[nb.index].cast<double>());
+      if (!input.feet.empty()) support.feet.emplace_back(input.feet[nb.index].cast<double>());
     }
     CellFit fit = fit_cell(support, params.fit, scratch.labels);
     if (task.depth < depth_ && (fit.pieces.empty() || !fit.holds)) {

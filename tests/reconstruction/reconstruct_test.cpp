@@ -54,7 +54,8 @@ Quality measure(const GenerateResult& scan, const ReconstructResult& result, dou
   const auto creases = truth_creases(scan.truth.positions, scan.scan.normals, labels, 3.0 * result.spacing, 5.0 * k_degree);
   EXPECT_GT(creases.size(), 100u);
   std::vector<Eigen::Vector3f> crease_points;
-  for (const auto& c : creases) crease_points.push_back(c.point.cast<float>());
+  crease_points.reserve(creases.size());
+  for (const auto& c : creases) crease_points.emplace_back(c.point.cast<float>());
   const KdTree crease_tree(crease_points);
   const auto distance = distances_to_mesh(scan.truth.positions, mesh);
   std::vector<double> far, near;

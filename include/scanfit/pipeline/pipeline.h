@@ -48,7 +48,7 @@ struct PipelineResult {
   AnalyzeResult analysis;
   Segmentation segmentation;  //!< its model stitched
   StitchResult stitched;
-  ReconstructResult reconstructed;  //!< of the smoothed scan with the stitched model
+  ReconstructResult reconstructed;                      //!< of the smoothed scan with the stitched model
   std::vector<std::pair<std::string, double>> seconds;  //!< wall time per stage, in order
 };
 
