@@ -11,19 +11,21 @@
 
 namespace scanfit::reconstruction {
 
+namespace {
+
+// MPU's support: 0.75 times the cell's diagonal, so neighbouring supports overlap well.
+constexpr double k_support_per_diagonal = 0.75;
+
+}  // namespace
+
 // A cell waiting to be fitted or split: its node, level, lattice coordinates at that level and its
 // points, a range of the points sorted by their Morton code at the finest level.
-struct PartitionOfUnity::Task {
+struct Task {
   std::uint32_t node = 0;
   int depth = 0;
   Eigen::Vector3i cell = Eigen::Vector3i::Zero();
   std::uint32_t begin = 0, end = 0;
 };
-
-namespace {
-
-// MPU's support: 0.75 times the cell's diagonal, so neighbouring supports overlap well.
-constexpr double k_support_per_diagonal = 0.75;
 
 struct Outcome {
   std::optional<CellFit> fit;  // a leaf
@@ -31,6 +33,8 @@ struct Outcome {
   double radius = 0.0;
   bool split = false;
 };
+
+namespace {
 
 struct Scratch {
   std::vector<Neighbor> found;
@@ -42,6 +46,88 @@ struct Scratch {
 
 PartitionOfUnity::PartitionOfUnity(const OctreeInput& input, const OctreeParams& params) { build(input, params); }
 
+// The points sorted by their Morton code at the finest level: every cell's points are a range.
+std::vector<std::pair<std::uint64_t, std::uint32_t>> PartitionOfUnity::sort_points(
+    std::span<const Eigen::Vector3f> positions) const {
+  const double cells = std::ldexp(1.0, depth_);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(positions.size());
+  parallel_for(positions.size(), [&](std::size_t i) {
+    const Eigen::Vector3d q = (positions[i].cast<double>() - origin_) * (cells / side_);
+    const auto c = [&](double v) { return static_cast<std::uint32_t>(std::clamp(v, 0.0, cells - 1.0)); };
+    sorted[i] = {morton_code(c(q.x()), c(q.y()), c(q.z())), static_cast<std::uint32_t>(i)};
+  });
+  tbb::parallel_sort(sorted.begin(), sorted.end());
+  return sorted;
+}
+
+namespace {
+
+// Fits a cell, or says to split it: too many points to fit, or a fit that does not hold above the
+// finest level.
+Outcome fit_task(const Task& task, const Eigen::Vector3d& origin, double side, int depth, const OctreeInput& input,
+                 const OctreeParams& params, Scratch& scratch) {
+  Outcome out;
+  const double cell_side = side / std::ldexp(1.0, task.depth);
+  out.centre = origin + (task.cell.cast<double>() + Eigen::Vector3d::Constant(0.5)) * cell_side;
+  if (task.end - task.begin > params.max_fit_points && task.depth < depth) {
+    out.split = true;
+    return out;
+  }
+  out.radius = k_support_per_diagonal * std::sqrt(3.0) * cell_side;
+  const Eigen::Vector3f centre = out.centre.cast<float>();
+  input.tree->radius_unordered(centre, static_cast<float>(out.radius), scratch.found);
+  if (scratch.found.size() < params.min_support) {
+    input.tree->knn(centre, params.min_support, scratch.found);
+    out.radius = std::max(out.radius, 1.0001 * std::sqrt(static_cast<double>(scratch.found.back().distance2)));
+  }
+  SupportPoints& support = scratch.support;
+  support.clear();
+  for (const Neighbor& nb : scratch.found) {
+    support.positions.emplace_back(input.positions[nb.index].cast<double>());
+    support.normals.emplace_back(input.normals[nb.index].cast<double>());
+    if (!input.regions.empty()) support.regions.push_back(input.regions[nb.index]);
+    if (!input.feet.empty()) support.feet.emplace_back(input.feet[nb.index].cast<double>());
+  }
+  CellFit fit = fit_cell(support, params.fit, scratch.labels);
+  if (task.depth < depth && (fit.pieces.empty() || !fit.holds)) {
+    out.split = true;
+    return out;
+  }
+  if (!fit.pieces.empty()) out.fit = std::move(fit);
+  return out;
+}
+
+}  // namespace
+
+void PartitionOfUnity::add_leaf(const Task& task, Outcome& out) {
+  if (!out.fit) return;  // nothing fits here: the neighbours' supports cover the cell
+  const auto count = static_cast<std::uint8_t>(out.fit->pieces.size());
+  leaves_.push_back(
+      Leaf{out.centre, out.radius, CellImplicit{static_cast<std::uint32_t>(pieces_.size()), count, out.fit->combine}});
+  pieces_.insert(pieces_.end(), out.fit->pieces.begin(), out.fit->pieces.end());
+  sharp_leaves_ += out.fit->sharp ? 1 : 0;
+  nodes_[task.node].leaf = static_cast<std::int32_t>(leaves_.size() - 1);
+}
+
+void PartitionOfUnity::add_children(const Task& task, std::span<const std::pair<std::uint64_t, std::uint32_t>> sorted,
+                                    std::vector<Task>& next) {
+  // The children's points are consecutive: the next three code bits name the octant.
+  const int shift = 3 * (depth_ - task.depth - 1);
+  nodes_[task.node].first_child = static_cast<std::uint32_t>(nodes_.size());
+  std::uint32_t begin = task.begin;
+  for (std::uint32_t octant = 0; octant < 8; ++octant) {
+    const auto stop = std::partition_point(sorted.begin() + begin, sorted.begin() + task.end,
+                                           [&](const auto& key) { return ((key.first >> shift) & 7u) <= octant; });
+    const auto end = static_cast<std::uint32_t>(stop - sorted.begin());
+    if (end == begin) continue;
+    const Eigen::Vector3i cell = 2 * task.cell + Eigen::Vector3i(octant & 1u, (octant >> 1) & 1u, (octant >> 2) & 1u);
+    next.push_back(Task{static_cast<std::uint32_t>(nodes_.size()), task.depth + 1, cell, begin, end});
+    nodes_.emplace_back();
+    ++nodes_[task.node].child_count;
+    begin = end;
+  }
+}
+
 void PartitionOfUnity::build(const OctreeInput& input, const OctreeParams& params) {
   const std::size_t n = input.positions.size();
   const BoundingBox box = bounding_box(input.positions);
@@ -49,95 +135,37 @@ void PartitionOfUnity::build(const OctreeInput& input, const OctreeParams& param
   // A little margin, so no point lies on the cube's faces.
   side_ = std::max(box.extent().maxCoeff(), 1e-30) * 1.02;
   origin_ = 0.5 * (box.min + box.max) - Eigen::Vector3d::Constant(0.5 * side_);
-  const double cells = std::ldexp(1.0, depth_);
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);
-  parallel_for(n, [&](std::size_t i) {
-    const Eigen::Vector3d q = (input.positions[i].cast<double>() - origin_) * (cells / side_);
-    const auto c = [&](double v) { return static_cast<std::uint32_t>(std::clamp(v, 0.0, cells - 1.0)); };
-    sorted[i] = {morton_code(c(q.x()), c(q.y()), c(q.z())), static_cast<std::uint32_t>(i)};
-  });
-  tbb::parallel_sort(sorted.begin(), sorted.end());
-
-  const auto process = [&](const Task& task, Scratch& scratch) {
-    Outcome out;
-    const double cell_side = side_ / std::ldexp(1.0, task.depth);
-    out.centre = origin_ + (task.cell.cast<double>() + Eigen::Vector3d::Constant(0.5)) * cell_side;
-    if (task.end - task.begin > params.max_fit_points && task.depth < depth_) {
-      out.split = true;
-      return out;
-    }
-    out.radius = k_support_per_diagonal * std::sqrt(3.0) * cell_side;
-    const Eigen::Vector3f centre = out.centre.cast<float>();
-    input.tree->radius_unordered(centre, static_cast<float>(out.radius), scratch.found);
-    if (scratch.found.size() < params.min_support) {
-      input.tree->knn(centre, params.min_support, scratch.found);
-      out.radius = std::max(out.radius, 1.0001 * std::sqrt(static_cast<double>(scratch.found.back().distance2)));
-    }
-    SupportPoints& support = scratch.support;
-    support.clear();
-    for (const Neighbor& nb : scratch.found) {
-      support.positions.emplace_back(input.positions[nb.index].cast<double>());
-      support.normals.emplace_back(input.normals[nb.index].cast<double>());
-      if (!input.regions.empty()) support.regions.push_back(input.regions[nb.index]);
-      if (!input.feet.empty()) support.feet.emplace_back(input.feet[nb.index].cast<double>());
-    }
-    CellFit fit = fit_cell(support, params.fit, scratch.labels);
-    if (task.depth < depth_ && (fit.pieces.empty() || !fit.holds)) {
-      out.split = true;
-      return out;
-    }
-    if (!fit.pieces.empty()) out.fit = std::move(fit);
-    return out;
-  };
-
+  const auto sorted = sort_points(input.positions);
   nodes_.assign(1, Node{});
   std::vector<Task> level{Task{0, 0, Eigen::Vector3i::Zero(), 0, static_cast<std::uint32_t>(n)}};
-  std::size_t settled = 0;  // points in cells that became leaves or were dropped, for progress
+  std::size_t settled = 0;  // points of cells that became leaves, for progress
   while (!level.empty()) {
     std::vector<Outcome> outcomes(level.size());
     parallel_for_chunks(
         level.size(),
         [&](std::size_t first, std::size_t last) {
           Scratch scratch;
-          for (std::size_t t = first; t < last; ++t) outcomes[t] = process(level[t], scratch);
+          for (std::size_t t = first; t < last; ++t)
+            outcomes[t] = fit_task(level[t], origin_, side_, depth_, input, params, scratch);
         },
         8);
     std::vector<Task> next;
     for (std::size_t t = 0; t < level.size(); ++t) {
-      const Task& task = level[t];
-      Outcome& out = outcomes[t];
-      if (!out.split) {
-        settled += task.end - task.begin;
-        if (!out.fit) continue;
-        Leaf leaf{out.centre, out.radius,
-                  CellImplicit{static_cast<std::uint32_t>(pieces_.size()),
-                               static_cast<std::uint8_t>(out.fit->pieces.size()), out.fit->combine}};
-        pieces_.insert(pieces_.end(), out.fit->pieces.begin(), out.fit->pieces.end());
-        sharp_leaves_ += out.fit->sharp ? 1 : 0;
-        nodes_[task.node].leaf = static_cast<std::int32_t>(leaves_.size());
-        leaves_.push_back(leaf);
-        continue;
-      }
-      // The children's points are consecutive: the next three code bits name the octant.
-      const int shift = 3 * (depth_ - task.depth - 1);
-      nodes_[task.node].first_child = static_cast<std::uint32_t>(nodes_.size());
-      std::uint32_t begin = task.begin;
-      for (std::uint32_t octant = 0; octant < 8; ++octant) {
-        const auto stop = std::partition_point(sorted.begin() + begin, sorted.begin() + task.end,
-                                               [&](const auto& key) { return ((key.first >> shift) & 7u) <= octant; });
-        const auto end = static_cast<std::uint32_t>(stop - sorted.begin());
-        if (end == begin) continue;
-        const Eigen::Vector3i cell = 2 * task.cell + Eigen::Vector3i(octant & 1u, (octant >> 1) & 1u, (octant >> 2) & 1u);
-        next.push_back(Task{static_cast<std::uint32_t>(nodes_.size()), task.depth + 1, cell, begin, end});
-        nodes_.emplace_back();
-        ++nodes_[task.node].child_count;
-        begin = end;
+      if (outcomes[t].split) {
+        add_children(level[t], sorted, next);
+      } else {
+        settled += level[t].end - level[t].begin;
+        add_leaf(level[t], outcomes[t]);
       }
     }
     level = std::move(next);
     if (params.progress && n > 0) params.progress(static_cast<double>(settled) / static_cast<double>(n));
   }
-  // Reach boxes bottom-up: children always come after their parent.
+  set_reach();
+}
+
+// Reach boxes bottom-up: children always come after their parent.
+void PartitionOfUnity::set_reach() {
   for (std::size_t i = nodes_.size(); i-- > 0;) {
     Node& node = nodes_[i];
     node.reach_low.setConstant(std::numeric_limits<float>::infinity());

@@ -19,6 +19,9 @@ class KdTree;
 
 namespace scanfit::reconstruction {
 
+struct Task;
+struct Outcome;
+
 //! \brief What the octree is built from. Normals are oriented (one side outward); regions and the
 //! points' feet on their regions' surfaces per point, or empty without a surface model.
 struct OctreeInput {
@@ -70,8 +73,12 @@ class PartitionOfUnity {
     std::uint32_t first_child = 0, child_count = 0;
     std::int32_t leaf = -1;
   };
-  struct Task;
   void build(const OctreeInput& input, const OctreeParams& params);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sort_points(std::span<const Eigen::Vector3f> positions) const;
+  void add_leaf(const Task& task, Outcome& out);
+  void add_children(const Task& task, std::span<const std::pair<std::uint64_t, std::uint32_t>> sorted,
+                    std::vector<Task>& next);
+  void set_reach();
 
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   double side_ = 0.0;
