@@ -1,7 +1,11 @@
 // scanfit reconstruct IN OUT.ply: the partition-of-unity implicit of the scan, polygonized with its creases.
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <optional>
+#include <set>
+#include <string>
 
 #include <fmt/core.h>
 
@@ -38,6 +42,16 @@ double tolerance_of(const std::string& text, double spacing) {
   return tolerance;
 }
 
+// \throw InputError naming `surfaces` when no surface is of a region IN's points have: the file
+// belongs to another scan (or another segmentation), and every point would be left unassigned.
+void check_regions_present(const SurfaceModel& model, const std::string& surfaces, const std::string& input) {
+  const std::set<std::int32_t> present(model.region.begin(), model.region.end());
+  for (const SurfaceEntry& entry : model.surfaces)
+    if (present.contains(static_cast<std::int32_t>(entry.region))) return;
+  throw InputError::at(surfaces, "",
+                       "no surface is of a region of " + input + "'s points (a surfaces file of another scan?)");
+}
+
 void run_reconstruct(const ReconstructOptions& options) {
   Run run("reconstruct", options.common);
   ScanContext context = read_context(options.input);
@@ -51,22 +65,35 @@ void run_reconstruct(const ReconstructOptions& options) {
     if (model->surfaces.empty()) throw InputError::at(options.surfaces, "", "no surfaces in the file");
     check_one_surface_per_region(model->surfaces, options.surfaces);
     model->region = read_segments(run, context.shape(), options.input);
+    check_regions_present(*model, options.surfaces, options.input);
   }
   ReconstructParams params;
   if (!options.tolerance.empty()) params.tolerance = tolerance_of(options.tolerance, spacing);
   params.depth = options.depth;
   params.crease_angle = options.crease_degrees * std::numbers::pi / 180.0;
   params.max_gap = options.max_gap;
-  run.note(fmt::format("reconstruct: {} points{}", context.size(),
-                       model ? fmt::format(", {} surfaces", model->surfaces.size()) : ""));
+  // The library checks the points themselves (enough of them, not all on a line), so no note goes
+  // before it: its error stays the only line, and names the file here.
   Progress progress(run, "reconstruct");
   params.progress = progress.callback();
-  const ReconstructResult result = reconstruct(context, model ? &*model : nullptr, params);
+  ReconstructResult result;
+  try {
+    result = reconstruct(context, model ? &*model : nullptr, params);
+  } catch (const InputError& e) {
+    throw InputError::at(options.input, "", e.what());
+  }
+  // An empty mesh is no reconstruction (and its errors, measured over no surface, would read 0).
+  if (result.mesh.triangles.empty())
+    throw InputError::at(options.input, "",
+                         fmt::format("reconstruct: no surface left within --max-gap {:g} spacings of the points "
+                                     "({} vertices trimmed); nothing written",
+                                     options.max_gap, result.trimmed_vertices));
   run.report().update(reconstruct_report(result));
   write_shape(result.mesh, options.output, {.ascii = options.ascii});
-  run.note(fmt::format("reconstruct: wrote {}: {} vertices, {} faces; {} cells ({} sharp); error rms {:.4g}, max {:.4g}",
-                       options.output, result.mesh.size(), result.mesh.triangles.size(), result.cells, result.sharp_cells,
-                       result.rms_error, result.max_error));
+  run.note(fmt::format(
+      "reconstruct: {} points{}; wrote {}: {} vertices, {} faces; {} cells ({} sharp); error rms {:.4g}, max {:.4g}",
+      context.size(), model ? fmt::format(", {} surfaces", model->surfaces.size()) : "", options.output, result.mesh.size(),
+      result.mesh.triangles.size(), result.cells, result.sharp_cells, result.rms_error, result.max_error));
   run.finish();
 }
 
@@ -102,8 +129,10 @@ void add_reconstruct_command(CLI::App& root) {
                           "With --surfaces (from `segment`, and IN its segmented scan) the pieces are the extracted\n"
                           "surfaces: points move onto their regions' surfaces first, and regions meeting at more than\n"
                           "--crease-angle meet at a crease.\n"
-                          "Defaults work on millimetres and metres: tolerance 3x the noise estimate, cells about twice\n"
-                          "the mean spacing. Normals come from the file if it has them, else PCA (oriented).\n"
+                          "Defaults work on millimetres and metres: tolerance 3x the noise estimate (kept within 1/50\n"
+                          "to 1/4 of the mean spacing), finest cells of at most 1.5 mean spacings, crease angle 8\n"
+                          "degrees, max gap 2.5 spacings. Normals come from the file if it has them, else PCA (oriented).\n"
+                          "Fails (exit 1, nothing written) on fewer than 32 points, points all on a line, or no faces.\n"
                           "Example: scanfit reconstruct scan.ply mesh.ply --report reconstruct.json\n"
                           "         scanfit reconstruct segmented.ply mesh.ply --surfaces surfaces.json");
   command->add_option("IN", options->input, "scan or mesh (its vertices are used)")->required();
@@ -112,10 +141,10 @@ void add_reconstruct_command(CLI::App& root) {
   command
       ->add_option("--tolerance", options->tolerance,
                    "how far a cell's implicit may leave its points, model units or a multiple of the spacing "
-                   "like 0.1x (default 3x the noise estimate)")
+                   "like 0.1x (default 3x the noise estimate, within 1/50 to 1/4 of the spacing)")
       ->type_name("LENGTH")
       ->allow_extra_args(false);
-  command->add_option("--depth", options->depth, "finest octree level, 1 to 20 (default: cells about 2 spacings)")
+  command->add_option("--depth", options->depth, "finest octree level, 1 to 20 (default: cells of at most 1.5 spacings)")
       ->check(CLI::Range(1, 20));
   command
       ->add_option("--crease-angle", options->crease_degrees, "degrees: pieces meeting at less are one surface (default 8)")
