@@ -129,11 +129,29 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_EQ(stitched["continuity"].size(), r["pairs"].size());
   EXPECT_GE(r["pairs"].size(), 3u);  // upper-lower, lower-fillet, fillet-flange at least
   // One straight chain: each stage's keys under its name, its time, and one of each build.
-  for (const char* stage : {"smooth", "analyze", "segment", "stitch"}) {
+  for (const char* stage : {"smooth", "analyze", "segment", "stitch", "reconstruct"}) {
     EXPECT_TRUE(r.contains(stage)) << stage;
     EXPECT_GE(r["stages"][stage].get<double>(), 0.0) << stage;
   }
   EXPECT_EQ(r["segment"]["regions"], r["regions"]);
+  // The reconstruction: a mesh with faces, the one its keys describe, on the sample's truth. Measured:
+  // 46354 vertices, 91786 faces, 2766 cells, data rms 0.014 (the smoothed scan), truth to mesh rms 0.012.
+  const auto& reconstruct = r["reconstruct"];
+  for (const char* key : {"vertices", "faces", "max_error", "rms_error", "cells"})
+    EXPECT_TRUE(reconstruct.contains(key)) << key;
+  const Shape reconstructed = read_shape(out / "reconstructed.ply").shape;
+  EXPECT_GT(reconstructed.triangles.size(), 10000u);
+  EXPECT_EQ(reconstructed.triangles.size(), reconstruct["faces"].get<std::size_t>());
+  EXPECT_EQ(reconstructed.size(), reconstruct["vertices"].get<std::size_t>());
+  EXPECT_GT(reconstruct["cells"].get<int>(), 0);
+  EXPECT_GE(reconstruct["max_error"].get<double>(), reconstruct["rms_error"].get<double>());
+  EXPECT_LT(reconstruct["rms_error"].get<double>(), r["noise_sigma"].get<double>());  // of the smoothed scan
+  const Outcome c =
+      run("compare " + (out / "sample-truth.ply").string() + " " + (out / "reconstructed.ply").string() + " -q");
+  EXPECT_EQ(c.status, 0) << c.err;
+  if (c.status == 0) {
+    EXPECT_LT(nlohmann::json::parse(c.out)["rms"].get<double>(), 0.02);
+  }
   EXPECT_EQ(r["builds"]["kd_trees"], 1);
   EXPECT_EQ(r["builds"]["neighbor_graphs"], 1);
   EXPECT_EQ(r["builds"]["normal_estimations"], 1);
