@@ -312,20 +312,19 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
   std::vector<Group> regions =
       support.regions.empty() ? std::vector<Group>{} : region_groups(support, params.min_piece_points);
   if (!regions.empty()) regions = merge_smooth_joins(support, std::move(regions), params);
-  // With a model, its regions decide the pieces; a cell of one region (or none) is one surface.
+  // With a model, its regions decide the pieces where they hold; a cell of one region is one surface.
   const bool by_regions = regions.size() > 1;
   auto single = combined(support, regions.size() == 1 ? regions : std::vector<Group>{all}, params);
   if (!single) return {};
+  Candidate best = std::move(*single);
   if (by_regions) {
     auto pieces = combined(support, regions, params);
-    if (pieces && (pieces->fit.holds || !single->fit.holds || pieces->fit.rms < single->fit.rms))
-      return to_fit(std::move(*pieces));
-    return to_fit(std::move(*single));
+    if (pieces && (pieces->fit.holds || !best.fit.holds || pieces->fit.rms < best.fit.rms)) best = std::move(*pieces);
   }
-  if (!regions.empty()) return to_fit(std::move(*single));
-  // Without a model the normals tell a crease: the quadric's normals miss the points' normals
-  // near it, pieces fitted to the normal clusters do not.
-  Candidate best = std::move(*single);
+  if (!regions.empty() && best.fit.holds) return to_fit(std::move(best));
+  // Without a model, or where its regions do not hold (one spans a crease), the normals tell a
+  // crease: the quadric's normals miss the points' normals near it, pieces fitted to the normal
+  // clusters do not.
   const auto sharper = [&](const Candidate& c) {
     if (c.fit.holds != best.fit.holds) return c.fit.holds;
     // Both hold or both fail: the crease shows in the normals, or (noise-free data, whose normals

@@ -119,14 +119,18 @@ TEST(Reconstruct, PanelKeepsItsCharacterLineAndStaysOpen) {
 
 TEST(Reconstruct, PrimitivesKeepEverySharpEdge) {
   const GenerateResult scan = generate("primitives", {});
-  ScanContext context(scan.scan);
-  const ReconstructResult result = reconstruct(context);
-  const Quality q = measure(scan, result, 2.0 * k_degree);
-  EXPECT_LE(q.far_rms, 0.015);
-  EXPECT_LE(q.near_rms, 0.03);
-  EXPECT_GE(q.crease_share, 0.9);
-  expect_sound(q);
-  EXPECT_EQ(q.topology.components, 1u);
+  for (const bool with_model : {false, true}) {
+    SCOPED_TRACE(with_model ? "with the segmentation's surfaces" : "from the points");
+    ScanContext context(scan.scan);
+    const SurfaceModel model = with_model ? segmented_model(context) : SurfaceModel{};
+    const ReconstructResult result = reconstruct(context, with_model ? &model : nullptr);
+    const Quality q = measure(scan, result, 2.0 * k_degree);
+    EXPECT_LE(q.far_rms, 0.015);
+    EXPECT_LE(q.near_rms, 0.03);
+    EXPECT_GE(q.crease_share, 0.9);
+    expect_sound(q);
+    EXPECT_EQ(q.topology.components, 1u);
+  }
 }
 
 TEST(Reconstruct, DoesNotDependOnTheThreadCount) {

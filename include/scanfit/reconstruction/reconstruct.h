@@ -19,7 +19,7 @@ struct ReconstructParams {
   //! data the estimate measures the tessellation, not noise)
   double tolerance = 0.0;
   //! finest octree level, 1 to 20; its cells are the polygonizer's; 0 = the level whose cells are
-  //! about twice the mean spacing
+  //! at most 1.5 mean spacings
   int depth = 0;
   //! radians; a cell's pieces whose normals meet at less are one smooth surface (no crease)
   double crease_angle = 0.14;
