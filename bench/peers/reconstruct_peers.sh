@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The reconstruction peer table: Open3D's screened Poisson (depth 10) and, once it exists,
-# `scanfit reconstruct`, on the 1M-point panel (noise 0.05 mm), each under /usr/bin/time -v (wall
+# The reconstruction peer table: Open3D's screened Poisson (depth 10) and `scanfit reconstruct`
+# (without and with --surfaces), on the 1M-point panel (noise 0.05 mm), each under /usr/bin/time -v (wall
 # time and peak RSS of the whole process, reading and writing included), each mesh scored by
 # reconstruct_score against the panel's truth. Usage: reconstruct_peers.sh [BUILD_DIR] [OUT_DIR]
 #   BUILD_DIR: a build with the benchmarks (default build beside this repository; it needs the
@@ -63,11 +63,12 @@ for normals in file estimated; do
   "$score" --truth "$truth" --scan "$scan" --mesh "$out/$name.ply" | tee "$out/$name.json"
 done
 
-# scanfit reconstruct comes with the reconstruction issue; until then its --help says so.
-if "$scanfit" reconstruct --help 2>&1 | grep -q "Not implemented yet"; then
-  echo "scanfit reconstruct: not implemented yet; skipped"
-else
-  timed scanfit_reconstruct "$scanfit" reconstruct "$scan" "$out/scanfit_reconstruct.ply" --quiet
-  "$score" --truth "$truth" --scan "$scan" --mesh "$out/scanfit_reconstruct.ply" | tee "$out/scanfit_reconstruct.json"
-fi
+# scanfit from the points (the file's normals, as Open3D had them), and with the surfaces of its own
+# segmentation (the segment run is not in the timing).
+timed scanfit_reconstruct "$scanfit" reconstruct "$scan" "$out/scanfit_reconstruct.ply" --quiet --report "$out/scanfit_reconstruct.report.json"
+"$score" --truth "$truth" --scan "$scan" --mesh "$out/scanfit_reconstruct.ply" | tee "$out/scanfit_reconstruct.json"
+"$scanfit" segment "$scan" "$out/segmented.ply" --surfaces "$out/surfaces.json" --quiet
+timed scanfit_reconstruct_surfaces "$scanfit" reconstruct "$out/segmented.ply" "$out/scanfit_reconstruct_surfaces.ply" \
+  --surfaces "$out/surfaces.json" --quiet --report "$out/scanfit_reconstruct_surfaces.report.json"
+"$score" --truth "$truth" --scan "$scan" --mesh "$out/scanfit_reconstruct_surfaces.ply" | tee "$out/scanfit_reconstruct_surfaces.json"
 echo "load after: $(uptime)"

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -170,6 +171,12 @@ class Contourer {
                                       (p.z() & (k_block - 1)) << (2 * k_block_bits));
   }
   Eigen::Vector3i block_coordinates(std::uint32_t block) const { return unpack(keys_[block]); }
+  // The crossing on the edge along `axis` from `site` (which has one).
+  std::uint32_t crossing_on(std::uint32_t site, int axis) const {
+    const auto before =
+        static_cast<std::uint32_t>(std::popcount(static_cast<unsigned>(crossing_axes_[site] & ((1u << axis) - 1u))));
+    return first_crossing_[site] + before;
+  }
   // The site at lattice point p, p in the block `home` or one next to it; k_none where no block holds it.
   std::uint32_t near_site(std::uint32_t home, const Eigen::Vector3i& p) const {
     const Eigen::Vector3i d = block_at(p) - block_coordinates(home) + Eigen::Vector3i::Ones();
@@ -216,7 +223,9 @@ class Contourer {
   std::vector<std::array<std::uint32_t, 27>> neighbours_;  // per block, the blocks around it (k_none: absent)
   std::vector<std::uint8_t> seed_, active_, needed_;  // per site: a scan point's cell; a cell polygonized; a corner of one
   std::vector<float> values_;                         // per site: f, NaN where not needed or undefined
-  std::vector<std::array<std::uint32_t, 3>> crossing_of_;          // per site: the crossing on each axis' edge from it
+  // Per site: the crossings on the edges from it, consecutive in axis order from the first.
+  std::vector<std::uint32_t> first_crossing_;
+  std::vector<std::uint8_t> crossing_axes_;                        // bit a: the edge along axis a has one
   std::vector<Eigen::Vector3f> crossing_point_, crossing_normal_;  // float: the lattice is far coarser
   std::vector<std::uint8_t> crossing_rises_;        // f < 0 at the edge's start: the surface faces along the axis
   std::vector<std::array<std::uint32_t, 4>> ring_;  // per crossing, the vertices of its four cells
@@ -264,7 +273,6 @@ void Contourer::make_blocks(std::span<const Eigen::Vector3f> seeds) {
   active_.assign(sites, 0);
   needed_.assign(sites, 0);
   values_.assign(sites, std::numeric_limits<float>::quiet_NaN());
-  crossing_of_.assign(sites, {k_none, k_none, k_none});
 }
 
 void Contourer::mark(std::span<const Eigen::Vector3f> seeds) {
@@ -304,6 +312,8 @@ void Contourer::evaluate_corners() {
       if (f) values_[site] = static_cast<float>(f->value);
     }
   });
+  std::vector<std::uint8_t>().swap(seed_);
+  std::vector<std::uint8_t>().swap(needed_);
 }
 
 FieldSample Contourer::crossing_at(const Eigen::Vector3d& p0, double f0, const Eigen::Vector3d& p1, double f1) const {
@@ -345,6 +355,8 @@ void Contourer::find_crossings() {
     return count;
   });
   const std::size_t total = offsets.back();
+  first_crossing_.assign(values_.size(), k_none);
+  crossing_axes_.assign(values_.size(), 0);
   crossing_point_.resize(total);
   crossing_normal_.resize(total);
   crossing_rises_.resize(total);
@@ -362,7 +374,8 @@ void Contourer::find_crossings() {
         crossing_point_[next] = (p0 + crossing.value * (p1 - p0)).cast<float>();
         crossing_normal_[next] = crossing.gradient.cast<float>();
         crossing_rises_[next] = values_[site] < 0.0f ? 1 : 0;
-        crossing_of_[site][static_cast<std::size_t>(axis)] = static_cast<std::uint32_t>(next);
+        if (crossing_axes_[site] == 0) first_crossing_[site] = static_cast<std::uint32_t>(next);
+        crossing_axes_[site] |= static_cast<std::uint8_t>(1u << axis);
         ++next;
       }
   });
@@ -416,7 +429,7 @@ void Contourer::place_vertices() {
         const std::uint32_t from =
             near_site(b, at + Eigen::Vector3i(edge.from & 1, (edge.from >> 1) & 1, (edge.from >> 2) & 1));
         crossing[static_cast<std::size_t>(e)] =
-            component[static_cast<std::size_t>(e)] < 0 ? k_none : crossing_of_[from][static_cast<std::size_t>(edge.axis)];
+            component[static_cast<std::size_t>(e)] < 0 ? k_none : crossing_on(from, edge.axis);
       }
       for (int k = 0; k < components; ++k, ++next) {
         points.clear();
@@ -473,7 +486,8 @@ std::array<Triangle, 2> Contourer::split_quad(const std::array<std::uint32_t, 4>
 ContourResult Contourer::make_mesh() {
   // The lattice and the crossings' points are done with: memory for the mesh.
   std::vector<float>().swap(values_);
-  std::vector<std::array<std::uint32_t, 3>>().swap(crossing_of_);
+  std::vector<std::uint32_t>().swap(first_crossing_);
+  std::vector<std::uint8_t>().swap(crossing_axes_);
   std::vector<Eigen::Vector3f>().swap(crossing_point_);
   const std::size_t crossings = ring_.size();
   const auto quad_of = [&](std::size_t c) -> std::optional<std::array<std::uint32_t, 4>> {

@@ -132,8 +132,8 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
     return !nearest.empty() && std::sqrt(static_cast<double>(nearest.front().distance2)) <= reach;
   };
   const reconstruction::Field field = [&](const Eigen::Vector3d& x) { return implicit.evaluate(x); };
-  // Cells within the largest gap allowed, so a lattice finer than the spacing has no holes between points.
-  const int reach_cells = std::clamp(static_cast<int>(std::ceil(reach / result.cell_size)), 1, 4);
+  // Cells within a spacing of a point, so that a lattice finer than the spacing has no holes between them.
+  const int reach_cells = std::clamp(static_cast<int>(std::ceil(result.spacing / result.cell_size)), 1, 4);
   auto contour =
       reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size, reach_cells}, near_scan);
   result.mesh = std::move(contour.mesh);
