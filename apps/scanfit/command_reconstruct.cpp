@@ -108,6 +108,8 @@ nlohmann::json reconstruct_report(const ReconstructResult& result) {
           {"sharp_cells", result.sharp_cells},
           {"lattice_cells", result.lattice_cells},
           {"trimmed_vertices", result.trimmed_vertices},
+          {"untangled_vertices", result.untangled_vertices},
+          {"dropped_faces", result.dropped_faces},
           {"depth", result.depth},
           {"cell_size", result.cell_size},
           {"tolerance", result.tolerance},

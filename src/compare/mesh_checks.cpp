@@ -290,8 +290,10 @@ MeshTopology mesh_topology(const Shape& mesh) {
   return topology;
 }
 
-std::size_t count_self_intersections(const Shape& mesh, std::size_t stop_after) {
-  check_mesh(mesh, "count_self_intersections");
+namespace {
+
+// Counts intersecting pairs (up to stop_after) and, when `flags` is not null, flags both triangles of each.
+std::size_t intersecting_pairs(const Shape& mesh, std::size_t stop_after, std::vector<std::uint8_t>* flags) {
   const std::size_t n = mesh.triangles.size();
   std::vector<std::uint8_t> skipped(n);
   parallel_for(n, [&](std::size_t t) { skipped[t] = degenerate(mesh, mesh.triangles[t]); });
@@ -314,13 +316,32 @@ std::size_t count_self_intersections(const Shape& mesh, std::size_t stop_after) 
           tree.overlapping(a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c), candidates);
           // Each pair once, from its lower index.
           for (const std::uint32_t t : candidates)
-            if (t > s && !skipped[t] && test.intersect(static_cast<std::uint32_t>(s), t))
+            if (t > s && !skipped[t] && test.intersect(static_cast<std::uint32_t>(s), t)) {
               found.fetch_add(1, std::memory_order_relaxed);
+              if (flags) {
+                std::atomic_ref<std::uint8_t>((*flags)[s]).store(1, std::memory_order_relaxed);
+                std::atomic_ref<std::uint8_t>((*flags)[t]).store(1, std::memory_order_relaxed);
+              }
+            }
         }
       },
       64);
   // Integer sums do not depend on the order; an early stop has reached stop_after whatever the threads did.
   return std::min(found.load(), stop_after);
+}
+
+}  // namespace
+
+std::size_t count_self_intersections(const Shape& mesh, std::size_t stop_after) {
+  check_mesh(mesh, "count_self_intersections");
+  return intersecting_pairs(mesh, stop_after, nullptr);
+}
+
+std::vector<std::uint8_t> self_intersecting_triangles(const Shape& mesh) {
+  check_mesh(mesh, "self_intersecting_triangles");
+  std::vector<std::uint8_t> flags(mesh.triangles.size(), 0);
+  intersecting_pairs(mesh, std::numeric_limits<std::size_t>::max(), &flags);
+  return flags;
 }
 
 std::vector<CreaseSample> truth_creases(std::span<const Eigen::Vector3f> truth_points,

@@ -229,7 +229,7 @@ class Contourer {
   std::vector<Eigen::Vector3f> crossing_point_, crossing_normal_;  // float: the lattice is far coarser
   std::vector<std::uint8_t> crossing_rises_;        // f < 0 at the edge's start: the surface faces along the axis
   std::vector<std::array<std::uint32_t, 4>> ring_;  // per crossing, the vertices of its four cells
-  std::vector<Eigen::Vector3d> vertex_point_, vertex_normal_;
+  std::vector<Eigen::Vector3d> vertex_point_, vertex_normal_, vertex_centroid_;
   std::vector<std::uint8_t> vertex_kept_;
   std::size_t cells_ = 0;
 };
@@ -413,6 +413,7 @@ void Contourer::place_vertices() {
   cells_ = std::accumulate(cells_per_block.begin(), cells_per_block.end(), std::size_t{0});
   vertex_point_.resize(offsets.back());
   vertex_normal_.resize(offsets.back());
+  vertex_centroid_.resize(offsets.back());
   vertex_kept_.resize(offsets.back());
   for_each_block([&](std::uint32_t b) {
     std::size_t next = offsets[b];
@@ -443,6 +444,8 @@ void Contourer::place_vertices() {
           ring_[c][static_cast<std::size_t>(ring_slot(edge.eb, edge.ec))] = static_cast<std::uint32_t>(next);
         }
         vertex_point_[next] = place_vertex(points, normals, world(at), lattice_.cell);
+        vertex_centroid_[next] = Eigen::Vector3d::Zero();
+        for (const auto& p : points) vertex_centroid_[next] += p / static_cast<double>(points.size());
         Eigen::Vector3d normal = Eigen::Vector3d::Zero();
         for (const auto& n : normals) normal += n;
         vertex_normal_[next] = normal.normalized();
@@ -521,6 +524,7 @@ ContourResult Contourer::make_mesh() {
     index[v] = static_cast<std::uint32_t>(mesh.positions.size());
     mesh.positions.emplace_back(vertex_point_[v].cast<float>());
     mesh.normals.emplace_back(vertex_normal_[v].cast<float>());
+    result.centroids.emplace_back(vertex_centroid_[v].cast<float>());
   }
   for (Triangle& t : mesh.triangles)
     for (std::uint32_t& v : t) v = index[v];

@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -28,10 +29,11 @@ struct LatticeParams {
 };
 
 struct ContourResult {
-  Shape mesh;                 //!< positions, unit normals (the implicit's), triangles wound by the gradient
-  std::size_t cells = 0;      //!< lattice cells evaluated
-  std::size_t crossings = 0;  //!< edges where the implicit changes sign
-  std::size_t dropped = 0;    //!< vertices the filter refused
+  Shape mesh;                              //!< positions, unit normals (the implicit's), triangles wound by the gradient
+  std::vector<Eigen::Vector3f> centroids;  //!< per vertex, the mean of its crossings (on Marching Cubes' polygon)
+  std::size_t cells = 0;                   //!< lattice cells evaluated
+  std::size_t crossings = 0;               //!< edges where the implicit changes sign
+  std::size_t dropped = 0;                 //!< vertices the filter refused
 };
 
 //! \brief Contours f = 0 over the cells within `reach` cells of any `seeds` point (the scan): f at the

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "scanfit/compare/mesh_checks.h"
 #include "scanfit/core/errors.h"
@@ -211,6 +212,47 @@ TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
   EXPECT_LE(hausdorff, 0.014 * diagonal);
   EXPECT_GE(kept, 0.38);
   EXPECT_LE(sorted[sorted.size() / 2], 3.5);
+}
+
+// Two real laser scans of the Stanford bunny, 45 degrees apart, merged with the pose of Stanford's
+// bun.conf (data README): one open mesh over both, no surface invented over the holes.
+TEST(Reconstruct, TwoBunnyScansMergedGiveOneOpenMesh) {
+  const std::filesystem::path root = std::filesystem::path(SCANFIT_SHARED_DATA) / "real_scans" / "stanford_bunny";
+  if (!std::filesystem::exists(root / "bun045.ply"))
+    GTEST_SKIP() << "needs " << root << " (../shared/data, absent in a user's clone)";
+  Shape merged = read_shape(root / "bun000.ply").shape;
+  const Shape second = read_shape(root / "bun045.ply").shape;
+  // bun.conf: translation, then the quaternion qx qy qz qw.
+  const Eigen::Quaterniond rotation(0.955586, 0.00548449, -0.294635, -0.0038555);
+  const Eigen::Vector3d translation(-0.0520211, -0.000383981, -0.0109223);
+  for (const auto& p : second.positions)
+    merged.positions.emplace_back((rotation * p.cast<double>() + translation).cast<float>());
+  ScanContext context(merged);
+  const ReconstructResult result = reconstruct(context);
+  const Shape& mesh = result.mesh;
+  const MeshTopology topology = mesh_topology(mesh);
+  std::vector<Neighbor> found;
+  double farthest = 0.0;
+  for (const auto& v : mesh.positions) {
+    context.kd_tree().knn(v, 1, found);
+    farthest = std::max(farthest, std::sqrt(static_cast<double>(found.front().distance2)) / result.spacing);
+  }
+  const std::size_t crossings = count_self_intersections(mesh, 100);
+  std::printf("  untangled %zu vertices, dropped %zu faces\n", result.untangled_vertices, result.dropped_faces);
+  std::printf(
+      "  %zu points -> %zu vertices, %zu faces, %zu cells (%zu sharp); data rms %.3g, max %.3g (spacing %.3g); farthest "
+      "vertex %.2f spacings; boundary edges %zu, non-manifold %zu, misoriented %zu, components %zu, self-intersections "
+      "%zu\n",
+      merged.size(), mesh.size(), mesh.triangles.size(), result.cells, result.sharp_cells, result.rms_error,
+      result.max_error, result.spacing, farthest, topology.boundary_edges, topology.nonmanifold_edges,
+      topology.misoriented_edges, topology.components, crossings);
+  EXPECT_LE(farthest, 3.0);
+  EXPECT_TRUE(topology.edge_manifold());
+  EXPECT_TRUE(topology.oriented());
+  EXPECT_EQ(crossings, 0u);
+  EXPECT_GT(topology.boundary_edges, 0u);  // the scans do not close the bunny
+  // The scanner's noise (PCA residual about a tenth of the spacing) and the two views' registration.
+  EXPECT_LE(result.rms_error, 0.25 * result.spacing);
 }
 
 }  // namespace

@@ -36,17 +36,19 @@ struct ReconstructSeconds {
 };
 
 struct ReconstructResult {
-  Shape mesh;                        //!< vertices with unit normals, triangles wound outwards (by the normals)
-  std::size_t cells = 0;             //!< octree leaves, each one local implicit
-  std::size_t sharp_cells = 0;       //!< leaves of two or three pieces (an edge or a corner)
-  std::size_t lattice_cells = 0;     //!< cells the polygonizer visited
-  std::size_t trimmed_vertices = 0;  //!< vertices dropped as farther than max_gap from the scan
-  int depth = 0;                     //!< the finest level used
-  double cell_size = 0.0;            //!< its cell side, model units
-  double tolerance = 0.0;            //!< model units, the one used
-  double spacing = 0.0;              //!< mean spacing of the input, model units
-  double max_error = 0.0;            //!< largest distance of an input point to the mesh, model units
-  double rms_error = 0.0;            //!< RMS of those distances, model units
+  Shape mesh;                          //!< vertices with unit normals, triangles wound outwards (by the normals)
+  std::size_t cells = 0;               //!< octree leaves, each one local implicit
+  std::size_t sharp_cells = 0;         //!< leaves of two or three pieces (an edge or a corner)
+  std::size_t lattice_cells = 0;       //!< cells the polygonizer visited
+  std::size_t trimmed_vertices = 0;    //!< vertices dropped as farther than max_gap from the scan
+  std::size_t untangled_vertices = 0;  //!< vertices moved to their crossings' centroid where faces crossed
+  std::size_t dropped_faces = 0;       //!< faces that still crossed, or made an edge of more than two faces
+  int depth = 0;                       //!< the finest level used
+  double cell_size = 0.0;              //!< its cell side, model units
+  double tolerance = 0.0;              //!< model units, the one used
+  double spacing = 0.0;                //!< mean spacing of the input, model units
+  double max_error = 0.0;              //!< largest distance of an input point to the mesh, model units
+  double rms_error = 0.0;              //!< RMS of those distances, model units
   ReconstructSeconds seconds;
 };
 
