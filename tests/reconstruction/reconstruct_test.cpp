@@ -7,7 +7,9 @@
 #include <numbers>
 
 #include <gtest/gtest.h>
+
 #include <Eigen/Geometry>
+#include "common/labels.h"
 
 #include "scanfit/compare/mesh_checks.h"
 #include "scanfit/core/errors.h"
@@ -23,15 +25,6 @@ namespace scanfit {
 namespace {
 
 constexpr double k_degree = std::numbers::pi / 180.0;
-
-std::vector<std::int32_t> labels_of(const Shape& shape) {
-  const Attribute* column = shape.attributes.find(prop::k_label);
-  EXPECT_NE(column, nullptr);
-  std::vector<std::int32_t> out(shape.size(), -1);
-  if (column)
-    for (std::size_t i = 0; i < shape.size(); ++i) out[i] = static_cast<std::int32_t>(column->get(i));
-  return out;
-}
 
 double rms(std::span<const double> values) {
   double sum = 0.0;
@@ -51,7 +44,7 @@ struct Quality {
 Quality measure(const GenerateResult& scan, const ReconstructResult& result, double angle_limit) {
   Quality q;
   const Shape& mesh = result.mesh;
-  const auto labels = labels_of(scan.scan);
+  const auto labels = test::labels_of(scan.scan);
   const auto creases = truth_creases(scan.truth.positions, scan.scan.normals, labels, 3.0 * result.spacing, 5.0 * k_degree);
   EXPECT_GT(creases.size(), 100u);
   std::vector<Eigen::Vector3f> crease_points;
@@ -99,40 +92,30 @@ void expect_sound(const Quality& q) {
 
 SurfaceModel segmented_model(ScanContext& context) { return segment(context, {}).model; }
 
-TEST(Reconstruct, PanelKeepsItsCharacterLineAndStaysOpen) {
-  const GenerateResult scan = generate("panel", {.points = 300000});
+// The figures, from the points and with the surfaces of their segmentation.
+void expect_faithful_both_ways(const GenerateResult& scan, double angle_limit) {
   for (const bool with_model : {false, true}) {
     SCOPED_TRACE(with_model ? "with the segmentation's surfaces" : "from the points");
     ScanContext context(scan.scan);
     const SurfaceModel model = with_model ? segmented_model(context) : SurfaceModel{};
     const ReconstructResult result = reconstruct(context, with_model ? &model : nullptr);
-    const Quality q = measure(scan, result, 1.0 * k_degree);
+    const Quality q = measure(scan, result, angle_limit);
     EXPECT_LE(q.far_rms, 0.015);
     EXPECT_LE(q.near_rms, 0.03);
     EXPECT_GE(q.crease_share, 0.9);
     expect_sound(q);
-    // One sheet, open along the scan's rim.
+    // One sheet, open along the scan's rim (the block's bottom is not scanned).
     EXPECT_EQ(q.topology.components, 1u);
     EXPECT_GT(q.topology.boundary_edges, 0u);
     EXPECT_LE(result.rms_error, 1.2 * 0.05);
   }
 }
 
-TEST(Reconstruct, PrimitivesKeepEverySharpEdge) {
-  const GenerateResult scan = generate("primitives", {});
-  for (const bool with_model : {false, true}) {
-    SCOPED_TRACE(with_model ? "with the segmentation's surfaces" : "from the points");
-    ScanContext context(scan.scan);
-    const SurfaceModel model = with_model ? segmented_model(context) : SurfaceModel{};
-    const ReconstructResult result = reconstruct(context, with_model ? &model : nullptr);
-    const Quality q = measure(scan, result, 2.0 * k_degree);
-    EXPECT_LE(q.far_rms, 0.015);
-    EXPECT_LE(q.near_rms, 0.03);
-    EXPECT_GE(q.crease_share, 0.9);
-    expect_sound(q);
-    EXPECT_EQ(q.topology.components, 1u);
-  }
+TEST(Reconstruct, PanelKeepsItsCharacterLineAndStaysOpen) {
+  expect_faithful_both_ways(generate("panel", {.points = 300000}), 1.0 * k_degree);
 }
+
+TEST(Reconstruct, PrimitivesKeepEverySharpEdge) { expect_faithful_both_ways(generate("primitives", {}), 2.0 * k_degree); }
 
 TEST(Reconstruct, DoesNotDependOnTheThreadCount) {
   const GenerateResult scan = generate("primitives", {.points = 30000});

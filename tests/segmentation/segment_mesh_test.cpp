@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <functional>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "common/labels.h"
 
 #include "common/mesh_edges.h"
 #include "common/scan_context.h"
@@ -41,26 +43,18 @@ Segmented run(const Shape& shape, const MeshSegmentParams& params = {}) {
   s.seconds_analysis = std::chrono::duration<double>(middle - start).count();
   s.seconds_segment = std::chrono::duration<double>(std::chrono::steady_clock::now() - middle).count();
   const MeshSegmentResult& r = s.result;
-  std::printf("%zu vertices: %zu regions, %zu unassigned (%.2f%%), eps0 %.4g, eps1 %.2f deg, seeds %zu (grown %zu), "
-              "absorbed %zu, hole vertices %zu, merged regions %zu; analysis %.2f s, segmentation %.2f s "
-              "(seeds %.2f, growth %.2f, holes %.2f)\n",
-              shape.size(), r.regions.size(), r.unassigned, 100.0 * double(r.unassigned) / double(shape.size()), r.distance,
-              r.angle * 180.0 / M_PI, r.seeds, r.seeds_grown, r.absorbed, r.hole_vertices, r.merged_regions,
-              s.seconds_analysis, s.seconds_segment, r.seconds_seeds, r.seconds_growth, r.seconds_holes);
+  std::printf(
+      "%zu vertices: %zu regions, %zu unassigned (%.2f%%), eps0 %.4g, eps1 %.2f deg, seeds %zu (grown %zu), "
+      "absorbed %zu, hole vertices %zu, merged regions %zu; analysis %.2f s, segmentation %.2f s "
+      "(seeds %.2f, growth %.2f, holes %.2f)\n",
+      shape.size(), r.regions.size(), r.unassigned, 100.0 * double(r.unassigned) / double(shape.size()), r.distance,
+      r.angle * 180.0 / M_PI, r.seeds, r.seeds_grown, r.absorbed, r.hole_vertices, r.merged_regions, s.seconds_analysis,
+      s.seconds_segment, r.seconds_seeds, r.seconds_growth, r.seconds_holes);
   for (std::size_t i = 0; i < r.regions.size(); ++i)
     std::printf("  region %zu: %s, %zu vertices, rms %.4g, max %.4g, %d rounds\n", i,
                 std::string(surface_kind_name(r.regions[i].surface.kind())).c_str(), r.regions[i].points, r.regions[i].rms,
                 r.regions[i].max_error, r.regions[i].iterations);
   return s;
-}
-
-std::vector<std::int32_t> labels_of(const Shape& shape) {
-  const Attribute* column = shape.attributes.find(prop::k_label);
-  EXPECT_NE(column, nullptr);
-  std::vector<std::int32_t> out(shape.size(), -1);
-  if (column)
-    for (std::size_t i = 0; i < shape.size(); ++i) out[i] = static_cast<std::int32_t>(column->get(i));
-  return out;
 }
 
 // Edges (rings) from each vertex to the nearest vertex of another label.
@@ -118,7 +112,7 @@ Figures generated_figures(const char* kind, const std::function<bool(std::int32_
   scan.scan.normals.clear();
   const Segmented s = run(scan.scan);
   const MeshSegmentResult& r = s.result;
-  const std::vector<std::int32_t> label = labels_of(scan.scan);
+  const std::vector<std::int32_t> label = test::labels_of(scan.scan);
   Figures f{};
   f.ari = adjusted_rand_index(r.region, label);
   f.purity = purity(r.region, label);
@@ -129,9 +123,10 @@ Figures generated_figures(const char* kind, const std::function<bool(std::int32_
   project_to_model(take_model(taken), r.foot, projected, {});
   const double rms_in = distance_to_truth(scan.scan.positions, scan.truth).rms;
   f.projected_rms = distance_to_truth(projected, scan.truth).rms;
-  std::printf("%s: ARI %.4f, purity %.4f, unassigned %.2f%%, %zu regions crossing a crease, RMS to truth %.4f -> %.4f "
-              "(%.3f sigma)\n",
-              kind, f.ari, f.purity, 100.0 * f.unassigned, f.crossing, rms_in, f.projected_rms, f.projected_rms / params.noise);
+  std::printf(
+      "%s: ARI %.4f, purity %.4f, unassigned %.2f%%, %zu regions crossing a crease, RMS to truth %.4f -> %.4f "
+      "(%.3f sigma)\n",
+      kind, f.ari, f.purity, 100.0 * f.unassigned, f.crossing, rms_in, f.projected_rms, f.projected_rms / params.noise);
   const std::int32_t labels = *std::max_element(label.begin(), label.end()) + 1;
   for (std::int32_t l = 0; l < labels; ++l) {
     std::vector<std::uint8_t> mask(label.size());
@@ -238,7 +233,8 @@ CadFigures cad_figures(const char* relative) {
 // feature edges about 1.3x (they move by a few vertices per boundary shift), the largest max error
 // about 1.3x.
 TEST(SegmentMesh, CadMeshesGiveSurfacesThatHoldTheirRegions) {
-  if (!std::filesystem::exists(shared("cad_meshes"))) GTEST_SKIP() << shared("cad_meshes") << " absent (needs ../shared/data)";
+  if (!std::filesystem::exists(shared("cad_meshes")))
+    GTEST_SKIP() << shared("cad_meshes") << " absent (needs ../shared/data)";
   // couplingdown is beyond the analysis on its coarse, anisotropic mesh: regions interleave along
   // its cylinders' thin triangles and cross a third of its feature edges (README). Measured: 13
   // regions, none unassigned, 341 of 988 feature edges crossed, max error 1.23 eps0.
