@@ -134,7 +134,7 @@ void add_reconstruct_command(CLI::App& root) {
                           "Defaults work on millimetres and metres: tolerance 3x the noise estimate (kept within 1/50\n"
                           "to 1/4 of the mean spacing), finest cells of at most 1.5 mean spacings, crease angle 8\n"
                           "degrees, max gap 2.5 spacings. Normals come from the file if it has them, else PCA (oriented).\n"
-                          "Fails (exit 1, nothing written) on fewer than 32 points, points all on a line, or no faces.\n"
+                          "Fails (exit 1, nothing written) on fewer than 16 points, points all on a line, or no faces.\n"
                           "Example: scanfit reconstruct scan.ply mesh.ply --report reconstruct.json\n"
                           "         scanfit reconstruct segmented.ply mesh.ply --surfaces surfaces.json");
   command->add_option("IN", options->input, "scan or mesh (its vertices are used)")->required();

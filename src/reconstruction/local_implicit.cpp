@@ -56,12 +56,12 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { retur
 // normals farthest apart, so it is deterministic).
 std::vector<Group> cluster_normals(const SupportPoints& support, int k, std::vector<std::int32_t>& label) {
   const std::size_t n = support.normals.size();
-  std::vector<Eigen::Vector3d> centre;
+  // The normal least like the mean starts the first cluster, the one least like every start so far
+  // the next (the mean left out after the first: between two opposite faces it is the third's).
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& normal : support.normals) mean += normal;
-  centre.push_back(mean.normalized());
+  std::vector<Eigen::Vector3d> centre{mean.normalized()};
   for (int c = 0; c < k; ++c) {
-    // The normal least like every centre so far starts the next cluster.
     std::size_t best = 0;
     double best_dot = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < n; ++i) {
@@ -69,9 +69,9 @@ std::vector<Group> cluster_normals(const SupportPoints& support, int k, std::vec
       for (const auto& z : centre) closest = std::max(closest, z.dot(support.normals[i]));
       if (closest < best_dot) best_dot = closest, best = i;
     }
+    if (c == 0) centre.clear();
     centre.push_back(support.normals[best]);
   }
-  centre.erase(centre.begin());  // the overall mean only seeded the first
   label.assign(n, 0);
   for (int round = 0; round < 6; ++round) {
     std::vector<Eigen::Vector3d> sum(static_cast<std::size_t>(k), Eigen::Vector3d::Zero());

@@ -66,10 +66,10 @@ struct SupportPoints {
 
 //! \brief Thresholds of the cell fit (reconstruct.h explains the defaults).
 struct CellFitParams {
-  double tolerance = 0.0;       //!< model units, > 0
-  double outside_share = 0.05;  //!< share of the support's points allowed beyond the tolerance (noise, outliers)
-  double crease_angle = 0.0;    //!< radians: pieces whose mean normals differ by less are one smooth surface
-  std::size_t min_piece_points = 8;
+  double tolerance = 0.0;            //!< model units, > 0
+  double outside_share = 0.05;       //!< share of the support's points allowed beyond the tolerance (noise, outliers)
+  double crease_angle = 0.0;         //!< radians: pieces whose mean normals differ by less are one smooth surface
+  std::size_t min_piece_points = 3;  //!< a plane's worth: a narrow face between two creases may hold no more
 };
 
 //! \brief A cell's fitted implicit, before its pieces join the shared list.

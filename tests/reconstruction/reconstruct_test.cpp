@@ -190,11 +190,12 @@ TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
   EXPECT_EQ(topology.components, 1u);
   EXPECT_EQ(crossings, 0u);
   // Short of the goal (0.5% of the diagonal; 90% of the feature edges within 2 degrees): measured
-  // 1.17% and 42% (median 3.0 degrees), the misses at the corners and along one long concave edge.
-  // These bounds hold what is reached.
-  EXPECT_LE(hausdorff, 0.014 * diagonal);
-  EXPECT_GE(kept, 0.38);
-  EXPECT_LE(sorted[sorted.size() / 2], 3.5);
+  // 0.66% and 69% (median 1.0 degrees, p90 5). The largest distances lie along a blend the file
+  // tessellates with a few wide facets: the smooth surface through their vertices stands up to
+  // 0.0095 off the chords. These bounds hold what is reached.
+  EXPECT_LE(hausdorff, 0.0075 * diagonal);
+  EXPECT_GE(kept, 0.65);
+  EXPECT_LE(sorted[sorted.size() / 2], 1.3);
 }
 
 // Two real laser scans of the Stanford bunny, 45 degrees apart, merged with the pose of Stanford's

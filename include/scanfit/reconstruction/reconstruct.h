@@ -23,8 +23,9 @@ struct ReconstructParams {
   int depth = 0;
   //! radians; a cell's pieces whose normals meet at less are one smooth surface (no crease)
   double crease_angle = 0.14;
-  //! points each cell's support ball holds at least (it grows to hold them), >= 8: enough to average the noise
-  std::size_t min_support = 32;
+  //! points each cell's support ball holds at least (it grows to hold them), >= 8: two planes' worth with
+  //! room for the noise; more would round the creases of a sparse CAD tessellation
+  std::size_t min_support = 16;
   //! mean spacings, > 0; no output vertex lies farther than this from a scan point, so an open scan
   //! stays open and holes are not closed over
   double max_gap = 2.5;
