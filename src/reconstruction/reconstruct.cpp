@@ -1,6 +1,7 @@
 #include "scanfit/reconstruction/reconstruct.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -146,10 +147,23 @@ void drop_unused_vertices(Shape& mesh) {
 void measure_errors(std::span<const Eigen::Vector3f> scan, ReconstructResult& result) {
   if (result.mesh.triangles.empty()) return;
   const AabbTree tree(result.mesh.positions, result.mesh.triangles);
-  std::vector<double> distance2(scan.size());
-  parallel_for(scan.size(), [&](std::size_t i) { distance2[i] = tree.closest(scan[i].cast<double>()).distance2; });
+  // Sums over fixed chunks, added in order: the same on any thread count, without a value a point.
+  constexpr std::size_t k_chunk = 4096;
+  const std::size_t chunks = (scan.size() + k_chunk - 1) / k_chunk;
+  std::vector<std::array<double, 2>> partial(chunks);  // sum, largest
+  parallel_for(
+      chunks,
+      [&](std::size_t c) {
+        double sum = 0.0, largest = 0.0;
+        for (std::size_t i = c * k_chunk; i < std::min(scan.size(), (c + 1) * k_chunk); ++i) {
+          const double d = tree.closest(scan[i].cast<double>()).distance2;
+          sum += d, largest = std::max(largest, d);
+        }
+        partial[c] = {sum, largest};
+      },
+      1);
   double sum = 0.0, largest = 0.0;
-  for (double d : distance2) sum += d, largest = std::max(largest, d);
+  for (const auto& [chunk_sum, chunk_largest] : partial) sum += chunk_sum, largest = std::max(largest, chunk_largest);
   result.rms_error = std::sqrt(sum / static_cast<double>(scan.size()));
   result.max_error = std::sqrt(largest);
 }
@@ -168,7 +182,7 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
                          ? params.tolerance
                          : std::clamp(3.0 * context.noise().sigma, k_min_tolerance_per_spacing * result.spacing,
                                       k_max_tolerance_per_spacing * result.spacing);
-  const std::vector<Eigen::Vector3f> feet = model ? model_feet(context, *model) : std::vector<Eigen::Vector3f>{};
+  std::vector<Eigen::Vector3f> feet = model ? model_feet(context, *model) : std::vector<Eigen::Vector3f>{};
   const auto normals = context.normals();
   const reconstruction::OctreeInput input{
       context.positions(), normals, model ? std::span<const std::int32_t>(model->region) : std::span<const std::int32_t>{},
@@ -183,6 +197,7 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
   octree.depth = params.depth > 0 ? params.depth : default_depth(box.extent().maxCoeff() * 1.02, result.spacing);
   octree.progress = [&](double f) { report(0.6 * f); };
   const reconstruction::PartitionOfUnity implicit(input, octree);
+  std::vector<Eigen::Vector3f>().swap(feet);  // memory for the lattice
   result.seconds.octree = since(start);
   result.depth = implicit.depth();
   result.cells = implicit.leaves().size();
@@ -204,6 +219,7 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
       reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size, reach_cells}, near_scan);
   result.mesh = std::move(contour.mesh);
   std::tie(result.untangled_vertices, result.dropped_faces) = untangle(result.mesh, contour.centroids);
+  std::vector<Eigen::Vector3f>().swap(contour.centroids);
   result.dropped_faces += drop_nonmanifold_faces(result.mesh);
   drop_unused_vertices(result.mesh);
   result.lattice_cells = contour.cells;
