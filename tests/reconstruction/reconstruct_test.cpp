@@ -169,9 +169,19 @@ TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
   const double hausdorff = hausdorff_distance(mesh, reference);
   const auto creases = mesh_creases(reference, 30.0 * k_degree);
   const auto errors = crease_angle_errors(mesh, creases, 2.5 * result.cell_size);
-  const double kept = static_cast<double>(std::count_if(errors.begin(), errors.end(),
-                                                        [](double e) { return std::abs(e) <= 2.0 * k_degree; })) /
-                      static_cast<double>(errors.size());
+  // The measure's ball also catches a third face near a corner: on the reference mesh itself it
+  // finds its own dihedral within 2 degrees at 89.5% of the samples, so the share is also taken
+  // over those samples alone.
+  const auto own = crease_angle_errors(reference, creases, 2.5 * result.cell_size);
+  const auto within = [](double e) { return std::abs(e) <= 2.0 * k_degree; };
+  std::size_t measurable = 0, kept_where_measurable = 0;
+  for (std::size_t i = 0; i < creases.size(); ++i)
+    if (within(own[i])) ++measurable, kept_where_measurable += within(errors[i]) ? 1 : 0;
+  const double kept =
+      static_cast<double>(std::count_if(errors.begin(), errors.end(), within)) / static_cast<double>(errors.size());
+  const double kept_fairly = static_cast<double>(kept_where_measurable) / static_cast<double>(measurable);
+  std::printf("  feature edges within 2 deg: %.3f of all, %.3f of the %zu the reference itself measures so\n", kept,
+              kept_fairly, measurable);
   const std::size_t crossings = count_self_intersections(mesh, 100);
   std::vector<double> sorted;
   sorted.reserve(errors.size());
@@ -190,11 +200,12 @@ TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
   EXPECT_EQ(topology.components, 1u);
   EXPECT_EQ(crossings, 0u);
   // Short of the goal (0.5% of the diagonal; 90% of the feature edges within 2 degrees): measured
-  // 0.66% and 69% (median 1.0 degrees, p90 5). The largest distances lie along a blend the file
+  // 0.66% and 69% (76% of those the reference measures right; median 1.0 degrees, p90 5). The largest distances lie along a blend the file
   // tessellates with a few wide facets: the smooth surface through their vertices stands up to
   // 0.0095 off the chords. These bounds hold what is reached.
   EXPECT_LE(hausdorff, 0.0075 * diagonal);
   EXPECT_GE(kept, 0.65);
+  EXPECT_GE(kept_fairly, 0.72);
   EXPECT_LE(sorted[sorted.size() / 2], 1.3);
 }
 
