@@ -290,6 +290,17 @@ MeshTopology mesh_topology(const Shape& mesh) {
   return topology;
 }
 
+std::vector<std::uint8_t> nonmanifold_edge_triangles(const Shape& mesh) {
+  check_mesh(mesh, "nonmanifold_edge_triangles");
+  std::vector<std::uint8_t> flags(mesh.triangles.size(), 0);
+  const std::vector<EdgeUse> uses = sorted_edge_uses(mesh);
+  for_each_edge(uses, [&](std::size_t begin, std::size_t end) {
+    if (end - begin > 2)
+      for (std::size_t k = begin; k < end; ++k) flags[uses[k].triangle] = 1;
+  });
+  return flags;
+}
+
 namespace {
 
 // Counts intersecting pairs (up to stop_after) and, when `flags` is not null, flags both triangles of each.

@@ -247,7 +247,6 @@ std::optional<Candidate> refined(const SupportPoints& support, std::vector<Group
 
 CellFit to_fit(Candidate c) {
   CellFit fit;
-  fit.sharp = c.pieces.size() > 1;
   fit.pieces = std::move(c.pieces);
   fit.combine = c.combine;
   fit.holds = c.fit.holds;

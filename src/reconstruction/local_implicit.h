@@ -78,7 +78,6 @@ struct CellFit {
   Combine combine = Combine::Single;
   bool holds = false;  //!< the support's points are within the tolerance (CellFitParams)
   double rms = 0.0;    //!< RMS residual over the support, model units
-  bool sharp = false;  //!< more than one piece
 };
 
 //! \brief Fits one cell: a single quadric; where the normals say the support holds a crease (the

@@ -105,7 +105,7 @@ void PartitionOfUnity::add_leaf(const Task& task, Outcome& out) {
   leaves_.push_back(
       Leaf{out.centre, out.radius, CellImplicit{static_cast<std::uint32_t>(pieces_.size()), count, out.fit->combine}});
   pieces_.insert(pieces_.end(), out.fit->pieces.begin(), out.fit->pieces.end());
-  sharp_leaves_ += out.fit->sharp ? 1 : 0;
+  sharp_leaves_ += count > 1 ? 1 : 0;
   nodes_[task.node].leaf = static_cast<std::int32_t>(leaves_.size() - 1);
 }
 

@@ -7,8 +7,6 @@
 #include <numbers>
 #include <tuple>
 
-#include <tbb/parallel_sort.h>
-
 #include <fmt/format.h>
 #include <Eigen/Eigenvalues>
 
@@ -82,55 +80,33 @@ std::vector<Eigen::Vector3f> model_feet(ScanContext& context, const SurfaceModel
   return feet;
 }
 
+// Keeps the faces whose flag is 0; returns how many went.
+std::size_t drop_flagged_faces(Shape& mesh, std::span<const std::uint8_t> flagged) {
+  std::vector<Triangle> kept;
+  kept.reserve(mesh.triangles.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    if (!flagged[t]) kept.push_back(mesh.triangles[t]);
+  const std::size_t dropped = mesh.triangles.size() - kept.size();
+  mesh.triangles = std::move(kept);
+  return dropped;
+}
+
 // Dual contouring may fold where two sheets pass within a cell of each other (the two sides of a
 // thin part) or a cell holds several: the vertices of crossing triangles go back to their
 // crossings' centroids (on Marching Cubes' polygon, which does not fold), up to three times; what
 // still crosses is dropped. Returns the vertices moved and the faces dropped.
 std::pair<std::size_t, std::size_t> untangle(Shape& mesh, std::span<const Eigen::Vector3f> centroids) {
   std::size_t moved = 0;
-  std::vector<std::uint8_t> crossing;
-  for (int round = 0; round <= 3 && !mesh.triangles.empty(); ++round) {
-    crossing = self_intersecting_triangles(mesh);
-    if (std::find(crossing.begin(), crossing.end(), 1) == crossing.end()) return {moved, 0};
-    if (round == 3) break;
+  for (int round = 0; !mesh.triangles.empty(); ++round) {
+    const std::vector<std::uint8_t> crossing = self_intersecting_triangles(mesh);
+    if (std::find(crossing.begin(), crossing.end(), 1) == crossing.end()) break;
+    if (round == 3) return {moved, drop_flagged_faces(mesh, crossing)};
     for (std::size_t t = 0; t < crossing.size(); ++t)
       if (crossing[t])
         for (std::uint32_t v : mesh.triangles[t])
           if (mesh.positions[v] != centroids[v]) mesh.positions[v] = centroids[v], ++moved;
   }
-  std::vector<Triangle> kept;
-  kept.reserve(mesh.triangles.size());
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-    if (!crossing[t]) kept.push_back(mesh.triangles[t]);
-  const std::size_t dropped = mesh.triangles.size() - kept.size();
-  mesh.triangles = std::move(kept);
-  return {moved, dropped};
-}
-
-// An edge of more than two faces (an ambiguous face both of whose segments join the same two cell
-// components) loses them all, so the mesh stays edge-manifold. Returns the faces dropped.
-std::size_t drop_nonmanifold_faces(Shape& mesh) {
-  std::vector<std::array<std::uint32_t, 3>> edges;  // (low, high, face)
-  edges.reserve(3 * mesh.triangles.size());
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
-      edges.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t)});
-    }
-  tbb::parallel_sort(edges.begin(), edges.end());
-  std::vector<std::uint8_t> drop(mesh.triangles.size(), 0);
-  for (std::size_t i = 0, j = 0; i < edges.size(); i = j) {
-    for (j = i; j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1];) ++j;
-    if (j - i > 2)
-      for (std::size_t k = i; k < j; ++k) drop[edges[k][2]] = 1;
-  }
-  std::vector<Triangle> kept;
-  kept.reserve(mesh.triangles.size());
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-    if (!drop[t]) kept.push_back(mesh.triangles[t]);
-  const std::size_t dropped = mesh.triangles.size() - kept.size();
-  mesh.triangles = std::move(kept);
-  return dropped;
+  return {moved, 0};
 }
 
 // Vertices no face uses go.
@@ -220,7 +196,10 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
   result.mesh = std::move(contour.mesh);
   std::tie(result.untangled_vertices, result.dropped_faces) = untangle(result.mesh, contour.centroids);
   std::vector<Eigen::Vector3f>().swap(contour.centroids);
-  result.dropped_faces += drop_nonmanifold_faces(result.mesh);
+  // An edge of more than two faces (an ambiguous face both of whose segments join the same two
+  // cell components) loses them all, so the mesh stays edge-manifold.
+  if (!result.mesh.triangles.empty())
+    result.dropped_faces += drop_flagged_faces(result.mesh, nonmanifold_edge_triangles(result.mesh));
   drop_unused_vertices(result.mesh);
   result.lattice_cells = contour.cells;
   result.trimmed_vertices = contour.dropped;

@@ -8,6 +8,8 @@
 #include <iostream>
 #include <numbers>
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "common/mesh_edges.h"
@@ -94,6 +96,17 @@ TEST(MeshTopology, DegenerateTrianglesAndComponents) {
   EXPECT_EQ(topology.degenerate_triangles, 2u);
   EXPECT_EQ(topology.components, 2u);
   EXPECT_EQ(topology.nonmanifold_edges, 1u);  // edge 0-1 now has three triangles
+  // The three triangles on it, and no other.
+  const auto flagged = nonmanifold_edge_triangles(mesh);
+  std::vector<std::size_t> on_edge;
+  for (std::size_t t = 0; t < flagged.size(); ++t)
+    if (flagged[t]) on_edge.push_back(t);
+  ASSERT_EQ(on_edge.size(), 3u);
+  EXPECT_EQ(on_edge.back(), mesh.triangles.size() - 1);
+  for (std::size_t t : on_edge) {
+    const Triangle& tri = mesh.triangles[t];
+    EXPECT_TRUE(std::count(tri.begin(), tri.end(), 0u) == 1 && std::count(tri.begin(), tri.end(), 1u) == 1) << t;
+  }
 }
 
 TEST(MeshTopology, RejectsBadInput) {

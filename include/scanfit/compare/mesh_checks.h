@@ -49,6 +49,10 @@ MeshTopology mesh_topology(const Shape& mesh);
 //! \throw InputError for no triangles; TopologyError for a corner index out of range.
 std::size_t count_self_intersections(const Shape& mesh, std::size_t stop_after = std::numeric_limits<std::size_t>::max());
 
+//! \brief 1 for every triangle on an edge of more than two triangles (mesh_topology's non-manifold edges).
+//! \throw InputError for no triangles; TopologyError for a corner index out of range.
+std::vector<std::uint8_t> nonmanifold_edge_triangles(const Shape& mesh);
+
 //! \brief 1 for every triangle that meets another as count_self_intersections() counts them, per triangle.
 //! \throw InputError for no triangles; TopologyError for a corner index out of range.
 std::vector<std::uint8_t> self_intersecting_triangles(const Shape& mesh);
