@@ -212,7 +212,10 @@ class Contourer {
   void find_crossings();
   void place_vertices();
   ContourResult make_mesh();
-  FieldSample crossing_at(const Eigen::Vector3d& p0, double f0, const Eigen::Vector3d& p1, double f1) const;
+  struct Crossing {
+    Eigen::Vector3d point, normal;
+  };
+  Crossing crossing_at(const Eigen::Vector3d& p0, double f0, const Eigen::Vector3d& p1, double f1) const;
   std::array<Triangle, 2> split_quad(const std::array<std::uint32_t, 4>& quad, const Eigen::Vector3d& normal) const;
 
   const Field& field_;
@@ -316,15 +319,17 @@ void Contourer::evaluate_corners() {
   std::vector<std::uint8_t>().swap(needed_);
 }
 
-FieldSample Contourer::crossing_at(const Eigen::Vector3d& p0, double f0, const Eigen::Vector3d& p1, double f1) const {
-  // False position, two steps: f is close to a distance, so the first is already close.
+Contourer::Crossing Contourer::crossing_at(const Eigen::Vector3d& p0, double f0, const Eigen::Vector3d& p1,
+                                           double f1) const {
+  // False position, three evaluations: f is close to a distance, so the first is already close.
   double t0 = 0.0, t1 = 1.0;
-  FieldSample best{0.0, Eigen::Vector3d::Zero()};
   double t = f0 / (f0 - f1);
+  Crossing crossing{p0 + t * (p1 - p0), Eigen::Vector3d::Zero()};
   for (int step = 0; step < 3; ++step) {
-    const auto f = field_(p0 + t * (p1 - p0));
+    const Eigen::Vector3d x = p0 + t * (p1 - p0);
+    const auto f = field_(x);
     if (!f) break;
-    best = *f;
+    crossing = {x, f->gradient};
     if (step == 2 || f->value == 0.0) break;
     if ((f->value < 0.0) == (f0 < 0.0))
       t0 = t, f0 = f->value;
@@ -332,12 +337,11 @@ FieldSample Contourer::crossing_at(const Eigen::Vector3d& p0, double f0, const E
       t1 = t, f1 = f->value;
     t = t0 + (t1 - t0) * f0 / (f0 - f1);
   }
-  best.value = t;  // the caller wants where, not f
-  if (best.gradient.squaredNorm() > 0.0)
-    best.gradient.normalize();
+  if (crossing.normal.squaredNorm() > 0.0)
+    crossing.normal.normalize();
   else
-    best.gradient = (p1 - p0).normalized() * (f1 > f0 ? 1.0 : -1.0);
-  return best;
+    crossing.normal = (p1 - p0).normalized() * (f1 > f0 ? 1.0 : -1.0);
+  return crossing;
 }
 
 void Contourer::find_crossings() {
@@ -370,9 +374,9 @@ void Contourer::find_crossings() {
         const std::uint32_t site = b * k_block_sites + offset;
         const Eigen::Vector3i at = site_position(b, offset);
         const Eigen::Vector3d p0 = world(at), p1 = world(at + Eigen::Vector3i::Unit(axis));
-        const FieldSample crossing = crossing_at(p0, values_[site], p1, values_[other]);
-        crossing_point_[next] = (p0 + crossing.value * (p1 - p0)).cast<float>();
-        crossing_normal_[next] = crossing.gradient.cast<float>();
+        const Crossing crossing = crossing_at(p0, values_[site], p1, values_[other]);
+        crossing_point_[next] = crossing.point.cast<float>();
+        crossing_normal_[next] = crossing.normal.cast<float>();
         crossing_rises_[next] = values_[site] < 0.0f ? 1 : 0;
         if (crossing_axes_[site] == 0) first_crossing_[site] = static_cast<std::uint32_t>(next);
         crossing_axes_[site] |= static_cast<std::uint8_t>(1u << axis);
