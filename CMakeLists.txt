@@ -33,6 +33,8 @@ find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Off-screen OpenGL in software (Mesa llvmpipe): pictures without a window or a GPU.
 pkg_check_modules(OSMesa REQUIRED IMPORTED_TARGET osmesa)
+# STEP and IGES export, B-rep, tessellation (src/export).
+find_package(OpenCASCADE REQUIRED)  # its version file accepts only an exact match
 
 add_library(scanfit_warnings INTERFACE)
 # Params structs are filled with designated initializers; the fields left out keep their defaults by design.
@@ -49,7 +51,7 @@ target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohm
 # Only Mesa's headers: src/render/frame.cpp loads the library when it draws (see there why).
 target_include_directories(scanfit PRIVATE ${OSMesa_INCLUDE_DIRS})
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
-foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction synthetic render compare pipeline)
+foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction export synthetic render compare pipeline)
   include(src/${module}/sources.cmake)
 endforeach()
 

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   scanfit::cli::add_fit_command(app);
   scanfit::cli::add_stitch_command(app);
   scanfit::cli::add_reconstruct_command(app);
+  scanfit::cli::add_export_command(app);
   scanfit::cli::add_render_command(app);
   scanfit::cli::add_compare_command(app);
   scanfit::cli::add_pipeline_command(app);

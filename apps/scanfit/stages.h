@@ -10,6 +10,7 @@
 #include "common.h"
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/compare/compare.h"
+#include "scanfit/export/cad_model.h"
 #include "scanfit/fitting/surface_json.h"
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/reconstruction/reconstruct.h"
@@ -55,6 +56,8 @@ nlohmann::json stitch_report(const SurfaceModel& model, const StitchResult& resu
 
 //! Report keys of `reconstruct` (CLI.md's vertices, faces, max_error, rms_error, cells, and the rest of the result).
 nlohmann::json reconstruct_report(const ReconstructResult& result);
+//! Report keys of `export` (CLI.md's faces, shared_edges, free_edges, max_seam_gap, and the rest of the summary).
+nlohmann::json export_report(const CadSummary& summary);
 
 //! Renders `shape` and writes the PNG; appends an entry to the report's `pictures`. A property the
 //! picture needs but `shape` lacks is an InputError naming `input`.
@@ -70,6 +73,7 @@ void add_segment_command(CLI::App& root);
 void add_fit_command(CLI::App& root);
 void add_stitch_command(CLI::App& root);
 void add_reconstruct_command(CLI::App& root);
+void add_export_command(CLI::App& root);
 void add_render_command(CLI::App& root);
 void add_compare_command(CLI::App& root);
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Cholesky>
+
 #include "scanfit/fitting/height_field.h"
 
 namespace scanfit {
@@ -13,6 +15,9 @@ template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
 };
+// C++20 deduces it without the guide; clang 14 (tidy, fuzz builds) does not yet.
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
 
 // (cos, sin) of the angle of `q` in its frame's (u, v) plane; a point on the axis takes angle 0.
 Eigen::Vector2d radial_direction(const Eigen::Vector3d& q, double& rho) {
@@ -215,6 +220,32 @@ Eigen::VectorXd Surface::normalized_parameters(const SurfaceFrame& frame, const 
                         }},
              geometry_);
   return out;
+}
+
+Eigen::Vector3d meeting_point(std::span<const Surface* const> surfaces, const Eigen::Vector3d& p, double radius) {
+  double pull = 1e-6;  // squared weight of |x - p| against the squared distances (dimensionless)
+  Eigen::Vector3d x = p;
+  for (int it = 0; it < 30; ++it) {
+    Eigen::Matrix3d JJ = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d Jr = Eigen::Vector3d::Zero();
+    for (const Surface* s : surfaces) {
+      const Projection at = s->project(x);
+      JJ += at.normal * at.normal.transpose();
+      Jr += at.normal * at.signed_distance;
+    }
+    Eigen::Vector3d next = x;
+    for (int tries = 0; tries < 40; ++tries, pull *= 4.0) {
+      Eigen::Matrix3d A = JJ;
+      A.diagonal().array() += pull;
+      next = x + A.ldlt().solve(-Jr - pull * (x - p));
+      if ((next - p).norm() <= radius) break;
+    }
+    if ((next - p).norm() > radius) break;
+    const double step = (next - x).norm();
+    x = next;
+    if (step <= 1e-12 * radius) break;
+  }
+  return x;
 }
 
 }  // namespace scanfit

@@ -14,43 +14,30 @@
 namespace scanfit {
 namespace {
 
-// Writes what `produce` hands its sink to a temporary file beside `path`, then renames it over
-// `path`, so that readers never see a partial file. The temporary is removed on any failure,
-// an exception from `produce` included.
+// Writes what `produce` hands its sink through replace_file().
 void write_atomically(const std::filesystem::path& path, const std::function<void(const io::Sink&)>& produce) {
   const std::string name = path.string();
-  std::filesystem::path temporary = path;
-  temporary += ".tmp-" + std::to_string(::getpid());
-  std::FILE* file = std::fopen(temporary.c_str(), "wb");
-  if (!file) throw InputError::at(name, "", std::string("cannot write: ") + std::strerror(errno));
-  bool written = true;
-  int write_errno = 0;
-  const io::Sink sink = [&](std::string_view bytes) {
-    if (written && std::fwrite(bytes.data(), 1, bytes.size(), file) != bytes.size()) {
-      written = false;
-      write_errno = errno;
+  replace_file(path, [&](const std::filesystem::path& temporary) {
+    std::FILE* file = std::fopen(temporary.c_str(), "wb");
+    if (!file) throw InputError::at(name, "", std::string("cannot write: ") + std::strerror(errno));
+    bool written = true;
+    int write_errno = 0;
+    const io::Sink sink = [&](std::string_view bytes) {
+      if (written && std::fwrite(bytes.data(), 1, bytes.size(), file) != bytes.size()) {
+        written = false;
+        write_errno = errno;
+      }
+    };
+    try {
+      produce(sink);
+    } catch (...) {
+      std::fclose(file);
+      throw;
     }
-  };
-  std::error_code error;
-  try {
-    produce(sink);
-  } catch (...) {
-    std::fclose(file);
-    std::filesystem::remove(temporary, error);
-    throw;
-  }
-  const bool closed = std::fclose(file) == 0;
-  if (!written || !closed) {
-    const int failure = written ? errno : write_errno;
-    std::filesystem::remove(temporary, error);
-    throw InputError::at(name, "", std::string("cannot write: ") + std::strerror(failure));
-  }
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw InputError::at(name, "", "cannot write: " + error.message());
-  }
+    const bool closed = std::fclose(file) == 0;
+    if (!written || !closed)
+      throw InputError::at(name, "", std::string("cannot write: ") + std::strerror(written ? errno : write_errno));
+  });
 }
 
 // The encoders index arrays by these sizes, so a shape breaking them must not reach them.
@@ -70,6 +57,24 @@ void check_invariants(const Shape& shape, const std::string& name) {
 }
 
 }  // namespace
+
+void replace_file(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write_to) {
+  std::filesystem::path temporary = path;
+  temporary += ".tmp-" + std::to_string(::getpid());
+  std::error_code ignored;
+  try {
+    write_to(temporary);
+  } catch (...) {
+    std::filesystem::remove(temporary, ignored);
+    throw;
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::filesystem::remove(temporary, ignored);
+    throw InputError::at(path.string(), "", "cannot write: " + error.message());
+  }
+}
 
 void write_shape(const Shape& shape, const std::filesystem::path& path, const WriteOptions& options) {
   const std::string name = path.string();

@@ -32,15 +32,13 @@ double since(Clock::time_point start) { return std::chrono::duration<double>(Clo
 // a tolerance above a quarter of the spacing would let round the creases.
 constexpr double k_min_tolerance_per_spacing = 0.02;
 constexpr double k_max_tolerance_per_spacing = 0.25;
-// The finest cells are about this many spacings: enough points per cell for the fits, and the
-// lattice no coarser than the curvature of a styling surface asks for.
-constexpr double k_cell_per_spacing = 1.5;
-
 void check_params(const ReconstructParams& params) {
   if (!(params.tolerance >= 0.0) || !std::isfinite(params.tolerance))
     throw InputError::parameter("reconstruct", "tolerance", "> 0 (or 0 for the default)", params.tolerance);
   if (params.depth < 0 || params.depth > 20)
     throw InputError::parameter("reconstruct", "depth", "1 to 20 (or 0 for the default)", params.depth);
+  if (!(params.cell_spacings > 0.0) || !std::isfinite(params.cell_spacings))
+    throw InputError::parameter("reconstruct", "cell_spacings", "> 0", params.cell_spacings);
   if (!(params.crease_angle > 0.0 && params.crease_angle < std::numbers::pi / 2))
     throw InputError::parameter("reconstruct", "crease_angle", "in (0, pi/2) radians", params.crease_angle);
   if (params.min_support < 8)
@@ -65,8 +63,8 @@ void check_points(std::span<const Eigen::Vector3f> positions, std::size_t min_su
     throw InputError("reconstruct: the points all lie on a line (or at one place); there is no surface to reconstruct");
 }
 
-int default_depth(double side, double spacing) {
-  return std::clamp(static_cast<int>(std::ceil(std::log2(side / (k_cell_per_spacing * spacing)))), 1, 20);
+int default_depth(double side, double cell) {
+  return std::clamp(static_cast<int>(std::ceil(std::log2(side / cell))), 1, 20);
 }
 
 // The points' feet on their regions' surfaces, for pieces that are the extracted surfaces' local forms.
@@ -170,7 +168,8 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
   octree.fit.crease_angle = params.crease_angle;
   octree.min_support = params.min_support;
   const BoundingBox box = bounding_box(context.positions());
-  octree.depth = params.depth > 0 ? params.depth : default_depth(box.extent().maxCoeff() * 1.02, result.spacing);
+  octree.depth = params.depth > 0 ? params.depth
+                                  : default_depth(box.extent().maxCoeff() * 1.02, params.cell_spacings * result.spacing);
   octree.progress = [&](double f) { report(0.6 * f); };
   const reconstruction::PartitionOfUnity implicit(input, octree);
   std::vector<Eigen::Vector3f>().swap(feet);  // memory for the lattice

@@ -1,13 +1,12 @@
 #include "scanfit/stitching/stitch.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <string>
 #include <tuple>
-
-#include <Eigen/Cholesky>
 
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
@@ -22,32 +21,11 @@ struct PairGap {
   double angle = 0.0;
 };
 
-// The x within `radius` of p closest to lying on both surfaces: Gauss-Newton on (d_a, d_b) with the
-// signed distances' gradients (the foot normals), damped towards p (a trust region): a step that would
-// leave the ball raises the damping instead of being cut back, so along directions in which the gap
-// hardly changes (nearly parallel planes meeting far away) x stays near p while the step across
-// the surfaces is still taken in full.
+// The pair's gap and angle at their meeting point nearest p.
 PairGap gap_at(const Surface& a, const Surface& b, const Eigen::Vector3d& p, double radius) {
-  double pull = 1e-6;  // squared weight of |x - p| against the squared distances (dimensionless)
-  Eigen::Vector3d x = p;
-  Projection pa = a.project(x), pb = b.project(x);
-  for (int it = 0; it < 30; ++it) {
-    const Eigen::Matrix3d JJ = pa.normal * pa.normal.transpose() + pb.normal * pb.normal.transpose();
-    const Eigen::Vector3d Jr = pa.normal * pa.signed_distance + pb.normal * pb.signed_distance;
-    Eigen::Vector3d next = x;
-    for (int tries = 0; tries < 40; ++tries, pull *= 4.0) {
-      Eigen::Matrix3d A = JJ;
-      A.diagonal().array() += pull;
-      next = x + A.ldlt().solve(-Jr - pull * (x - p));
-      if ((next - p).norm() <= radius) break;
-    }
-    if ((next - p).norm() > radius) break;
-    const double step = (next - x).norm();
-    x = next;
-    pa = a.project(x);
-    pb = b.project(x);
-    if (step <= 1e-12 * radius) break;
-  }
+  const std::array<const Surface*, 2> both{&a, &b};
+  const Eigen::Vector3d x = meeting_point(both, p, radius);
+  const Projection pa = a.project(x), pb = b.project(x);
   return {std::abs(pa.signed_distance) + std::abs(pb.signed_distance),
           std::acos(std::clamp(std::abs(pa.normal.dot(pb.normal)), 0.0, 1.0))};
 }

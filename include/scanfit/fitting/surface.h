@@ -5,6 +5,7 @@
 //! distance, foot point, normal, parameters, evaluation, normalised parameters.
 
 #include <cstdint>
+#include <span>
 #include <string_view>
 #include <type_traits>
 #include <variant>
@@ -128,5 +129,13 @@ class Surface {
  private:
   Geometry geometry_;
 };
+
+//! \brief The x within `radius` of `p` closest to lying on every one of `surfaces` (a seam point
+//! for two, a corner for three, the foot for one): Gauss-Newton on their signed distances with
+//! their foot normals as gradients, damped towards p (a trust region): a step that would leave the
+//! ball raises the damping instead of being cut back, so along directions in which the distances
+//! hardly change (nearly parallel planes meeting far away) x stays near p while the step across
+//! the surfaces is still taken in full.
+Eigen::Vector3d meeting_point(std::span<const Surface* const> surfaces, const Eigen::Vector3d& p, double radius);
 
 }  // namespace scanfit

@@ -3,6 +3,7 @@
 //! \brief Writing scans and meshes; every write is atomic (temporary file, then rename).
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -21,6 +22,12 @@ struct WriteOptions {
 //! \throw InputError when the path cannot be written or the format cannot hold the shape (e.g. STL
 //! without triangles).
 void write_shape(const Shape& shape, const std::filesystem::path& path, const WriteOptions& options = {});
+
+//! \brief Has `write_to` write a temporary file beside `path`, then renames it over `path`: readers
+//! never see a partial file, and the temporary is removed when `write_to` throws (for writers that
+//! take a file name, such as OpenCASCADE's).
+//! \throw InputError when the rename fails; what `write_to` throws
+void replace_file(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write_to);
 
 //! \brief Writes `text` to `path` atomically (reports, JSON).
 void write_text_file(const std::filesystem::path& path, const std::string& text);

@@ -19,8 +19,11 @@ struct ReconstructParams {
   //! data the estimate measures the tessellation, not noise)
   double tolerance = 0.0;
   //! finest octree level, 1 to 20; its cells are the polygonizer's; 0 = the level whose cells are
-  //! at most 1.5 mean spacings
+  //! at most `cell_spacings` mean spacings
   int depth = 0;
+  //! mean spacings, > 0: with depth 0, the finest cells are at most this wide. 1.5: enough points
+  //! per cell for the fits, and the lattice no coarser than a styling surface's curvature asks for
+  double cell_spacings = 1.5;
   //! radians; a cell's pieces whose normals meet at less are one smooth surface (no crease)
   double crease_angle = 0.14;
   //! points each cell's support ball holds at least (it grows to hold them), >= 8: two planes' worth with

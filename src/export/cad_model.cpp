@@ -1,0 +1,528 @@
+#include "scanfit/export/cad_model.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include <BRepBuilderAPI_MakeEdge.hxx>
+#include <BRepBuilderAPI_MakeWire.hxx>
+#include <BRepBuilderAPI_Sewing.hxx>
+#include <BRepCheck_Analyzer.hxx>
+#include <BRepLib.hxx>
+#include <BRepMesh_IncrementalMesh.hxx>
+#include <BRep_Builder.hxx>
+#include <BRep_Tool.hxx>
+#include <GC_MakeSegment.hxx>
+#include <GeomAPI_Interpolate.hxx>
+#include <GeomAPI_PointsToBSpline.hxx>
+#include <TColgp_HArray1OfPnt.hxx>
+#include <GeomAPI_ProjectPointOnCurve.hxx>
+#include <GeomLProp_SLProps.hxx>
+#include <Geom_BSplineCurve.hxx>
+#include <Geom_BSplineSurface.hxx>
+#include <Geom_BezierSurface.hxx>
+#include <Geom_ConicalSurface.hxx>
+#include <Geom_CylindricalSurface.hxx>
+#include <Geom_Plane.hxx>
+#include <Geom_SphericalSurface.hxx>
+#include <IGESControl_Controller.hxx>
+#include <IGESControl_Writer.hxx>
+#include <Interface_Static.hxx>
+#include <Message.hxx>
+#include <Message_Messenger.hxx>
+#include <Message_Printer.hxx>
+#include <Poly_Triangulation.hxx>
+#include <STEPControl_Writer.hxx>
+#include <ShapeFix_Face.hxx>
+#include <Standard_Failure.hxx>
+#include <TColStd_Array1OfInteger.hxx>
+#include <TColStd_Array1OfReal.hxx>
+#include <TColgp_Array1OfPnt.hxx>
+#include <TColgp_Array2OfPnt.hxx>
+#include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Edge.hxx>
+#include <TopoDS_Face.hxx>
+#include <TopoDS_Shell.hxx>
+#include <TopoDS_Vertex.hxx>
+#include <TopoDS_Wire.hxx>
+
+#include "export/partition.h"
+#include "scanfit/core/errors.h"
+#include "scanfit/core/parallel.h"
+#include "scanfit/fitting/surface_model.h"
+#include "scanfit/geometry/property_names.h"
+#include "scanfit/io/write.h"
+#include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/scan_context.h"
+#include "scanfit/reconstruction/reconstruct.h"
+
+namespace scanfit {
+
+struct CadModel::Impl {
+  TopoDS_Shell shell;
+  CadSummary summary;
+  std::vector<std::int64_t> face_regions;
+};
+
+CadModel::CadModel() : impl_(std::make_unique<Impl>()) {}
+CadModel::~CadModel() = default;
+CadModel::CadModel(CadModel&&) noexcept = default;
+CadModel& CadModel::operator=(CadModel&&) noexcept = default;
+const CadSummary& CadModel::summary() const { return impl_->summary; }
+const std::vector<std::int64_t>& CadModel::face_regions() const { return impl_->face_regions; }
+
+namespace {
+
+gp_Pnt point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+gp_Dir direction(const Eigen::Vector3d& d) { return {d.x(), d.y(), d.z()}; }
+Eigen::Vector3d vector(const gp_XYZ& p) { return {p.X(), p.Y(), p.Z()}; }
+
+// A frame whose x axis points away from `toward` in the plane normal to z: the parameter seam of a
+// periodic surface (u = 0) then lies opposite the region's points, outside any face not wrapping
+// all the way round.
+gp_Ax3 frame(const Eigen::Vector3d& origin, const Eigen::Vector3d& z, const Eigen::Vector3d& toward) {
+  Eigen::Vector3d x = -(toward - toward.dot(z) * z);
+  x = x.norm() > 1e-9 ? Eigen::Vector3d(x.normalized()) : z.unitOrthogonal();
+  return {point(origin), direction(z), direction(x)};
+}
+
+TColgp_Array2OfPnt poles(std::span<const Eigen::Vector3d> control, int nu, int nv) {
+  TColgp_Array2OfPnt out(1, nu, 1, nv);
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) out(i + 1, j + 1) = point(control[static_cast<std::size_t>(i * nv + j)]);
+  return out;
+}
+
+// The clamped uniform cubic knots of spline.h: 0, 1/n, ..., 1 with end multiplicity 4.
+std::pair<TColStd_Array1OfReal, TColStd_Array1OfInteger> uniform_knots(int spans) {
+  TColStd_Array1OfReal knots(1, spans + 1);
+  TColStd_Array1OfInteger mults(1, spans + 1);
+  for (int k = 0; k <= spans; ++k) {
+    knots(k + 1) = static_cast<double>(k) / spans;
+    mults(k + 1) = k == 0 || k == spans ? 4 : 1;
+  }
+  return {knots, mults};
+}
+
+// The OCCT form of a surface, exact: analytic kinds as themselves, the freeform ones with their own
+// control points (and knots). `toward`: the mean direction of the region's points from the centre
+// or axis, for where a periodic surface's seam goes.
+Handle(Geom_Surface) occt_surface(const Surface& surface, const Eigen::Vector3d& toward) {
+  switch (surface.kind()) {
+    case SurfaceKind::Plane: {
+      const Plane& p = surface.as<Plane>();
+      return new Geom_Plane(gp_Ax3(point(p.offset * p.normal), direction(p.normal), direction(p.normal.unitOrthogonal())));
+    }
+    case SurfaceKind::Sphere: {  // the poles away from the region: its points about the equator
+      const Sphere& s = surface.as<Sphere>();
+      const Eigen::Vector3d m = toward.norm() > 1e-9 ? Eigen::Vector3d(toward.normalized()) : Eigen::Vector3d::UnitX();
+      return new Geom_SphericalSurface(frame(s.center, m.unitOrthogonal(), m), s.radius);
+    }
+    case SurfaceKind::Cylinder: {
+      const Cylinder& c = surface.as<Cylinder>();
+      return new Geom_CylindricalSurface(frame(c.point, c.axis, toward), c.radius);
+    }
+    case SurfaceKind::Cone: {
+      const Cone& c = surface.as<Cone>();
+      return new Geom_ConicalSurface(frame(c.apex, c.axis, toward), c.half_angle, 0.0);
+    }
+    case SurfaceKind::Bezier: return new Geom_BezierSurface(poles(surface.as<BezierPatch>().control, 4, 4));
+    case SurfaceKind::Spline: {
+      const SplineSurface& s = surface.as<SplineSurface>();
+      const auto [uk, um] = uniform_knots(s.spans_u());
+      const auto [vk, vm] = uniform_knots(s.spans_v());
+      return new Geom_BSplineSurface(poles(s.control(), s.spans_u() + 3, s.spans_v() + 3), uk, vk, um, vm, 3, 3);
+    }
+  }
+  throw InputError("export: unknown surface kind");
+}
+
+// Where the region's points lie seen from the surface's centre or axis (zero for a plane or patch).
+Eigen::Vector3d mean_direction(const Surface& surface, std::span<const Eigen::Vector3d> points) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    switch (surface.kind()) {
+      case SurfaceKind::Sphere: d = p - surface.as<Sphere>().center; break;
+      case SurfaceKind::Cylinder: d = p - surface.as<Cylinder>().point; break;
+      case SurfaceKind::Cone: d = p - surface.as<Cone>().apex; break;
+      default: break;
+    }
+    if (d.norm() > 0.0) sum += d.normalized();
+  }
+  return sum;
+}
+
+class Builder {
+ public:
+  Builder(ScanContext& context, const SurfaceModel& model, const CadParams& params, CadModel::Impl& out)
+      : context_(context), model_(model), params_(params), out_(out) {}
+
+  void run();
+
+ private:
+  void lay_on_mesh();
+  void make_surfaces();
+  void make_vertices();
+  void make_edges();
+  void make_faces();
+  void sew();
+  void summarise();
+  void progress(double fraction) const {
+    if (params_.progress) params_.progress(fraction);
+  }
+  const Surface* surface_of(std::int32_t label) const {
+    return label < 0 ? nullptr : &model_.surfaces[static_cast<std::size_t>(label)].surface;
+  }
+
+  ScanContext& context_;
+  const SurfaceModel& model_;
+  const CadParams& params_;
+  CadModel::Impl& out_;
+  double tolerance_ = 0.0;
+  double reach_ = 0.0;  // how far a mesh vertex may move to where its surfaces meet
+  Shape mesh_;          // labels are surface indices, -1 none
+  cad::Partition partition_;
+  std::vector<Handle(Geom_Surface)> surfaces_;
+  std::vector<double> side_;  // per surface: +1 when its normal agrees with the mesh's winding, -1 when not
+  std::map<std::uint32_t, TopoDS_Vertex> vertices_;
+  std::vector<TopoDS_Edge> edges_;  // per chain
+  std::vector<TopoDS_Face> faces_;  // per component, in face_regions' order
+};
+
+// The mesh the regions are laid on, its faces labelled with surface indices.
+void Builder::lay_on_mesh() {
+  std::map<std::int64_t, std::int32_t> surface_index;
+  for (std::size_t s = 0; s < model_.surfaces.size(); ++s)
+    surface_index.emplace(model_.surfaces[s].region, static_cast<std::int32_t>(s));
+  std::vector<std::int32_t> label_of_point(context_.size(), -1);
+  for (std::size_t i = 0; i < label_of_point.size(); ++i) {
+    const auto found = model_.region[i] < 0 ? surface_index.end() : surface_index.find(model_.region[i]);
+    if (found != surface_index.end()) label_of_point[i] = found->second;
+  }
+  std::vector<std::int32_t> face_label;
+  if (context_.is_mesh()) {
+    mesh_.positions = context_.shape().positions;
+    mesh_.triangles = context_.shape().triangles;
+    face_label.resize(mesh_.triangles.size());
+    for (std::size_t f = 0; f < face_label.size(); ++f) {  // the majority of its corners, else the smallest
+      std::array<std::int32_t, 3> l{};
+      for (int k = 0; k < 3; ++k) l[k] = label_of_point[mesh_.triangles[f][k]];
+      std::sort(l.begin(), l.end());
+      face_label[f] = l[1] == l[0] || l[1] == l[2] ? l[1] : (l[0] >= 0 ? l[0] : l[1] >= 0 ? l[1] : l[2]);
+    }
+    reach_ = 1.5 * context_.spacing();
+  } else {
+    // A vertex lies within its cell, so the gap allowed grows with the cell: else the trim would cut
+    // holes along the creases, where the vertices sit farthest from the points.
+    ReconstructParams coarse{.cell_spacings = params_.cell_spacings,
+                             .max_gap = std::max(ReconstructParams{}.max_gap, 1.5 * params_.cell_spacings)};
+    mesh_ = reconstruct(context_, nullptr, coarse).mesh;
+    const KdTree& tree = context_.kd_tree();
+    face_label.resize(mesh_.triangles.size());
+    parallel_for(face_label.size(), [&](std::size_t f) {
+      const Triangle& t = mesh_.triangles[f];
+      const Eigen::Vector3f centre = (mesh_.positions[t[0]] + mesh_.positions[t[1]] + mesh_.positions[t[2]]) / 3.0f;
+      thread_local std::vector<Neighbor> nearest;
+      tree.knn(centre, 1, nearest);
+      face_label[f] = nearest.empty() ? -1 : label_of_point[nearest[0].index];
+    });
+    reach_ = 1.5 * params_.cell_spacings * context_.spacing();
+  }
+  partition_ = cad::partition_mesh(mesh_, std::move(face_label), params_.min_faces);
+}
+
+void Builder::make_surfaces() {
+  const std::size_t n = model_.surfaces.size();
+  std::vector<std::vector<Eigen::Vector3d>> points(n);
+  std::vector<double> agree(n, 0.0);
+  for (std::size_t f = 0; f < mesh_.triangles.size(); ++f) {
+    const std::int32_t label = partition_.face_label[f];
+    if (label < 0) continue;
+    const Triangle& t = mesh_.triangles[f];
+    const Eigen::Vector3d a = mesh_.positions[t[0]].cast<double>(), b = mesh_.positions[t[1]].cast<double>(),
+                          c = mesh_.positions[t[2]].cast<double>();
+    const Eigen::Vector3d centre = (a + b + c) / 3.0;
+    agree[static_cast<std::size_t>(label)] += (b - a).cross(c - a).dot(surface_of(label)->normal(centre));
+    points[static_cast<std::size_t>(label)].push_back(centre);
+  }
+  surfaces_.resize(n);
+  side_.resize(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    const Surface& surface = model_.surfaces[s].surface;
+    surfaces_[s] = occt_surface(surface, mean_direction(surface, points[s]));
+    side_[s] = agree[s] >= 0.0 ? 1.0 : -1.0;
+  }
+}
+
+// One vertex per chain end, where the surfaces of the faces about it meet.
+void Builder::make_vertices() {
+  std::map<std::uint32_t, std::vector<std::int32_t>> labels;
+  for (const cad::Chain& chain : partition_.chains) labels[chain.vertices.front()], labels[chain.vertices.back()];
+  for (std::size_t f = 0; f < mesh_.triangles.size(); ++f)
+    for (const std::uint32_t v : mesh_.triangles[f]) {
+      const auto found = labels.find(v);
+      const std::int32_t label = partition_.face_label[f];
+      if (found != labels.end() && label >= 0 &&
+          std::find(found->second.begin(), found->second.end(), label) == found->second.end())
+        found->second.push_back(label);
+    }
+  for (auto& [v, around] : labels) {
+    std::sort(around.begin(), around.end());
+    std::vector<const Surface*> meeting;
+    for (const std::int32_t label : around) meeting.push_back(surface_of(label));
+    const Eigen::Vector3d p = meeting_point(meeting, mesh_.positions[v].cast<double>(), reach_);
+    BRep_Builder builder;
+    TopoDS_Vertex vertex;
+    builder.MakeVertex(vertex, point(p), 0.1 * tolerance_);
+    vertices_.emplace(v, vertex);
+  }
+}
+
+// The largest distance of `points` from `curve`.
+double deviation(const Handle(Geom_Curve)& curve, std::span<const gp_Pnt> points) {
+  double worst = 0.0;
+  for (const gp_Pnt& p : points) {
+    GeomAPI_ProjectPointOnCurve on(p, curve);
+    worst = std::max(worst, on.NbPoints() > 0 ? on.LowerDistance() : p.Distance(curve->Value(curve->FirstParameter())));
+  }
+  return worst;
+}
+
+// A curve from the first point to the last within `tolerance` of every point: a C2 B-spline
+// approximation when one holds them, else the interpolating one.
+Handle(Geom_Curve) edge_curve(std::span<const gp_Pnt> points, double tolerance) {
+  const int n = static_cast<int>(points.size());
+  if (n == 2) return Handle(Geom_Curve)(GC_MakeSegment(points[0], points[1]).Value());
+  TColgp_Array1OfPnt array(1, n);
+  for (int i = 0; i < n; ++i) array(i + 1) = points[static_cast<std::size_t>(i)];
+  const GeomAPI_PointsToBSpline fit(array, Approx_Centripetal, n == 3 ? 2 : 3, 8, GeomAbs_C2, 0.1 * tolerance);
+  if (fit.IsDone() && deviation(fit.Curve(), points) <= tolerance) return Handle(Geom_Curve)(fit.Curve());
+  Handle(TColgp_HArray1OfPnt) through = new TColgp_HArray1OfPnt(1, n);
+  for (int i = 0; i < n; ++i) through->SetValue(i + 1, points[static_cast<std::size_t>(i)]);
+  GeomAPI_Interpolate interpolate(through, Standard_False, 1e-9 * tolerance);
+  interpolate.Perform();
+  if (!interpolate.IsDone()) throw TopologyError("export: no curve through a seam's points");
+  return Handle(Geom_Curve)(interpolate.Curve());
+}
+
+// Each chain's points moved to where its two surfaces meet (onto its one surface at the border),
+// approximated by a curve from end vertex to end vertex. A border is only known to within a mesh
+// cell, and a seam's points come from vertices that zigzag about it, so the points are smoothed
+// along the chain first, each round put back where the surfaces meet.
+void Builder::make_edges() {
+  const std::size_t count = partition_.chains.size();
+  edges_.resize(count);
+  std::vector<double> gaps(count, 0.0);
+  for (std::size_t c = 0; c < count; ++c) {
+    const cad::Chain& chain = partition_.chains[c];
+    std::vector<const Surface*> meeting{surface_of(chain.left)};
+    if (chain.right >= 0) meeting.push_back(surface_of(chain.right));
+    const std::size_t n = chain.vertices.size();
+    const TopoDS_Vertex &first = vertices_.at(chain.vertices.front()), &last = vertices_.at(chain.vertices.back());
+    std::vector<Eigen::Vector3d> at(n);
+    at.front() = vector(BRep_Tool::Pnt(first).XYZ());
+    at.back() = vector(BRep_Tool::Pnt(last).XYZ());
+    parallel_for(n - 2, [&](std::size_t i) {
+      at[i + 1] = meeting_point(meeting, mesh_.positions[chain.vertices[i + 1]].cast<double>(), reach_);
+    });
+    for (int round = 0; round < 3; ++round) {
+      const std::vector<Eigen::Vector3d> before = at;
+      parallel_for(n - 2, [&](std::size_t i) {
+        at[i + 1] = meeting_point(meeting, 0.25 * (before[i] + 2.0 * before[i + 1] + before[i + 2]), reach_);
+      });
+    }
+    std::vector<gp_Pnt> points(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      points[i] = point(at[i]);
+      if (meeting.size() == 2) gaps[c] = std::max(gaps[c], meeting[0]->distance(at[i]) + meeting[1]->distance(at[i]));
+    }
+    const Handle(Geom_Curve) curve = edge_curve(points, 0.1 * tolerance_);
+    BRepBuilderAPI_MakeEdge edge(curve, first, last, curve->FirstParameter(), curve->LastParameter());
+    if (!edge.IsDone())
+      throw TopologyError("export: no edge along the seam of surfaces " + std::to_string(chain.left) + " and " +
+                          std::to_string(chain.right) + " (OCCT error " + std::to_string(edge.Error()) + ")");
+    edges_[c] = edge.Edge();
+  }
+  out_.summary.max_seam_gap = count > 0 ? *std::max_element(gaps.begin(), gaps.end()) : 0.0;
+}
+
+void Builder::make_faces() {
+  std::map<std::uint32_t, std::vector<const cad::Loop*>> loops_of;  // by component
+  for (const cad::Loop& loop : partition_.loops) loops_of[loop.component].push_back(&loop);
+  BRep_Builder builder;
+  for (const auto& [component, loops] : loops_of) {
+    const std::int32_t label = partition_.components[component].region;
+    const bool reversed = side_[static_cast<std::size_t>(label)] < 0.0;
+    TopoDS_Face face;
+    builder.MakeFace(face, surfaces_[static_cast<std::size_t>(label)], 0.1 * tolerance_);
+    for (const cad::Loop* loop : loops) {
+      BRepBuilderAPI_MakeWire wire;
+      for (const auto& [chain, forward] : loop->chains) {
+        wire.Add(forward ? edges_[chain] : TopoDS::Edge(edges_[chain].Reversed()));
+        if (!wire.IsDone())
+          throw TopologyError("export: the border of region " + std::to_string(model_.surfaces[label].region) +
+                              " does not close (OCCT error " + std::to_string(wire.Error()) + ")");
+      }
+      // Walked with the faces on the left of the mesh's winding; against the surface's normal the
+      // face is built with the wire the other way round, and then reversed itself.
+      TopoDS_Wire w = wire.Wire();
+      if (reversed) w.Reverse();
+      builder.Add(face, w);
+    }
+    ShapeFix_Face fix(face);
+    fix.SetPrecision(0.01 * tolerance_);
+    fix.SetMaxTolerance(reach_);
+    fix.Perform();
+    TopoDS_Face fixed = fix.Face();
+    BRepLib::SameParameter(fixed, 0.01 * tolerance_, Standard_True);
+    if (reversed) fixed.Reverse();
+    faces_.push_back(fixed);
+    out_.face_regions.push_back(model_.surfaces[static_cast<std::size_t>(label)].region);
+  }
+}
+
+// The faces share their edges already; sewing only matches them up where closing a periodic face
+// split an edge at the surface's parameter seam, which its neighbour still has whole.
+void Builder::sew() {
+  BRepBuilderAPI_Sewing sewing(0.1 * tolerance_);
+  for (const TopoDS_Face& face : faces_) sewing.Add(face);
+  sewing.Perform();
+  BRep_Builder builder;
+  builder.MakeShell(out_.shell);
+  for (const TopoDS_Face& face : faces_) builder.Add(out_.shell, sewing.Modified(face));
+}
+
+void Builder::summarise() {
+  CadSummary& s = out_.summary;
+  s.tolerance = tolerance_;
+  TopTools_IndexedDataMapOfShapeListOfShape faces_of;
+  TopExp::MapShapesAndAncestors(out_.shell, TopAbs_EDGE, TopAbs_FACE, faces_of);
+  for (int e = 1; e <= faces_of.Extent(); ++e) {
+    const TopoDS_Edge& edge = TopoDS::Edge(faces_of.FindKey(e));
+    s.max_edge_tolerance = std::max(s.max_edge_tolerance, BRep_Tool::Tolerance(edge));
+    if (BRep_Tool::Degenerated(edge)) continue;
+    const TopTools_ListOfShape& around = faces_of(e);
+    bool two = false;  // a periodic face's own seam lists that face twice: it is no free edge
+    for (const TopoDS_Shape& f : around) two |= !f.IsSame(around.First());
+    if (two) ++s.shared_edges;
+    else if (!BRep_Tool::IsClosed(edge, TopoDS::Face(around.First()))) ++s.free_edges;
+  }
+  s.faces = out_.face_regions.size();
+  s.valid = BRepCheck_Analyzer(out_.shell).IsValid();
+}
+
+void Builder::run() {
+  if (model_.region.size() != context_.size())
+    throw InputError("export: the surface model has " + std::to_string(model_.region.size()) + " points, the scan " +
+                     std::to_string(context_.size()));
+  if (model_.surfaces.empty()) throw InputError("export: the surface model has no surfaces");
+  tolerance_ = params_.tolerance > 0.0 ? params_.tolerance
+               : model_.distance > 0.0 ? model_.distance
+                                       : 3.0 * context_.noise().sigma;
+  if (!(tolerance_ > 0.0)) tolerance_ = 1e-3 * context_.spacing();
+  lay_on_mesh();
+  progress(0.4);
+  make_surfaces();
+  make_vertices();
+  make_edges();
+  progress(0.7);
+  make_faces();
+  sew();
+  summarise();
+  progress(1.0);
+}
+
+// OCCT's writers report to stdout, which holds the program's results: only its failures get through.
+void quiet_occt() {
+  for (const Handle(Message_Printer)& printer : Message::DefaultMessenger()->Printers()) printer->SetTraceLevel(Message_Fail);
+}
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+}  // namespace
+
+CadModel build_cad_model(ScanContext& context, const SurfaceModel& model, const CadParams& params) {
+  CadModel cad;
+  try {
+    Builder(context, model, params, cad.impl()).run();
+  } catch (const Standard_Failure& failure) {
+    throw TopologyError(std::string("export: OpenCASCADE failed: ") + failure.GetMessageString());
+  }
+  return cad;
+}
+
+void write_cad(const CadModel& cad, const std::filesystem::path& path, const std::string& units) {
+  const std::string ext = lower_extension(path);
+  const bool step = ext == ".step" || ext == ".stp", iges = ext == ".igs" || ext == ".iges";
+  if (!step && !iges) throw InputError::at(path.string(), "", "cannot write: the extension is not .step, .stp, .igs or .iges");
+  std::string unit = units;
+  std::transform(unit.begin(), unit.end(), unit.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  quiet_occt();
+  replace_file(path, [&](const std::filesystem::path& temporary) {
+    bool written = false;
+    if (step) {
+      STEPControl_Writer writer;
+      Interface_Static::SetCVal("write.step.unit", unit.c_str());
+      written = writer.Transfer(cad.impl().shell, STEPControl_AsIs) == IFSelect_RetDone &&
+                writer.Write(temporary.c_str()) == IFSelect_RetDone;
+    } else {
+      IGESControl_Controller::Init();
+      IGESControl_Writer writer(unit.c_str(), 1);  // 1: B-rep entities (faces, shells), not bare surfaces
+      written = writer.AddShape(cad.impl().shell) && (writer.ComputeModel(), writer.Write(temporary.c_str()));
+    }
+    if (!written) throw InputError::at(path.string(), "", "cannot write: OpenCASCADE's writer failed");
+  });
+}
+
+Shape tessellate(const CadModel& cad, double deflection) {
+  if (!(deflection > 0.0)) throw InputError::parameter("tessellate", "deflection", "> 0", deflection);
+  const TopoDS_Shell& shell = cad.impl().shell;
+  BRepMesh_IncrementalMesh mesher(shell, deflection, Standard_False, 0.5, Standard_True);
+  Shape out;
+  std::vector<std::int32_t> region;
+  std::size_t face_index = 0;
+  for (TopExp_Explorer it(shell, TopAbs_FACE); it.More(); it.Next(), ++face_index) {
+    const TopoDS_Face& face = TopoDS::Face(it.Current());
+    TopLoc_Location location;
+    const Handle(Poly_Triangulation) tri = BRep_Tool::Triangulation(face, location);
+    if (tri.IsNull()) continue;
+    const Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
+    const bool reversed = face.Orientation() == TopAbs_REVERSED;
+    const auto base = static_cast<std::uint32_t>(out.positions.size());
+    for (int i = 1; i <= tri->NbNodes(); ++i) {
+      const gp_Pnt p = tri->Node(i).Transformed(location.Transformation());
+      out.positions.push_back(vector(p.XYZ()).cast<float>());
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      if (tri->HasUVNodes()) {
+        const gp_Pnt2d uv = tri->UVNode(i);
+        GeomLProp_SLProps props(surface, uv.X(), uv.Y(), 1, 1e-9);
+        if (props.IsNormalDefined()) n = vector(props.Normal().XYZ());
+      }
+      out.normals.push_back((reversed ? -n : n).cast<float>());
+      region.push_back(static_cast<std::int32_t>(cad.face_regions()[face_index]));
+    }
+    for (int t = 1; t <= tri->NbTriangles(); ++t) {
+      int a = 0, b = 0, c = 0;
+      tri->Triangle(t).Get(a, b, c);
+      if (reversed) std::swap(b, c);
+      out.triangles.push_back({base + a - 1, base + b - 1, base + c - 1});
+    }
+  }
+  Attribute& column = out.attributes.add(prop::k_region, ScalarType::Int32, region.size());
+  for (std::size_t i = 0; i < region.size(); ++i) column.set(i, region[i]);
+  return out;
+}
+
+}  // namespace scanfit

@@ -1,0 +1,282 @@
+// The CAD model against ground truth: the partition of a labelled mesh whose chains are known by
+// construction, and STEP/IGES files of generated scans' true regions read back with OCCT: one face
+// per region of the right kind (splines with their knots and control points), a valid shell whose
+// free edges lie on the scan's border only, seams within the tolerance.
+
+#include "scanfit/export/cad_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
+
+#include <BRepCheck_Analyzer.hxx>
+#include <BRep_Tool.hxx>
+#include <GeomAPI_ProjectPointOnSurf.hxx>
+#include <Geom_BSplineSurface.hxx>
+#include <Geom_RectangularTrimmedSurface.hxx>
+#include <IGESControl_Reader.hxx>
+#include <STEPControl_Reader.hxx>
+#include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Edge.hxx>
+#include <TopoDS_Face.hxx>
+
+#include "common/labels.h"
+#include "export/partition.h"
+#include "scanfit/fitting/primitive_fit.h"
+#include "scanfit/fitting/surface_model.h"
+#include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/scan_context.h"
+#include "scanfit/synthetic/generate.h"
+
+namespace scanfit {
+namespace {
+
+// An n x n grid of unit squares in z = 0, two triangles each, wound counter-clockwise seen from +z.
+Shape grid_mesh(int n) {
+  Shape mesh;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) mesh.positions.emplace_back(static_cast<float>(i), static_cast<float>(j), 0.0f);
+  const auto at = [n](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return mesh;
+}
+
+// Left half 0, right half split into 1 (top) and 2 (bottom), a 2-face speck of 2 inside 0: three
+// regions meeting at one vertex in the middle, each with one loop; seams 0-1, 0-2, 1-2; the
+// border in three chains.
+TEST(Partition, ThreeRegionsOfAGrid) {
+  constexpr int n = 12;
+  const Shape mesh = grid_mesh(n);
+  std::vector<std::int32_t> label(mesh.triangles.size());
+  for (std::size_t f = 0; f < label.size(); ++f) {
+    const int cell = static_cast<int>(f / 2), i = cell % n, j = cell / n;
+    label[f] = i < n / 2 ? 0 : j >= n / 2 ? 1 : 2;
+  }
+  label[2 * (3 * n + 2)] = label[2 * (3 * n + 2) + 1] = 2;  // the speck, cell (2, 3)
+  const cad::Partition p = cad::partition_mesh(mesh, label, 4);
+  EXPECT_EQ(p.face_label[2 * (3 * n + 2)], 0) << "the speck is absorbed";
+  ASSERT_EQ(p.components.size(), 3u);
+  ASSERT_EQ(p.loops.size(), 3u);
+  std::map<std::pair<int, int>, int> chains;
+  for (const cad::Chain& c : p.chains) ++chains[{std::min(c.left, c.right), std::max(c.left, c.right)}];
+  const std::map<std::pair<int, int>, int> expected{{{-1, 0}, 1}, {{-1, 1}, 1}, {{-1, 2}, 1}, {{0, 1}, 1}, {{0, 2}, 1}, {{1, 2}, 1}};
+  EXPECT_EQ(chains, expected);
+  // Each seam in two loops, once each way; each border chain in one loop, forward (region on its left).
+  std::map<std::uint32_t, std::vector<bool>> uses;
+  for (const cad::Loop& loop : p.loops) {
+    for (std::size_t k = 0; k < loop.chains.size(); ++k) {
+      const auto [chain, forward] = loop.chains[k];
+      uses[chain].push_back(forward);
+      const cad::Chain& c = p.chains[chain];
+      EXPECT_EQ(forward ? c.left : c.right, loop.region);
+      // consecutive chains meet end to start
+      const auto [next, next_forward] = loop.chains[(k + 1) % loop.chains.size()];
+      const std::uint32_t end = forward ? c.vertices.back() : c.vertices.front();
+      const std::uint32_t start = next_forward ? p.chains[next].vertices.front() : p.chains[next].vertices.back();
+      EXPECT_EQ(end, start);
+    }
+  }
+  for (const auto& [chain, used] : uses) {
+    if (p.chains[chain].right < 0) EXPECT_EQ(used, std::vector<bool>{true});
+    else EXPECT_EQ(std::set<bool>(used.begin(), used.end()), (std::set<bool>{false, true}));
+  }
+  // The middle vertex and the three border vertices where two regions meet are the junctions.
+  const std::uint32_t middle = (n / 2) * (n + 1) + n / 2;
+  EXPECT_TRUE(std::binary_search(p.junctions.begin(), p.junctions.end(), middle));
+  EXPECT_EQ(p.junctions.size(), 4u);
+}
+
+// A generated scan and the surface model of its true regions (`label`), each fitted with the
+// simplest of `kinds`.
+struct Truth {
+  Shape scan;
+  SurfaceModel model;
+};
+
+Truth truth_model(std::string_view kind, const GenerateParams& params, std::span<const SurfaceKind> kinds) {
+  Truth t;
+  t.scan = generate(kind, params).scan;
+  t.model.region = test::labels_of(t.scan);
+  const std::int32_t count = *std::max_element(t.model.region.begin(), t.model.region.end()) + 1;
+  for (std::int32_t l = 0; l < count; ++l) {
+    std::vector<Eigen::Vector3d> points, normals;
+    for (std::size_t i = 0; i < t.scan.size(); ++i)
+      if (t.model.region[i] == l) {
+        points.push_back(t.scan.positions[i].cast<double>());
+        if (t.scan.has_normals()) normals.push_back(t.scan.normals[i].cast<double>());
+      }
+    const FitResult fit = fit_simplest(points, normals, kinds);
+    EXPECT_TRUE(fit.ok) << kind << " label " << l;
+    t.model.surfaces.push_back({.id = l, .region = l, .surface = fit.surface, .points = points.size(), .rms = fit.rms});
+  }
+  return t;
+}
+
+TopoDS_Shape read_back(const std::filesystem::path& path) {
+  const bool step = path.extension() == ".step";
+  STEPControl_Reader step_reader;
+  IGESControl_Reader iges_reader;
+  XSControl_Reader& reader = step ? static_cast<XSControl_Reader&>(step_reader) : iges_reader;
+  EXPECT_EQ(reader.ReadFile(path.c_str()), IFSelect_RetDone) << path;
+  reader.TransferRoots();
+  return reader.OneShape();
+}
+
+// The kind a face's surface reads back as (a periodic face closed by a seam sits on a trimmed copy).
+SurfaceKind kind_of(const TopoDS_Face& face) {
+  Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
+  if (const auto trimmed = Handle(Geom_RectangularTrimmedSurface)::DownCast(surface)) surface = trimmed->BasisSurface();
+  const std::string name = surface->DynamicType()->Name();
+  if (name == "Geom_Plane") return SurfaceKind::Plane;
+  if (name == "Geom_SphericalSurface") return SurfaceKind::Sphere;
+  if (name == "Geom_CylindricalSurface") return SurfaceKind::Cylinder;
+  if (name == "Geom_ConicalSurface") return SurfaceKind::Cone;
+  if (name == "Geom_BezierSurface") return SurfaceKind::Bezier;
+  EXPECT_EQ(name, "Geom_BSplineSurface");
+  return SurfaceKind::Spline;
+}
+
+struct Edges {
+  std::size_t shared = 0;
+  std::vector<TopoDS_Edge> free;
+};
+
+Edges edges_of(const TopoDS_Shape& shape) {
+  TopTools_IndexedDataMapOfShapeListOfShape faces_of;
+  TopExp::MapShapesAndAncestors(shape, TopAbs_EDGE, TopAbs_FACE, faces_of);
+  Edges out;
+  for (int e = 1; e <= faces_of.Extent(); ++e) {
+    const TopoDS_Edge& edge = TopoDS::Edge(faces_of.FindKey(e));
+    if (BRep_Tool::Degenerated(edge)) continue;
+    const TopTools_ListOfShape& around = faces_of(e);
+    bool two = false;
+    for (const TopoDS_Shape& f : around) two |= !f.IsSame(around.First());
+    if (two) ++out.shared;
+    else if (!BRep_Tool::IsClosed(edge, TopoDS::Face(around.First()))) out.free.push_back(edge);
+  }
+  return out;
+}
+
+// Whether x lies on the scan's border: among the scan points near it, seen in their tangent plane,
+// some direction has none within 100 degrees (inside a surface every direction has some).
+bool on_border(const Shape& scan, const KdTree& tree, const Eigen::Vector3d& x, double radius) {
+  std::vector<Neighbor> near;
+  tree.radius(x.cast<float>(), static_cast<float>(radius), near);
+  if (near.size() < 8) return true;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Neighbor& n : near) centre += scan.positions[n.index].cast<double>();
+  centre /= static_cast<double>(near.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Neighbor& n : near) {
+    const Eigen::Vector3d d = scan.positions[n.index].cast<double>() - centre;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(cov);
+  const Eigen::Vector3d u = eigen.eigenvectors().col(2), v = eigen.eigenvectors().col(1);
+  std::vector<double> angles;
+  for (const Neighbor& n : near) {
+    const Eigen::Vector3d d = scan.positions[n.index].cast<double>() - x;
+    if (d.norm() > 0.3 * radius) angles.push_back(std::atan2(d.dot(v), d.dot(u)));
+  }
+  if (angles.size() < 4) return true;
+  std::sort(angles.begin(), angles.end());
+  double gap = angles.front() + 2 * M_PI - angles.back();
+  for (std::size_t i = 1; i < angles.size(); ++i) gap = std::max(gap, angles[i] - angles[i - 1]);
+  return gap > 100.0 * M_PI / 180.0;
+}
+
+struct Checked {
+  std::size_t faces = 0, shared = 0, free = 0, free_off_border = 0;
+  bool valid = false;
+};
+
+// Writes `cad` to `path`, reads it back and checks it against the model: one face per region of its
+// surface's kind, a spline with its own knots and control points, and where the free edges lie.
+Checked check_file(const CadModel& cad, const Truth& truth, const std::filesystem::path& path, double spacing) {
+  write_cad(cad, path);
+  const TopoDS_Shape shape = read_back(path);
+  Checked out;
+  out.valid = BRepCheck_Analyzer(shape).IsValid();
+  std::multiset<SurfaceKind> read, expected;
+  std::vector<Handle(Geom_BSplineSurface)> splines;
+  for (TopExp_Explorer it(shape, TopAbs_FACE); it.More(); it.Next()) {
+    const TopoDS_Face& face = TopoDS::Face(it.Current());
+    read.insert(kind_of(face));
+    if (const auto s = Handle(Geom_BSplineSurface)::DownCast(BRep_Tool::Surface(face))) splines.push_back(s);
+    ++out.faces;
+  }
+  for (const SurfaceEntry& e : truth.model.surfaces) expected.insert(e.surface.kind());
+  EXPECT_EQ(read, expected) << path;
+  for (const SurfaceEntry& e : truth.model.surfaces) {
+    if (e.surface.kind() != SurfaceKind::Spline) continue;
+    const SplineSurface& ours = e.surface.as<SplineSurface>();
+    const auto same = std::find_if(splines.begin(), splines.end(), [&](const Handle(Geom_BSplineSurface)& s) {
+      if (s->NbUPoles() != ours.spans_u() + 3 || s->NbVPoles() != ours.spans_v() + 3) return false;
+      double worst = 0.0;
+      for (int i = 0; i < s->NbUPoles(); ++i)
+        for (int j = 0; j < s->NbVPoles(); ++j) {
+          const gp_Pnt p = s->Pole(i + 1, j + 1);
+          worst = std::max(worst, (Eigen::Vector3d(p.X(), p.Y(), p.Z()) -
+                                   ours.control()[static_cast<std::size_t>(i * (ours.spans_v() + 3) + j)]).norm());
+        }
+      bool knots = s->NbUKnots() == ours.spans_u() + 1 && s->NbVKnots() == ours.spans_v() + 1;
+      for (int k = 1; knots && k <= s->NbUKnots(); ++k) knots = std::abs(s->UKnot(k) - (k - 1.0) / ours.spans_u()) < 1e-12;
+      for (int k = 1; knots && k <= s->NbVKnots(); ++k) knots = std::abs(s->VKnot(k) - (k - 1.0) / ours.spans_v()) < 1e-12;
+      return knots && worst < 1e-9;
+    });
+    EXPECT_NE(same, splines.end()) << "spline of region " << e.region << " not read back with its knots and poles";
+  }
+  const Edges edges = edges_of(shape);
+  out.shared = edges.shared;
+  out.free = edges.free.size();
+  const KdTree tree(truth.scan.positions);
+  for (const TopoDS_Edge& edge : edges.free) {
+    double a = 0.0, b = 0.0;
+    const Handle(Geom_Curve) curve = BRep_Tool::Curve(edge, a, b);
+    const gp_Pnt mid = curve->Value(0.5 * (a + b));
+    if (!on_border(truth.scan, tree, {mid.X(), mid.Y(), mid.Z()}, 4.0 * spacing)) ++out.free_off_border;
+  }
+  return out;
+}
+
+TEST(Export, PrimitivesAsStepAndIges) {
+  const std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone};
+  const Truth truth = truth_model("primitives", {.points = 100000}, kinds);
+  ScanContext context(truth.scan);
+  const double spacing = context.spacing();
+  const CadModel cad = build_cad_model(context, truth.model);
+  const CadSummary& s = cad.summary();
+  std::printf("primitives 100k: %zu faces, %zu shared, %zu free, seam gap %.3g, edge tolerance %.3g, tolerance %.3g, valid %d\n",
+              s.faces, s.shared_edges, s.free_edges, s.max_seam_gap, s.max_edge_tolerance, s.tolerance, s.valid);
+  EXPECT_EQ(s.faces, truth.model.surfaces.size());
+  EXPECT_TRUE(s.valid);
+  EXPECT_LE(s.max_seam_gap, s.tolerance);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "scanfit-export-test";
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"primitives.step", "primitives.igs"}) {
+    const Checked c = check_file(cad, truth, dir / name, spacing);
+    std::printf("%s read back: %zu faces, %zu shared, %zu free (%zu off the border), valid %d\n", name, c.faces,
+                c.shared, c.free, c.free_off_border, c.valid);
+    EXPECT_EQ(c.faces, truth.model.surfaces.size()) << name;
+    EXPECT_TRUE(c.valid) << name;
+    EXPECT_EQ(c.free_off_border, 0u) << name;
+    EXPECT_EQ(c.shared, s.shared_edges) << name;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace scanfit
