@@ -278,5 +278,31 @@ TEST(Export, PrimitivesAsStepAndIges) {
   std::filesystem::remove_all(dir);
 }
 
+// The panel's freeform pieces are splines: read back with their own knots and control points.
+// Measured (100k): 4 faces, 3 shared edges, 6 free ones all on the border, valid read back; but
+// the edges' tolerance reaches 5.4 mm where a seam runs past the end of a spline's [0, 1]^2
+// domain (OCCT cannot extrapolate it as we do), and the freeform seams are 0.16 mm apart
+// (stitching does not refit splines yet): neither is asserted until they are mended.
+TEST(Export, PanelAsStep) {
+  const std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
+                                       SurfaceKind::Spline};
+  const Truth truth = truth_model("panel", {.points = 100000}, kinds);
+  ScanContext context(truth.scan);
+  const double spacing = context.spacing();
+  const CadModel cad = build_cad_model(context, truth.model);
+  const CadSummary& s = cad.summary();
+  std::printf("panel 100k: %zu faces, %zu shared, %zu free, seam gap %.3g, edge tolerance %.3g, tolerance %.3g, valid %d\n",
+              s.faces, s.shared_edges, s.free_edges, s.max_seam_gap, s.max_edge_tolerance, s.tolerance, s.valid);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "scanfit-export-panel";
+  std::filesystem::create_directories(dir);
+  const Checked c = check_file(cad, truth, dir / "panel.step", spacing);
+  std::printf("panel.step read back: %zu faces, %zu shared, %zu free (%zu off the border), valid %d\n", c.faces, c.shared,
+              c.free, c.free_off_border, c.valid);
+  EXPECT_EQ(c.faces, truth.model.surfaces.size());
+  EXPECT_TRUE(c.valid);
+  EXPECT_EQ(c.free_off_border, 0u);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace scanfit
