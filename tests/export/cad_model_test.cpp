@@ -30,11 +30,14 @@
 #include <TopoDS_Face.hxx>
 
 #include "common/labels.h"
+#include "common/shortfall.h"
 #include "export/partition.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/fitting/surface_model.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "scanfit/io/read.h"
 #include "scanfit/neighbors/scan_context.h"
+#include "scanfit/segmentation/segment.h"
 #include "scanfit/synthetic/generate.h"
 
 namespace scanfit {
@@ -302,6 +305,26 @@ TEST(Export, PanelAsStep) {
   EXPECT_TRUE(c.valid);
   EXPECT_EQ(c.free_off_border, 0u);
   std::filesystem::remove_all(dir);
+}
+
+// fandisk through the mesh method: a closed part gives a closed model.
+// Measured: 18 faces, 47 shared edges, no free edge; the segmentation's unstitched surfaces leave
+// seams up to 0.0275 apart, twice the tolerance (0.0137), and OCCT's check finds faces invalid
+// there: the gap is a recorded shortfall with a floor 10% over today's, validity not asserted.
+TEST(Export, FandiskIsClosed) {
+  const std::string path = std::string(SCANFIT_SHARED_DATA) + "/cad_meshes/fandisk.off";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent (../shared/data is not in a user's clone)";
+  ScanContext context(read_shape(path).shape);
+  const Segmentation segmentation = segment(context, {.method = SegmentMethod::Mesh});
+  const CadModel cad = build_cad_model(context, segmentation.model);
+  const CadSummary& s = cad.summary();
+  std::printf("fandisk: %zu regions, %zu faces, %zu shared, %zu free, seam gap %.3g, edge tolerance %.3g, tolerance %.3g, valid %d\n",
+              segmentation.model.surfaces.size(), s.faces, s.shared_edges, s.free_edges, s.max_seam_gap,
+              s.max_edge_tolerance, s.tolerance, s.valid);
+  EXPECT_EQ(s.faces, segmentation.model.surfaces.size());
+  EXPECT_EQ(s.free_edges, 0u);
+  test::record_shortfall("fandisk_seam_gap", s.max_seam_gap, s.tolerance, false);
+  EXPECT_LE(s.max_seam_gap, 0.030);
 }
 
 }  // namespace
