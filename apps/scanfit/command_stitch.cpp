@@ -22,7 +22,7 @@ struct StitchOptions {
   std::string output;
   std::string stitched_surfaces;
   double xi = 0.001;
-  int max_rounds = 20;
+  int max_rounds = StitchParams{}.max_rounds;
   Length gap_tolerance;
   bool ascii = false;
   CommonOptions common;
@@ -116,7 +116,7 @@ void add_stitch_command(CLI::App& root) {
   command->add_option("S2.json", options->stitched_surfaces, "stitched surfaces")->required();
   command->add_option("--xi", options->xi, "parameter change limit per refit, normalised (default 0.001)")
       ->check(CLI::PositiveNumber);
-  command->add_option("--max-rounds", options->max_rounds, "rounds over all surfaces at most (default 20)")
+  command->add_option("--max-rounds", options->max_rounds, "rounds over all surfaces at most (default 200: a safeguard)")
       ->check(CLI::Range(1, 10000));
   add_length_option(*command, "--gap-tolerance", options->gap_tolerance,
                     "a pair whose largest gap is within this already meets (default: 0.1 x the noise of its fits)");

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <numbers>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -32,10 +33,10 @@ struct Scene {
   std::vector<FitResult> fits;
 };
 
-// Fits each label with `kinds` (one kind: that kind; several: the simplest that fits).
-Scene fitted(std::string_view kind, const GenerateParams& params, const std::vector<std::vector<SurfaceKind>>& kinds) {
+// Fits each label of `scan` with `kinds` (one kind: that kind; several: the simplest that fits).
+Scene fitted(Shape scan, const std::vector<std::vector<SurfaceKind>>& kinds, std::string_view kind = "scan") {
   Scene scene;
-  scene.scan = generate(kind, params).scan;
+  scene.scan = std::move(scan);
   const Attribute& label = *scene.scan.attributes.find(prop::k_label);
   for (std::size_t i = 0; i < scene.scan.size(); ++i) scene.labels.push_back(static_cast<std::int32_t>(label.get(i)));
   const std::int32_t count = *std::max_element(scene.labels.begin(), scene.labels.end()) + 1;
@@ -56,10 +57,15 @@ Scene fitted(std::string_view kind, const GenerateParams& params, const std::vec
   return scene;
 }
 
+Scene fitted(std::string_view kind, const GenerateParams& params, const std::vector<std::vector<SurfaceKind>>& kinds) {
+  return fitted(generate(kind, params).scan, kinds, kind);
+}
+
 // The scene's surfaces stitched through a surface model, and what came out.
 struct Stitched {
   std::vector<Seam> pairs;
   std::vector<Surface> surfaces;
+  std::vector<double> rms;  // per surface, on its own segment after stitching
   int rounds = 0;
   bool converged = false;
 };
@@ -72,8 +78,8 @@ Stitched stitched(const Scene& scene, const StitchParams& params = {}) {
     model.surfaces.push_back(
         {.id = static_cast<std::int64_t>(s), .region = scene.surface_labels[s], .surface = scene.surfaces[s]});
   const StitchResult result = stitch(context, model, params);
-  Stitched out{model.seams, {}, result.rounds, result.converged};
-  for (const SurfaceEntry& e : model.surfaces) out.surfaces.push_back(e.surface);
+  Stitched out{model.seams, {}, {}, result.rounds, result.converged};
+  for (const SurfaceEntry& e : model.surfaces) out.surfaces.push_back(e.surface), out.rms.push_back(e.rms);
   return out;
 }
 
@@ -141,6 +147,37 @@ TEST(Stitch, PlanesGapBecomeOnePlane) {
   EXPECT_LT(r.pairs[0].after.gap_max, 4e-5);
   EXPECT_GT(r.pairs[0].before.gap_max, 0.0003);  // the generator's gap, for the test to mean anything
   EXPECT_GE(r.rounds, 2);
+}
+
+// Example 1 made harder, an instance of our own: the segments 0.02 apart at the seam (ten times
+// the noise sigma of 0.002, 1.4 spacings) and 0.3 degrees apart; the truth of both is z = 0.
+// Uniform random points over A x in [-0.5, 0] and B x in [0.015, 0.515], y in [0, 1], 2500 each.
+TEST(Stitch, PlanesFarApartBecomeOnePlane) {
+  Shape scan;
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<std::int32_t> labels;
+  const double tilt = std::tan(0.3 * std::numbers::pi / 180.0);
+  for (int side = 0; side < 2; ++side)
+    for (int i = 0; i < 2500; ++i) {
+      const double x = side == 0 ? -0.5 * unit(random) : 0.015 + 0.5 * unit(random), y = unit(random);
+      const double z = (side == 1 ? 0.02 + (x - 0.015) * tilt : 0.0) + noise(random);
+      scan.positions.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+      scan.normals.emplace_back(0.0f, 0.0f, 1.0f);
+      labels.push_back(side);
+    }
+  Attribute& label = scan.attributes.add(prop::k_label, ScalarType::Int32, scan.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) label.set(i, labels[i]);
+  const Scene scene = fitted(std::move(scan), {{SurfaceKind::Plane}});
+  const Stitched r = stitched(scene);
+  print_pairs("planes far apart", r);
+  ASSERT_EQ(r.pairs.size(), 1u);
+  // Measured: gap 0.0198 -> 0.000173 in 37 rounds (20, the old cap, left 0.0093), normals 0.008
+  // degrees apart; each plane within 1.1 sigma of its own points.
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(r.pairs[0].after.gap_max, 0.2 * r.pairs[0].before.gap_max);
+  for (std::size_t s = 0; s < r.rms.size(); ++s) EXPECT_LE(r.rms[s], 3.0 * 0.002) << "plane " << s;
 }
 
 // Example 2: a cylinder on a hemisphere, both of radius 2, meeting tangentially.

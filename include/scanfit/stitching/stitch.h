@@ -23,7 +23,11 @@ struct StitchParams {
   double gap_tolerance = 0.0; //!< model units; a pair whose largest gap is at most this already meets and is
                               //!< left alone; 0 = a tenth of the pair's noise (the larger inlier RMS of its
                               //!< two surfaces on their own segments), at least 1e-6 of their RMS radius
-  int max_rounds = 20;        //!< rounds over all surfaces, at most (the paper's first example needs two)
+  //! rounds over all surfaces, at most: a safeguard, not a stop. Each refit moves a surface by at
+  //! most xi, so segments apart by many noise sigmas need many rounds (0.02 apart at a noise of
+  //! 0.002, tests/stitching: 37); pairs that meet or stall are not offered, so the rounds after
+  //! that are cheap
+  int max_rounds = 200;
   double boundary_radius = 0.0;  //!< model units; how far from a boundary point the gap search may go, at
                                  //!< least (also twice its longest edge to the other segment); 0 = 3 x `spacing`
   double trim = 3.0;          //!< a segment's own points beyond trim x 1.4826 MAD of its residuals are
