@@ -297,16 +297,19 @@ double deviation(const Handle(Geom_Curve)& curve, std::span<const gp_Pnt> points
 }
 
 // A curve from the first point to the last within `tolerance` of every point: a C2 B-spline
-// approximation when one holds them, else the interpolating one.
+// approximation of at most 64 of them (even along the chain: OCCT's approximation costs grow fast
+// with the points, and the points are smooth) when it holds all of them, else the interpolating one.
 Handle(Geom_Curve) edge_curve(std::span<const gp_Pnt> points, double tolerance) {
-  const int n = static_cast<int>(points.size());
+  constexpr std::size_t k_most = 64;
+  const std::size_t n = points.size();
   if (n == 2) return Handle(Geom_Curve)(GC_MakeSegment(points[0], points[1]).Value());
-  TColgp_Array1OfPnt array(1, n);
-  for (int i = 0; i < n; ++i) array(i + 1) = points[static_cast<std::size_t>(i)];
-  const GeomAPI_PointsToBSpline fit(array, Approx_Centripetal, n == 3 ? 2 : 3, 8, GeomAbs_C2, 0.1 * tolerance);
+  const std::size_t used = std::min(n, k_most);
+  TColgp_Array1OfPnt array(1, static_cast<int>(used));
+  for (std::size_t i = 0; i < used; ++i) array(static_cast<int>(i) + 1) = points[i * (n - 1) / (used - 1)];
+  const GeomAPI_PointsToBSpline fit(array, Approx_Centripetal, used == 3 ? 2 : 3, 8, GeomAbs_C2, 0.1 * tolerance);
   if (fit.IsDone() && deviation(fit.Curve(), points) <= tolerance) return Handle(Geom_Curve)(fit.Curve());
-  Handle(TColgp_HArray1OfPnt) through = new TColgp_HArray1OfPnt(1, n);
-  for (int i = 0; i < n; ++i) through->SetValue(i + 1, points[static_cast<std::size_t>(i)]);
+  Handle(TColgp_HArray1OfPnt) through = new TColgp_HArray1OfPnt(1, static_cast<int>(n));
+  for (std::size_t i = 0; i < n; ++i) through->SetValue(static_cast<int>(i) + 1, points[i]);
   GeomAPI_Interpolate interpolate(through, Standard_False, 1e-9 * tolerance);
   interpolate.Perform();
   if (!interpolate.IsDone()) throw TopologyError("export: no curve through a seam's points");
