@@ -161,7 +161,7 @@ Options parse_options(int argc, char** argv) {
 // and the true label of each point.
 struct Input {
   std::string name;
-  std::vector<Eigen::Vector3f> positions;
+  scanfit::PositionVector positions;
   std::vector<std::int32_t> labels;
   std::size_t truth_regions = 0;
   double spacing = 0.0;
@@ -298,7 +298,7 @@ Outcome run_pcl(Input& in, const Options& o) {
   const auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   cloud->reserve(n);
   for (const Eigen::Vector3f& p : in.positions) cloud->emplace_back(p.x(), p.y(), p.z());
-  std::vector<Eigen::Vector3f>().swap(in.positions);  // PCL works on its own copy: the peak is PCL's alone
+  scanfit::PositionVector().swap(in.positions);  // PCL works on its own copy: the peak is PCL's alone
 
   Outcome out{.method = "PCL NormalEstimationOMP + RegionGrowing", .threads = fmt::format("{} (OpenMP) + 1", pcl_threads)};
   const MemoryWatch memory;

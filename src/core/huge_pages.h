@@ -26,9 +26,9 @@ inline void advise_huge_pages([[maybe_unused]] const void* data, [[maybe_unused]
 }
 
 // n copies of `value`, their pages advised before they are first touched.
-template <class T>
-std::vector<T> huge_page_vector(std::size_t n, const T& value) {
-  std::vector<T> v;
+template <class T, class Vector = std::vector<T>>
+Vector huge_page_vector(std::size_t n, const T& value) {
+  Vector v;
   v.reserve(n);
   advise_huge_pages(v.data(), n * sizeof(T));
   v.resize(n, value);

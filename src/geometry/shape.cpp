@@ -10,7 +10,7 @@ void Shape::keep_vertices(std::span<const std::uint32_t> kept) {
   std::vector<std::uint32_t> new_index(positions.size(), k_dropped);
   for (std::size_t i = 0; i < kept.size(); ++i) new_index[kept[i]] = static_cast<std::uint32_t>(i);
 
-  std::vector<Eigen::Vector3f> kept_positions(kept.size());
+  PositionVector kept_positions(kept.size());
   for (std::size_t i = 0; i < kept.size(); ++i) kept_positions[i] = positions[kept[i]];
   positions = std::move(kept_positions);
   if (!normals.empty()) {

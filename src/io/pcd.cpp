@@ -216,8 +216,8 @@ struct Colours {
 };
 
 float* float_target(const Slot& slot, Shape& shape) {
-  auto& points = slot.target == Slot::Target::Position ? shape.positions : shape.normals;
-  return points.data()->data() + slot.axis;
+  Eigen::Vector3f* points = slot.target == Slot::Target::Position ? shape.positions.data() : shape.normals.data();
+  return points->data() + slot.axis;
 }
 
 void read_ascii(std::span<const char> body, std::uint64_t first_line, const std::vector<Slot>& slots, Shape& shape,

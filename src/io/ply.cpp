@@ -206,14 +206,14 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, Shape& shape
   for (std::size_t i = 0; i < columns.size(); ++i)
     if (columns[i].target == VertexColumn::Target::Attribute)
       columns[i].attribute = shape.attributes.find(element.properties[i].name);
-  shape.positions = detail::huge_page_vector(element.count, Eigen::Vector3f::Zero().eval());
+  shape.positions = detail::huge_page_vector<Eigen::Vector3f, PositionVector>(element.count, Eigen::Vector3f::Zero());
   if (normals) shape.normals = detail::huge_page_vector(element.count, Eigen::Vector3f::Zero().eval());
   return columns;
 }
 
 float* float_target(const VertexColumn& column, Shape& shape) {
-  auto& points = column.target == VertexColumn::Target::Position ? shape.positions : shape.normals;
-  return points.data()->data() + column.axis;
+  Eigen::Vector3f* points = column.target == VertexColumn::Target::Position ? shape.positions.data() : shape.normals.data();
+  return points->data() + column.axis;
 }
 
 std::string record_place(std::string_view element, std::uint64_t index) {

@@ -120,7 +120,7 @@ void ScanContext::set_normals(std::vector<Eigen::Vector3f> normals, NormalSource
   normal_source_ = source;
 }
 
-void ScanContext::move_points(std::vector<Eigen::Vector3f> positions, std::vector<Eigen::Vector3f> normals,
+void ScanContext::move_points(PositionVector positions, std::vector<Eigen::Vector3f> normals,
                               NormalSource source) {
   check_size(positions.size(), size(), "positions");
   check_size(normals.size(), size(), "normals");

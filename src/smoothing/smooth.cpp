@@ -143,7 +143,7 @@ class Smoother {
   // that a vertex whose candidates happen to fit unusually well is not held back. A vertex with no
   // centre's fit within reach (sparse or ragged parts) fits its own.
   void project_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, double angle,
-                   double typical_sigma, std::vector<Eigen::Vector3f>& new_positions,
+                   double typical_sigma, PositionVector& new_positions,
                    std::vector<Eigen::Vector3f>& new_normals, std::vector<std::uint8_t>& moved) const {
     new_positions.assign(positions.begin(), positions.end());
     new_normals.assign(normals.begin(), normals.end());
@@ -261,7 +261,7 @@ double default_angle(Smoother& smoother, std::span<const Eigen::Vector3f> positi
 
 // Holds every position within `tolerance` of its input; returns how many it held back. Shrinking
 // in double can still round to a float just outside, so it steps back until the float is inside.
-std::size_t hold_within(std::span<const Eigen::Vector3f> input, double tolerance, std::vector<Eigen::Vector3f>& positions) {
+std::size_t hold_within(std::span<const Eigen::Vector3f> input, double tolerance, std::span<Eigen::Vector3f> positions) {
   std::vector<std::uint8_t> held(positions.size(), 0);
   parallel_for(positions.size(), [&](std::size_t i) {
     const Eigen::Vector3d origin = input[i].cast<double>();
@@ -323,7 +323,8 @@ SmoothResult smooth(ScanContext& context, const SmoothParams& params) {
   Smoother smoother(graph, shape.positions, result.width, params.order);
   result.angle = params.angle > 0.0 ? params.angle : default_angle(smoother, result.positions, result.normals);
 
-  std::vector<Eigen::Vector3f> next_positions, next_normals;
+  PositionVector next_positions;
+  std::vector<Eigen::Vector3f> next_normals;
   std::vector<std::uint8_t> moved;
   for (int iteration = 0; iteration < params.iterations; ++iteration) {
     smoother.fit_all(result.positions, result.normals, result.angle);

@@ -39,7 +39,7 @@ Shape cube(const Eigen::Vector3f& offset = Eigen::Vector3f::Zero()) {
 
 Shape triangles(std::vector<Eigen::Vector3f> positions, std::vector<Triangle> faces) {
   Shape mesh;
-  mesh.positions = std::move(positions);
+  mesh.positions.assign(positions.begin(), positions.end());
   mesh.triangles = std::move(faces);
   return mesh;
 }

@@ -66,7 +66,7 @@ TEST(NeighborGraph, KnnGraphIsSymmetric) {
       EXPECT_TRUE(std::binary_search(back.begin(), back.end(), v));
     }
   }
-  const Shape cloud{.positions = points};
+  const Shape cloud{.positions = PositionVector(points.begin(), points.end())};
   const NeighborGraph from_tree = neighbor_graph(cloud, tree, 6);
   EXPECT_TRUE(std::ranges::equal(from_tree.offsets(), graph.offsets()));
   EXPECT_TRUE(std::ranges::equal(from_tree.targets(), graph.targets()));

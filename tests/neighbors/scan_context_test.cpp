@@ -112,9 +112,8 @@ TEST(ScanContext, MovedPointsKeepTheGraphAndOneTree) {
   context.normals();
   const NeighborGraph* graph = &context.graph();
   const double spacing = context.spacing();
-  std::vector<Eigen::Vector3f> moved = jittered(context.positions(), static_cast<float>(0.05 * spacing), 10);
-  const std::vector<Eigen::Vector3f> expected = moved;
-  context.move_points(std::move(moved), std::vector<Eigen::Vector3f>(context.size(), Eigen::Vector3f::UnitZ()),
+  const std::vector<Eigen::Vector3f> expected = jittered(context.positions(), static_cast<float>(0.05 * spacing), 10);
+  context.move_points(PositionVector(expected.begin(), expected.end()), std::vector<Eigen::Vector3f>(context.size(), Eigen::Vector3f::UnitZ()),
                       NormalSource::Smoothing);
   EXPECT_EQ(context.normal_source(), NormalSource::Smoothing);
   EXPECT_EQ(&context.graph(), graph);

@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -44,6 +45,10 @@ class Attribute {
   std::span<const T> values() const {
     return std::span<const T>(std::get<std::vector<T>>(values_));
   }
+
+  //! \brief The values, moved out of a column that is being dropped (it is left empty): the Python
+  //! module hands them to numpy without a copy.
+  Storage release() && { return std::move(values_); }
 
   //! \brief Value i converted to double, whatever the storage type.
   double get(std::size_t i) const;

@@ -12,10 +12,14 @@
 #include <Eigen/Core>
 
 #include "scanfit/geometry/attribute.h"
+#include "scanfit/geometry/borrowing_allocator.h"
 
 namespace scanfit {
 
 using Triangle = std::array<std::uint32_t, 3>;
+//! \brief Positions: a vector that may hold memory lent by the caller (borrowed_vector(); the Python
+//! module passes a numpy array's points without copying them); otherwise a std::vector.
+using PositionVector = std::vector<Eigen::Vector3f, BorrowingAllocator<Eigen::Vector3f>>;
 
 //! \brief Axis-aligned bounding box; empty when min > max.
 struct BoundingBox {
@@ -37,7 +41,7 @@ struct BoundingBox {
 //! value per position; triangle indices are below `positions.size()`. Positions are stored as float
 //! (the precision of scanner data); algorithms compute in double.
 struct Shape {
-  std::vector<Eigen::Vector3f> positions;
+  PositionVector positions;
   std::vector<Eigen::Vector3f> normals;  //!< unit normals, or empty
   std::vector<Triangle> triangles;       //!< empty for a point cloud
   AttributeSet attributes;               //!< every per-vertex property other than x y z nx ny nz

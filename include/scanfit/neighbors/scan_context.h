@@ -94,7 +94,7 @@ class ScanContext {
   //! \brief Moves the points (smoothing) and sets their normals: the graph is kept, the kd-tree
   //! answers for the new positions (KdTree::move_points()), spacing and noise are measured again.
   //! \throw InputError when the sizes differ from size().
-  void move_points(std::vector<Eigen::Vector3f> positions, std::vector<Eigen::Vector3f> normals, NormalSource source);
+  void move_points(PositionVector positions, std::vector<Eigen::Vector3f> normals, NormalSource source);
 
   const ContextBuilds& builds() const { return builds_; }
 

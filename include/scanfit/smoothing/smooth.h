@@ -26,7 +26,7 @@ struct SmoothParams {
 };
 
 struct SmoothResult {
-  std::vector<Eigen::Vector3f> positions;  //!< smoothed, input order
+  PositionVector positions;                //!< smoothed, input order
   std::vector<Eigen::Vector3f> normals;    //!< normals of the fitted surfaces at the smoothed positions
   std::vector<float> displacement;         //!< signed distance moved, along the smoothed normal
   double width = 0.0;                      //!< radius used, model units
