@@ -44,12 +44,19 @@ if(SCANFIT_SANITIZE)
 endif()
 
 add_library(scanfit)
+if(SCANFIT_PYTHON)
+  # The Python module links the library into a shared object. GCC's -fPIC would also let every global
+  # function be interposed, which stops inlining across the library's own functions; nothing
+  # interposes a static library's symbols, so that is turned off.
+  set_target_properties(scanfit PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(scanfit PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+endif()
 target_include_directories(scanfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json PRIVATE nanoflann::nanoflann fmt::fmt liblzf::liblzf PNG::PNG ${CMAKE_DL_LIBS} scanfit_warnings)
 # Only Mesa's headers: src/render/frame.cpp loads the library when it draws (see there why).
 target_include_directories(scanfit PRIVATE ${OSMesa_INCLUDE_DIRS})
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
-foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction synthetic render compare pipeline)
+foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction synthetic render compare pipeline report)
   include(src/${module}/sources.cmake)
 endforeach()
 

@@ -26,38 +26,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-constexpr const char* k_type_names[8] = {"flat", "peak", "ridge", "saddle_ridge", "minimal", "pit", "valley", "saddle_valley"};
-
 }  // namespace
-
-nlohmann::json analyze_report(const AnalyzeResult& result, const AnalyzeParams& params, double spacing) {
-  const AnalyzeSeconds& seconds = result.seconds;
-  const CurvatureResult& curvature = result.curvature;
-  nlohmann::json report;
-  report["analyze_seconds"] = {{"tree", seconds.tree},
-                               {"normals", seconds.normals},
-                               {"noise_pilot", curvature.pilot_seconds},
-                               {"centre_fits", curvature.fit_seconds},
-                               {"blend", curvature.blend_seconds},
-                               {"sharp", seconds.sharp},
-                               {"labels", seconds.labels}};
-  report["sharp_vertices"] = result.sharp.count;
-  report["noise_g0_threshold"] = result.noise_g0_threshold;
-  report["noise_g1_threshold"] = result.noise_g1_threshold;
-  report["percentile"] = params.percentile;
-  report["radius"] = result.curvature.radius;
-  report["radius_spacings"] = spacing > 0 ? result.curvature.radius / spacing : 0.0;
-  report["noise_estimate"] = result.curvature.noise_sigma;
-  report["unfitted"] = result.curvature.unfitted;
-  report["centres"] = result.curvature.centres;
-  report["sharp_candidates"] = result.sharp.candidates;
-  report["sharp_tests"] = result.sharp.tested;
-  report["zero_band"] = result.zero_band;
-  nlohmann::json counts;
-  for (std::size_t t = 0; t < 8; ++t) counts[k_type_names[t]] = result.label_counts[t];
-  report["hk_labels"] = counts;
-  return report;
-}
 
 void add_analyze_command(CLI::App& root) {
   auto options = std::make_shared<AnalyzeOptions>();

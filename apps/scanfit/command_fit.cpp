@@ -1,14 +1,10 @@
 // scanfit fit IN S.json: one surface per region of a segmented scan, the simplest kind that fits.
 
-#include <map>
-#include <sstream>
-
 #include <fmt/core.h>
 
 #include "common.h"
 #include "stages.h"
 #include "scanfit/core/errors.h"
-#include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/fitting/surface_json.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
@@ -26,22 +22,11 @@ struct FitOptions {
 };
 
 std::vector<SurfaceKind> parse_types(const std::string& text) {
-  std::vector<SurfaceKind> kinds;
-  std::stringstream list(text);
-  std::string name;
-  while (std::getline(list, name, ',')) {
-    bool known = false;
-    for (const SurfaceKind kind : {SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
-                                    SurfaceKind::Bezier, SurfaceKind::Spline})
-      if (name == surface_kind_name(kind)) {
-        if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
-        known = true;
-      }
-    if (!known) throw CLI::ValidationError("--types", "unknown surface type '" + name + "' (plane, sphere, cylinder, cone, bezier, spline)");
+  try {
+    return parse_surface_kinds(text);
+  } catch (const InputError& e) {
+    throw CLI::ValidationError("--types", e.what());
   }
-  if (kinds.empty()) throw CLI::ValidationError("--types", "give at least one type");
-  std::sort(kinds.begin(), kinds.end());
-  return kinds;
 }
 
 }  // namespace
@@ -58,42 +43,6 @@ std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, cons
   std::vector<std::int32_t> out(shape.size());
   for (std::size_t i = 0; i < shape.size(); ++i) out[i] = static_cast<std::int32_t>(column->get(i));
   return out;
-}
-
-SurfaceModel fit_regions(Run& run, const Shape& shape, std::vector<std::int32_t> segments,
-                         std::span<const SurfaceKind> kinds, double tolerance) {
-  std::map<std::int32_t, std::vector<std::uint32_t>> members;
-  for (std::uint32_t i = 0; i < segments.size(); ++i)
-    if (segments[i] >= 0) members[segments[i]].push_back(i);
-  SurfaceModel model;
-  std::vector<SurfaceEntry>& entries = model.surfaces;
-  std::vector<std::int32_t> unfitted;
-  std::map<std::string, int> counts;
-  Progress progress(run, "fit");
-  std::size_t done = 0;
-  for (const auto& [region, indices] : members) {
-    std::vector<Eigen::Vector3d> points, normals;
-    for (const std::uint32_t i : indices) {
-      points.push_back(shape.positions[i].cast<double>());
-      if (shape.has_normals()) normals.push_back(shape.normals[i].cast<double>());
-    }
-    const FitResult fit = fit_simplest(points, normals, kinds, tolerance);
-    progress.update(static_cast<double>(++done) / static_cast<double>(members.size()));
-    if (!fit.ok) {
-      unfitted.push_back(region);
-      continue;
-    }
-    entries.push_back({static_cast<std::int64_t>(entries.size()), region, fit.surface, fit.points, fit.rms, fit.max_error});
-    ++counts[std::string(surface_kind_name(fit.surface.kind()))];
-  }
-  nlohmann::json& report = run.report();
-  report["regions"] = members.size();
-  report["surfaces"] = entries.size();
-  report["types"] = counts;
-  report["unfitted_regions"] = unfitted;
-  report["tolerance"] = tolerance;
-  model.region = std::move(segments);
-  return model;
 }
 
 void write_surfaces(const std::string& path, const SurfaceModel& model, const nlohmann::json& extra) {
@@ -129,8 +78,13 @@ void add_fit_command(CLI::App& root) {
     ScanContext context = read_context(options->input);
     const double spacing = context.spacing();
     run.describe_input(context.shape(), spacing);
-    const SurfaceModel model = fit_regions(run, context.shape(), read_segments(run, context.shape(), options->input), kinds,
-                                           options->tolerance.resolve(spacing));
+    const Shape& shape = context.shape();
+    const double tolerance = options->tolerance.resolve(spacing);
+    std::vector<std::int32_t> segments = read_segments(run, shape, options->input);
+    Progress progress(run, "fit");
+    const SurfaceModel model =
+        fit_regions(shape.positions, shape.normals, std::move(segments), kinds, tolerance, progress.callback());
+    run.report().update(fit_report(model, tolerance));
     write_surfaces(options->output, model);
     run.note(fmt::format("fit: wrote {} surface(s) to {}", model.surfaces.size(), options->output));
     run.finish();

@@ -5,6 +5,7 @@
 #include "common.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/spacing.h"
+#include "scanfit/report/report.h"
 #include "scanfit/synthetic/generate.h"
 
 namespace scanfit::cli {
@@ -55,11 +56,7 @@ void add_generate_command(CLI::App& root) {
     write.ascii = options->ascii;
     write_shape(result.scan, options->output, write);
     if (!options->truth.empty()) write_shape(result.truth, options->truth, write);
-    nlohmann::json surfaces = nlohmann::json::array();
-    for (std::size_t i = 0; i < result.surface_names.size(); ++i)
-      surfaces.push_back({{"label", i}, {"surface", result.surface_names[i]}});
-    run.report()["kind"] = options->kind;
-    run.report()["labels"] = surfaces;
+    run.report().update(generate_report(options->kind, result));
     run.note(fmt::format("generate: wrote {} ({} points, {} triangles){}", options->output, result.scan.size(),
                          result.scan.triangles.size(), options->truth.empty() ? "" : " and " + options->truth));
     run.finish();

@@ -34,7 +34,7 @@ double tolerance_of(const std::string& text, double spacing) {
   Length length;
   if (!negative) try {
       length = parse_length(text);
-    } catch (const CLI::ValidationError& e) {
+    } catch (const InputError& e) {
       throw InputError(std::string("reconstruct: --tolerance: ") + e.what());
     }
   const double tolerance = negative ? -1.0 : length.resolve(spacing);
@@ -98,24 +98,6 @@ void run_reconstruct(const ReconstructOptions& options) {
 }
 
 }  // namespace
-
-nlohmann::json reconstruct_report(const ReconstructResult& result) {
-  return {{"vertices", result.mesh.size()},
-          {"faces", result.mesh.triangles.size()},
-          {"max_error", result.max_error},
-          {"rms_error", result.rms_error},
-          {"cells", result.cells},
-          {"sharp_cells", result.sharp_cells},
-          {"lattice_cells", result.lattice_cells},
-          {"trimmed_vertices", result.trimmed_vertices},
-          {"untangled_vertices", result.untangled_vertices},
-          {"dropped_faces", result.dropped_faces},
-          {"depth", result.depth},
-          {"cell_size", result.cell_size},
-          {"tolerance", result.tolerance},
-          {"stage_seconds",
-           {{"octree", result.seconds.octree}, {"contour", result.seconds.contour}, {"error", result.seconds.error}}}};
-}
 
 void add_reconstruct_command(CLI::App& root) {
   auto options = std::make_shared<ReconstructOptions>();

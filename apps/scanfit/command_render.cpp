@@ -2,7 +2,6 @@
 // regions, deviation, any property) drawn off-screen, no window or GPU needed.
 
 #include <cmath>
-#include <map>
 
 #include <fmt/core.h>
 
@@ -33,15 +32,6 @@ struct RenderOptions {
   CommonOptions common;
 };
 
-const std::map<std::string, RenderMode> k_modes = {
-    {"shaded", RenderMode::Shaded},       {"reflection", RenderMode::Reflection}, {"curvature", RenderMode::Curvature},
-    {"regions", RenderMode::Regions},     {"deviation", RenderMode::Deviation},   {"scalar", RenderMode::Scalar}};
-const std::map<std::string, CurvatureKind> k_curvatures = {{"mean", CurvatureKind::Mean},
-                                                           {"gaussian", CurvatureKind::Gaussian},
-                                                           {"k1", CurvatureKind::K1},
-                                                           {"k2", CurvatureKind::K2},
-                                                           {"max", CurvatureKind::MaxAbs}};
-
 }  // namespace
 
 RenderResult render_picture(Run& run, const Shape& shape, const RenderParams& params, const std::string& input,
@@ -53,19 +43,10 @@ RenderResult render_picture(Run& run, const Shape& shape, const RenderParams& pa
     throw InputError::at(input, "", e.what());  // e.g. a property the picture needs is missing
   }
   write_png(result.image, output);
-  std::size_t covered = 0;
-  for (const std::uint8_t c : result.frame.covered) covered += c;
   run.note(fmt::format("render: wrote {} ({}, {} x {} pixels)", output.string(), result.quantity, result.image.width,
                        result.image.height));
-  nlohmann::json entry = {{"file", output.string()}, {"quantity", result.quantity}, {"width", result.image.width},
-                          {"height", result.image.height}, {"covered_pixels", covered}};
-  if (params.mode == RenderMode::Curvature || params.mode == RenderMode::Deviation) entry["range"] = result.range;
-  if (params.mode == RenderMode::Deviation) entry["tolerance"] = result.tolerance;
-  if (params.mode == RenderMode::Scalar) entry["minimum"] = result.minimum, entry["maximum"] = result.maximum;
-  if (params.mode == RenderMode::Reflection) {
-    entry["light_direction"] = {result.lights.direction.x(), result.lights.direction.y(), result.lights.direction.z()};
-    entry["light_spacing_degrees"] = 360.0 / std::round(2 * M_PI / result.lights.spacing);
-  }
+  nlohmann::json entry = picture_report(result, params);
+  entry["file"] = output.string();
   run.report()["pictures"].push_back(entry);
   return result;
 }
@@ -88,10 +69,10 @@ void add_render_command(CLI::App& root) {
   command->add_option("OUT.png", options->output, "picture to write")->required();
   command->add_option("--mode", options->mode, "shaded, reflection, curvature, regions, deviation or scalar "
                                                "(default shaded, or scalar with --scalar)")
-      ->check(CLI::IsMember(k_modes));
+      ->check(CLI::IsMember(render_modes()));
   command->add_option("--scalar", options->scalar, "vertex property to colour by (implies --mode scalar)");
   command->add_option("--curvature", options->curvature, "curvature mode: mean, gaussian, k1, k2 or max (max |k|); default mean")
-      ->check(CLI::IsMember(k_curvatures));
+      ->check(CLI::IsMember(curvature_kinds()));
   command->add_option("--view", options->view,
                       "iso, top, bottom, front, back, left, right, or a direction x,y,z from the model to the eye (default iso)");
   command->add_option("--width", options->width, "picture width, pixels (default 1200)")->check(CLI::Range(64, 16384));
@@ -111,12 +92,12 @@ void add_render_command(CLI::App& root) {
   command->callback([options] {
     Run run("render", options->common);
     RenderParams params;
-    params.mode = !options->mode.empty() ? k_modes.at(options->mode)
+    params.mode = !options->mode.empty() ? render_mode(options->mode)
                                          : options->scalar.empty() ? RenderMode::Shaded : RenderMode::Scalar;
     if (params.mode == RenderMode::Scalar && options->scalar.empty())
       throw CLI::ValidationError("--mode scalar needs --scalar NAME");
     params.scalar = options->scalar;
-    params.curvature = k_curvatures.at(options->curvature);
+    params.curvature = curvature_kind(options->curvature);
     params.width = options->width;
     params.height = options->height;
     params.range = options->range;

@@ -1,7 +1,6 @@
 // scanfit segment IN OUT: region growing segmentation of a mesh or point cloud and one surface per region.
 
 #include <cmath>
-#include <map>
 #include <memory>
 #include <variant>
 
@@ -13,7 +12,6 @@
 
 #include "common.h"
 #include "scanfit/core/errors.h"
-#include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/scan_context.h"
@@ -34,71 +32,6 @@ struct SegmentOptions {
   bool ascii = false;
   CommonOptions common;
 };
-
-// A distinct, stable colour per region: hues a golden angle apart; unassigned points grey.
-std::array<std::uint8_t, 3> region_colour(std::int32_t region) {
-  if (region < 0) return {128, 128, 128};
-  const double hue = std::fmod(0.61803398875 * region, 1.0) * 6.0;
-  const double f = hue - std::floor(hue);
-  const double v = 230.0, low = 60.0;
-  const double up = low + (v - low) * f, down = v - (v - low) * f;
-  const std::array<double, 3> rgb = std::array<std::array<double, 3>, 6>{
-      {{v, up, low}, {down, v, low}, {low, v, up}, {low, down, v}, {up, low, v}, {v, low, down}}}[static_cast<int>(hue) % 6];
-  return {static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]), static_cast<std::uint8_t>(rgb[2])};
-}
-
-}  // namespace
-
-void store_regions(AttributeSet& attributes, std::span<const std::int32_t> regions) {
-  const std::size_t n = regions.size();
-  Attribute& region = attributes.add(prop::k_region, ScalarType::Int32, n);
-  std::copy(regions.begin(), regions.end(), region.values<std::int32_t>().begin());
-  std::array<std::span<std::uint8_t>, 3> colour{attributes.add(prop::k_red, ScalarType::UInt8, n).values<std::uint8_t>(),
-                                                attributes.add(prop::k_green, ScalarType::UInt8, n).values<std::uint8_t>(),
-                                                attributes.add(prop::k_blue, ScalarType::UInt8, n).values<std::uint8_t>()};
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::array<std::uint8_t, 3> c = region_colour(regions[i]);
-    for (int ch = 0; ch < 3; ++ch) colour[ch][i] = c[ch];
-  }
-}
-
-nlohmann::json segment_report(const Segmentation& segmentation) {
-  const SurfaceModel& model = segmentation.model;
-  std::map<std::string, int> types;
-  for (const SurfaceEntry& e : model.surfaces) ++types[std::string(surface_kind_name(e.surface.kind()))];
-  nlohmann::json report{{"regions", model.surfaces.size()},
-                        {"unassigned", model.unassigned()},
-                        {"noise_g0_threshold", model.distance},
-                        {"noise_g1_threshold", model.angle},
-                        {"types", types}};
-  if (const auto* points = std::get_if<SegmentResult>(&segmentation.details)) {
-    report["method"] = "points";
-    report["merged_regions"] = points->merged;
-    report["moved"] = points->moved;
-    report["noise_sigma"] = points->noise_sigma;
-    report["seed_radius"] = points->seed_radius;
-    report["min_region"] = points->min_region;
-    report["absorbed"] = points->absorbed;
-    report["seeds_tried"] = points->seeds_tried;
-    report["seconds_features"] = points->seconds_features;
-    report["seconds_growth"] = points->seconds_growth;
-  } else {
-    const auto& mesh = std::get<MeshSegmentResult>(segmentation.details);
-    report["method"] = "mesh";
-    report["seeds"] = mesh.seeds;
-    report["seeds_grown"] = mesh.seeds_grown;
-    report["absorbed"] = mesh.absorbed;
-    report["hole_vertices"] = mesh.hole_vertices;
-    report["merged_regions"] = mesh.merged_regions;
-    report["moved"] = mesh.moved;
-    report["seconds_seeds"] = mesh.seconds_seeds;
-    report["seconds_growth"] = mesh.seconds_growth;
-    report["seconds_holes"] = mesh.seconds_holes;
-  }
-  return report;
-}
-
-namespace {
 
 void run_segment(const SegmentOptions& options) {
   Run run("segment", options.common);
@@ -122,9 +55,7 @@ void run_segment(const SegmentOptions& options) {
   if (mesh) {
     run.note(fmt::format("segment: analysing {} vertices", context.size()));
     analysis = std::make_unique<AnalyzeResult>(analyze(context));
-    run.report()["analysis_noise_g0_threshold"] = analysis->noise_g0_threshold;
-    run.report()["analysis_noise_g1_threshold"] = analysis->noise_g1_threshold;
-    run.report()["analysis_noise_sigma"] = analysis->curvature.noise_sigma;
+    run.report().update(segment_analysis_report(*analysis));
     run.note(fmt::format("segment: {} vertices, seeds from HK labels, region growing over the mesh edges", context.size()));
   } else {
     run.note(

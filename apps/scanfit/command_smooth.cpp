@@ -33,20 +33,6 @@ void store_displacement(ScanContext& context, const SmoothResult& result) {
   std::copy(result.displacement.begin(), result.displacement.end(), displacement.values<float>().begin());
 }
 
-nlohmann::json smooth_report(const SmoothResult& result, const SmoothParams& params, double spacing) {
-  return {{"max_displacement", result.max_displacement},
-          {"rms_displacement", result.rms_displacement},
-          {"iterations", result.iterations},
-          {"width", result.width},
-          {"width_spacings", spacing > 0 ? result.width / spacing : 0.0},
-          {"order", params.order},
-          {"angle_degrees", result.angle * 180.0 / M_PI},
-          {"noise_estimate", result.noise},
-          {"tolerance", params.tolerance},
-          {"unfitted", result.unfitted},
-          {"clamped", result.clamped}};
-}
-
 void add_smooth_command(CLI::App& root) {
   auto options = std::make_shared<SmoothOptions>();
   CLI::App* command = root.add_subcommand(

@@ -47,7 +47,7 @@ void run_stitch(const StitchOptions& options) {
   Progress progress(run, "stitch");
   params.progress = progress.callback();
   const StitchResult result = stitch(context, model, params);
-  store_stitched(context, model, result);
+  store_stitched(context.attributes(), model, result);
   run.report().update(stitch_report(model, result, params));
   // The scan first: a failure there leaves no stitched surfaces that describe a missing scan.
   write_shape(context.shape(), options.output, {.ascii = options.ascii});
@@ -65,33 +65,6 @@ void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const s
   for (const SurfaceEntry& e : entries)
     if (e.region < 0 || e.region > std::numeric_limits<std::int32_t>::max() || !seen.insert(e.region).second)
       throw InputError::at(file, "surface " + std::to_string(e.id), "needs a region of its own (>= 0, one surface per region)");
-}
-
-void store_stitched(ScanContext& context, const SurfaceModel& model, const StitchResult& result) {
-  Attribute& stitched = context.attributes().add(prop::k_stitched, ScalarType::Int32, context.size());
-  for (std::size_t i = 0; i < context.size(); ++i)
-    stitched.set(i, result.taken_by[i] < 0 ? -1.0 : static_cast<double>(model.surfaces[result.taken_by[i]].id));
-}
-
-nlohmann::json stitch_report(const SurfaceModel& model, const StitchResult& result, const StitchParams& params) {
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const Seam& p : model.seams)
-    pairs.push_back({{"a", model.surfaces[p.a].id},
-                     {"b", model.surfaces[p.b].id},
-                     {"gap_before", p.before.gap_max},
-                     {"gap_after", p.after.gap_max},
-                     {"points_added", p.points_added},
-                     {"gap_mean_before", p.before.gap_mean},
-                     {"gap_mean_after", p.after.gap_mean},
-                     {"angle_before", p.before.angle_mean},
-                     {"angle_after", p.after.angle_mean},
-                     {"boundary_points", p.before.boundary_points},
-                     {"stitched", p.stitched}});
-  return {{"pairs", pairs},
-          {"rounds", result.rounds},
-          {"converged", result.converged},
-          {"xi", params.xi},
-          {"surfaces", model.surfaces.size()}};
 }
 
 void add_stitch_command(CLI::App& root) {

@@ -2,8 +2,6 @@
 
 #include <unistd.h>
 
-#include <charconv>
-#include <cmath>
 #include <fstream>
 #include <exception>
 #include <iostream>
@@ -11,6 +9,7 @@
 
 #include <fmt/core.h>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/io/write.h"
 #include "stages.h"
 
@@ -24,26 +23,17 @@ void add_common_options(CLI::App& command, CommonOptions& options) {
   command.add_flag("--progress", options.progress, "show progress even when stderr is not a terminal");
 }
 
-Length parse_length(const std::string& text) {
-  Length length;
-  std::string_view number = text;
-  if (!number.empty() && (number.back() == 'x' || number.back() == 'X')) {
-    length.relative = true;
-    number.remove_suffix(1);
-  }
-  double value = 0.0;
-  const auto [end, error] = std::from_chars(number.data(), number.data() + number.size(), value);
-  if (number.empty() || error != std::errc() || end != number.data() + number.size() || !std::isfinite(value) ||
-      value < 0.0)
-    throw CLI::ValidationError("'" + text + "' is not a length: give model units (0.5) or a multiple of the spacing (3x)");
-  length.value = value;
-  return length;
-}
-
 CLI::Option* add_length_option(CLI::App& command, const std::string& name, Length& target, const std::string& help) {
   return command
       .add_option_function<std::string>(
-          name, [&target](const std::string& text) { target = parse_length(text); },
+          name,
+          [&target](const std::string& text) {
+            try {
+              target = parse_length(text);
+            } catch (const InputError& e) {
+              throw CLI::ValidationError(e.what());
+            }
+          },
           help + " (model units, or a multiple of the mean spacing like 3x)")
       ->type_name("LENGTH");
 }

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "scanfit/core/length.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
 #include "scanfit/io/read.h"
@@ -27,15 +28,7 @@ struct CommonOptions {
 //! Adds --report, --threads, --quiet, --progress to a command.
 void add_common_options(CLI::App& command, CommonOptions& options);
 
-//! A length option: model units, or a multiple of the mean spacing written like `3x`.
-struct Length {
-  double value = 0.0;
-  bool relative = false;
-  double resolve(double spacing) const { return relative ? value * spacing : value; }
-};
-//! CLI11 validator-and-parser for Length options; `text` like "0.5" or "3x".
-Length parse_length(const std::string& text);
-//! Adds a length option; the help text says both forms are accepted.
+//! Adds a length option (parse_length(); a bad value is a usage error); the help text says both forms are accepted.
 CLI::Option* add_length_option(CLI::App& command, const std::string& name, Length& target, const std::string& help);
 
 //! What a command is running under: thread limit, progress policy, the report being built.

@@ -1,6 +1,6 @@
 #pragma once
-// What a stage's command and `pipeline` share: the scan context of an input, each stage's report
-// keys and the vertex properties it writes. The stages themselves are the library's.
+// What a stage's command and `pipeline` share: the scan context of an input, the files and pictures
+// they write. The stages, their report keys (report/report.h) and most vertex properties are the library's.
 
 #include <cstdint>
 #include <span>
@@ -14,6 +14,7 @@
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/reconstruction/reconstruct.h"
 #include "scanfit/render/picture.h"
+#include "scanfit/report/report.h"
 #include "scanfit/segmentation/segment.h"
 #include "scanfit/smoothing/smooth.h"
 #include "scanfit/stitching/stitch.h"
@@ -25,36 +26,15 @@ ScanContext read_context(const std::string& path, const ContextParams& params = 
 
 //! `displacement` of a smoothing into the context's attributes.
 void store_displacement(ScanContext& context, const SmoothResult& result);
-//! Report keys of `smooth`.
-nlohmann::json smooth_report(const SmoothResult& result, const SmoothParams& params, double spacing);
-
-//! Report keys of `analyze`.
-nlohmann::json analyze_report(const AnalyzeResult& result, const AnalyzeParams& params, double spacing);
-
-//! `region` and red green blue per region.
-void store_regions(AttributeSet& attributes, std::span<const std::int32_t> regions);
-//! Report keys of `segment`: CLI.md's, the count of each surface type and the method's own figures.
-nlohmann::json segment_report(const Segmentation& segmentation);
 
 //! The segmentation fit and stitch work on: the int `region` property, else `label` (noted).
 //! \throw InputError naming `file` when there is neither, or it is not an integer property.
 std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, const std::string& file);
-//! Fits the simplest allowed kind to every segment id >= 0, in increasing id; report keys of `fit`.
-SurfaceModel fit_regions(Run& run, const Shape& shape, std::vector<std::int32_t> segments,
-                         std::span<const SurfaceKind> kinds, double tolerance);
 //! Writes surfaces.json (atomically): surface_model_json(), then the keys of `extra`.
 void write_surfaces(const std::string& path, const SurfaceModel& model,
                     const nlohmann::json& extra = nlohmann::json::object());
 //! \throw InputError naming `file` unless every surface has a region of its own (>= 0).
 void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const std::string& file);
-
-//! int `stitched` (the id of the surface that took the point in, -1) into the context's attributes.
-void store_stitched(ScanContext& context, const SurfaceModel& model, const StitchResult& result);
-//! Report keys of `stitch` (`pairs`, `rounds`, `converged`, `xi`, `surfaces`).
-nlohmann::json stitch_report(const SurfaceModel& model, const StitchResult& result, const StitchParams& params);
-
-//! Report keys of `reconstruct` (CLI.md's vertices, faces, max_error, rms_error, cells, and the rest of the result).
-nlohmann::json reconstruct_report(const ReconstructResult& result);
 
 //! Renders `shape` and writes the PNG; appends an entry to the report's `pictures`. A property the
 //! picture needs but `shape` lacks is an InputError naming `input`.

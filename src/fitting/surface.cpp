@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/fitting/height_field.h"
 
 namespace scanfit {
@@ -56,6 +58,27 @@ std::string_view surface_kind_name(SurfaceKind kind) {
     case SurfaceKind::Spline: return "spline";
   }
   return "unknown";
+}
+
+std::vector<SurfaceKind> parse_surface_kinds(std::string_view list) {
+  std::vector<SurfaceKind> kinds;
+  while (!list.empty()) {
+    const std::size_t comma = list.find(',');
+    const std::string_view name = list.substr(0, comma);
+    list = comma == std::string_view::npos ? std::string_view() : list.substr(comma + 1);
+    bool known = false;
+    for (const SurfaceKind kind : {SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
+                                    SurfaceKind::Bezier, SurfaceKind::Spline})
+      if (name == surface_kind_name(kind)) {
+        if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
+        known = true;
+      }
+    if (!known)
+      throw InputError("unknown surface type '" + std::string(name) + "' (plane, sphere, cylinder, cone, bezier, spline)");
+  }
+  if (kinds.empty()) throw InputError("give at least one type");
+  std::sort(kinds.begin(), kinds.end());
+  return kinds;
 }
 
 Projection Surface::project(const Eigen::Vector3d& p) const {

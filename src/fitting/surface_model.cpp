@@ -6,12 +6,41 @@
 
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
+#include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/neighbors/graph.h"
 
 namespace scanfit {
 
 std::size_t SurfaceModel::unassigned() const {
   return static_cast<std::size_t>(std::count(region.begin(), region.end(), -1));
+}
+
+SurfaceModel fit_regions(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+                         std::vector<std::int32_t> region, std::span<const SurfaceKind> kinds, double tolerance,
+                         const std::function<void(double)>& progress) {
+  if (region.size() != positions.size() || (!normals.empty() && normals.size() != positions.size()))
+    throw InputError("fit_regions: " + std::to_string(region.size()) + " region ids and " +
+                     std::to_string(normals.size()) + " normals for " + std::to_string(positions.size()) + " points");
+  if (kinds.empty()) throw InputError("fit_regions: no surface kind allowed");
+  std::map<std::int32_t, std::vector<std::uint32_t>> members;
+  for (std::uint32_t i = 0; i < region.size(); ++i)
+    if (region[i] >= 0) members[region[i]].push_back(i);
+  SurfaceModel model;
+  std::size_t done = 0;
+  for (const auto& [id, indices] : members) {
+    std::vector<Eigen::Vector3d> points, point_normals;
+    for (const std::uint32_t i : indices) {
+      points.push_back(positions[i].cast<double>());
+      if (!normals.empty()) point_normals.push_back(normals[i].cast<double>());
+    }
+    const FitResult fit = fit_simplest(points, point_normals, kinds, tolerance);
+    if (progress) progress(static_cast<double>(++done) / static_cast<double>(members.size()));
+    if (fit.ok)
+      model.surfaces.push_back(
+          {static_cast<std::int64_t>(model.surfaces.size()), id, fit.surface, fit.points, fit.rms, fit.max_error});
+  }
+  model.region = std::move(region);
+  return model;
 }
 
 void SurfaceModel::find_boundaries(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <optional>
 #include <span>
+#include <string>
 
 #include <fmt/core.h>
 
@@ -375,5 +376,40 @@ RenderResult render(const Shape& input, const RenderParams& params) {
   if (legend) draw_map_legend(result, params.mode, colours.signed_map, result.frame.width);
   return result;
 }
+
+// Alphabetical, as `scanfit render --help` has always listed them.
+const std::vector<std::pair<std::string, RenderMode>>& render_modes() {
+  static const std::vector<std::pair<std::string, RenderMode>> modes = {
+      {"curvature", RenderMode::Curvature}, {"deviation", RenderMode::Deviation}, {"reflection", RenderMode::Reflection},
+      {"regions", RenderMode::Regions},     {"scalar", RenderMode::Scalar},       {"shaded", RenderMode::Shaded}};
+  return modes;
+}
+
+const std::vector<std::pair<std::string, CurvatureKind>>& curvature_kinds() {
+  static const std::vector<std::pair<std::string, CurvatureKind>> kinds = {{"gaussian", CurvatureKind::Gaussian},
+                                                                           {"k1", CurvatureKind::K1},
+                                                                           {"k2", CurvatureKind::K2},
+                                                                           {"max", CurvatureKind::MaxAbs},
+                                                                           {"mean", CurvatureKind::Mean}};
+  return kinds;
+}
+
+namespace {
+
+template <class T>
+T named(const std::vector<std::pair<std::string, T>>& names, std::string_view name, const char* what) {
+  std::string known;
+  for (const auto& [text, value] : names) {
+    if (text == name) return value;
+    known += (known.empty() ? "" : ", ") + text;
+  }
+  throw InputError(fmt::format("render: unknown {} '{}' ({})", what, name, known));
+}
+
+}  // namespace
+
+RenderMode render_mode(std::string_view name) { return named(render_modes(), name, "mode"); }
+
+CurvatureKind curvature_kind(std::string_view name) { return named(curvature_kinds(), name, "curvature"); }
 
 }  // namespace scanfit

@@ -12,6 +12,7 @@
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/primitive_fit.h"
+#include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/scan_context.h"
 
 namespace scanfit {
@@ -348,6 +349,13 @@ StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParam
   if (model.boundaries.empty()) model.find_boundaries(context.positions(), context.graph());
   const double radius = params.boundary_radius > 0.0 ? params.boundary_radius : 3.0 * context.spacing();
   return Stitcher(context.positions(), model, radius, params).run();
+}
+
+void store_stitched(AttributeSet& attributes, const SurfaceModel& model, const StitchResult& result) {
+  const std::size_t n = result.taken_by.size();
+  Attribute& stitched = attributes.add(prop::k_stitched, ScalarType::Int32, n);
+  for (std::size_t i = 0; i < n; ++i)
+    stitched.set(i, result.taken_by[i] < 0 ? -1.0 : static_cast<double>(model.surfaces[result.taken_by[i]].id));
 }
 
 }  // namespace scanfit

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <type_traits>
 #include <variant>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -51,6 +52,9 @@ enum class SurfaceKind : std::uint8_t { Plane, Sphere, Cylinder, Cone, Bezier, S
 
 //! \brief "plane", "sphere", "cylinder", "cone", "bezier", "spline" (the surfaces.json spelling).
 std::string_view surface_kind_name(SurfaceKind kind);
+//! \brief The kinds named in a comma-separated list ("plane,cylinder"), each once, in SurfaceKind order.
+//! \throw InputError for an unknown name or an empty list.
+std::vector<SurfaceKind> parse_surface_kinds(std::string_view list);
 
 //! \brief The closest point of a surface to a query point.
 struct Projection {

@@ -6,6 +6,7 @@
 //! surfaces.json is its file form (surface_json.h).
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -66,6 +67,17 @@ struct SurfaceModel {
   //! \throw InputError when the graph is not over the model's points.
   void find_boundaries(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph);
 };
+
+//! \brief The model of a segmentation given as ids: for each id >= 0, in increasing order, the
+//! simplest of `kinds` that fits the segment's points (fit_simplest() with `tolerance`, 0 = within
+//! 25% of the best kind's RMS), as the surface of id `surfaces.size()` with region = the segment id;
+//! a segment no kind fits has no surface. `region` moves into the model (`scanfit fit`).
+//! \param normals one unit normal per point, or empty
+//! \param progress fraction of the segments done, from the calling thread, or empty
+//! \throw InputError when `region` or a non-empty `normals` is not one per point, or `kinds` is empty.
+SurfaceModel fit_regions(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
+                         std::vector<std::int32_t> region, std::span<const SurfaceKind> kinds, double tolerance,
+                         const std::function<void(double)>& progress = {});
 
 //! \brief Moves every assigned point onto its region's surface and, when `normals` is not empty,
 //! gives it the surface normal (turned to the side of the old one). `foot` (empty, or per point)

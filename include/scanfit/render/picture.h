@@ -4,6 +4,9 @@
 //! reflection lines, curvature, regions, deviation and any vertex property, with legends in real units.
 
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -60,5 +63,16 @@ struct RenderResult {
 //! \throw InputError naming the missing property (e.g. "no k1/k2 properties: run `scanfit analyze`
 //! first") or a parameter out of range; Error when GL is unavailable.
 RenderResult render(const Shape& shape, const RenderParams& params = {});
+
+//! \brief The modes by name, as `scanfit render --mode` spells them, alphabetical: curvature,
+//! deviation, reflection, regions, scalar, shaded.
+const std::vector<std::pair<std::string, RenderMode>>& render_modes();
+//! \brief The curvatures by name, as `--curvature` spells them, alphabetical: gaussian, k1, k2, max
+//! (max |k|), mean.
+const std::vector<std::pair<std::string, CurvatureKind>>& curvature_kinds();
+//! \brief The mode or curvature of `name` in one of the lists above.
+//! \throw InputError naming `name` and the names there are.
+RenderMode render_mode(std::string_view name);
+CurvatureKind curvature_kind(std::string_view name);
 
 }  // namespace scanfit

@@ -6,9 +6,11 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <variant>
 
 #include "scanfit/fitting/surface_model.h"
+#include "scanfit/geometry/attribute.h"
 #include "scanfit/segmentation/segment_mesh.h"
 #include "scanfit/segmentation/segment_points.h"
 
@@ -50,5 +52,9 @@ SurfaceModel take_model(MeshSegmentResult& result);
 //! \throw InputError for the mesh method on a scan without faces
 //! \throw InputError for parameters out of range
 Segmentation segment(ScanContext& context, const SegmentationParams& params = {}, const AnalyzeResult* analysis = nullptr);
+
+//! \brief Writes `regions` as CLI.md's vertex properties: int `region` and red green blue (uchar), a
+//! distinct colour per region (hues a golden angle apart), grey where unassigned (-1).
+void store_regions(AttributeSet& attributes, std::span<const std::int32_t> regions);
 
 }  // namespace scanfit

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "scanfit/fitting/surface_model.h"
+#include "scanfit/geometry/attribute.h"
 
 namespace scanfit {
 
@@ -60,5 +61,9 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 //! \throw InputError when the model is not over the context's points, a region has two surfaces,
 //! or xi <= 0
 StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParams& params = {});
+
+//! \brief Writes CLI.md's int vertex property `stitched`: the id of the surface that took the point in
+//! (StitchResult::taken_by), -1 where none did.
+void store_stitched(AttributeSet& attributes, const SurfaceModel& model, const StitchResult& result);
 
 }  // namespace scanfit

@@ -1,0 +1,1 @@
+target_sources(scanfit PRIVATE src/report/report.cpp)
