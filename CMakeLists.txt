@@ -22,6 +22,26 @@ endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# The Python module (python/), on by default where Python 3 and pybind11 are installed. Not under the
+# sanitizers or the fuzzers: an instrumented extension runs only in an interpreter started with
+# libasan preloaded (LD_PRELOAD), and LeakSanitizer then reports CPython's own allocations.
+set(SCANFIT_PYTHON_DEFAULT OFF)
+if(NOT SCANFIT_SANITIZE AND NOT SCANFIT_FUZZ)
+  # Debian's interpreter, which has Debian's numpy and pybind11: `python3` on PATH may be another
+  # (pyenv, a venv). -DPython3_EXECUTABLE=... chooses one (setup.py passes the one running pip).
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.8 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(SCANFIT_PYTHON_DEFAULT ON)
+  endif()
+endif()
+option(SCANFIT_PYTHON "Build the Python module (python/; needs python3-dev and pybind11-dev)" ${SCANFIT_PYTHON_DEFAULT})
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
 find_package(TBB REQUIRED)
@@ -65,6 +85,9 @@ add_subdirectory(apps/scanfit)
 if(SCANFIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SCANFIT_PYTHON OR SCANFIT_BUILD_TESTS)
+  add_subdirectory(python)
 endif()
 if(SCANFIT_BUILD_BENCH)
   add_subdirectory(bench)

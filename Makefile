@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 export CCACHE_BASEDIR := $(CURDIR)
 export CCACHE_NOHASHDIR := true
 
-.PHONY: all deps configure build run test sanitize-test bench fuzz clean
+.PHONY: all deps configure build run python test sanitize-test bench fuzz clean
 
 all: build
 
@@ -24,6 +24,10 @@ build: configure
 run: configure
 	@cmake --build $(BUILD) -j$(JOBS) --target scanfit_cli
 	$(BUILD)/bin/scanfit pipeline out/
+
+# The Python module alone, into $(BUILD)/python/scanfit (PYTHONPATH=$(BUILD)/python imports it); README, "Python".
+python: configure
+	@cmake --build $(BUILD) -j$(JOBS) --target scanfit_python
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
