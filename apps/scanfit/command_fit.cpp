@@ -3,12 +3,12 @@
 #include <fmt/core.h>
 
 #include "common.h"
-#include "stages.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/fitting/surface_json.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
+#include "stages.h"
 
 namespace scanfit::cli {
 namespace {

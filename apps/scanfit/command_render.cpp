@@ -67,11 +67,15 @@ void add_render_command(CLI::App& root) {
       "Example: scanfit render smooth.ply zebra.png --mode reflection --view top --stripe-spacing 6");
   command->add_option("IN", options->input, "scan or mesh")->required();
   command->add_option("OUT.png", options->output, "picture to write")->required();
-  command->add_option("--mode", options->mode, "shaded, reflection, curvature, regions, deviation or scalar "
-                                               "(default shaded, or scalar with --scalar)")
+  command
+      ->add_option("--mode", options->mode,
+                   "shaded, reflection, curvature, regions, deviation or scalar "
+                   "(default shaded, or scalar with --scalar)")
       ->check(CLI::IsMember(render_modes()));
   command->add_option("--scalar", options->scalar, "vertex property to colour by (implies --mode scalar)");
-  command->add_option("--curvature", options->curvature, "curvature mode: mean, gaussian, k1, k2 or max (max |k|); default mean")
+  command
+      ->add_option("--curvature", options->curvature,
+                   "curvature mode: mean, gaussian, k1, k2 or max (max |k|); default mean")
       ->check(CLI::IsMember(curvature_kinds()));
   command->add_option("--view", options->view,
                       "iso, top, bottom, front, back, left, right, or a direction x,y,z from the model to the eye (default iso)");
@@ -92,8 +96,9 @@ void add_render_command(CLI::App& root) {
   command->callback([options] {
     Run run("render", options->common);
     RenderParams params;
-    params.mode = !options->mode.empty() ? render_mode(options->mode)
-                                         : options->scalar.empty() ? RenderMode::Shaded : RenderMode::Scalar;
+    params.mode = !options->mode.empty()    ? render_mode(options->mode)
+                  : options->scalar.empty() ? RenderMode::Shaded
+                                            : RenderMode::Scalar;
     if (params.mode == RenderMode::Scalar && options->scalar.empty())
       throw CLI::ValidationError("--mode scalar needs --scalar NAME");
     params.scalar = options->scalar;

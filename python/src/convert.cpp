@@ -112,7 +112,8 @@ void add_attributes(const py::dict& attributes, std::size_t n, AttributeSet& out
       if (name == reserved)
         throw InputError("attributes['" + name + "']: a coordinate of the points or normals, not an attribute");
     const py::array values = as_array(value, "attributes['" + name + "']");
-    if (values.ndim() != 1 || static_cast<std::size_t>(values.shape(0)) != n || !(is_number(values) || values.dtype().kind() == 'b'))
+    if (values.ndim() != 1 || static_cast<std::size_t>(values.shape(0)) != n ||
+        !(is_number(values) || values.dtype().kind() == 'b'))
       throw InputError(fmt::format("attributes['{}']: expected {} numbers, one per point, got {} {}", name, n,
                                    shape_text(values), dtype_text(values)));
     Attribute& column = out.add(name, column_type(values, name), n);
@@ -134,8 +135,7 @@ void add_attributes(const py::dict& attributes, std::size_t n, AttributeSet& out
 py::array float_rows(const py::handle& value, const std::string& what) {
   py::array array = as_array(value, what);
   if (array.ndim() != 2 || array.shape(1) != 3 || !is_number(array))
-    throw InputError(what + ": expected an N x 3 array of numbers, got " + shape_text(array) + " " +
-                     dtype_text(array));
+    throw InputError(what + ": expected an N x 3 array of numbers, got " + shape_text(array) + " " + dtype_text(array));
   const bool aligned = reinterpret_cast<std::uintptr_t>(array.data()) % alignof(float) == 0;
   if (py::isinstance<py::array_t<float, py::array::c_style>>(array) && aligned) return array;
   return py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array);
@@ -169,8 +169,8 @@ std::uintptr_t positions_address(const py::handle& scan) {
 std::vector<std::int32_t> int_ids(const py::handle& value, std::size_t n, const std::string& what) {
   const py::array ids = as_array(value, what);
   if (ids.ndim() != 1 || static_cast<std::size_t>(ids.shape(0)) != n || !is_integer(ids))
-    throw InputError(fmt::format("{}: expected {} integers, one per point, got {} {}", what, n, shape_text(ids),
-                                 dtype_text(ids)));
+    throw InputError(
+        fmt::format("{}: expected {} integers, one per point, got {} {}", what, n, shape_text(ids), dtype_text(ids)));
   const auto typed = py::array_t<std::int64_t, py::array::forcecast>::ensure(ids);
   const auto read = typed.unchecked<1>();
   std::vector<std::int32_t> out(n);

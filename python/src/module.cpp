@@ -33,8 +33,8 @@ void add_errors(py::module_& m) {
                                 "A bad input file, array or value (also a ValueError). The message names the file "
                                 "and the place,\nor the parameter and its range.",
                                 input_bases.ptr());
-  g_fit_error = new_exception(m, "FitError", "A fit that cannot be computed (too few points, a degenerate configuration).",
-                              g_error);
+  g_fit_error =
+      new_exception(m, "FitError", "A fit that cannot be computed (too few points, a degenerate configuration).", g_error);
   g_topology_error = new_exception(m, "TopologyError", "Connectivity an algorithm cannot work with (also a ValueError).",
                                    input_bases.ptr());
   py::register_exception_translator([](std::exception_ptr failure) {
@@ -55,9 +55,7 @@ void add_errors(py::module_& m) {
 py::object normals_or_none(const py::object& value) {
   return value.is_none() ? value : py::object(float_rows(value, "normals"));
 }
-py::object faces_or_none(const py::object& value) {
-  return value.is_none() ? value : py::object(py::array::ensure(value));
-}
+py::object faces_or_none(const py::object& value) { return value.is_none() ? value : py::object(py::array::ensure(value)); }
 
 std::string scan_repr(const Scan& scan) {
   std::string text = fmt::format("Scan({} points", scan.points.shape(0));
@@ -115,14 +113,15 @@ void add_types(py::module_& m) {
           [](Scan& s, const py::object& value) { s.points = float_rows(value, "points"); }, "(N, 3) float32 positions")
       .def_property(
           "normals", [](const Scan& s) { return s.normals; },
-          [](Scan& s, const py::object& value) { s.normals = normals_or_none(value); }, "None or (N, 3) float32 unit normals")
+          [](Scan& s, const py::object& value) { s.normals = normals_or_none(value); },
+          "None or (N, 3) float32 unit normals")
       .def_property(
           "faces", [](const Scan& s) { return s.faces; },
-          [](Scan& s, const py::object& value) { s.faces = faces_or_none(value); },
-          "None or (M, 3) integer vertex indices")
+          [](Scan& s, const py::object& value) { s.faces = faces_or_none(value); }, "None or (M, 3) integer vertex indices")
       .def_readwrite("attributes", &Scan::attributes, "dict: name -> (N,) per-vertex values")
-      .def_property_readonly("is_mesh", [](const Scan& s) { return !s.faces.is_none() && py::len(s.faces) > 0; },
-                             "True when the scan has faces")
+      .def_property_readonly(
+          "is_mesh", [](const Scan& s) { return !s.faces.is_none() && py::len(s.faces) > 0; },
+          "True when the scan has faces")
       .def("__len__", [](const Scan& s) { return s.points.shape(0); })
       .def("__repr__", &scan_repr);
 

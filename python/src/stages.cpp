@@ -123,8 +123,11 @@ py::object generate_scan(const std::string& kind, std::size_t n, const py::objec
                          std::uint64_t seed, bool mesh, std::size_t threads) {
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
-  GenerateParams params{.points = n, .noise = noise.is_none() ? -1.0 : noise.cast<double>(), .outliers = outliers,
-                        .seed = seed, .mesh = mesh};
+  GenerateParams params{.points = n,
+                        .noise = noise.is_none() ? -1.0 : noise.cast<double>(),
+                        .outliers = outliers,
+                        .seed = seed,
+                        .mesh = mesh};
   GenerateResult result;
   double spacing = 0.0;
   {
@@ -134,12 +137,13 @@ py::object generate_scan(const std::string& kind, std::size_t n, const py::objec
   }
   nlohmann::json report = generate_report(kind, result);
   report.update(common_keys("generate", result.scan, spacing, start));
-  return make_result("GenerateResult", report,
-                     {{"scan", py::cast(scan_of(std::move(result.scan)))}, {"truth", py::cast(scan_of(std::move(result.truth)))}});
+  return make_result(
+      "GenerateResult", report,
+      {{"scan", py::cast(scan_of(std::move(result.scan)))}, {"truth", py::cast(scan_of(std::move(result.truth)))}});
 }
 
-py::object smooth_scan(const py::object& scan, const py::object& width, int order, const py::object& angle,
-                       int iterations, const py::object& tolerance, std::size_t threads) {
+py::object smooth_scan(const py::object& scan, const py::object& width, int order, const py::object& angle, int iterations,
+                       const py::object& tolerance, std::size_t threads) {
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
   // The kd-tree a cloud's graph comes from is not needed after it.
@@ -193,7 +197,8 @@ py::object analyze_scan(const py::object& scan, const py::object& radius, double
   py::array normals = owning_array(std::move(result.normals));
   const py::dict added = attribute_arrays(std::move(context.attributes()));
   std::vector<std::pair<const char*, py::object>> extras{{"normals", normals}};
-  for (const auto& [name, values] : added) extras.emplace_back(PyUnicode_AsUTF8(name.ptr()), py::reinterpret_borrow<py::object>(values));
+  for (const auto& [name, values] : added)
+    extras.emplace_back(PyUnicode_AsUTF8(name.ptr()), py::reinterpret_borrow<py::object>(values));
   extras.emplace_back("scan", py::cast(scan_like(scan, input_points(scan), normals, added)));
   return make_result("AnalyzeResult", report, extras);
 }
@@ -235,8 +240,8 @@ py::object segment_scan(const py::object& scan, const std::string& method, const
     const auto* mesh_details = std::get_if<MeshSegmentResult>(&segmentation.details);
     project_to_model(
         segmentation.model,
-        mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>(),
-        projected, {});
+        mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>(), projected,
+        {});
     extras.emplace_back("projected", owning_array(std::move(projected)));
   }
   AttributeSet stored;
@@ -249,12 +254,12 @@ py::object segment_scan(const py::object& scan, const std::string& method, const
   return make_result("SegmentResult", report, extras);
 }
 
-py::object fit_scan(const py::object& scan, const py::object& region, const py::object& types,
-                    const py::object& tolerance, std::size_t threads) {
+py::object fit_scan(const py::object& scan, const py::object& region, const py::object& types, const py::object& tolerance,
+                    std::size_t threads) {
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
-  const std::string list = py::isinstance<py::str>(types) ? types.cast<std::string>()
-                                                         : py::str(",").attr("join")(types).cast<std::string>();
+  const std::string list =
+      py::isinstance<py::str>(types) ? types.cast<std::string>() : py::str(",").attr("join")(types).cast<std::string>();
   std::vector<SurfaceKind> kinds;
   try {
     kinds = parse_surface_kinds(list);
@@ -327,15 +332,15 @@ py::object reconstruct_scan(const py::object& scan, const py::object& surfaces, 
   return make_result("ReconstructResult", report, {{"mesh", py::cast(scan_of(std::move(result.mesh)))}});
 }
 
-py::object render_scan(const py::object& scan, const py::object& output, const py::object& mode,
-                       const py::object& scalar, const std::string& curvature, const std::string& view, int width,
-                       int height, const py::object& stripe_direction, double stripe_spacing, double range,
-                       const py::object& tolerance, const py::object& splat_radius, bool no_legend, std::size_t threads) {
+py::object render_scan(const py::object& scan, const py::object& output, const py::object& mode, const py::object& scalar,
+                       const std::string& curvature, const std::string& view, int width, int height,
+                       const py::object& stripe_direction, double stripe_spacing, double range, const py::object& tolerance,
+                       const py::object& splat_radius, bool no_legend, std::size_t threads) {
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
   RenderParams params;
   params.scalar = scalar.is_none() ? std::string() : scalar.cast<std::string>();
-  params.mode = !mode.is_none() ? render_mode(mode.cast<std::string>())
+  params.mode = !mode.is_none()         ? render_mode(mode.cast<std::string>())
                 : params.scalar.empty() ? RenderMode::Shaded
                                         : RenderMode::Scalar;
   if (params.mode == RenderMode::Scalar && params.scalar.empty())
@@ -376,7 +381,8 @@ std::vector<std::uint8_t> mask_of(const py::object& mask, std::size_t n) {
   const py::array selected = py::array::ensure(mask);
   if (!selected || selected.ndim() != 1 || static_cast<std::size_t>(selected.shape(0)) != n)
     throw InputError("mask: expected " + std::to_string(n) + " booleans, one per point");
-  const auto bytes = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(selected.attr("astype")("bool"));
+  const auto bytes =
+      py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(selected.attr("astype")("bool"));
   return std::vector<std::uint8_t>(bytes.data(), bytes.data() + n);
 }
 
@@ -398,7 +404,8 @@ py::object distance_to_truth_of(const py::object& points, const py::object& trut
 py::object normal_angle_error_of(const py::object& normals, const py::object& truth, bool unoriented,
                                  const py::object& mask) {
   const py::array measured = float_rows(normals, "normals"), true_normals = float_rows(truth, "truth");
-  if (measured.shape(0) != true_normals.shape(0)) throw InputError("normal_angle_error: normals and truth differ in length");
+  if (measured.shape(0) != true_normals.shape(0))
+    throw InputError("normal_angle_error: normals and truth differ in length");
   const std::span<const Eigen::Vector3f> a(static_cast<const Eigen::Vector3f*>(measured.data()), measured.shape(0));
   const std::span<const Eigen::Vector3f> b(static_cast<const Eigen::Vector3f*>(true_normals.data()), true_normals.shape(0));
   return stats_result(normal_angle_error(a, b, unoriented, mask_of(mask, a.size())));
@@ -416,10 +423,10 @@ double purity_of(const py::object& regions, const py::object& labels) {
 
 // ---- docstrings ----
 
-#define SCAN_DOC                                                                                                      \
-  "scan : Scan, or an (N, 3) array of points\n"                                                                       \
-  "    float32 points in C order are used in place, without a copy (debug_positions_address() shows it);\n"          \
-  "    float64 and other numbers are converted to float32 once per call (a Scan converts them once, when\n"           \
+#define SCAN_DOC                                                                                            \
+  "scan : Scan, or an (N, 3) array of points\n"                                                             \
+  "    float32 points in C order are used in place, without a copy (debug_positions_address() shows it);\n" \
+  "    float64 and other numbers are converted to float32 once per call (a Scan converts them once, when\n" \
   "    made). Normals and faces are copied into the library's types.\n"
 #define LENGTH_NOTE "model units, or a multiple of the mean point spacing as a string like \"3x\""
 #define THREADS_DOC "threads : int\n    Worker threads, 0 = all cores (default). Results do not depend on it.\n"
@@ -440,7 +447,8 @@ Write a scan atomically (a temporary file, then renamed): PLY binary little endi
 (positions, normals, faces only).
 )";
 
-constexpr const char* k_generate_doc = R"(generate(kind, *, n=0, noise=None, outliers=0.0, seed=1, mesh=False, threads=0) -> Result
+constexpr const char* k_generate_doc =
+    R"(generate(kind, *, n=0, noise=None, outliers=0.0, seed=1, mesh=False, threads=0) -> Result
 
 A deterministic synthetic scan with ground truth (`scanfit generate`).
 
@@ -463,7 +471,8 @@ Returns a Result: scan (Scan with true normals and the int attribute `label`, th
 id), truth (the same points without noise), kind, labels ([{label, surface}]: what each label is),
 )" COMMON_KEYS ".\n";
 
-constexpr const char* k_smooth_doc = R"(smooth(scan, *, width=None, order=2, angle=None, iterations=2, tolerance=None, threads=0) -> Result
+constexpr const char* k_smooth_doc =
+    R"(smooth(scan, *, width=None, order=2, angle=None, iterations=2, tolerance=None, threads=0) -> Result
 
 Smooth a mesh or point cloud by local polynomial fitting, keeping sharp edges and never moving a
 vertex farther than `tolerance` from its input (`scanfit smooth`; the README's Smoothing section).
@@ -491,7 +500,9 @@ with the input's faces and attributes and `displacement`).
 Raises InputError for parameters out of range.
 )";
 
-constexpr const char* k_analyze_doc = R"(analyze(scan, *, radius=None, percentile=90.0, sharp_factor=10.0, sharp_width=1.5, median_passes=1, mean_passes=2, zero_band=5.0, threads=0) -> Result
+constexpr const char* k_analyze_doc =
+    R"(analyze(scan, *, radius=None, percentile=90.0, sharp_factor=10.0, sharp_width=1.5,
+        median_passes=1, mean_passes=2, zero_band=5.0, threads=0) -> Result
 
 Curvature, G0/G1 noise, sharp edges and HK surface-type labels of a mesh or point cloud
 (`scanfit analyze`): quadric height fields fitted within `radius` of centres and blended at every
@@ -521,7 +532,8 @@ colours), normals (fitted, (N, 3)), and scan (the input with them as attributes 
 normals).
 )";
 
-constexpr const char* k_segment_doc = R"(segment(scan, *, method="auto", tolerance=None, angle=None, k=16, project=False, threads=0) -> Result
+constexpr const char* k_segment_doc =
+    R"(segment(scan, *, method="auto", tolerance=None, angle=None, k=16, project=False, threads=0) -> Result
 
 Split a scan into regions, each fitted by the simplest surface that holds it (`scanfit segment`):
 plane < sphere < cylinder < cone < spline. Clouds grow regions from seeds of low surface
@@ -548,7 +560,8 @@ reconstruct()), projected ((N, 3) float32, with project=True), scan (the input w
 red green blue per region).
 )";
 
-constexpr const char* k_fit_doc = R"(fit(scan, *, region=None, types="plane,sphere,cylinder,cone", tolerance=None, threads=0) -> Result
+constexpr const char* k_fit_doc =
+    R"(fit(scan, *, region=None, types="plane,sphere,cylinder,cone", tolerance=None, threads=0) -> Result
 
 Fit one surface to each region of a segmented scan, the simplest allowed type whose RMS residual is
 within `tolerance` (`scanfit fit`).
@@ -567,7 +580,8 @@ Returns a Result with the keys of `scanfit fit --report`: regions, surfaces, typ
 unfitted_regions (ids), tolerance, )" COMMON_KEYS R"(; and model (surfaces.json's document, a dict).
 )";
 
-constexpr const char* k_stitch_doc = R"(stitch(scan, surfaces, *, region=None, xi=0.001, max_rounds=20, gap_tolerance=None, threads=0) -> Result
+constexpr const char* k_stitch_doc =
+    R"(stitch(scan, surfaces, *, region=None, xi=0.001, max_rounds=20, gap_tolerance=None, threads=0) -> Result
 
 C0 collection of adjacent surfaces by refitting (`scanfit stitch`): each surface takes in the
 nearest points of an adjacent segment one at a time while its normalised parameters stay within
@@ -592,7 +606,9 @@ points_added, ...}], model units), rounds, converged, xi, surfaces, )" COMMON_KE
 int32: the id of the surface that took the point in, -1).
 )";
 
-constexpr const char* k_reconstruct_doc = R"(reconstruct(scan, *, surfaces=None, region=None, tolerance=None, depth=0, crease_angle=8.0, max_gap=2.5, threads=0) -> Result
+constexpr const char* k_reconstruct_doc =
+    R"(reconstruct(scan, *, surfaces=None, region=None, tolerance=None, depth=0, crease_angle=8.0,
+            max_gap=2.5, threads=0) -> Result
 
 Reconstruct a scan as one triangle mesh that keeps its creases and leaves open scans open
 (`scanfit reconstruct`): an octree of local implicits blended by partition of unity, polygonized
@@ -619,7 +635,10 @@ dropped_faces, depth, cell_size, tolerance, stage_seconds, )" COMMON_KEYS R"(; a
 normals and faces).
 )";
 
-constexpr const char* k_render_doc = R"(render(scan, output=None, *, mode=None, scalar=None, curvature="mean", view="iso", width=1200, height=900, stripe_direction=None, stripe_spacing=9.0, range=0.0, tolerance=None, splat_radius=None, no_legend=False, threads=0) -> Result
+constexpr const char* k_render_doc =
+    R"(render(scan, output=None, *, mode=None, scalar=None, curvature="mean", view="iso", width=1200,
+       height=900, stripe_direction=None, stripe_spacing=9.0, range=0.0, tolerance=None,
+       splat_radius=None, no_legend=False, threads=0) -> Result
 
 A picture of a mesh or cloud, drawn off-screen (Mesa, software; no window or GPU) (`scanfit render`).
 
@@ -701,9 +720,9 @@ void add_stages(py::module_& m) {
         arg("outliers") = 0.0, arg("seed") = 1, arg("mesh") = false, arg("threads") = 0);
   m.def("smooth", &smooth_scan, k_smooth_doc, arg("scan"), py::kw_only(), arg("width") = none, arg("order") = 2,
         arg("angle") = none, arg("iterations") = 2, arg("tolerance") = none, arg("threads") = 0);
-  m.def("analyze", &analyze_scan, k_analyze_doc, arg("scan"), py::kw_only(), arg("radius") = none,
-        arg("percentile") = 90.0, arg("sharp_factor") = 10.0, arg("sharp_width") = 1.5, arg("median_passes") = 1,
-        arg("mean_passes") = 2, arg("zero_band") = 5.0, arg("threads") = 0);
+  m.def("analyze", &analyze_scan, k_analyze_doc, arg("scan"), py::kw_only(), arg("radius") = none, arg("percentile") = 90.0,
+        arg("sharp_factor") = 10.0, arg("sharp_width") = 1.5, arg("median_passes") = 1, arg("mean_passes") = 2,
+        arg("zero_band") = 5.0, arg("threads") = 0);
   m.def("segment", &segment_scan, k_segment_doc, arg("scan"), py::kw_only(), arg("method") = "auto",
         arg("tolerance") = none, arg("angle") = none, arg("k") = SegmentParams{}.k, arg("project") = false,
         arg("threads") = 0);

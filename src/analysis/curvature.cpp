@@ -127,8 +127,8 @@ Evaluation evaluate(std::span<const CentreFit* const> blend, std::span<const dou
 
 // Fits in the frame of `normal` at `origin`; false when the ball does not determine the fit.
 bool fit_in_frame(std::span<const Eigen::Vector3f> positions, const std::vector<Neighbor>& ball,
-                  const Eigen::Vector3d& origin, const Eigen::Vector3d& normal, double radius, int order,
-                  Scratch& scratch, LocalFrame& frame, HeightField& field, HeightFitStats& stats) {
+                  const Eigen::Vector3d& origin, const Eigen::Vector3d& normal, double radius, int order, Scratch& scratch,
+                  LocalFrame& frame, HeightField& field, HeightFitStats& stats) {
   frame = LocalFrame::from_normal(origin, normal);
   scratch.local.clear();
   scratch.weights.clear();

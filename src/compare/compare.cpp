@@ -20,7 +20,7 @@ struct ReferenceSurface::Impl {
   std::vector<Eigen::Vector3f> normals;
   std::vector<Triangle> triangles;   // mesh
   std::optional<AabbTree> tree;      // mesh
-  PositionVector positions;                 // cloud, unless borrowed
+  PositionVector positions;          // cloud, unless borrowed
   std::optional<KdTree> own_kdtree;         // cloud, unless borrowed
   std::span<const Eigen::Vector3f> points;  // cloud: `positions` or a context's
   const KdTree* kdtree = nullptr;           // cloud: `own_kdtree` or a context's

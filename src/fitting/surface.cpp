@@ -68,7 +68,7 @@ std::vector<SurfaceKind> parse_surface_kinds(std::string_view list) {
     list = comma == std::string_view::npos ? std::string_view() : list.substr(comma + 1);
     bool known = false;
     for (const SurfaceKind kind : {SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
-                                    SurfaceKind::Bezier, SurfaceKind::Spline})
+                                   SurfaceKind::Bezier, SurfaceKind::Spline})
       if (name == surface_kind_name(kind)) {
         if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
         known = true;

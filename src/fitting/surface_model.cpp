@@ -19,8 +19,8 @@ SurfaceModel fit_regions(std::span<const Eigen::Vector3f> positions, std::span<c
                          std::vector<std::int32_t> region, std::span<const SurfaceKind> kinds, double tolerance,
                          const std::function<void(double)>& progress) {
   if (region.size() != positions.size() || (!normals.empty() && normals.size() != positions.size()))
-    throw InputError("fit_regions: " + std::to_string(region.size()) + " region ids and " +
-                     std::to_string(normals.size()) + " normals for " + std::to_string(positions.size()) + " points");
+    throw InputError("fit_regions: " + std::to_string(region.size()) + " region ids and " + std::to_string(normals.size()) +
+                     " normals for " + std::to_string(positions.size()) + " points");
   if (kinds.empty()) throw InputError("fit_regions: no surface kind allowed");
   std::map<std::int32_t, std::vector<std::uint32_t>> members;
   for (std::uint32_t i = 0; i < region.size(); ++i)

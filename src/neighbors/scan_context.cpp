@@ -120,8 +120,7 @@ void ScanContext::set_normals(std::vector<Eigen::Vector3f> normals, NormalSource
   normal_source_ = source;
 }
 
-void ScanContext::move_points(PositionVector positions, std::vector<Eigen::Vector3f> normals,
-                              NormalSource source) {
+void ScanContext::move_points(PositionVector positions, std::vector<Eigen::Vector3f> normals, NormalSource source) {
   check_size(positions.size(), size(), "positions");
   check_size(normals.size(), size(), "normals");
   if (tree_) tree_->move_points(positions);

@@ -9,7 +9,8 @@
 namespace scanfit {
 namespace {
 
-constexpr const char* k_type_names[8] = {"flat", "peak", "ridge", "saddle_ridge", "minimal", "pit", "valley", "saddle_valley"};
+constexpr const char* k_type_names[8] = {"flat",    "peak", "ridge",  "saddle_ridge",
+                                         "minimal", "pit",  "valley", "saddle_valley"};
 
 std::map<std::string, int> surface_types(const SurfaceModel& model) {
   std::map<std::string, int> types;

@@ -18,8 +18,12 @@ std::array<std::uint8_t, 3> region_colour(std::int32_t region) {
   const double f = hue - std::floor(hue);
   const double v = 230.0, low = 60.0;
   const double up = low + (v - low) * f, down = v - (v - low) * f;
-  const std::array<double, 3> rgb = std::array<std::array<double, 3>, 6>{
-      {{v, up, low}, {down, v, low}, {low, v, up}, {low, down, v}, {up, low, v}, {v, low, down}}}[static_cast<int>(hue) % 6];
+  const std::array<double, 3> rgb = std::array<std::array<double, 3>, 6>{{{v, up, low},
+                                                                          {down, v, low},
+                                                                          {low, v, up},
+                                                                          {low, down, v},
+                                                                          {up, low, v},
+                                                                          {v, low, down}}}[static_cast<int>(hue) % 6];
   return {static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]), static_cast<std::uint8_t>(rgb[2])};
 }
 

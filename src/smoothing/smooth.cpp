@@ -143,8 +143,8 @@ class Smoother {
   // that a vertex whose candidates happen to fit unusually well is not held back. A vertex with no
   // centre's fit within reach (sparse or ragged parts) fits its own.
   void project_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, double angle,
-                   double typical_sigma, PositionVector& new_positions,
-                   std::vector<Eigen::Vector3f>& new_normals, std::vector<std::uint8_t>& moved) const {
+                   double typical_sigma, PositionVector& new_positions, std::vector<Eigen::Vector3f>& new_normals,
+                   std::vector<std::uint8_t>& moved) const {
     new_positions.assign(positions.begin(), positions.end());
     new_normals.assign(normals.begin(), normals.end());
     moved.assign(positions.size(), 0);

@@ -113,8 +113,8 @@ TEST(ScanContext, MovedPointsKeepTheGraphAndOneTree) {
   const NeighborGraph* graph = &context.graph();
   const double spacing = context.spacing();
   const std::vector<Eigen::Vector3f> expected = jittered(context.positions(), static_cast<float>(0.05 * spacing), 10);
-  context.move_points(PositionVector(expected.begin(), expected.end()), std::vector<Eigen::Vector3f>(context.size(), Eigen::Vector3f::UnitZ()),
-                      NormalSource::Smoothing);
+  context.move_points(PositionVector(expected.begin(), expected.end()),
+                      std::vector<Eigen::Vector3f>(context.size(), Eigen::Vector3f::UnitZ()), NormalSource::Smoothing);
   EXPECT_EQ(context.normal_source(), NormalSource::Smoothing);
   EXPECT_EQ(&context.graph(), graph);
   EXPECT_EQ(context.positions()[17], expected[17]);
