@@ -428,9 +428,9 @@ double purity_of(const py::object& regions, const py::object& labels) {
   "    float32 points in C order are used in place, without a copy (debug_positions_address() shows it);\n" \
   "    float64 and other numbers are converted to float32 once per call (a Scan converts them once, when\n" \
   "    made). Normals and faces are copied into the library's types.\n"
-#define LENGTH_NOTE "model units, or a multiple of the mean point spacing as a string like \"3x\""
+#define LENGTH_NOTE "model units or a string of mean spacings (\"3x\")"
 #define THREADS_DOC "threads : int\n    Worker threads, 0 = all cores (default). Results do not depend on it.\n"
-#define COMMON_KEYS "command, input {points, faces}, spacing (mean point spacing, model units), seconds, threads"
+#define COMMON_KEYS "\ncommand, input {points, faces}, spacing (mean point spacing, model units), seconds, threads"
 
 constexpr const char* k_read_doc = R"(read(path) -> Scan
 
@@ -468,8 +468,8 @@ mesh : bool
     Triangulate (panel and primitives).
 )" THREADS_DOC R"(
 Returns a Result: scan (Scan with true normals and the int attribute `label`, the true surface
-id), truth (the same points without noise), kind, labels ([{label, surface}]: what each label is),
-)" COMMON_KEYS ".\n";
+id), truth (the same points without noise), kind, labels ([{label, surface}]: what each label is),)" COMMON_KEYS
+    ".\n";
 
 constexpr const char* k_smooth_doc =
     R"(smooth(scan, *, width=None, order=2, angle=None, iterations=2, tolerance=None, threads=0) -> Result
@@ -493,7 +493,7 @@ tolerance : float or str, optional
 )" THREADS_DOC R"(
 Returns a Result with the keys of `scanfit smooth --report`: max_displacement, rms_displacement
 (model units), iterations, width (model units), width_spacings, order, angle_degrees,
-noise_estimate (model units), tolerance, unfitted and clamped (vertex counts), )" COMMON_KEYS R"(;
+noise_estimate (model units), tolerance, unfitted and clamped (vertex counts),)" COMMON_KEYS R"(;
 and points (N, 3) float32, normals (N, 3) float32 (of the fitted surfaces), displacement (N,)
 float32 (signed distance moved along the normal, model units), scan (a Scan of the smoothed points
 with the input's faces and attributes and `displacement`).
@@ -524,7 +524,7 @@ zero_band : float
 Returns a Result with the keys of `scanfit analyze --report`: sharp_vertices, noise_g0_threshold
 (model units), noise_g1_threshold (radians), percentile, radius (model units), radius_spacings,
 noise_estimate, unfitted, centres, sharp_candidates, sharp_tests, zero_band (1/model units),
-hk_labels (count per type), analyze_seconds, )" COMMON_KEYS R"(;
+hk_labels (count per type), analyze_seconds,)" COMMON_KEYS R"(;
 and the per-vertex arrays of CLI.md: k1, k2, mean_curvature, gaussian_curvature (1/model units),
 noise_g0 (model units), noise_g1 (radians), sharp (uint8), hk_label (int32: 0 flat, 1 peak, 2 ridge,
 3 saddle ridge, 4 minimal, 5 pit, 6 valley, 7 saddle valley), red, green, blue (mean curvature
@@ -554,7 +554,7 @@ project : bool
 )" THREADS_DOC R"(
 Returns a Result with the keys of `scanfit segment --report`: regions, unassigned (points),
 noise_g0_threshold (model units), noise_g1_threshold (radians), types (count per surface type),
-method and its figures, )" COMMON_KEYS R"(; and region ((N,) int32, -1 unassigned), model (the
+method and its figures,)" COMMON_KEYS R"(; and region ((N,) int32, -1 unassigned), model (the
 surface model as surfaces.json holds it: a dict; json.dump() it, or pass it to stitch() and
 reconstruct()), projected ((N, 3) float32, with project=True), scan (the input with `region` and
 red green blue per region).
@@ -577,7 +577,7 @@ tolerance : float or str, optional
     Default 1.25x the best type's RMS.
 )" THREADS_DOC R"(
 Returns a Result with the keys of `scanfit fit --report`: regions, surfaces, types (count per type),
-unfitted_regions (ids), tolerance, )" COMMON_KEYS R"(; and model (surfaces.json's document, a dict).
+unfitted_regions (ids), tolerance,)" COMMON_KEYS R"(; and model (surfaces.json's document, a dict).
 )";
 
 constexpr const char* k_stitch_doc =
@@ -601,7 +601,7 @@ gap_tolerance : float or str, optional
     Default 0.1x the noise of its fits.
 )" THREADS_DOC R"(
 Returns a Result with the keys of `scanfit stitch --report`: pairs ([{a, b, gap_before, gap_after,
-points_added, ...}], model units), rounds, converged, xi, surfaces, )" COMMON_KEYS R"(; and model
+points_added, ...}], model units), rounds, converged, xi, surfaces,)" COMMON_KEYS R"(; and model
 (the stitched surfaces with their `continuity`, a dict as surfaces.json holds it), stitched ((N,)
 int32: the id of the surface that took the point in, -1).
 )";
@@ -631,7 +631,7 @@ max_gap : float
 )" THREADS_DOC R"(
 Returns a Result with the keys of `scanfit reconstruct --report`: vertices, faces, max_error,
 rms_error (model units), cells, sharp_cells, lattice_cells, trimmed_vertices, untangled_vertices,
-dropped_faces, depth, cell_size, tolerance, stage_seconds, )" COMMON_KEYS R"(; and mesh (a Scan with
+dropped_faces, depth, cell_size, tolerance, stage_seconds,)" COMMON_KEYS R"(; and mesh (a Scan with
 normals and faces).
 )";
 
@@ -672,7 +672,7 @@ no_legend : bool
 Returns a Result with image ((height, width, 3) uint8 RGB, rows from the top) and the keys of the
 picture's entry in `scanfit render --report`: quantity, width, height, covered_pixels, range,
 tolerance, minimum, maximum, light_direction, light_spacing_degrees (as the mode has them), file
-(with output), )" COMMON_KEYS R"(.
+(with output),)" COMMON_KEYS R"(.
 Raises InputError naming a property the mode needs and the scan lacks; Error when GL is unavailable.
 )";
 

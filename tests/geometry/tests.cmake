@@ -1,1 +1,1 @@
-scanfit_test(geometry_tests geometry/attribute_test.cpp geometry/shape_test.cpp)
+scanfit_test(geometry_tests geometry/attribute_test.cpp geometry/shape_test.cpp geometry/borrowing_allocator_test.cpp)

@@ -118,7 +118,7 @@ Figures generated_figures(const char* kind, const std::function<bool(std::int32_
   f.purity = purity(r.region, label);
   f.unassigned = double(r.unassigned) / double(scan.scan.size());
   f.crossing = regions_crossing_creases(scan.scan, r, label, crease);
-  std::vector<Eigen::Vector3f> projected = scan.scan.positions;
+  PositionVector projected = scan.scan.positions;
   MeshSegmentResult taken = r;
   project_to_model(take_model(taken), r.foot, projected, {});
   const double rms_in = distance_to_truth(scan.scan.positions, scan.truth).rms;

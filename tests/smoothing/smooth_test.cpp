@@ -105,7 +105,7 @@ TEST(Smooth, ResultDoesNotDependOnTheThreadCount) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<float> jitter(-0.05f, 0.05f);
   for (auto& p : shape.positions) p += Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng));
-  std::vector<Eigen::Vector3f> first, second;
+  PositionVector first, second;
   {
     const ThreadLimit one(1);
     first = test::smoothed(shape, {.iterations = 2}).positions;
@@ -114,7 +114,7 @@ TEST(Smooth, ResultDoesNotDependOnTheThreadCount) {
     const ThreadLimit two(2);
     second = test::smoothed(shape, {.iterations = 2}).positions;
   }
-  std::vector<Eigen::Vector3f> many;
+  PositionVector many;
   {
     const ThreadLimit eight(8);  // more threads than cores: other chunkings of the same work
     many = test::smoothed(shape, {.iterations = 2}).positions;
