@@ -1,7 +1,6 @@
 #include "convert.h"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <variant>
 

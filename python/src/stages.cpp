@@ -2,12 +2,12 @@
 // the keys of the CLI's reports (report/report.h builds both), arrays that own the library's output.
 
 #include <chrono>
-#include <cmath>
 #include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
 #include <string>
+#include <variant>
 
 #include "bindings.h"
 #include "convert.h"
