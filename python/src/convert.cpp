@@ -184,9 +184,11 @@ std::vector<std::int32_t> int_ids(const py::handle& value, std::size_t n, const 
 
 py::dict attribute_arrays(AttributeSet&& attributes) {
   py::dict arrays;
-  for (Attribute& column : attributes)
-    arrays[py::str(column.name())] =
-        std::visit([](auto&& values) { return owning_array(std::move(values)); }, std::move(column).release());
+  for (Attribute& column : attributes) {
+    const py::str name(column.name());
+    arrays[name] = std::visit([](auto&& values) { return owning_array(std::forward<decltype(values)>(values)); },
+                              std::move(column).release());
+  }
   attributes = AttributeSet();
   return arrays;
 }

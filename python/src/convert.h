@@ -47,8 +47,8 @@ std::vector<std::int32_t> int_ids(const py::handle& value, std::size_t n, const 
 
 //! A numpy array that owns `values` (moved into a capsule): shape (n) for numbers, (n, 3) for
 //! Eigen 3-vectors and triangles (int32 vertex indices).
-template <class Vector>
-py::array owning_array(Vector&& values);
+template <class T, class Allocator>
+py::array owning_array(std::vector<T, Allocator>&& values);
 
 //! A Scan of `shape`'s arrays, each owning its part of the shape.
 Scan scan_of(Shape&& shape);
@@ -82,10 +82,10 @@ struct Element<Triangle> {
 };
 }  // namespace detail
 
-template <class Vector>
-py::array owning_array(Vector&& values) {
-  using Owned = std::remove_cvref_t<Vector>;
-  using Traits = detail::Element<typename Owned::value_type>;
+template <class T, class Allocator>
+py::array owning_array(std::vector<T, Allocator>&& values) {
+  using Owned = std::vector<T, Allocator>;
+  using Traits = detail::Element<T>;
   using Scalar = typename Traits::Scalar;
   const auto n = static_cast<py::ssize_t>(values.size());
   std::vector<py::ssize_t> shape{n};

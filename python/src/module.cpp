@@ -37,7 +37,8 @@ void add_errors(py::module_& m) {
       new_exception(m, "FitError", "A fit that cannot be computed (too few points, a degenerate configuration).", g_error);
   g_topology_error = new_exception(m, "TopologyError", "Connectivity an algorithm cannot work with (also a ValueError).",
                                    input_bases.ptr());
-  py::register_exception_translator([](std::exception_ptr failure) {
+  // By value: pybind11's translator is a function pointer of that type.
+  py::register_exception_translator([](std::exception_ptr failure) {  // NOLINT(performance-unnecessary-value-param)
     try {
       if (failure) std::rethrow_exception(failure);
     } catch (const InputError& e) {

@@ -468,8 +468,7 @@ mesh : bool
     Triangulate (panel and primitives).
 )" THREADS_DOC R"(
 Returns a Result: scan (Scan with true normals and the int attribute `label`, the true surface
-id), truth (the same points without noise), kind, labels ([{label, surface}]: what each label is),)" COMMON_KEYS
-    ".\n";
+id), truth (the same points without noise), kind, labels ([{label, surface}]: what each label is),)" COMMON_KEYS ".\n";
 
 constexpr const char* k_smooth_doc =
     R"(smooth(scan, *, width=None, order=2, angle=None, iterations=2, tolerance=None, threads=0) -> Result

@@ -15,6 +15,9 @@ template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
 };
+// C++20 deduces this from an aggregate's initializers by itself; clang 14 (clang-tidy's, scripts/check-style) does not.
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
 
 // (cos, sin) of the angle of `q` in its frame's (u, v) plane; a point on the axis takes angle 0.
 Eigen::Vector2d radial_direction(const Eigen::Vector3d& q, double& rho) {

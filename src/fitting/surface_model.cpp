@@ -30,8 +30,8 @@ SurfaceModel fit_regions(std::span<const Eigen::Vector3f> positions, std::span<c
   for (const auto& [id, indices] : members) {
     std::vector<Eigen::Vector3d> points, point_normals;
     for (const std::uint32_t i : indices) {
-      points.push_back(positions[i].cast<double>());
-      if (!normals.empty()) point_normals.push_back(normals[i].cast<double>());
+      points.emplace_back(positions[i].cast<double>());
+      if (!normals.empty()) point_normals.emplace_back(normals[i].cast<double>());
     }
     const FitResult fit = fit_simplest(points, point_normals, kinds, tolerance);
     if (progress) progress(static_cast<double>(++done) / static_cast<double>(members.size()));
