@@ -22,6 +22,26 @@ endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# The Python module (python/), on by default where Python 3 and pybind11 are installed. Not under the
+# sanitizers or the fuzzers: an instrumented extension runs only in an interpreter started with
+# libasan preloaded (LD_PRELOAD), and LeakSanitizer then reports CPython's own allocations.
+set(SCANFIT_PYTHON_DEFAULT OFF)
+if(NOT SCANFIT_SANITIZE AND NOT SCANFIT_FUZZ)
+  # Debian's interpreter, which has Debian's numpy and pybind11: `python3` on PATH may be another
+  # (pyenv, a venv). -DPython3_EXECUTABLE=... chooses one (setup.py passes the one running pip).
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.8 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(SCANFIT_PYTHON_DEFAULT ON)
+  endif()
+endif()
+option(SCANFIT_PYTHON "Build the Python module (python/; needs python3-dev and pybind11-dev)" ${SCANFIT_PYTHON_DEFAULT})
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
 find_package(TBB REQUIRED)
@@ -46,12 +66,19 @@ if(SCANFIT_SANITIZE)
 endif()
 
 add_library(scanfit)
+if(SCANFIT_PYTHON)
+  # The Python module links the library into a shared object. GCC's -fPIC would also let every global
+  # function be interposed, which stops inlining across the library's own functions; nothing
+  # interposes a static library's symbols, so that is turned off.
+  set_target_properties(scanfit PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(scanfit PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+endif()
 target_include_directories(scanfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json PRIVATE nanoflann::nanoflann fmt::fmt liblzf::liblzf PNG::PNG ${CMAKE_DL_LIBS} scanfit_warnings)
 # Only Mesa's headers: src/render/frame.cpp loads the library when it draws (see there why).
 target_include_directories(scanfit PRIVATE ${OSMesa_INCLUDE_DIRS})
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
-foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction export synthetic render compare pipeline)
+foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction export synthetic render compare pipeline report)
   include(src/${module}/sources.cmake)
 endforeach()
 
@@ -60,6 +87,9 @@ add_subdirectory(apps/scanfit)
 if(SCANFIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SCANFIT_PYTHON OR SCANFIT_BUILD_TESTS)
+  add_subdirectory(python)
 endif()
 if(SCANFIT_BUILD_BENCH)
   add_subdirectory(bench)
