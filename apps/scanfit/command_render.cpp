@@ -82,7 +82,8 @@ void add_render_command(CLI::App& root) {
       "deviation (float `deviation` of `compare`: green within +-tolerance, blue below, red above);\n"
       "scalar (any vertex property, --scalar NAME). Meshes are drawn with per-pixel normals, clouds as\n"
       "discs in the plane of each normal (normals estimated when absent). The orthographic view is fitted\n"
-      "to the model. Colour maps are unshaded so equal values look equal.\n"
+      "to the model. Colour maps are lit like `shaded`, so the shape reads through them (equal values\n"
+      "keep one hue); legends are unlit.\n"
       "Example: scanfit render smooth.ply zebra.png --mode reflection --view top --stripe-spacing 6");
   command->add_option("IN", options->input, "scan or mesh")->required();
   command->add_option("OUT.png", options->output, "picture to write")->required();

@@ -1,12 +1,14 @@
 // Pictures checked against geometry, not against stored images: a sphere's curvature is one
-// colour, a plane's deviation from itself is all green, splats cover a cloud, regions get their
-// own colours, PNG files round-trip.
+// hue, a plane's deviation from itself is all green, colour maps are lit as the shaded picture is,
+// splats cover a cloud, regions get their own colours, PNG files round-trip.
 
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
 
+#include "render/colormap.h"
 #include "render/test_shapes.h"
 #include "scanfit/analysis/curvature.h"
 #include "scanfit/compare/compare.h"
@@ -15,6 +17,7 @@
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/render/picture.h"
+#include "scanfit/synthetic/generate.h"
 
 namespace scanfit {
 namespace {
@@ -27,6 +30,27 @@ std::set<std::array<std::uint8_t, 3>> colours(const RenderResult& r) {
         const std::uint8_t* p = r.image.at(x, y);
         seen.insert({p[0], p[1], p[2]});
       }
+  return seen;
+}
+
+// The unlit colours of a picture's covered pixels, after checking that each pixel is its unlit
+// colour (the colour map's at the pixel's value) lit by the headlight at the pixel's normal.
+std::set<std::array<std::uint8_t, 3>> unlit_colours(const Shape& shape, const RenderParams& params, const RenderResult& r) {
+  const render_detail::ColourMap map = render_detail::colour_map(shape, params);
+  const render_detail::HeadLight light(r.camera);
+  std::set<std::array<std::uint8_t, 3>> seen;
+  int wrong = 0;
+  for (int y = 0; y < r.frame.height; ++y)
+    for (int x = 0; x < r.frame.width; ++x) {
+      const std::size_t i = r.frame.index(x, y);
+      if (!r.frame.covered[i]) continue;
+      const render_detail::Colour unlit = map.colour(r.frame.scalar[i]);
+      const render_detail::Colour lit = render_detail::shade(unlit, light.brightness(r.frame.normal[i]));
+      const std::uint8_t* p = r.image.at(x, y);
+      wrong += p[0] != lit[0] || p[1] != lit[1] || p[2] != lit[2];
+      seen.insert(unlit);
+    }
+  EXPECT_EQ(wrong, 0);
   return seen;
 }
 
@@ -70,7 +94,8 @@ TEST(Render, SphereCurvatureIsOneColour) {
     params.height = 480;
     const RenderResult r = render(sphere, params);
     EXPECT_GT(covered(r.frame), 100000u);
-    EXPECT_EQ(colours(r).size(), 1u) << r.quantity;
+    EXPECT_EQ(unlit_colours(sphere, params, r).size(), 1u) << r.quantity;
+    EXPECT_GT(colours(r).size(), 50u) << r.quantity;  // lit: the sphere reads as round
     const double expected = kind == CurvatureKind::Gaussian ? 1.0 / 2500 : 1.0 / 50;
     EXPECT_NEAR(r.range, expected, 0.02 * expected) << r.quantity;  // legend range in real units
   }
@@ -89,9 +114,65 @@ TEST(Render, PlaneDeviationFromItselfIsZero) {
   params.height = 480;
   const RenderResult r = render(plane, params);
   EXPECT_GT(covered(r.frame), 50000u);
-  const auto seen = colours(r);
+  const auto seen = unlit_colours(plane, params, r);
   ASSERT_EQ(seen.size(), 1u);
   EXPECT_EQ(*seen.begin(), (std::array<std::uint8_t, 3>{64, 170, 72}));  // the tolerance band's green
+  // One normal, one brightness.
+  EXPECT_EQ(colours(r).size(), 1u);
+}
+
+// The case: on the machined block (generate primitives: planes, a cylindrical boss, a
+// spherical cap) a deviation map must show the boss and the cap as the shaded picture does. With
+// every deviation inside the green band, each pixel's green must be the shaded picture's grey
+// scaled by green / grey (the ground truth of "lit alike"); an unlit map would be one flat green,
+// so the brightness must also spread over the boss and the cap. With the real deviation of the
+// noisy scan from its truth (several bands), every pixel is its band's colour lit the same way.
+TEST(Render, ColourMapsAreLitLikeTheShadedPicture) {
+  GenerateParams generate_params;
+  generate_params.points = 60000;
+  generate_params.mesh = true;
+  GenerateResult block = generate("primitives", generate_params);
+  Shape& scan = block.scan;
+  set_column(scan, prop::k_deviation, std::vector<float>(scan.size(), 0.0f));
+  std::vector<std::int32_t> labels_of(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    labels_of[i] = static_cast<std::int32_t>(scan.attributes.find(prop::k_label)->get(i));
+  Attribute& region = scan.attributes.add(prop::k_region, ScalarType::Int32, scan.size());
+  std::copy(labels_of.begin(), labels_of.end(), region.values<std::int32_t>().begin());
+
+  RenderParams params{.width = 800, .height = 600, .tolerance = 1.0, .legend = false};
+  const RenderResult shaded = render(scan, params);
+  params.mode = RenderMode::Deviation;
+  const RenderResult deviation = render(scan, params);
+  params.mode = RenderMode::Regions;
+  const RenderResult labels = render(scan, params);
+  ASSERT_EQ(shaded.frame.covered, deviation.frame.covered);
+
+  const render_detail::Colour grey = render_detail::k_shaded_grey, green = render_detail::k_tolerance_green;
+  double worst = 0.0;
+  std::map<std::int32_t, std::vector<int>> brightness;  // green channel per label
+  for (std::size_t i = 0; i < shaded.frame.covered.size(); ++i) {
+    if (!shaded.frame.covered[i]) continue;
+    const std::uint8_t* s = shaded.image.rgb.data() + 3 * i;
+    const std::uint8_t* d = deviation.image.rgb.data() + 3 * i;
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(d[c] - double(s[c]) * green[c] / grey[c]));
+    brightness[labels.frame.region[i]].push_back(d[1]);
+  }
+  EXPECT_LE(worst, 1.5);  // truncation of both pictures to whole levels
+  auto spread = [](std::vector<int> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() < 100 ? 0 : v[v.size() * 95 / 100] - v[v.size() * 5 / 100];
+  };
+  const std::int32_t boss = 5, cap = 9;  // src/synthetic/primitives.cpp
+  EXPECT_GE(spread(brightness[boss]), 60) << "the boss's green spread (p5 to p95)";
+  EXPECT_GE(spread(brightness[cap]), 15) << "the cap's green spread (p5 to p95)";
+
+  const CompareResult truth = compare(scan, block.truth);
+  set_column(scan, prop::k_deviation, truth.deviation);
+  params.mode = RenderMode::Deviation;
+  params.tolerance = 0.0;
+  const RenderResult banded = render(scan, params);
+  EXPECT_GE(unlit_colours(scan, params, banded).size(), 5u);
 }
 
 TEST(Render, DeviationColoursBySignAndTolerance) {

@@ -48,12 +48,13 @@ struct RenderResult {
 };
 
 //! \brief Renders a picture. Normals are the shape's, else estimated (angle-weighted on meshes,
-//! PCA on clouds). Modes:
-//! - Shaded: grey, headlight diffuse plus a little specular.
-//! - Reflection: black and white stripes of `lights` (reflection_field()), anti-aliased.
+//! PCA on clouds). Every mode but Reflection is lit alike: a headlight above and left of the eye
+//! (ambient, diffuse and a highlight) scales the colour of each pixel, so a colour map shows the
+//! shape under it as the shaded picture does; legends are unlit. Modes:
+//! - Shaded: grey.
+//! - Reflection: black and white stripes of `lights` (reflection_field()), anti-aliased, unlit.
 //! - Curvature: `mean_curvature`, `gaussian_curvature`, `k1`, `k2` or max(|k1|, |k2|) on a banded
-//!   symmetric diverging map (blue negative, red positive) of +-range, unshaded so equal values
-//!   look equal.
+//!   symmetric diverging map (blue negative, red positive) of +-range: equal values get one hue.
 //! - Regions: int `region`, one colour per id (-1 grey), boundaries dark.
 //! - Deviation: float `deviation`, green within +-tolerance, blue below, red above, banded to +-range.
 //! - Scalar: any vertex property, sequential map from its minimum to its maximum.
