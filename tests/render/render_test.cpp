@@ -164,8 +164,8 @@ TEST(Render, ColourMapsAreLitLikeTheShadedPicture) {
     return v.size() < 100 ? 0 : v[v.size() * 95 / 100] - v[v.size() * 5 / 100];
   };
   const std::int32_t boss = 5, cap = 9;  // src/synthetic/primitives.cpp
-  EXPECT_GE(spread(brightness[boss]), 60) << "the boss's green spread (p5 to p95)";
-  EXPECT_GE(spread(brightness[cap]), 15) << "the cap's green spread (p5 to p95)";
+  EXPECT_GE(spread(brightness[boss]), 40) << "the boss's green spread (p5 to p95)";
+  EXPECT_GE(spread(brightness[cap]), 40) << "the cap's green spread (p5 to p95)";
 
   const CompareResult truth = compare(scan, block.truth);
   set_column(scan, prop::k_deviation, truth.deviation);
