@@ -6,6 +6,7 @@ option(SCANFIT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SCANFIT_PEERS "Build comparison benchmarks against PCL/CGAL/Open3D (needs those packages)" OFF)
 option(SCANFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SCANFIT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(SCANFIT_VIEWER "Embed the browser viewer of `scanfit view` (bundled from node_modules at build time)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -49,7 +50,7 @@ target_link_libraries(scanfit PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohm
 # Only Mesa's headers: src/render/frame.cpp loads the library when it draws (see there why).
 target_include_directories(scanfit PRIVATE ${OSMesa_INCLUDE_DIRS})
 target_compile_definitions(scanfit PUBLIC SCANFIT_VERSION="${PROJECT_VERSION}")
-foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction synthetic render compare pipeline)
+foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction synthetic render compare pipeline viewer)
   include(src/${module}/sources.cmake)
 endforeach()
 

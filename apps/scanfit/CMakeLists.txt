@@ -11,6 +11,7 @@ add_executable(scanfit_cli
   command_pipeline.cpp
   command_render.cpp
   command_compare.cpp
-  command_reconstruct.cpp)
+  command_reconstruct.cpp
+  command_view.cpp)
 set_target_properties(scanfit_cli PROPERTIES OUTPUT_NAME scanfit)
 target_link_libraries(scanfit_cli PRIVATE scanfit CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json scanfit_warnings)

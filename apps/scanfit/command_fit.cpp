@@ -1,6 +1,7 @@
 // scanfit fit IN S.json: one surface per region of a segmented scan, the simplest kind that fits.
 
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <fmt/core.h>
@@ -58,6 +59,26 @@ std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, cons
   std::vector<std::int32_t> out(shape.size());
   for (std::size_t i = 0; i < shape.size(); ++i) out[i] = static_cast<std::int32_t>(column->get(i));
   return out;
+}
+
+// \throw InputError naming `surfaces` when no surface is of a region IN's points have: the file
+// belongs to another scan (or another segmentation), and every point would be left unassigned.
+void check_regions_present(const SurfaceModel& model, const std::string& surfaces, const std::string& input) {
+  const std::set<std::int32_t> present(model.region.begin(), model.region.end());
+  for (const SurfaceEntry& entry : model.surfaces)
+    if (present.contains(static_cast<std::int32_t>(entry.region))) return;
+  throw InputError::at(surfaces, "",
+                       "no surface is of a region of " + input + "'s points (a surfaces file of another scan?)");
+}
+
+SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::string& input, const std::string& surfaces) {
+  SurfaceModel model;
+  model.surfaces = read_surfaces_json(surfaces);
+  if (model.surfaces.empty()) throw InputError::at(surfaces, "", "no surfaces in the file");
+  check_one_surface_per_region(model.surfaces, surfaces);
+  model.region = read_segments(run, shape, input);
+  check_regions_present(model, surfaces, input);
+  return model;
 }
 
 SurfaceModel fit_regions(Run& run, const Shape& shape, std::vector<std::int32_t> segments,

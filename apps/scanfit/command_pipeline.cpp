@@ -15,6 +15,7 @@
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/pipeline/pipeline.h"
 #include "scanfit/synthetic/generate.h"
+#include "scanfit/viewer/viewer.h"
 #include "stages.h"
 
 namespace scanfit::cli {
@@ -52,7 +53,12 @@ class PipelineOutputs {
  public:
   PipelineOutputs(Run& run, ScanContext& context, std::filesystem::path input, std::filesystem::path out_dir,
                   std::vector<std::string>& written)
-      : run_(run), context_(context), input_(std::move(input)), out_dir_(std::move(out_dir)), written_(written) {}
+      : run_(run),
+        context_(context),
+        input_name_(input.filename().string()),
+        input_path_(std::move(input)),
+        out_dir_(std::move(out_dir)),
+        written_(written) {}
 
   void after(std::string_view stage, const PipelineResult& result) {
     result_ = &result;
@@ -78,21 +84,20 @@ class PipelineOutputs {
     params.width = k_picture_width;
     params.height = k_picture_height;
     params.spacing = context_.spacing();
-    render_picture(run_, subject, params, input_.string(), out_dir_ / name);
+    render_picture(run_, subject, params, input_path_.string(), out_dir_ / name);
     written_.push_back((out_dir_ / name).string() + "  " + what);
   }
 
   void after_normals() {
     run_.describe_input(context_.shape(), context_.spacing());
     write(context_.shape(), "scan.ply", "input with normals");
-    // The pictures show the surface as its points make it, not as the file's normals say (a
-    // synthetic scan carries its true normals).
-    Shape geometry;
-    geometry.positions = context_.shape().positions;
-    geometry.triangles = context_.shape().triangles;
+    // The pictures and the viewer show the surface as its points make it, not as the file's normals
+    // say (a synthetic scan carries its true normals); the viewer shows it beside the smoothed scan.
+    input_.positions = context_.shape().positions;
+    input_.triangles = context_.shape().triangles;
     const std::span<const Eigen::Vector3f> normals = context_.geometric_normals();
-    geometry.normals.assign(normals.begin(), normals.end());
-    picture(geometry, {.mode = RenderMode::Reflection}, "reflection-input.png", "reflection lines of the input");
+    input_.normals.assign(normals.begin(), normals.end());
+    picture(input_, {.mode = RenderMode::Reflection}, "reflection-input.png", "reflection lines of the input");
     const AttributeSet& attributes = context_.shape().attributes;
     if (attributes.contains(prop::k_k1) || attributes.contains(prop::k_mean_curvature))
       picture(context_.shape(), {.mode = RenderMode::Curvature}, "curvature-input.png", "mean curvature of the input");
@@ -153,12 +158,47 @@ class PipelineOutputs {
                       reconstructed.max_error));
     picture(reconstructed.mesh, {.mode = RenderMode::Reflection}, "reflection-reconstructed.png",
             "reflection lines of the reconstruction");
+    viewer();
+  }
+
+  // Every stage's result in one page: the input, the smoothed scan with its colour maps, the
+  // stitched surface model and the reconstruction.
+  void viewer() {
+    if (!viewer_available()) {
+      run_.note("pipeline: viewer.html not written (this scanfit was built without the viewer)");
+      return;
+    }
+    const Segmentation& segmentation = result_->segmentation;
+    const auto* mesh_details = std::get_if<MeshSegmentResult>(&segmentation.details);
+    const Shape model = surface_model_shape(
+        segmentation.model, context_.shape(),
+        mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>());
+    const Shape& smoothed = context_.shape();
+    const std::vector<ViewerLayer> layers = {
+        {.name = "scan", .shape = &input_},
+        {.name = "smoothed scan", .shape = &smoothed, .visible = true},
+        {.name = "regions", .shape = &smoothed, .colouring = {.mode = RenderMode::Regions}},
+        {.name = "curvature", .shape = &smoothed, .colouring = {.mode = RenderMode::Curvature}},
+        {.name = "deviation",
+         .shape = &smoothed,
+         .colouring = {.mode = RenderMode::Deviation, .tolerance = result_->noise.sigma}},
+        {.name = "surface model", .shape = &model, .colouring = {.mode = RenderMode::Regions}},
+        {.name = "reconstruction", .shape = &result_->reconstructed.mesh}};
+    const std::filesystem::path path = out_dir_ / "viewer.html";
+    const ViewerResult page = write_viewer(layers, path, {.title = input_name_, .spacing = context_.spacing()});
+    run_.report()["viewer"] = {{"file", path.string()}, {"page_bytes", page.page_bytes}, {"scene_bytes", page.scene_bytes}};
+    written_.push_back(
+        fmt::format("{}  every stage in a browser page ({:.1f} MB): scan, smoothed scan, regions, "
+                    "curvature, deviation, surface model, reconstruction; live reflection lines",
+                    path.string(), page.page_bytes / 1e6));
   }
 
   Run& run_;
   ScanContext& context_;
+  Shape input_;  // the input's points and geometric normals, before smoothing moves them
   const PipelineResult* result_ = nullptr;
-  std::filesystem::path input_, out_dir_;
+  std::string input_name_;
+  std::filesystem::path input_path_, out_dir_;
   std::vector<std::string>& written_;
 };
 
@@ -228,7 +268,8 @@ void add_pipeline_command(CLI::App& root) {
                           "the smoothed scan with the stitched surfaces (reconstructed.ply); each with its own command's\n"
                           "defaults otherwise, its report keys under its name and its time in `stages`.\n"
                           "Pictures (800 x 600, iso view): reflection lines before and after smoothing and of the\n"
-                          "reconstruction, the deviation map, mean curvature, regions.\n"
+                          "reconstruction, the deviation map, mean curvature, regions. viewer.html: every stage in\n"
+                          "one browser page with live reflection lines (see `scanfit view --help`).\n"
                           "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()

@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <numbers>
 #include <optional>
-#include <set>
 #include <string>
 
 #include <fmt/core.h>
@@ -42,16 +41,6 @@ double tolerance_of(const std::string& text, double spacing) {
   return tolerance;
 }
 
-// \throw InputError naming `surfaces` when no surface is of a region IN's points have: the file
-// belongs to another scan (or another segmentation), and every point would be left unassigned.
-void check_regions_present(const SurfaceModel& model, const std::string& surfaces, const std::string& input) {
-  const std::set<std::int32_t> present(model.region.begin(), model.region.end());
-  for (const SurfaceEntry& entry : model.surfaces)
-    if (present.contains(static_cast<std::int32_t>(entry.region))) return;
-  throw InputError::at(surfaces, "",
-                       "no surface is of a region of " + input + "'s points (a surfaces file of another scan?)");
-}
-
 void run_reconstruct(const ReconstructOptions& options) {
   Run run("reconstruct", options.common);
   ScanContext context = read_context(options.input);
@@ -60,12 +49,7 @@ void run_reconstruct(const ReconstructOptions& options) {
   // Every input is checked before the first note, so an error is the only line on stderr.
   std::optional<SurfaceModel> model;
   if (!options.surfaces.empty()) {
-    model.emplace();
-    model->surfaces = read_surfaces_json(options.surfaces);
-    if (model->surfaces.empty()) throw InputError::at(options.surfaces, "", "no surfaces in the file");
-    check_one_surface_per_region(model->surfaces, options.surfaces);
-    model->region = read_segments(run, context.shape(), options.input);
-    check_regions_present(*model, options.surfaces, options.input);
+    model = read_surface_model(run, context.shape(), options.input, options.surfaces);
   }
   ReconstructParams params;
   if (!options.tolerance.empty()) params.tolerance = tolerance_of(options.tolerance, spacing);

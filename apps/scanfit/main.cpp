@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   scanfit::cli::add_reconstruct_command(app);
   scanfit::cli::add_render_command(app);
   scanfit::cli::add_compare_command(app);
+  scanfit::cli::add_view_command(app);
   scanfit::cli::add_pipeline_command(app);
 
   try {

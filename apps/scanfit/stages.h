@@ -39,6 +39,15 @@ nlohmann::json segment_report(const Segmentation& segmentation);
 //! The segmentation fit and stitch work on: the int `region` property, else `label` (noted).
 //! \throw InputError naming `file` when there is neither, or it is not an integer property.
 std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, const std::string& file);
+//! The surfaces of `surfaces` (a surfaces.json) over the regions of `shape` (read from `input`):
+//! one surface per region, the regions from read_segments().
+//! \throw InputError naming the file for an unreadable or empty surfaces file, two surfaces of one
+//! region, or surfaces of none of the shape's regions (a file of another scan).
+SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::string& input, const std::string& surfaces);
+//! The points of `shape` that have a region in `model`, moved onto their region's surface with its
+//! normals, their triangles and their `region`: what the viewer shows as the surface model. `foot`
+//! as project_to_model() takes it.
+Shape surface_model_shape(const SurfaceModel& model, const Shape& shape, std::span<const Eigen::Vector2f> foot = {});
 //! Fits the simplest allowed kind to every segment id >= 0, in increasing id; report keys of `fit`.
 SurfaceModel fit_regions(Run& run, const Shape& shape, std::vector<std::int32_t> segments,
                          std::span<const SurfaceKind> kinds, double tolerance);
@@ -72,5 +81,6 @@ void add_stitch_command(CLI::App& root);
 void add_reconstruct_command(CLI::App& root);
 void add_render_command(CLI::App& root);
 void add_compare_command(CLI::App& root);
+void add_view_command(CLI::App& root);
 
 }  // namespace scanfit::cli
