@@ -15,6 +15,6 @@ function(scanfit_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction synthetic render compare cli)
+foreach(module core geometry io neighbors fitting analysis smoothing segmentation stitching reconstruction synthetic render compare cli viewer)
   include(${module}/tests.cmake)
 endforeach()

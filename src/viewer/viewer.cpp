@@ -165,16 +165,18 @@ void add_positions(SceneBuilder& scene, tinygltf::Node& node, tinygltf::Primitiv
   node.scale = {half, half, half};
 }
 
+// Normals as int16 normalized: int8's steps of 1/127 turn the reflected ray by up to a degree,
+// which wiggles reflection lines of 9 degrees visibly; int16's do not.
 void add_normals(SceneBuilder& scene, tinygltf::Primitive& primitive, const Shape& shape) {
-  std::vector<std::int8_t> quantized(4 * shape.size(), 0);
+  std::vector<std::int16_t> quantized(4 * shape.size(), 0);
   for (std::size_t i = 0; i < shape.size(); ++i) {
     const Eigen::Vector3f n = shape.normals[i].allFinite() ? shape.normals[i] : Eigen::Vector3f::UnitZ();
     for (int k = 0; k < 3; ++k)
-      quantized[4 * i + k] = static_cast<std::int8_t>(std::lround(std::clamp(n[k], -1.0f, 1.0f) * 127));
+      quantized[4 * i + k] = static_cast<std::int16_t>(std::lround(std::clamp(n[k], -1.0f, 1.0f) * 32767));
   }
-  const int view = scene.view(quantized.data(), quantized.size(), 4, TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int view = scene.view(quantized.data(), quantized.size() * 2, 8, TINYGLTF_TARGET_ARRAY_BUFFER);
   primitive.attributes["NORMAL"] =
-      scene.accessor(view, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_TYPE_VEC3, shape.size(), true);
+      scene.accessor(view, TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_TYPE_VEC3, shape.size(), true);
 }
 
 void add_indices(SceneBuilder& scene, tinygltf::Primitive& primitive, const Shape& shape) {

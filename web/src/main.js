@@ -208,8 +208,21 @@ async function main() {
     camera.up.set(0, 0, 1);
     if (Math.abs(direction.z) > 0.999) camera.up.set(0, 1, 0);
     camera.position.copy(centre).addScaledVector(direction, radius * 10);
-    camera.zoom = 1;
     camera.lookAt(centre);
+    camera.updateMatrixWorld();
+    // Zoomed so the bounding box's outline fills the view but for a margin, as fit_camera() does.
+    const extent = new THREE.Vector2();
+    const centreInView = centre.clone().applyMatrix4(camera.matrixWorldInverse);
+    for (let corner = 0; corner < 8; ++corner) {
+      const p = new THREE.Vector3(
+        corner & 1 ? bounds.max.x : bounds.min.x,
+        corner & 2 ? bounds.max.y : bounds.min.y,
+        corner & 4 ? bounds.max.z : bounds.min.z);
+      p.applyMatrix4(camera.matrixWorldInverse).sub(centreInView);
+      extent.max(new THREE.Vector2(Math.abs(p.x), Math.abs(p.y)));
+    }
+    const margin = 0.92;
+    camera.zoom = margin * Math.min((camera.right - camera.left) / (2 * extent.x || 1), (camera.top - camera.bottom) / (2 * extent.y || 1));
     camera.updateProjectionMatrix();
     controls.update();
   }

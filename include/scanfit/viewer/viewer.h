@@ -51,7 +51,7 @@ struct ViewerResult {
 bool viewer_available();
 
 //! \brief Writes the page: the layers' geometry as one binary glTF (KHR_mesh_quantization: int16
-//! positions dequantized by their node's uniform scale, int8 normals, per-vertex values as
+//! positions dequantized by their node's uniform scale, int16 normals, per-vertex values as
 //! normalized uint16 with their range in the page's settings, region ids as uint16 into a palette)
 //! inside the page as base64 (gzip-compressed unless `params.compress` is false), with each
 //! layer's colour table and legend from the pictures' colour maps (render_detail::ColourMap), so
