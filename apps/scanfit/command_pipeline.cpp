@@ -175,14 +175,14 @@ class PipelineOutputs {
         mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>());
     const Shape& smoothed = context_.shape();
     const std::vector<ViewerLayer> layers = {
-        {.name = "scan", .shape = &input_},
+        {.name = "scan", .shape = &input_, .base = &smoothed},
         {.name = "smoothed scan", .shape = &smoothed, .visible = true},
         {.name = "regions", .shape = &smoothed, .colouring = {.mode = RenderMode::Regions}},
         {.name = "curvature", .shape = &smoothed, .colouring = {.mode = RenderMode::Curvature}},
         {.name = "deviation",
          .shape = &smoothed,
          .colouring = {.mode = RenderMode::Deviation, .tolerance = result_->noise.sigma}},
-        {.name = "surface model", .shape = &model, .colouring = {.mode = RenderMode::Regions}},
+        {.name = "surface model", .shape = &model, .colouring = {.mode = RenderMode::Regions}, .base = &smoothed},
         {.name = "reconstruction", .shape = &result_->reconstructed.mesh}};
     const std::filesystem::path path = out_dir_ / "viewer.html";
     const ViewerResult page = write_viewer(layers, path, {.title = input_name_, .spacing = context_.spacing()});

@@ -83,7 +83,9 @@ void run_view(const ViewOptions& options) {
     values.mode = RenderMode::Deviation;
     layers.push_back({.name = "deviation", .shape = &scan, .colouring = values});
   }
-  if (model) layers.push_back({.name = "surface model", .shape = &*model, .colouring = {.mode = RenderMode::Regions}});
+  if (model)
+    layers.push_back(
+        {.name = "surface model", .shape = &*model, .colouring = {.mode = RenderMode::Regions}, .base = &scan});
   if (mesh) layers.push_back({.name = "reconstruction", .shape = &*mesh, .colouring = plain});
 
   ViewerResult result;
@@ -112,10 +114,6 @@ Shape surface_model_shape(const SurfaceModel& model, const Shape& shape, std::sp
   project_to_model(model, foot, out.positions, out.normals);
   Attribute& region = out.attributes.add(prop::k_region, ScalarType::Int32, shape.size());
   std::copy(model.region.begin(), model.region.end(), region.values<std::int32_t>().begin());
-  std::vector<std::uint32_t> kept;
-  for (std::uint32_t i = 0; i < model.region.size(); ++i)
-    if (model.region[i] >= 0) kept.push_back(i);
-  out.keep_vertices(kept);
   return out;
 }
 

@@ -44,9 +44,9 @@ std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, cons
 //! \throw InputError naming the file for an unreadable or empty surfaces file, two surfaces of one
 //! region, or surfaces of none of the shape's regions (a file of another scan).
 SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::string& input, const std::string& surfaces);
-//! The points of `shape` that have a region in `model`, moved onto their region's surface with its
-//! normals, their triangles and their `region`: what the viewer shows as the surface model. `foot`
-//! as project_to_model() takes it.
+//! `shape` with every point of a region moved onto its region's surface and given its normal, the
+//! others left in place, and `region`: what the viewer shows as the surface model (the same
+//! vertices, so the page stores it as the scan moved). `foot` as project_to_model() takes it.
 Shape surface_model_shape(const SurfaceModel& model, const Shape& shape, std::span<const Eigen::Vector2f> foot = {});
 //! Fits the simplest allowed kind to every segment id >= 0, in increasing id; report keys of `fit`.
 SurfaceModel fit_regions(Run& run, const Shape& shape, std::vector<std::int32_t> segments,

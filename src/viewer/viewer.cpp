@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include "render/defaults.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/io/write.h"
+#include "scanfit/neighbors/kdtree.h"
 #include "viewer/page.h"
 
 namespace scanfit {
@@ -76,19 +78,33 @@ std::string gzip(std::string_view bytes) {
 
 nlohmann::json rgb(const Colour& c) { return {c[0], c[1], c[2]}; }
 
-// A layer's channel in its geometry's packed scalars: attribute `_scalars<group>`, component `channel`.
+// One per-vertex channel of a geometry's packed scalars (a value or region map of a layer).
 struct Channel {
   std::size_t layer = 0;
-  std::vector<std::uint16_t> values;
+  std::vector<std::uint16_t> values;  // in the shape's vertex order
 };
 
-// What the page draws of one shape: its geometry once, and the channels of the layers on it.
-struct Geometry {
+// A shape with its normals: its own, else with_normals()' estimate.
+struct Drawn {
   const Shape* shape = nullptr;
-  std::unique_ptr<Shape> normals_copy;  // with_normals()' estimate, when the shape has none
-  const Shape* drawn = nullptr;         // the shape, or its copy with normals
+  std::unique_ptr<Shape> copy;
+  const Shape* with_normals = nullptr;
+};
+
+Drawn drawn(const Shape& shape) {
+  Drawn out{&shape, std::make_unique<Shape>(), nullptr};
+  out.with_normals = &render_detail::with_normals(shape, *out.copy);
+  return out;
+}
+
+// What the page draws of one shape: its geometry once, the shapes that move its vertices (morph
+// targets), and the channels of the layers on any of them.
+struct Geometry {
+  Drawn base;
+  std::vector<Drawn> targets;
   double splat_radius = 0.0;
   std::vector<Channel> channels;
+  std::vector<std::uint32_t> order;  // vertex of rank r in the page: a cloud's Morton order, else r
 };
 
 // The binary chunk and the glTF objects over it.
@@ -141,42 +157,69 @@ class SceneBuilder {
   std::vector<std::uint8_t> bin_;
 };
 
-// Positions as int16 normalized about the box's centre, one scale for all axes (so the normals need
-// no rescaling), padded to 8 bytes for glTF's 4-byte alignment; the node's translation and scale
-// put them back in model units (KHR_mesh_quantization).
-void add_positions(SceneBuilder& scene, tinygltf::Node& node, tinygltf::Primitive& primitive, const Shape& shape) {
-  const BoundingBox box = bounding_box(shape.positions);
-  const Eigen::Vector3d centre = 0.5 * (box.min + box.max);
-  const double half = std::max(0.5 * box.extent().maxCoeff(), 1e-30);
-  std::vector<std::int16_t> quantized(4 * shape.size(), 0);
-  Eigen::Vector3d low = Eigen::Vector3d::Constant(32767), high = -low;
-  for (std::size_t i = 0; i < shape.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      const double q = std::clamp(std::round((shape.positions[i][k] - centre[k]) / half * 32767.0), -32767.0, 32767.0);
-      quantized[4 * i + k] = static_cast<std::int16_t>(q);
-      low[k] = std::min(low[k], q), high[k] = std::max(high[k], q);
+// Positions as int16 normalized about the centre of the box of the base and its targets, one
+// scale for all axes (so the normals need no rescaling), padded to 8 bytes for glTF's 4-byte
+// alignment; the node's translation and scale put them back in model units (KHR_mesh_quantization).
+// A target's positions are int16 deltas from the base's (a morph target), small numbers that take
+// a fraction of the room once compressed.
+class Quantizer {
+ public:
+  explicit Quantizer(const Geometry& geometry) : order_(geometry.order) {
+    BoundingBox box = bounding_box(geometry.base.shape->positions);
+    for (const Drawn& target : geometry.targets) {
+      const BoundingBox more = bounding_box(target.shape->positions);
+      box.extend(more.min), box.extend(more.max);
     }
-  const int view = scene.view(quantized.data(), quantized.size() * 2, 8, TINYGLTF_TARGET_ARRAY_BUFFER);
-  std::vector<double> min(3), max(3);
-  for (int k = 0; k < 3; ++k) min[k] = low[k] / 32767.0, max[k] = high[k] / 32767.0;
-  primitive.attributes["POSITION"] = scene.accessor(view, TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_TYPE_VEC3, shape.size(),
-                                                    true, std::move(min), std::move(max));
-  node.translation = {centre.x(), centre.y(), centre.z()};
-  node.scale = {half, half, half};
+    centre_ = 0.5 * (box.min + box.max);
+    half_ = std::max(0.5 * box.extent().maxCoeff(), 1e-30);
+  }
+  std::vector<std::int16_t> positions(const Shape& shape) const {
+    std::vector<std::int16_t> out(4 * order_.size(), 0);
+    for (std::size_t r = 0; r < order_.size(); ++r)
+      for (int k = 0; k < 3; ++k)
+        out[4 * r + k] = static_cast<std::int16_t>(
+            std::clamp(std::round((shape.positions[order_[r]][k] - centre_[k]) / half_ * 32767.0), -32767.0, 32767.0));
+    return out;
+  }
+  const Eigen::Vector3d& centre() const { return centre_; }
+  double half() const { return half_; }
+
+ private:
+  const std::vector<std::uint32_t>& order_;
+  Eigen::Vector3d centre_;
+  double half_ = 1.0;
+};
+
+// The least and greatest of each of the first three of four int16 per vertex, normalized.
+void extremes(const std::vector<std::int16_t>& values, std::vector<double>& min, std::vector<double>& max) {
+  min.assign(3, 1.0), max.assign(3, -1.0);
+  for (std::size_t i = 0; i < values.size(); i += 4)
+    for (int k = 0; k < 3; ++k)
+      min[k] = std::min(min[k], values[i + k] / 32767.0), max[k] = std::max(max[k], values[i + k] / 32767.0);
 }
 
-// Normals as int16 normalized: int8's steps of 1/127 turn the reflected ray by up to a degree,
-// which wiggles reflection lines of 9 degrees visibly; int16's do not.
-void add_normals(SceneBuilder& scene, tinygltf::Primitive& primitive, const Shape& shape) {
-  std::vector<std::int16_t> quantized(4 * shape.size(), 0);
-  for (std::size_t i = 0; i < shape.size(); ++i) {
-    const Eigen::Vector3f n = shape.normals[i].allFinite() ? shape.normals[i] : Eigen::Vector3f::UnitZ();
+int add_vectors(SceneBuilder& scene, const std::vector<std::int16_t>& values, bool with_extremes) {
+  const int view = scene.view(values.data(), values.size() * 2, 8, TINYGLTF_TARGET_ARRAY_BUFFER);
+  std::vector<double> min, max;
+  if (with_extremes) extremes(values, min, max);
+  return scene.accessor(view, TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_TYPE_VEC3, values.size() / 4, true, std::move(min),
+                        std::move(max));
+}
+
+// Normals as int16 normalized rounded to 1/511 (10 bits): int8's steps of 1/127 turn a reflected
+// ray by up to a degree, which wiggles a mesh's reflection lines of 9 degrees visibly, and the six
+// bits more than 10 are noise that does not compress (on the 1M-point panel's smoothed normals:
+// 5.1 MB gzip'd at 16 bits, 1.2 MB at 10).
+std::vector<std::int16_t> normals(const Shape& shape, const std::vector<std::uint32_t>& order) {
+  constexpr int k_steps = 511, k_scale = 64;  // 511 x 64 = 32704: the unit vector a little short
+  std::vector<std::int16_t> out(4 * order.size(), 0);
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    const Eigen::Vector3f& raw = shape.normals[order[r]];
+    const Eigen::Vector3f n = raw.allFinite() ? raw : Eigen::Vector3f::UnitZ();
     for (int k = 0; k < 3; ++k)
-      quantized[4 * i + k] = static_cast<std::int16_t>(std::lround(std::clamp(n[k], -1.0f, 1.0f) * 32767));
+      out[4 * r + k] = static_cast<std::int16_t>(std::lround(std::clamp(n[k], -1.0f, 1.0f) * k_steps) * k_scale);
   }
-  const int view = scene.view(quantized.data(), quantized.size() * 2, 8, TINYGLTF_TARGET_ARRAY_BUFFER);
-  primitive.attributes["NORMAL"] =
-      scene.accessor(view, TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_TYPE_VEC3, shape.size(), true);
+  return out;
 }
 
 void add_indices(SceneBuilder& scene, tinygltf::Primitive& primitive, const Shape& shape) {
@@ -199,22 +242,73 @@ void add_indices(SceneBuilder& scene, tinygltf::Primitive& primitive, const Shap
 std::vector<std::pair<std::string, int>> add_channels(SceneBuilder& scene, tinygltf::Primitive& primitive,
                                                       const Geometry& geometry) {
   std::vector<std::pair<std::string, int>> where;
-  const std::size_t n = geometry.drawn->size();
+  const std::vector<std::uint32_t>& order = geometry.order;
   for (std::size_t first = 0; first < geometry.channels.size(); first += 4) {
     const std::size_t used = std::min<std::size_t>(4, geometry.channels.size() - first);
     const std::size_t width = used <= 2 ? 2 : 4;
-    std::vector<std::uint16_t> packed(width * n, 0);
+    std::vector<std::uint16_t> packed(width * order.size(), 0);
     for (std::size_t c = 0; c < used; ++c) {
       const std::vector<std::uint16_t>& values = geometry.channels[first + c].values;
-      for (std::size_t i = 0; i < n; ++i) packed[width * i + c] = values[i];
+      for (std::size_t r = 0; r < order.size(); ++r) packed[width * r + c] = values[order[r]];
     }
     const std::string name = "_scalars" + std::to_string(first / 4);
     const int view = scene.view(packed.data(), packed.size() * 2, width * 2, TINYGLTF_TARGET_ARRAY_BUFFER);
     primitive.attributes[name] = scene.accessor(view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                                                width == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC4, n, true);
+                                                width == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC4, order.size(), true);
     for (std::size_t c = 0; c < used; ++c) where.emplace_back(name, static_cast<int>(c));
   }
   return where;
+}
+
+// One geometry as a node and a mesh of one primitive: the base's positions and normals, its
+// triangles (renumbered by the order), each target's position deltas as a morph target (named in
+// the mesh's extras.targetNames, as Blender and three.js read them) and its normals as
+// `_normals<k>`, and the packed channels.
+void add_geometry(SceneBuilder& scene, const Geometry& geometry, std::size_t index,
+                  const std::vector<std::string>& target_names, nlohmann::json& layer_settings) {
+  const Shape& base = *geometry.base.with_normals;
+  const Quantizer quantizer(geometry);
+  tinygltf::Node node;
+  node.name = "geometry" + std::to_string(index);
+  node.translation = {quantizer.centre().x(), quantizer.centre().y(), quantizer.centre().z()};
+  node.scale = {quantizer.half(), quantizer.half(), quantizer.half()};
+  tinygltf::Primitive primitive;
+  primitive.mode = base.is_mesh() ? TINYGLTF_MODE_TRIANGLES : TINYGLTF_MODE_POINTS;
+  const std::vector<std::int16_t> positions = quantizer.positions(base);
+  primitive.attributes["POSITION"] = add_vectors(scene, positions, true);
+  primitive.attributes["NORMAL"] = add_vectors(scene, normals(base, geometry.order), false);
+  if (base.is_mesh()) add_indices(scene, primitive, base);  // meshes keep their order
+  tinygltf::Value::Array names;
+  for (std::size_t t = 0; t < geometry.targets.size(); ++t) {
+    std::vector<std::int16_t> delta = quantizer.positions(*geometry.targets[t].shape);
+    for (std::size_t i = 0; i < delta.size(); ++i) delta[i] = static_cast<std::int16_t>(delta[i] - positions[i]);
+    primitive.targets.push_back({{"POSITION", add_vectors(scene, delta, true)}});
+    primitive.attributes["_normals" + std::to_string(t)] =
+        add_vectors(scene, normals(*geometry.targets[t].with_normals, geometry.order), false);
+    names.emplace_back(target_names[t]);
+  }
+  const auto where = add_channels(scene, primitive, geometry);
+  for (std::size_t c = 0; c < where.size(); ++c) {
+    nlohmann::json& entry = layer_settings[geometry.channels[c].layer];
+    entry["attribute"] = where[c].first;
+    entry["channel"] = where[c].second;
+  }
+  tinygltf::Mesh mesh;
+  if (!names.empty()) mesh.extras = tinygltf::Value(tinygltf::Value::Object{{"targetNames", tinygltf::Value(names)}});
+  mesh.primitives.push_back(std::move(primitive));
+  scene.model().meshes.push_back(std::move(mesh));
+  node.mesh = static_cast<int>(scene.model().meshes.size()) - 1;
+  scene.model().nodes.push_back(std::move(node));
+}
+
+// Whether `moved` can be a morph target of `base`: the same vertices (count and triangles) and no
+// vertex moved by more than a quarter of the base's box, so every delta fits int16 with room.
+bool fits_as_target(const Shape& moved, const Shape& base) {
+  if (moved.size() != base.size() || moved.triangles != base.triangles) return false;
+  const double quarter = 0.25 * bounding_box(base.positions).extent().maxCoeff();
+  for (std::size_t i = 0; i < base.size(); ++i)
+    if ((moved.positions[i] - base.positions[i]).cwiseAbs().maxCoeff() > quarter) return false;
+  return true;
 }
 
 // A map's values as normalized uint16 over [low, high] of its finite values (non-finite ones at
@@ -276,20 +370,44 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
   if (!viewer_available()) throw Error("this scanfit was built without the viewer (configured with -DSCANFIT_VIEWER=OFF)");
   check_layers(layers);
 
+  // Geometries: one per distinct shape, but a shape that moves another layer's vertices becomes a
+  // morph target of that shape's geometry when it fits as one.
   std::vector<Geometry> geometries;
-  std::map<const Shape*, std::size_t> geometry_of;
-  for (const ViewerLayer& layer : layers) {
-    if (geometry_of.contains(layer.shape)) continue;
-    geometry_of[layer.shape] = geometries.size();
+  struct Place {
+    std::size_t geometry = 0;
+    int target = -1;  // the base itself
+  };
+  std::map<const Shape*, Place> place_of;
+  auto add_base = [&](const Shape& shape) {
+    place_of[&shape] = Place{geometries.size(), -1};
     Geometry& g = geometries.emplace_back();
-    g.shape = layer.shape;
-    g.normals_copy = std::make_unique<Shape>();
-    g.drawn = &with_normals(*layer.shape, *g.normals_copy);
-    if (!g.shape->is_mesh()) g.splat_radius = splat_radius(*g.shape, params.splat_radius, params.spacing);
+    g.base = drawn(shape);
+    if (!shape.is_mesh()) g.splat_radius = splat_radius(shape, params.splat_radius, params.spacing);
+    g.order = shape.is_mesh() ? std::vector<std::uint32_t>() : morton_order(shape.positions);
+    if (shape.is_mesh()) {
+      g.order.resize(shape.size());
+      std::iota(g.order.begin(), g.order.end(), 0u);
+    }
+  };
+  for (const ViewerLayer& layer : layers)
+    if (!layer.base && !place_of.contains(layer.shape)) add_base(*layer.shape);
+  std::vector<std::vector<std::string>> target_names;
+  for (const ViewerLayer& layer : layers) {
+    if (!layer.base || place_of.contains(layer.shape)) continue;
+    const auto base = place_of.find(layer.base);
+    if (base == place_of.end() || base->second.target >= 0)
+      throw InputError("viewer: layer '" + layer.name + "' moves a shape that no layer shows as itself");
+    if (fits_as_target(*layer.shape, *layer.base)) {
+      Geometry& g = geometries[base->second.geometry];
+      place_of[layer.shape] = Place{base->second.geometry, static_cast<int>(g.targets.size())};
+      g.targets.push_back(drawn(*layer.shape));
+    } else {
+      add_base(*layer.shape);
+    }
   }
 
   nlohmann::json layer_settings = nlohmann::json::array();
-  std::vector<std::pair<std::size_t, std::size_t>> channel_of;  // layer -> (geometry, channel), for value and region maps
+  target_names.resize(geometries.size());
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const ViewerLayer& layer = layers[l];
     ColourMap map;
@@ -298,11 +416,18 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
     } catch (const InputError& e) {
       throw InputError("viewer: layer '" + layer.name + "': " + e.what());
     }
-    const std::size_t g = geometry_of.at(layer.shape);
-    nlohmann::json entry = {{"name", layer.name}, {"geometry", g}, {"visible", layer.visible}, {"quantity", map.quantity}};
+    const Place place = place_of.at(layer.shape);
+    nlohmann::json entry = {
+        {"name", layer.name}, {"geometry", place.geometry}, {"visible", layer.visible}, {"quantity", map.quantity}};
+    if (place.target >= 0) {
+      entry["target"] = place.target;
+      std::vector<std::string>& names = target_names[place.geometry];
+      if (names.size() <= static_cast<std::size_t>(place.target)) names.push_back(layer.name);
+    }
+    Geometry& geometry = geometries[place.geometry];
     if (map.by_value()) {
       double low = 0, high = 0;
-      geometries[g].channels.push_back({l, quantize(map.values, low, high)});
+      geometry.channels.push_back({l, quantize(map.values, low, high)});
       const auto [from, to] = table_domain(map);
       std::vector<Colour> table(k_table_size);
       for (int i = 0; i < k_table_size; ++i) table[i] = map.colour(from + (to - from) * (i + 0.5) / k_table_size);
@@ -322,7 +447,7 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
         largest = std::max(largest, r);
         ids[i] = static_cast<std::uint16_t>(r + 1);
       }
-      geometries[g].channels.push_back({l, std::move(ids)});
+      geometry.channels.push_back({l, std::move(ids)});
       std::vector<Colour> palette;
       for (std::int32_t r = -1; r <= largest; ++r) palette.push_back(region_colour(r));
       entry.update({{"colour", "regions"}, {"palette", base64(palette)}});
@@ -337,32 +462,14 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
   nlohmann::json geometry_settings = nlohmann::json::array();
   ViewerResult result;
   for (std::size_t g = 0; g < geometries.size(); ++g) {
-    const Geometry& geometry = geometries[g];
-    const Shape& shape = *geometry.drawn;
-    tinygltf::Node node;
-    node.name = "geometry" + std::to_string(g);
-    tinygltf::Primitive primitive;
-    primitive.mode = shape.is_mesh() ? TINYGLTF_MODE_TRIANGLES : TINYGLTF_MODE_POINTS;
-    add_positions(scene, node, primitive, shape);
-    add_normals(scene, primitive, shape);
-    if (shape.is_mesh()) add_indices(scene, primitive, shape);
-    const auto where = add_channels(scene, primitive, geometry);
-    for (std::size_t c = 0; c < where.size(); ++c) {
-      nlohmann::json& entry = layer_settings[geometry.channels[c].layer];
-      entry["attribute"] = where[c].first;
-      entry["channel"] = where[c].second;
-    }
-    tinygltf::Mesh mesh;
-    mesh.primitives.push_back(std::move(primitive));
-    scene.model().meshes.push_back(std::move(mesh));
-    node.mesh = static_cast<int>(scene.model().meshes.size()) - 1;
-    scene.model().nodes.push_back(std::move(node));
+    const Shape& shape = *geometries[g].base.with_normals;
+    add_geometry(scene, geometries[g], g, target_names[g], layer_settings);
     root.nodes.push_back(static_cast<int>(g));
     geometry_settings.push_back({{"node", "geometry" + std::to_string(g)},
                                  {"kind", shape.is_mesh() ? "triangles" : "points"},
                                  {"points", shape.size()},
                                  {"triangles", shape.triangles.size()},
-                                 {"splat_radius", geometry.splat_radius}});
+                                 {"splat_radius", geometries[g].splat_radius}});
     result.vertices += shape.size();
     result.triangles += shape.triangles.size();
   }

@@ -76,6 +76,7 @@ function material(layer, geometryInfo) {
   const defines = {};
   const own = {u_base: {value: colourOf(settings.colours.grey)}, u_point_size: {value: 1}};
   if (geometryInfo.kind === 'points') defines.POINTS = 1;
+  if (layer.target !== undefined) defines.MOVED = 1;
   if (layer.colour === 'values') {
     defines.VALUES = 1;
     own.u_lut = {value: tableTexture(layer.lut, 4096)};
@@ -167,6 +168,11 @@ async function main() {
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', g.geometry.getAttribute('position'));
     geometry.setAttribute('normal', g.geometry.getAttribute('normal'));
+    if (layer.target !== undefined) {
+      // A shape that moves the geometry's vertices: its morph target's deltas and its own normals.
+      geometry.setAttribute('a_offset', g.geometry.morphAttributes.position[layer.target]);
+      geometry.setAttribute('normal', g.geometry.getAttribute(`_normals${layer.target}`));
+    }
     if (g.geometry.index) geometry.setIndex(g.geometry.index);
     if (layer.colour === 'values')
       geometry.setAttribute('a_value', channel(g.geometry, layer.attribute, layer.channel, g.interleaved));
@@ -215,14 +221,14 @@ async function main() {
     const centreInView = centre.clone().applyMatrix4(camera.matrixWorldInverse);
     for (let corner = 0; corner < 8; ++corner) {
       const p = new THREE.Vector3(
-        corner & 1 ? bounds.max.x : bounds.min.x,
-        corner & 2 ? bounds.max.y : bounds.min.y,
-        corner & 4 ? bounds.max.z : bounds.min.z);
+          corner & 1 ? bounds.max.x : bounds.min.x, corner & 2 ? bounds.max.y : bounds.min.y,
+          corner & 4 ? bounds.max.z : bounds.min.z);
       p.applyMatrix4(camera.matrixWorldInverse).sub(centreInView);
       extent.max(new THREE.Vector2(Math.abs(p.x), Math.abs(p.y)));
     }
     const margin = 0.92;
-    camera.zoom = margin * Math.min((camera.right - camera.left) / (2 * extent.x || 1), (camera.top - camera.bottom) / (2 * extent.y || 1));
+    camera.zoom = margin *
+        Math.min((camera.right - camera.left) / (2 * extent.x || 1), (camera.top - camera.bottom) / (2 * extent.y || 1));
     camera.updateProjectionMatrix();
     controls.update();
   }

@@ -11,6 +11,9 @@
 
 export const vertexShader = /* glsl */ `
 precision highp float;
+#ifdef MOVED
+in vec3 a_offset;  // a morph target's position delta: the layer's shape moves the geometry's
+#endif
 #ifdef VALUES
 in float a_value;
 out float v_value;
@@ -30,7 +33,11 @@ void main() {
 #ifdef REGIONS
   v_region = a_region;
 #endif
-  gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
+  vec3 p = position;
+#ifdef MOVED
+  p += a_offset;
+#endif
+  gl_Position = projectionMatrix * modelViewMatrix * vec4(p, 1.0);
 #ifdef POINTS
   gl_PointSize = u_point_size;
 #endif

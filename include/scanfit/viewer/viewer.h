@@ -26,6 +26,11 @@ struct ViewerLayer {
   //! Scalar, with that mode's scalar, curvature, range and tolerance; the other fields are unused
   RenderParams colouring;
   bool visible = false;  //!< shown when the page opens
+  //! the shape of another layer whose vertices this shape's are, moved (the same count and
+  //! triangles; e.g. the scan before smoothing and the surface model, both over the smoothed scan):
+  //! stored as a morph target of it, position deltas that take a fraction of the room; when a
+  //! vertex moved by more than a quarter of the box, the shape is stored on its own
+  const Shape* base = nullptr;
 };
 
 struct ViewerParams {
@@ -51,8 +56,10 @@ struct ViewerResult {
 bool viewer_available();
 
 //! \brief Writes the page: the layers' geometry as one binary glTF (KHR_mesh_quantization: int16
-//! positions dequantized by their node's uniform scale, int16 normals, per-vertex values as
-//! normalized uint16 with their range in the page's settings, region ids as uint16 into a palette)
+//! positions dequantized by their node's uniform scale, int16 normals of 10 bits, per-vertex values
+//! as normalized uint16 with their range in the page's settings, region ids as uint16 into a
+//! palette; a layer's shape that moves another's vertices as a morph target; a cloud's points in
+//! Morton order, which compresses better)
 //! inside the page as base64 (gzip-compressed unless `params.compress` is false), with each
 //! layer's colour table and legend from the pictures' colour maps (render_detail::ColourMap), so
 //! a layer looks as its `render` picture does. Written to a temporary file, then renamed.
