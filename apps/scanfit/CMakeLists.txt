@@ -12,6 +12,7 @@ add_executable(scanfit_cli
   command_render.cpp
   command_compare.cpp
   command_reconstruct.cpp
+  command_export.cpp
   command_view.cpp)
 set_target_properties(scanfit_cli PROPERTIES OUTPUT_NAME scanfit)
 target_link_libraries(scanfit_cli PRIVATE scanfit CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json scanfit_warnings)
