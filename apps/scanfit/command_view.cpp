@@ -88,12 +88,12 @@ void run_view(const ViewOptions& options) {
         {.name = "surface model", .shape = &*model, .colouring = {.mode = RenderMode::Regions}, .base = &scan});
   if (mesh) layers.push_back({.name = "reconstruction", .shape = &*mesh, .colouring = plain});
 
-  ViewerResult result;
   try {
-    result = write_viewer(layers, options.output, params);
+    check_viewer_layers(layers);
   } catch (const InputError& e) {
     throw InputError::at(options.input, "", e.what());  // e.g. the curvature asked is not in the file
   }
+  const ViewerResult result = write_viewer(layers, options.output, params);
   run.report()["page_bytes"] = result.page_bytes;
   run.report()["scene_bytes"] = result.scene_bytes;
   nlohmann::json names = nlohmann::json::array();

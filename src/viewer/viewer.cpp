@@ -190,12 +190,13 @@ class Quantizer {
   double half_ = 1.0;
 };
 
-// The least and greatest of each of the first three of four int16 per vertex, normalized.
+// The least and greatest of each of the first three of four int16 per vertex: glTF bounds of a
+// normalized accessor are its stored integers (a reader divides them by 32767).
 void extremes(const std::vector<std::int16_t>& values, std::vector<double>& min, std::vector<double>& max) {
-  min.assign(3, 1.0), max.assign(3, -1.0);
+  min.assign(3, 32767.0), max.assign(3, -32767.0);
   for (std::size_t i = 0; i < values.size(); i += 4)
     for (int k = 0; k < 3; ++k)
-      min[k] = std::min(min[k], values[i + k] / 32767.0), max[k] = std::max(max[k], values[i + k] / 32767.0);
+      min[k] = std::min<double>(min[k], values[i + k]), max[k] = std::max<double>(max[k], values[i + k]);
 }
 
 int add_vectors(SceneBuilder& scene, const std::vector<std::int16_t>& values, bool with_extremes) {
@@ -347,7 +348,11 @@ nlohmann::json legend_json(const ColourMap& map) {
   return out;
 }
 
-void check_layers(std::span<const ViewerLayer> layers) {
+}  // namespace
+
+bool viewer_available() { return !viewer_detail::k_page_template.empty(); }
+
+void check_viewer_layers(std::span<const ViewerLayer> layers) {
   if (layers.empty()) throw InputError("viewer: no layers to show");
   std::set<std::string> names;
   for (const ViewerLayer& layer : layers) {
@@ -355,20 +360,25 @@ void check_layers(std::span<const ViewerLayer> layers) {
     if (!names.insert(layer.name).second) throw InputError("viewer: two layers named '" + layer.name + "'");
     if (!layer.shape) throw InputError("viewer: layer '" + layer.name + "' has no shape");
     if (layer.shape->size() == 0) throw InputError("viewer: layer '" + layer.name + "' has no points");
-    const RenderMode mode = layer.colouring.mode;
-    if (mode == RenderMode::Reflection)
+    if (layer.colouring.mode == RenderMode::Reflection)
       throw InputError("viewer: layer '" + layer.name + "': reflection lines are the page's, not a layer's colouring");
+    ColourMap map;
+    try {
+      map = colour_map(*layer.shape, layer.colouring);
+    } catch (const InputError& e) {
+      throw InputError("viewer: layer '" + layer.name + "': " + e.what());
+    }
+    for (const std::int32_t r : map.regions)
+      if (r > k_max_region)
+        throw InputError("viewer: layer '" + layer.name + "': region id " + std::to_string(r) + " over " +
+                         std::to_string(k_max_region));
   }
 }
-
-}  // namespace
-
-bool viewer_available() { return !viewer_detail::k_page_template.empty(); }
 
 ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesystem::path& path,
                           const ViewerParams& params) {
   if (!viewer_available()) throw Error("this scanfit was built without the viewer (configured with -DSCANFIT_VIEWER=OFF)");
-  check_layers(layers);
+  check_viewer_layers(layers);
 
   // Geometries: one per distinct shape, but a shape that moves another layer's vertices becomes a
   // morph target of that shape's geometry when it fits as one.
@@ -410,12 +420,7 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
   target_names.resize(geometries.size());
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const ViewerLayer& layer = layers[l];
-    ColourMap map;
-    try {
-      map = colour_map(*layer.shape, layer.colouring);
-    } catch (const InputError& e) {
-      throw InputError("viewer: layer '" + layer.name + "': " + e.what());
-    }
+    const ColourMap map = colour_map(*layer.shape, layer.colouring);
     const Place place = place_of.at(layer.shape);
     nlohmann::json entry = {
         {"name", layer.name}, {"geometry", place.geometry}, {"visible", layer.visible}, {"quantity", map.quantity}};
@@ -441,9 +446,6 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
       std::vector<std::uint16_t> ids(map.regions.size());
       for (std::size_t i = 0; i < ids.size(); ++i) {
         const std::int32_t r = std::max(map.regions[i], -1);
-        if (r > k_max_region)
-          throw InputError("viewer: layer '" + layer.name + "': region id " + std::to_string(r) + " over " +
-                           std::to_string(k_max_region));
         largest = std::max(largest, r);
         ids[i] = static_cast<std::uint16_t>(r + 1);
       }

@@ -55,6 +55,11 @@ struct ViewerResult {
 //! \brief Whether this build embeds the viewer's page (built with SCANFIT_VIEWER, the default).
 bool viewer_available();
 
+//! \brief Checks what write_viewer() refuses in its layers, before it spends time on them.
+//! \throw InputError naming a layer for a missing property (as render() does), an empty or repeated
+//! name, no shape, a shape without points, a reflection colouring, more than 65534 regions.
+void check_viewer_layers(std::span<const ViewerLayer> layers);
+
 //! \brief Writes the page: the layers' geometry as one binary glTF (KHR_mesh_quantization: int16
 //! positions dequantized by their node's uniform scale, int16 normals of 10 bits, per-vertex values
 //! as normalized uint16 with their range in the page's settings, region ids as uint16 into a
@@ -63,9 +68,8 @@ bool viewer_available();
 //! inside the page as base64 (gzip-compressed unless `params.compress` is false), with each
 //! layer's colour table and legend from the pictures' colour maps (render_detail::ColourMap), so
 //! a layer looks as its `render` picture does. Written to a temporary file, then renamed.
-//! \throw InputError naming a layer for a missing property (as render() does), an empty or
-//! repeated name, no shape, a shape without points, more than 65534 regions; naming `path` when
-//! it cannot be written; Error when the build has no viewer.
+//! \throw InputError for what check_viewer_layers() refuses; naming `path` when it cannot be
+//! written; Error when the build has no viewer.
 ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesystem::path& path,
                           const ViewerParams& params = {});
 
