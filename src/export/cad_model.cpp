@@ -19,6 +19,7 @@
 #include <GC_MakeSegment.hxx>
 #include <GeomAPI_Interpolate.hxx>
 #include <GeomAPI_PointsToBSpline.hxx>
+#include <TColgp_HArray1OfPnt.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <GeomLProp_SLProps.hxx>
 #include <Geom_BSplineCurve.hxx>
@@ -42,7 +43,6 @@
 #include <TColStd_Array1OfReal.hxx>
 #include <TColgp_Array1OfPnt.hxx>
 #include <TColgp_Array2OfPnt.hxx>
-#include <TColgp_HArray1OfPnt.hxx>
 #include <TopExp.hxx>
 #include <TopExp_Explorer.hxx>
 #include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
@@ -287,7 +287,7 @@ void Builder::make_vertices() {
 }
 
 // The largest distance of `points` from `curve`.
-double deviation(const Handle(Geom_Curve) & curve, std::span<const gp_Pnt> points) {
+double deviation(const Handle(Geom_Curve)& curve, std::span<const gp_Pnt> points) {
   double worst = 0.0;
   for (const gp_Pnt& p : points) {
     GeomAPI_ProjectPointOnCurve on(p, curve);
@@ -412,10 +412,8 @@ void Builder::summarise() {
     const TopTools_ListOfShape& around = faces_of(e);
     bool two = false;  // a periodic face's own seam lists that face twice: it is no free edge
     for (const TopoDS_Shape& f : around) two |= !f.IsSame(around.First());
-    if (two)
-      ++s.shared_edges;
-    else if (!BRep_Tool::IsClosed(edge, TopoDS::Face(around.First())))
-      ++s.free_edges;
+    if (two) ++s.shared_edges;
+    else if (!BRep_Tool::IsClosed(edge, TopoDS::Face(around.First()))) ++s.free_edges;
   }
   s.faces = out_.face_regions.size();
   s.valid = BRepCheck_Analyzer(out_.shell).IsValid();
@@ -444,8 +442,7 @@ void Builder::run() {
 
 // OCCT's writers report to stdout, which holds the program's results: only its failures get through.
 void quiet_occt() {
-  for (const Handle(Message_Printer) & printer : Message::DefaultMessenger()->Printers())
-    printer->SetTraceLevel(Message_Fail);
+  for (const Handle(Message_Printer)& printer : Message::DefaultMessenger()->Printers()) printer->SetTraceLevel(Message_Fail);
 }
 
 std::string lower_extension(const std::filesystem::path& path) {
@@ -469,11 +466,9 @@ CadModel build_cad_model(ScanContext& context, const SurfaceModel& model, const 
 void write_cad(const CadModel& cad, const std::filesystem::path& path, const std::string& units) {
   const std::string ext = lower_extension(path);
   const bool step = ext == ".step" || ext == ".stp", iges = ext == ".igs" || ext == ".iges";
-  if (!step && !iges)
-    throw InputError::at(path.string(), "", "cannot write: the extension is not .step, .stp, .igs or .iges");
+  if (!step && !iges) throw InputError::at(path.string(), "", "cannot write: the extension is not .step, .stp, .igs or .iges");
   std::string unit = units;
-  std::transform(unit.begin(), unit.end(), unit.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  std::transform(unit.begin(), unit.end(), unit.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
   quiet_occt();
   replace_file(path, [&](const std::filesystem::path& temporary) {
     bool written = false;

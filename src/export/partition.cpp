@@ -65,7 +65,8 @@ std::vector<std::uint32_t> face_components(std::span<const std::int32_t> label, 
 
 // Smallest islands first, each relabelled to the label it shares the most edges with (ties: the
 // smaller label), which then holds it for the islands after it. Returns whether any was.
-bool absorb_islands_once(std::vector<std::int32_t>& label, std::span<const std::uint32_t> opposite, std::size_t min_faces) {
+bool absorb_islands_once(std::vector<std::int32_t>& label, std::span<const std::uint32_t> opposite,
+                         std::size_t min_faces) {
   const std::vector<std::uint32_t> root = face_components(label, opposite);
   std::vector<std::uint32_t> order(label.size());
   std::iota(order.begin(), order.end(), 0u);
@@ -90,10 +91,8 @@ bool absorb_islands_once(std::vector<std::int32_t>& label, std::span<const std::
         if (opposite[h] == k_none || label[opposite[h] / 3] == own) continue;
         const std::int32_t other = label[opposite[h] / 3];
         const auto found = std::find_if(shared.begin(), shared.end(), [&](const auto& s) { return s.first == other; });
-        if (found == shared.end())
-          shared.emplace_back(other, 1);
-        else
-          ++found->second;
+        if (found == shared.end()) shared.emplace_back(other, 1);
+        else ++found->second;
       }
     // A piece of its own is too small to be a face: no region's.
     std::int32_t to = -1;

@@ -24,7 +24,7 @@ struct Chain {
 //! walked forward (as stored) or backward, with the region's faces on the left.
 struct Loop {
   std::int32_t region = -1;
-  std::uint32_t component = 0;                         //!< index into Partition::components
+  std::uint32_t component = 0;  //!< index into Partition::components
   std::vector<std::pair<std::uint32_t, bool>> chains;  //!< (chain index, forward)
 };
 

@@ -12,8 +12,8 @@
 #include <map>
 #include <set>
 
-#include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
 
 #include <BRepCheck_Analyzer.hxx>
 #include <BRep_Tool.hxx>
@@ -34,8 +34,8 @@
 #include "export/partition.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/fitting/surface_model.h"
-#include "scanfit/io/read.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "scanfit/io/read.h"
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/segmentation/segment.h"
 #include "scanfit/synthetic/generate.h"
@@ -75,8 +75,7 @@ TEST(Partition, ThreeRegionsOfAGrid) {
   ASSERT_EQ(p.loops.size(), 3u);
   std::map<std::pair<int, int>, int> chains;
   for (const cad::Chain& c : p.chains) ++chains[{std::min(c.left, c.right), std::max(c.left, c.right)}];
-  const std::map<std::pair<int, int>, int> expected{{{-1, 0}, 1}, {{-1, 1}, 1}, {{-1, 2}, 1},
-                                                    {{0, 1}, 1},  {{0, 2}, 1},  {{1, 2}, 1}};
+  const std::map<std::pair<int, int>, int> expected{{{-1, 0}, 1}, {{-1, 1}, 1}, {{-1, 2}, 1}, {{0, 1}, 1}, {{0, 2}, 1}, {{1, 2}, 1}};
   EXPECT_EQ(chains, expected);
   // Each seam in two loops, once each way; each border chain in one loop, forward (region on its left).
   std::map<std::uint32_t, std::vector<bool>> uses;
@@ -94,10 +93,8 @@ TEST(Partition, ThreeRegionsOfAGrid) {
     }
   }
   for (const auto& [chain, used] : uses) {
-    if (p.chains[chain].right < 0)
-      EXPECT_EQ(used, std::vector<bool>{true});
-    else
-      EXPECT_EQ(std::set<bool>(used.begin(), used.end()), (std::set<bool>{false, true}));
+    if (p.chains[chain].right < 0) EXPECT_EQ(used, std::vector<bool>{true});
+    else EXPECT_EQ(std::set<bool>(used.begin(), used.end()), (std::set<bool>{false, true}));
   }
   // The middle vertex and the three border vertices where two regions meet are the junctions.
   const std::uint32_t middle = (n / 2) * (n + 1) + n / 2;
@@ -170,10 +167,8 @@ Edges edges_of(const TopoDS_Shape& shape) {
     const TopTools_ListOfShape& around = faces_of(e);
     bool two = false;
     for (const TopoDS_Shape& f : around) two |= !f.IsSame(around.First());
-    if (two)
-      ++out.shared;
-    else if (!BRep_Tool::IsClosed(edge, TopoDS::Face(around.First())))
-      out.free.push_back(edge);
+    if (two) ++out.shared;
+    else if (!BRep_Tool::IsClosed(edge, TopoDS::Face(around.First()))) out.free.push_back(edge);
   }
   return out;
 }
@@ -231,15 +226,14 @@ Checked check_file(const CadModel& cad, const Truth& truth, const std::filesyste
   for (const SurfaceEntry& e : truth.model.surfaces) {
     if (e.surface.kind() != SurfaceKind::Spline) continue;
     const SplineSurface& ours = e.surface.as<SplineSurface>();
-    const auto same = std::find_if(splines.begin(), splines.end(), [&](const Handle(Geom_BSplineSurface) & s) {
+    const auto same = std::find_if(splines.begin(), splines.end(), [&](const Handle(Geom_BSplineSurface)& s) {
       if (s->NbUPoles() != ours.spans_u() + 3 || s->NbVPoles() != ours.spans_v() + 3) return false;
       double worst = 0.0;
       for (int i = 0; i < s->NbUPoles(); ++i)
         for (int j = 0; j < s->NbVPoles(); ++j) {
           const gp_Pnt p = s->Pole(i + 1, j + 1);
           worst = std::max(worst, (Eigen::Vector3d(p.X(), p.Y(), p.Z()) -
-                                   ours.control()[static_cast<std::size_t>(i * (ours.spans_v() + 3) + j)])
-                                      .norm());
+                                   ours.control()[static_cast<std::size_t>(i * (ours.spans_v() + 3) + j)]).norm());
         }
       bool knots = s->NbUKnots() == ours.spans_u() + 1 && s->NbVKnots() == ours.spans_v() + 1;
       for (int k = 1; knots && k <= s->NbUKnots(); ++k) knots = std::abs(s->UKnot(k) - (k - 1.0) / ours.spans_u()) < 1e-12;
@@ -268,9 +262,8 @@ TEST(Export, PrimitivesAsStepAndIges) {
   const double spacing = context.spacing();
   const CadModel cad = build_cad_model(context, truth.model);
   const CadSummary& s = cad.summary();
-  std::printf(
-      "primitives 100k: %zu faces, %zu shared, %zu free, seam gap %.3g, edge tolerance %.3g, tolerance %.3g, valid %d\n",
-      s.faces, s.shared_edges, s.free_edges, s.max_seam_gap, s.max_edge_tolerance, s.tolerance, s.valid);
+  std::printf("primitives 100k: %zu faces, %zu shared, %zu free, seam gap %.3g, edge tolerance %.3g, tolerance %.3g, valid %d\n",
+              s.faces, s.shared_edges, s.free_edges, s.max_seam_gap, s.max_edge_tolerance, s.tolerance, s.valid);
   EXPECT_EQ(s.faces, truth.model.surfaces.size());
   EXPECT_TRUE(s.valid);
   EXPECT_LE(s.max_seam_gap, s.tolerance);
@@ -278,8 +271,8 @@ TEST(Export, PrimitivesAsStepAndIges) {
   std::filesystem::create_directories(dir);
   for (const char* name : {"primitives.step", "primitives.igs"}) {
     const Checked c = check_file(cad, truth, dir / name, spacing);
-    std::printf("%s read back: %zu faces, %zu shared, %zu free (%zu off the border), valid %d\n", name, c.faces, c.shared,
-                c.free, c.free_off_border, c.valid);
+    std::printf("%s read back: %zu faces, %zu shared, %zu free (%zu off the border), valid %d\n", name, c.faces,
+                c.shared, c.free, c.free_off_border, c.valid);
     EXPECT_EQ(c.faces, truth.model.surfaces.size()) << name;
     EXPECT_TRUE(c.valid) << name;
     EXPECT_EQ(c.free_off_border, 0u) << name;
@@ -325,11 +318,9 @@ TEST(Export, FandiskIsClosed) {
   const Segmentation segmentation = segment(context, {.method = SegmentMethod::Mesh});
   const CadModel cad = build_cad_model(context, segmentation.model);
   const CadSummary& s = cad.summary();
-  std::printf(
-      "fandisk: %zu regions, %zu faces, %zu shared, %zu free, seam gap %.3g, edge tolerance %.3g, tolerance %.3g, valid "
-      "%d\n",
-      segmentation.model.surfaces.size(), s.faces, s.shared_edges, s.free_edges, s.max_seam_gap, s.max_edge_tolerance,
-      s.tolerance, s.valid);
+  std::printf("fandisk: %zu regions, %zu faces, %zu shared, %zu free, seam gap %.3g, edge tolerance %.3g, tolerance %.3g, valid %d\n",
+              segmentation.model.surfaces.size(), s.faces, s.shared_edges, s.free_edges, s.max_seam_gap,
+              s.max_edge_tolerance, s.tolerance, s.valid);
   EXPECT_EQ(s.faces, segmentation.model.surfaces.size());
   EXPECT_EQ(s.free_edges, 0u);
   test::record_shortfall("fandisk_seam_gap", s.max_seam_gap, s.tolerance, false);

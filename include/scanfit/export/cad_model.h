@@ -35,9 +35,9 @@ struct CadParams {
 //! \brief What the B-rep holds (the `export` report's keys).
 struct CadSummary {
   std::size_t faces = 0;
-  std::size_t shared_edges = 0;     //!< edges of two faces (seams)
-  std::size_t free_edges = 0;       //!< edges of one face: the scan's border
-  double max_seam_gap = 0.0;        //!< largest |d_a| + |d_b| of the two surfaces along a seam's points, model units
+  std::size_t shared_edges = 0;  //!< edges of two faces (seams)
+  std::size_t free_edges = 0;    //!< edges of one face: the scan's border
+  double max_seam_gap = 0.0;     //!< largest |d_a| + |d_b| of the two surfaces along a seam's points, model units
   double max_edge_tolerance = 0.0;  //!< largest OCCT edge tolerance (edge curve to its faces), model units
   double tolerance = 0.0;           //!< the one used, model units
   bool valid = false;               //!< BRepCheck_Analyzer found the shell valid
