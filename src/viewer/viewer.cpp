@@ -337,6 +337,21 @@ std::pair<double, double> table_domain(const ColourMap& map) {
   return {-outer, outer};
 }
 
+// Regions have no scale: the legend names the first ids' colours (labels at the blocks' middles).
+nlohmann::json region_legend(std::int32_t largest) {
+  constexpr std::int32_t k_shown = 12;
+  nlohmann::json out = {{"title", std::to_string(largest + 1) + " ids"},
+                        {"centred", true},
+                        {"blocks", {rgb(region_colour(-1))}},
+                        {"labels", {"unassigned"}}};
+  for (std::int32_t r = 0; r <= std::min(largest, k_shown - 1); ++r) {
+    out["blocks"].push_back(rgb(region_colour(r)));
+    out["labels"].push_back(std::to_string(r));
+  }
+  if (largest >= k_shown) out["labels"].back() = std::to_string(k_shown - 1) + " ...";
+  return out;
+}
+
 nlohmann::json legend_json(const ColourMap& map) {
   const std::optional<Legend> legend = map.legend();
   nlohmann::json out = {{"title", legend->title}, {"labels", legend->labels}, {"blocks", nlohmann::json::array()}};
@@ -452,7 +467,7 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
       geometry.channels.push_back({l, std::move(ids)});
       std::vector<Colour> palette;
       for (std::int32_t r = -1; r <= largest; ++r) palette.push_back(region_colour(r));
-      entry.update({{"colour", "regions"}, {"palette", base64(palette)}});
+      entry.update({{"colour", "regions"}, {"palette", base64(palette)}, {"legend", region_legend(largest)}});
     } else {
       entry["colour"] = "plain";
     }

@@ -104,6 +104,10 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
                               "regions.png", "reflection-reconstructed.png"})
     EXPECT_EQ(slurp(out / picture).substr(1, 3), "PNG") << picture;
   EXPECT_EQ(r["pictures"].size(), 6u);
+  // Every stage in one browser page (tests/viewer/viewer_test.mjs opens one in chromium).
+  const std::string page = slurp(out / "viewer.html");
+  EXPECT_EQ(page.rfind("<!doctype html>", 0), 0u);
+  EXPECT_EQ(r["viewer"]["page_bytes"].get<std::size_t>(), page.size());
   EXPECT_GT(r["deviation"]["rms"].get<double>(), 0.0);
   // Segmentation against the sample's truth (`label`, 4 surfaces), stitching reporting every
   // adjacent pair. Measured (mesh method on the smoothed 61k-vertex sample): 5 regions, ARI 0.9811,

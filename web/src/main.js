@@ -122,7 +122,9 @@ function legendElement(layer) {
   labels.style.height = `${height}px`;
   legend.labels.forEach((text, i) => {
     const label = document.createElement('span');
-    label.style.top = `${(100 * i) / Math.max(1, legend.labels.length - 1)}%`;
+    // A scale's labels mark the blocks' edges; the regions' name the blocks.
+    const at = legend.centred ? (i + 0.5) / legend.labels.length : i / Math.max(1, legend.labels.length - 1);
+    label.style.top = `${100 * at}%`;
     label.textContent = text;
     labels.append(label);
   });
@@ -143,9 +145,8 @@ async function main() {
   renderer.outputColorSpace = THREE.LinearSRGBColorSpace;  // the colours are sRGB bytes already, as in the PNGs
   viewElement.append(renderer.domElement);
 
-  const gltf = await new Promise(async (resolve, reject) => {
-    new GLTFLoader().parse(await sceneBytes(), '', resolve, reject);
-  });
+  const bytes = await sceneBytes();
+  const gltf = await new Promise((resolve, reject) => new GLTFLoader().parse(bytes, '', resolve, reject));
   gltf.scene.updateMatrixWorld(true);
 
   const scene = new THREE.Scene();
