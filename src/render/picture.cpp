@@ -6,6 +6,8 @@
 #include <span>
 #include <string>
 
+#include <fmt/core.h>
+
 #include "render/colormap.h"
 #include "render/defaults.h"
 #include "render/font.h"
