@@ -58,16 +58,6 @@ void run_export(const ExportOptions& options) {
 
 }  // namespace
 
-nlohmann::json export_report(const CadSummary& summary) {
-  return {{"faces", summary.faces},
-          {"shared_edges", summary.shared_edges},
-          {"free_edges", summary.free_edges},
-          {"max_seam_gap", summary.max_seam_gap},
-          {"max_edge_tolerance", summary.max_edge_tolerance},
-          {"tolerance", summary.tolerance},
-          {"valid", summary.valid}};
-}
-
 void add_export_command(CLI::App& root) {
   auto options = std::make_shared<ExportOptions>();
   CLI::App* command = root.add_subcommand(

@@ -10,7 +10,6 @@
 #include "common.h"
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/compare/compare.h"
-#include "scanfit/export/cad_model.h"
 #include "scanfit/fitting/surface_json.h"
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/reconstruction/reconstruct.h"
@@ -45,9 +44,6 @@ void write_surfaces(const std::string& path, const SurfaceModel& model,
                     const nlohmann::json& extra = nlohmann::json::object());
 //! \throw InputError naming `file` unless every surface has a region of its own (>= 0).
 void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const std::string& file);
-
-//! Report keys of `export` (CLI.md's faces, shared_edges, free_edges, max_seam_gap, and the rest of the summary).
-nlohmann::json export_report(const CadSummary& summary);
 
 //! Renders `shape` and writes the PNG; appends an entry to the report's `pictures`. A property the
 //! picture needs but `shape` lacks is an InputError naming `input`.

@@ -144,6 +144,16 @@ nlohmann::json stitch_report(const SurfaceModel& model, const StitchResult& resu
           {"surfaces", model.surfaces.size()}};
 }
 
+nlohmann::json export_report(const CadSummary& summary) {
+  return {{"faces", summary.faces},
+          {"shared_edges", summary.shared_edges},
+          {"free_edges", summary.free_edges},
+          {"max_seam_gap", summary.max_seam_gap},
+          {"max_edge_tolerance", summary.max_edge_tolerance},
+          {"tolerance", summary.tolerance},
+          {"valid", summary.valid}};
+}
+
 nlohmann::json reconstruct_report(const ReconstructResult& result) {
   return {{"vertices", result.mesh.size()},
           {"faces", result.mesh.triangles.size()},

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scanfit/analysis/analyze.h"
+#include "scanfit/export/cad_model.h"
 #include "scanfit/fitting/surface_model.h"
 #include "scanfit/reconstruction/reconstruct.h"
 #include "scanfit/render/picture.h"
@@ -50,6 +51,8 @@ nlohmann::json stitch_report(const SurfaceModel& model, const StitchResult& resu
 //! \brief vertices, faces, max_error, rms_error, cells, and the rest of the result (sharp_cells,
 //! lattice_cells, trimmed/untangled vertices, dropped_faces, depth, cell_size, tolerance, stage_seconds).
 nlohmann::json reconstruct_report(const ReconstructResult& result);
+//! Report keys of `export` (CLI.md's faces, shared_edges, free_edges, max_seam_gap, and the rest of the summary).
+nlohmann::json export_report(const CadSummary& summary);
 
 //! \brief One picture: quantity, width, height, covered_pixels; range (curvature, deviation), tolerance
 //! (deviation), minimum and maximum (scalar), light_direction and light_spacing_degrees (reflection).
