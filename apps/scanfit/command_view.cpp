@@ -96,6 +96,8 @@ void run_view(const ViewOptions& options) {
   const ViewerResult result = write_viewer(layers, options.output, params);
   run.report()["page_bytes"] = result.page_bytes;
   run.report()["scene_bytes"] = result.scene_bytes;
+  run.report()["vertices"] = result.vertices;
+  run.report()["triangles"] = result.triangles;
   nlohmann::json names = nlohmann::json::array();
   for (const ViewerLayer& layer : layers) names.push_back(layer.name);
   run.report()["layers"] = names;

@@ -52,7 +52,7 @@ function errorMessage(text) {
   console.error(text);
 }
 
-// One scalar channel of a packed glTF attribute (`_SCALARS<k>`: up to four normalized uint16 per
+// One scalar channel of a packed glTF attribute (`_scalars<k>`: up to four normalized uint16 per
 // vertex), without a copy: every channel reads the one buffer the GPU gets.
 function channel(geometry, name, index, interleaved) {
   const packed = geometry.getAttribute(name);

@@ -5,7 +5,7 @@
 //   headlight above and left of the eye;
 // - reflection lines: g = sin(stripes x phi), phi the angle of the reflected view vector about the
 //   lights' direction, measured from the reflection straight back at the viewer; anti-aliased by
-//   g / |grad g| (reflection.cpp, reflection_field() and stripe_colour()).
+//   g / |grad g| (reflection_field() in reflection.cpp, stripe_colour() in picture.cpp).
 // Normals are turned toward the viewer, as the pictures' frames turn them. The camera is
 // orthographic, so the view vector is +z in view space at every pixel.
 
