@@ -33,8 +33,9 @@ void add_analyze_command(CLI::App& root) {
   AnalyzeParams& p = options->params;
   CLI::App* command = root.add_subcommand(
       "analyze",
-      "Curvature, G0/G1 noise, sharp edges and HK surface-type labels of a mesh or point cloud, written\n"
-      "as vertex properties: k1 k2 mean_curvature gaussian_curvature noise_g0 noise_g1 sharp hk_label,\n"
+      "Estimate curvature, noise, sharp edges and surface types of a mesh or point cloud.\n"
+      "Curvature, G0/G1 noise, sharp edges and HK surface-type labels are written as vertex properties:\n"
+      "k1 k2 mean_curvature gaussian_curvature noise_g0 noise_g1 sharp hk_label,\n"
       "fitted normals, and red green blue (mean curvature: red convex, blue concave, white flat).\n"
       "Quadric height fields are fitted to the points within --radius of centres (one per cube of 0.7\n"
       "radii) and evaluated at every vertex, blending its three nearest centres. The default radius\n"

@@ -42,8 +42,9 @@ void add_compare_command(CLI::App& root) {
   auto options = std::make_shared<CompareOptions>();
   CLI::App* command = root.add_subcommand(
       "compare",
-      "Deviation of A (measured) from B (reference): the signed distance from every vertex of A to B's\n"
-      "surface, positive on the side B's normals point to. B a mesh: exact distance to its triangles\n"
+      "Measure the deviation of a scan or mesh A from a reference B.\n"
+      "The signed distance from every vertex of A (measured) to B's (reference) surface, positive on the\n"
+      "side B's normals point to. B a mesh: exact distance to its triangles\n"
       "(bounding-box tree); B a cloud: distance to the plane fitted to its --k nearest points. Prints\n"
       "rms, max (largest |deviation|), mean and hausdorff (symmetric: the larger of A->B and B->A, at the\n"
       "vertices) as JSON on stdout; OUT gets A with the float property `deviation` (render it with\n"

@@ -62,7 +62,8 @@ void add_export_command(CLI::App& root) {
   auto options = std::make_shared<ExportOptions>();
   CLI::App* command = root.add_subcommand(
       "export",
-      "Write the surface model as a CAD file a designer can open: STEP (.step, .stp) or IGES (.igs, .iges).\n"
+      "Write the surface model as a CAD file (STEP or IGES) with trimmed faces that share their edges.\n"
+      "STEP (.step, .stp) or IGES (.igs, .iges), a file a designer can open.\n"
       "Planes, spheres, cylinders and cones are written as analytic surfaces, Bezier patches and splines\n"
       "as B-spline surfaces with their own knots and control points. Each region's surface is trimmed by\n"
       "the region's boundary: where two regions meet, both faces share one edge, the curve where their\n"

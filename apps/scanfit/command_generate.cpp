@@ -28,15 +28,18 @@ void add_generate_command(CLI::App& root) {
   for (const std::string& kind : generate_kinds()) kinds += (kinds.empty() ? "" : ", ") + kind;
   CLI::App* command = root.add_subcommand(
       "generate",
-      "Write a deterministic synthetic scan with ground truth: true normals (nx ny nz) and the true\n"
+      "Write a synthetic scan whose true surface is known (panel, primitives, ...).\n"
+      "A deterministic scan with ground truth: true normals (nx ny nz) and the true\n"
       "surface id of every point (`label`); --truth writes the same points without noise.\n"
-      "Kinds: " + kinds + ".\n"
-      "  panel            curved styling panel ~1000 x 600 mm: freeform surfaces, a character line\n"
-      "                   (crease), a fillet and a flat flange; scanner stripes; mm\n"
-      "  planes-gap       two segments of one plane that fit as two planes with a gap (seed 001, 3.1)\n"
-      "  cylinder-sphere  cylinder r=2 (1080 points) meeting a sphere r=2 (3200 points) (seed 001, 3.2)\n"
-      "  primitives       machined block: planes, boss, hole, spherical cap, conical chamfer; mm\n"
-      "Example: scanfit generate panel panel.ply --mesh --truth panel-truth.ply");
+      "Kinds: " +
+          kinds +
+          ".\n"
+          "  panel            curved styling panel ~1000 x 600 mm: freeform surfaces, a character line\n"
+          "                   (crease), a fillet and a flat flange; scanner stripes; mm\n"
+          "  planes-gap       two segments of one plane that fit as two planes with a gap (seed 001, 3.1)\n"
+          "  cylinder-sphere  cylinder r=2 (1080 points) meeting a sphere r=2 (3200 points) (seed 001, 3.2)\n"
+          "  primitives       machined block: planes, boss, hole, spherical cap, conical chamfer; mm\n"
+          "Example: scanfit generate panel panel.ply --mesh --truth panel-truth.ply");
   command->add_option("KIND", options->kind, "what to generate")->required()->check(CLI::IsMember(generate_kinds()));
   command->add_option("OUT", options->output, "output file (.ply keeps every property)")->required();
   command->add_option("--n", options->params.points, "target number of points (default: the kind's)");

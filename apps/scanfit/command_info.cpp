@@ -48,11 +48,12 @@ nlohmann::json describe(const ReadResult& read, double spacing) {
 
 void add_info_command(CLI::App& root) {
   auto options = std::make_shared<InfoOptions>();
-  CLI::App* command = root.add_subcommand(
-      "info",
-      "Print what a file holds as JSON on stdout: format, points, faces, properties (names and types),\n"
-      "bbox, spacing, and what the reader dropped. The cheapest way to check that a file reads.\n"
-      "Example: scanfit info scan.ply");
+  CLI::App* command =
+      root.add_subcommand("info",
+                          "Print what a scan or mesh file holds, as JSON.\n"
+                          "On stdout: format, points, faces, properties (names and types),\n"
+                          "bbox, spacing, and what the reader dropped. The cheapest way to check that a file reads.\n"
+                          "Example: scanfit info scan.ply");
   command->add_option("IN", options->input, "scan or mesh (ply, stl, obj, off, xyz/pts/asc/txt, pcd)")->required();
   add_common_options(*command, options->common);
   command->callback([options] {

@@ -258,6 +258,7 @@ void add_pipeline_command(CLI::App& root) {
   auto options = std::make_shared<PipelineOptions>();
   CLI::App* command =
       root.add_subcommand("pipeline",
+                          "Run every stage on a scan (or the built-in sample), writing each output into OUTDIR.\n"
                           "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
                           "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
                           "One chain over one read of the scan, with one kd-tree, one neighbour graph and one normal\n"

@@ -55,7 +55,8 @@ void add_render_command(CLI::App& root) {
   auto options = std::make_shared<RenderOptions>();
   CLI::App* command = root.add_subcommand(
       "render",
-      "Picture of a mesh or point cloud as PNG, drawn off-screen (Mesa, software; no window or GPU).\n"
+      "Draw a mesh or point cloud as a PNG: shaded, reflection lines, curvature, deviation, regions.\n"
+      "Drawn off-screen (Mesa, software; no window or GPU).\n"
       "Modes: shaded; reflection (zebra stripes of parallel line lights at infinity, computed per pixel\n"
       "from the interpolated normal: smooth where the surface is twice differentiable); curvature\n"
       "(from the k1 k2 / mean_curvature gaussian_curvature properties of `analyze`, banded blue-red map\n"

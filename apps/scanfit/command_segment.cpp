@@ -90,7 +90,7 @@ void add_segment_command(CLI::App& root) {
   auto options = std::make_shared<SegmentOptions>();
   CLI::App* command = root.add_subcommand(
       "segment",
-      "Split a point cloud into regions, each fitted by the simplest surface that fits it.\n"
+      "Split a point cloud or mesh into regions, each fitted by the simplest surface that fits it.\n"
       "Clouds (--method points, the default without faces): every point gets a PCA normal and its\n"
       "surface variation l0/(l0+l1+l2) from its --k nearest neighbours. Seeds are taken in increasing\n"
       "surface variation (flattest first): the unlabeled points within 3x the mean spacing of the\n"

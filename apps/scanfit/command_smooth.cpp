@@ -37,8 +37,8 @@ void add_smooth_command(CLI::App& root) {
   auto options = std::make_shared<SmoothOptions>();
   CLI::App* command = root.add_subcommand(
       "smooth",
-      "Smooth a mesh or point cloud by local polynomial fitting, keeping sharp edges and never moving a\n"
-      "vertex farther than --tolerance from its input.\n"
+      "Smooth a mesh or point cloud within a tolerance, keeping its sharp edges.\n"
+      "Local polynomial fitting that never moves a vertex farther than --tolerance from its input.\n"
       "Every vertex grows a neighbourhood over the mesh edges (or the 12 nearest neighbours of each\n"
       "point of a cloud) within --width of it and within --angle of its normal, fits a height field of\n"
       "--order in its local frame (fits are made around an even sixth of the vertices, and refitted\n"

@@ -71,7 +71,8 @@ void add_stitch_command(CLI::App& root) {
   auto options = std::make_shared<StitchOptions>();
   CLI::App* command = root.add_subcommand(
       "stitch",
-      "C0 collection of adjacent surfaces by refitting (the C0-collection paper, Algorithms 1 to 3).\n"
+      "Refit adjacent surfaces of surfaces.json until they meet (C0).\n"
+      "C0 collection by refitting (the C0-collection paper, Algorithms 1 to 3).\n"
       "Segments are adjacent when the neighbourhood graph (mesh edges, or 12 nearest neighbours) joins\n"
       "them. For each surface and each adjacent segment whose surfaces do not yet meet, the segment's\n"
       "points within their mean distance to the surface are sorted by distance and added to the fit\n"

@@ -123,7 +123,8 @@ void add_view_command(CLI::App& root) {
   auto options = std::make_shared<ViewOptions>();
   CLI::App* command = root.add_subcommand(
       "view",
-      "Writes one self-contained HTML page that shows the scan in a browser, opened from disk (no\n"
+      "Write a self-contained HTML page to turn the scan under reflection lines in a browser.\n"
+      "One page that shows the scan in a browser, opened from disk (no\n"
       "server, nothing beside it): three.js and the scene (glTF, quantized, gzip) are inside the page.\n"
       "Layers, each with a check box: the scan (a mesh as triangles, a cloud as shaded discs in the\n"
       "plane of each normal; normals estimated when absent), and what IN carries: regions (`region`,\n"

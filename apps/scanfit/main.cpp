@@ -2,6 +2,10 @@
 // maps failures to exit codes (0 success, 1 bad input or failed run, 2 bad usage).
 
 #include <iostream>
+#include <memory>
+#include <sstream>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -9,28 +13,53 @@
 #include "stages.h"
 #include "scanfit/core/errors.h"
 
+namespace {
+
+//! Lists each command with the first line of its description (as git and cmake do); the whole text
+//! stays in `scanfit <command> --help`.
+class CommandListFormatter : public CLI::Formatter {
+ public:
+  CommandListFormatter() {
+    column_width(16);
+    label("SUBCOMMAND", "COMMAND");
+  }
+  std::string make_subcommand(const CLI::App* command) const override {
+    const std::string& text = command->get_description();
+    std::ostringstream out;
+    CLI::detail::format_help(out, command->get_name(), text.substr(0, text.find('\n')), get_column_width());
+    return out.str();
+  }
+};
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{
       "scanfit: noisy 3D scans to fair, tolerance-bounded surfaces.\n"
       "Smooth, analyse curvature and sharp edges, segment into fitted surfaces, stitch them C0,\n"
-      "reconstruct and render. Run `scanfit <command> --help` for each command.",
+      "reconstruct, export to CAD and render. Run `scanfit <command> --help` for each command.",
       "scanfit"};
   app.set_version_flag("--version", std::string("scanfit ") + SCANFIT_VERSION);
   app.require_subcommand(1);
   app.fallthrough(false);
-  scanfit::cli::add_info_command(app);
-  scanfit::cli::add_generate_command(app);
-  scanfit::cli::add_smooth_command(app);
-  scanfit::cli::add_analyze_command(app);
-  scanfit::cli::add_segment_command(app);
-  scanfit::cli::add_fit_command(app);
-  scanfit::cli::add_stitch_command(app);
-  scanfit::cli::add_reconstruct_command(app);
-  scanfit::cli::add_export_command(app);
-  scanfit::cli::add_render_command(app);
-  scanfit::cli::add_compare_command(app);
-  scanfit::cli::add_view_command(app);
-  scanfit::cli::add_pipeline_command(app);
+  namespace cli = scanfit::cli;
+  const std::pair<const char*, std::vector<void (*)(CLI::App&)>> groups[] = {
+      {"The whole job", {cli::add_pipeline_command}},
+      {"Stages, one at a time",
+       {cli::add_smooth_command, cli::add_analyze_command, cli::add_segment_command, cli::add_fit_command,
+        cli::add_stitch_command, cli::add_reconstruct_command, cli::add_export_command}},
+      {"Looking at the result",
+       {cli::add_render_command, cli::add_view_command, cli::add_compare_command, cli::add_info_command}},
+      {"Scans with a known truth", {cli::add_generate_command}},
+  };
+  for (const auto& [group, add_commands] : groups) {
+    for (const auto add_command : add_commands) {
+      add_command(app);
+      app.get_subcommands({}).back()->group(group);
+    }
+  }
+  // Set after the commands are added: each command keeps the formatter it was created with.
+  app.formatter(std::make_shared<CommandListFormatter>());
 
   try {
     app.parse(argc, argv);

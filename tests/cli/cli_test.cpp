@@ -1,6 +1,7 @@
 // End-to-end tests of the command-line contract (../shared/design/CLI.md): exit codes, one-line
 // errors naming the file, reports, determinism across thread counts.
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -28,15 +29,25 @@ using scanfit::test::Outcome;
 using scanfit::test::slurp;
 namespace fs = std::filesystem;
 
+// `scanfit --help` lists the commands a line each; `scanfit <command> --help` opens with that line
+// and goes on with the whole explanation and the common options.
 TEST_F(Cli, VersionAndHelp) {
   EXPECT_EQ(run("--version").status, 0);
   const Outcome help = run("--help");
   EXPECT_EQ(help.status, 0);
-  for (const char* command : {"info", "generate", "smooth", "analyze", "segment", "fit", "stitch", "reconstruct",
-                              "render", "compare", "pipeline"}) {
-    EXPECT_NE(help.out.find(command), std::string::npos) << command;
+  EXPECT_LE(std::count(help.out.begin(), help.out.end(), '\n'), 40) << help.out;
+  for (const char* command : {"info", "generate", "smooth", "analyze", "segment", "fit", "stitch", "reconstruct", "export",
+                              "render", "compare", "view", "pipeline"}) {
+    const std::string prefix = "\n  " + std::string(command) + " ";
+    const std::size_t listed = help.out.find(prefix);
+    ASSERT_NE(listed, std::string::npos) << command;
+    const std::size_t end = help.out.find('\n', listed + 1);
+    const std::string summary = help.out.substr(listed + prefix.size(), end - listed - prefix.size());
+    const std::string trimmed = summary.substr(summary.find_first_not_of(' '));
     const Outcome o = run(std::string(command) + " --help");
     EXPECT_EQ(o.status, 0) << command;
+    EXPECT_EQ(o.out.substr(0, o.out.find('\n')), trimmed) << command;
+    EXPECT_GT(std::count(o.out.begin(), o.out.end(), '\n'), 10) << command;
     EXPECT_NE(o.out.find("--report"), std::string::npos) << command;
     EXPECT_NE(o.out.find("--threads"), std::string::npos) << command;
   }
