@@ -28,6 +28,11 @@ class CMakeBuild(build_ext):
             f"-DPython3_EXECUTABLE={sys.executable}", "-DSCANFIT_PYTHON=ON",
             "-DSCANFIT_BUILD_TESTS=OFF", "-DSCANFIT_BUILD_BENCH=OFF",
         ]
+        # The viewer's page is bundled from node_modules (scripts/install-deps runs npm ci); without
+        # them the module is built without scanfit.view() rather than not at all.
+        if not (ROOT / "node_modules" / "three" / "package.json").exists():
+            print("scanfit: no node_modules (run scripts/install-deps for them): building without the viewer")
+            configure.append("-DSCANFIT_VIEWER=OFF")
         subprocess.check_call(configure)
         jobs = os.environ.get("SCANFIT_JOBS", "2")
         subprocess.check_call(["cmake", "--build", str(build), "-j", jobs, "--target", "scanfit_python"])

@@ -6,7 +6,8 @@ keys of the command's report as attributes, with the arrays it computed:
 
     read, write, generate            scans in and out (Scan: points, normals, faces, attributes)
     smooth, analyze, segment, fit    the stages of `scanfit pipeline`, in its order
-    stitch, reconstruct, render
+    stitch, reconstruct, export      C0 stitching, the reconstructed mesh, the STEP/IGES model
+    render                           pictures as arrays or PNGs
     distance_to_truth, normal_angle_error, adjusted_rand_index, purity   scores against truth
     to_open3d, from_open3d           Open3D's PointCloud / TriangleMesh, where open3d is installed
 
@@ -26,6 +27,7 @@ from ._scanfit import (
     analyze,
     debug_positions_address,
     distance_to_truth,
+    export,
     fit,
     generate,
     normal_angle_error,
@@ -42,7 +44,7 @@ from ._open3d import from_open3d, to_open3d
 
 __all__ = [
     "Error", "FitError", "InputError", "Result", "Scan", "TopologyError",
-    "adjusted_rand_index", "analyze", "debug_positions_address", "distance_to_truth", "fit",
+    "adjusted_rand_index", "analyze", "debug_positions_address", "distance_to_truth", "export", "fit",
     "from_open3d", "generate", "normal_angle_error", "purity", "read", "reconstruct", "render",
     "segment", "smooth", "stitch", "to_open3d", "write",
 ]

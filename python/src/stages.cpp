@@ -1,6 +1,7 @@
 // The library's stages as Python functions: keyword arguments named as the CLI's flags, results with
 // the keys of the CLI's reports (report/report.h builds both), arrays that own the library's output.
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "scanfit/core/errors.h"
 #include "scanfit/core/length.h"
 #include "scanfit/core/parallel.h"
+#include "scanfit/export/cad_model.h"
 #include "scanfit/fitting/surface_json.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
@@ -332,6 +334,33 @@ py::object reconstruct_scan(const py::object& scan, const py::object& surfaces, 
   return make_result("ReconstructResult", report, {{"mesh", py::cast(scan_of(std::move(result.mesh)))}});
 }
 
+py::object export_scan(const py::object& scan, const py::object& surfaces, const py::object& output,
+                       const py::object& region, const std::string& units, const py::object& tolerance, double cell,
+                       std::size_t threads) {
+  const ThreadLimit limit(threads);
+  const auto start = Clock::now();
+  ScanContext context(shape_of(scan, false));
+  SurfaceModel model;
+  model.surfaces = surfaces_of(surfaces);
+  if (model.surfaces.empty()) throw InputError("export: no surfaces");
+  model.region = segments_of(scan, region, context.size(), "export");
+  for (const SurfaceEntry& entry : model.surfaces) model.distance = std::max(model.distance, entry.tolerance);
+  const CadParams params{.tolerance = length_of(tolerance, context, 0.0, "export: tolerance"), .cell_spacings = cell};
+  const std::string file = py::module_::import("os").attr("fspath")(output).cast<std::string>();
+  Shape mesh;
+  nlohmann::json report;
+  {
+    py::gil_scoped_release released;
+    const CadModel cad = build_cad_model(context, model, params);
+    write_cad(cad, file, units);
+    report = export_report(cad.summary());
+    mesh = tessellate(cad, 0.1 * cad.summary().tolerance);
+  }
+  report["file"] = file;
+  report.update(common_keys("export", context.shape(), context.spacing(), start));
+  return make_result("ExportResult", report, {{"mesh", py::cast(scan_of(std::move(mesh)))}});
+}
+
 py::object render_scan(const py::object& scan, const py::object& output, const py::object& mode, const py::object& scalar,
                        const std::string& curvature, const std::string& view, int width, int height,
                        const py::object& stripe_direction, double stripe_spacing, double range, const py::object& tolerance,
@@ -580,7 +609,7 @@ unfitted_regions (ids), tolerance,)" COMMON_KEYS R"(; and model (surfaces.json's
 )";
 
 constexpr const char* k_stitch_doc =
-    R"(stitch(scan, surfaces, *, region=None, xi=0.001, max_rounds=20, gap_tolerance=None, threads=0) -> Result
+    R"(stitch(scan, surfaces, *, region=None, xi=0.001, max_rounds=200, gap_tolerance=None, threads=0) -> Result
 
 C0 collection of adjacent surfaces by refitting (`scanfit stitch`): each surface takes in the
 nearest points of an adjacent segment one at a time while its normalised parameters stay within
@@ -594,7 +623,7 @@ region : (N,) integers, optional
 xi : float
     Parameter change limit per refit, normalised (about 1 mrad or 0.1% of the segment). Default 0.001.
 max_rounds : int
-    Rounds over all surfaces at most. Default 20.
+    Rounds over all surfaces at most (a safeguard: stitching stops when every pair meets). Default 200.
 gap_tolerance : float or str, optional
     A pair whose largest gap is within this already meets, )" LENGTH_NOTE R"(.
     Default 0.1x the noise of its fits.
@@ -632,6 +661,33 @@ Returns a Result with the keys of `scanfit reconstruct --report`: vertices, face
 rms_error (model units), cells, sharp_cells, lattice_cells, trimmed_vertices, untangled_vertices,
 dropped_faces, depth, cell_size, tolerance, stage_seconds,)" COMMON_KEYS R"(; and mesh (a Scan with
 normals and faces).
+)";
+
+constexpr const char* k_export_doc =
+    R"(export(scan, surfaces, output, *, region=None, units="mm", tolerance=None, cell=3.0, threads=0) -> Result
+
+Write the surface model as a CAD file (`scanfit export`): STEP (.step, .stp) or IGES (.igs, .iges),
+one shell of faces trimmed by the regions' boundaries, where two regions meet one shared edge on
+the curve where their surfaces meet, the scan's border free. Analytic surfaces stay analytic;
+Bezier patches and splines keep their knots and control points.
+
+)" SCAN_DOC R"(surfaces : dict, list or path
+    The surface model of these regions (`model` of segment(), fit() or stitch()), its "surfaces"
+    list, or the path of a surfaces.json file. One surface per region.
+output : str or path
+    The CAD file; its extension chooses the format.
+region : (N,) integers, optional
+    Region id per point. Default: the scan's `region` attribute, else its `label`.
+units : str
+    Length unit written into the file: mm (default), cm, m, inch, foot, um.
+tolerance : float or str, optional
+    Seam and edge tolerance, )" LENGTH_NOTE R"(. Default the surfaces' G0 threshold, else 3x the noise.
+cell : float
+    A cloud's regions are laid on a reconstruction of it with cells of this many mean spacings. Default 3.
+)" THREADS_DOC R"(
+Returns a Result with the keys of `scanfit export --report`: faces, shared_edges, free_edges,
+max_seam_gap, max_edge_tolerance, tolerance, valid, file,)" COMMON_KEYS R"(; and mesh (the trimmed
+faces tessellated: a Scan with normals, faces and `region`).
 )";
 
 constexpr const char* k_render_doc =
@@ -733,6 +789,9 @@ void add_stages(py::module_& m) {
   m.def("reconstruct", &reconstruct_scan, k_reconstruct_doc, arg("scan"), py::kw_only(), arg("surfaces") = none,
         arg("region") = none, arg("tolerance") = none, arg("depth") = 0, arg("crease_angle") = 8.0,
         arg("max_gap") = ReconstructParams{}.max_gap, arg("threads") = 0);
+  m.def("export", &export_scan, k_export_doc, arg("scan"), arg("surfaces"), arg("output"), py::kw_only(),
+        arg("region") = none, arg("units") = "mm", arg("tolerance") = none, arg("cell") = CadParams{}.cell_spacings,
+        arg("threads") = 0);
   m.def("render", &render_scan, k_render_doc, arg("scan"), arg("output") = none, py::kw_only(), arg("mode") = none,
         arg("scalar") = none, arg("curvature") = "mean", arg("view") = "iso", arg("width") = RenderParams{}.width,
         arg("height") = RenderParams{}.height, arg("stripe_direction") = none, arg("stripe_spacing") = 9.0,

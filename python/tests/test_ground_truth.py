@@ -80,6 +80,23 @@ def test_stitching_closes_the_gap_between_two_planes():
     assert "continuity" in stitched.model
 
 
+def test_the_cad_model_of_the_primitives_is_one_shell_on_the_true_surfaces(tmp_path):
+    # tests/export/cad_model_test.cpp, Export.PrimitivesAsStepAndIges (100k points): one face per
+    # region, faces that share their seams, the seams where the surfaces meet; here smaller.
+    generated = scanfit.generate("primitives", n=40000)
+    fitted = scanfit.fit(generated.scan, types="plane,sphere,cylinder,cone")
+    exported = scanfit.export(generated.scan, fitted.model, tmp_path / "model.step")
+    text = (tmp_path / "model.step").read_text()
+    print(f"primitives: {exported.faces} faces, {exported.shared_edges} shared and {exported.free_edges} free edges, "
+          f"seam gap {exported.max_seam_gap:.2g}, valid {exported.valid}")
+    assert text.startswith("ISO-10303-21;") and text.count("ADVANCED_FACE") == exported.faces
+    assert exported.faces == fitted.regions and exported.shared_edges > exported.faces
+    assert exported.max_seam_gap <= exported.tolerance and exported.valid
+    mesh = exported.mesh
+    assert len(mesh.faces) > 0 and set(np.unique(mesh.attributes["region"])) <= set(range(fitted.regions))
+    assert scanfit.distance_to_truth(mesh, generated.truth).rms <= exported.tolerance
+
+
 def test_reconstruction_lies_on_the_true_surface(panel_mesh):
     # tests/reconstruction/reconstruct_test.cpp, Reconstruct.PanelKeepsItsCharacterLineAndStaysOpen
     # (300k points): the input within 1.2 sigma of the mesh, the truth within 0.015 mm RMS of it away

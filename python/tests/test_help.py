@@ -6,7 +6,7 @@ import pytest
 
 import scanfit
 
-FUNCTIONS = ["read", "write", "generate", "smooth", "analyze", "segment", "fit", "stitch", "reconstruct", "render",
+FUNCTIONS = ["read", "write", "generate", "smooth", "analyze", "segment", "fit", "stitch", "reconstruct", "export", "render",
              "distance_to_truth", "normal_angle_error", "adjusted_rand_index", "purity", "debug_positions_address",
              "to_open3d", "from_open3d"]
 
