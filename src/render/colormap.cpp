@@ -81,12 +81,14 @@ std::string number(double v) {
   return fmt::format("{:.3g}", v);
 }
 
-Legend banded_legend(const std::string& title, double range) {
-  Legend legend{title, {}, {}};
+// Reds at the top; with sign -1 they stand for the negative values.
+Legend banded_legend(const std::string& title, double range, double sign) {
+  Legend legend{sign < 0 ? title + " (convex red)" : title, {}, {}};
   for (int b = k_bands_per_side - 1; b >= -k_bands_per_side; --b) legend.blocks.push_back(band_colour(b));
-  for (int e = k_bands_per_side; e >= -k_bands_per_side; --e) legend.labels.push_back(number(range * e / k_bands_per_side));
-  legend.labels.front() = ">" + legend.labels.front();
-  legend.labels.back() = "<" + legend.labels.back();
+  for (int e = k_bands_per_side; e >= -k_bands_per_side; --e)
+    legend.labels.push_back(number(sign * range * e / k_bands_per_side));
+  legend.labels.front() = (sign < 0 ? "<" : ">") + legend.labels.front();
+  legend.labels.back() = (sign < 0 ? ">" : "<") + legend.labels.back();
   return legend;
 }
 
@@ -176,7 +178,7 @@ Colour region_colour(std::int32_t region) {
 
 Colour ColourMap::colour(double value) const {
   switch (mode) {
-    case RenderMode::Curvature: return band_colour(signed_band(value / std::max(range, 1e-300)));
+    case RenderMode::Curvature: return band_colour(signed_band(sign * value / std::max(range, 1e-300)));
     case RenderMode::Deviation: return deviation_colour(value, tolerance, range);
     case RenderMode::Scalar: return sequential(maximum > minimum ? (value - minimum) / (maximum - minimum) : 0.5);
     default: return k_shaded_grey;
@@ -185,7 +187,7 @@ Colour ColourMap::colour(double value) const {
 
 std::optional<Legend> ColourMap::legend() const {
   if (mode == RenderMode::Deviation) return deviation_legend(tolerance, range);
-  if (mode == RenderMode::Curvature) return banded_legend(quantity, range);
+  if (mode == RenderMode::Curvature) return banded_legend(quantity, range, sign);
   if (mode != RenderMode::Scalar) return std::nullopt;
   Legend legend{quantity, {}, {}};
   for (int e = 4; e >= 0; --e) legend.labels.push_back(number(minimum + (maximum - minimum) * e / 4));
@@ -198,7 +200,10 @@ ColourMap colour_map(const Shape& shape, const RenderParams& params) {
   switch (params.mode) {
     case RenderMode::Shaded: map.quantity = "shading"; break;
     case RenderMode::Reflection: map.quantity = "reflection lines"; break;
-    case RenderMode::Curvature: map.values = curvature_values(shape, params.curvature, map.quantity); break;
+    case RenderMode::Curvature:
+      map.values = curvature_values(shape, params.curvature, map.quantity);
+      map.sign = params.curvature == CurvatureKind::Gaussian || params.curvature == CurvatureKind::MaxAbs ? 1.0 : -1.0;
+      break;
     case RenderMode::Deviation: {
       auto deviation = column(shape, prop::k_deviation);
       if (!deviation) throw InputError("no deviation property: run `scanfit compare A B OUT` first");

@@ -84,6 +84,9 @@ struct ColourMap {
   std::vector<float> values;          //!< per vertex: Curvature, Deviation, Scalar
   std::vector<std::int32_t> regions;  //!< per vertex: Regions
   double range = 0.0;                 //!< signed maps' half-range, property units
+  //! Curvature: -1 for the kinds whose sign follows the normal (mean, k1, k2), so that convex,
+  //! negative with outward normals, shows red as in analyze's vertex colours; else 1.
+  double sign = 1.0;
   double tolerance = 0.0;             //!< Deviation: the green band's half-width
   double minimum = 0.0;               //!< Scalar: the extremes of the finite values
   double maximum = 0.0;

@@ -81,12 +81,14 @@ TEST(View, FitsTheModelIntoThePicture) {
   EXPECT_NEAR(camera.scale, 0.9 * 300 / 20.0, 0.2);  // the sphere's outline fills the height
 }
 
+// One colour, and a red: the sphere is convex (mean curvature and k1 k2 negative with outward
+// normals, red as in analyze's vertex colours), its Gaussian curvature and max |k| positive.
 TEST(Render, SphereCurvatureIsOneColour) {
   Shape sphere = test::icosphere(50.0, 5);
   const CurvatureResult curvature = estimate_curvature(sphere);
   set_column(sphere, prop::k_k1, curvature.k1);
   set_column(sphere, prop::k_k2, curvature.k2);
-  for (const CurvatureKind kind : {CurvatureKind::Mean, CurvatureKind::Gaussian, CurvatureKind::MaxAbs}) {
+  for (const CurvatureKind kind : {CurvatureKind::Mean, CurvatureKind::K1, CurvatureKind::Gaussian, CurvatureKind::MaxAbs}) {
     RenderParams params;
     params.mode = RenderMode::Curvature;
     params.curvature = kind;
@@ -94,7 +96,9 @@ TEST(Render, SphereCurvatureIsOneColour) {
     params.height = 480;
     const RenderResult r = render(sphere, params);
     EXPECT_GT(covered(r.frame), 100000u);
-    EXPECT_EQ(unlit_colours(sphere, params, r).size(), 1u) << r.quantity;
+    const auto unlit = unlit_colours(sphere, params, r);
+    ASSERT_EQ(unlit.size(), 1u) << r.quantity;
+    EXPECT_GT(int(unlit.begin()->at(0)), int(unlit.begin()->at(2)) + 50) << r.quantity;
     EXPECT_GT(colours(r).size(), 50u) << r.quantity;  // lit: the sphere reads as round
     const double expected = kind == CurvatureKind::Gaussian ? 1.0 / 2500 : 1.0 / 50;
     EXPECT_NEAR(r.range, expected, 0.02 * expected) << r.quantity;  // legend range in real units
