@@ -88,7 +88,8 @@ TEST(Render, SphereCurvatureIsOneColour) {
   const CurvatureResult curvature = estimate_curvature(sphere);
   set_column(sphere, prop::k_k1, curvature.k1);
   set_column(sphere, prop::k_k2, curvature.k2);
-  for (const CurvatureKind kind : {CurvatureKind::Mean, CurvatureKind::K1, CurvatureKind::Gaussian, CurvatureKind::MaxAbs}) {
+  for (const CurvatureKind kind :
+       {CurvatureKind::Mean, CurvatureKind::K1, CurvatureKind::Gaussian, CurvatureKind::MaxAbs}) {
     RenderParams params;
     params.mode = RenderMode::Curvature;
     params.curvature = kind;
