@@ -7,6 +7,7 @@
 #include <string>
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include <BRepBuilderAPI_MakeEdge.hxx>
 #include <BRepBuilderAPI_MakeWire.hxx>
@@ -16,6 +17,7 @@
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRep_Builder.hxx>
 #include <BRep_Tool.hxx>
+#include <BSplCLib.hxx>
 #include <GC_MakeSegment.hxx>
 #include <GeomAPI_Interpolate.hxx>
 #include <GeomAPI_PointsToBSpline.hxx>
@@ -24,7 +26,6 @@
 #include <GeomLProp_SLProps.hxx>
 #include <Geom_BSplineCurve.hxx>
 #include <Geom_BSplineSurface.hxx>
-#include <Geom_BezierSurface.hxx>
 #include <Geom_ConicalSurface.hxx>
 #include <Geom_CylindricalSurface.hxx>
 #include <Geom_Plane.hxx>
@@ -36,6 +37,7 @@
 #include <Message_Messenger.hxx>
 #include <Message_Printer.hxx>
 #include <Poly_Triangulation.hxx>
+#include <math_Matrix.hxx>
 #include <STEPControl_Writer.hxx>
 #include <ShapeFix_Face.hxx>
 #include <Standard_Failure.hxx>
@@ -93,26 +95,59 @@ gp_Ax3 frame(const Eigen::Vector3d& origin, const Eigen::Vector3d& z, const Eige
   return {point(origin), direction(z), direction(x)};
 }
 
-TColgp_Array2OfPnt poles(std::span<const Eigen::Vector3d> control, int nu, int nv) {
-  TColgp_Array2OfPnt out(1, nu, 1, nv);
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) out(i + 1, j + 1) = point(control[static_cast<std::size_t>(i * nv + j)]);
-  return out;
-}
+// How far past [0, 1] a freeform surface is extended, in its parameters, at most one span (where
+// spline.h's extrapolation still means something): seams run where two surfaces meet, a little
+// beyond the points the spline was fitted to, and OCCT does not extrapolate.
+constexpr double k_extension = 0.05;
 
-// The clamped uniform cubic knots of spline.h: 0, 1/n, ..., 1 with end multiplicity 4.
-std::pair<TColStd_Array1OfReal, TColStd_Array1OfInteger> uniform_knots(int spans) {
-  TColStd_Array1OfReal knots(1, spans + 1);
-  TColStd_Array1OfInteger mults(1, spans + 1);
-  for (int k = 0; k <= spans; ++k) {
-    knots(k + 1) = static_cast<double>(k) / spans;
-    mults(k + 1) = k == 0 || k == spans ? 4 : 1;
+// The spline as one OCCT B-spline over [-m, 1 + m]^2: the same polynomial pieces, the end ones
+// extended as spline.h extrapolates them. On the knots -m (x4), 1/n, ..., (n-1)/n, 1 + m (x4) this is
+// still a spline of n + 3 poles a direction, so interpolating ours at the Greville points gives it
+// exactly.
+Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s) {
+  struct Direction {
+    TColStd_Array1OfReal knots, flat;
+    TColStd_Array1OfInteger mults;
+    std::vector<double> greville;
+    Eigen::MatrixXd basis;  // basis(i, k): pole k's B-spline at greville[i]
+  };
+  const auto direction = [](int spans) {
+    const double m = std::min(k_extension, 1.0 / spans);
+    Direction d{TColStd_Array1OfReal(1, spans + 1), TColStd_Array1OfReal(1, spans + 7),
+                TColStd_Array1OfInteger(1, spans + 1), {}, Eigen::MatrixXd::Zero(spans + 3, spans + 3)};
+    for (int k = 0; k <= spans; ++k) {
+      d.knots(k + 1) = k == 0 ? -m : k == spans ? 1.0 + m : static_cast<double>(k) / spans;
+      d.mults(k + 1) = k == 0 || k == spans ? 4 : 1;
+    }
+    for (int k = 0; k < spans + 7; ++k) d.flat(k + 1) = d.knots(std::clamp(k - 3, 0, spans) + 1);
+    for (int i = 0; i < spans + 3; ++i) {
+      d.greville.push_back((d.flat(i + 2) + d.flat(i + 3) + d.flat(i + 4)) / 3.0);
+      math_Matrix values(1, 1, 1, 4);
+      int first = 0;
+      BSplCLib::EvalBsplineBasis(0, 4, d.flat, d.greville.back(), first, values);
+      for (int k = 0; k < 4; ++k) d.basis(i, first - 1 + k) = values(1, k + 1);
+    }
+    return d;
+  };
+  const Direction u = direction(s.spans_u()), v = direction(s.spans_v());
+  const int nu = s.spans_u() + 3, nv = s.spans_v() + 3;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> solve_u(u.basis), solve_v(v.basis);
+  TColgp_Array2OfPnt poles(1, nu, 1, nv);
+  std::array<Eigen::MatrixXd, 3> coordinate;
+  for (int c = 0; c < 3; ++c) {
+    Eigen::MatrixXd samples(nu, nv);
+    for (int i = 0; i < nu; ++i)
+      for (int j = 0; j < nv; ++j) samples(i, j) = s.point(u.greville[i], v.greville[j])[c];
+    // samples = B_u P B_v^T
+    coordinate[c] = solve_v.solve(solve_u.solve(samples).transpose()).transpose();
   }
-  return {knots, mults};
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) poles(i + 1, j + 1) = gp_Pnt(coordinate[0](i, j), coordinate[1](i, j), coordinate[2](i, j));
+  return new Geom_BSplineSurface(poles, u.knots, v.knots, u.mults, v.mults, 3, 3);
 }
 
-// The OCCT form of a surface, exact: analytic kinds as themselves, the freeform ones with their own
-// control points (and knots). `toward`: the mean direction of the region's points from the centre
+// The OCCT form of a surface, exact: analytic kinds as themselves, the freeform ones as B-splines
+// of their own polynomial pieces, extended a little (extended_spline()). `toward`: the mean direction of the region's points from the centre
 // or axis, for where a periodic surface's seam goes.
 Handle(Geom_Surface) occt_surface(const Surface& surface, const Eigen::Vector3d& toward) {
   switch (surface.kind()) {
@@ -133,13 +168,8 @@ Handle(Geom_Surface) occt_surface(const Surface& surface, const Eigen::Vector3d&
       const Cone& c = surface.as<Cone>();
       return new Geom_ConicalSurface(frame(c.apex, c.axis, toward), c.half_angle, 0.0);
     }
-    case SurfaceKind::Bezier: return new Geom_BezierSurface(poles(surface.as<BezierPatch>().control, 4, 4));
-    case SurfaceKind::Spline: {
-      const SplineSurface& s = surface.as<SplineSurface>();
-      const auto [uk, um] = uniform_knots(s.spans_u());
-      const auto [vk, vm] = uniform_knots(s.spans_v());
-      return new Geom_BSplineSurface(poles(s.control(), s.spans_u() + 3, s.spans_v() + 3), uk, vk, um, vm, 3, 3);
-    }
+    case SurfaceKind::Bezier: return extended_spline(SplineSurface(surface.as<BezierPatch>()));
+    case SurfaceKind::Spline: return extended_spline(surface.as<SplineSurface>());
   }
   throw InputError("export: unknown surface kind");
 }

@@ -147,8 +147,7 @@ SurfaceKind kind_of(const TopoDS_Face& face) {
   if (name == "Geom_SphericalSurface") return SurfaceKind::Sphere;
   if (name == "Geom_CylindricalSurface") return SurfaceKind::Cylinder;
   if (name == "Geom_ConicalSurface") return SurfaceKind::Cone;
-  if (name == "Geom_BezierSurface") return SurfaceKind::Bezier;
-  EXPECT_EQ(name, "Geom_BSplineSurface");
+  EXPECT_EQ(name, "Geom_BSplineSurface");  // Bezier patches too: they are written extended, as splines
   return SurfaceKind::Spline;
 }
 
@@ -221,26 +220,23 @@ Checked check_file(const CadModel& cad, const Truth& truth, const std::filesyste
     if (const auto s = Handle(Geom_BSplineSurface)::DownCast(BRep_Tool::Surface(face))) splines.push_back(s);
     ++out.faces;
   }
-  for (const SurfaceEntry& e : truth.model.surfaces) expected.insert(e.surface.kind());
+  for (const SurfaceEntry& e : truth.model.surfaces)
+    expected.insert(e.surface.kind() == SurfaceKind::Bezier ? SurfaceKind::Spline : e.surface.kind());
   EXPECT_EQ(read, expected) << path;
+  // Each of our splines is read back as itself over [0, 1]^2: the same points on a 9 x 9 grid.
   for (const SurfaceEntry& e : truth.model.surfaces) {
     if (e.surface.kind() != SurfaceKind::Spline) continue;
     const SplineSurface& ours = e.surface.as<SplineSurface>();
     const auto same = std::find_if(splines.begin(), splines.end(), [&](const Handle(Geom_BSplineSurface)& s) {
-      if (s->NbUPoles() != ours.spans_u() + 3 || s->NbVPoles() != ours.spans_v() + 3) return false;
       double worst = 0.0;
-      for (int i = 0; i < s->NbUPoles(); ++i)
-        for (int j = 0; j < s->NbVPoles(); ++j) {
-          const gp_Pnt p = s->Pole(i + 1, j + 1);
-          worst = std::max(worst, (Eigen::Vector3d(p.X(), p.Y(), p.Z()) -
-                                   ours.control()[static_cast<std::size_t>(i * (ours.spans_v() + 3) + j)]).norm());
+      for (int i = 0; i <= 8; ++i)
+        for (int j = 0; j <= 8; ++j) {
+          const gp_Pnt p = s->Value(i / 8.0, j / 8.0);
+          worst = std::max(worst, (Eigen::Vector3d(p.X(), p.Y(), p.Z()) - ours.point(i / 8.0, j / 8.0)).norm());
         }
-      bool knots = s->NbUKnots() == ours.spans_u() + 1 && s->NbVKnots() == ours.spans_v() + 1;
-      for (int k = 1; knots && k <= s->NbUKnots(); ++k) knots = std::abs(s->UKnot(k) - (k - 1.0) / ours.spans_u()) < 1e-12;
-      for (int k = 1; knots && k <= s->NbVKnots(); ++k) knots = std::abs(s->VKnot(k) - (k - 1.0) / ours.spans_v()) < 1e-12;
-      return knots && worst < 1e-9;
+      return worst < 1e-9 * (1.0 + ours.control().front().norm());
     });
-    EXPECT_NE(same, splines.end()) << "spline of region " << e.region << " not read back with its knots and poles";
+    EXPECT_NE(same, splines.end()) << "spline of region " << e.region << " not read back as itself";
   }
   const Edges edges = edges_of(shape);
   out.shared = edges.shared;
@@ -281,11 +277,11 @@ TEST(Export, PrimitivesAsStepAndIges) {
   std::filesystem::remove_all(dir);
 }
 
-// The panel's freeform pieces are splines: read back with their own knots and control points.
-// Measured (100k): 4 faces, 3 shared edges, 6 free ones all on the border, valid read back; but
-// the edges' tolerance reaches 5.4 mm where a seam runs past the end of a spline's [0, 1]^2
-// domain (OCCT cannot extrapolate it as we do), and the freeform seams are 0.16 mm apart
-// (stitching does not refit splines yet): neither is asserted until they are mended.
+// The panel's freeform pieces are splines: read back as themselves, extended a little past their
+// [0, 1]^2 so that seams beyond the fitted points lie on them. Measured (100k): 4 faces, 3 shared
+// edges, 6 free ones all on the border, edge tolerance 0.065 against 0.151 (5.4 mm before the
+// extension), valid read back. Not asserted yet: the freeform seams are 0.16 mm apart (stitching
+// does not refit splines yet), and before writing OCCT finds one spline face's wire crossing itself.
 TEST(Export, PanelAsStep) {
   const std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
                                        SurfaceKind::Spline};
@@ -298,6 +294,7 @@ TEST(Export, PanelAsStep) {
               s.faces, s.shared_edges, s.free_edges, s.max_seam_gap, s.max_edge_tolerance, s.tolerance, s.valid);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "scanfit-export-panel";
   std::filesystem::create_directories(dir);
+  EXPECT_LE(s.max_edge_tolerance, s.tolerance);
   const Checked c = check_file(cad, truth, dir / "panel.step", spacing);
   std::printf("panel.step read back: %zu faces, %zu shared, %zu free (%zu off the border), valid %d\n", c.faces, c.shared,
               c.free, c.free_off_border, c.valid);
