@@ -21,7 +21,6 @@
 #include <GC_MakeSegment.hxx>
 #include <GeomAPI_Interpolate.hxx>
 #include <GeomAPI_PointsToBSpline.hxx>
-#include <TColgp_HArray1OfPnt.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <GeomLProp_SLProps.hxx>
 #include <Geom_BSplineCurve.hxx>
@@ -37,7 +36,6 @@
 #include <Message_Messenger.hxx>
 #include <Message_Printer.hxx>
 #include <Poly_Triangulation.hxx>
-#include <math_Matrix.hxx>
 #include <STEPControl_Writer.hxx>
 #include <ShapeFix_Face.hxx>
 #include <Standard_Failure.hxx>
@@ -45,6 +43,7 @@
 #include <TColStd_Array1OfReal.hxx>
 #include <TColgp_Array1OfPnt.hxx>
 #include <TColgp_Array2OfPnt.hxx>
+#include <TColgp_HArray1OfPnt.hxx>
 #include <TopExp.hxx>
 #include <TopExp_Explorer.hxx>
 #include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
@@ -54,6 +53,7 @@
 #include <TopoDS_Shell.hxx>
 #include <TopoDS_Vertex.hxx>
 #include <TopoDS_Wire.hxx>
+#include <math_Matrix.hxx>
 
 #include "export/partition.h"
 #include "scanfit/core/errors.h"
@@ -113,8 +113,11 @@ Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s) {
   };
   const auto direction = [](int spans) {
     const double m = std::min(k_extension, 1.0 / spans);
-    Direction d{TColStd_Array1OfReal(1, spans + 1), TColStd_Array1OfReal(1, spans + 7),
-                TColStd_Array1OfInteger(1, spans + 1), {}, Eigen::MatrixXd::Zero(spans + 3, spans + 3)};
+    Direction d{TColStd_Array1OfReal(1, spans + 1),
+                TColStd_Array1OfReal(1, spans + 7),
+                TColStd_Array1OfInteger(1, spans + 1),
+                {},
+                Eigen::MatrixXd::Zero(spans + 3, spans + 3)};
     for (int k = 0; k <= spans; ++k) {
       d.knots(k + 1) = k == 0 ? -m : k == spans ? 1.0 + m : static_cast<double>(k) / spans;
       d.mults(k + 1) = k == 0 || k == spans ? 4 : 1;
@@ -142,7 +145,8 @@ Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s) {
     coordinate[c] = solve_v.solve(solve_u.solve(samples).transpose()).transpose();
   }
   for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) poles(i + 1, j + 1) = gp_Pnt(coordinate[0](i, j), coordinate[1](i, j), coordinate[2](i, j));
+    for (int j = 0; j < nv; ++j)
+      poles(i + 1, j + 1) = gp_Pnt(coordinate[0](i, j), coordinate[1](i, j), coordinate[2](i, j));
   return new Geom_BSplineSurface(poles, u.knots, v.knots, u.mults, v.mults, 3, 3);
 }
 

@@ -227,7 +227,7 @@ Checked check_file(const CadModel& cad, const Truth& truth, const std::filesyste
   for (const SurfaceEntry& e : truth.model.surfaces) {
     if (e.surface.kind() != SurfaceKind::Spline) continue;
     const SplineSurface& ours = e.surface.as<SplineSurface>();
-    const auto same = std::find_if(splines.begin(), splines.end(), [&](const Handle(Geom_BSplineSurface)& s) {
+    const auto same = std::find_if(splines.begin(), splines.end(), [&](const Handle(Geom_BSplineSurface) & s) {
       double worst = 0.0;
       for (int i = 0; i <= 8; ++i)
         for (int j = 0; j <= 8; ++j) {
