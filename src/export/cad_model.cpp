@@ -95,31 +95,26 @@ gp_Ax3 frame(const Eigen::Vector3d& origin, const Eigen::Vector3d& z, const Eige
   return {point(origin), direction(z), direction(x)};
 }
 
-// How far past [0, 1] a freeform surface is extended, in its parameters, at most one span (where
-// spline.h's extrapolation still means something): seams run where two surfaces meet, a little
-// beyond the points the spline was fitted to, and OCCT does not extrapolate.
-constexpr double k_extension = 0.05;
-
-// The spline as one OCCT B-spline over [-m, 1 + m]^2: the same polynomial pieces, the end ones
-// extended as spline.h extrapolates them. On the knots -m (x4), 1/n, ..., (n-1)/n, 1 + m (x4) this is
-// still a spline of n + 3 poles a direction, so interpolating ours at the Greville points gives it
-// exactly.
-Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s) {
+// The spline as one OCCT B-spline over `lo` .. `hi` (containing [0, 1]^2): the same polynomial
+// pieces, the end ones extended as spline.h extrapolates them, since seams run where two surfaces
+// meet, beyond the points a spline was fitted to, and OCCT does not extrapolate. On the knots lo (x4),
+// 1/n, ..., (n-1)/n, hi (x4) this is still a spline of n + 3 poles a direction, so interpolating ours
+// at the Greville points gives it exactly.
+Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
   struct Direction {
     TColStd_Array1OfReal knots, flat;
     TColStd_Array1OfInteger mults;
     std::vector<double> greville;
     Eigen::MatrixXd basis;  // basis(i, k): pole k's B-spline at greville[i]
   };
-  const auto direction = [](int spans) {
-    const double m = std::min(k_extension, 1.0 / spans);
+  const auto direction = [](int spans, double first, double last) {
     Direction d{TColStd_Array1OfReal(1, spans + 1),
                 TColStd_Array1OfReal(1, spans + 7),
                 TColStd_Array1OfInteger(1, spans + 1),
                 {},
                 Eigen::MatrixXd::Zero(spans + 3, spans + 3)};
     for (int k = 0; k <= spans; ++k) {
-      d.knots(k + 1) = k == 0 ? -m : k == spans ? 1.0 + m : static_cast<double>(k) / spans;
+      d.knots(k + 1) = k == 0 ? first : k == spans ? last : static_cast<double>(k) / spans;
       d.mults(k + 1) = k == 0 || k == spans ? 4 : 1;
     }
     for (int k = 0; k < spans + 7; ++k) d.flat(k + 1) = d.knots(std::clamp(k - 3, 0, spans) + 1);
@@ -132,7 +127,7 @@ Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s) {
     }
     return d;
   };
-  const Direction u = direction(s.spans_u()), v = direction(s.spans_v());
+  const Direction u = direction(s.spans_u(), lo.x(), hi.x()), v = direction(s.spans_v(), lo.y(), hi.y());
   const int nu = s.spans_u() + 3, nv = s.spans_v() + 3;
   const Eigen::PartialPivLU<Eigen::MatrixXd> solve_u(u.basis), solve_v(v.basis);
   TColgp_Array2OfPnt poles(1, nu, 1, nv);
@@ -150,10 +145,29 @@ Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s) {
   return new Geom_BSplineSurface(poles, u.knots, v.knots, u.mults, v.mults, 3, 3);
 }
 
+// The parameter box a freeform surface is written over: [0, 1]^2 and the feet of its region's border
+// (where its seams run), 2% wider, within the box that project() keeps to.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> parameter_box(const SplineSurface& s, std::span<const Eigen::Vector3d> border) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Ones();
+  for (const Eigen::Vector3d& x : border) {
+    const Eigen::Vector2d uv = project(s, x, s.coarse_start(x)).uv;
+    lo = lo.cwiseMin(uv);
+    hi = hi.cwiseMax(uv);
+  }
+  const Eigen::Vector2d pad = 0.02 * (hi - lo);
+  return {(lo - pad).cwiseMax(s.min_parameter()), (hi + pad).cwiseMin(s.max_parameter())};
+}
+
+Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s, std::span<const Eigen::Vector3d> border) {
+  const auto [lo, hi] = parameter_box(s, border);
+  return extended_spline(s, lo, hi);
+}
+
 // The OCCT form of a surface, exact: analytic kinds as themselves, the freeform ones as B-splines
-// of their own polynomial pieces, extended a little (extended_spline()). `toward`: the mean direction of the region's points from the centre
+// of their own polynomial pieces, extended over the feet of `border` (extended_spline()). `toward`: the mean direction of the region's points from the centre
 // or axis, for where a periodic surface's seam goes.
-Handle(Geom_Surface) occt_surface(const Surface& surface, const Eigen::Vector3d& toward) {
+Handle(Geom_Surface)
+    occt_surface(const Surface& surface, const Eigen::Vector3d& toward, std::span<const Eigen::Vector3d> border) {
   switch (surface.kind()) {
     case SurfaceKind::Plane: {
       const Plane& p = surface.as<Plane>();
@@ -172,8 +186,8 @@ Handle(Geom_Surface) occt_surface(const Surface& surface, const Eigen::Vector3d&
       const Cone& c = surface.as<Cone>();
       return new Geom_ConicalSurface(frame(c.apex, c.axis, toward), c.half_angle, 0.0);
     }
-    case SurfaceKind::Bezier: return extended_spline(SplineSurface(surface.as<BezierPatch>()));
-    case SurfaceKind::Spline: return extended_spline(surface.as<SplineSurface>());
+    case SurfaceKind::Bezier: return extended_spline(SplineSurface(surface.as<BezierPatch>()), border);
+    case SurfaceKind::Spline: return extended_spline(surface.as<SplineSurface>(), border);
   }
   throw InputError("export: unknown surface kind");
 }
@@ -287,11 +301,16 @@ void Builder::make_surfaces() {
     agree[static_cast<std::size_t>(label)] += (b - a).cross(c - a).dot(surface_of(label)->normal(centre));
     points[static_cast<std::size_t>(label)].push_back(centre);
   }
+  std::vector<std::vector<Eigen::Vector3d>> border(n);
+  for (const cad::Chain& chain : partition_.chains)
+    for (const std::uint32_t v : chain.vertices)
+      for (const std::int32_t label : {chain.left, chain.right})
+        if (label >= 0) border[static_cast<std::size_t>(label)].push_back(mesh_.positions[v].cast<double>());
   surfaces_.resize(n);
   side_.resize(n);
   for (std::size_t s = 0; s < n; ++s) {
     const Surface& surface = model_.surfaces[s].surface;
-    surfaces_[s] = occt_surface(surface, mean_direction(surface, points[s]));
+    surfaces_[s] = occt_surface(surface, mean_direction(surface, points[s]), border[s]);
     side_[s] = agree[s] >= 0.0 ? 1.0 : -1.0;
   }
 }

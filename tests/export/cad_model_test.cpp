@@ -277,8 +277,8 @@ TEST(Export, PrimitivesAsStepAndIges) {
   std::filesystem::remove_all(dir);
 }
 
-// The panel's freeform pieces are splines: read back as themselves, extended a little past their
-// [0, 1]^2 so that seams beyond the fitted points lie on them. Measured (100k): 4 faces, 3 shared
+// The panel's freeform pieces are splines: read back as themselves, extended past their [0, 1]^2
+// over their border's feet so that seams beyond the fitted points lie on them. Measured (100k): 4 faces, 3 shared
 // edges, 6 free ones all on the border, edge tolerance 0.065 against 0.151 (5.4 mm before the
 // extension), valid read back. Not asserted yet: the freeform seams are 0.16 mm apart (stitching
 // does not refit splines yet), and before writing OCCT finds one spline face's wire crossing itself.
