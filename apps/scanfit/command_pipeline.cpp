@@ -67,6 +67,7 @@ class PipelineOutputs {
     if (stage == "analyze") after_analyze();
     if (stage == "segment") after_segment();
     if (stage == "stitch") after_stitch();
+    if (stage == "export") after_export();
     if (stage == "reconstruct") after_reconstruct();
   }
 
@@ -149,6 +150,27 @@ class PipelineOutputs {
                     (out_dir_ / "surfaces-stitched.json").string(), model.seams.size()));
   }
 
+  void after_export() {
+    if (!result_->cad_failure.empty()) {
+      run_.note("pipeline: model.step not written: " + result_->cad_failure);
+      run_.report()["export"] = {{"failure", result_->cad_failure}};
+      return;
+    }
+    const CadModel& cad = result_->cad;
+    const CadSummary& s = cad.summary();
+    record("export", export_report(s));
+    const std::filesystem::path step = out_dir_ / "model.step";
+    write_cad(cad, step, "mm");
+    written_.push_back(
+        fmt::format("{}  the CAD model: {} trimmed faces, {} shared edges, {} free (the border), largest "
+                    "seam gap {:.3g}{}",
+                    step.string(), s.faces, s.shared_edges, s.free_edges, s.max_seam_gap,
+                    s.valid ? "" : " (OCCT finds the shell invalid)"));
+    model_mesh_ = tessellate(cad, 0.1 * s.tolerance);
+    write(model_mesh_, "model.ply", "the CAD model's faces tessellated (chordal error a tenth of the tolerance)");
+    picture(model_mesh_, {.mode = RenderMode::Reflection}, "reflection-model.png", "reflection lines of the CAD model");
+  }
+
   void after_reconstruct() {
     const ReconstructResult& reconstructed = result_->reconstructed;
     record("reconstruct", reconstruct_report(reconstructed));
@@ -174,7 +196,7 @@ class PipelineOutputs {
         segmentation.model, context_.shape(),
         mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>());
     const Shape& smoothed = context_.shape();
-    const std::vector<ViewerLayer> layers = {
+    std::vector<ViewerLayer> layers = {
         {.name = "scan", .shape = &input_, .base = &smoothed},
         {.name = "smoothed scan", .shape = &smoothed, .visible = true},
         {.name = "regions", .shape = &smoothed, .colouring = {.mode = RenderMode::Regions}},
@@ -184,18 +206,21 @@ class PipelineOutputs {
          .colouring = {.mode = RenderMode::Deviation, .tolerance = result_->noise.sigma}},
         {.name = "surface model", .shape = &model, .colouring = {.mode = RenderMode::Regions}, .base = &smoothed},
         {.name = "reconstruction", .shape = &result_->reconstructed.mesh}};
+    if (model_mesh_.size() > 0)
+      layers.push_back({.name = "CAD model", .shape = &model_mesh_, .colouring = {.mode = RenderMode::Regions}});
     const std::filesystem::path path = out_dir_ / "viewer.html";
     const ViewerResult page = write_viewer(layers, path, {.title = input_name_, .spacing = context_.spacing()});
     run_.report()["viewer"] = {{"file", path.string()}, {"page_bytes", page.page_bytes}, {"scene_bytes", page.scene_bytes}};
     written_.push_back(
         fmt::format("{}  every stage in a browser page ({:.1f} MB): scan, smoothed scan, regions, "
-                    "curvature, deviation, surface model, reconstruction; live reflection lines",
+                    "curvature, deviation, surface model, reconstruction, CAD model; live reflection lines",
                     path.string(), page.page_bytes / 1e6));
   }
 
   Run& run_;
   ScanContext& context_;
-  Shape input_;  // the input's points and geometric normals, before smoothing moves them
+  Shape input_;       // the input's points and geometric normals, before smoothing moves them
+  Shape model_mesh_;  // the CAD model tessellated
   const PipelineResult* result_ = nullptr;
   std::string input_name_;
   std::filesystem::path input_path_, out_dir_;
@@ -221,7 +246,8 @@ void run_pipeline_command(const PipelineOptions& options) {
   params.smooth.progress = [&](double f) { progress.update(0.3 * f); };
   params.analyze.progress = [&](double f) { progress.update(0.3 + 0.2 * f); };
   params.segment.progress = [&](double f) { progress.update(0.45 + 0.35 * f); };
-  params.stitch.progress = [&](double f) { progress.update(0.8 + 0.05 * f); };
+  params.stitch.progress = [&](double f) { progress.update(0.8 + 0.03 * f); };
+  params.cad.progress = [&](double f) { progress.update(0.83 + 0.02 * f); };
   params.reconstruct.progress = [&](double f) { progress.update(0.85 + 0.15 * f); };
   params.after_stage = [&](std::string_view stage, const PipelineResult& so_far) {
     run.note(fmt::format("pipeline: {} done", stage));
@@ -256,22 +282,23 @@ void run_pipeline_command(const PipelineOptions& options) {
 
 void add_pipeline_command(CLI::App& root) {
   auto options = std::make_shared<PipelineOptions>();
-  CLI::App* command =
-      root.add_subcommand("pipeline",
-                          "Run every stage on a scan (or the built-in sample), writing each output into OUTDIR.\n"
-                          "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
-                          "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
-                          "One chain over one read of the scan, with one kd-tree, one neighbour graph and one normal\n"
-                          "estimation (the report's `builds`): normals from the geometry (turned to the file's, if any);\n"
-                          "smooth, no point moving more than the tolerance, 3x the noise estimate sigma (`tolerance`,\n"
-                          "`noise_sigma`); the deviation from the input; analyze; segment (mesh or points method, by the\n"
-                          "input), every surface holding the smoothed scan within the same tolerance; stitch; reconstruct\n"
-                          "the smoothed scan with the stitched surfaces (reconstructed.ply); each with its own command's\n"
-                          "defaults otherwise, its report keys under its name and its time in `stages`.\n"
-                          "Pictures (800 x 600, iso view): reflection lines before and after smoothing and of the\n"
-                          "reconstruction, the deviation map, mean curvature, regions. viewer.html: every stage in\n"
-                          "one browser page with live reflection lines (see `scanfit view --help`).\n"
-                          "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
+  CLI::App* command = root.add_subcommand(
+      "pipeline",
+      "Run every stage on a scan (or the built-in sample), writing each output into OUTDIR.\n"
+      "The main job: read a scan and run every stage on it, writing each stage's output and a report\n"
+      "into OUTDIR. With no IN it runs on the built-in sample (a synthetic styling panel).\n"
+      "One chain over one read of the scan, with one kd-tree, one neighbour graph and one normal\n"
+      "estimation (the report's `builds`): normals from the geometry (turned to the file's, if any);\n"
+      "smooth, no point moving more than the tolerance, 3x the noise estimate sigma (`tolerance`,\n"
+      "`noise_sigma`); the deviation from the input; analyze; segment (mesh or points method, by the\n"
+      "input), every surface holding the smoothed scan within the same tolerance; stitch; the CAD\n"
+      "model of the stitched surfaces (model.step, and tessellated model.ply); reconstruct the\n"
+      "smoothed scan with the stitched surfaces (reconstructed.ply); each with its own command's\n"
+      "defaults otherwise, its report keys under its name and its time in `stages`.\n"
+      "Pictures (800 x 600, iso view): reflection lines before and after smoothing, of the CAD\n"
+      "model and of the reconstruction, the deviation map, mean curvature, regions. viewer.html: every stage in\n"
+      "one browser page with live reflection lines (see `scanfit view --help`).\n"
+      "Example: scanfit pipeline scan.ply out/   or   scanfit pipeline out/");
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()
       ->expected(1, 2);

@@ -552,8 +552,14 @@ Shape tessellate(const CadModel& cad, double deflection) {
   for (TopExp_Explorer it(shell, TopAbs_FACE); it.More(); it.Next(), ++face_index) {
     const TopoDS_Face& face = TopoDS::Face(it.Current());
     TopLoc_Location location;
-    const Handle(Poly_Triangulation) tri = BRep_Tool::Triangulation(face, location);
-    if (tri.IsNull()) continue;
+    Handle(Poly_Triangulation) tri = BRep_Tool::Triangulation(face, location);
+    // A face whose discretised border crosses itself at this deflection (seen on a fillet strip
+    // next to a corner where three seams meet) is meshed coarser rather than left out.
+    for (double coarser = 10.0; tri.IsNull() && coarser <= 1000.0; coarser *= 10.0) {
+      const BRepMesh_IncrementalMesh again(face, coarser * deflection, Standard_False, 0.5);
+      tri = BRep_Tool::Triangulation(face, location);
+    }
+    if (tri.IsNull()) throw TopologyError("tessellate: OCCT meshes no triangle of face " + std::to_string(face_index));
     const Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
     const bool reversed = face.Orientation() == TopAbs_REVERSED;
     const auto base = static_cast<std::uint32_t>(out.positions.size());

@@ -54,6 +54,13 @@ PipelineResult run_pipeline(ScanContext& context, const PipelineParams& params) 
   result.stitched = stitch(context, result.segmentation.model, params.stitch);
   done("stitch");
 
+  try {
+    result.cad = build_cad_model(context, result.segmentation.model, params.cad);
+  } catch (const TopologyError& e) {
+    result.cad_failure = e.what();
+  }
+  done("export");
+
   result.reconstructed = reconstruct(context, &result.segmentation.model, params.reconstruct);
   done("reconstruct");
   return result;

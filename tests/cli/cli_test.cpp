@@ -112,9 +112,9 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_GT(r["input"]["points"].get<int>(), 10000);
   EXPECT_TRUE(r.contains("sharp_vertices") && r.contains("noise_g0_threshold") && r.contains("noise_g1_threshold"));
   for (const char* picture : {"reflection-input.png", "reflection-smoothed.png", "deviation.png", "curvature.png",
-                              "regions.png", "reflection-reconstructed.png"})
+                              "regions.png", "reflection-model.png", "reflection-reconstructed.png"})
     EXPECT_EQ(slurp(out / picture).substr(1, 3), "PNG") << picture;
-  EXPECT_EQ(r["pictures"].size(), 6u);
+  EXPECT_EQ(r["pictures"].size(), 7u);
   // Every stage in one browser page (tests/viewer/viewer_test.mjs opens one in chromium).
   const std::string page = slurp(out / "viewer.html");
   EXPECT_EQ(page.rfind("<!doctype html>", 0), 0u);
@@ -144,7 +144,7 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_EQ(stitched["continuity"].size(), r["pairs"].size());
   EXPECT_GE(r["pairs"].size(), 3u);  // upper-lower, lower-fillet, fillet-flange at least
   // One straight chain: each stage's keys under its name, its time, and one of each build.
-  for (const char* stage : {"smooth", "analyze", "segment", "stitch", "reconstruct"}) {
+  for (const char* stage : {"smooth", "analyze", "segment", "stitch", "export", "reconstruct"}) {
     EXPECT_TRUE(r.contains(stage)) << stage;
     EXPECT_GE(r["stages"][stage].get<double>(), 0.0) << stage;
   }
@@ -167,6 +167,21 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   if (c.status == 0) {
     EXPECT_LT(nlohmann::json::parse(c.out)["rms"].get<double>(), 0.02);
   }
+  // The CAD model: a face per region in one shell, in model.step, and its faces tessellated on the
+  // sample's truth. Measured: 4 faces, 3 shared edges, seam gap 0.0009 against 0.151, valid; the
+  // truth 0.052 RMS from model.ply (0.164 on the fillet, whose face OCCT meshes only at 100x the
+  // deflection asked); the goal is 0.2 sigma (0.010).
+  const auto& cad = r["export"];
+  EXPECT_EQ(cad["faces"], r["regions"]);
+  EXPECT_GE(cad["shared_edges"].get<int>(), 3);
+  EXPECT_LE(cad["max_seam_gap"].get<double>(), cad["tolerance"].get<double>());
+  EXPECT_EQ(slurp(out / "model.step").rfind("ISO-10303-21;", 0), 0u);
+  const Outcome to_model =
+      run("compare " + (out / "sample-truth.ply").string() + " " + (out / "model.ply").string() + " -q");
+  ASSERT_EQ(to_model.status, 0) << to_model.err;
+  const double model_rms = nlohmann::json::parse(to_model.out)["rms"].get<double>();
+  scanfit::test::record_shortfall("truth_to_cad_model_rms", model_rms, 0.2 * r["noise_sigma"].get<double>(), false);
+  EXPECT_LT(model_rms, 0.08);
   EXPECT_EQ(r["builds"]["kd_trees"], 1);
   EXPECT_EQ(r["builds"]["neighbor_graphs"], 1);
   EXPECT_EQ(r["builds"]["normal_estimations"], 1);

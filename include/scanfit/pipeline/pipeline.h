@@ -1,7 +1,7 @@
 #pragma once
 //! \file
 //! \brief The main job as one straight chain over one scan context: normals, smooth (displacement
-//! bounded), analyze, segment, stitch. The tolerance policy lives here, so the library alone
+//! bounded), analyze, segment, stitch, the CAD model, reconstruct. The tolerance policy lives here, so the library alone
 //! reproduces what `scanfit pipeline` computes; the program adds files and pictures between stages.
 
 #include <functional>
@@ -13,6 +13,7 @@
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/noise.h"
 #include "scanfit/compare/compare.h"
+#include "scanfit/export/cad_model.h"
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/reconstruction/reconstruct.h"
 #include "scanfit/segmentation/segment.h"
@@ -33,9 +34,10 @@ struct PipelineParams {
   AnalyzeParams analyze;
   SegmentationParams segment;  //!< distance: 0 = tolerance_sigmas x sigma
   StitchParams stitch;
+  CadParams cad;                  //!< tolerance: 0 = the segmentation's (tolerance_sigmas x sigma)
   ReconstructParams reconstruct;  //!< tolerance: 0 = its default from the input's noise
   //! called after each stage with its name ("normals", "smooth", "analyze", "segment", "stitch",
-  //! "reconstruct") and the result so far
+  //! "export", "reconstruct") and the result so far
   std::function<void(std::string_view stage, const struct PipelineResult& result)> after_stage;
 };
 
@@ -48,6 +50,8 @@ struct PipelineResult {
   AnalyzeResult analysis;
   Segmentation segmentation;  //!< its model stitched
   StitchResult stitched;
+  CadModel cad;             //!< the trimmed stitched model (empty when cad_failure says why not)
+  std::string cad_failure;  //!< why the stitched surfaces gave no B-rep (a TopologyError's message)
   ReconstructResult reconstructed;                      //!< of the smoothed scan with the stitched model
   std::vector<std::pair<std::string, double>> seconds;  //!< wall time per stage, in order
 };
@@ -56,7 +60,9 @@ struct PipelineResult {
 //! tolerance, measures the deviation from the input and moves the context's points (its graph and
 //! kd-tree kept); analyses and stores
 //! the analysis (the context keeps the smoothing's normals); segments with the analysis, the surfaces held
-//! within the tolerance; stitches (the boundaries found over the context's graph); reconstructs the
+//! within the tolerance; stitches (the boundaries found over the context's graph); builds the CAD
+//! model of the stitched surfaces (a failure there is recorded, not thrown: the reconstruction
+//! does not need it); reconstructs the
 //! smoothed scan with the stitched model. Each stage takes what the
 //! context holds, so a run builds one kd-tree, one neighbour graph and one normal field
 //! (context.builds()).
