@@ -142,6 +142,9 @@ class PipelineOutputs {
   void after_stitch() {
     const SurfaceModel& model = result_->segmentation.model;
     record("stitch", stitch_report(model, result_->stitched, {}));
+    store_seam_continuity(context_.attributes(), seam_continuity(context_, model));
+    picture(context_.shape(), {.mode = RenderMode::Continuity, .tolerance = 0.5 * result_->noise.sigma}, "continuity.png",
+            "the stitched surfaces' gap along each seam (green within half the noise estimate)");
     write_surfaces((out_dir_ / "surfaces-stitched.json").string(), model,
                    {{"rounds", result_->stitched.rounds}, {"converged", result_->stitched.converged}});
     written_.push_back(

@@ -63,6 +63,7 @@ void add_render_command(CLI::App& root) {
       "symmetric about 0, legend in 1/units; convex red, concave blue as in analyze's colours; Gaussian\n"
       "curvature red where positive); regions (int `region`, -1 grey, boundaries dark);\n"
       "deviation (float `deviation` of `compare`: green within +-tolerance, blue below, red above);\n"
+      "continuity (float `seam_gap` of `stitch`: grey off the seams, green within --tolerance, red above);\n"
       "scalar (any vertex property, --scalar NAME). Meshes are drawn with per-pixel normals, clouds as\n"
       "discs in the plane of each normal (normals estimated when absent). The orthographic view is fitted\n"
       "to the model. Colour maps are lit like `shaded`, so the shape reads through them (equal values\n"

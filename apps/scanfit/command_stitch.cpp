@@ -48,6 +48,7 @@ void run_stitch(const StitchOptions& options) {
   params.progress = progress.callback();
   const StitchResult result = stitch(context, model, params);
   store_stitched(context.attributes(), model, result);
+  store_seam_continuity(context.attributes(), seam_continuity(context, model, params.boundary_radius));
   run.report().update(stitch_report(model, result, params));
   // The scan first: a failure there leaves no stitched surfaces that describe a missing scan.
   write_shape(context.shape(), options.output, {.ascii = options.ascii});
@@ -80,7 +81,9 @@ void add_stitch_command(CLI::App& root) {
       "(directions in radians, positions and radii over the segment's RMS radius: 0.001 is about 1\n"
       "mrad or 0.1%); rounds repeat until one changes nothing. A pair already meeting (largest gap\n"
       "along the shared boundary within --gap-tolerance, default a tenth of the fits' noise) is left alone.\n"
-      "Writes OUT (the scan, with int `stitched`: the id of the surface that took the point in, -1)\n"
+      "Writes OUT (the scan, with int `stitched`: the id of the surface that took the point in, -1; and\n"
+      "float `seam_gap`, `seam_angle`: where a region meets another, how far apart and at what angle\n"
+      "(radians) the two surfaces meet there, NaN elsewhere; `scanfit render OUT --mode continuity`)\n"
       "and S2.json (the refitted surfaces and `continuity`: gap max/mean and normal angle per pair,\n"
       "before and after). The report's `pairs` has the same per pair.\n"
       "Example: scanfit stitch seg.ply surfaces.json stitched.ply stitched.json --report stitch.json");

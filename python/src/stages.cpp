@@ -303,8 +303,13 @@ py::object stitch_scan(const py::object& scan, const py::object& surfaces, const
   report.update(common_keys("stitch", context.shape(), context.spacing(), start));
   AttributeSet stored;
   store_stitched(stored, model, result);
+  store_seam_continuity(stored, seam_continuity(context, model, params.boundary_radius));
   const py::dict added = attribute_arrays(std::move(stored));
-  return make_result("StitchResult", report, {{"model", model_dict(model)}, {"stitched", added["stitched"]}});
+  return make_result("StitchResult", report,
+                     {{"model", model_dict(model)},
+                      {"stitched", added["stitched"]},
+                      {"seam_gap", added["seam_gap"]},
+                      {"seam_angle", added["seam_angle"]}});
 }
 
 py::object reconstruct_scan(const py::object& scan, const py::object& surfaces, const py::object& region,
@@ -631,7 +636,9 @@ gap_tolerance : float or str, optional
 Returns a Result with the keys of `scanfit stitch --report`: pairs ([{a, b, gap_before, gap_after,
 points_added, ...}], model units), rounds, converged, xi, surfaces,)" COMMON_KEYS R"(; and model
 (the stitched surfaces with their `continuity`, a dict as surfaces.json holds it), stitched ((N,)
-int32: the id of the surface that took the point in, -1).
+int32: the id of the surface that took the point in, -1), seam_gap and seam_angle ((N,) float32:
+on a region boundary, how far apart (model units) and at what angle (radians) the two surfaces
+meet there; NaN elsewhere).
 )";
 
 constexpr const char* k_reconstruct_doc =
@@ -701,7 +708,8 @@ A picture of a mesh or cloud, drawn off-screen (Mesa, software; no window or GPU
 output : str or path, optional
     Also write the picture to this PNG file.
 mode : str, optional
-    shaded, reflection (zebra stripes of line lights), curvature, regions, deviation, scalar.
+    shaded, reflection (zebra stripes of line lights), curvature, regions, deviation, scalar,
+    continuity (the `seam_gap` of stitch()'s scan: green within `tolerance`).
     Default shaded, or scalar when `scalar` is given.
 scalar : str, optional
     The attribute to colour by (scalar mode).
@@ -718,7 +726,7 @@ stripe_spacing : float
 range : float
     Curvature, deviation: colour-map half range in property units; 0 (default) = 98th percentile of |value|.
 tolerance : float or str, optional
-    Deviation: half-width of the green band, )" LENGTH_NOTE R"(. Default range/4.
+    Deviation, continuity: half-width of the green band, )" LENGTH_NOTE R"(. Default range/4.
 splat_radius : float or str, optional
     Clouds: disc radius, )" LENGTH_NOTE R"(. Default 0.9x.
 no_legend : bool

@@ -77,6 +77,8 @@ def test_stitching_closes_the_gap_between_two_planes():
     print(f"planes-gap: gap {pair['gap_before']:.3g} -> {pair['gap_after']:.3g}")
     assert pair["gap_after"] < 0.1 * pair["gap_before"]
     assert stitched.stitched.shape == (len(scan),) and (stitched.stitched >= 0).any()
+    on_seam = np.isfinite(stitched.seam_gap)
+    assert 0 < on_seam.sum() < len(scan) and np.nanmax(stitched.seam_gap) <= 2 * pair["gap_after"]
     assert "continuity" in stitched.model
 
 

@@ -180,6 +180,8 @@ Colour ColourMap::colour(double value) const {
   switch (mode) {
     case RenderMode::Curvature: return band_colour(signed_band(sign * value / std::max(range, 1e-300)));
     case RenderMode::Deviation: return deviation_colour(value, tolerance, range);
+    // Off the seams the gap is -1 (the file's NaN): grey, as a shaded picture.
+    case RenderMode::Continuity: return value >= 0.0 ? deviation_colour(value, tolerance, range) : k_shaded_grey;
     case RenderMode::Scalar: return sequential(maximum > minimum ? (value - minimum) / (maximum - minimum) : 0.5);
     default: return k_shaded_grey;
   }
@@ -187,6 +189,14 @@ Colour ColourMap::colour(double value) const {
 
 std::optional<Legend> ColourMap::legend() const {
   if (mode == RenderMode::Deviation) return deviation_legend(tolerance, range);
+  if (mode == RenderMode::Continuity) {  // the upper half of the deviation's
+    Legend legend = deviation_legend(tolerance, range);
+    legend.title = quantity;
+    legend.blocks.resize(k_deviation_bands + 1);
+    legend.labels.resize(k_deviation_bands + 1);
+    legend.labels.emplace_back("0");
+    return legend;
+  }
   if (mode == RenderMode::Curvature) return banded_legend(quantity, range, sign);
   if (mode != RenderMode::Scalar) return std::nullopt;
   Legend legend{quantity, {}, {}};
@@ -209,6 +219,18 @@ ColourMap colour_map(const Shape& shape, const RenderParams& params) {
       if (!deviation) throw InputError("no deviation property: run `scanfit compare A B OUT` first");
       map.values = std::move(*deviation);
       map.quantity = "deviation";
+      break;
+    }
+    case RenderMode::Continuity: {
+      auto gap = column(shape, prop::k_seam_gap);
+      if (!gap) throw InputError("no seam_gap property: run `scanfit stitch` first");
+      map.range = params.range > 0 ? params.range : robust_range(*gap);  // over the seams (finite) only
+      map.tolerance = params.tolerance > 0 ? params.tolerance : map.range / 4;
+      if (!(params.range > 0)) map.range = std::max(map.range, 4 * map.tolerance);  // bands above a given tolerance
+      for (float& g : *gap)
+        if (!std::isfinite(g)) g = -1.0f;
+      map.values = std::move(*gap);
+      map.quantity = "seam gap";
       break;
     }
     case RenderMode::Scalar: {

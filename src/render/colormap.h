@@ -87,14 +87,14 @@ struct ColourMap {
   //! Curvature: -1 for the kinds whose sign follows the normal (mean, k1, k2), so that convex,
   //! negative with outward normals, shows red as in analyze's vertex colours; else 1.
   double sign = 1.0;
-  double tolerance = 0.0;             //!< Deviation: the green band's half-width
+  double tolerance = 0.0;             //!< Deviation, Continuity: the green band's half-width
   double minimum = 0.0;               //!< Scalar: the extremes of the finite values
   double maximum = 0.0;
 
   //! Curvature and Deviation: banded about zero.
   bool signed_map() const { return mode == RenderMode::Curvature || mode == RenderMode::Deviation; }
   //! Whether the map colours by `values`.
-  bool by_value() const { return signed_map() || mode == RenderMode::Scalar; }
+  bool by_value() const { return signed_map() || mode == RenderMode::Scalar || mode == RenderMode::Continuity; }
   //! The unlit colour of a value (by_value() modes).
   Colour colour(double value) const;
   //! The colour bar of a by_value() map; none for the others.

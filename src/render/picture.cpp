@@ -158,8 +158,9 @@ RenderResult render(const Shape& input, const RenderParams& params) {
 // Alphabetical, as `scanfit render --help` has always listed them.
 const std::vector<std::pair<std::string, RenderMode>>& render_modes() {
   static const std::vector<std::pair<std::string, RenderMode>> modes = {
-      {"curvature", RenderMode::Curvature}, {"deviation", RenderMode::Deviation}, {"reflection", RenderMode::Reflection},
-      {"regions", RenderMode::Regions},     {"scalar", RenderMode::Scalar},       {"shaded", RenderMode::Shaded}};
+      {"continuity", RenderMode::Continuity}, {"curvature", RenderMode::Curvature}, {"deviation", RenderMode::Deviation},
+      {"reflection", RenderMode::Reflection}, {"regions", RenderMode::Regions},     {"scalar", RenderMode::Scalar},
+      {"shaded", RenderMode::Shaded}};
   return modes;
 }
 

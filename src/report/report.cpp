@@ -179,8 +179,9 @@ nlohmann::json picture_report(const RenderResult& result, const RenderParams& pa
                           {"width", result.image.width},
                           {"height", result.image.height},
                           {"covered_pixels", covered}};
-  if (params.mode == RenderMode::Curvature || params.mode == RenderMode::Deviation) entry["range"] = result.range;
-  if (params.mode == RenderMode::Deviation) entry["tolerance"] = result.tolerance;
+  const bool banded = params.mode == RenderMode::Deviation || params.mode == RenderMode::Continuity;
+  if (banded || params.mode == RenderMode::Curvature) entry["range"] = result.range;
+  if (banded) entry["tolerance"] = result.tolerance;
   if (params.mode == RenderMode::Scalar) entry["minimum"] = result.minimum, entry["maximum"] = result.maximum;
   if (params.mode == RenderMode::Reflection) {
     entry["light_direction"] = {result.lights.direction.x(), result.lights.direction.y(), result.lights.direction.z()};

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <string>
 #include <tuple>
+#include <utility>
 
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
@@ -327,6 +329,52 @@ StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParam
   if (model.boundaries.empty()) model.find_boundaries(context.positions(), context.graph());
   const double radius = params.boundary_radius > 0.0 ? params.boundary_radius : 3.0 * context.spacing();
   return Stitcher(context.positions(), model, radius, params).run();
+}
+
+SeamContinuity seam_continuity(ScanContext& context, const SurfaceModel& model, double radius) {
+  if (model.region.size() != context.size())
+    throw InputError("seam continuity: " + std::to_string(model.region.size()) + " regions for " +
+                     std::to_string(context.size()) + " points");
+  SurfaceModel found;  // the boundaries, when the model has none yet
+  if (model.boundaries.empty()) {
+    found.region = model.region;
+    found.find_boundaries(context.positions(), context.graph());
+  }
+  const std::vector<RegionBoundary>& boundaries = model.boundaries.empty() ? found.boundaries : model.boundaries;
+  if (!(radius > 0.0)) radius = 3.0 * context.spacing();
+  std::map<std::int64_t, const Surface*> surface_of;
+  for (const SurfaceEntry& entry : model.surfaces) surface_of[entry.region] = &entry.surface;
+  const std::span<const Eigen::Vector3f> positions = context.positions();
+  SeamContinuity out{std::vector<float>(context.size(), std::numeric_limits<float>::quiet_NaN()),
+                     std::vector<float>(context.size(), std::numeric_limits<float>::quiet_NaN())};
+  for (const RegionBoundary& boundary : boundaries) {
+    const auto a = surface_of.find(boundary.a), b = surface_of.find(boundary.b);
+    if (a == surface_of.end() || b == surface_of.end()) continue;
+    std::vector<PairGap> gaps(boundary.points.size());
+    parallel_for(
+        gaps.size(),
+        [&](std::size_t i) {
+          gaps[i] =
+              gap_at(*a->second, *b->second, at(positions, boundary.points[i]), std::max(radius, 2.0 * boundary.edge[i]));
+        },
+        64);
+    for (std::size_t i = 0; i < gaps.size(); ++i) {
+      const std::uint32_t p = boundary.points[i];
+      if (!(out.gap[p] >= static_cast<float>(gaps[i].gap))) {  // NaN or smaller
+        out.gap[p] = static_cast<float>(gaps[i].gap);
+        out.angle[p] = static_cast<float>(gaps[i].angle);
+      }
+    }
+  }
+  return out;
+}
+
+void store_seam_continuity(AttributeSet& attributes, const SeamContinuity& seams) {
+  for (const auto& [name, values] :
+       {std::pair{prop::k_seam_gap, &seams.gap}, std::pair{prop::k_seam_angle, &seams.angle}}) {
+    Attribute& column = attributes.add(name, ScalarType::Float32, values->size());
+    std::copy(values->begin(), values->end(), column.values<float>().begin());
+  }
 }
 
 void store_stitched(AttributeSet& attributes, const SurfaceModel& model, const StitchResult& result) {

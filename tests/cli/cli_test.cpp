@@ -112,9 +112,9 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_GT(r["input"]["points"].get<int>(), 10000);
   EXPECT_TRUE(r.contains("sharp_vertices") && r.contains("noise_g0_threshold") && r.contains("noise_g1_threshold"));
   for (const char* picture : {"reflection-input.png", "reflection-smoothed.png", "deviation.png", "curvature.png",
-                              "regions.png", "reflection-model.png", "reflection-reconstructed.png"})
+                              "regions.png", "continuity.png", "reflection-model.png", "reflection-reconstructed.png"})
     EXPECT_EQ(slurp(out / picture).substr(1, 3), "PNG") << picture;
-  EXPECT_EQ(r["pictures"].size(), 7u);
+  EXPECT_EQ(r["pictures"].size(), 8u);
   // Every stage in one browser page (tests/viewer/viewer_test.mjs opens one in chromium).
   const std::string page = slurp(out / "viewer.html");
   EXPECT_EQ(page.rfind("<!doctype html>", 0), 0u);

@@ -2,7 +2,9 @@
 // hue, a plane's deviation from itself is all green, colour maps are lit as the shaded picture is,
 // splats cover a cloud, regions get their own colours, PNG files round-trip.
 
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -197,6 +199,38 @@ TEST(Render, DeviationColoursBySignAndTolerance) {
   const std::uint8_t* right = r.image.at(r.frame.width / 2 + 60, 150);
   EXPECT_GT(left[2], left[0]);
   EXPECT_GT(right[0], right[2]);
+}
+
+// Off the seams (NaN) the plate is grey; a seam within the tolerance green, one beyond it red; the
+// legend runs from 0 to past the tolerance.
+TEST(Render, ContinuityGreyOffTheSeamsGreenWithinTheTolerance) {
+  Shape plane = test::grid_plane(40, 100.0);
+  std::vector<float> gap(plane.size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t i = 0; i < plane.size(); ++i) {
+    const float x = plane.positions[i].x();
+    if (std::abs(x - 25.0f) < 6.0f) gap[i] = 0.01f;
+    if (std::abs(x - 75.0f) < 6.0f) gap[i] = 2.0f;
+  }
+  set_column(plane, prop::k_seam_gap, gap);
+  RenderParams params;
+  params.mode = RenderMode::Continuity;
+  params.eye = view_direction("top");
+  params.width = 400;
+  params.height = 300;
+  params.tolerance = 0.1;
+  const RenderResult r = render(plane, params);
+  const auto seen = unlit_colours(plane, params, r);
+  EXPECT_TRUE(seen.count(render_detail::k_shaded_grey));
+  EXPECT_TRUE(seen.count(render_detail::k_tolerance_green));
+  EXPECT_TRUE(std::any_of(seen.begin(), seen.end(), [](const auto& c) { return c[0] > c[1] + 60 && c[0] > c[2] + 60; }));
+  EXPECT_EQ(r.tolerance, 0.1);
+  EXPECT_GE(r.range, 0.4);  // bands above the tolerance, though the gaps alone would give less
+  const auto legend = render_detail::colour_map(plane, params).legend();
+  ASSERT_TRUE(legend.has_value());
+  EXPECT_EQ(legend->title, "seam gap");
+  EXPECT_EQ(legend->blocks.back(), render_detail::k_tolerance_green);
+  EXPECT_EQ(legend->labels.back(), "0");
+  EXPECT_THROW(render(test::grid_plane(4, 1.0), params), InputError);  // no seam_gap
 }
 
 TEST(Render, SplatsCoverACloud) {

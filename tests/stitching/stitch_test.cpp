@@ -10,6 +10,7 @@
 #include <map>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -178,6 +179,48 @@ TEST(Stitch, PlanesFarApartBecomeOnePlane) {
   EXPECT_TRUE(r.converged);
   EXPECT_LE(r.pairs[0].after.gap_max, 0.2 * r.pairs[0].before.gap_max);
   for (std::size_t s = 0; s < r.rms.size(); ++s) EXPECT_LE(r.rms[s], 3.0 * 0.002) << "plane " << s;
+}
+
+// Two noise-free planes over x < 0 and x > 0: parallel 0.02 apart (they never meet: the gap is
+// their separation), or meeting at x = 0 at 20 degrees (no gap). Every boundary point has that gap
+// and angle, every other point NaN.
+TEST(Stitch, SeamContinuityPerPointIsThePairsGapAndAngle) {
+  for (const auto& [lift, slope] : {std::pair{0.02, 0.0}, std::pair{0.0, std::tan(20.0 * k_degree)}}) {
+    Shape scan;
+    std::mt19937_64 random(3);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    Attribute& label = scan.attributes.add(prop::k_label, ScalarType::Int32, 4000);
+    for (std::size_t i = 0; i < 4000; ++i) {
+      const int side = i < 2000 ? 0 : 1;
+      const double x = side == 0 ? -0.5 * unit(random) : 0.5 * unit(random), y = unit(random);
+      scan.positions.emplace_back(x, y, side == 0 ? 0.0 : lift + slope * x);
+      scan.normals.emplace_back(0.0f, 0.0f, 1.0f);
+      label.set(i, side);
+    }
+    const Scene scene = fitted(std::move(scan), {{SurfaceKind::Plane}});
+    ScanContext context(scene.scan);
+    SurfaceModel model;
+    model.region = scene.labels;
+    for (std::int32_t s = 0; s < 2; ++s) model.surfaces.push_back({.id = s, .region = s, .surface = scene.surfaces[s]});
+    const SeamContinuity seams = seam_continuity(context, model);
+    model.find_boundaries(context.positions(), context.graph());
+    ASSERT_EQ(model.boundaries.size(), 1u);
+    std::vector<bool> on_boundary(context.size(), false);
+    for (const std::uint32_t p : model.boundaries[0].points) on_boundary[p] = true;
+    double worst_gap = 0.0, worst_angle = 0.0;
+    for (std::size_t i = 0; i < context.size(); ++i) {
+      ASSERT_EQ(std::isfinite(seams.gap[i]), on_boundary[i]) << i;
+      ASSERT_EQ(std::isfinite(seams.angle[i]), on_boundary[i]) << i;
+      if (!on_boundary[i]) continue;
+      worst_gap = std::max(worst_gap, std::abs(seams.gap[i] - lift));
+      worst_angle = std::max(worst_angle, std::abs(seams.angle[i] - std::atan(slope)));
+    }
+    std::printf("lift %g, slope %g: %zu boundary points, gap off by %.2g at most, angle by %.2g deg\n", lift, slope,
+                model.boundaries[0].points.size(), worst_gap, worst_angle / k_degree);
+    EXPECT_GT(model.boundaries[0].points.size(), 40u);
+    EXPECT_LT(worst_gap, 1e-5);
+    EXPECT_LT(worst_angle, 0.01 * k_degree);
+  }
 }
 
 // Example 2: a cylinder on a hemisphere, both of radius 2, meeting tangentially.

@@ -28,6 +28,10 @@ inline constexpr std::string_view k_region = "region";
 inline constexpr std::string_view k_label = "label";
 //! int, written by `stitch`: id of the surface that took the point into its fit, -1 if none
 inline constexpr std::string_view k_stitched = "stitched";
+//! float, written by `stitch`: on a region boundary, the gap (model units) and the angle (radians) of
+//! the point's surface with the neighbour's where they meet (measure_continuity()); NaN elsewhere
+inline constexpr std::string_view k_seam_gap = "seam_gap";
+inline constexpr std::string_view k_seam_angle = "seam_angle";
 //! uchar, 1 where `generate` made the point an outlier (ground truth for outlier handling)
 inline constexpr std::string_view k_outlier = "outlier";
 //! float, signed distance from a vertex to the reference surface of `compare` (positive on its normal side)

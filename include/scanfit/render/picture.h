@@ -18,7 +18,7 @@
 
 namespace scanfit {
 
-enum class RenderMode { Shaded, Reflection, Curvature, Regions, Deviation, Scalar };
+enum class RenderMode { Shaded, Reflection, Curvature, Regions, Deviation, Scalar, Continuity };
 //! \brief Which curvature a curvature picture shows (from the properties `analyze` writes).
 enum class CurvatureKind { Mean, Gaussian, K1, K2, MaxAbs };
 

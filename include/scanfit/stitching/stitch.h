@@ -66,6 +66,19 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 //! or xi <= 0
 StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParams& params = {});
 
+//! \brief Per point, how its region's surface meets the neighbour's: gap and angle as
+//! measure_continuity() measures them, on every point of model.boundaries (found over the context's
+//! graph when empty); NaN off the boundaries. A point on two boundaries keeps the larger gap.
+struct SeamContinuity {
+  std::vector<float> gap;    //!< model units
+  std::vector<float> angle;  //!< radians
+};
+//! \param radius gap search radius (as StitchParams::boundary_radius; 0 = 3 x spacing)
+SeamContinuity seam_continuity(ScanContext& context, const SurfaceModel& model, double radius = 0.0);
+
+//! \brief Writes CLI.md's float vertex properties `seam_gap` and `seam_angle`.
+void store_seam_continuity(AttributeSet& attributes, const SeamContinuity& seams);
+
 //! \brief Writes CLI.md's int vertex property `stitched`: the id of the surface that took the point in
 //! (StitchResult::taken_by), -1 where none did.
 void store_stitched(AttributeSet& attributes, const SurfaceModel& model, const StitchResult& result);
