@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,7 @@ struct PlyElement {
   std::string name;
   std::uint64_t count = 0;
   std::vector<PlyProperty> properties;
+  std::set<std::string, std::less<>> property_names;  //!< of `properties`, to reject a name declared twice
 
   bool has_lists() const {
     for (const PlyProperty& p : properties)
@@ -55,6 +57,7 @@ enum class PlyEncoding { Ascii, BinaryLittleEndian, BinaryBigEndian };
 struct PlyHeader {
   PlyEncoding encoding = PlyEncoding::Ascii;
   std::vector<PlyElement> elements;
+  std::set<std::string, std::less<>> element_names;  //!< of `elements`, to reject a name declared twice
   std::size_t body_offset = 0;    //!< first byte after end_header
   std::uint64_t body_line = 0;    //!< number of the line after end_header
 };
@@ -110,6 +113,9 @@ PlyHeader parse_header(std::span<const char> bytes, const std::string& name) {
       has_format = true;
     } else if (keyword == "element") {
       if (fields.size() != 3) throw InputError::at_line(name, reader.line(), "expected 'element <name> <count>'");
+      // A second element of a name would leave the reader to guess which one the file means.
+      if (!header.element_names.emplace(fields[1]).second)
+        throw InputError::at_line(name, reader.line(), "duplicate element " + quote_token(fields[1]));
       PlyElement& element = header.elements.emplace_back();
       element.name = fields[1];
       element.count = number_at<std::uint64_t>(fields[2], name, reader.line(), "an element count");
@@ -128,10 +134,16 @@ PlyHeader parse_header(std::span<const char> bytes, const std::string& name) {
       } else {
         throw InputError::at_line(name, reader.line(), "expected 'property <type> <name>'");
       }
+      PlyElement& element = header.elements.back();
       constexpr std::size_t k_max_properties = 4096;  // keeps hostile headers from costing quadratic time
-      if (header.elements.back().properties.size() >= k_max_properties)
+      if (element.properties.size() >= k_max_properties)
         throw InputError::at_line(name, reader.line(), "too many properties");
-      header.elements.back().properties.push_back(std::move(property));
+      // A second column of a name (x twice) would have the later silently overwrite the earlier.
+      if (!element.property_names.insert(property.name).second)
+        throw InputError::at_line(name, reader.line(),
+                                  "duplicate property " + quote_token(property.name) + " in element " +
+                                      quote_token(element.name));
+      element.properties.push_back(std::move(property));
     } else {
       throw InputError::at_line(name, reader.line(), "unknown header keyword " + quote_token(keyword));
     }
@@ -196,8 +208,6 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, Shape& shape
     } else if (const int n = axis_of(p.name, prop::k_nx, prop::k_ny, prop::k_nz); normals && n >= 0) {
       column = {VertexColumn::Target::Normal, n, nullptr};
     } else {
-      // A second column of the same name would retype the first under its decoder's feet.
-      if (shape.attributes.contains(p.name)) throw InputError::at(name, "element 'vertex'", "duplicate property '" + p.name + "'");
       column.target = VertexColumn::Target::Attribute;
       shape.attributes.add(p.name, p.type, element.count);
     }

@@ -365,5 +365,16 @@ TEST(PlyBad, DuplicateProperty) {
                          {"duplicate property 'q'"}));
 }
 
+TEST(PlyBad, PositionPropertyDeclaredTwice) {
+  EXPECT_TRUE(read_fails("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\nproperty float y\n"
+                         "property float z\nend_header\n1 2 3 4\n",
+                         Format::Ply, "x2.ply", {"line 5", "duplicate property 'x' in element 'vertex'"}));
+}
+
+TEST(PlyBad, VertexElementDeclaredTwice) {
+  EXPECT_TRUE(read_fails(std::string(k_head) + "element vertex 1\nproperty float x\nend_header\n1 2 3\n4 5 6\n7\n",
+                         Format::Ply, "v2.ply", {"line 7", "duplicate element 'vertex'"}));
+}
+
 }  // namespace
 }  // namespace scanfit
