@@ -5,6 +5,8 @@
 // identity v_i <-> vn_i and there are as many vn as v (normals listed in vertex order, common for
 // point clouds without faces). Otherwise the normals are skipped with a warning.
 
+#include <algorithm>
+#include <array>
 #include <limits>
 #include <optional>
 
@@ -28,6 +30,16 @@ std::int64_t resolve_index(std::string_view token, std::int64_t count, const std
   return index - 1;
 }
 
+// The statements of the OBJ specification (geometry, grouping, display and free-form ones).
+bool is_obj_keyword(std::string_view keyword) {
+  static constexpr std::array<std::string_view, 40> k_keywords{
+      "v",    "vt",    "vn",    "vp",   "f",     "l",    "p",      "g",       "o",         "s",
+      "mg",   "usemtl", "mtllib", "cstype", "deg", "bmat", "step",  "curv",    "curv2",     "surf",
+      "parm", "trim",  "hole",  "scrv", "sp",    "end",  "con",    "lod",     "maplib",    "usemap",
+      "c_interp", "d_interp", "shadow_obj", "trace_obj", "ctech", "stech", "bevel", "call", "csh", "fo"};
+  return std::find(k_keywords.begin(), k_keywords.end(), keyword) != k_keywords.end();
+}
+
 }  // namespace
 
 ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
@@ -41,6 +53,8 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
   bool identity_order = true;               // every corner so far has vn index == v index
   std::vector<std::string_view> fields;
   std::vector<std::int64_t> corners;
+  std::uint64_t first_statement = 0;  // line of the first statement, 0 while none
+  bool recognised = false;            // some statement is one of OBJ's
   TextReader reader(bytes);
   std::string_view line;
   while (reader.next_line(line)) {
@@ -48,6 +62,8 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
     if (fields.empty()) continue;
     const std::string_view keyword = fields[0];
     const std::uint64_t n = reader.line();
+    if (first_statement == 0) first_statement = n;
+    recognised = recognised || is_obj_keyword(keyword);
     if (keyword == "v" || keyword == "vn") {
       // v may carry a w or an r g b after x y z: ignored.
       if (fields.size() < 4) throw InputError::at_line(name, n, "expected 3 coordinates");
@@ -87,6 +103,10 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
     }
     // vt, vp, l, p, g, o, s, usemtl, mtllib and unknown statements carry nothing a Shape holds.
   }
+  // Unknown statements are skipped, so without this any text or binary file would read as an empty OBJ.
+  if (first_statement != 0 && !recognised)
+    throw InputError::at_line(name, first_statement, "nothing of OBJ recognised (no v, f or other OBJ statement)");
+  if (first_statement == 0) info.empty_reason = "the file holds only comments";
   if (listed_normals.empty()) return result;
 
   bool per_vertex = !shape.positions.empty();

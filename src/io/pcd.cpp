@@ -10,6 +10,7 @@
 #include <bit>
 #include <cmath>
 #include <optional>
+#include <string>
 
 #include "io/binary.h"
 #include "io/lzf.h"
@@ -352,6 +353,7 @@ ReadResult read_pcd(std::span<const char> bytes, const std::string& name) {
     if (shape.positions[i].allFinite()) kept.push_back(static_cast<std::uint32_t>(i));
   if (kept.size() != shape.size()) {
     result.info.nonfinite_points = shape.size() - kept.size();
+    if (kept.empty()) result.info.empty_reason = "all " + std::to_string(shape.size()) + " points are NaN or infinite";
     shape.keep_vertices(kept);
   }
   return result;

@@ -77,6 +77,7 @@ ReadResult read_binary(std::span<const char> bytes, const std::string& name) {
                                                       std::to_string(capacity));
   ReadResult result;
   result.info.encoding = "binary";
+  if (count == 0) result.info.empty_reason = "the binary STL declares 0 triangles";
   Welder welder(result.shape, result.info, 3 * count);
   FaceBuilder faces(result.shape.triangles, result.info);
   result.shape.triangles.reserve(count);
@@ -133,6 +134,7 @@ ReadResult read_ascii(std::span<const char> bytes, const std::string& name) {
       throw InputError::at_line(name, reader.line(), error);
   }
   welder.finish();
+  if (result.shape.positions.empty()) result.info.empty_reason = "the solid holds no facets";
   return result;
 }
 

@@ -103,5 +103,15 @@ TEST(ObjBad, NonNumericAndNonFinite) {
   EXPECT_TRUE(read_fails("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", Format::Obj, "b.obj", {"line 4", "'x'"}));
 }
 
+TEST(ObjRead, OnlyCommentsReadAsNoPointsAndSayWhy) {
+  const ReadResult r = read_bytes("# exported by nothing\n\n   # still nothing\n", Format::Obj, "c.obj");
+  EXPECT_EQ(r.shape.size(), 0u);
+  EXPECT_EQ(r.info.empty_reason, "the file holds only comments");
+}
+
+TEST(ObjBad, TextWithNoObjStatementIsNotAnObj) {
+  EXPECT_TRUE(read_fails("# a note\nhello world\nx 1 2 3\n", Format::Obj, "t.obj", {"line 2", "nothing of OBJ recognised"}));
+}
+
 }  // namespace
 }  // namespace scanfit

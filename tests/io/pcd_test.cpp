@@ -190,5 +190,14 @@ TEST(PcdBad, AsciiValues) {
   EXPECT_TRUE(read_fails(head + "1 2 3\n1 2 3 4\n", Format::Pcd, "v.pcd", {"line 13", "expected 3 values"}));
 }
 
+TEST(PcdRead, AllNanPointsReadAsNoPointsAndSayWhy) {
+  std::string text = header("x y z", "4 4 4", "F F F", "1 1 1", 2, 1, "ascii");
+  text += "nan nan nan\nnan 0 0\n";
+  const ReadResult r = read_bytes(text, Format::Pcd, "n.pcd");
+  EXPECT_EQ(r.shape.size(), 0u);
+  EXPECT_EQ(r.info.nonfinite_points, 2u);
+  EXPECT_EQ(r.info.empty_reason, "all 2 points are NaN or infinite");
+}
+
 }  // namespace
 }  // namespace scanfit

@@ -134,5 +134,14 @@ TEST(StlBad, AsciiBadTokens) {
   EXPECT_TRUE(read_fails(text.substr(0, text.find("endfacet")), Format::Stl, "a.stl", {"line", "endfacet"}));
 }
 
+TEST(StlRead, EmptySolidsReadAsNoPointsAndSayWhy) {
+  const ReadResult binary = read_bytes(binary_stl("", {}), Format::Stl, "b.stl");
+  EXPECT_EQ(binary.shape.size(), 0u);
+  EXPECT_EQ(binary.info.empty_reason, "the binary STL declares 0 triangles");
+  const ReadResult ascii = read_bytes("solid nothing\nendsolid nothing\n", Format::Stl, "a.stl");
+  EXPECT_EQ(ascii.shape.size(), 0u);
+  EXPECT_EQ(ascii.info.empty_reason, "the solid holds no facets");
+}
+
 }  // namespace
 }  // namespace scanfit

@@ -23,6 +23,8 @@ struct ReadInfo {
   std::size_t nonfinite_points = 0;     //!< NaN/inf points dropped (PCD, organised clouds)
   std::size_t welded_vertices = 0;      //!< duplicate corners merged (STL)
   std::vector<std::string> warnings;    //!< one line each, e.g. an ignored element
+  std::string empty_reason;             //!< why a file read without error holds no points, where the
+                                        //!< reader can say more than that (e.g. "the file holds only comments")
 };
 
 //! \brief A shape and what the reader saw.
