@@ -1,5 +1,8 @@
 #include "scanfit/neighbors/scan_context.h"
 
+#include <algorithm>
+#include <cstring>
+#include <ranges>
 #include <string>
 
 #include "scanfit/core/errors.h"
@@ -34,6 +37,43 @@ std::string_view normal_source_name(NormalSource source) {
 ScanContext::ScanContext(Shape shape, const ContextParams& params) : shape_(std::move(shape)), params_(params) {
   if (params_.cloud_k == 0) throw InputError::parameter("scan context", "cloud_k", ">= 1", params_.cloud_k);
   if (shape_.has_normals()) normal_source_ = NormalSource::File;
+  if (!params_.merge_duplicates || is_mesh()) return;
+  DistinctPoints distinct = find_distinct_points(shape_.positions);
+  if (distinct.merged() == 0) return;
+  distinct_ = std::move(distinct);
+  input_attributes_ = shape_.attributes;
+  shape_.keep_vertices(distinct_.kept);
+}
+
+Shape ScanContext::at_input_points(const Shape& shape) const {
+  check_size(shape.size(), size(), "points of a shape to write back");
+  if (distinct_.distinct_of.empty()) return shape;
+  const std::span<const std::uint32_t> back = distinct_.distinct_of;
+  Shape out;
+  out.positions.resize(back.size());
+  parallel_for(back.size(), [&](std::size_t i) { out.positions[i] = shape.positions[back[i]]; });
+  out.normals.resize(shape.has_normals() ? back.size() : 0);
+  parallel_for(out.normals.size(), [&](std::size_t i) { out.normals[i] = shape.normals[back[i]]; });
+  for (const Attribute& column : shape.attributes) {
+    // A column that still holds the kept points' input values was carried, not computed: each
+    // input point gets its own value back (duplicates may differ in colour or label).
+    const Attribute* input = input_attributes_.find(column.name());
+    const std::size_t width = scalar_size(column.type());
+    const bool carried = input && input->type() == column.type() &&
+                         std::ranges::all_of(std::views::iota(std::size_t{0}, distinct_.kept.size()), [&](std::size_t d) {
+                           return std::memcmp(column.bytes(d), input->bytes(distinct_.kept[d]), width) == 0;
+                         });
+    Attribute& written = out.attributes.add(column.name(), column.type(), 0);
+    written = carried ? *input : column;
+    if (!carried) written.gather(back);
+  }
+  return out;
+}
+
+const Shape& ScanContext::output_shape() {
+  if (distinct_.distinct_of.empty()) return shape_;
+  output_ = at_input_points(shape_);
+  return output_;
 }
 
 ScanContext::~ScanContext() = default;

@@ -130,5 +130,34 @@ TEST(ScanContext, MovedPointsKeepTheGraphAndOneTree) {
   EXPECT_THROW(context.move_points({}, {}, NormalSource::Smoothing), InputError);
 }
 
+TEST(ScanContext, MergedDuplicatesAreWrittenBackToEveryInputPoint) {
+  // 2000 points, then 1000 copies of point 5 labelled apart from it.
+  Shape cloud = wavy_cloud(2000, 11);
+  Attribute& label = cloud.attributes.add("label", ScalarType::Int32, cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) label.values<std::int32_t>()[i] = static_cast<std::int32_t>(i);
+  for (int c = 0; c < 1000; ++c) cloud.positions.push_back(cloud.positions[5]);
+  cloud.attributes.resize(cloud.size());
+  for (std::size_t i = 2000; i < cloud.size(); ++i) cloud.attributes.find("label")->values<std::int32_t>()[i] = -1;
+
+  ScanContext context(cloud, {.merge_duplicates = true});
+  EXPECT_EQ(context.size(), 2000u);
+  EXPECT_EQ(context.input_size(), 3000u);
+  EXPECT_EQ(context.merged_duplicates(), 1000u);
+  // A stage's result per distinct point: its index.
+  Attribute& result = context.attributes().add("result", ScalarType::Float32, context.size());
+  for (std::size_t d = 0; d < context.size(); ++d) result.values<float>()[d] = static_cast<float>(d);
+  const Shape& out = context.output_shape();
+  ASSERT_EQ(out.size(), 3000u);
+  for (std::size_t i = 2000; i < out.size(); ++i) {
+    EXPECT_EQ(out.positions[i], cloud.positions[5]);
+    EXPECT_EQ(out.attributes.find("result")->values<float>()[i], 5.0f);
+    EXPECT_EQ(out.attributes.find("label")->values<std::int32_t>()[i], -1);  // carried: its own value
+  }
+  EXPECT_EQ(out.attributes.find("label")->values<std::int32_t>()[5], 5);
+  EXPECT_EQ(out.attributes.find("result")->values<float>()[1999], 1999.0f);
+  // Unasked, nothing is merged.
+  EXPECT_EQ(ScanContext(cloud).size(), 3000u);
+}
+
 }  // namespace
 }  // namespace scanfit

@@ -15,6 +15,7 @@
 
 #include "scanfit/analysis/noise.h"
 #include "scanfit/geometry/shape.h"
+#include "scanfit/neighbors/duplicates.h"
 #include "scanfit/neighbors/graph.h"
 
 namespace scanfit {
@@ -44,6 +45,11 @@ struct ContextParams {
   std::size_t cloud_k = 12;  //!< neighbours per point in a cloud's graph (symmetric k-NN), >= 1
   //! false: done_with_kd_tree() frees the tree (a one-stage command that needs the memory after)
   bool keep_kd_tree = true;
+  //! true: a cloud's coinciding points (find_distinct_points(): exact and near duplicates) become
+  //! one, so that no neighbourhood holds thousands of copies of a point; the stages see the distinct
+  //! points and output_shape() gives every input point back. A mesh's vertices are left as they are
+  //! (its faces join them).
+  bool merge_duplicates = false;
 };
 
 //! \brief A scan and its derived data. Not thread-safe: stages request what they need from the
@@ -56,8 +62,20 @@ class ScanContext {
   ScanContext(ScanContext&&) noexcept;
   ScanContext& operator=(ScanContext&&) noexcept;
 
-  //! \brief The scan: positions, faces, attributes and the current normals (normals()' once asked).
+  //! \brief The scan the stages work on: positions, faces, attributes and the current normals
+  //! (normals()' once asked); the distinct points where duplicates were merged.
   const Shape& shape() const { return shape_; }
+  //! \brief A cloud over shape()'s points (a stage's output) at the input's points: each input point
+  //! with its distinct point's position, normal and attributes, but for the attribute columns that
+  //! still hold the input's values, which keep each point's own (duplicates may differ in colour).
+  //! \throw InputError when `shape` has another size than size().
+  Shape at_input_points(const Shape& shape) const;
+  //! \brief at_input_points(shape()), or shape() itself when no duplicates were merged. Valid until
+  //! the next call.
+  const Shape& output_shape();
+  //! \brief Points read, and how many of them were merged into another (ContextParams::merge_duplicates).
+  std::size_t input_size() const { return distinct_.distinct_of.empty() ? size() : distinct_.distinct_of.size(); }
+  std::size_t merged_duplicates() const { return distinct_.distinct_of.empty() ? 0 : distinct_.merged(); }
   std::span<const Eigen::Vector3f> positions() const { return shape_.positions; }
   std::size_t size() const { return shape_.size(); }
   bool is_mesh() const { return shape_.is_mesh(); }
@@ -101,6 +119,9 @@ class ScanContext {
  private:
   Shape shape_;
   ContextParams params_;
+  DistinctPoints distinct_;        // empty unless duplicates were merged
+  AttributeSet input_attributes_;  // the input's columns, per input point, once merged
+  Shape output_;                   // output_shape() once merged
   NormalSource normal_source_ = NormalSource::None;
   std::unique_ptr<KdTree> tree_;
   NeighborGraph graph_;

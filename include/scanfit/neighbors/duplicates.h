@@ -1,0 +1,33 @@
+#pragma once
+//! \file
+//! \brief Points at one position: merged scans and stalled scanners repeat a point thousands of
+//! times, and every neighbourhood query around such a point would return all of its copies.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace scanfit {
+
+//! \brief Which distinct point each input point is.
+struct DistinctPoints {
+  std::vector<std::uint32_t> kept;         //!< input index standing for each distinct point, increasing
+  std::vector<std::uint32_t> distinct_of;  //!< per input point: its distinct point (an index into `kept`)
+  std::size_t merged() const { return distinct_of.size() - kept.size(); }
+};
+
+//! \brief Cell size of near duplicates, as a fraction of the bounding box's largest side: 2^-20,
+//! far below any scan's spacing (a million points a side) and above float rounding of the extent.
+inline constexpr double k_near_duplicate_fraction = 1.0 / 1048576.0;
+
+//! \brief Groups the points that coincide: the same position, or the same cell of a grid of
+//! k_near_duplicate_fraction of the bounding box (near duplicates). Each group is kept as its
+//! lexicographically smallest position (ties by index), so the grouping and the positions kept do not
+//! depend on the points' order. O(n log n): one sort of the cells.
+//! \param positions finite points
+//! \return `kept` and `distinct_of`; with no duplicates, `kept` is every index.
+DistinctPoints find_distinct_points(std::span<const Eigen::Vector3f> positions);
+
+}  // namespace scanfit
