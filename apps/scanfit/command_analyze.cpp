@@ -69,9 +69,9 @@ void add_analyze_command(CLI::App& root) {
   command->callback([options] {
     Run run("analyze", options->common);
     const auto read_start = std::chrono::steady_clock::now();
-    ScanContext context = read_context(options->input);
+    ScanContext context = read_context(run, options->input, Needs::Surface, {.merge_duplicates = true});
     const double spacing = context.spacing();
-    run.describe_input(context.shape(), spacing);
+    run.describe_input(context, spacing);
     run.report()["read_seconds"] = seconds_since(read_start);
     AnalyzeParams params = options->params;
     params.curvature.radius = options->radius.resolve(spacing);  // 0 = the library's default
@@ -86,7 +86,7 @@ void add_analyze_command(CLI::App& root) {
     report["analyze_seconds"]["store"] = seconds_since(store_start);
     run.report().update(report);
     const auto write_start = std::chrono::steady_clock::now();
-    write_shape(context.shape(), options->output, {.ascii = options->ascii});
+    write_shape(context.output_shape(), options->output, {.ascii = options->ascii});
     run.report()["write_seconds"] = seconds_since(write_start);
     run.note(fmt::format("analyze: wrote {}; radius {:.4g}, {} sharp vertices, G0 threshold {:.4g}, G1 threshold {:.4g}",
                          options->output, result.curvature.radius, result.sharp.count, result.noise_g0_threshold,

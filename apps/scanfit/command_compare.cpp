@@ -57,11 +57,11 @@ void add_compare_command(CLI::App& root) {
   add_common_options(*command, options->common);
   command->callback([options] {
     Run run("compare", options->common);
-    ScanContext a = read_context(options->a);
-    ScanContext b = read_context(options->b);
+    ScanContext a = read_context(run, options->a, Needs::Points);
+    ScanContext b = read_context(run, options->b, Needs::Points);
     if (a.size() == 0) throw InputError::at(options->a, "", "no points to compare");
     if (b.size() == 0) throw InputError::at(options->b, "", "no points to compare against");
-    run.describe_input(a.shape(), a.spacing());
+    run.describe_input(a, a.spacing());
     const CompareParams params{.cloud_k = options->k};
     // Each scan serves as the other's reference on its own kd-tree, with its own normals.
     std::vector<float> deviation = signed_distances(a.positions(), ReferenceSurface(b, b.normals(), params));

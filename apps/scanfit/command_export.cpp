@@ -36,9 +36,9 @@ void run_export(const ExportOptions& options) {
   model.surfaces = read_surfaces_json(options.surfaces);
   if (model.surfaces.empty()) throw InputError::at(options.surfaces, "", "no surfaces in the file");
   check_one_surface_per_region(model.surfaces, options.surfaces);
-  ScanContext context = read_context(options.scan);
+  ScanContext context = read_context(run, options.scan, Needs::Points);
   const double spacing = context.spacing();
-  run.describe_input(context.shape(), spacing);
+  run.describe_input(context, spacing);
   model.region = read_segments(run, context.shape(), options.scan);
   for (const SurfaceEntry& entry : model.surfaces) model.distance = std::max(model.distance, entry.tolerance);
 

@@ -97,9 +97,9 @@ void add_fit_command(CLI::App& root) {
   command->callback([options] {
     const std::vector<SurfaceKind> kinds = parse_types(options->types);
     Run run("fit", options->common);
-    ScanContext context = read_context(options->input);
+    ScanContext context = read_context(run, options->input, Needs::Surface);
     const double spacing = context.spacing();
-    run.describe_input(context.shape(), spacing);
+    run.describe_input(context, spacing);
     const Shape& shape = context.shape();
     const double tolerance = options->tolerance.resolve(spacing);
     std::vector<std::int32_t> segments = read_segments(run, shape, options->input);

@@ -89,7 +89,7 @@ class PipelineOutputs {
   }
 
   void after_normals() {
-    run_.describe_input(context_.shape(), context_.spacing());
+    run_.describe_input(context_, context_.spacing());
     write(context_.shape(), "scan.ply", "input with normals");
     // The pictures and the viewer show the surface as its points make it, not as the file's normals
     // say (a synthetic scan carries its true normals); the viewer shows it beside the smoothed scan.
@@ -211,7 +211,7 @@ void run_pipeline_command(const PipelineOptions& options) {
 
   run.note("pipeline: reading " + input.string());
   const auto read_start = std::chrono::steady_clock::now();
-  ScanContext context = read_context(input.string());
+  ScanContext context = read_context(run, input.string(), Needs::Surface);
   const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
 
   PipelineOutputs outputs(run, context, input, out_dir, written);

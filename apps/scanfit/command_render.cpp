@@ -115,9 +115,9 @@ void add_render_command(CLI::App& root) {
     } catch (const InputError& e) {
       throw CLI::ValidationError(e.what());
     }
-    ScanContext context = read_context(options->input);
+    ScanContext context = read_context(run, options->input, Needs::Points);
     const double spacing = context.spacing();
-    run.describe_input(context.shape(), spacing);
+    run.describe_input(context, spacing);
     params.tolerance = options->tolerance.resolve(spacing);
     params.splat_radius = options->splat_radius.resolve(spacing);
     params.spacing = spacing;

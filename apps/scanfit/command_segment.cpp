@@ -36,7 +36,7 @@ struct SegmentOptions {
 void run_segment(const SegmentOptions& options) {
   Run run("segment", options.common);
   // The point method frees the kd-tree after its features: growth's arrays take its place.
-  ScanContext context = read_context(options.input, {.keep_kd_tree = false});
+  ScanContext context = read_context(run, options.input, Needs::Surface, {.keep_kd_tree = false, .merge_duplicates = true});
   SegmentationParams params;
   params.method = options.method == "mesh"     ? SegmentMethod::Mesh
                   : options.method == "points" ? SegmentMethod::Points
@@ -64,10 +64,10 @@ void run_segment(const SegmentOptions& options) {
   Progress progress(run, "segment");
   params.progress = progress.callback();
   const Segmentation segmentation = segment(context, params, analysis.get());
-  run.describe_input(context.shape(), context.spacing());
+  run.describe_input(context, context.spacing());
   store_regions(context.attributes(), segmentation.model.region);
   run.report().update(segment_report(segmentation));
-  write_shape(context.shape(), options.output, {.ascii = options.ascii});
+  write_shape(context.output_shape(), options.output, {.ascii = options.ascii});
   if (!options.surfaces.empty()) write_surfaces(options.surfaces, segmentation.model);
   if (!options.project.empty()) {
     Shape projected = context.shape();
@@ -76,7 +76,7 @@ void run_segment(const SegmentOptions& options) {
         segmentation.model,
         mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>(),
         projected.positions, projected.normals);
-    write_shape(projected, options.project, {.ascii = options.ascii});
+    write_shape(context.at_input_points(projected), options.project, {.ascii = options.ascii});
   }
   run.note(fmt::format("segment: wrote {}; {} regions, {} unassigned, tolerance {:.4g}, angle {:.3g} deg", options.output,
                        segmentation.model.surfaces.size(), segmentation.model.unassigned(), segmentation.model.distance,

@@ -66,9 +66,9 @@ void add_smooth_command(CLI::App& root) {
   command->callback([options] {
     Run run("smooth", options->common);
     // The kd-tree a cloud's graph comes from is not needed after it.
-    ScanContext context = read_context(options->input, {.keep_kd_tree = false});
+    ScanContext context = read_context(run, options->input, Needs::Surface, {.keep_kd_tree = false, .merge_duplicates = true});
     const double spacing = context.spacing();
-    run.describe_input(context.shape(), spacing);
+    run.describe_input(context, spacing);
     SmoothParams params;
     params.width = options->width.resolve(spacing);  // 0 = the library's default
     params.order = options->order;
@@ -83,7 +83,7 @@ void add_smooth_command(CLI::App& root) {
     store_displacement(context, result);
     run.report().update(smooth_report(result, params, spacing));
     context.move_points(std::move(result.positions), std::move(result.normals), NormalSource::Smoothing);
-    write_shape(context.shape(), options->output, {.ascii = options->ascii});
+    write_shape(context.output_shape(), options->output, {.ascii = options->ascii});
     run.note(fmt::format("smooth: wrote {}; max displacement {:.4g}, rms {:.4g}, noise estimate {:.4g}",
                          options->output, result.max_displacement, result.rms_displacement, result.noise));
     run.finish();

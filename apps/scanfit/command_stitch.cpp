@@ -30,9 +30,9 @@ struct StitchOptions {
 
 void run_stitch(const StitchOptions& options) {
   Run run("stitch", options.common);
-  ScanContext context = read_context(options.input);
+  ScanContext context = read_context(run, options.input, Needs::Surface);
   const double spacing = context.spacing();
-  run.describe_input(context.shape(), spacing);
+  run.describe_input(context, spacing);
   // Every input is checked before the first note, so an error is the only line on stderr.
   SurfaceModel model;
   model.surfaces = read_surfaces_json(options.surfaces);

@@ -51,9 +51,9 @@ void run_view(const ViewOptions& options) {
   params.lights.spacing = options.stripe_spacing_degrees * M_PI / 180.0;
   params.title = options.input;
 
-  ScanContext context = read_context(options.input);
+  ScanContext context = read_context(run, options.input, Needs::Points);
   const double spacing = context.spacing();
-  run.describe_input(context.shape(), spacing);
+  run.describe_input(context, spacing);
   const Shape& scan = context.shape();
   params.spacing = spacing;
   params.splat_radius = options.splat_radius.resolve(spacing);

@@ -54,6 +54,12 @@ void Run::describe_input(const Shape& shape, double spacing) {
   report_["spacing"] = spacing;
 }
 
+void Run::describe_input(const ScanContext& context, double spacing) {
+  report_["input"] = {{"points", context.input_size()}, {"faces", context.shape().triangles.size()}};
+  report_["spacing"] = spacing;
+  if (context.merged_duplicates() > 0) report_["duplicate_points"] = context.merged_duplicates();
+}
+
 void Run::note(const std::string& line) const {
   if (!options_.quiet) std::cerr << line << '\n';
 }
@@ -89,8 +95,43 @@ std::size_t peak_rss_bytes() {
   return 0;
 }
 
-ScanContext read_context(const std::string& path, const ContextParams& params) {
-  return ScanContext(read_shape(path).shape, params);
+namespace {
+
+// What the points lack to span a surface: "" when they do. Two passes, O(n): the point farthest
+// from the first, then the one farthest from the line through both.
+std::string surface_shortfall(std::span<const Eigen::Vector3f> points, std::size_t read) {
+  if (read == 1) return "1 point";
+  const Eigen::Vector3d first = points[0].cast<double>();
+  Eigen::Vector3d far = first;
+  for (const Eigen::Vector3f& p : points)
+    if ((p.cast<double>() - first).squaredNorm() > (far - first).squaredNorm()) far = p.cast<double>();
+  const double length = (far - first).norm();
+  if (length == 0.0) return fmt::format("all {} points are at one position", read);
+  const Eigen::Vector3d axis = (far - first) / length;
+  double off_line = 0.0;
+  for (const Eigen::Vector3f& p : points) {
+    const Eigen::Vector3d d = p.cast<double>() - first;
+    off_line = std::max(off_line, (d - d.dot(axis) * axis).norm());
+  }
+  // Float positions round at 6e-8 of their size: points written on a line sit within a few of those
+  // of it, while any scanned surface is wider than a millionth of its length.
+  constexpr double k_line_width = 1e-6;
+  if (off_line <= k_line_width * (length + first.norm())) return fmt::format("all {} points lie on a line", read);
+  return "";
+}
+
+}  // namespace
+
+ScanContext read_context(const Run& run, const std::string& path, Needs needs, const ContextParams& params) {
+  ReadResult read = read_shape(path);
+  const std::string& reason = read.info.empty_reason;
+  if (read.shape.size() == 0) throw InputError::at(path, "", reason.empty() ? "no points" : "no points (" + reason + ")");
+  ScanContext context(std::move(read.shape), params);
+  if (needs == Needs::Surface) {
+    if (const std::string shortfall = surface_shortfall(context.positions(), context.input_size()); !shortfall.empty())
+      throw InputError::at(path, "", shortfall + "; " + run.command() + " needs a surface (3 or more points not on one line)");
+  }
+  return context;
 }
 
 }  // namespace scanfit::cli

@@ -14,6 +14,7 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/shape.h"
 #include "scanfit/io/read.h"
+#include "scanfit/neighbors/scan_context.h"
 
 namespace scanfit::cli {
 
@@ -36,11 +37,15 @@ class Run {
  public:
   Run(std::string command, const CommonOptions& options);
 
+  const std::string& command() const { return command_; }
   nlohmann::json& report() { return report_; }
   bool show_progress() const { return show_progress_; }
   bool quiet() const { return options_.quiet; }
   //! Records input size and spacing in the report (every report has them).
   void describe_input(const Shape& shape, double spacing);
+  //! The same for a scan read into a context: the points read, and `duplicate_points` where the
+  //! context merged them.
+  void describe_input(const ScanContext& context, double spacing);
   //! A line on stderr unless --quiet (never results: those go to stdout or files).
   void note(const std::string& line) const;
   //! Fills `seconds`, `threads`, `peak_rss_bytes` and writes the report if --report was given.

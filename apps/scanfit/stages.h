@@ -21,8 +21,17 @@
 
 namespace scanfit::cli {
 
-//! The scan read from `path` as a context (read_shape()).
-ScanContext read_context(const std::string& path, const ContextParams& params = {});
+//! What a command needs of its input, beyond reading.
+enum class Needs {
+  Points,   //!< at least one point (pictures, pages, deviations)
+  Surface,  //!< at least 3 distinct points, not all on one line (fits of a surface)
+};
+
+//! The scan read from `path` as a context (read_shape()), checked once for every command: what
+//! `run`'s command cannot process is refused here, not found out (or looped over) by a stage.
+//! \throw InputError naming the file and what is missing: no points (with the reader's reason
+//! where it has one), or for Needs::Surface fewer than 3 distinct points or all of them on a line.
+ScanContext read_context(const Run& run, const std::string& path, Needs needs, const ContextParams& params = {});
 
 //! `displacement` of a smoothing into the context's attributes.
 void store_displacement(ScanContext& context, const SmoothResult& result);
