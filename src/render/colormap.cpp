@@ -81,7 +81,13 @@ std::string number(double v) {
   return fmt::format("{:.3g}", v);
 }
 
+// Every value the same: one tick with the value itself, not a scale of equal ticks.
+Legend single_value_legend(const std::string& title, std::vector<Colour> blocks, double value) {
+  return Legend{title, std::move(blocks), {number(value)}};
+}
+
 Legend banded_legend(const std::string& title, double range) {
+  if (range == 0) return single_value_legend(title, {band_colour(0)}, 0.0);
   Legend legend{title, {}, {}};
   for (int b = k_bands_per_side - 1; b >= -k_bands_per_side; --b) legend.blocks.push_back(band_colour(b));
   for (int e = k_bands_per_side; e >= -k_bands_per_side; --e) legend.labels.push_back(number(range * e / k_bands_per_side));
@@ -100,8 +106,11 @@ Colour deviation_colour(double d, double tolerance, double range) {
 }
 
 Legend deviation_legend(double tolerance, double range) {
-  Legend legend{"deviation", {}, {}};
   const double outer = std::max(range, tolerance);
+  if (outer == 0) return single_value_legend("deviation", {k_tolerance_green}, 0.0);
+  // Nothing beyond the tolerance: the green band alone, between its two edges.
+  if (outer == tolerance) return Legend{"deviation", {k_tolerance_green}, {number(tolerance), number(-tolerance)}};
+  Legend legend{"deviation", {}, {}};
   for (int b = k_deviation_bands - 1; b >= 0; --b)
     legend.blocks.push_back(band_colour(b + k_bands_per_side - k_deviation_bands));
   legend.blocks.push_back(k_tolerance_green);
@@ -187,6 +196,7 @@ std::optional<Legend> ColourMap::legend() const {
   if (mode == RenderMode::Deviation) return deviation_legend(tolerance, range);
   if (mode == RenderMode::Curvature) return banded_legend(quantity, range);
   if (mode != RenderMode::Scalar) return std::nullopt;
+  if (maximum == minimum) return single_value_legend(quantity, {sequential(0.5)}, minimum);
   Legend legend{quantity, {}, {}};
   for (int e = 4; e >= 0; --e) legend.labels.push_back(number(minimum + (maximum - minimum) * e / 4));
   return legend;

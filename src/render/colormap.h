@@ -73,7 +73,8 @@ Colour region_colour(std::int32_t region);
 struct Legend {
   std::string title;
   std::vector<Colour> blocks;       //!< top to bottom; empty: a continuous sequential bar
-  std::vector<std::string> labels;  //!< blocks.size() + 1 edges top to bottom, or (continuous) evenly spread
+  std::vector<std::string> labels;  //!< blocks.size() + 1 edges top to bottom, or (continuous) evenly spread;
+                                    //!< one label, the value itself, when every value is the same
 };
 
 //! What a picture or a viewer layer colours its vertices by (RenderParams' mode, scalar,

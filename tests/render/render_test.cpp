@@ -310,5 +310,21 @@ TEST(RenderRealData, FandiskAndBun000) {
   EXPECT_GT(covered(render(read_shape(bunny).shape, params).frame), 20000u);
 }
 
+TEST(Legend, ZeroRangeShowsTheValueOnceNotATickOfZeroEach) {
+  render_detail::ColourMap deviation;
+  deviation.mode = RenderMode::Deviation;
+  EXPECT_EQ(deviation.legend()->labels, std::vector<std::string>{"0"});
+  EXPECT_EQ(deviation.legend()->blocks.size(), 1u);
+  deviation.tolerance = 0.5;  // every deviation inside the band: the band and its two edges
+  EXPECT_EQ(deviation.legend()->labels, (std::vector<std::string>{"0.5", "-0.5"}));
+  render_detail::ColourMap curvature;
+  curvature.mode = RenderMode::Curvature;
+  EXPECT_EQ(curvature.legend()->labels, std::vector<std::string>{"0"});
+  render_detail::ColourMap scalar;
+  scalar.mode = RenderMode::Scalar;
+  scalar.minimum = scalar.maximum = 2.5;
+  EXPECT_EQ(scalar.legend()->labels, std::vector<std::string>{"2.5"});
+}
+
 }  // namespace
 }  // namespace scanfit
