@@ -86,7 +86,8 @@ void add_analyze_command(CLI::App& root) {
     report["analyze_seconds"]["store"] = seconds_since(store_start);
     run.report().update(report);
     const auto write_start = std::chrono::steady_clock::now();
-    write_shape(context.output_shape(), options->output, {.ascii = options->ascii});
+    context.restore_input_points();
+    write_shape(context.shape(), options->output, {.ascii = options->ascii});
     run.report()["write_seconds"] = seconds_since(write_start);
     run.note(fmt::format("analyze: wrote {}; radius {:.4g}, {} sharp vertices, G0 threshold {:.4g}, G1 threshold {:.4g}",
                          options->output, result.curvature.radius, result.sharp.count, result.noise_g0_threshold,

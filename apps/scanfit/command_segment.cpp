@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <variant>
 
 #if defined(__GLIBC__)
@@ -67,17 +68,21 @@ void run_segment(const SegmentOptions& options) {
   run.describe_input(context, context.spacing());
   store_regions(context.attributes(), segmentation.model.region);
   run.report().update(segment_report(segmentation));
-  write_shape(context.output_shape(), options.output, {.ascii = options.ascii});
-  if (!options.surfaces.empty()) write_surfaces(options.surfaces, segmentation.model);
+  // The projection is made on the points the regions are of, before they become the input's again.
+  std::optional<Shape> projected;
   if (!options.project.empty()) {
-    Shape projected = context.shape();
+    Shape on_surfaces = context.shape();
     const auto* mesh_details = std::get_if<MeshSegmentResult>(&segmentation.details);
     project_to_model(
         segmentation.model,
         mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>(),
-        projected.positions, projected.normals);
-    write_shape(context.at_input_points(projected), options.project, {.ascii = options.ascii});
+        on_surfaces.positions, on_surfaces.normals);
+    projected = context.at_input_points(std::move(on_surfaces));
   }
+  context.restore_input_points();
+  write_shape(context.shape(), options.output, {.ascii = options.ascii});
+  if (!options.surfaces.empty()) write_surfaces(options.surfaces, segmentation.model);
+  if (projected) write_shape(*projected, options.project, {.ascii = options.ascii});
   run.note(fmt::format("segment: wrote {}; {} regions, {} unassigned, tolerance {:.4g}, angle {:.3g} deg", options.output,
                        segmentation.model.surfaces.size(), segmentation.model.unassigned(), segmentation.model.distance,
                        segmentation.model.angle * 180.0 / M_PI));

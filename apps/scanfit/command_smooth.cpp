@@ -83,7 +83,8 @@ void add_smooth_command(CLI::App& root) {
     store_displacement(context, result);
     run.report().update(smooth_report(result, params, spacing));
     context.move_points(std::move(result.positions), std::move(result.normals), NormalSource::Smoothing);
-    write_shape(context.output_shape(), options->output, {.ascii = options->ascii});
+    context.restore_input_points();
+    write_shape(context.shape(), options->output, {.ascii = options->ascii});
     run.note(fmt::format("smooth: wrote {}; max displacement {:.4g}, rms {:.4g}, noise estimate {:.4g}",
                          options->output, result.max_displacement, result.rms_displacement, result.noise));
     run.finish();

@@ -45,8 +45,9 @@ ScanContext::ScanContext(Shape shape, const ContextParams& params) : shape_(std:
   shape_.keep_vertices(distinct_.kept);
 }
 
-Shape ScanContext::at_input_points(const Shape& shape) const {
-  check_size(shape.size(), size(), "points of a shape to write back");
+Shape ScanContext::at_input_points(Shape shape) const {
+  // The kept points' count, not size(): restore_input_points() hands shape_ itself over.
+  check_size(shape.size(), distinct_.distinct_of.empty() ? size() : distinct_.kept.size(), "points of a shape to write back");
   if (distinct_.distinct_of.empty()) return shape;
   const std::span<const std::uint32_t> back = distinct_.distinct_of;
   Shape out;
@@ -70,10 +71,18 @@ Shape ScanContext::at_input_points(const Shape& shape) const {
   return out;
 }
 
-const Shape& ScanContext::output_shape() {
-  if (distinct_.distinct_of.empty()) return shape_;
-  output_ = at_input_points(shape_);
-  return output_;
+void ScanContext::restore_input_points() {
+  if (distinct_.distinct_of.empty()) return;
+  // Derived from the distinct points, and the memory the input's points need.
+  tree_.reset();
+  graph_ = NeighborGraph();
+  has_graph_ = false;
+  geometric_normals_.clear();
+  spacing_ = -1.0;
+  noise_.reset();
+  shape_ = at_input_points(std::move(shape_));
+  distinct_ = DistinctPoints();
+  input_attributes_ = AttributeSet();
 }
 
 ScanContext::~ScanContext() = default;

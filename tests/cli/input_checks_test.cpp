@@ -137,6 +137,17 @@ TEST_F(InputChecks, ThousandsOfCopiesOfAPointAreMergedAndWrittenBackToEachCopy) 
   }
 }
 
+TEST_F(InputChecks, SegmentProjectsEveryCopyAsItsPoint) {
+  const fs::path copies = panel_with_copies(2000);
+  const fs::path projected = dir_ / "projected.ply";
+  const Outcome o = run("segment " + copies.string() + " " + (dir_ / "segmented.ply").string() + " --project " +
+                        projected.string() + " -q");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const scanfit::Shape out = scanfit::read_shape(projected).shape;
+  ASSERT_EQ(out.size(), scanfit::read_shape(copies).shape.size());
+  for (std::size_t i = out.size() - 2000; i < out.size(); ++i) ASSERT_EQ(out.positions[i], out.positions[0]) << i;
+}
+
 TEST_F(InputChecks, DegenerateNeighbourhoodsAreLeftInPlaceAndCounted) {
   // A flat patch of 3,000 points, a straight strand of 30 far from it and 3 points nearly at one spot.
   std::mt19937 rng(3);

@@ -146,7 +146,10 @@ TEST(ScanContext, MergedDuplicatesAreWrittenBackToEveryInputPoint) {
   // A stage's result per distinct point: its index.
   Attribute& result = context.attributes().add("result", ScalarType::Float32, context.size());
   for (std::size_t d = 0; d < context.size(); ++d) result.values<float>()[d] = static_cast<float>(d);
-  const Shape& out = context.output_shape();
+  context.restore_input_points();
+  EXPECT_EQ(context.size(), 3000u);
+  EXPECT_EQ(context.merged_duplicates(), 0u);
+  const Shape& out = context.shape();
   ASSERT_EQ(out.size(), 3000u);
   for (std::size_t i = 2000; i < out.size(); ++i) {
     EXPECT_EQ(out.positions[i], cloud.positions[5]);

@@ -69,11 +69,13 @@ class ScanContext {
   //! with its distinct point's position, normal and attributes, but for the attribute columns that
   //! still hold the input's values, which keep each point's own (duplicates may differ in colour).
   //! \throw InputError when `shape` has another size than size().
-  Shape at_input_points(const Shape& shape) const;
-  //! \brief at_input_points(shape()), or shape() itself when no duplicates were merged. Valid until
-  //! the next call.
-  const Shape& output_shape();
-  //! \brief Points read, and how many of them were merged into another (ContextParams::merge_duplicates).
+  Shape at_input_points(Shape shape) const;
+  //! \brief Makes shape() at_input_points(shape()) once the stages are done: the scan at the input's
+  //! points, with the stages' results. What was derived from the distinct points (kd-tree, graph,
+  //! spacing, noise) is dropped, to be derived again from the input's points if asked.
+  void restore_input_points();
+  //! \brief Points read, and how many of them were merged into another (ContextParams::merge_duplicates)
+  //! until restore_input_points().
   std::size_t input_size() const { return distinct_.distinct_of.empty() ? size() : distinct_.distinct_of.size(); }
   std::size_t merged_duplicates() const { return distinct_.distinct_of.empty() ? 0 : distinct_.merged(); }
   std::span<const Eigen::Vector3f> positions() const { return shape_.positions; }
@@ -121,7 +123,6 @@ class ScanContext {
   ContextParams params_;
   DistinctPoints distinct_;        // empty unless duplicates were merged
   AttributeSet input_attributes_;  // the input's columns, per input point, once merged
-  Shape output_;                   // output_shape() once merged
   NormalSource normal_source_ = NormalSource::None;
   std::unique_ptr<KdTree> tree_;
   NeighborGraph graph_;
