@@ -129,7 +129,8 @@ ScanContext read_context(const Run& run, const std::string& path, Needs needs, c
   ScanContext context(std::move(read.shape), params);
   if (needs == Needs::Surface) {
     if (const std::string shortfall = surface_shortfall(context.positions(), context.input_size()); !shortfall.empty())
-      throw InputError::at(path, "", shortfall + "; " + run.command() + " needs a surface (3 or more points not on one line)");
+      throw InputError::at(path, "",
+                           shortfall + "; " + run.command() + " needs a surface (3 or more points not on one line)");
   }
   return context;
 }

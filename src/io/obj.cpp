@@ -33,10 +33,10 @@ std::int64_t resolve_index(std::string_view token, std::int64_t count, const std
 // The statements of the OBJ specification (geometry, grouping, display and free-form ones).
 bool is_obj_keyword(std::string_view keyword) {
   static constexpr std::array<std::string_view, 40> k_keywords{
-      "v",    "vt",    "vn",    "vp",   "f",     "l",    "p",      "g",       "o",         "s",
-      "mg",   "usemtl", "mtllib", "cstype", "deg", "bmat", "step",  "curv",    "curv2",     "surf",
-      "parm", "trim",  "hole",  "scrv", "sp",    "end",  "con",    "lod",     "maplib",    "usemap",
-      "c_interp", "d_interp", "shadow_obj", "trace_obj", "ctech", "stech", "bevel", "call", "csh", "fo"};
+      "v",        "vt",       "vn",         "vp",        "f",     "l",     "p",     "g",    "o",      "s",
+      "mg",       "usemtl",   "mtllib",     "cstype",    "deg",   "bmat",  "step",  "curv", "curv2",  "surf",
+      "parm",     "trim",     "hole",       "scrv",      "sp",    "end",   "con",   "lod",  "maplib", "usemap",
+      "c_interp", "d_interp", "shadow_obj", "trace_obj", "ctech", "stech", "bevel", "call", "csh",    "fo"};
   return std::find(k_keywords.begin(), k_keywords.end(), keyword) != k_keywords.end();
 }
 

@@ -140,9 +140,9 @@ PlyHeader parse_header(std::span<const char> bytes, const std::string& name) {
         throw InputError::at_line(name, reader.line(), "too many properties");
       // A second column of a name (x twice) would have the later silently overwrite the earlier.
       if (!element.property_names.insert(property.name).second)
-        throw InputError::at_line(name, reader.line(),
-                                  "duplicate property " + quote_token(property.name) + " in element " +
-                                      quote_token(element.name));
+        throw InputError::at_line(
+            name, reader.line(),
+            "duplicate property " + quote_token(property.name) + " in element " + quote_token(element.name));
       element.properties.push_back(std::move(property));
     } else {
       throw InputError::at_line(name, reader.line(), "unknown header keyword " + quote_token(keyword));

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <ranges>
 #include <string>
 
 #include "scanfit/core/errors.h"
@@ -47,7 +46,8 @@ ScanContext::ScanContext(Shape shape, const ContextParams& params) : shape_(std:
 
 Shape ScanContext::at_input_points(Shape shape) const {
   // The kept points' count, not size(): restore_input_points() hands shape_ itself over.
-  check_size(shape.size(), distinct_.distinct_of.empty() ? size() : distinct_.kept.size(), "points of a shape to write back");
+  check_size(shape.size(), distinct_.distinct_of.empty() ? size() : distinct_.kept.size(),
+             "points of a shape to write back");
   if (distinct_.distinct_of.empty()) return shape;
   const std::span<const std::uint32_t> back = distinct_.distinct_of;
   Shape out;
@@ -60,10 +60,9 @@ Shape ScanContext::at_input_points(Shape shape) const {
     // input point gets its own value back (duplicates may differ in colour or label).
     const Attribute* input = input_attributes_.find(column.name());
     const std::size_t width = scalar_size(column.type());
-    const bool carried = input && input->type() == column.type() &&
-                         std::ranges::all_of(std::views::iota(std::size_t{0}, distinct_.kept.size()), [&](std::size_t d) {
-                           return std::memcmp(column.bytes(d), input->bytes(distinct_.kept[d]), width) == 0;
-                         });
+    bool carried = input && input->type() == column.type();
+    for (std::size_t d = 0; carried && d < distinct_.kept.size(); ++d)
+      carried = std::memcmp(column.bytes(d), input->bytes(distinct_.kept[d]), width) == 0;
     Attribute& written = out.attributes.add(column.name(), column.type(), 0);
     written = carried ? *input : column;
     if (!carried) written.gather(back);

@@ -33,7 +33,8 @@ class InputChecks : public Cli {
   // 21 points on a line in space, not along an axis.
   fs::path line_file() const {
     std::string text;
-    for (int i = 0; i < 21; ++i) text += std::to_string(0.1 * i) + " " + std::to_string(5 + 0.2 * i) + " " + std::to_string(0.3 * i) + "\n";
+    for (int i = 0; i < 21; ++i)
+      text += std::to_string(0.1 * i) + " " + std::to_string(5 + 0.2 * i) + " " + std::to_string(0.3 * i) + "\n";
     return file("line.xyz", text);
   }
 
@@ -68,14 +69,16 @@ TEST_F(InputChecks, RandomBytesNamedObjAreNotAnObj) {
 }
 
 TEST_F(InputChecks, PlyDeclaringXTwiceIsRejectedAtItsLine) {
-  expect_input_error(file("x2.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\n"
-                                    "property float y\nproperty float z\nend_header\n1 2 3 4\n"),
+  expect_input_error(file("x2.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n1 2 3 4\n"),
                      "line 5: duplicate property 'x' in element 'vertex'");
 }
 
 TEST_F(InputChecks, PlyDeclaringTheVertexElementTwiceIsRejectedAtItsLine) {
-  expect_input_error(file("v2.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                                    "property float z\nelement vertex 1\nproperty float x\nend_header\n1 2 3\n4\n"),
+  expect_input_error(file("v2.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                          "property float z\nelement vertex 1\nproperty float x\nend_header\n1 2 3\n4\n"),
                      "line 7: duplicate element 'vertex'");
 }
 
@@ -89,8 +92,9 @@ TEST_F(InputChecks, AsciiStlOfSolidAloneIsRefusedAsNoPoints) {
 }
 
 TEST_F(InputChecks, PcdOfOnlyNanPointsIsRefusedAsNoPoints) {
-  const fs::path nan = file("nan.pcd", "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
-                                       "POINTS 3\nDATA ascii\nnan nan nan\nnan nan nan\nnan 0 0\n");
+  const fs::path nan = file("nan.pcd",
+                            "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                            "POINTS 3\nDATA ascii\nnan nan nan\nnan nan nan\nnan 0 0\n");
   expect_refused("smooth", nan, "no points (all 3 points are NaN or infinite)");
 }
 
@@ -119,8 +123,8 @@ TEST_F(InputChecks, ThousandsOfCopiesOfAPointAreMergedAndWrittenBackToEachCopy) 
     const fs::path output = dir_ / (std::string(command) + ".ply");
     const fs::path report = dir_ / (std::string(command) + ".json");
     const auto start = std::chrono::steady_clock::now();
-    const Outcome o = run(std::string(command) + " " + copies.string() + " " + output.string() + " --report " +
-                          report.string() + " -q");
+    const Outcome o =
+        run(std::string(command) + " " + copies.string() + " " + output.string() + " --report " + report.string() + " -q");
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ASSERT_EQ(o.status, 0) << command << ": " << o.err;
     EXPECT_LT(seconds, 10.0) << command;
@@ -153,7 +157,8 @@ TEST_F(InputChecks, DegenerateNeighbourhoodsAreLeftInPlaceAndCounted) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::string text;
-  for (int i = 0; i < 3000; ++i) text += std::to_string(u(rng)) + " " + std::to_string(u(rng)) + " " + std::to_string(0.01 * u(rng)) + "\n";
+  for (int i = 0; i < 3000; ++i)
+    text += std::to_string(u(rng)) + " " + std::to_string(u(rng)) + " " + std::to_string(0.01 * u(rng)) + "\n";
   for (int i = 0; i < 30; ++i) text += std::to_string(5 + 0.02 * i) + " 5 5\n";
   for (int i = 0; i < 3; ++i) text += "9 9 " + std::to_string(9 + 1e-5 * i) + "\n";
   const fs::path scan = file("strand.xyz", text);
@@ -161,12 +166,13 @@ TEST_F(InputChecks, DegenerateNeighbourhoodsAreLeftInPlaceAndCounted) {
   for (const char* command : {"smooth", "analyze"}) {
     const fs::path output = dir_ / "out.ply";
     const fs::path report = dir_ / "report.json";
-    const Outcome o = run(std::string(command) + " " + scan.string() + " " + output.string() + " --report " +
-                          report.string() + " -q");
+    const Outcome o =
+        run(std::string(command) + " " + scan.string() + " " + output.string() + " --report " + report.string() + " -q");
     ASSERT_EQ(o.status, 0) << command << ": " << o.err;
     EXPECT_EQ(nlohmann::json::parse(slurp(report))["unfitted"], 33) << command;
     const scanfit::Shape out = scanfit::read_shape(output).shape;
-    for (std::size_t i = 3000; i < input.size(); ++i) EXPECT_EQ(out.positions[i], input.positions[i]) << command << " " << i;
+    for (std::size_t i = 3000; i < input.size(); ++i)
+      EXPECT_EQ(out.positions[i], input.positions[i]) << command << " " << i;
   }
 }
 

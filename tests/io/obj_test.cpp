@@ -110,7 +110,8 @@ TEST(ObjRead, OnlyCommentsReadAsNoPointsAndSayWhy) {
 }
 
 TEST(ObjBad, TextWithNoObjStatementIsNotAnObj) {
-  EXPECT_TRUE(read_fails("# a note\nhello world\nx 1 2 3\n", Format::Obj, "t.obj", {"line 2", "nothing of OBJ recognised"}));
+  EXPECT_TRUE(
+      read_fails("# a note\nhello world\nx 1 2 3\n", Format::Obj, "t.obj", {"line 2", "nothing of OBJ recognised"}));
 }
 
 }  // namespace

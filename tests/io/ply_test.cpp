@@ -366,9 +366,10 @@ TEST(PlyBad, DuplicateProperty) {
 }
 
 TEST(PlyBad, PositionPropertyDeclaredTwice) {
-  EXPECT_TRUE(read_fails("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\nproperty float y\n"
-                         "property float z\nend_header\n1 2 3 4\n",
-                         Format::Ply, "x2.ply", {"line 5", "duplicate property 'x' in element 'vertex'"}));
+  EXPECT_TRUE(
+      read_fails("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\nproperty float y\n"
+                 "property float z\nend_header\n1 2 3 4\n",
+                 Format::Ply, "x2.ply", {"line 5", "duplicate property 'x' in element 'vertex'"}));
 }
 
 TEST(PlyBad, VertexElementDeclaredTwice) {

@@ -16,7 +16,8 @@ std::vector<Eigen::Vector3f> grid_with_copies() {
   for (int y = 0; y < 33; ++y)
     for (int x = 0; x < 33; ++x) points.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
   for (int c = 0; c < 500; ++c) points.emplace_back(3.0f, 4.0f, 0.0f);
-  for (int c = 0; c < 300; ++c) points.emplace_back(7.0f + 1e-6f * static_cast<float>(c % 7), 7.0f, 5e-6f * static_cast<float>(c % 3));
+  for (int c = 0; c < 300; ++c)
+    points.emplace_back(7.0f + 1e-6f * static_cast<float>(c % 7), 7.0f, 5e-6f * static_cast<float>(c % 3));
   return points;
 }
 
@@ -51,6 +52,7 @@ TEST(DistinctPoints, KeptPositionsDoNotDependOnThePointsOrder) {
 
 TEST(DistinctPoints, ScanWithoutCopiesKeepsEveryPoint) {
   std::vector<Eigen::Vector3f> points;
+  points.reserve(100);
   for (int i = 0; i < 100; ++i) points.emplace_back(static_cast<float>(i), static_cast<float>(i * i % 17), 0.0f);
   const DistinctPoints distinct = find_distinct_points(points);
   EXPECT_EQ(distinct.merged(), 0u);
