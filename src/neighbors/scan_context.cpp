@@ -1,5 +1,7 @@
 #include "scanfit/neighbors/scan_context.h"
 
+#include <algorithm>
+#include <cstring>
 #include <string>
 
 #include "scanfit/core/errors.h"
@@ -34,6 +36,52 @@ std::string_view normal_source_name(NormalSource source) {
 ScanContext::ScanContext(Shape shape, const ContextParams& params) : shape_(std::move(shape)), params_(params) {
   if (params_.cloud_k == 0) throw InputError::parameter("scan context", "cloud_k", ">= 1", params_.cloud_k);
   if (shape_.has_normals()) normal_source_ = NormalSource::File;
+  if (!params_.merge_duplicates || is_mesh()) return;
+  DistinctPoints distinct = find_distinct_points(shape_.positions);
+  if (distinct.merged() == 0) return;
+  distinct_ = std::move(distinct);
+  input_attributes_ = shape_.attributes;
+  shape_.keep_vertices(distinct_.kept);
+}
+
+Shape ScanContext::at_input_points(Shape shape) const {
+  // The kept points' count, not size(): restore_input_points() hands shape_ itself over.
+  check_size(shape.size(), distinct_.distinct_of.empty() ? size() : distinct_.kept.size(),
+             "points of a shape to write back");
+  if (distinct_.distinct_of.empty()) return shape;
+  const std::span<const std::uint32_t> back = distinct_.distinct_of;
+  Shape out;
+  out.positions.resize(back.size());
+  parallel_for(back.size(), [&](std::size_t i) { out.positions[i] = shape.positions[back[i]]; });
+  out.normals.resize(shape.has_normals() ? back.size() : 0);
+  parallel_for(out.normals.size(), [&](std::size_t i) { out.normals[i] = shape.normals[back[i]]; });
+  for (const Attribute& column : shape.attributes) {
+    // A column that still holds the kept points' input values was carried, not computed: each
+    // input point gets its own value back (duplicates may differ in colour or label).
+    const Attribute* input = input_attributes_.find(column.name());
+    const std::size_t width = scalar_size(column.type());
+    bool carried = input && input->type() == column.type();
+    for (std::size_t d = 0; carried && d < distinct_.kept.size(); ++d)
+      carried = std::memcmp(column.bytes(d), input->bytes(distinct_.kept[d]), width) == 0;
+    Attribute& written = out.attributes.add(column.name(), column.type(), 0);
+    written = carried ? *input : column;
+    if (!carried) written.gather(back);
+  }
+  return out;
+}
+
+void ScanContext::restore_input_points() {
+  if (distinct_.distinct_of.empty()) return;
+  // Derived from the distinct points, and the memory the input's points need.
+  tree_.reset();
+  graph_ = NeighborGraph();
+  has_graph_ = false;
+  geometric_normals_.clear();
+  spacing_ = -1.0;
+  noise_.reset();
+  shape_ = at_input_points(std::move(shape_));
+  distinct_ = DistinctPoints();
+  input_attributes_ = AttributeSet();
 }
 
 ScanContext::~ScanContext() = default;

@@ -81,8 +81,14 @@ std::string number(double v) {
   return fmt::format("{:.3g}", v);
 }
 
+// Every value the same: one tick with the value itself, not a scale of equal ticks.
+Legend single_value_legend(const std::string& title, std::vector<Colour> blocks, double value) {
+  return Legend{title, std::move(blocks), {number(value)}};
+}
+
 // Reds at the top; with sign -1 they stand for the negative values.
 Legend banded_legend(const std::string& title, double range, double sign) {
+  if (range == 0) return single_value_legend(title, {band_colour(0)}, 0.0);
   Legend legend{sign < 0 ? title + " (convex red)" : title, {}, {}};
   for (int b = k_bands_per_side - 1; b >= -k_bands_per_side; --b) legend.blocks.push_back(band_colour(b));
   for (int e = k_bands_per_side; e >= -k_bands_per_side; --e)
@@ -102,8 +108,11 @@ Colour deviation_colour(double d, double tolerance, double range) {
 }
 
 Legend deviation_legend(double tolerance, double range) {
-  Legend legend{"deviation", {}, {}};
   const double outer = std::max(range, tolerance);
+  if (outer == 0) return single_value_legend("deviation", {k_tolerance_green}, 0.0);
+  // Nothing beyond the tolerance: the green band alone, between its two edges.
+  if (outer == tolerance) return Legend{"deviation", {k_tolerance_green}, {number(tolerance), number(-tolerance)}};
+  Legend legend{"deviation", {}, {}};
   for (int b = k_deviation_bands - 1; b >= 0; --b)
     legend.blocks.push_back(band_colour(b + k_bands_per_side - k_deviation_bands));
   legend.blocks.push_back(k_tolerance_green);
@@ -115,6 +124,24 @@ Legend deviation_legend(double tolerance, double range) {
     legend.labels.push_back(number(-(tolerance + (outer - tolerance) * e / k_deviation_bands)));
   legend.labels.front() = ">" + legend.labels.front();
   legend.labels.back() = "<" + legend.labels.back();
+  return legend;
+}
+
+// The upper half of the deviation's: gaps are never negative.
+Legend continuity_legend(const std::string& title, double tolerance, double range) {
+  const double outer = std::max(range, tolerance);
+  if (outer == 0) return single_value_legend(title, {k_tolerance_green}, 0.0);
+  Legend legend{title, {}, {}};
+  if (outer > tolerance) {
+    for (int b = k_deviation_bands - 1; b >= 0; --b)
+      legend.blocks.push_back(band_colour(b + k_bands_per_side - k_deviation_bands));
+    for (int e = k_deviation_bands; e >= 1; --e)
+      legend.labels.push_back(number(tolerance + (outer - tolerance) * e / k_deviation_bands));
+    legend.labels.front() = ">" + legend.labels.front();
+  }
+  legend.blocks.push_back(k_tolerance_green);
+  legend.labels.push_back(number(tolerance));
+  legend.labels.emplace_back("0");
   return legend;
 }
 
@@ -189,16 +216,10 @@ Colour ColourMap::colour(double value) const {
 
 std::optional<Legend> ColourMap::legend() const {
   if (mode == RenderMode::Deviation) return deviation_legend(tolerance, range);
-  if (mode == RenderMode::Continuity) {  // the upper half of the deviation's
-    Legend legend = deviation_legend(tolerance, range);
-    legend.title = quantity;
-    legend.blocks.resize(k_deviation_bands + 1);
-    legend.labels.resize(k_deviation_bands + 1);
-    legend.labels.emplace_back("0");
-    return legend;
-  }
+  if (mode == RenderMode::Continuity) return continuity_legend(quantity, tolerance, range);
   if (mode == RenderMode::Curvature) return banded_legend(quantity, range, sign);
   if (mode != RenderMode::Scalar) return std::nullopt;
+  if (maximum == minimum) return single_value_legend(quantity, {sequential(0.5)}, minimum);
   Legend legend{quantity, {}, {}};
   for (int e = 4; e >= 0; --e) legend.labels.push_back(number(minimum + (maximum - minimum) * e / 4));
   return legend;
