@@ -1,6 +1,7 @@
 #include "scanfit/geometry/shape.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace scanfit {
@@ -18,6 +19,11 @@ void Shape::keep_vertices(std::span<const std::uint32_t> kept) {
     for (std::size_t i = 0; i < kept.size(); ++i) kept_normals[i] = normals[kept[i]];
     normals = std::move(kept_normals);
   }
+  if (!input_coordinates.empty()) {
+    std::vector<Eigen::Vector3d> kept_coordinates(kept.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) kept_coordinates[i] = input_coordinates[kept[i]];
+    input_coordinates = std::move(kept_coordinates);
+  }
   attributes.gather(kept);
 
   std::size_t out = 0;
@@ -29,10 +35,29 @@ void Shape::keep_vertices(std::span<const std::uint32_t> kept) {
   triangles.resize(out);
 }
 
+void Shape::set_origin(const Eigen::Vector3d& new_origin) {
+  for (std::size_t v = 0; v < positions.size(); ++v) positions[v] = (coordinate(v) - new_origin).cast<float>();
+  origin = new_origin;
+}
+
 BoundingBox bounding_box(std::span<const Eigen::Vector3f> positions) {
   BoundingBox box;
   for (const Eigen::Vector3f& p : positions) box.extend(p.cast<double>());
   return box;
+}
+
+Eigen::Vector3d choose_origin(const BoundingBox& box) {
+  if (box.empty()) return Eigen::Vector3d::Zero();
+  const double extent = box.extent().maxCoeff();
+  const double step = extent >= 1.0 ? std::pow(10.0, std::floor(std::log10(extent))) : 1.0;
+  constexpr double k_far = 16.0;  // extents: beyond it, floats from 0 lose 4 bits or more of the scan's precision
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (int a = 0; a < 3; ++a) {
+    // Per axis: an axis near 0 keeps 0, so its small coordinates keep their own fine precision.
+    if (std::max(std::abs(box.min[a]), std::abs(box.max[a])) <= k_far * extent) continue;
+    origin[a] = std::round(0.5 * (box.min[a] + box.max[a]) / step) * step;
+  }
+  return origin;
 }
 
 }  // namespace scanfit

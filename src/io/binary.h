@@ -56,14 +56,15 @@ inline double load_as_double(const char* from, ScalarType type, bool swap) {
   return visit_scalar(type, [&](auto zero) { return static_cast<double>(load<decltype(zero)>(from, swap)); });
 }
 
-//! `count` values of `type`, `stride` bytes apart at `from`, converted to float and stored
-//! `to_stride` floats apart at `to`. The switch is outside the loop: this is the hot path of
-//! binary readers.
-inline void load_floats(const char* from, std::size_t stride, std::size_t count, ScalarType type, bool swap,
-                        float* to, std::size_t to_stride) {
+//! `count` values of `type`, `stride` bytes apart at `from`, converted to To (float, or double for
+//! coordinates kept at the file's precision) and stored `to_stride` values apart at `to`. The
+//! switch is outside the loop: this is the hot path of binary readers.
+template <class To>
+void load_floats(const char* from, std::size_t stride, std::size_t count, ScalarType type, bool swap, To* to,
+                 std::size_t to_stride) {
   visit_scalar(type, [&](auto zero) {
     using T = decltype(zero);
-    for (std::size_t i = 0; i < count; ++i) to[i * to_stride] = static_cast<float>(load<T>(from + i * stride, swap));
+    for (std::size_t i = 0; i < count; ++i) to[i * to_stride] = static_cast<To>(load<T>(from + i * stride, swap));
   });
 }
 

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "io/faces.h"
+#include "io/coordinates.h"
 #include "io/readers.h"
 #include "io/text_reader.h"
 #include "io/text_writer.h"
@@ -51,18 +52,18 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
     if (keyword == "v" || keyword == "vn") {
       // v may carry a w or an r g b after x y z: ignored.
       if (fields.size() < 4) throw InputError::at_line(name, n, "expected 3 coordinates");
-      Eigen::Vector3f p;
-      for (int a = 0; a < 3; ++a) p[a] = coordinate_at(fields[1 + a], name, n);
+      Eigen::Vector3d p;
+      for (int a = 0; a < 3; ++a) p[a] = coordinate_at<double>(fields[1 + a], name, n);
       if (keyword == "vn") {
-        listed_normals.push_back(p);
+        listed_normals.push_back(p.cast<float>());
         continue;
       }
-      if (shape.positions.size() >= k_max_vertices) throw InputError::at_line(name, n, "more than 2^32 - 1 vertices");
-      shape.positions.push_back(p);
+      if (shape.input_coordinates.size() >= k_max_vertices) throw InputError::at_line(name, n, "more than 2^32 - 1 vertices");
+      shape.input_coordinates.push_back(p);
       vertex_normal.push_back(k_no_normal);
     } else if (keyword == "f") {
       corners.clear();
-      const auto vertex_count = static_cast<std::int64_t>(shape.positions.size());
+      const auto vertex_count = static_cast<std::int64_t>(shape.input_coordinates.size());
       for (std::size_t i = 1; i < fields.size(); ++i) {
         // v, v/vt, v//vn or v/vt/vn
         const std::string_view corner = fields[i];
@@ -82,11 +83,12 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
         if (assigned == k_no_normal) assigned = normal;
         else if (assigned != normal) assigned = k_conflict;
       }
-      if (const std::string error = faces.add(corners, shape.positions.size()); !error.empty())
+      if (const std::string error = faces.add(corners, shape.input_coordinates.size()); !error.empty())
         throw InputError::at_line(name, n, error);
     }
     // vt, vp, l, p, g, o, s, usemtl, mtllib and unknown statements carry nothing a Shape holds.
   }
+  place_coordinates(shape, CoordinateStorage::Text);
   if (listed_normals.empty()) return result;
 
   bool per_vertex = !shape.positions.empty();
@@ -105,7 +107,11 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
 
 std::string encode_obj(const Shape& shape) {
   std::string out = "# written by scanfit\n";
-  for (const Eigen::Vector3f& p : shape.positions) append_line(out, "v", p.x(), p.y(), p.z());
+  for (std::size_t v = 0; v < shape.size(); ++v) {
+    out += "v ";
+    append_coordinates(out, shape, v);
+    out += '\n';
+  }
   for (const Eigen::Vector3f& q : shape.normals) append_line(out, "vn", q.x(), q.y(), q.z());
   const bool normals = shape.has_normals();
   for (const Triangle& t : shape.triangles) {

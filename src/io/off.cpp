@@ -10,6 +10,7 @@
 #include <cmath>
 #include <optional>
 
+#include "io/coordinates.h"
 #include "io/faces.h"
 #include "io/readers.h"
 #include "io/text_reader.h"
@@ -80,7 +81,7 @@ ReadResult read_off(std::span<const char> bytes, const std::string& name) {
     throw InputError::at_line(name, lines.line(), "declared counts larger than the file can hold");
 
   const std::size_t n = vertex_count;
-  shape.positions.resize(n);
+  shape.input_coordinates.resize(n);
   if (has_normals) shape.normals.resize(n);
   std::uint8_t* colours[3] = {};
   if (has_colours) {
@@ -94,13 +95,14 @@ ReadResult read_off(std::span<const char> bytes, const std::string& name) {
     const auto& fields = lines.next("vertex", v);
     if (fields.size() < needed)
       throw InputError::at_line(name, lines.line(), "expected " + std::to_string(needed) + " values per vertex");
-    for (int a = 0; a < 3; ++a) shape.positions[v][a] = coordinate_at(fields[a], name, lines.line());
+    for (int a = 0; a < 3; ++a) shape.input_coordinates[v][a] = coordinate_at<double>(fields[a], name, lines.line());
     if (has_normals)
       for (int a = 0; a < 3; ++a) shape.normals[v][a] = number_at<float>(fields[3 + a], name, lines.line());
     if (has_colours)
       for (int c = 0; c < 3; ++c) colours[c][v] = colour_value(fields[needed - 3 + c], name, lines.line());
   }
 
+  place_coordinates(shape, CoordinateStorage::Text);
   FaceBuilder faces(shape.triangles, info);
   shape.triangles.reserve(face_count);
   std::vector<std::int64_t> corners;

@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "io/binary.h"
+#include "io/coordinates.h"
 #include "io/lzf.h"
 #include "io/readers.h"
 #include "io/text_reader.h"
@@ -354,6 +355,7 @@ ReadResult read_pcd(std::span<const char> bytes, const std::string& name) {
     result.info.nonfinite_points = shape.size() - kept.size();
     shape.keep_vertices(kept);
   }
+  place_coordinates(shape, CoordinateStorage::Float);
   return result;
 }
 

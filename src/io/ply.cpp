@@ -2,6 +2,8 @@
 //
 // Vertex properties x y z become positions, nx ny nz normals (when all three are present), every
 // other scalar an attribute column of its exact type, so a read-write round trip is bit for bit.
+// Double and ascii coordinates are read as double and placed by place_coordinates() (a far origin,
+// the file's values kept where float offsets lose them), so double x y z round trip bit for bit too.
 // The face element's vertex_indices (or vertex_index) list gives polygons; every other element and
 // property is skipped with a warning. Binary vertices without list properties are decoded column by
 // column with strided memcpy, the hot path for large scans.
@@ -15,6 +17,7 @@
 
 #include "core/huge_pages.h"
 #include "io/binary.h"
+#include "io/coordinates.h"
 #include "io/faces.h"
 #include "io/readers.h"
 #include "io/text_reader.h"
@@ -162,13 +165,22 @@ void check_counts(const PlyHeader& header, std::size_t body_size, const std::str
 
 // Where each vertex property goes.
 struct VertexColumn {
-  enum class Target { Skip, Position, Normal, Attribute } target = Target::Skip;
-  int axis = 0;                  //!< Position, Normal: 0..2
+  //! Coordinate: a position read as double into input_coordinates (double or ascii files)
+  enum class Target { Skip, Position, Coordinate, Normal, Attribute } target = Target::Skip;
+  int axis = 0;                  //!< Position, Coordinate, Normal: 0..2
   Attribute* attribute = nullptr;
 };
 
-std::vector<VertexColumn> vertex_columns(const PlyElement& element, Shape& shape, ReadInfo& info,
-                                         const std::string& name) {
+// Double x, y or z: Double (the file's precision kept); else ascii: Text; else Float.
+CoordinateStorage coordinate_storage(const PlyElement& element, bool ascii) {
+  for (const PlyProperty& p : element.properties)
+    if (!p.count_type && p.type == ScalarType::Float64 && (p.name == prop::k_x || p.name == prop::k_y || p.name == prop::k_z))
+      return CoordinateStorage::Double;
+  return ascii ? CoordinateStorage::Text : CoordinateStorage::Float;
+}
+
+std::vector<VertexColumn> vertex_columns(const PlyElement& element, CoordinateStorage storage, Shape& shape,
+                                         ReadInfo& info, const std::string& name) {
   if (element.count > k_max_vertices)
     throw InputError::at(name, "element 'vertex'", "more than 2^32 - 1 vertices");
   const auto axis_of = [](std::string_view property, std::string_view a, std::string_view b, std::string_view c) {
@@ -176,6 +188,7 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, Shape& shape
   };
   std::array<bool, 3> has_position{};
   std::array<bool, 3> has_normal{};
+  const bool double_positions = storage != CoordinateStorage::Float;
   for (const PlyProperty& p : element.properties) {
     if (p.count_type) continue;
     if (const int a = axis_of(p.name, prop::k_x, prop::k_y, prop::k_z); a >= 0) has_position[a] = true;
@@ -192,7 +205,7 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, Shape& shape
     if (p.count_type) {
       info.warnings.push_back("vertex list property '" + p.name + "' skipped");
     } else if (const int a = axis_of(p.name, prop::k_x, prop::k_y, prop::k_z); a >= 0) {
-      column = {VertexColumn::Target::Position, a, nullptr};
+      column = {double_positions ? VertexColumn::Target::Coordinate : VertexColumn::Target::Position, a, nullptr};
     } else if (const int n = axis_of(p.name, prop::k_nx, prop::k_ny, prop::k_nz); normals && n >= 0) {
       column = {VertexColumn::Target::Normal, n, nullptr};
     } else {
@@ -206,7 +219,8 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, Shape& shape
   for (std::size_t i = 0; i < columns.size(); ++i)
     if (columns[i].target == VertexColumn::Target::Attribute)
       columns[i].attribute = shape.attributes.find(element.properties[i].name);
-  shape.positions = detail::huge_page_vector<Eigen::Vector3f, PositionVector>(element.count, Eigen::Vector3f::Zero());
+  if (double_positions) shape.input_coordinates = detail::huge_page_vector(element.count, Eigen::Vector3d::Zero().eval());
+  else shape.positions = detail::huge_page_vector<Eigen::Vector3f, PositionVector>(element.count, Eigen::Vector3f::Zero());
   if (normals) shape.normals = detail::huge_page_vector(element.count, Eigen::Vector3f::Zero().eval());
   return columns;
 }
@@ -214,6 +228,10 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, Shape& shape
 float* float_target(const VertexColumn& column, Shape& shape) {
   Eigen::Vector3f* points = column.target == VertexColumn::Target::Position ? shape.positions.data() : shape.normals.data();
   return points->data() + column.axis;
+}
+
+double* coordinate_target(const VertexColumn& column, Shape& shape) {
+  return shape.input_coordinates.data()->data() + column.axis;
 }
 
 std::string record_place(std::string_view element, std::uint64_t index) {
@@ -263,7 +281,7 @@ class BinaryBody {
 void read_binary_vertices(BinaryBody& body, const PlyElement& element, const std::vector<VertexColumn>& columns,
                           Shape& shape) {
   const std::size_t n = element.count;
-  if (n == 0) return;  // float_target needs a first element
+  if (n == 0) return;  // float_target and coordinate_target need a first element
   if (!element.has_lists()) {
     const std::size_t record = element.min_binary_size();
     // check_counts bounded n * record by the whole body, but list items of earlier elements may
@@ -279,6 +297,9 @@ void read_binary_vertices(BinaryBody& body, const PlyElement& element, const std
         if (column.target == VertexColumn::Target::Attribute) {
           load_column(records + offset, record, last - first, scalar_size(p.type), body.swap(),
                       column.attribute->bytes(first));
+        } else if (column.target == VertexColumn::Target::Coordinate) {
+          load_floats(records + offset, record, last - first, p.type, body.swap(),
+                      coordinate_target(column, shape) + 3 * first, 3);
         } else if (column.target != VertexColumn::Target::Skip) {
           load_floats(records + offset, record, last - first, p.type, body.swap(), float_target(column, shape) + 3 * first, 3);
         }
@@ -299,6 +320,8 @@ void read_binary_vertices(BinaryBody& body, const PlyElement& element, const std
       body.need(scalar_size(p.type), k_vertex, v);
       if (column.target == VertexColumn::Target::Attribute) {
         load_column(body.here(), 0, 1, scalar_size(p.type), body.swap(), column.attribute->bytes(v));
+      } else if (column.target == VertexColumn::Target::Coordinate) {
+        load_floats(body.here(), 0, 1, p.type, body.swap(), coordinate_target(column, shape) + 3 * v, 3);
       } else if (column.target != VertexColumn::Target::Skip) {
         load_floats(body.here(), 0, 1, p.type, body.swap(), float_target(column, shape) + 3 * v, 3);
       }
@@ -405,7 +428,10 @@ void read_ascii_vertices(AsciiBody& body, const PlyElement& element, const std::
       }
       const std::string_view t = body.token(k_vertex, v);
       switch (column.target) {
-        case VertexColumn::Target::Position: shape.positions[v][column.axis] = coordinate_at(t, body.name(), body.line()); break;
+        case VertexColumn::Target::Coordinate:
+          shape.input_coordinates[v][column.axis] = coordinate_at<double>(t, body.name(), body.line());
+          break;
+        case VertexColumn::Target::Position: break;  // ascii positions are Coordinate
         case VertexColumn::Target::Normal: shape.normals[v][column.axis] = number_at<float>(t, body.name(), body.line()); break;
         case VertexColumn::Target::Attribute: parse_scalar(body, t, p.type, column.attribute->bytes(v)); break;
         case VertexColumn::Target::Skip: break;
@@ -462,7 +488,8 @@ ReadResult read_ply(std::span<const char> bytes, const std::string& name) {
   for (const PlyElement& element : header.elements)
     if (element.name == k_vertex && !vertex_element) vertex_element = &element;
   if (!vertex_element) throw InputError::at(name, "header", "no vertex element");
-  const std::vector<VertexColumn> columns = vertex_columns(*vertex_element, shape, info, name);
+  const CoordinateStorage storage = coordinate_storage(*vertex_element, header.encoding == PlyEncoding::Ascii);
+  const std::vector<VertexColumn> columns = vertex_columns(*vertex_element, storage, shape, info, name);
   const std::uint64_t vertex_count = vertex_element->count;
 
   FaceBuilder faces(shape.triangles, info);
@@ -510,7 +537,11 @@ ReadResult read_ply(std::span<const char> bytes, const std::string& name) {
     }
     for (std::size_t v = 0; v < shape.positions.size(); ++v)
       if (!shape.positions[v].allFinite()) throw InputError::at(name, "vertex " + std::to_string(v), "non-finite coordinate");
+    for (std::size_t v = 0; v < shape.input_coordinates.size(); ++v)
+      if (!shape.input_coordinates[v].allFinite())
+        throw InputError::at(name, "vertex " + std::to_string(v), "non-finite coordinate");
   }
+  place_coordinates(shape, storage);
   return result;
 }
 
@@ -547,7 +578,10 @@ void write_ply(const Shape& shape, bool ascii, const std::string& name, const Si
   std::string out = "ply\nformat ";
   out += ascii ? "ascii" : "binary_little_endian";
   out += " 1.0\ncomment written by scanfit\nelement vertex " + std::to_string(n) + "\n";
-  for (const std::string_view axis : {prop::k_x, prop::k_y, prop::k_z}) out += "property float " + std::string(axis) + "\n";
+  // Double in, double out (Shape::double_coordinates); float otherwise, as the scanners write.
+  const ScalarType coordinate_type = shape.double_coordinates ? ScalarType::Float64 : ScalarType::Float32;
+  for (const std::string_view axis : {prop::k_x, prop::k_y, prop::k_z})
+    out += "property " + std::string(scalar_name(coordinate_type)) + " " + std::string(axis) + "\n";
   if (normals)
     for (const std::string_view axis : {prop::k_nx, prop::k_ny, prop::k_nz})
       out += "property float " + std::string(axis) + "\n";
@@ -560,18 +594,13 @@ void write_ply(const Shape& shape, bool ascii, const std::string& name, const Si
   out += "end_header\n";
 
   if (ascii) {
-    const auto append_vector = [&](const Eigen::Vector3f& q) {
-      for (int a = 0; a < 3; ++a) {
-        if (a > 0) out += ' ';
-        append_number(out, q[a]);
-      }
-    };
     for (std::size_t v = 0; v < n; ++v) {
-      append_vector(shape.positions[v]);
-      if (normals) {
-        out += ' ';
-        append_vector(shape.normals[v]);
-      }
+      append_coordinates(out, shape, v);
+      if (normals)
+        for (int a = 0; a < 3; ++a) {
+          out += ' ';
+          append_number(out, shape.normals[v][a]);
+        }
       for (const Attribute& attribute : shape.attributes) {
         out += ' ';
         visit_scalar(attribute.type(), [&](auto zero) { append_number(out, attribute.values<decltype(zero)>()[v]); });
@@ -585,13 +614,20 @@ void write_ply(const Shape& shape, bool ascii, const std::string& name, const Si
   sink(out);
 
   const bool swap = needs_swap(std::endian::little);
-  std::size_t record = (normals ? 6 : 3) * sizeof(float);
+  const std::size_t coordinates_size = 3 * scalar_size(coordinate_type);
+  std::size_t record = coordinates_size + (normals ? 3 * sizeof(float) : 0);
   for (const Attribute& attribute : shape.attributes) record += scalar_size(attribute.type());
   write_records(n, record, sink, [&](std::size_t first, std::size_t last, char* vertices) {
     // Column by column, like the reader: one tight loop per property.
-    for (std::size_t v = first; v < last; ++v)
-      for (int a = 0; a < 3; ++a) store(vertices + (v - first) * record + a * sizeof(float), shape.positions[v][a], swap);
-    std::size_t offset = 3 * sizeof(float);
+    for (std::size_t v = first; v < last; ++v) {
+      const Eigen::Vector3d p = shape.coordinate(v);
+      char* to = vertices + (v - first) * record;
+      for (int a = 0; a < 3; ++a) {
+        if (shape.double_coordinates) store(to + a * sizeof(double), p[a], swap);
+        else store(to + a * sizeof(float), static_cast<float>(p[a]), swap);
+      }
+    }
+    std::size_t offset = coordinates_size;
     if (normals) {
       for (std::size_t v = first; v < last; ++v)
         for (int a = 0; a < 3; ++a)

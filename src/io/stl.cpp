@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "io/binary.h"
+#include "io/coordinates.h"
 #include "io/faces.h"
 #include "io/readers.h"
 #include "io/text_reader.h"
@@ -139,7 +140,10 @@ ReadResult read_ascii(std::span<const char> bytes, const std::string& name) {
 }  // namespace
 
 ReadResult read_stl(std::span<const char> bytes, const std::string& name) {
-  return is_binary(bytes) ? read_binary(bytes, name) : read_ascii(bytes, name);
+  // Ascii STL too: its corners are welded by their float bits.
+  ReadResult result = is_binary(bytes) ? read_binary(bytes, name) : read_ascii(bytes, name);
+  place_coordinates(result.shape, CoordinateStorage::Float);
+  return result;
 }
 
 std::string encode_stl(const Shape& shape, const std::string& name) {
@@ -151,11 +155,12 @@ std::string encode_stl(const Shape& shape, const std::string& name) {
   std::memcpy(out.data(), k_comment.data(), k_comment.size());
   store(out.data() + 80, static_cast<std::uint32_t>(shape.triangles.size()), swap);
   char* record = out.data() + k_header_size;
+  const auto corner = [&](std::uint32_t v) -> Eigen::Vector3f { return shape.coordinate(v).cast<float>(); };
   for (const Triangle& t : shape.triangles) {
-    const Eigen::Vector3f& a = shape.positions[t[0]];
-    const Eigen::Vector3f& b = shape.positions[t[1]];
-    const Eigen::Vector3f& c = shape.positions[t[2]];
-    const Eigen::Vector3f normal = (b - a).cross(c - a).normalized();  // zero for a zero-area face
+    const Eigen::Vector3f& p = shape.positions[t[0]];
+    // From the local positions: the float corners of a far mesh are too coarse for a normal.
+    const Eigen::Vector3f normal = (shape.positions[t[1]] - p).cross(shape.positions[t[2]] - p).normalized();  // zero for a zero-area face
+    const Eigen::Vector3f a = corner(t[0]), b = corner(t[1]), c = corner(t[2]);
     const std::array<const Eigen::Vector3f*, 4> vectors{&normal, &a, &b, &c};
     for (const Eigen::Vector3f* v : vectors)
       for (int k = 0; k < 3; ++k, record += 4) store(record, (*v)[k], swap);

@@ -122,9 +122,11 @@ T number_at(std::string_view token, const std::string& name, std::uint64_t line,
   return value;
 }
 
-//! A finite float coordinate, or an InputError at `line`.
-inline float coordinate_at(std::string_view token, const std::string& name, std::uint64_t line) {
-  const float value = number_at<float>(token, name, line, "a coordinate");
+//! A finite coordinate (float, or double where the reader keeps the text's precision), or an
+//! InputError at `line`.
+template <class T = float>
+T coordinate_at(std::string_view token, const std::string& name, std::uint64_t line) {
+  const T value = number_at<T>(token, name, line, "a coordinate");
   if (!std::isfinite(value)) throw InputError::at_line(name, line, "non-finite coordinate " + quote_token(token));
   return value;
 }

@@ -30,16 +30,28 @@ void append_line(std::string& out, std::string_view prefix, T... values) {
   out += '\n';
 }
 
+//! Appends vertex `v`'s `x y z` in the input's frame (Shape::coordinate()), as double when the
+//! shape's coordinates are, else as float, separated by single spaces.
+inline void append_coordinates(std::string& out, const Shape& shape, std::size_t v) {
+  const Eigen::Vector3d p = shape.coordinate(v);
+  for (int a = 0; a < 3; ++a) {
+    if (a > 0) out += ' ';
+    if (shape.double_coordinates) append_number(out, p[a]);
+    else append_number(out, static_cast<float>(p[a]));
+  }
+}
+
 //! Appends one line per vertex: `x y z`, or `x y z nx ny nz` when the shape has normals (the vertex
 //! records of OFF and XYZ alike).
 inline void append_vertex_lines(std::string& out, const Shape& shape) {
   for (std::size_t v = 0; v < shape.size(); ++v) {
-    const Eigen::Vector3f& p = shape.positions[v];
+    append_coordinates(out, shape, v);
     if (shape.has_normals()) {
       const Eigen::Vector3f& q = shape.normals[v];
-      append_line(out, "", p.x(), p.y(), p.z(), q.x(), q.y(), q.z());
+      out += ' ';
+      append_line(out, "", q.x(), q.y(), q.z());
     } else {
-      append_line(out, "", p.x(), p.y(), p.z());
+      out += '\n';
     }
   }
 }

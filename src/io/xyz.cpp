@@ -8,6 +8,7 @@
 
 #include <algorithm>
 
+#include "io/coordinates.h"
 #include "io/readers.h"
 #include "io/text_reader.h"
 #include "io/text_writer.h"
@@ -42,10 +43,10 @@ ReadResult read_xyz(std::span<const char> bytes, const std::string& name) {
       throw InputError::at_line(name, n, "expected " + std::to_string(columns) + " values like the first point, got " +
                                              std::to_string(fields.size()));
     }
-    if (shape.positions.size() >= k_max_vertices) throw InputError::at_line(name, n, "more than 2^32 - 1 points");
-    Eigen::Vector3f p;
-    for (int a = 0; a < 3; ++a) p[a] = coordinate_at(fields[a], name, n);
-    shape.positions.push_back(p);
+    if (shape.input_coordinates.size() >= k_max_vertices) throw InputError::at_line(name, n, "more than 2^32 - 1 points");
+    Eigen::Vector3d p;
+    for (int a = 0; a < 3; ++a) p[a] = coordinate_at<double>(fields[a], name, n);
+    shape.input_coordinates.push_back(p);
     if (columns == 6) {
       Eigen::Vector3f q;
       for (int a = 0; a < 3; ++a) q[a] = number_at<float>(fields[3 + a], name, n);
@@ -53,7 +54,8 @@ ReadResult read_xyz(std::span<const char> bytes, const std::string& name) {
     }
     for (std::size_t c = 0; c < extra.size(); ++c) extra[c].push_back(number_at<float>(fields[3 + c], name, n));
   }
-  if (shape.positions.empty()) throw InputError::at_line(name, reader.line(), "no points");
+  if (shape.input_coordinates.empty()) throw InputError::at_line(name, reader.line(), "no points");
+  place_coordinates(shape, CoordinateStorage::Text);
   for (std::size_t c = 0; c < extra.size(); ++c) {
     Attribute& column = shape.attributes.add("column_" + std::to_string(c + 4), ScalarType::Float32, extra[c].size());
     std::copy(extra[c].begin(), extra[c].end(), column.values<float>().begin());
