@@ -47,8 +47,8 @@ BoundingBox bounding_box(std::span<const Eigen::Vector3f> positions) {
 }
 
 Eigen::Vector3d choose_origin(const BoundingBox& box) {
-  if (box.empty()) return Eigen::Vector3d::Zero();
   const double extent = box.extent().maxCoeff();
+  if (!(extent > 0.0)) return Eigen::Vector3d::Zero();  // empty, or one point: no shape whose precision to keep
   const double step = extent >= 1.0 ? std::pow(10.0, std::floor(std::log10(extent))) : 1.0;
   constexpr double k_far = 16.0;  // extents: beyond it, floats from 0 lose 4 bits or more of the scan's precision
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();

@@ -84,7 +84,8 @@ struct Shape {
 BoundingBox bounding_box(std::span<const Eigen::Vector3f> positions);
 
 //! \brief The origin a shape of bounding box `box` (input frame) is best stored from, per axis: 0
-//! where the coordinates stay within 16 extents (the largest of the box) of 0, where floats from 0
+//! for an empty box or a single point, and where the coordinates stay within 16 extents (the
+//! largest of the box) of 0, where floats from 0
 //! lose under 4 bits to floats from the box; else the box centre rounded to a multiple of 10^k
 //! below that extent (k >= 0). An integer that far from 0 leaves every coordinate's offset exact
 //! in double, and a float coordinate's exact in float (it is a multiple of the coordinate's ulp, and
