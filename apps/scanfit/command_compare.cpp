@@ -58,7 +58,9 @@ void add_compare_command(CLI::App& root) {
   command->callback([options] {
     Run run("compare", options->common);
     ScanContext a = read_context(options->a);
-    ScanContext b = read_context(options->b);
+    Shape b_shape = read_shape(options->b).shape;
+    b_shape.set_origin(a.shape().origin);  // the two files' readers may have chosen different origins
+    ScanContext b(std::move(b_shape));
     if (a.size() == 0) throw InputError::at(options->a, "", "no points to compare");
     if (b.size() == 0) throw InputError::at(options->b, "", "no points to compare against");
     run.describe_input(a.shape(), a.spacing());

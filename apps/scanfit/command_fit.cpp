@@ -59,7 +59,7 @@ void check_regions_present(const SurfaceModel& model, const std::string& surface
 
 SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::string& input, const std::string& surfaces) {
   SurfaceModel model;
-  model.surfaces = read_surfaces_json(surfaces);
+  model.surfaces = read_surfaces_json(surfaces, shape.origin);
   if (model.surfaces.empty()) throw InputError::at(surfaces, "", "no surfaces in the file");
   check_one_surface_per_region(model.surfaces, surfaces);
   model.region = read_segments(run, shape, input);
@@ -67,8 +67,9 @@ SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::s
   return model;
 }
 
-void write_surfaces(const std::string& path, const SurfaceModel& model, const nlohmann::json& extra) {
-  nlohmann::json doc = surface_model_json(model);
+void write_surfaces(const std::string& path, const SurfaceModel& model, const Eigen::Vector3d& origin,
+                    const nlohmann::json& extra) {
+  nlohmann::json doc = surface_model_json(model, origin);
   for (const auto& [key, value] : extra.items()) doc[key] = value;
   write_text_file(path, doc.dump(2) + "\n");
 }
@@ -107,7 +108,7 @@ void add_fit_command(CLI::App& root) {
     const SurfaceModel model =
         fit_regions(shape.positions, shape.normals, std::move(segments), kinds, tolerance, progress.callback());
     run.report().update(fit_report(model, tolerance));
-    write_surfaces(options->output, model);
+    write_surfaces(options->output, model, context.shape().origin);
     run.note(fmt::format("fit: wrote {} surface(s) to {}", model.surfaces.size(), options->output));
     run.finish();
   });

@@ -17,15 +17,16 @@ struct InfoOptions {
 nlohmann::json describe(const ReadResult& read, double spacing) {
   const Shape& shape = read.shape;
   nlohmann::json properties = nlohmann::json::array();
-  properties.push_back({{"name", "x"}, {"type", "float"}});
-  properties.push_back({{"name", "y"}, {"type", "float"}});
-  properties.push_back({{"name", "z"}, {"type", "float"}});
+  const std::string coordinate_type(scalar_name(shape.double_coordinates ? ScalarType::Float64 : ScalarType::Float32));
+  for (const char* name : {"x", "y", "z"}) properties.push_back({{"name", name}, {"type", coordinate_type}});
   if (shape.has_normals()) {
     for (const char* name : {"nx", "ny", "nz"}) properties.push_back({{"name", name}, {"type", "float"}});
   }
   for (const Attribute& a : shape.attributes)
     properties.push_back({{"name", a.name()}, {"type", std::string(scalar_name(a.type()))}});
-  const BoundingBox box = bounding_box(shape.positions);
+  // In the input's frame, from the file's own values where they are kept.
+  BoundingBox box;
+  for (std::size_t v = 0; v < shape.size(); ++v) box.extend(shape.coordinate(v));
   nlohmann::json bbox = nullptr;
   if (!box.empty())
     bbox = {{"min", {box.min.x(), box.min.y(), box.min.z()}}, {"max", {box.max.x(), box.max.y(), box.max.z()}}};
@@ -35,6 +36,7 @@ nlohmann::json describe(const ReadResult& read, double spacing) {
                          {"faces", shape.triangles.size()},
                          {"properties", properties},
                          {"bbox", bbox},
+                         {"origin", {shape.origin.x(), shape.origin.y(), shape.origin.z()}},
                          {"spacing", spacing},
                          {"degenerate_faces", read.info.degenerate_faces},
                          {"polygons_triangulated", read.info.polygons_triangulated},
@@ -51,7 +53,9 @@ void add_info_command(CLI::App& root) {
   CLI::App* command = root.add_subcommand(
       "info",
       "Print what a file holds as JSON on stdout: format, points, faces, properties (names and types),\n"
-      "bbox, spacing, and what the reader dropped. The cheapest way to check that a file reads.\n"
+      "bbox (in the file's own frame), spacing, what the reader dropped, and `origin`: the point scanfit\n"
+      "measures positions from (0 0 0 unless the coordinates are far from 0 for the scan's size; outputs\n"
+      "are written in the file's frame all the same). The cheapest way to check that a file reads.\n"
       "Example: scanfit info scan.ply");
   command->add_option("IN", options->input, "scan or mesh (ply, stl, obj, off, xyz/pts/asc/txt, pcd)")->required();
   add_common_options(*command, options->common);

@@ -133,7 +133,7 @@ class PipelineOutputs {
     record("segment", segment_report(result_->segmentation));
     write(context_.shape(), "segmented.ply",
           fmt::format("{} regions ({} points unassigned), colour per region", model.surfaces.size(), model.unassigned()));
-    write_surfaces((out_dir_ / "surfaces.json").string(), model);
+    write_surfaces((out_dir_ / "surfaces.json").string(), model, context_.shape().origin);
     written_.push_back((out_dir_ / "surfaces.json").string() + "  one surface per region, the simplest that fits");
     picture(context_.shape(), {.mode = RenderMode::Regions}, "regions.png", "regions of the segmentation");
   }
@@ -141,7 +141,7 @@ class PipelineOutputs {
   void after_stitch() {
     const SurfaceModel& model = result_->segmentation.model;
     record("stitch", stitch_report(model, result_->stitched, {}));
-    write_surfaces((out_dir_ / "surfaces-stitched.json").string(), model,
+    write_surfaces((out_dir_ / "surfaces-stitched.json").string(), model, context_.shape().origin,
                    {{"rounds", result_->stitched.rounds}, {"converged", result_->stitched.converged}});
     written_.push_back(
         fmt::format("{}  the surfaces refitted to meet their neighbours ({} adjacent pairs, gaps before "

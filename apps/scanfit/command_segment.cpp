@@ -68,7 +68,7 @@ void run_segment(const SegmentOptions& options) {
   store_regions(context.attributes(), segmentation.model.region);
   run.report().update(segment_report(segmentation));
   write_shape(context.shape(), options.output, {.ascii = options.ascii});
-  if (!options.surfaces.empty()) write_surfaces(options.surfaces, segmentation.model);
+  if (!options.surfaces.empty()) write_surfaces(options.surfaces, segmentation.model, context.shape().origin);
   if (!options.project.empty()) {
     Shape projected = context.shape();
     const auto* mesh_details = std::get_if<MeshSegmentResult>(&segmentation.details);

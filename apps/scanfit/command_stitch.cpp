@@ -35,7 +35,7 @@ void run_stitch(const StitchOptions& options) {
   run.describe_input(context.shape(), spacing);
   // Every input is checked before the first note, so an error is the only line on stderr.
   SurfaceModel model;
-  model.surfaces = read_surfaces_json(options.surfaces);
+  model.surfaces = read_surfaces_json(options.surfaces, context.shape().origin);
   check_one_surface_per_region(model.surfaces, options.surfaces);
   model.region = read_segments(run, context.shape(), options.input);
 
@@ -51,7 +51,7 @@ void run_stitch(const StitchOptions& options) {
   run.report().update(stitch_report(model, result, params));
   // The scan first: a failure there leaves no stitched surfaces that describe a missing scan.
   write_shape(context.shape(), options.output, {.ascii = options.ascii});
-  write_surfaces(options.stitched_surfaces, model,
+  write_surfaces(options.stitched_surfaces, model, context.shape().origin,
                  {{"rounds", result.rounds}, {"converged", result.converged}, {"xi", options.xi}});
   run.note(fmt::format("stitch: {} adjacent pair(s), {} round(s); wrote {} and {}", model.seams.size(), result.rounds,
                        options.output, options.stitched_surfaces));

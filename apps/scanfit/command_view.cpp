@@ -66,6 +66,7 @@ void run_view(const ViewOptions& options) {
     mesh = read_shape(options.reconstruction).shape;
     if (!mesh->is_mesh())
       throw InputError::at(options.reconstruction, "", "--reconstruction must be a mesh (it has no faces)");
+    mesh->set_origin(scan.origin);  // the page draws every layer in the scan's frame
   }
 
   const RenderParams plain{};
@@ -111,6 +112,7 @@ void run_view(const ViewOptions& options) {
 Shape surface_model_shape(const SurfaceModel& model, const Shape& shape, std::span<const Eigen::Vector2f> foot) {
   Shape out;
   out.positions = shape.positions;
+  out.origin = shape.origin;
   out.triangles = shape.triangles;
   out.normals = shape.has_normals() ? shape.normals : std::vector<Eigen::Vector3f>(shape.size(), Eigen::Vector3f::UnitZ());
   project_to_model(model, foot, out.positions, out.normals);

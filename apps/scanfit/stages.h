@@ -30,8 +30,8 @@ void store_displacement(ScanContext& context, const SmoothResult& result);
 //! The segmentation fit and stitch work on: the int `region` property, else `label` (noted).
 //! \throw InputError naming `file` when there is neither, or it is not an integer property.
 std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, const std::string& file);
-//! The surfaces of `surfaces` (a surfaces.json) over the regions of `shape` (read from `input`):
-//! one surface per region, the regions from read_segments().
+//! The surfaces of `surfaces` (a surfaces.json) over the regions of `shape` (read from `input`), in
+//! its local frame: one surface per region, the regions from read_segments().
 //! \throw InputError naming the file for an unreadable or empty surfaces file, two surfaces of one
 //! region, or surfaces of none of the shape's regions (a file of another scan).
 SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::string& input, const std::string& surfaces);
@@ -39,8 +39,9 @@ SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::s
 //! others left in place, and `region`: what the viewer shows as the surface model (the same
 //! vertices, so the page stores it as the scan moved). `foot` as project_to_model() takes it.
 Shape surface_model_shape(const SurfaceModel& model, const Shape& shape, std::span<const Eigen::Vector2f> foot = {});
-//! Writes surfaces.json (atomically): surface_model_json(), then the keys of `extra`.
-void write_surfaces(const std::string& path, const SurfaceModel& model,
+//! Writes surfaces.json (atomically): surface_model_json() in the input's frame (`origin`, the
+//! Shape::origin of the scan the model was fitted to), then the keys of `extra`.
+void write_surfaces(const std::string& path, const SurfaceModel& model, const Eigen::Vector3d& origin,
                     const nlohmann::json& extra = nlohmann::json::object());
 //! \throw InputError naming `file` unless every surface has a region of its own (>= 0).
 void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const std::string& file);

@@ -147,6 +147,9 @@ Shape shape_of(const py::handle& scan, bool with_attributes) {
   shape.positions = borrowed_vector(rows_of(points), keep_alive(points));
   check_finite(shape.positions, "points");
   if (!held) return shape;
+  shape.origin = held->origin;
+  // Far from 0, float points plus the origin hold more than floats: write them back as double.
+  shape.double_coordinates = !held->origin.isZero();
   const std::size_t n = shape.size();
   if (!held->normals.is_none()) {
     const py::array normals = float_rows(held->normals, "normals");
@@ -199,6 +202,7 @@ Scan scan_of(Shape&& shape) {
   scan.normals = shape.has_normals() ? py::object(owning_array(std::move(shape.normals))) : py::none();
   scan.faces = shape.is_mesh() ? py::object(owning_array(std::move(shape.triangles))) : py::none();
   scan.attributes = attribute_arrays(std::move(shape.attributes));
+  scan.origin = shape.origin;
   return scan;
 }
 

@@ -27,6 +27,9 @@ struct Scan {
   py::object normals;   // None or N x 3 float32, C order
   py::object faces;     // None or M x 3 integer vertex indices
   py::dict attributes;  // name -> N values
+  //! What `points` are measured from, in the file's frame (Shape::origin): (0, 0, 0) unless the
+  //! file's coordinates are far from 0 for the scan's size. write() adds it back.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 };
 
 //! `value` as an N x 3 float32 array in C order: itself when it is one, else converted.

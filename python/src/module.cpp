@@ -120,6 +120,15 @@ void add_types(py::module_& m) {
           "faces", [](const Scan& s) { return s.faces; },
           [](Scan& s, const py::object& value) { s.faces = faces_or_none(value); }, "None or (M, 3) integer vertex indices")
       .def_readwrite("attributes", &Scan::attributes, "dict: name -> (N,) per-vertex values")
+      .def_property(
+          "origin", [](const Scan& s) { return py::make_tuple(s.origin.x(), s.origin.y(), s.origin.z()); },
+          [](Scan& s, const py::sequence& value) {
+            if (py::len(value) != 3) throw InputError("origin: expected 3 numbers (x, y, z)");
+            s.origin = {value[0].cast<double>(), value[1].cast<double>(), value[2].cast<double>()};
+          },
+          "(x, y, z) in the file's frame that `points` are measured from: (0, 0, 0) unless the file's\n"
+          "coordinates are far from 0 for the scan's size (read() chooses it, write() adds it back;\n"
+          "surfaces are given and returned in the file's frame)")
       .def_property_readonly(
           "is_mesh", [](const Scan& s) { return !s.faces.is_none() && py::len(s.faces) > 0; },
           "True when the scan has faces")

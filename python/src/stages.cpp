@@ -87,18 +87,22 @@ std::vector<std::int32_t> segments_of(const py::object& scan, const py::object& 
 
 // A surface model's surfaces: surfaces.json's document (as segment() and fit() return it in
 // `model`), its `surfaces` list, or the path of a surfaces.json file.
-std::vector<SurfaceEntry> surfaces_of(const py::object& surfaces) {
+// In the local frame of the scan of Shape::origin `origin` (given in the file's frame).
+std::vector<SurfaceEntry> surfaces_of(const py::object& surfaces, const Eigen::Vector3d& origin) {
   if (py::isinstance<py::str>(surfaces) || py::hasattr(surfaces, "__fspath__"))
-    return read_surfaces_json(py::module_::import("os").attr("fspath")(surfaces).cast<std::string>());
+    return read_surfaces_json(py::module_::import("os").attr("fspath")(surfaces).cast<std::string>(), origin);
   nlohmann::json document = to_json(surfaces);
   const nlohmann::json* entries = document.is_object() && document.contains("surfaces") ? &document["surfaces"] : &document;
   if (!entries->is_array()) throw InputError("surfaces: expected surfaces.json's document, its `surfaces` list, or a path");
   std::vector<SurfaceEntry> out;
-  for (const nlohmann::json& entry : *entries) out.push_back(surface_from_json(entry, "surfaces"));
+  for (const nlohmann::json& entry : *entries) out.push_back(surface_from_json(entry, "surfaces", origin));
   return out;
 }
 
-py::object model_dict(const SurfaceModel& model) { return to_python(surface_model_json(model)); }
+// In the file's frame, like surfaces.json.
+py::object model_dict(const SurfaceModel& model, const Eigen::Vector3d& origin) {
+  return to_python(surface_model_json(model, origin));
+}
 
 // ---- stages ----
 
@@ -234,7 +238,7 @@ py::object segment_scan(const py::object& scan, const std::string& method, const
   }
   report.update(segment_report(segmentation));
   report.update(common_keys("segment", context.shape(), context.spacing(), start));
-  std::vector<std::pair<const char*, py::object>> extras{{"model", model_dict(segmentation.model)}};
+  std::vector<std::pair<const char*, py::object>> extras{{"model", model_dict(segmentation.model, context.shape().origin)}};
   if (project) {
     PositionVector projected(context.positions().begin(), context.positions().end());
     const auto* mesh_details = std::get_if<MeshSegmentResult>(&segmentation.details);
@@ -277,7 +281,7 @@ py::object fit_scan(const py::object& scan, const py::object& region, const py::
   }
   nlohmann::json report = fit_report(model, limit_rms);
   report.update(common_keys("fit", context.shape(), context.spacing(), start));
-  return make_result("FitResult", report, {{"model", model_dict(model)}});
+  return make_result("FitResult", report, {{"model", model_dict(model, context.shape().origin)}});
 }
 
 py::object stitch_scan(const py::object& scan, const py::object& surfaces, const py::object& region, double xi,
@@ -286,7 +290,7 @@ py::object stitch_scan(const py::object& scan, const py::object& surfaces, const
   const auto start = Clock::now();
   ScanContext context(shape_of(scan, false));
   SurfaceModel model;
-  model.surfaces = surfaces_of(surfaces);
+  model.surfaces = surfaces_of(surfaces, context.shape().origin);
   model.region = segments_of(scan, region, context.size(), "stitch");
   StitchParams params;
   params.xi = xi;
@@ -302,7 +306,7 @@ py::object stitch_scan(const py::object& scan, const py::object& surfaces, const
   AttributeSet stored;
   store_stitched(stored, model, result);
   const py::dict added = attribute_arrays(std::move(stored));
-  return make_result("StitchResult", report, {{"model", model_dict(model)}, {"stitched", added["stitched"]}});
+  return make_result("StitchResult", report, {{"model", model_dict(model, context.shape().origin)}, {"stitched", added["stitched"]}});
 }
 
 py::object reconstruct_scan(const py::object& scan, const py::object& surfaces, const py::object& region,
@@ -314,7 +318,7 @@ py::object reconstruct_scan(const py::object& scan, const py::object& surfaces, 
   std::optional<SurfaceModel> model;
   if (!surfaces.is_none()) {
     model.emplace();
-    model->surfaces = surfaces_of(surfaces);
+    model->surfaces = surfaces_of(surfaces, context.shape().origin);
     model->region = segments_of(scan, region, context.size(), "reconstruct");
   }
   ReconstructParams params;
@@ -391,7 +395,9 @@ py::object stats_result(const DistanceStats& stats) {
 }
 
 py::object distance_to_truth_of(const py::object& points, const py::object& truth, const py::object& mask) {
-  const Shape measured = shape_of(points, false), true_shape = shape_of(truth, false);
+  const Shape measured = shape_of(points, false);
+  Shape true_shape = shape_of(truth, false);
+  true_shape.set_origin(measured.origin);  // scans read from two files may have two origins
   const std::vector<std::uint8_t> selected = mask_of(mask, measured.size());
   DistanceStats stats;
   {

@@ -10,6 +10,7 @@
 
 #include <BRepBuilderAPI_MakeEdge.hxx>
 #include <BRepBuilderAPI_MakeWire.hxx>
+#include <BRepBuilderAPI_Transform.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
 #include <BRepCheck_Analyzer.hxx>
 #include <BRepLib.hxx>
@@ -52,6 +53,8 @@
 #include <TopoDS_Shell.hxx>
 #include <TopoDS_Vertex.hxx>
 #include <TopoDS_Wire.hxx>
+#include <gp_Trsf.hxx>
+#include <gp_Vec.hxx>
 
 #include "export/partition.h"
 #include "scanfit/core/errors.h"
@@ -66,7 +69,8 @@
 namespace scanfit {
 
 struct CadModel::Impl {
-  TopoDS_Shell shell;
+  TopoDS_Shell shell;               //!< in the scan's local frame, where OCCT's tolerances suit the numbers
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  //!< the scan's Shape::origin: files are written from it
   CadSummary summary;
   std::vector<std::int64_t> face_regions;
 };
@@ -458,6 +462,7 @@ std::string lower_extension(const std::filesystem::path& path) {
 
 CadModel build_cad_model(ScanContext& context, const SurfaceModel& model, const CadParams& params) {
   CadModel cad;
+  cad.impl().origin = context.shape().origin;
   try {
     Builder(context, model, params, cad.impl()).run();
   } catch (const Standard_Failure& failure) {
@@ -473,17 +478,25 @@ void write_cad(const CadModel& cad, const std::filesystem::path& path, const std
   std::string unit = units;
   std::transform(unit.begin(), unit.end(), unit.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
   quiet_occt();
+  // In the input's frame (a copy moved by the origin, its surfaces' own coordinates translated, not
+  // a location the reading CAD system might drop).
+  TopoDS_Shape shell = cad.impl().shell;
+  if (const Eigen::Vector3d& o = cad.impl().origin; !o.isZero()) {
+    gp_Trsf shift;
+    shift.SetTranslation(gp_Vec(o.x(), o.y(), o.z()));
+    shell = BRepBuilderAPI_Transform(shell, shift, Standard_True).Shape();
+  }
   replace_file(path, [&](const std::filesystem::path& temporary) {
     bool written = false;
     if (step) {
       STEPControl_Writer writer;
       Interface_Static::SetCVal("write.step.unit", unit.c_str());
-      written = writer.Transfer(cad.impl().shell, STEPControl_AsIs) == IFSelect_RetDone &&
+      written = writer.Transfer(shell, STEPControl_AsIs) == IFSelect_RetDone &&
                 writer.Write(temporary.c_str()) == IFSelect_RetDone;
     } else {
       IGESControl_Controller::Init();
       IGESControl_Writer writer(unit.c_str(), 1);  // 1: B-rep entities (faces, shells), not bare surfaces
-      written = writer.AddShape(cad.impl().shell) && (writer.ComputeModel(), writer.Write(temporary.c_str()));
+      written = writer.AddShape(shell) && (writer.ComputeModel(), writer.Write(temporary.c_str()));
     }
     if (!written) throw InputError::at(path.string(), "", "cannot write: OpenCASCADE's writer failed");
   });
@@ -494,6 +507,7 @@ Shape tessellate(const CadModel& cad, double deflection) {
   const TopoDS_Shell& shell = cad.impl().shell;
   BRepMesh_IncrementalMesh mesher(shell, deflection, Standard_False, 0.5, Standard_True);
   Shape out;
+  out.origin = cad.impl().origin;  // written in the input's frame like the scan
   std::vector<std::int32_t> region;
   std::size_t face_index = 0;
   for (TopExp_Explorer it(shell, TopAbs_FACE); it.More(); it.Next(), ++face_index) {

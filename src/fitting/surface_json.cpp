@@ -100,9 +100,9 @@ struct EntryReader {
 
 }  // namespace
 
-nlohmann::json surface_to_json(const SurfaceEntry& entry) {
+nlohmann::json surface_to_json(const SurfaceEntry& entry, const Eigen::Vector3d& origin) {
   nlohmann::json out{{"id", entry.id}, {"region", entry.region}, {"type", surface_kind_name(entry.surface.kind())}};
-  const Surface& s = entry.surface;
+  const Surface s = entry.surface.translated(origin);
   switch (s.kind()) {
     case SurfaceKind::Plane:
       out["normal"] = vector_json(s.as<Plane>().normal);
@@ -147,7 +147,7 @@ nlohmann::json surface_to_json(const SurfaceEntry& entry) {
   return out;
 }
 
-SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& file) {
+SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& file, const Eigen::Vector3d& origin) {
   const std::string where = json.is_object() && json.contains("id") && json["id"].is_number_integer()
                                 ? "surface " + std::to_string(json["id"].get<std::int64_t>())
                                 : "surface";
@@ -194,10 +194,11 @@ SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& fi
   if (json.contains("rms") && json["rms"].is_number()) entry.rms = json["rms"].get<double>();
   if (json.contains("max_error") && json["max_error"].is_number()) entry.max_error = json["max_error"].get<double>();
   if (json.contains("tolerance") && json["tolerance"].is_number()) entry.tolerance = json["tolerance"].get<double>();
+  if (!origin.isZero()) entry.surface = entry.surface.translated(-origin);
   return entry;
 }
 
-std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path) {
+std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path, const Eigen::Vector3d& origin) {
   const std::string file = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError::at(file, "", "cannot open");
@@ -212,7 +213,7 @@ std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path) 
   if (!doc.is_object() || !doc.contains("surfaces") || !doc["surfaces"].is_array())
     throw InputError::at(file, "", "no \"surfaces\" array");
   std::vector<SurfaceEntry> out;
-  for (const nlohmann::json& entry : doc["surfaces"]) out.push_back(surface_from_json(entry, file));
+  for (const nlohmann::json& entry : doc["surfaces"]) out.push_back(surface_from_json(entry, file, origin));
   return out;
 }
 
@@ -224,9 +225,9 @@ nlohmann::json continuity_json(const Continuity& c) {
 
 }  // namespace
 
-nlohmann::json surface_model_json(const SurfaceModel& model) {
+nlohmann::json surface_model_json(const SurfaceModel& model, const Eigen::Vector3d& origin) {
   nlohmann::json doc{{"units", "model"}, {"surfaces", nlohmann::json::array()}};
-  for (const SurfaceEntry& e : model.surfaces) doc["surfaces"].push_back(surface_to_json(e));
+  for (const SurfaceEntry& e : model.surfaces) doc["surfaces"].push_back(surface_to_json(e, origin));
   if (model.distance > 0.0) {
     doc["noise_g0_threshold"] = model.distance;
     doc["noise_g1_threshold"] = model.angle;

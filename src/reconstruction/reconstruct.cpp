@@ -193,6 +193,7 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
   auto contour =
       reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size, reach_cells}, near_scan);
   result.mesh = std::move(contour.mesh);
+  result.mesh.origin = context.shape().origin;  // built in the scan's local frame, written in its input's
   std::tie(result.untangled_vertices, result.dropped_faces) = untangle(result.mesh, contour.centroids);
   std::vector<Eigen::Vector3f>().swap(contour.centroids);
   // An edge of more than two faces (an ambiguous face both of whose segments join the same two

@@ -68,13 +68,14 @@ class CadModel {
 //! \throw InputError when the model is not over the context's points or has no surfaces
 CadModel build_cad_model(ScanContext& context, const SurfaceModel& model, const CadParams& params = {});
 
-//! \brief Writes STEP (.step, .stp) or IGES (.igs, .iges), by the extension, atomically.
+//! \brief Writes STEP (.step, .stp) or IGES (.igs, .iges), by the extension, atomically, in the
+//! scan's input frame (the model is built in its local frame, Shape::origin added on writing).
 //! \param units the model's length unit ("mm", "m", "inch", ...: what STEP and IGES name)
 //! \throw InputError for another extension or when the file cannot be written
 void write_cad(const CadModel& cad, const std::filesystem::path& path, const std::string& units = "mm");
 
 //! \brief The faces tessellated within `deflection` (model units, chordal), with the surfaces'
-//! normals and a `region` attribute per vertex.
+//! normals and a `region` attribute per vertex; in the scan's local frame, with its origin.
 Shape tessellate(const CadModel& cad, double deflection);
 
 }  // namespace scanfit

@@ -129,6 +129,9 @@ class Surface {
                                         const Eigen::Vector3d& reference_direction = Eigen::Vector3d::UnitZ()) const;
   //! \brief The normal (plane) or axis of the surface; zero for a sphere; a patch's or spline's normal at (0.5, 0.5).
   Eigen::Vector3d direction() const;
+  //! \brief The same surface moved by `by` (model units): from a scan's local frame into its input's
+  //! frame (by = Shape::origin) and back (by = -origin). Parameters (u, v) stay those of the same points.
+  Surface translated(const Eigen::Vector3d& by) const;
 
  private:
   Geometry geometry_;
