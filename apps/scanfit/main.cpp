@@ -1,15 +1,45 @@
 // scanfit: the command-line program. Each command lives in its own file; this one dispatches and
-// maps failures to exit codes (0 success, 1 bad input or failed run, 2 bad usage).
+// maps failures to exit codes (0 success, 1 bad input or failed run, 2 bad usage, 130 and 143
+// interrupted by SIGINT and SIGTERM).
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <iostream>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
 #include "common.h"
 #include "stages.h"
 #include "scanfit/core/errors.h"
+#include "scanfit/io/write.h"
+
+namespace {
+
+// Ctrl-C or a scheduler's SIGTERM while a file is written: the temporary goes, the previous file
+// stays (CLI.md: whole or not at all). Only async-signal-safe calls: unlink, write, _exit.
+extern "C" void on_interrupt(int signal) {
+  scanfit::remove_temporary_files();
+  constexpr std::string_view k_sigint = "error: interrupted (SIGINT); no output was left half-written\n";
+  constexpr std::string_view k_sigterm = "error: terminated (SIGTERM); no output was left half-written\n";
+  const std::string_view message = signal == SIGINT ? k_sigint : k_sigterm;
+  [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, message.data(), message.size());
+  ::_exit(128 + signal);
+}
+
+void handle_interrupts() {
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  for (const int signal : {SIGINT, SIGTERM}) sigaction(signal, &action, nullptr);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
+  handle_interrupts();
   CLI::App app{
       "scanfit: noisy 3D scans to fair, tolerance-bounded surfaces.\n"
       "Smooth, analyse curvature and sharp edges, segment into fitted surfaces, stitch them C0,\n"

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <array>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -56,11 +58,57 @@ void check_invariants(const Shape& shape, const std::string& name) {
       throw InputError::at(name, "", "cannot write: triangle index out of range");
 }
 
+// The temporaries being written, where a signal handler can reach them: fixed buffers (a handler
+// may not allocate or follow a pointer that another thread frees), each published by its flag.
+struct TemporarySlot {
+  std::atomic<bool> in_use{false};
+  std::array<char, 4096> path{};
+};
+constexpr std::size_t k_temporary_slots = 16;  // writes in flight at once: one per thread at most
+std::array<TemporarySlot, k_temporary_slots> g_temporaries;
+std::atomic_flag g_slots_lock = ATOMIC_FLAG_INIT;
+
+// Holds a slot while its temporary exists; none when all are taken or the path is too long (the
+// write still works, a signal then leaves that temporary behind).
+class TemporaryRecord {
+ public:
+  explicit TemporaryRecord(const std::filesystem::path& temporary) {
+    const std::string& text = temporary.native();
+    if (text.size() >= TemporarySlot{}.path.size()) return;
+    while (g_slots_lock.test_and_set(std::memory_order_acquire)) {
+    }
+    for (TemporarySlot& candidate : g_temporaries) {
+      if (candidate.in_use.load(std::memory_order_relaxed)) continue;
+      std::copy(text.begin(), text.end(), candidate.path.begin());
+      candidate.path[text.size()] = '\0';
+      candidate.in_use.store(true, std::memory_order_release);
+      slot_ = &candidate;
+      break;
+    }
+    g_slots_lock.clear(std::memory_order_release);
+  }
+  ~TemporaryRecord() {
+    if (slot_) slot_->in_use.store(false, std::memory_order_release);
+  }
+  TemporaryRecord(const TemporaryRecord&) = delete;
+  TemporaryRecord& operator=(const TemporaryRecord&) = delete;
+
+ private:
+  TemporarySlot* slot_ = nullptr;
+};
+
 }  // namespace
+
+void remove_temporary_files() noexcept {
+  for (TemporarySlot& slot : g_temporaries)
+    if (slot.in_use.load(std::memory_order_acquire)) ::unlink(slot.path.data());
+}
 
 void replace_file(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write_to) {
   std::filesystem::path temporary = path;
   temporary += ".tmp-" + std::to_string(::getpid());
+  // Before the file exists, so that no moment has a temporary a signal would not remove.
+  const TemporaryRecord record(temporary);
   std::error_code ignored;
   try {
     write_to(temporary);

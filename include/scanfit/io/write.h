@@ -32,4 +32,9 @@ void replace_file(const std::filesystem::path& path, const std::function<void(co
 //! \brief Writes `text` to `path` atomically (reports, JSON).
 void write_text_file(const std::filesystem::path& path, const std::string& text);
 
+//! \brief Removes the temporary files of the replace_file() calls in progress, from any thread.
+//! Async-signal-safe (unlink only): a SIGINT or SIGTERM handler calls it and then ends the process,
+//! so an interrupted write leaves the previous file as it was and no temporary beside it.
+void remove_temporary_files() noexcept;
+
 }  // namespace scanfit
