@@ -12,9 +12,9 @@
 #include <CLI/CLI.hpp>
 
 #include "common.h"
-#include "stages.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/io/write.h"
+#include "stages.h"
 
 namespace {
 

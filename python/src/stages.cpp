@@ -306,7 +306,8 @@ py::object stitch_scan(const py::object& scan, const py::object& surfaces, const
   AttributeSet stored;
   store_stitched(stored, model, result);
   const py::dict added = attribute_arrays(std::move(stored));
-  return make_result("StitchResult", report, {{"model", model_dict(model, context.shape().origin)}, {"stitched", added["stitched"]}});
+  return make_result("StitchResult", report,
+                     {{"model", model_dict(model, context.shape().origin)}, {"stitched", added["stitched"]}});
 }
 
 py::object reconstruct_scan(const py::object& scan, const py::object& surfaces, const py::object& region,

@@ -10,8 +10,8 @@
 
 #include <BRepBuilderAPI_MakeEdge.hxx>
 #include <BRepBuilderAPI_MakeWire.hxx>
-#include <BRepBuilderAPI_Transform.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
+#include <BRepBuilderAPI_Transform.hxx>
 #include <BRepCheck_Analyzer.hxx>
 #include <BRepLib.hxx>
 #include <BRepMesh_IncrementalMesh.hxx>
@@ -69,7 +69,7 @@
 namespace scanfit {
 
 struct CadModel::Impl {
-  TopoDS_Shell shell;               //!< in the scan's local frame, where OCCT's tolerances suit the numbers
+  TopoDS_Shell shell;  //!< in the scan's local frame, where OCCT's tolerances suit the numbers
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  //!< the scan's Shape::origin: files are written from it
   CadSummary summary;
   std::vector<std::int64_t> face_regions;

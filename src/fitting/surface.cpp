@@ -215,10 +215,18 @@ Surface Surface::translated(const Eigen::Vector3d& by) const {
     for (Eigen::Vector3d& p : points) p += by;
     return points;
   };
-  return std::visit(Overloaded{[&](const Plane& s) -> Surface { return Plane{s.normal, s.offset + s.normal.dot(by)}; },
-                               [&](const Sphere& s) -> Surface { return Sphere{s.center + by, s.radius}; },
-                               [&](const Cylinder& s) -> Surface { return Cylinder{s.point + by, s.axis, s.radius}; },
-                               [&](const Cone& s) -> Surface { return Cone{s.apex + by, s.axis, s.half_angle}; },
+  return std::visit(Overloaded{[&](const Plane& s) -> Surface {
+                                 return Plane{s.normal, s.offset + s.normal.dot(by)};
+                               },
+                               [&](const Sphere& s) -> Surface {
+                                 return Sphere{s.center + by, s.radius};
+                               },
+                               [&](const Cylinder& s) -> Surface {
+                                 return Cylinder{s.point + by, s.axis, s.radius};
+                               },
+                               [&](const Cone& s) -> Surface {
+                                 return Cone{s.apex + by, s.axis, s.half_angle};
+                               },
                                [&](const BezierPatch& s) -> Surface { return BezierPatch{moved(s.control)}; },
                                [&](const SplineSurface& s) -> Surface {
                                  return SplineSurface(s.spans_u(), s.spans_v(), moved(s.control()));

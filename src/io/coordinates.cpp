@@ -24,15 +24,18 @@ void place_coordinates(Shape& shape, CoordinateStorage storage) {
   const std::size_t n = shape.input_coordinates.size();
   shape.positions = detail::huge_page_vector<Eigen::Vector3f, PositionVector>(n, Eigen::Vector3f::Zero());
   std::atomic<bool> exact = true;
-  parallel_for_chunks(n, [&](std::size_t first, std::size_t last) {
-    bool block_exact = true;
-    for (std::size_t v = first; v < last; ++v) {
-      const Eigen::Vector3d& p = shape.input_coordinates[v];
-      shape.positions[v] = shape.local_position(p);
-      block_exact = block_exact && shape.origin + shape.positions[v].cast<double>() == p;
-    }
-    if (!block_exact) exact = false;
-  }, std::size_t{1} << 14);
+  parallel_for_chunks(
+      n,
+      [&](std::size_t first, std::size_t last) {
+        bool block_exact = true;
+        for (std::size_t v = first; v < last; ++v) {
+          const Eigen::Vector3d& p = shape.input_coordinates[v];
+          shape.positions[v] = shape.local_position(p);
+          block_exact = block_exact && shape.origin + shape.positions[v].cast<double>() == p;
+        }
+        if (!block_exact) exact = false;
+      },
+      std::size_t{1} << 14);
   // Offsets that give every value back hold the whole file; text near 0 is taken at float precision.
   if (exact || (storage == CoordinateStorage::Text && !shape.double_coordinates)) shape.input_coordinates = {};
 }

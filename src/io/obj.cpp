@@ -8,8 +8,8 @@
 #include <limits>
 #include <optional>
 
-#include "io/faces.h"
 #include "io/coordinates.h"
+#include "io/faces.h"
 #include "io/readers.h"
 #include "io/text_reader.h"
 #include "io/text_writer.h"
@@ -58,7 +58,8 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
         listed_normals.push_back(p.cast<float>());
         continue;
       }
-      if (shape.input_coordinates.size() >= k_max_vertices) throw InputError::at_line(name, n, "more than 2^32 - 1 vertices");
+      if (shape.input_coordinates.size() >= k_max_vertices)
+        throw InputError::at_line(name, n, "more than 2^32 - 1 vertices");
       shape.input_coordinates.push_back(p);
       vertex_normal.push_back(k_no_normal);
     } else if (keyword == "f") {

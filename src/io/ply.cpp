@@ -167,20 +167,21 @@ void check_counts(const PlyHeader& header, std::size_t body_size, const std::str
 struct VertexColumn {
   //! Coordinate: a position read as double into input_coordinates (double or ascii files)
   enum class Target { Skip, Position, Coordinate, Normal, Attribute } target = Target::Skip;
-  int axis = 0;                  //!< Position, Coordinate, Normal: 0..2
+  int axis = 0;  //!< Position, Coordinate, Normal: 0..2
   Attribute* attribute = nullptr;
 };
 
 // Double x, y or z: Double (the file's precision kept); else ascii: Text; else Float.
 CoordinateStorage coordinate_storage(const PlyElement& element, bool ascii) {
   for (const PlyProperty& p : element.properties)
-    if (!p.count_type && p.type == ScalarType::Float64 && (p.name == prop::k_x || p.name == prop::k_y || p.name == prop::k_z))
+    if (!p.count_type && p.type == ScalarType::Float64 &&
+        (p.name == prop::k_x || p.name == prop::k_y || p.name == prop::k_z))
       return CoordinateStorage::Double;
   return ascii ? CoordinateStorage::Text : CoordinateStorage::Float;
 }
 
-std::vector<VertexColumn> vertex_columns(const PlyElement& element, CoordinateStorage storage, Shape& shape,
-                                         ReadInfo& info, const std::string& name) {
+std::vector<VertexColumn> vertex_columns(const PlyElement& element, CoordinateStorage storage, Shape& shape, ReadInfo& info,
+                                         const std::string& name) {
   if (element.count > k_max_vertices)
     throw InputError::at(name, "element 'vertex'", "more than 2^32 - 1 vertices");
   const auto axis_of = [](std::string_view property, std::string_view a, std::string_view b, std::string_view c) {
@@ -219,8 +220,10 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, CoordinateSt
   for (std::size_t i = 0; i < columns.size(); ++i)
     if (columns[i].target == VertexColumn::Target::Attribute)
       columns[i].attribute = shape.attributes.find(element.properties[i].name);
-  if (double_positions) shape.input_coordinates = detail::huge_page_vector(element.count, Eigen::Vector3d::Zero().eval());
-  else shape.positions = detail::huge_page_vector<Eigen::Vector3f, PositionVector>(element.count, Eigen::Vector3f::Zero());
+  if (double_positions)
+    shape.input_coordinates = detail::huge_page_vector(element.count, Eigen::Vector3d::Zero().eval());
+  else
+    shape.positions = detail::huge_page_vector<Eigen::Vector3f, PositionVector>(element.count, Eigen::Vector3f::Zero());
   if (normals) shape.normals = detail::huge_page_vector(element.count, Eigen::Vector3f::Zero().eval());
   return columns;
 }
@@ -623,8 +626,10 @@ void write_ply(const Shape& shape, bool ascii, const std::string& name, const Si
       const Eigen::Vector3d p = shape.coordinate(v);
       char* to = vertices + (v - first) * record;
       for (int a = 0; a < 3; ++a) {
-        if (shape.double_coordinates) store(to + a * sizeof(double), p[a], swap);
-        else store(to + a * sizeof(float), static_cast<float>(p[a]), swap);
+        if (shape.double_coordinates)
+          store(to + a * sizeof(double), p[a], swap);
+        else
+          store(to + a * sizeof(float), static_cast<float>(p[a]), swap);
       }
     }
     std::size_t offset = coordinates_size;

@@ -159,7 +159,8 @@ std::string encode_stl(const Shape& shape, const std::string& name) {
   for (const Triangle& t : shape.triangles) {
     const Eigen::Vector3f& p = shape.positions[t[0]];
     // From the local positions: the float corners of a far mesh are too coarse for a normal.
-    const Eigen::Vector3f normal = (shape.positions[t[1]] - p).cross(shape.positions[t[2]] - p).normalized();  // zero for a zero-area face
+    const Eigen::Vector3f normal =
+        (shape.positions[t[1]] - p).cross(shape.positions[t[2]] - p).normalized();  // zero for a zero-area face
     const Eigen::Vector3f a = corner(t[0]), b = corner(t[1]), c = corner(t[2]);
     const std::array<const Eigen::Vector3f*, 4> vectors{&normal, &a, &b, &c};
     for (const Eigen::Vector3f* v : vectors)

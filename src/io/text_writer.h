@@ -36,8 +36,10 @@ inline void append_coordinates(std::string& out, const Shape& shape, std::size_t
   const Eigen::Vector3d p = shape.coordinate(v);
   for (int a = 0; a < 3; ++a) {
     if (a > 0) out += ' ';
-    if (shape.double_coordinates) append_number(out, p[a]);
-    else append_number(out, static_cast<float>(p[a]));
+    if (shape.double_coordinates)
+      append_number(out, p[a]);
+    else
+      append_number(out, static_cast<float>(p[a]));
   }
 }
 

@@ -3,6 +3,7 @@
 // points written back to the last bit.
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -37,11 +38,19 @@ Shape shifted(const Shape& panel, const Eigen::Vector3d& shift) {
   out.double_coordinates = true;
   out.input_coordinates.resize(panel.size());
   for (std::size_t v = 0; v < panel.size(); ++v) {
-    const Eigen::Vector3d p = panel.positions[v].cast<double>() + Eigen::Vector3d(detail(random), detail(random), detail(random));
+    const Eigen::Vector3d p =
+        panel.positions[v].cast<double>() + Eigen::Vector3d(detail(random), detail(random), detail(random));
     out.input_coordinates[v] = p + shift;
     out.positions[v] = out.local_position(out.input_coordinates[v]);
   }
   return out;
+}
+
+// Bit for bit (a double's value comparison would take -0 for 0).
+bool same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  for (int k = 0; k < 3; ++k)
+    if (std::bit_cast<std::uint64_t>(a[k]) != std::bit_cast<std::uint64_t>(b[k])) return false;
+  return true;
 }
 
 std::span<const std::int32_t> ints(const Shape& shape, const char* name) {
@@ -53,9 +62,10 @@ class Coordinates : public Cli {
   // segment, smooth and analyze of `input` into `tag`-seg.ply (and -s.json), -smooth.ply, -analyzed.ply.
   void run_stages(const fs::path& input, const std::string& tag) const {
     const std::string base = (dir_ / tag).string();
-    for (const std::string& args : {"segment " + input.string() + " " + base + "-seg.ply --surfaces " + base + "-s.json -q",
-                                    "smooth " + input.string() + " " + base + "-smooth.ply -q",
-                                    "analyze " + input.string() + " " + base + "-analyzed.ply -q"}) {
+    for (const std::string& args :
+         {fmt::format("segment {} {}-seg.ply --surfaces {}-s.json -q", input.string(), base, base),
+          fmt::format("smooth {} {}-smooth.ply -q", input.string(), base),
+          fmt::format("analyze {} {}-analyzed.ply -q", input.string(), base)}) {
       const Outcome o = run(args);
       ASSERT_EQ(o.status, 0) << args << ": " << o.err;
     }
@@ -92,8 +102,8 @@ TEST_F(Coordinates, ShiftedPanelSegmentsAndSmoothsLikeThePanelAtZero) {
         before_max = std::max(before_max, error);
         before_sum += error;
       }
-    std::printf("shift (%g, %g, %g): floats from 0 move coordinates by %.4g mm at most, %.4g mm on average\n",
-                shift.x(), shift.y(), shift.z(), before_max, before_sum / (3.0 * far_input.size()));
+    std::printf("shift (%g, %g, %g): floats from 0 move coordinates by %.4g mm at most, %.4g mm on average\n", shift.x(),
+                shift.y(), shift.z(), before_max, before_sum / (3.0 * far_input.size()));
 
     const Outcome info = run("info " + far.string());
     ASSERT_EQ(info.status, 0) << info.err;
@@ -112,7 +122,7 @@ TEST_F(Coordinates, ShiftedPanelSegmentsAndSmoothsLikeThePanelAtZero) {
     double after_max = 0;
     for (std::size_t v = 0; v < far_seg.size(); ++v) {
       const Eigen::Vector3d written = far_seg.coordinate(v);
-      if (std::memcmp(written.data(), far_input.input_coordinates[v].data(), sizeof(Eigen::Vector3d)) != 0) ++changed;
+      if (!same_bits(written, far_input.input_coordinates[v])) ++changed;
       after_max = std::max(after_max, (written - far_input.input_coordinates[v]).cwiseAbs().maxCoeff());
     }
     std::printf("  segment's output: %zu coordinates changed, by %.3g mm at most\n", changed, after_max);
@@ -133,7 +143,8 @@ TEST_F(Coordinates, ShiftedPanelSegmentsAndSmoothsLikeThePanelAtZero) {
       double sum = 0;
       std::size_t count = 0;
       for (std::size_t v = 0; v < far_seg.size(); ++v)
-        if (region[v] == entry.region) sum += std::pow(entry.surface.distance(far_seg.positions[v].cast<double>()), 2), ++count;
+        if (region[v] == entry.region)
+          sum += std::pow(entry.surface.distance(far_seg.positions[v].cast<double>()), 2), ++count;
       EXPECT_NEAR(std::sqrt(sum / static_cast<double>(count)), entry.rms, 0.01 * entry.rms + 1e-6) << entry.id;
     }
 
@@ -178,8 +189,7 @@ TEST_F(Coordinates, DoublePlyRoundTripThroughTheCliIsBitForBit) {
   ASSERT_EQ(o.status, 0) << o.err;
   const Shape a = read_shape(far).shape, b = read_shape(copy).shape;
   ASSERT_EQ(a.size(), b.size());
-  for (std::size_t v = 0; v < a.size(); ++v)
-    ASSERT_EQ(std::memcmp(a.coordinate(v).data(), b.coordinate(v).data(), sizeof(Eigen::Vector3d)), 0) << v;
+  for (std::size_t v = 0; v < a.size(); ++v) ASSERT_TRUE(same_bits(a.coordinate(v), b.coordinate(v))) << v;
 }
 
 TEST_F(Coordinates, CompareBringsTwoOriginsIntoOneFrame) {
@@ -189,9 +199,9 @@ TEST_F(Coordinates, CompareBringsTwoOriginsIntoOneFrame) {
   write_shape(shifted(base, k_shift), far);
   // The same points with one more point far out: the reader picks another origin.
   Shape other = shifted(base, k_shift);
-  other.input_coordinates.push_back(k_shift + Eigen::Vector3d(5000, 0, 0));
+  other.input_coordinates.emplace_back(k_shift + Eigen::Vector3d(5000, 0, 0));
   other.positions.push_back(other.local_position(other.input_coordinates.back()));
-  other.normals.push_back(Eigen::Vector3f::UnitZ());
+  other.normals.emplace_back(Eigen::Vector3f::UnitZ());
   other.attributes = {};
   write_shape(other, farther);
   ASSERT_NE(read_shape(far).shape.origin, read_shape(farther).shape.origin);
@@ -212,7 +222,7 @@ TEST_F(Coordinates, ExportWritesTheModelInTheInputFrame) {
   const std::string text = slurp(step);
   std::size_t points = 0, far_points = 0;
   for (std::size_t at = text.find("CARTESIAN_POINT"); at != std::string::npos; at = text.find("CARTESIAN_POINT", at + 1)) {
-    const std::size_t open = text.find("(", text.find(",", at));
+    const std::size_t open = text.find('(', text.find(',', at));
     double x = 0, y = 0;
     if (std::sscanf(text.c_str() + open, "(%lf,%lf", &x, &y) != 2) continue;
     ++points;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -35,7 +36,11 @@ Shape double_scan(double x0, double y0, std::size_t n = 2000) {
   return s;
 }
 
-bool same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::memcmp(a.data(), b.data(), sizeof(a)) == 0; }
+bool same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  for (int k = 0; k < 3; ++k)
+    if (std::bit_cast<std::uint64_t>(a[k]) != std::bit_cast<std::uint64_t>(b[k])) return false;
+  return true;
+}
 
 TEST(ChooseOrigin, ZeroNearZeroRoundedCentreFarAway) {
   BoundingBox near;
@@ -70,7 +75,8 @@ TEST(Coordinates, DoublePlyFarFromZeroRoundTripsBitForBit) {
     double worst = 0;
     for (std::size_t v = 0; v < read.size(); ++v) {
       EXPECT_TRUE(same_bits(read.coordinate(v), scan.input_coordinates[v])) << v;
-      worst = std::max(worst, (read.origin + read.positions[v].cast<double>() - scan.input_coordinates[v]).cwiseAbs().maxCoeff());
+      worst = std::max(worst,
+                       (read.origin + read.positions[v].cast<double>() - scan.input_coordinates[v]).cwiseAbs().maxCoeff());
     }
     EXPECT_LT(worst, 3.1e-5);  // half a float ulp at 1000
     write_shape(read, second, {.ascii = ascii});

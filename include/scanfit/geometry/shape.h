@@ -44,7 +44,7 @@ struct BoundingBox {
 //! its extent; algorithms compute in double in that local frame, and writers go back to the input's
 //! frame (coordinate()). Memory: 12 bytes per point, plus 24 where `input_coordinates` is kept.
 struct Shape {
-  PositionVector positions;  //!< relative to `origin`
+  PositionVector positions;              //!< relative to `origin`
   std::vector<Eigen::Vector3f> normals;  //!< unit normals, or empty
   std::vector<Triangle> triangles;       //!< empty for a point cloud
   AttributeSet attributes;               //!< every per-vertex property other than x y z nx ny nz
