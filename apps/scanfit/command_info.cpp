@@ -50,13 +50,15 @@ nlohmann::json describe(const ReadResult& read, double spacing) {
 
 void add_info_command(CLI::App& root) {
   auto options = std::make_shared<InfoOptions>();
-  CLI::App* command = root.add_subcommand(
-      "info",
-      "Print what a file holds as JSON on stdout: format, points, faces, properties (names and types),\n"
-      "bbox (in the file's own frame), spacing, what the reader dropped, and `origin`: the point scanfit\n"
-      "measures positions from (0 0 0 unless the coordinates are far from 0 for the scan's size; outputs\n"
-      "are written in the file's frame all the same). The cheapest way to check that a file reads.\n"
-      "Example: scanfit info scan.ply");
+  CLI::App* command =
+      root.add_subcommand("info",
+                          "Print what a scan or mesh file holds, as JSON.\n"
+                          "On stdout: format, points, faces, properties (names and types), bbox (in the\n"
+                          "file's own frame), spacing, what the reader dropped, and `origin`: the point\n"
+                          "scanfit measures positions from (0 0 0 unless the coordinates are far from 0 for\n"
+                          "the scan's size; outputs are in the file's frame all the same). The cheapest way\n"
+                          "to check that a file reads.\n"
+                          "Example: scanfit info scan.ply");
   command->add_option("IN", options->input, "scan or mesh (ply, stl, obj, off, xyz/pts/asc/txt, pcd)")->required();
   add_common_options(*command, options->common);
   command->callback([options] {

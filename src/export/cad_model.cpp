@@ -7,6 +7,7 @@
 #include <string>
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include <BRepBuilderAPI_MakeEdge.hxx>
 #include <BRepBuilderAPI_MakeWire.hxx>
@@ -17,15 +18,14 @@
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRep_Builder.hxx>
 #include <BRep_Tool.hxx>
+#include <BSplCLib.hxx>
 #include <GC_MakeSegment.hxx>
 #include <GeomAPI_Interpolate.hxx>
 #include <GeomAPI_PointsToBSpline.hxx>
-#include <TColgp_HArray1OfPnt.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <GeomLProp_SLProps.hxx>
 #include <Geom_BSplineCurve.hxx>
 #include <Geom_BSplineSurface.hxx>
-#include <Geom_BezierSurface.hxx>
 #include <Geom_ConicalSurface.hxx>
 #include <Geom_CylindricalSurface.hxx>
 #include <Geom_Plane.hxx>
@@ -44,6 +44,7 @@
 #include <TColStd_Array1OfReal.hxx>
 #include <TColgp_Array1OfPnt.hxx>
 #include <TColgp_Array2OfPnt.hxx>
+#include <TColgp_HArray1OfPnt.hxx>
 #include <TopExp.hxx>
 #include <TopExp_Explorer.hxx>
 #include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
@@ -55,6 +56,7 @@
 #include <TopoDS_Wire.hxx>
 #include <gp_Trsf.hxx>
 #include <gp_Vec.hxx>
+#include <math_Matrix.hxx>
 
 #include "export/partition.h"
 #include "scanfit/core/errors.h"
@@ -97,28 +99,79 @@ gp_Ax3 frame(const Eigen::Vector3d& origin, const Eigen::Vector3d& z, const Eige
   return {point(origin), direction(z), direction(x)};
 }
 
-TColgp_Array2OfPnt poles(std::span<const Eigen::Vector3d> control, int nu, int nv) {
-  TColgp_Array2OfPnt out(1, nu, 1, nv);
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) out(i + 1, j + 1) = point(control[static_cast<std::size_t>(i * nv + j)]);
-  return out;
-}
-
-// The clamped uniform cubic knots of spline.h: 0, 1/n, ..., 1 with end multiplicity 4.
-std::pair<TColStd_Array1OfReal, TColStd_Array1OfInteger> uniform_knots(int spans) {
-  TColStd_Array1OfReal knots(1, spans + 1);
-  TColStd_Array1OfInteger mults(1, spans + 1);
-  for (int k = 0; k <= spans; ++k) {
-    knots(k + 1) = static_cast<double>(k) / spans;
-    mults(k + 1) = k == 0 || k == spans ? 4 : 1;
+// The spline as one OCCT B-spline over `lo` .. `hi` (containing [0, 1]^2): the same polynomial
+// pieces, the end ones extended as spline.h extrapolates them, since seams run where two surfaces
+// meet, beyond the points a spline was fitted to, and OCCT does not extrapolate. On the knots lo (x4),
+// 1/n, ..., (n-1)/n, hi (x4) this is still a spline of n + 3 poles a direction, so interpolating ours
+// at the Greville points gives it exactly.
+Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  struct Direction {
+    TColStd_Array1OfReal knots, flat;
+    TColStd_Array1OfInteger mults;
+    std::vector<double> greville;
+    Eigen::MatrixXd basis;  // basis(i, k): pole k's B-spline at greville[i]
+  };
+  const auto direction = [](int spans, double first, double last) {
+    Direction d{TColStd_Array1OfReal(1, spans + 1),
+                TColStd_Array1OfReal(1, spans + 7),
+                TColStd_Array1OfInteger(1, spans + 1),
+                {},
+                Eigen::MatrixXd::Zero(spans + 3, spans + 3)};
+    for (int k = 0; k <= spans; ++k) {
+      d.knots(k + 1) = k == 0 ? first : k == spans ? last : static_cast<double>(k) / spans;
+      d.mults(k + 1) = k == 0 || k == spans ? 4 : 1;
+    }
+    for (int k = 0; k < spans + 7; ++k) d.flat(k + 1) = d.knots(std::clamp(k - 3, 0, spans) + 1);
+    for (int i = 0; i < spans + 3; ++i) {
+      d.greville.push_back((d.flat(i + 2) + d.flat(i + 3) + d.flat(i + 4)) / 3.0);
+      math_Matrix values(1, 1, 1, 4);
+      int first = 0;
+      BSplCLib::EvalBsplineBasis(0, 4, d.flat, d.greville.back(), first, values);
+      for (int k = 0; k < 4; ++k) d.basis(i, first - 1 + k) = values(1, k + 1);
+    }
+    return d;
+  };
+  const Direction u = direction(s.spans_u(), lo.x(), hi.x()), v = direction(s.spans_v(), lo.y(), hi.y());
+  const int nu = s.spans_u() + 3, nv = s.spans_v() + 3;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> solve_u(u.basis), solve_v(v.basis);
+  TColgp_Array2OfPnt poles(1, nu, 1, nv);
+  std::array<Eigen::MatrixXd, 3> coordinate;
+  for (int c = 0; c < 3; ++c) {
+    Eigen::MatrixXd samples(nu, nv);
+    for (int i = 0; i < nu; ++i)
+      for (int j = 0; j < nv; ++j) samples(i, j) = s.point(u.greville[i], v.greville[j])[c];
+    // samples = B_u P B_v^T
+    coordinate[c] = solve_v.solve(solve_u.solve(samples).transpose()).transpose();
   }
-  return {knots, mults};
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j)
+      poles(i + 1, j + 1) = gp_Pnt(coordinate[0](i, j), coordinate[1](i, j), coordinate[2](i, j));
+  return new Geom_BSplineSurface(poles, u.knots, v.knots, u.mults, v.mults, 3, 3);
 }
 
-// The OCCT form of a surface, exact: analytic kinds as themselves, the freeform ones with their own
-// control points (and knots). `toward`: the mean direction of the region's points from the centre
+// The parameter box a freeform surface is written over: [0, 1]^2 and the feet of its region's border
+// (where its seams run), 2% wider, within the box that project() keeps to.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> parameter_box(const SplineSurface& s, std::span<const Eigen::Vector3d> border) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Ones();
+  for (const Eigen::Vector3d& x : border) {
+    const Eigen::Vector2d uv = project(s, x, s.coarse_start(x)).uv;
+    lo = lo.cwiseMin(uv);
+    hi = hi.cwiseMax(uv);
+  }
+  const Eigen::Vector2d pad = 0.02 * (hi - lo);
+  return {(lo - pad).cwiseMax(s.min_parameter()), (hi + pad).cwiseMin(s.max_parameter())};
+}
+
+Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s, std::span<const Eigen::Vector3d> border) {
+  const auto [lo, hi] = parameter_box(s, border);
+  return extended_spline(s, lo, hi);
+}
+
+// The OCCT form of a surface, exact: analytic kinds as themselves, the freeform ones as B-splines
+// of their own polynomial pieces, extended over the feet of `border` (extended_spline()). `toward`: the mean direction of the region's points from the centre
 // or axis, for where a periodic surface's seam goes.
-Handle(Geom_Surface) occt_surface(const Surface& surface, const Eigen::Vector3d& toward) {
+Handle(Geom_Surface)
+    occt_surface(const Surface& surface, const Eigen::Vector3d& toward, std::span<const Eigen::Vector3d> border) {
   switch (surface.kind()) {
     case SurfaceKind::Plane: {
       const Plane& p = surface.as<Plane>();
@@ -137,13 +190,8 @@ Handle(Geom_Surface) occt_surface(const Surface& surface, const Eigen::Vector3d&
       const Cone& c = surface.as<Cone>();
       return new Geom_ConicalSurface(frame(c.apex, c.axis, toward), c.half_angle, 0.0);
     }
-    case SurfaceKind::Bezier: return new Geom_BezierSurface(poles(surface.as<BezierPatch>().control, 4, 4));
-    case SurfaceKind::Spline: {
-      const SplineSurface& s = surface.as<SplineSurface>();
-      const auto [uk, um] = uniform_knots(s.spans_u());
-      const auto [vk, vm] = uniform_knots(s.spans_v());
-      return new Geom_BSplineSurface(poles(s.control(), s.spans_u() + 3, s.spans_v() + 3), uk, vk, um, vm, 3, 3);
-    }
+    case SurfaceKind::Bezier: return extended_spline(SplineSurface(surface.as<BezierPatch>()), border);
+    case SurfaceKind::Spline: return extended_spline(surface.as<SplineSurface>(), border);
   }
   throw InputError("export: unknown surface kind");
 }
@@ -257,11 +305,16 @@ void Builder::make_surfaces() {
     agree[static_cast<std::size_t>(label)] += (b - a).cross(c - a).dot(surface_of(label)->normal(centre));
     points[static_cast<std::size_t>(label)].push_back(centre);
   }
+  std::vector<std::vector<Eigen::Vector3d>> border(n);
+  for (const cad::Chain& chain : partition_.chains)
+    for (const std::uint32_t v : chain.vertices)
+      for (const std::int32_t label : {chain.left, chain.right})
+        if (label >= 0) border[static_cast<std::size_t>(label)].push_back(mesh_.positions[v].cast<double>());
   surfaces_.resize(n);
   side_.resize(n);
   for (std::size_t s = 0; s < n; ++s) {
     const Surface& surface = model_.surfaces[s].surface;
-    surfaces_[s] = occt_surface(surface, mean_direction(surface, points[s]));
+    surfaces_[s] = occt_surface(surface, mean_direction(surface, points[s]), border[s]);
     side_[s] = agree[s] >= 0.0 ? 1.0 : -1.0;
   }
 }
