@@ -45,6 +45,39 @@ TEST(Surface, NormalizedParametersIgnoreScaleAndSign) {
   EXPECT_LT((a.normalized_parameters(frame) - big.normalized_parameters(big_frame)).norm(), 1e-15);
 }
 
+// A surface fitted in a scan's local frame, moved into its input's frame (Shape::origin far from 0)
+// and back: the same distances for the same points, parameters unchanged.
+TEST(Surface, TranslatedKeepsDistancesAndParameters) {
+  std::vector<Surface> all = surfaces();
+  BezierPatch patch;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) patch.control[4 * i + j] = {i - 1.5, j - 1.5, 0.1 * i * j};
+  all.emplace_back(patch);
+  all.emplace_back(SplineSurface(patch));
+  const Eigen::Vector3d origin(3e6, 4e6, -1e7);
+  std::mt19937_64 random(2);
+  std::uniform_real_distribution<double> coordinate(-3.0, 3.0);
+  for (const Surface& s : all) {
+    const Surface far = s.translated(origin);
+    const Surface back = far.translated(-origin);
+    for (int i = 0; i < 20; ++i) {
+      const Eigen::Vector3d p(coordinate(random), coordinate(random), coordinate(random));
+      // Relative to 1e7: the far surface's numbers carry 2e-9 of rounding.
+      EXPECT_NEAR(far.signed_distance(p + origin), s.signed_distance(p), 1e-7) << surface_kind_name(s.kind());
+      EXPECT_NEAR(back.signed_distance(p), s.signed_distance(p), 1e-8) << surface_kind_name(s.kind());
+      // A plane's (u, v) start at offset * normal, which moves otherwise; a patch's Newton steps at 1e7
+      // stop within their own tolerance (why scans are fitted in their local frame).
+      if (s.kind() != SurfaceKind::Plane) {
+        EXPECT_LT((far.project(p + origin).parameters - s.project(p).parameters).norm(), 1e-4) << surface_kind_name(s.kind());
+      }
+    }
+    const SurfaceEntry entry{0, 0, s, 100, 0.01, 0.05, 0.0};
+    const SurfaceEntry read = surface_from_json(nlohmann::json::parse(surface_to_json(entry, origin).dump()), "s.json", origin);
+    const Eigen::Vector3d p(0.3, -0.2, 0.1);
+    EXPECT_NEAR(read.surface.signed_distance(p), s.signed_distance(p), 1e-8) << surface_kind_name(s.kind());
+  }
+}
+
 TEST(SurfaceJson, RoundTripAndErrors) {
   std::int64_t id = 0;
   for (const Surface& s : surfaces()) {

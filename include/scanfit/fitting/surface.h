@@ -130,7 +130,8 @@ class Surface {
   //! \brief The normal (plane) or axis of the surface; zero for a sphere; a patch's or spline's normal at (0.5, 0.5).
   Eigen::Vector3d direction() const;
   //! \brief The same surface moved by `by` (model units): from a scan's local frame into its input's
-  //! frame (by = Shape::origin) and back (by = -origin). Parameters (u, v) stay those of the same points.
+  //! frame (by = Shape::origin) and back (by = -origin). Parameters (u, v) stay those of the same
+  //! points, but a plane's: they start at offset * normal, which moves along the normal only.
   Surface translated(const Eigen::Vector3d& by) const;
 
  private:
