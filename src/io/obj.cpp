@@ -55,7 +55,7 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
       Eigen::Vector3d p;
       for (int a = 0; a < 3; ++a) p[a] = coordinate_at<double>(fields[1 + a], name, n);
       if (keyword == "vn") {
-        listed_normals.push_back(p.cast<float>());
+        listed_normals.emplace_back(p.cast<float>());
         continue;
       }
       if (shape.input_coordinates.size() >= k_max_vertices)

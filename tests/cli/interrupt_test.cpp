@@ -25,6 +25,7 @@ class Interrupt : public Cli {
   pid_t start(std::vector<std::string> args, const fs::path& err) const {
     args.insert(args.begin(), SCANFIT_BINARY);
     std::vector<char*> argv;
+    argv.reserve(args.size() + 1);
     for (std::string& arg : args) argv.push_back(arg.data());
     argv.push_back(nullptr);
     posix_spawn_file_actions_t actions;

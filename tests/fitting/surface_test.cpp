@@ -68,11 +68,13 @@ TEST(Surface, TranslatedKeepsDistancesAndParameters) {
       // A plane's (u, v) start at offset * normal, which moves otherwise; a patch's Newton steps at 1e7
       // stop within their own tolerance (why scans are fitted in their local frame).
       if (s.kind() != SurfaceKind::Plane) {
-        EXPECT_LT((far.project(p + origin).parameters - s.project(p).parameters).norm(), 1e-4) << surface_kind_name(s.kind());
+        EXPECT_LT((far.project(p + origin).parameters - s.project(p).parameters).norm(), 1e-4)
+            << surface_kind_name(s.kind());
       }
     }
     const SurfaceEntry entry{0, 0, s, 100, 0.01, 0.05, 0.0};
-    const SurfaceEntry read = surface_from_json(nlohmann::json::parse(surface_to_json(entry, origin).dump()), "s.json", origin);
+    const SurfaceEntry read =
+        surface_from_json(nlohmann::json::parse(surface_to_json(entry, origin).dump()), "s.json", origin);
     const Eigen::Vector3d p(0.3, -0.2, 0.1);
     EXPECT_NEAR(read.surface.signed_distance(p), s.signed_distance(p), 1e-8) << surface_kind_name(s.kind());
   }
