@@ -59,7 +59,8 @@ void add_compare_command(CLI::App& root) {
   command->callback([options] {
     Run run("compare", options->common);
     ScanContext a = read_context(run, options->a, Needs::Points);
-    ScanContext b = read_context(run, options->b, Needs::Points);
+    // The two files' readers may have chosen different origins: B is brought into A's frame.
+    ScanContext b = read_context(run, options->b, Needs::Points, {}, a.shape().origin);
     if (a.size() == 0) throw InputError::at(options->a, "", "no points to compare");
     if (b.size() == 0) throw InputError::at(options->b, "", "no points to compare against");
     run.describe_input(a, a.spacing());

@@ -134,7 +134,7 @@ class PipelineOutputs {
     record("segment", segment_report(result_->segmentation));
     write(context_.shape(), "segmented.ply",
           fmt::format("{} regions ({} points unassigned), colour per region", model.surfaces.size(), model.unassigned()));
-    write_surfaces((out_dir_ / "surfaces.json").string(), model);
+    write_surfaces((out_dir_ / "surfaces.json").string(), model, context_.shape().origin);
     written_.push_back((out_dir_ / "surfaces.json").string() + "  one surface per region, the simplest that fits");
     picture(context_.shape(), {.mode = RenderMode::Regions}, "regions.png", "regions of the segmentation");
   }
@@ -145,7 +145,7 @@ class PipelineOutputs {
     store_seam_continuity(context_.attributes(), seam_continuity(context_, model));
     picture(context_.shape(), {.mode = RenderMode::Continuity, .tolerance = 0.5 * result_->noise.sigma}, "continuity.png",
             "the stitched surfaces' gap along each seam (green within half the noise estimate)");
-    write_surfaces((out_dir_ / "surfaces-stitched.json").string(), model,
+    write_surfaces((out_dir_ / "surfaces-stitched.json").string(), model, context_.shape().origin,
                    {{"rounds", result_->stitched.rounds}, {"converged", result_->stitched.converged}});
     written_.push_back(
         fmt::format("{}  the surfaces refitted to meet their neighbours ({} adjacent pairs, gaps before "

@@ -81,7 +81,7 @@ void run_segment(const SegmentOptions& options) {
   }
   context.restore_input_points();
   write_shape(context.shape(), options.output, {.ascii = options.ascii});
-  if (!options.surfaces.empty()) write_surfaces(options.surfaces, segmentation.model);
+  if (!options.surfaces.empty()) write_surfaces(options.surfaces, segmentation.model, context.shape().origin);
   if (projected) write_shape(*projected, options.project, {.ascii = options.ascii});
   run.note(fmt::format("segment: wrote {}; {} regions, {} unassigned, tolerance {:.4g}, angle {:.3g} deg", options.output,
                        segmentation.model.surfaces.size(), segmentation.model.unassigned(), segmentation.model.distance,

@@ -122,10 +122,12 @@ std::string surface_shortfall(std::span<const Eigen::Vector3f> points, std::size
 
 }  // namespace
 
-ScanContext read_context(const Run& run, const std::string& path, Needs needs, const ContextParams& params) {
+ScanContext read_context(const Run& run, const std::string& path, Needs needs, const ContextParams& params,
+                         const std::optional<Eigen::Vector3d>& origin) {
   ReadResult read = read_shape(path);
   const std::string& reason = read.info.empty_reason;
   if (read.shape.size() == 0) throw InputError::at(path, "", reason.empty() ? "no points" : "no points (" + reason + ")");
+  if (origin) read.shape.set_origin(*origin);
   ScanContext context(std::move(read.shape), params);
   if (needs == Needs::Surface) {
     if (const std::string shortfall = surface_shortfall(context.positions(), context.input_size()); !shortfall.empty())

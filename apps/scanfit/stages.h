@@ -3,6 +3,7 @@
 // they write. The stages, their report keys (report/report.h) and most vertex properties are the library's.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -31,7 +32,9 @@ enum class Needs {
 //! `run`'s command cannot process is refused here, not found out (or looped over) by a stage.
 //! \throw InputError naming the file and what is missing: no points (with the reader's reason
 //! where it has one), or for Needs::Surface fewer than 3 distinct points or all of them on a line.
-ScanContext read_context(const Run& run, const std::string& path, Needs needs, const ContextParams& params = {});
+//! \param origin when given, the scan is placed in that frame (Shape::set_origin()): another file's
+ScanContext read_context(const Run& run, const std::string& path, Needs needs, const ContextParams& params = {},
+                         const std::optional<Eigen::Vector3d>& origin = std::nullopt);
 
 //! `displacement` of a smoothing into the context's attributes.
 void store_displacement(ScanContext& context, const SmoothResult& result);
@@ -39,8 +42,8 @@ void store_displacement(ScanContext& context, const SmoothResult& result);
 //! The segmentation fit and stitch work on: the int `region` property, else `label` (noted).
 //! \throw InputError naming `file` when there is neither, or it is not an integer property.
 std::vector<std::int32_t> read_segments(const Run& run, const Shape& shape, const std::string& file);
-//! The surfaces of `surfaces` (a surfaces.json) over the regions of `shape` (read from `input`):
-//! one surface per region, the regions from read_segments().
+//! The surfaces of `surfaces` (a surfaces.json) over the regions of `shape` (read from `input`), in
+//! its local frame: one surface per region, the regions from read_segments().
 //! \throw InputError naming the file for an unreadable or empty surfaces file, two surfaces of one
 //! region, or surfaces of none of the shape's regions (a file of another scan).
 SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::string& input, const std::string& surfaces);
@@ -48,8 +51,9 @@ SurfaceModel read_surface_model(const Run& run, const Shape& shape, const std::s
 //! others left in place, and `region`: what the viewer shows as the surface model (the same
 //! vertices, so the page stores it as the scan moved). `foot` as project_to_model() takes it.
 Shape surface_model_shape(const SurfaceModel& model, const Shape& shape, std::span<const Eigen::Vector2f> foot = {});
-//! Writes surfaces.json (atomically): surface_model_json(), then the keys of `extra`.
-void write_surfaces(const std::string& path, const SurfaceModel& model,
+//! Writes surfaces.json (atomically): surface_model_json() in the input's frame (`origin`, the
+//! Shape::origin of the scan the model was fitted to), then the keys of `extra`.
+void write_surfaces(const std::string& path, const SurfaceModel& model, const Eigen::Vector3d& origin,
                     const nlohmann::json& extra = nlohmann::json::object());
 //! \throw InputError naming `file` unless every surface has a region of its own (>= 0).
 void check_one_surface_per_region(std::span<const SurfaceEntry> entries, const std::string& file);

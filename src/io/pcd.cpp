@@ -13,6 +13,7 @@
 #include <string>
 
 #include "io/binary.h"
+#include "io/coordinates.h"
 #include "io/lzf.h"
 #include "io/readers.h"
 #include "io/text_reader.h"
@@ -356,6 +357,7 @@ ReadResult read_pcd(std::span<const char> bytes, const std::string& name) {
     if (kept.empty()) result.info.empty_reason = "all " + std::to_string(shape.size()) + " points are NaN or infinite";
     shape.keep_vertices(kept);
   }
+  place_coordinates(shape, CoordinateStorage::Float);
   return result;
 }
 
