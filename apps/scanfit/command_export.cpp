@@ -32,12 +32,11 @@ void run_export(const ExportOptions& options) {
     throw InputError::at(options.output, "",
                          "export needs --scan, the segmented scan (with `region`) the surfaces were fitted to: its "
                          "regions trim the faces");
-  ScanContext context = read_context(options.scan);
+  ScanContext context = read_context(run, options.scan, Needs::Points);
   SurfaceModel model;
   model.surfaces = read_surfaces_json(options.surfaces, context.shape().origin);
   if (model.surfaces.empty()) throw InputError::at(options.surfaces, "", "no surfaces in the file");
   check_one_surface_per_region(model.surfaces, options.surfaces);
-  ScanContext context = read_context(run, options.scan, Needs::Points);
   const double spacing = context.spacing();
   run.describe_input(context, spacing);
   model.region = read_segments(run, context.shape(), options.scan);
