@@ -48,7 +48,14 @@ void run_export(const ExportOptions& options) {
   const CadModel cad = build_cad_model(context, model, params);
   run.report().update(export_report(cad.summary()));
   write_cad(cad, options.output, options.units);
-  if (!options.mesh.empty()) write_shape(tessellate(cad, 0.1 * cad.summary().tolerance), options.mesh, {.ascii = options.ascii});
+  if (!options.mesh.empty()) {
+    const Tessellation tessellation = tessellate(cad, 0.1 * cad.summary().tolerance);
+    run.report()["unmeshed_regions"] = tessellation.unmeshed_regions;
+    if (!tessellation.unmeshed_regions.empty())
+      run.note(fmt::format("export: {} face(s) could not be triangulated and are missing from {}",
+                           tessellation.unmeshed_regions.size(), options.mesh));
+    write_shape(tessellation.mesh, options.mesh, {.ascii = options.ascii});
+  }
   const CadSummary& s = cad.summary();
   run.note(fmt::format("export: {} faces, {} shared edges, {} free edges, largest seam gap {:.3g}{}; wrote {}", s.faces,
                        s.shared_edges, s.free_edges, s.max_seam_gap, s.valid ? "" : " (OCCT finds the shell invalid)",

@@ -169,8 +169,14 @@ class PipelineOutputs {
                     "seam gap {:.3g}{}",
                     step.string(), s.faces, s.shared_edges, s.free_edges, s.max_seam_gap,
                     s.valid ? "" : " (OCCT finds the shell invalid)"));
-    model_mesh_ = tessellate(cad, 0.1 * s.tolerance);
-    write(model_mesh_, "model.ply", "the CAD model's faces tessellated (chordal error a tenth of the tolerance)");
+    Tessellation tessellation = tessellate(cad, 0.1 * s.tolerance);
+    model_mesh_ = std::move(tessellation.mesh);
+    run_.report()["export"]["unmeshed_regions"] = tessellation.unmeshed_regions;
+    write(model_mesh_, "model.ply",
+          tessellation.unmeshed_regions.empty()
+              ? std::string("the CAD model's faces tessellated (chordal error a tenth of the tolerance)")
+              : fmt::format("the CAD model's faces tessellated, but for {} OCCT could not triangulate",
+                            tessellation.unmeshed_regions.size()));
     picture(model_mesh_, {.mode = RenderMode::Reflection}, "reflection-model.png", "reflection lines of the CAD model");
   }
 

@@ -363,7 +363,9 @@ py::object export_scan(const py::object& scan, const py::object& surfaces, const
     const CadModel cad = build_cad_model(context, model, params);
     write_cad(cad, file, units);
     report = export_report(cad.summary());
-    mesh = tessellate(cad, 0.1 * cad.summary().tolerance);
+    Tessellation tessellation = tessellate(cad, 0.1 * cad.summary().tolerance);
+    mesh = std::move(tessellation.mesh);
+    report["unmeshed_regions"] = tessellation.unmeshed_regions;
   }
   report["file"] = file;
   report.update(common_keys("export", context.shape(), context.spacing(), start));
@@ -699,8 +701,9 @@ cell : float
     A cloud's regions are laid on a reconstruction of it with cells of this many mean spacings. Default 3.
 )" THREADS_DOC R"(
 Returns a Result with the keys of `scanfit export --report`: faces, shared_edges, free_edges,
-max_seam_gap, max_edge_tolerance, tolerance, valid, file,)" COMMON_KEYS R"(; and mesh (the trimmed
-faces tessellated: a Scan with normals, faces and `region`).
+max_seam_gap, max_edge_tolerance, tolerance, valid, file, unmeshed_regions (regions whose face OCCT
+could not triangulate),)" COMMON_KEYS R"(; and mesh (the trimmed faces tessellated: a Scan with
+normals, faces and `region`).
 )";
 
 constexpr const char* k_render_doc =

@@ -555,11 +555,12 @@ void write_cad(const CadModel& cad, const std::filesystem::path& path, const std
   });
 }
 
-Shape tessellate(const CadModel& cad, double deflection) {
+Tessellation tessellate(const CadModel& cad, double deflection) {
   if (!(deflection > 0.0)) throw InputError::parameter("tessellate", "deflection", "> 0", deflection);
   const TopoDS_Shell& shell = cad.impl().shell;
   BRepMesh_IncrementalMesh mesher(shell, deflection, Standard_False, 0.5, Standard_True);
-  Shape out;
+  Tessellation result;
+  Shape& out = result.mesh;
   out.origin = cad.impl().origin;  // written in the input's frame like the scan
   std::vector<std::int32_t> region;
   std::size_t face_index = 0;
@@ -567,13 +568,15 @@ Shape tessellate(const CadModel& cad, double deflection) {
     const TopoDS_Face& face = TopoDS::Face(it.Current());
     TopLoc_Location location;
     Handle(Poly_Triangulation) tri = BRep_Tool::Triangulation(face, location);
-    // A face whose discretised border crosses itself at this deflection (seen on a fillet strip
-    // next to a corner where three seams meet) is meshed coarser rather than left out.
+    // Seen on a fillet strip next to a corner where three seams meet.
     for (double coarser = 10.0; tri.IsNull() && coarser <= 1000.0; coarser *= 10.0) {
       const BRepMesh_IncrementalMesh again(face, coarser * deflection, Standard_False, 0.5);
       tri = BRep_Tool::Triangulation(face, location);
     }
-    if (tri.IsNull()) throw TopologyError("tessellate: OCCT meshes no triangle of face " + std::to_string(face_index));
+    if (tri.IsNull()) {
+      result.unmeshed_regions.push_back(cad.face_regions()[face_index]);
+      continue;
+    }
     const Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
     const bool reversed = face.Orientation() == TopAbs_REVERSED;
     const auto base = static_cast<std::uint32_t>(out.positions.size());
@@ -598,7 +601,7 @@ Shape tessellate(const CadModel& cad, double deflection) {
   }
   Attribute& column = out.attributes.add(prop::k_region, ScalarType::Int32, region.size());
   for (std::size_t i = 0; i < region.size(); ++i) column.set(i, region[i]);
-  return out;
+  return result;
 }
 
 }  // namespace scanfit

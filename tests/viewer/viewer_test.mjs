@@ -165,7 +165,7 @@ async function testPage(file, plainLayer, expectedLayers) {
 }
 
 await testPage(path.join(work, 'pipeline', 'viewer.html'), 'smoothed scan',
-  ['scan', 'smoothed scan', 'regions', 'curvature', 'deviation', 'surface model', 'reconstruction']);
+  ['scan', 'smoothed scan', 'regions', 'curvature', 'deviation', 'surface model', 'reconstruction', 'CAD model']);
 await testPage(path.join(work, 'block.html'), 'scan', ['scan', 'curvature']);
 await browser.close();
 

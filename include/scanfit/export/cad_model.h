@@ -74,8 +74,16 @@ CadModel build_cad_model(ScanContext& context, const SurfaceModel& model, const 
 //! \throw InputError for another extension or when the file cannot be written
 void write_cad(const CadModel& cad, const std::filesystem::path& path, const std::string& units = "mm");
 
+//! \brief The trimmed faces as triangles, and the faces OCCT's mesher could not triangulate.
+struct Tessellation {
+  Shape mesh;
+  std::vector<std::int64_t> unmeshed_regions;  //!< the regions of faces with no triangle
+};
+
 //! \brief The faces tessellated within `deflection` (model units, chordal), with the surfaces'
-//! normals and a `region` attribute per vertex; in the scan's local frame, with its origin.
-Shape tessellate(const CadModel& cad, double deflection);
+//! normals and a `region` attribute per vertex; in the scan's local frame, with its origin. A face
+//! the mesher fails on (its discretised border crosses itself at that deflection) is meshed up to
+//! 1000 times coarser; one that fails even so is listed, not dropped unsaid.
+Tessellation tessellate(const CadModel& cad, double deflection);
 
 }  // namespace scanfit
