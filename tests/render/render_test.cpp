@@ -182,17 +182,23 @@ TEST(Render, ColourMapsAreLitLikeTheShadedPicture) {
   EXPECT_GE(unlit_colours(scan, params, banded).size(), 5u);
 }
 
+// A 400 x 300 picture of `mode` seen from above, with the green band's half-width.
+RenderParams from_above(RenderMode mode, double tolerance) {
+  RenderParams params;
+  params.mode = mode;
+  params.eye = view_direction("top");
+  params.width = 400;
+  params.height = 300;
+  params.tolerance = tolerance;
+  return params;
+}
+
 TEST(Render, DeviationColoursBySignAndTolerance) {
   Shape plane = test::grid_plane(40, 100.0);
   std::vector<float> deviation(plane.size());
   for (std::size_t i = 0; i < plane.size(); ++i) deviation[i] = plane.positions[i].x() < 50 ? -1.0f : 1.0f;
   set_column(plane, prop::k_deviation, deviation);
-  RenderParams params;
-  params.mode = RenderMode::Deviation;
-  params.eye = view_direction("top");
-  params.width = 400;
-  params.height = 300;
-  params.tolerance = 0.5;
+  const RenderParams params = from_above(RenderMode::Deviation, 0.5);
   const RenderResult r = render(plane, params);
   // Left reads blue (below), right red (above).
   const std::uint8_t* left = r.image.at(r.frame.width / 2 - 60, 150);
@@ -212,12 +218,7 @@ TEST(Render, ContinuityGreyOffTheSeamsGreenWithinTheTolerance) {
     if (std::abs(x - 75.0f) < 6.0f) gap[i] = 2.0f;
   }
   set_column(plane, prop::k_seam_gap, gap);
-  RenderParams params;
-  params.mode = RenderMode::Continuity;
-  params.eye = view_direction("top");
-  params.width = 400;
-  params.height = 300;
-  params.tolerance = 0.1;
+  const RenderParams params = from_above(RenderMode::Continuity, 0.1);
   const RenderResult r = render(plane, params);
   const auto seen = unlit_colours(plane, params, r);
   EXPECT_TRUE(seen.count(render_detail::k_shaded_grey));
