@@ -49,7 +49,7 @@ void run_export(const ExportOptions& options) {
   run.report().update(export_report(cad.summary()));
   write_cad(cad, options.output, options.units);
   if (!options.mesh.empty()) {
-    const Tessellation tessellation = tessellate(cad, 0.1 * cad.summary().tolerance);
+    const Tessellation tessellation = tessellate(cad);
     run.report()["unmeshed_regions"] = tessellation.unmeshed_regions;
     if (!tessellation.unmeshed_regions.empty())
       run.note(fmt::format("export: {} face(s) could not be triangulated and are missing from {}",

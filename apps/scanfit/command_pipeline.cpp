@@ -169,7 +169,7 @@ class PipelineOutputs {
                     "seam gap {:.3g}{}",
                     step.string(), s.faces, s.shared_edges, s.free_edges, s.max_seam_gap,
                     s.valid ? "" : " (OCCT finds the shell invalid)"));
-    Tessellation tessellation = tessellate(cad, 0.1 * s.tolerance);
+    Tessellation tessellation = tessellate(cad);
     model_mesh_ = std::move(tessellation.mesh);
     run_.report()["export"]["unmeshed_regions"] = tessellation.unmeshed_regions;
     write(model_mesh_, "model.ply",

@@ -363,7 +363,7 @@ py::object export_scan(const py::object& scan, const py::object& surfaces, const
     const CadModel cad = build_cad_model(context, model, params);
     write_cad(cad, file, units);
     report = export_report(cad.summary());
-    Tessellation tessellation = tessellate(cad, 0.1 * cad.summary().tolerance);
+    Tessellation tessellation = tessellate(cad);
     mesh = std::move(tessellation.mesh);
     report["unmeshed_regions"] = tessellation.unmeshed_regions;
   }

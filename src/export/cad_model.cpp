@@ -99,12 +99,26 @@ gp_Ax3 frame(const Eigen::Vector3d& origin, const Eigen::Vector3d& z, const Eige
   return {point(origin), direction(z), direction(x)};
 }
 
-// The spline as one OCCT B-spline over `lo` .. `hi` (containing [0, 1]^2): the same polynomial
+// The parameter box a freeform surface is written over: [0, 1]^2 and the feet of its region's border
+// (where its seams run), 2% wider, within the box that project() keeps to.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> parameter_box(const SplineSurface& s, std::span<const Eigen::Vector3d> border) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Ones();
+  for (const Eigen::Vector3d& x : border) {
+    const Eigen::Vector2d uv = project(s, x, s.coarse_start(x)).uv;
+    lo = lo.cwiseMin(uv);
+    hi = hi.cwiseMax(uv);
+  }
+  const Eigen::Vector2d pad = 0.02 * (hi - lo);
+  return {(lo - pad).cwiseMax(s.min_parameter()), (hi + pad).cwiseMin(s.max_parameter())};
+}
+
+// The spline as one OCCT B-spline over parameter_box(): the same polynomial
 // pieces, the end ones extended as spline.h extrapolates them, since seams run where two surfaces
 // meet, beyond the points a spline was fitted to, and OCCT does not extrapolate. On the knots lo (x4),
 // 1/n, ..., (n-1)/n, hi (x4) this is still a spline of n + 3 poles a direction, so interpolating ours
 // at the Greville points gives it exactly.
-Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s, std::span<const Eigen::Vector3d> border) {
+  const auto [lo, hi] = parameter_box(s, border);
   struct Direction {
     TColStd_Array1OfReal knots, flat;
     TColStd_Array1OfInteger mults;
@@ -147,24 +161,6 @@ Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s, const Eigen:
     for (int j = 0; j < nv; ++j)
       poles(i + 1, j + 1) = gp_Pnt(coordinate[0](i, j), coordinate[1](i, j), coordinate[2](i, j));
   return new Geom_BSplineSurface(poles, u.knots, v.knots, u.mults, v.mults, 3, 3);
-}
-
-// The parameter box a freeform surface is written over: [0, 1]^2 and the feet of its region's border
-// (where its seams run), 2% wider, within the box that project() keeps to.
-std::pair<Eigen::Vector2d, Eigen::Vector2d> parameter_box(const SplineSurface& s, std::span<const Eigen::Vector3d> border) {
-  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Ones();
-  for (const Eigen::Vector3d& x : border) {
-    const Eigen::Vector2d uv = project(s, x, s.coarse_start(x)).uv;
-    lo = lo.cwiseMin(uv);
-    hi = hi.cwiseMax(uv);
-  }
-  const Eigen::Vector2d pad = 0.02 * (hi - lo);
-  return {(lo - pad).cwiseMax(s.min_parameter()), (hi + pad).cwiseMin(s.max_parameter())};
-}
-
-Handle(Geom_BSplineSurface) extended_spline(const SplineSurface& s, std::span<const Eigen::Vector3d> border) {
-  const auto [lo, hi] = parameter_box(s, border);
-  return extended_spline(s, lo, hi);
 }
 
 // The OCCT form of a surface, exact: analytic kinds as themselves, the freeform ones as B-splines
@@ -556,7 +552,8 @@ void write_cad(const CadModel& cad, const std::filesystem::path& path, const std
 }
 
 Tessellation tessellate(const CadModel& cad, double deflection) {
-  if (!(deflection > 0.0)) throw InputError::parameter("tessellate", "deflection", "> 0", deflection);
+  if (deflection == 0.0) deflection = 0.1 * cad.summary().tolerance;
+  if (!(deflection > 0.0)) throw InputError::parameter("tessellate", "deflection", ">= 0", deflection);
   const TopoDS_Shell& shell = cad.impl().shell;
   BRepMesh_IncrementalMesh mesher(shell, deflection, Standard_False, 0.5, Standard_True);
   Tessellation result;

@@ -35,6 +35,24 @@ PairGap gap_at(const Surface& a, const Surface& b, const Eigen::Vector3d& p, dou
 
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
 
+// Per boundary point, how far from it the gap search goes: `radius`, or twice its longest edge into
+// the other region.
+std::vector<double> search_radii(const RegionBoundary& boundary, double radius) {
+  std::vector<double> reach;
+  reach.reserve(boundary.edge.size());
+  for (const double edge : boundary.edge) reach.push_back(std::max(radius, 2.0 * edge));
+  return reach;
+}
+
+// gap_at() at every boundary point, each within its own search radius.
+std::vector<PairGap> boundary_gaps(const Surface& a, const Surface& b, std::span<const Eigen::Vector3f> positions,
+                                   std::span<const std::uint32_t> boundary, std::span<const double> radius) {
+  std::vector<PairGap> gaps(boundary.size());
+  parallel_for(
+      boundary.size(), [&](std::size_t i) { gaps[i] = gap_at(a, b, at(positions, boundary[i]), radius[i]); }, 64);
+  return gaps;
+}
+
 struct Segment {
   std::vector<std::uint32_t> members;   // own points, ascending
   std::vector<std::uint8_t> inlier;     // per member
@@ -144,17 +162,16 @@ void Stitcher::find_supports() {
       1);
 }
 
-// The model's boundaries between regions that both have a surface. Each boundary point searches
-// for the gap within twice its longest edge into the other region (the boundary lies between
-// them), and at least `radius`.
+// The model's boundaries between regions that both have a surface, each point with its
+// search_radii() (the boundary lies between it and its neighbours in the other region).
 void Stitcher::find_pairs(double radius) {
   for (const RegionBoundary& boundary : model_.boundaries) {
     const std::int64_t sa = surface_index(boundary.a), sb = surface_index(boundary.b);
     if (sa < 0 || sb < 0) continue;
     Pair pair{.a = static_cast<std::size_t>(std::min(sa, sb)),
               .b = static_cast<std::size_t>(std::max(sa, sb)),
-              .boundary = boundary.points};
-    for (const double edge : boundary.edge) pair.reach.push_back(std::max(radius, 2.0 * edge));
+              .boundary = boundary.points,
+              .reach = search_radii(boundary, radius)};
     pairs_.push_back(std::move(pair));
   }
   std::sort(pairs_.begin(), pairs_.end(),
@@ -303,9 +320,7 @@ void Stitcher::finish(StitchResult& result) {
 
 Continuity measure_continuity(const Surface& a, const Surface& b, std::span<const Eigen::Vector3f> positions,
                               std::span<const std::uint32_t> boundary, std::span<const double> radius) {
-  std::vector<PairGap> gaps(boundary.size());
-  parallel_for(
-      boundary.size(), [&](std::size_t i) { gaps[i] = gap_at(a, b, at(positions, boundary[i]), radius[i]); }, 64);
+  const std::vector<PairGap> gaps = boundary_gaps(a, b, positions, boundary, radius);
   Continuity c;
   c.boundary_points = boundary.size();
   for (const PairGap& g : gaps) {
@@ -350,14 +365,8 @@ SeamContinuity seam_continuity(ScanContext& context, const SurfaceModel& model, 
   for (const RegionBoundary& boundary : boundaries) {
     const auto a = surface_of.find(boundary.a), b = surface_of.find(boundary.b);
     if (a == surface_of.end() || b == surface_of.end()) continue;
-    std::vector<PairGap> gaps(boundary.points.size());
-    parallel_for(
-        gaps.size(),
-        [&](std::size_t i) {
-          gaps[i] =
-              gap_at(*a->second, *b->second, at(positions, boundary.points[i]), std::max(radius, 2.0 * boundary.edge[i]));
-        },
-        64);
+    const std::vector<PairGap> gaps =
+        boundary_gaps(*a->second, *b->second, positions, boundary.points, search_radii(boundary, radius));
     for (std::size_t i = 0; i < gaps.size(); ++i) {
       const std::uint32_t p = boundary.points[i];
       if (!(out.gap[p] >= static_cast<float>(gaps[i].gap))) {  // NaN or smaller

@@ -80,10 +80,10 @@ struct Tessellation {
   std::vector<std::int64_t> unmeshed_regions;  //!< the regions of faces with no triangle
 };
 
-//! \brief The faces tessellated within `deflection` (model units, chordal), with the surfaces'
-//! normals and a `region` attribute per vertex; in the scan's local frame, with its origin. A face
+//! \brief The faces tessellated within `deflection` (model units, chordal; 0 = a tenth of the
+//! model's tolerance), with the surfaces' normals and a `region` attribute per vertex; in the scan's local frame, with its origin. A face
 //! the mesher fails on (its discretised border crosses itself at that deflection) is meshed up to
 //! 1000 times coarser; one that fails even so is listed, not dropped unsaid.
-Tessellation tessellate(const CadModel& cad, double deflection);
+Tessellation tessellate(const CadModel& cad, double deflection = 0.0);
 
 }  // namespace scanfit
