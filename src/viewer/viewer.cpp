@@ -389,6 +389,63 @@ void check_viewer_layers(std::span<const ViewerLayer> layers) {
   }
 }
 
+namespace {
+
+// How layer `l` is coloured, for its settings entry; its per-vertex values or region ids go into
+// the geometry as a channel.
+nlohmann::json colouring(const ColourMap& map, std::size_t l, Geometry& geometry) {
+  if (map.by_value()) {
+    double low = 0, high = 0;
+    geometry.channels.push_back({l, quantize(map.values, low, high)});
+    const auto [from, to] = table_domain(map);
+    std::vector<Colour> table(k_table_size);
+    for (int i = 0; i < k_table_size; ++i) table[i] = map.colour(from + (to - from) * (i + 0.5) / k_table_size);
+    return {{"colour", "values"},
+            {"quantized", {low, high}},
+            {"domain", {from, to}},
+            {"lut", base64(table)},
+            {"legend", legend_json(map)}};
+  }
+  if (map.mode != RenderMode::Regions) return {{"colour", "plain"}};
+  std::int32_t largest = -1;
+  std::vector<std::uint16_t> ids(map.regions.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const std::int32_t r = std::max(map.regions[i], -1);
+    largest = std::max(largest, r);
+    ids[i] = static_cast<std::uint16_t>(r + 1);
+  }
+  geometry.channels.push_back({l, std::move(ids)});
+  std::vector<Colour> palette;
+  for (std::int32_t r = -1; r <= largest; ++r) palette.push_back(region_colour(r));
+  return {{"colour", "regions"}, {"palette", base64(palette)}, {"legend", region_legend(largest)}};
+}
+
+// The embedded page with its settings and scene put in their places.
+std::string page_html(const nlohmann::json& settings, const std::string& glb, bool compress) {
+  // Inside a <script> element "</" could end it early; JSON may write it "<\/".
+  std::string settings_text = settings.dump();
+  for (std::size_t at = 0; (at = settings_text.find("</", at)) != std::string::npos; at += 3)
+    settings_text.replace(at, 2, "<\\/");
+
+  const std::string_view page = viewer_detail::k_page_template;
+  const std::size_t settings_at = page.find(viewer_detail::k_settings_marker);
+  const std::size_t scene_at = page.find(viewer_detail::k_scene_marker);
+  if (settings_at == page.npos || scene_at == page.npos || scene_at < settings_at)
+    throw Error("viewer: the embedded page has no place for its settings and scene");
+  std::string html;
+  const std::string scene_text = base64(compress ? gzip(glb) : glb);
+  html.reserve(page.size() + settings_text.size() + scene_text.size());
+  html.append(page.substr(0, settings_at));
+  html.append(settings_text);
+  html.append(page.substr(settings_at + viewer_detail::k_settings_marker.size(),
+                          scene_at - settings_at - viewer_detail::k_settings_marker.size()));
+  html.append(scene_text);
+  html.append(page.substr(scene_at + viewer_detail::k_scene_marker.size()));
+  return html;
+}
+
+}  // namespace
+
 ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesystem::path& path,
                           const ViewerParams& params) {
   if (!viewer_available()) throw Error("this scanfit was built without the viewer (configured with -DSCANFIT_VIEWER=OFF)");
@@ -443,33 +500,7 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
       std::vector<std::string>& names = target_names[place.geometry];
       if (names.size() <= static_cast<std::size_t>(place.target)) names.push_back(layer.name);
     }
-    Geometry& geometry = geometries[place.geometry];
-    if (map.by_value()) {
-      double low = 0, high = 0;
-      geometry.channels.push_back({l, quantize(map.values, low, high)});
-      const auto [from, to] = table_domain(map);
-      std::vector<Colour> table(k_table_size);
-      for (int i = 0; i < k_table_size; ++i) table[i] = map.colour(from + (to - from) * (i + 0.5) / k_table_size);
-      entry.update({{"colour", "values"},
-                    {"quantized", {low, high}},
-                    {"domain", {from, to}},
-                    {"lut", base64(table)},
-                    {"legend", legend_json(map)}});
-    } else if (map.mode == RenderMode::Regions) {
-      std::int32_t largest = -1;
-      std::vector<std::uint16_t> ids(map.regions.size());
-      for (std::size_t i = 0; i < ids.size(); ++i) {
-        const std::int32_t r = std::max(map.regions[i], -1);
-        largest = std::max(largest, r);
-        ids[i] = static_cast<std::uint16_t>(r + 1);
-      }
-      geometry.channels.push_back({l, std::move(ids)});
-      std::vector<Colour> palette;
-      for (std::int32_t r = -1; r <= largest; ++r) palette.push_back(region_colour(r));
-      entry.update({{"colour", "regions"}, {"palette", base64(palette)}, {"legend", region_legend(largest)}});
-    } else {
-      entry["colour"] = "plain";
-    }
+    entry.update(colouring(map, l, geometries[place.geometry]));
     layer_settings.push_back(entry);
   }
 
@@ -516,25 +547,7 @@ ViewerResult write_viewer(std::span<const ViewerLayer> layers, const std::filesy
                                    {"view", {{"eye", {params.eye.x(), params.eye.y(), params.eye.z()}}}},
                                    {"geometries", geometry_settings},
                                    {"layers", layer_settings}};
-  // Inside a <script> element "</" could end it early; JSON may write it "<\/".
-  std::string settings_text = settings.dump();
-  for (std::size_t at = 0; (at = settings_text.find("</", at)) != std::string::npos; at += 3)
-    settings_text.replace(at, 2, "<\\/");
-
-  const std::string_view page = viewer_detail::k_page_template;
-  const std::size_t settings_at = page.find(viewer_detail::k_settings_marker);
-  const std::size_t scene_at = page.find(viewer_detail::k_scene_marker);
-  if (settings_at == page.npos || scene_at == page.npos || scene_at < settings_at)
-    throw Error("viewer: the embedded page has no place for its settings and scene");
-  std::string html;
-  const std::string scene_text = base64(params.compress ? gzip(glb) : glb);
-  html.reserve(page.size() + settings_text.size() + scene_text.size());
-  html.append(page.substr(0, settings_at));
-  html.append(settings_text);
-  html.append(page.substr(settings_at + viewer_detail::k_settings_marker.size(),
-                          scene_at - settings_at - viewer_detail::k_settings_marker.size()));
-  html.append(scene_text);
-  html.append(page.substr(scene_at + viewer_detail::k_scene_marker.size()));
+  const std::string html = page_html(settings, glb, params.compress);
   write_text_file(path, html);
   result.page_bytes = html.size();
   return result;
