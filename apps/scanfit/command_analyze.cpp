@@ -70,7 +70,7 @@ void add_analyze_command(CLI::App& root) {
   command->callback([options] {
     Run run("analyze", options->common);
     const auto read_start = std::chrono::steady_clock::now();
-    ScanContext context = read_context(run, options->input, Needs::Surface, {.merge_duplicates = true});
+    ScanContext context = read_context(run, options->input, Needs::Surface, {.spatial_order = true});
     const double spacing = context.spacing();
     run.describe_input(context, spacing);
     run.report()["read_seconds"] = seconds_since(read_start);

@@ -32,7 +32,7 @@ void run_export(const ExportOptions& options) {
     throw InputError::at(options.output, "",
                          "export needs --scan, the segmented scan (with `region`) the surfaces were fitted to: its "
                          "regions trim the faces");
-  ScanContext context = read_context(run, options.scan, Needs::Points);
+  ScanContext context = read_context(run, options.scan, Needs::Points, {.spatial_order = true});
   SurfaceModel model;
   model.surfaces = read_surfaces_json(options.surfaces, context.shape().origin);
   if (model.surfaces.empty()) throw InputError::at(options.surfaces, "", "no surfaces in the file");

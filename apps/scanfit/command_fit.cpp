@@ -98,7 +98,7 @@ void add_fit_command(CLI::App& root) {
   command->callback([options] {
     const std::vector<SurfaceKind> kinds = parse_types(options->types);
     Run run("fit", options->common);
-    ScanContext context = read_context(run, options->input, Needs::Surface);
+    ScanContext context = read_context(run, options->input, Needs::Surface, {.spatial_order = true});
     const double spacing = context.spacing();
     run.describe_input(context, spacing);
     const Shape& shape = context.shape();

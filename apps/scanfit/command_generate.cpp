@@ -16,6 +16,7 @@ struct GenerateOptions {
   std::string output;
   std::string truth;
   GenerateParams params;
+  std::string sampling;
   bool ascii = false;
   CommonOptions common;
 };
@@ -39,19 +40,29 @@ void add_generate_command(CLI::App& root) {
           "  planes-gap       two segments of one plane that fit as two planes with a gap (seed 001, 3.1)\n"
           "  cylinder-sphere  cylinder r=2 (1080 points) meeting a sphere r=2 (3200 points) (seed 001, 3.2)\n"
           "  primitives       machined block: planes, boss, hole, spherical cap, conical chamfer; mm\n"
-          "Example: scanfit generate panel panel.ply --mesh --truth panel-truth.ply");
+          "  scene            the panel and three blocks beside it, each turned its own way; mm\n"
+          "--sampling spreads a cloud's points as scanners and other tools do: even (by area, the\n"
+          "default but on the panel), striped (scanner lines, the panel's default), uniform (independent\n"
+          "random, with clumps and holes), grid (a camera's pixels). --shuffle writes them in a random\n"
+          "order instead of the order they were scanned in.\n"
+          "Example: scanfit generate panel panel.ply --mesh --truth panel-truth.ply\n"
+          "         scanfit generate scene scene.ply --n 1000000 --sampling uniform --shuffle");
   command->add_option("KIND", options->kind, "what to generate")->required()->check(CLI::IsMember(generate_kinds()));
   command->add_option("OUT", options->output, "output file (.ply keeps every property)")->required();
   command->add_option("--n", options->params.points, "target number of points (default: the kind's)");
   command->add_option("--noise", options->params.noise, "Gaussian noise sigma along the true normal, model units (default: the kind's; panel 0.05 mm)");
   command->add_option("--outliers", options->params.outliers, "fraction of points made outliers (moved up to 5 mm along the normal, marked `outlier`)")->check(CLI::Range(0.0, 1.0));
   command->add_option("--seed", options->params.seed, "random seed; the same seed gives the same file");
-  command->add_flag("--mesh", options->params.mesh, "triangulate (panel and primitives)");
+  command->add_flag("--mesh", options->params.mesh, "triangulate (panel, primitives, scene)");
+  command->add_option("--sampling", options->sampling, "even, striped, uniform or grid (default: the kind's)")
+      ->check(CLI::IsMember({"even", "striped", "uniform", "grid"}));
+  command->add_flag("--shuffle", options->params.shuffle, "the points in a random order (the truth's alike)");
   command->add_option("--truth", options->truth, "also write the noise-free points here");
   command->add_flag("--ascii", options->ascii, "ascii PLY");
   add_common_options(*command, options->common);
   command->callback([options] {
     Run run("generate", options->common);
+    if (!options->sampling.empty()) options->params.sampling = parse_sampling(options->sampling);
     const GenerateResult result = generate(options->kind, options->params);
     const double spacing = mean_spacing(result.scan);
     run.describe_input(result.scan, spacing);

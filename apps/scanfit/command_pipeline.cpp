@@ -76,6 +76,10 @@ class PipelineOutputs {
     write_shape(shape, out_dir_ / name);
     written_.push_back((out_dir_ / name).string() + "  " + what);
   }
+  // The scan as the stages have it, in the input's order and at every input point.
+  void write_scan(const char* name, const std::string& what) {
+    write(context_.at_input_points(context_.shape()), name, what);
+  }
   // A stage's report keys under its name (CLI.md), and at the top level as earlier reports had them.
   void record(const char* stage, const nlohmann::json& keys) {
     run_.report()[stage] = keys;
@@ -91,7 +95,7 @@ class PipelineOutputs {
 
   void after_normals() {
     run_.describe_input(context_, context_.spacing());
-    write(context_.shape(), "scan.ply", "input with normals");
+    write_scan("scan.ply", "input with normals");
     // The pictures and the viewer show the surface as its points make it, not as the file's normals
     // say (a synthetic scan carries its true normals); the viewer shows it beside the smoothed scan.
     input_.positions = context_.shape().positions;
@@ -111,9 +115,8 @@ class PipelineOutputs {
     store_displacement(context_, smoothed);
     record("smooth", smooth_report(smoothed, {.tolerance = result_->tolerance}, context_.spacing()));
     run_.report()["deviation"] = store_deviation(context_.attributes(), result_->deviation);
-    write(context_.shape(), "smoothed.ply",
-          fmt::format("smoothed (max displacement {:.3g}, rms {:.3g}, bound {:.3g})", smoothed.max_displacement,
-                      smoothed.rms_displacement, result_->tolerance));
+    write_scan("smoothed.ply", fmt::format("smoothed (max displacement {:.3g}, rms {:.3g}, bound {:.3g})",
+                                           smoothed.max_displacement, smoothed.rms_displacement, result_->tolerance));
     picture(context_.shape(), {.mode = RenderMode::Reflection}, "reflection-smoothed.png",
             "reflection lines after smoothing");
     picture(context_.shape(), {.mode = RenderMode::Deviation, .tolerance = result_->noise.sigma}, "deviation.png",
@@ -123,8 +126,8 @@ class PipelineOutputs {
 
   void after_analyze() {
     record("analyze", analyze_report(result_->analysis, {}, context_.spacing()));
-    write(context_.shape(), "analyzed.ply",
-          fmt::format("curvature, noise, {} sharp vertices, HK labels", result_->analysis.sharp.count));
+    write_scan("analyzed.ply",
+               fmt::format("curvature, noise, {} sharp vertices, HK labels", result_->analysis.sharp.count));
     picture(context_.shape(), {.mode = RenderMode::Curvature}, "curvature.png", "mean curvature of the smoothed scan");
   }
 
@@ -132,8 +135,8 @@ class PipelineOutputs {
     const SurfaceModel& model = result_->segmentation.model;
     store_regions(context_.attributes(), model.region);
     record("segment", segment_report(result_->segmentation));
-    write(context_.shape(), "segmented.ply",
-          fmt::format("{} regions ({} points unassigned), colour per region", model.surfaces.size(), model.unassigned()));
+    write_scan("segmented.ply", fmt::format("{} regions ({} points unassigned), colour per region", model.surfaces.size(),
+                                            model.unassigned()));
     write_surfaces((out_dir_ / "surfaces.json").string(), model, context_.shape().origin);
     written_.push_back((out_dir_ / "surfaces.json").string() + "  one surface per region, the simplest that fits");
     picture(context_.shape(), {.mode = RenderMode::Regions}, "regions.png", "regions of the segmentation");
@@ -245,7 +248,7 @@ void run_pipeline_command(const PipelineOptions& options) {
 
   run.note("pipeline: reading " + input.string());
   const auto read_start = std::chrono::steady_clock::now();
-  ScanContext context = read_context(run, input.string(), Needs::Surface);
+  ScanContext context = read_context(run, input.string(), Needs::Surface, {.spatial_order = true});
   const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
 
   PipelineOutputs outputs(run, context, input, out_dir, written);

@@ -37,7 +37,7 @@ struct SegmentOptions {
 void run_segment(const SegmentOptions& options) {
   Run run("segment", options.common);
   // The point method frees the kd-tree after its features: growth's arrays take its place.
-  ScanContext context = read_context(run, options.input, Needs::Surface, {.keep_kd_tree = false, .merge_duplicates = true});
+  ScanContext context = read_context(run, options.input, Needs::Surface, {.keep_kd_tree = false, .spatial_order = true});
   SegmentationParams params;
   params.method = options.method == "mesh"     ? SegmentMethod::Mesh
                   : options.method == "points" ? SegmentMethod::Points

@@ -66,8 +66,7 @@ void add_smooth_command(CLI::App& root) {
   command->callback([options] {
     Run run("smooth", options->common);
     // The kd-tree a cloud's graph comes from is not needed after it.
-    ScanContext context =
-        read_context(run, options->input, Needs::Surface, {.keep_kd_tree = false, .merge_duplicates = true});
+    ScanContext context = read_context(run, options->input, Needs::Surface, {.keep_kd_tree = false, .spatial_order = true});
     const double spacing = context.spacing();
     run.describe_input(context, spacing);
     SmoothParams params;

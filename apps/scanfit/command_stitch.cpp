@@ -30,7 +30,7 @@ struct StitchOptions {
 
 void run_stitch(const StitchOptions& options) {
   Run run("stitch", options.common);
-  ScanContext context = read_context(run, options.input, Needs::Surface);
+  ScanContext context = read_context(run, options.input, Needs::Surface, {.spatial_order = true});
   const double spacing = context.spacing();
   run.describe_input(context, spacing);
   // Every input is checked before the first note, so an error is the only line on stderr.
@@ -50,6 +50,7 @@ void run_stitch(const StitchOptions& options) {
   store_stitched(context.attributes(), model, result);
   store_seam_continuity(context.attributes(), seam_continuity(context, model, params.boundary_radius));
   run.report().update(stitch_report(model, result, params));
+  context.restore_input_points();
   // The scan first: a failure there leaves no stitched surfaces that describe a missing scan.
   write_shape(context.shape(), options.output, {.ascii = options.ascii});
   write_surfaces(options.stitched_surfaces, model, context.shape().origin,

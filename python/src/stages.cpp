@@ -18,6 +18,7 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/export/cad_model.h"
 #include "scanfit/fitting/surface_json.h"
+#include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/io/write.h"
 #include "scanfit/neighbors/scan_context.h"
@@ -108,6 +109,13 @@ py::object model_dict(const SurfaceModel& model, const Eigen::Vector3d& origin) 
 
 // ---- stages ----
 
+// A stage's per-point results, made over the context's points (in its spatial order), at the
+// input's points in the input's order.
+Shape in_input_order(const ScanContext& context, Shape results) {
+  results.origin = context.shape().origin;
+  return context.at_input_points(results);
+}
+
 py::object read_scan(const py::object& path) {
   const std::string file = py::str(path);
   Shape shape;
@@ -126,14 +134,16 @@ void write_scan(const py::object& scan, const py::object& path, bool ascii) {
 }
 
 py::object generate_scan(const std::string& kind, std::size_t n, const py::object& noise, double outliers,
-                         std::uint64_t seed, bool mesh, std::size_t threads) {
+                         std::uint64_t seed, bool mesh, const std::string& sampling, bool shuffle, std::size_t threads) {
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
   GenerateParams params{.points = n,
                         .noise = noise.is_none() ? -1.0 : noise.cast<double>(),
                         .outliers = outliers,
                         .seed = seed,
-                        .mesh = mesh};
+                        .mesh = mesh,
+                        .sampling = parse_sampling(sampling),
+                        .shuffle = shuffle};
   GenerateResult result;
   double spacing = 0.0;
   {
@@ -153,7 +163,7 @@ py::object smooth_scan(const py::object& scan, const py::object& width, int orde
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
   // The kd-tree a cloud's graph comes from is not needed after it.
-  ScanContext context(shape_of(scan, false), {.keep_kd_tree = false});
+  ScanContext context(shape_of(scan, false), {.keep_kd_tree = false, .spatial_order = true});
   SmoothParams params;
   params.width = length_of(width, context, 0.0, "smooth: width");
   params.order = order;
@@ -168,8 +178,16 @@ py::object smooth_scan(const py::object& scan, const py::object& width, int orde
   }
   nlohmann::json report = smooth_report(result, params, context.spacing());
   report.update(common_keys("smooth", context.shape(), context.spacing(), start));
-  py::array points = owning_array(std::move(result.positions)), normals = owning_array(std::move(result.normals)),
-            displacement = owning_array(std::move(result.displacement));
+  Shape smoothed;
+  smoothed.positions = std::move(result.positions);
+  smoothed.normals = std::move(result.normals);
+  std::ranges::copy(
+      result.displacement,
+      smoothed.attributes.add(prop::k_displacement, ScalarType::Float32, context.size()).values<float>().begin());
+  smoothed = in_input_order(context, std::move(smoothed));
+  const std::span<const float> moved = smoothed.attributes.find(prop::k_displacement)->values<float>();
+  py::array points = owning_array(std::move(smoothed.positions)), normals = owning_array(std::move(smoothed.normals)),
+            displacement = owning_array(std::vector<float>(moved.begin(), moved.end()));
   py::dict added;
   added["displacement"] = displacement;
   return make_result("SmoothResult", report,
@@ -183,7 +201,7 @@ py::object analyze_scan(const py::object& scan, const py::object& radius, double
                         double sharp_width, int median_passes, int mean_passes, double zero_band, std::size_t threads) {
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
-  ScanContext context(shape_of(scan, false));
+  ScanContext context(shape_of(scan, false), {.spatial_order = true});
   AnalyzeParams params;
   params.curvature.radius = length_of(radius, context, 0.0, "analyze: radius");
   params.percentile = percentile;
@@ -200,8 +218,13 @@ py::object analyze_scan(const py::object& scan, const py::object& radius, double
   }
   nlohmann::json report = analyze_report(result, params, context.spacing());
   report.update(common_keys("analyze", context.shape(), context.spacing(), start));
-  py::array normals = owning_array(std::move(result.normals));
-  const py::dict added = attribute_arrays(std::move(context.attributes()));
+  Shape analyzed;
+  analyzed.positions.assign(context.positions().begin(), context.positions().end());
+  analyzed.normals = std::move(result.normals);
+  analyzed.attributes = std::move(context.attributes());
+  analyzed = in_input_order(context, std::move(analyzed));
+  py::array normals = owning_array(std::move(analyzed.normals));
+  const py::dict added = attribute_arrays(std::move(analyzed.attributes));
   std::vector<std::pair<const char*, py::object>> extras{{"normals", normals}};
   for (const auto& [name, values] : added)
     extras.emplace_back(PyUnicode_AsUTF8(name.ptr()), py::reinterpret_borrow<py::object>(values));
@@ -214,7 +237,7 @@ py::object segment_scan(const py::object& scan, const std::string& method, const
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
   // The point method frees the kd-tree after its features: growth's arrays take its place.
-  ScanContext context(shape_of(scan, false), {.keep_kd_tree = false});
+  ScanContext context(shape_of(scan, false), {.keep_kd_tree = false, .spatial_order = true});
   SegmentationParams params;
   if (method == "mesh")
     params.method = SegmentMethod::Mesh;
@@ -241,18 +264,19 @@ py::object segment_scan(const py::object& scan, const std::string& method, const
   report.update(segment_report(segmentation));
   report.update(common_keys("segment", context.shape(), context.spacing(), start));
   std::vector<std::pair<const char*, py::object>> extras{{"model", model_dict(segmentation.model, context.shape().origin)}};
+  Shape segmented;
+  segmented.positions.assign(context.positions().begin(), context.positions().end());
   if (project) {
-    PositionVector projected(context.positions().begin(), context.positions().end());
     const auto* mesh_details = std::get_if<MeshSegmentResult>(&segmentation.details);
     project_to_model(
         segmentation.model,
-        mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>(), projected,
-        {});
-    extras.emplace_back("projected", owning_array(std::move(projected)));
+        mesh_details ? std::span<const Eigen::Vector2f>(mesh_details->foot) : std::span<const Eigen::Vector2f>(),
+        segmented.positions, {});
   }
-  AttributeSet stored;
-  store_regions(stored, segmentation.model.region);
-  const py::dict added = attribute_arrays(std::move(stored));
+  store_regions(segmented.attributes, segmentation.model.region);
+  segmented = in_input_order(context, std::move(segmented));
+  if (project) extras.emplace_back("projected", owning_array(std::move(segmented.positions)));
+  const py::dict added = attribute_arrays(std::move(segmented.attributes));
   extras.emplace_back("region", added["region"]);
   const Scan* held = scan_object(scan);
   extras.emplace_back("scan",
@@ -490,14 +514,16 @@ Write a scan atomically (a temporary file, then renamed): PLY binary little endi
 )";
 
 constexpr const char* k_generate_doc =
-    R"(generate(kind, *, n=0, noise=None, outliers=0.0, seed=1, mesh=False, threads=0) -> Result
+    R"(generate(kind, *, n=0, noise=None, outliers=0.0, seed=1, mesh=False, sampling="default", shuffle=False,
+         threads=0) -> Result
 
 A deterministic synthetic scan with ground truth (`scanfit generate`).
 
 kind : str
     "panel" (styling panel about 1000 x 600 mm: two freeform surfaces meeting at a 20 degree
     character line, a fillet and a flange; 200k points), "planes-gap", "cylinder-sphere",
-    "primitives" (machined block 120 x 80 x 40 mm; 200k points).
+    "primitives" (machined block 120 x 80 x 40 mm; 200k points), "scene" (the panel and three
+    blocks beside it, each turned its own way; 400k points).
 n : int
     Target number of points; 0 = the kind's default.
 noise : float, optional
@@ -507,7 +533,12 @@ outliers : float
 seed : int
     Random seed: the same seed gives the same scan on every machine and thread count.
 mesh : bool
-    Triangulate (panel and primitives).
+    Triangulate (panel, primitives and scene).
+sampling : str
+    How a cloud's points are spread: "even" (by area), "striped" (scanner lines), "uniform"
+    (independent random), "grid"; "default" = the kind's (striped on the panel, else even).
+shuffle : bool
+    The points (and the truth's alike) in a random order instead of scanner order.
 )" THREADS_DOC R"(
 Returns a Result: scan (Scan with true normals and the int attribute `label`, the true surface
 id), truth (the same points without noise), kind, labels ([{label, surface}]: what each label is),)" COMMON_KEYS ".\n";
@@ -789,7 +820,8 @@ void add_stages(py::module_& m) {
   m.def("read", &read_scan, k_read_doc, arg("path"));
   m.def("write", &write_scan, k_write_doc, arg("scan"), arg("path"), py::kw_only(), arg("ascii") = false);
   m.def("generate", &generate_scan, k_generate_doc, arg("kind"), py::kw_only(), arg("n") = 0, arg("noise") = none,
-        arg("outliers") = 0.0, arg("seed") = 1, arg("mesh") = false, arg("threads") = 0);
+        arg("outliers") = 0.0, arg("seed") = 1, arg("mesh") = false, arg("sampling") = "default", arg("shuffle") = false,
+        arg("threads") = 0);
   m.def("smooth", &smooth_scan, k_smooth_doc, arg("scan"), py::kw_only(), arg("width") = none, arg("order") = 2,
         arg("angle") = none, arg("iterations") = 2, arg("tolerance") = none, arg("threads") = 0);
   m.def("analyze", &analyze_scan, k_analyze_doc, arg("scan"), py::kw_only(), arg("radius") = none, arg("percentile") = 90.0,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
+#include <type_traits>
 
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
@@ -36,25 +37,38 @@ std::string_view normal_source_name(NormalSource source) {
 ScanContext::ScanContext(Shape shape, const ContextParams& params) : shape_(std::move(shape)), params_(params) {
   if (params_.cloud_k == 0) throw InputError::parameter("scan context", "cloud_k", ">= 1", params_.cloud_k);
   if (shape_.has_normals()) normal_source_ = NormalSource::File;
-  if (!params_.merge_duplicates || is_mesh()) return;
-  DistinctPoints distinct = find_distinct_points(shape_.positions);
-  if (distinct.merged() == 0) return;
+  if (!params_.spatial_order) return;
+  DistinctPoints distinct = find_distinct_points(shape_.positions, !is_mesh());
+  bool identity = distinct.merged() == 0;
+  for (std::size_t i = 0; identity && i < distinct.kept.size(); ++i) identity = distinct.kept[i] == i;
+  if (identity) return;
   distinct_ = std::move(distinct);
-  input_attributes_ = shape_.attributes;
+  // Only merged points need their own input values kept: a permutation gives them back exactly.
+  if (distinct_.merged() > 0) input_attributes_ = shape_.attributes;
   shape_.keep_vertices(distinct_.kept);
 }
 
-Shape ScanContext::at_input_points(Shape shape) const {
+Shape ScanContext::at_input_points(const Shape& shape) const {
   // The kept points' count, not size(): restore_input_points() hands shape_ itself over.
   check_size(shape.size(), distinct_.distinct_of.empty() ? size() : distinct_.kept.size(),
              "points of a shape to write back");
   if (distinct_.distinct_of.empty()) return shape;
   const std::span<const std::uint32_t> back = distinct_.distinct_of;
+  const auto gathered = [&](const auto& values) {
+    std::remove_cvref_t<decltype(values)> out(values.empty() ? 0 : back.size());
+    parallel_for(out.size(), [&](std::size_t i) { out[i] = values[back[i]]; });
+    return out;
+  };
   Shape out;
-  out.positions.resize(back.size());
-  parallel_for(back.size(), [&](std::size_t i) { out.positions[i] = shape.positions[back[i]]; });
-  out.normals.resize(shape.has_normals() ? back.size() : 0);
-  parallel_for(out.normals.size(), [&](std::size_t i) { out.normals[i] = shape.normals[back[i]]; });
+  out.origin = shape.origin;
+  out.double_coordinates = shape.double_coordinates;
+  out.positions = gathered(shape.positions);
+  out.normals = gathered(shape.normals);
+  out.input_coordinates = gathered(shape.input_coordinates);
+  out.triangles.resize(shape.triangles.size());
+  parallel_for(out.triangles.size(), [&](std::size_t f) {
+    for (int k = 0; k < 3; ++k) out.triangles[f][k] = distinct_.kept[shape.triangles[f][k]];
+  });
   for (const Attribute& column : shape.attributes) {
     // A column that still holds the kept points' input values was carried, not computed: each
     // input point gets its own value back (duplicates may differ in colour or label).
@@ -79,7 +93,8 @@ void ScanContext::restore_input_points() {
   geometric_normals_.clear();
   spacing_ = -1.0;
   noise_.reset();
-  shape_ = at_input_points(std::move(shape_));
+  Shape input = at_input_points(shape_);
+  shape_ = std::move(input);
   distinct_ = DistinctPoints();
   input_attributes_ = AttributeSet();
 }

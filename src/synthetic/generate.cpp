@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 
 #include "scanfit/core/errors.h"
 #include "synthetic/kinds.h"
@@ -33,7 +34,28 @@ constexpr double k_radius = 2.0;   // cylinder-sphere
 constexpr double k_height = 1.0;   // cylinder-sphere: of the cylinder
 
 void require_cloud(const GenerateParams& params, std::string_view kind) {
-  if (params.mesh) throw InputError("generate: " + std::string(kind) + " has no mesh variant (panel and primitives have)");
+  if (params.mesh)
+    throw InputError("generate: " + std::string(kind) + " has no mesh variant (panel, primitives and scene have)");
+}
+
+// The paper's kinds: their even sampling, or the one asked for at the same density.
+std::vector<Parameter> sample_paper_kind(const Patch& patch, std::size_t count, const GenerateParams& params,
+                                         Random& random) {
+  if (params.sampling == Sampling::Default || params.sampling == Sampling::Even)
+    return sample_by_area(patch, count, random);
+  return sample_cloud(patch, static_cast<double>(count) / (patch.width * patch.height), params.sampling,
+                      std::numbers::pi / 5.0, random);
+}
+
+// The same permutation of the scan's and the truth's points (Fisher-Yates), from its own stream.
+void shuffle_points(GenerateResult& result, std::uint64_t seed) {
+  std::vector<std::uint32_t> order(result.scan.size());
+  std::iota(order.begin(), order.end(), 0u);
+  Random random(seed ^ 0x5deece66dULL);
+  for (std::size_t k = order.size(); k > 1; --k)
+    std::swap(order[k - 1], order[static_cast<std::size_t>(random.uniform() * static_cast<double>(k))]);
+  result.scan.keep_vertices(order);
+  result.truth.keep_vertices(order);
 }
 
 }  // namespace
@@ -58,7 +80,9 @@ GenerateResult generate_planes_gap(const GenerateParams& params) {
     });
   }
   std::vector<PatchSamples> pieces;
-  for (int side = 0; side < 2; ++side) pieces.push_back({&patches[side], sample_by_area(patches[side], counts[side], random), {}});
+  pieces.reserve(2);
+  for (int side = 0; side < 2; ++side)
+    pieces.push_back({&patches[side], sample_paper_kind(patches[side], counts[side], params, random), {}});
   const ScanModel model{noise_or(params, 0.0002), params.outliers, 0.02, [tilt](const SurfaceSample& s) {
                           return s.label == 1 ? k_bias + (s.position.x() - k_gap) * tilt : 0.0;
                         }};
@@ -85,8 +109,8 @@ GenerateResult generate_cylinder_sphere(const GenerateParams& params) {
     const Eigen::Vector3d p(rho * std::cos(a / k_radius), rho * std::sin(a / k_radius), z);
     return SurfaceSample{p, p / k_radius, 1};
   });
-  std::vector<PatchSamples> pieces{{&cylinder, sample_by_area(cylinder, counts[0], random), {}},
-                                   {&sphere, sample_by_area(sphere, counts[1], random), {}}};
+  std::vector<PatchSamples> pieces{{&cylinder, sample_paper_kind(cylinder, counts[0], params, random), {}},
+                                   {&sphere, sample_paper_kind(sphere, counts[1], params, random), {}}};
   const ScanModel model{noise_or(params, 0.002), params.outliers, 0.2, {}};
   return assemble(pieces, model, random,
                   {"cylinder: axis z, radius 2, z in [0, 1]", "sphere: centre origin, radius 2, z <= 0 (tangent to the cylinder at z = 0)"});
@@ -95,8 +119,25 @@ GenerateResult generate_cylinder_sphere(const GenerateParams& params) {
 }  // namespace synthetic
 
 const std::vector<std::string>& generate_kinds() {
-  static const std::vector<std::string> kinds{"panel", "planes-gap", "cylinder-sphere", "primitives"};
+  static const std::vector<std::string> kinds{"panel", "planes-gap", "cylinder-sphere", "primitives", "scene"};
   return kinds;
+}
+
+std::string_view sampling_name(Sampling sampling) {
+  switch (sampling) {
+    case Sampling::Default: return "default";
+    case Sampling::Even: return "even";
+    case Sampling::Striped: return "striped";
+    case Sampling::Uniform: return "uniform";
+    case Sampling::Grid: return "grid";
+  }
+  return "default";
+}
+
+Sampling parse_sampling(std::string_view name) {
+  for (const Sampling s : {Sampling::Default, Sampling::Even, Sampling::Striped, Sampling::Uniform, Sampling::Grid})
+    if (name == sampling_name(s)) return s;
+  throw InputError("generate: unknown sampling '" + std::string(name) + "' (even, striped, uniform, grid)");
 }
 
 GenerateResult generate(std::string_view kind, const GenerateParams& params) {
@@ -106,11 +147,22 @@ GenerateResult generate(std::string_view kind, const GenerateParams& params) {
   // 100 million points is about 4 GB of scan and truth; beyond that a typo is likelier than intent.
   if (params.points > 100'000'000)
     throw InputError::parameter("generate", "points", "at most 100,000,000", static_cast<double>(params.points));
-  if (kind == "panel") return synthetic::generate_panel(params);
-  if (kind == "planes-gap") return synthetic::generate_planes_gap(params);
-  if (kind == "cylinder-sphere") return synthetic::generate_cylinder_sphere(params);
-  if (kind == "primitives") return synthetic::generate_primitives(params);
-  throw InputError("generate: unknown kind '" + std::string(kind) + "' (panel, planes-gap, cylinder-sphere, primitives)");
+  GenerateResult result;
+  if (kind == "panel")
+    result = synthetic::generate_panel(params);
+  else if (kind == "planes-gap")
+    result = synthetic::generate_planes_gap(params);
+  else if (kind == "cylinder-sphere")
+    result = synthetic::generate_cylinder_sphere(params);
+  else if (kind == "primitives")
+    result = synthetic::generate_primitives(params);
+  else if (kind == "scene")
+    result = synthetic::generate_scene(params);
+  else
+    throw InputError("generate: unknown kind '" + std::string(kind) +
+                     "' (panel, planes-gap, cylinder-sphere, primitives, scene)");
+  if (params.shuffle) synthetic::shuffle_points(result, params.seed);
+  return result;
 }
 
 }  // namespace scanfit

@@ -152,9 +152,10 @@ GenerateResult generate_panel(const GenerateParams& params) {
     samples.parameters = std::move(mesh.parameters);
     samples.triangles = std::move(mesh.triangles);
   } else {
-    // Stripes at 35 degrees to the crease, as a scanner swept obliquely over the panel.
+    // By default stripes at 35 degrees to the crease, as a scanner swept obliquely over the panel.
+    const Sampling sampling = params.sampling == Sampling::Default ? Sampling::Striped : params.sampling;
     samples.parameters =
-        sample_stripes(patch, stripe_spacing(static_cast<double>(count), area), 35.0 * std::numbers::pi / 180.0, random);
+        sample_cloud(patch, static_cast<double>(count) / area, sampling, 35.0 * std::numbers::pi / 180.0, random);
   }
   const ScanModel model{noise_or(params, 0.05), params.outliers, 5.0, {}};
   return assemble({samples}, model, random,

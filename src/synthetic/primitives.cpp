@@ -6,7 +6,7 @@
 //   7 hole wall: through hole axis (25, -15), radius 10, z in [0, 37] (normals towards the axis)
 //   8 countersink: cone of half-angle 45 degrees from radius 10 at z = 37 to 13 at z = 40
 //   9 cap: sphere centre (30, 20, 24), radius 20, the part above z = 40 (base radius 12, height 4)
-// Sharp edges wherever two surfaces meet. Points uniform by area (default 200,000, spacing about
+// Sharp edges wherever two surfaces meet. Points even by area (default 200,000, spacing about
 // 0.38 mm), noise sigma 0.05 mm. The mesh variant triangulates each surface on its own grid, so it
 // is not watertight across edges and trimmed boundaries are staircases of one cell.
 
@@ -112,8 +112,9 @@ std::vector<Patch> block() {
   return patches;
 }
 
-// Exact areas of the surfaces, to spread the points by area.
-double block_area() {
+}  // namespace
+
+double primitives_area() {
   const double sink_radius = k_hole_radius + k_sink_depth;
   const double top = 120.0 * 80.0 - k_pi * (k_boss_radius * k_boss_radius + sink_radius * sink_radius + k_cap_radius * k_cap_radius);
   const double sides = 2.0 * (120.0 + 80.0) * k_top;
@@ -124,13 +125,11 @@ double block_area() {
   return top + sides + boss + hole + sink + cap;
 }
 
-}  // namespace
-
 GenerateResult generate_primitives(const GenerateParams& params) {
   const auto count = static_cast<double>(points_or(params, 200000));
   Random random(params.seed);
   const std::vector<Patch> patches = block();
-  const double per_area = count / block_area();
+  const double per_area = count / primitives_area();
   std::vector<PatchSamples> pieces;
   for (const Patch& patch : patches) {
     PatchSamples piece{&patch, {}, {}};
@@ -139,8 +138,8 @@ GenerateResult generate_primitives(const GenerateParams& params) {
       piece.parameters = std::move(mesh.parameters);
       piece.triangles = std::move(mesh.triangles);
     } else {
-      const double candidates = per_area * patch.width * patch.height * patch.max_density;
-      piece.parameters = sample_by_area(patch, static_cast<std::size_t>(std::llround(candidates)), random);
+      // Stripes, if asked, at 35 degrees to each face's parameter axes, as a sweep at an angle to the part.
+      piece.parameters = sample_cloud(patch, per_area, params.sampling, 35.0 * k_pi / 180.0, random);
     }
     pieces.push_back(std::move(piece));
   }

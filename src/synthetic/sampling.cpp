@@ -78,6 +78,41 @@ std::vector<Parameter> sample_by_area(const Patch& patch, std::size_t count, Ran
   return out;
 }
 
+std::vector<Parameter> sample_random(const Patch& patch, std::size_t count, Random& random) {
+  std::vector<Parameter> out;
+  out.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const double a = random.uniform(0.0, patch.width);
+    const double b = random.uniform(0.0, patch.height);
+    const double keep = random.uniform();
+    if (!inside(patch, a, b)) continue;
+    if (patch.density && keep * patch.max_density >= patch.density(a, b)) continue;
+    out.push_back({a, b});
+  }
+  return out;
+}
+
+std::vector<Parameter> sample_cloud(const Patch& patch, double per_area, Sampling sampling, double stripe_angle,
+                                    Random& random) {
+  const double area = patch.width * patch.height;
+  const auto candidates = static_cast<std::size_t>(std::llround(per_area * area * patch.max_density));
+  switch (sampling) {
+    case Sampling::Striped: {
+      std::vector<Parameter> lines = sample_stripes(
+          patch, stripe_spacing(static_cast<double>(std::max<std::size_t>(candidates, 1)), area), stripe_angle, random);
+      if (!patch.density) return lines;
+      std::erase_if(lines,
+                    [&](const Parameter& p) { return random.uniform() * patch.max_density >= patch.density(p.a, p.b); });
+      return lines;
+    }
+    case Sampling::Grid: return grid_mesh(patch, 1.0 / std::sqrt(per_area), {}, random).parameters;
+    case Sampling::Uniform: return sample_random(patch, candidates, random);
+    case Sampling::Default:
+    case Sampling::Even: break;
+  }
+  return sample_by_area(patch, candidates, random);
+}
+
 double stripe_spacing(double count, double area) {
   // Mean of 1 / (1 + v sin) over a period is 1 / sqrt(1 - v^2).
   const double per_area_at_unit_spacing = 1.0 / (k_along_ratio * std::sqrt(1.0 - k_along_variation * k_along_variation));

@@ -84,6 +84,16 @@ std::vector<Parameter> sample_stripes(const Patch& patch, double spacing, double
 //! The stripe spacing that gives about `count` samples over `area` (parameter units squared).
 double stripe_spacing(double count, double area);
 
+//! Independent uniform random candidates over the rectangle, `count` of them, rejected outside the
+//! trimming or above the density (as sample_by_area asks its count).
+std::vector<Parameter> sample_random(const Patch& patch, std::size_t count, Random& random);
+
+//! A cloud's samples of `patch` at `per_area` points per unit of surface area, spread by `sampling`
+//! (not Default): stripes at `stripe_angle` (radians, from the a axis) thinned where the density
+//! exceeds 1, a grid's vertices, or sample_by_area / sample_random.
+std::vector<Parameter> sample_cloud(const Patch& patch, double per_area, Sampling sampling, double stripe_angle,
+                                    Random& random);
+
 //! A triangulated jittered grid over the rectangle of `patch`, cells about `spacing` wide. The grid
 //! has lines exactly at every b in `b_lines` (interior lines where the surface is not smooth or
 //! changes label) and those lines are not jittered across, so no triangle straddles them.

@@ -26,7 +26,9 @@ TEST(DistinctPoints, ExactAndNearCopiesBecomeTheirGridPoint) {
   const DistinctPoints distinct = find_distinct_points(points);
   ASSERT_EQ(distinct.kept.size(), 1089u);
   EXPECT_EQ(distinct.merged(), 800u);
-  EXPECT_TRUE(std::ranges::is_sorted(distinct.kept));
+  std::vector<std::uint32_t> kept = distinct.kept;
+  std::ranges::sort(kept);
+  EXPECT_EQ(std::ranges::adjacent_find(kept), kept.end());
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f& kept = points[distinct.kept[distinct.distinct_of[i]]];
     EXPECT_LE((kept - points[i]).norm(), 2e-5f) << i;  // the farthest copy is 1.2e-5 away
@@ -57,6 +59,19 @@ TEST(DistinctPoints, ScanWithoutCopiesKeepsEveryPoint) {
   const DistinctPoints distinct = find_distinct_points(points);
   EXPECT_EQ(distinct.merged(), 0u);
   for (std::size_t i = 0; i < points.size(); ++i) EXPECT_EQ(distinct.kept[distinct.distinct_of[i]], i);
+}
+
+TEST(DistinctPoints, UnmergedEveryPointIsKeptInMortonOrder) {
+  const std::vector<Eigen::Vector3f> points = grid_with_copies();
+  const DistinctPoints order = find_distinct_points(points, false);
+  ASSERT_EQ(order.kept.size(), points.size());
+  EXPECT_EQ(order.merged(), 0u);
+  for (std::size_t i = 0; i < points.size(); ++i) EXPECT_EQ(order.kept[order.distinct_of[i]], i);
+  // Z-order: the 16 x 16 grid points below x = 16 and y = 16 and the 800 copies among them come
+  // before any other point (the Morton grid spans twice the extent, 64, so 16 is a split).
+  std::size_t r = 0;
+  while (r < order.kept.size() && points[order.kept[r]].x() < 16.0f && points[order.kept[r]].y() < 16.0f) ++r;
+  EXPECT_EQ(r, 16u * 16u + 800u);
 }
 
 }  // namespace

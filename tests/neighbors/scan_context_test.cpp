@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -139,27 +140,85 @@ TEST(ScanContext, MergedDuplicatesAreWrittenBackToEveryInputPoint) {
   cloud.attributes.resize(cloud.size());
   for (std::size_t i = 2000; i < cloud.size(); ++i) cloud.attributes.find("label")->values<std::int32_t>()[i] = -1;
 
-  ScanContext context(cloud, {.merge_duplicates = true});
+  ScanContext context(cloud, {.spatial_order = true});
   EXPECT_EQ(context.size(), 2000u);
   EXPECT_EQ(context.input_size(), 3000u);
   EXPECT_EQ(context.merged_duplicates(), 1000u);
-  // A stage's result per distinct point: its index.
+  // A stage's result per distinct point, from its position (the order is the context's own).
   Attribute& result = context.attributes().add("result", ScalarType::Float32, context.size());
-  for (std::size_t d = 0; d < context.size(); ++d) result.values<float>()[d] = static_cast<float>(d);
+  for (std::size_t d = 0; d < context.size(); ++d) result.values<float>()[d] = context.positions()[d].x();
   context.restore_input_points();
   EXPECT_EQ(context.size(), 3000u);
   EXPECT_EQ(context.merged_duplicates(), 0u);
   const Shape& out = context.shape();
   ASSERT_EQ(out.size(), 3000u);
-  for (std::size_t i = 2000; i < out.size(); ++i) {
-    EXPECT_EQ(out.positions[i], cloud.positions[5]);
-    EXPECT_EQ(out.attributes.find("result")->values<float>()[i], 5.0f);
-    EXPECT_EQ(out.attributes.find("label")->values<std::int32_t>()[i], -1);  // carried: its own value
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::size_t same = i < 2000 ? i : 5;
+    ASSERT_EQ(out.positions[i], cloud.positions[same]) << i;
+    EXPECT_EQ(out.attributes.find("result")->values<float>()[i], cloud.positions[same].x()) << i;
   }
+  for (std::size_t i = 2000; i < out.size(); ++i)
+    EXPECT_EQ(out.attributes.find("label")->values<std::int32_t>()[i], -1);  // carried: its own value
   EXPECT_EQ(out.attributes.find("label")->values<std::int32_t>()[5], 5);
-  EXPECT_EQ(out.attributes.find("result")->values<float>()[1999], 1999.0f);
   // Unasked, nothing is merged.
   EXPECT_EQ(ScanContext(cloud).size(), 3000u);
+}
+
+// The points of `shape` in a random order, faces renumbered.
+Shape shuffled(Shape shape, unsigned seed) {
+  std::vector<std::uint32_t> order(shape.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(order.begin(), order.end(), std::mt19937(seed));
+  shape.keep_vertices(order);
+  return shape;
+}
+
+double mean_step(std::span<const Eigen::Vector3f> points) {
+  double sum = 0.0;
+  for (std::size_t i = 1; i < points.size(); ++i) sum += (points[i] - points[i - 1]).norm();
+  return sum / static_cast<double>(points.size() - 1);
+}
+
+TEST(ScanContext, StagesSeeOneSpatialOrderWhateverTheFilesOrder) {
+  const Shape cloud = wavy_cloud(20000, 13);
+  const Shape mixed = shuffled(cloud, 14);
+  ScanContext a(cloud, {.spatial_order = true});
+  ScanContext b(mixed, {.spatial_order = true});
+  ASSERT_EQ(a.size(), cloud.size());
+  EXPECT_TRUE(std::ranges::equal(a.positions(), b.positions()));
+  // Coherent: a point's successor is a few spacings away, not half the sheet as in the file.
+  const double spacing = a.spacing();
+  EXPECT_LT(mean_step(a.positions()), 3.0 * spacing);
+  EXPECT_GT(mean_step(mixed.positions), 50.0 * spacing);
+  EXPECT_EQ(a.graph().edge_count(), b.graph().edge_count());
+  EXPECT_EQ(a.spacing(), b.spacing());
+}
+
+TEST(ScanContext, MeshInSpatialOrderComesBackAsItWasRead) {
+  Shape mesh = shuffled(test::grid(40, 0.5f, true), 15);
+  mesh.origin = Eigen::Vector3d(1e6, -2e6, 0.0);
+  mesh.input_coordinates.resize(mesh.size());
+  Attribute& id = mesh.attributes.add("id", ScalarType::UInt32, mesh.size());
+  for (std::size_t v = 0; v < mesh.size(); ++v) {
+    mesh.input_coordinates[v] = mesh.origin + mesh.positions[v].cast<double>() + Eigen::Vector3d(1e-9, 0.0, 0.0);
+    id.values<std::uint32_t>()[v] = static_cast<std::uint32_t>(v);
+  }
+  ScanContext context(mesh, {.spatial_order = true});
+  EXPECT_EQ(context.merged_duplicates(), 0u);
+  const Shape& inside = context.shape();
+  ASSERT_EQ(inside.triangles.size(), mesh.triangles.size());
+  EXPECT_LT(mean_step(inside.positions), 3.0 * 0.5);
+  // The same faces over the reordered vertices.
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ(inside.positions[inside.triangles[f][k]], mesh.positions[mesh.triangles[f][k]]) << f;
+  context.restore_input_points();
+  const Shape& out = context.shape();
+  EXPECT_TRUE(std::ranges::equal(out.positions, mesh.positions));
+  EXPECT_EQ(out.triangles, mesh.triangles);
+  EXPECT_EQ(out.input_coordinates, mesh.input_coordinates);
+  EXPECT_EQ(out.origin, mesh.origin);
+  EXPECT_TRUE(std::ranges::equal(out.attributes.find("id")->values<std::uint32_t>(), id.values<std::uint32_t>()));
 }
 
 }  // namespace

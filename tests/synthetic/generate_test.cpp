@@ -1,5 +1,7 @@
 #include "scanfit/synthetic/generate.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -11,6 +13,7 @@
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
+#include "scanfit/neighbors/kdtree.h"
 #include "synthetic/sampling.h"
 
 namespace scanfit {
@@ -214,7 +217,96 @@ TEST(Generate, RejectsBadRequests) {
   EXPECT_THROW(generate("teapot"), InputError);
   EXPECT_THROW(generate("panel", options(0, 1.5)), InputError);
   EXPECT_THROW(generate("planes-gap", options(0, 0.0, 1, true)), InputError);
-  EXPECT_EQ(generate_kinds().size(), 4u);
+  EXPECT_EQ(generate_kinds().size(), 5u);
+  EXPECT_THROW(parse_sampling("random"), InputError);
+}
+
+// Coefficient of variation of the distance from each point to its nearest neighbour: about 0.52
+// for independent uniform points (Rayleigh), far less for even or grid sampling.
+double nearest_distance_variation(const Shape& shape) {
+  const KdTree tree(shape.positions);
+  std::vector<Neighbor> near;
+  double sum = 0.0, sum2 = 0.0;
+  for (const Eigen::Vector3f& p : shape.positions) {
+    tree.knn(p, 2, near);
+    const double d = std::sqrt(near[1].distance2);
+    sum += d;
+    sum2 += d * d;
+  }
+  const double n = static_cast<double>(shape.size());
+  return std::sqrt(std::max(0.0, sum2 / n - (sum / n) * (sum / n))) / (sum / n);
+}
+
+TEST(Generate, EverySamplingLiesOnTheSurfacesAndSpreadsByArea) {
+  const double top = 120.0 * 80.0 - std::numbers::pi * (225.0 + 169.0 + 144.0);
+  const double cap = 2.0 * std::numbers::pi * 20.0 * 4.0;
+  for (const Sampling sampling : {Sampling::Even, Sampling::Striped, Sampling::Uniform, Sampling::Grid}) {
+    SCOPED_TRACE(std::string(sampling_name(sampling)));
+    GenerateParams params = options(50000);
+    params.sampling = sampling;
+    const GenerateResult r = generate("primitives", params);
+    EXPECT_NEAR(static_cast<double>(r.truth.size()), 50000.0, 5000.0);
+    expect_on_surfaces(r, block_truth, 1e-4, 0.05);
+    // The grid spreads the cap by its disc's area, up to 1/0.8 sparser at its rim than by surface area.
+    const double density_ratio =
+        static_cast<double>(count_label(r.truth, 9)) / cap / (static_cast<double>(count_label(r.truth, 0)) / top);
+    EXPECT_NEAR(density_ratio, 1.0, sampling == Sampling::Grid ? 0.2 : 0.1);
+    const double variation = nearest_distance_variation(r.truth);
+    if (sampling == Sampling::Uniform)
+      EXPECT_NEAR(variation, 0.52, 0.05);
+    else
+      EXPECT_LT(variation, 0.4);
+  }
+}
+
+TEST(Generate, ShuffledIsThePermutedScanWithItsTruth) {
+  GenerateParams params = options(20000);
+  const GenerateResult ordered = generate("panel", params);
+  params.shuffle = true;
+  const GenerateResult mixed = generate("panel", params);
+  ASSERT_EQ(mixed.scan.size(), ordered.scan.size());
+  const auto sorted = [](const Shape& shape) {
+    std::vector<std::array<float, 3>> points;
+    for (const Eigen::Vector3f& p : shape.positions) points.push_back({p.x(), p.y(), p.z()});
+    std::ranges::sort(points);
+    return points;
+  };
+  EXPECT_EQ(sorted(mixed.scan), sorted(ordered.scan));
+  EXPECT_EQ(sorted(mixed.truth), sorted(ordered.truth));
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < mixed.scan.size(); ++i) {
+    moved += mixed.scan.positions[i] != ordered.scan.positions[i] ? 1 : 0;
+    ASSERT_LT((mixed.scan.positions[i] - mixed.truth.positions[i]).norm(), 1.0f) << i;  // its own truth
+    ASSERT_EQ(labels_of(mixed.scan)[i], labels_of(mixed.truth)[i]);
+  }
+  EXPECT_GT(moved, mixed.scan.size() * 99 / 100);
+}
+
+TEST(Generate, SceneIsThePanelAndThreeSeparateBlocksSpreadByArea) {
+  const GenerateResult r = generate("scene", options(200000, 0.0, 1, false));
+  ASSERT_EQ(r.surface_names.size(), 34u);
+  EXPECT_NEAR(static_cast<double>(r.scan.size()), 200000.0, 4000.0);
+  std::vector<BoundingBox> parts(4);
+  std::vector<std::size_t> counts(4, 0);
+  const auto labels = labels_of(r.truth);
+  for (std::size_t i = 0; i < r.truth.size(); ++i) {
+    ASSERT_GE(labels[i], 0);
+    ASSERT_LT(labels[i], 34);
+    const std::size_t part = labels[i] < 4 ? 0 : 1 + static_cast<std::size_t>(labels[i] - 4) / 10;
+    parts[part].extend(r.truth.positions[i].cast<double>());
+    ++counts[part];
+  }
+  for (std::int32_t label = 0; label < 34; ++label) EXPECT_GT(count_label(r.truth, label), 30u) << label;
+  // Apart: no two parts' boxes overlap in the plan view.
+  for (std::size_t a = 0; a < 4; ++a)
+    for (std::size_t b = a + 1; b < 4; ++b) {
+      const bool overlap = (parts[a].min.head<2>().array() <= parts[b].max.head<2>().array()).all() &&
+                           (parts[b].min.head<2>().array() <= parts[a].max.head<2>().array()).all();
+      EXPECT_FALSE(overlap) << a << " " << b;
+    }
+  // The blocks are alike and turned: the same count, different plan extents.
+  EXPECT_NEAR(static_cast<double>(counts[1]), static_cast<double>(counts[2]), 0.02 * static_cast<double>(counts[1]));
+  EXPECT_GT(std::abs(parts[1].extent().x() - parts[2].extent().x()), 5.0);
 }
 
 }  // namespace

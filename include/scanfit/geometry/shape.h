@@ -75,7 +75,7 @@ struct Shape {
   //! frame of a first); the points themselves stay where they are, up to float rounding.
   void set_origin(const Eigen::Vector3d& new_origin);
 
-  //! \brief Keeps only the vertices at `kept` (increasing indices), with their normals and attributes;
+  //! \brief Keeps only the vertices at `kept` (distinct indices, in their new order), with their normals and attributes;
   //! triangles referring to a dropped vertex are dropped, the others renumbered.
   void keep_vertices(std::span<const std::uint32_t> kept);
 };

@@ -11,9 +11,9 @@
 
 namespace scanfit {
 
-//! \brief Which distinct point each input point is.
+//! \brief Which distinct point each input point is, the distinct points in a spatially coherent order.
 struct DistinctPoints {
-  std::vector<std::uint32_t> kept;         //!< input index standing for each distinct point, increasing
+  std::vector<std::uint32_t> kept;         //!< input index standing for each distinct point, in Morton order
   std::vector<std::uint32_t> distinct_of;  //!< per input point: its distinct point (an index into `kept`)
   std::size_t merged() const { return distinct_of.size() - kept.size(); }
 };
@@ -22,12 +22,15 @@ struct DistinctPoints {
 //! far below any scan's spacing (a million points a side) and above float rounding of the extent.
 inline constexpr double k_near_duplicate_fraction = 1.0 / 1048576.0;
 
-//! \brief Groups the points that coincide: the same position, or the same cell of a grid of
-//! k_near_duplicate_fraction of the bounding box (near duplicates). Each group is kept as its
-//! lexicographically smallest position (ties by index), so the grouping and the positions kept do not
-//! depend on the points' order. O(n log n): one sort of the cells.
+//! \brief Puts the points in the Morton (Z-order) order of a grid of k_near_duplicate_fraction of the
+//! bounding box, so that neighbours in space are neighbours in memory whatever the file's order
+//! (shuffled, merged or scanner order), and with `merge` groups the points that coincide: the same
+//! position, or the same cell (near duplicates). A group is kept as its lexicographically smallest
+//! position, points of one cell are ordered by position, ties by index: the order and the positions
+//! kept do not depend on the input's order but for exact copies. O(n log n): one sort of the cells.
 //! \param positions finite points
-//! \return `kept` and `distinct_of`; with no duplicates, `kept` is every index.
-DistinctPoints find_distinct_points(std::span<const Eigen::Vector3f> positions);
+//! \param merge false: every point is its own group (a mesh's vertices, which its faces tell apart)
+//! \return `kept` and `distinct_of`; without duplicates (or merge), `kept` is a permutation.
+DistinctPoints find_distinct_points(std::span<const Eigen::Vector3f> positions, bool merge = true);
 
 }  // namespace scanfit

@@ -45,11 +45,13 @@ struct ContextParams {
   std::size_t cloud_k = 12;  //!< neighbours per point in a cloud's graph (symmetric k-NN), >= 1
   //! false: done_with_kd_tree() frees the tree (a one-stage command that needs the memory after)
   bool keep_kd_tree = true;
-  //! true: a cloud's coinciding points (find_distinct_points(): exact and near duplicates) become
-  //! one, so that no neighbourhood holds thousands of copies of a point; the stages see the distinct
-  //! points and output_shape() gives every input point back. A mesh's vertices are left as they are
-  //! (its faces join them).
-  bool merge_duplicates = false;
+  //! true: the stages see the points in one spatially coherent (Morton) order, computed once, so
+  //! that neither their speed nor their results depend on the file's order (find_distinct_points());
+  //! a cloud's coinciding points (exact and near duplicates) become one, so that no neighbourhood
+  //! holds thousands of copies of a point. A mesh's vertices are reordered only (its faces join
+  //! them). Every per-point result is then in that order: at_input_points() and
+  //! restore_input_points() give the input's points back in the input's order.
+  bool spatial_order = false;
 };
 
 //! \brief A scan and its derived data. Not thread-safe: stages request what they need from the
@@ -63,18 +65,19 @@ class ScanContext {
   ScanContext& operator=(ScanContext&&) noexcept;
 
   //! \brief The scan the stages work on: positions, faces, attributes and the current normals
-  //! (normals()' once asked); the distinct points where duplicates were merged.
+  //! (normals()' once asked); with ContextParams::spatial_order, its distinct points in Morton order.
   const Shape& shape() const { return shape_; }
-  //! \brief A cloud over shape()'s points (a stage's output) at the input's points: each input point
-  //! with its distinct point's position, normal and attributes, but for the attribute columns that
-  //! still hold the input's values, which keep each point's own (duplicates may differ in colour).
+  //! \brief A shape over shape()'s points (a stage's output) at the input's points, in the input's
+  //! order: each input point with its distinct point's position, normal and attributes, but for the
+  //! attribute columns that still hold the input's values, which keep each point's own (duplicates
+  //! may differ in colour); faces renumbered, origin kept.
   //! \throw InputError when `shape` has another size than size().
-  Shape at_input_points(Shape shape) const;
+  Shape at_input_points(const Shape& shape) const;
   //! \brief Makes shape() at_input_points(shape()) once the stages are done: the scan at the input's
   //! points, with the stages' results. What was derived from the distinct points (kd-tree, graph,
   //! spacing, noise) is dropped, to be derived again from the input's points if asked.
   void restore_input_points();
-  //! \brief Points read, and how many of them were merged into another (ContextParams::merge_duplicates)
+  //! \brief Points read, and how many of them were merged into another (ContextParams::spatial_order)
   //! until restore_input_points().
   std::size_t input_size() const { return distinct_.distinct_of.empty() ? size() : distinct_.distinct_of.size(); }
   std::size_t merged_duplicates() const { return distinct_.distinct_of.empty() ? 0 : distinct_.merged(); }
@@ -121,7 +124,7 @@ class ScanContext {
  private:
   Shape shape_;
   ContextParams params_;
-  DistinctPoints distinct_;        // empty unless duplicates were merged
+  DistinctPoints distinct_;        // empty unless the points were reordered or merged
   AttributeSet input_attributes_;  // the input's columns, per input point, once merged
   NormalSource normal_source_ = NormalSource::None;
   std::unique_ptr<KdTree> tree_;

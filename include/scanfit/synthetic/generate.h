@@ -11,6 +11,19 @@
 
 namespace scanfit {
 
+//! \brief How the points are spread over a surface.
+enum class Sampling : std::uint8_t {
+  Default,  //!< the kind's own: stripes on the panel, even elsewhere
+  Even,     //!< quasi-uniform by area (a jittered low-discrepancy sequence), like merged scanner passes
+  Striped,  //!< scanner stripes: lines about a spacing apart, denser along each line
+  Uniform,  //!< independent uniform random by area, with the clumps and holes of a resampled scan
+  Grid,     //!< the vertices of a jittered grid, as a structured-light camera's pixels
+};
+//! \brief "even", "striped", "uniform", "grid" (and "default").
+std::string_view sampling_name(Sampling sampling);
+//! \throw InputError for another name.
+Sampling parse_sampling(std::string_view name);
+
 //! \brief Options of every kind; a field a kind does not use is ignored.
 struct GenerateParams {
   std::size_t points = 0;      //!< target number of points; 0 = the kind's default
@@ -19,7 +32,11 @@ struct GenerateParams {
                                //!< within +-5 mm (panel, primitives) or +-100 default sigmas (the unitless
                                //!< kinds) and marked by the uchar attribute `outlier` = 1 in the scan
   std::uint64_t seed = 1;      //!< the same seed gives the same file on every machine and thread count
-  bool mesh = false;           //!< triangulate: panel and primitives (planes-gap and cylinder-sphere throw)
+  bool mesh = false;           //!< triangulate: panel, primitives and scene (planes-gap and cylinder-sphere throw)
+  Sampling sampling = Sampling::Default;  //!< of a cloud (a mesh's vertices are its grid's)
+  //! true: the points (and the truth's, alike) in a random order, as a merge of scans or another
+  //! tool's export has them, instead of the order they were sampled in (scanner order)
+  bool shuffle = false;
 };
 
 //! \brief A scan and its truth: `scan` carries true normals and the `label` attribute (true surface
@@ -30,7 +47,7 @@ struct GenerateResult {
   std::vector<std::string> surface_names;  //!< label id -> what the surface is ("fillet", "plane +z", ...)
 };
 
-//! \brief Kinds: panel, planes-gap, cylinder-sphere, primitives.
+//! \brief Kinds: panel, planes-gap, cylinder-sphere, primitives, scene.
 const std::vector<std::string>& generate_kinds();
 
 //! \brief Generates a synthetic scan.
