@@ -76,9 +76,7 @@ def tile(source, n, out):
 
 def to_metres(source, out):
     scan = scanfit.read(str(source))
-    scaled = scanfit.Scan(np.asarray(scan.points) * np.float32(0.001), normals=scan.normals,
-                          attributes=dict(scan.attributes))
-    scanfit.write(scaled, str(out))
+    scanfit.write(scanfit.Scan(np.asarray(scan.points) * np.float32(0.001), faces=scan.faces), str(out))
 
 
 def make_input(binary, name, n, work):
@@ -86,9 +84,12 @@ def make_input(binary, name, n, work):
     is_mesh = "--mesh" in recipe[2] if recipe[0] == "generate" else False
     out = work / f"{name}.ply"
     if recipe[0] == "generate":
-        how = f"generate {recipe[1]} --n {n} {' '.join(recipe[2])}".strip()
+        how = f"generate {recipe[1]} --n {n} {' '.join(recipe[2])}, x y z (and faces) only".strip()
         if not out.exists():
             subprocess.run([binary, "generate", recipe[1], str(out), "--n", str(n), *recipe[2], "-q"], check=True)
+            # A scanner gives positions, not the true normals and labels the generator adds.
+            scan = scanfit.read(str(out))
+            scanfit.write(scanfit.Scan(scan.points, faces=scan.faces), str(out))
     elif recipe[0] == "metres":
         source = make_input(binary, recipe[1], n, work)[0]
         how = f"{recipe[1]} scaled by 0.001 (mm to m)"

@@ -121,3 +121,22 @@ def test_curvature_of_the_sphere_is_one_over_its_radius():
     assert np.median(np.abs(analyzed.mean_curvature[on_sphere])) == pytest.approx(0.5, rel=0.02)
     assert analyzed.hk_label.dtype == np.int32 and analyzed.sharp.dtype == np.uint8
     assert set(analyzed.scan.attributes) >= {"label", "k1", "k2", "mean_curvature", "hk_label", "red"}
+
+
+def test_the_points_order_changes_no_result():
+    # The scene in scanner order and shuffled (generate's shuffle=True: the same points, permuted):
+    # smooth, analyze and segment work in the library's own spatial order and give every point's
+    # result back in the order it was given, the same point for point.
+    ordered = scanfit.generate("scene", n=20000)
+    mixed = scanfit.generate("scene", n=20000, shuffle=True)
+    a, b = ordered.scan.points, mixed.scan.points
+    order_a, order_b = np.lexsort(a.T[::-1]), np.lexsort(b.T[::-1])
+    assert np.array_equal(a[order_a], b[order_b])
+    assert not np.array_equal(a, b)
+    for stage in (scanfit.smooth, scanfit.analyze, scanfit.segment):
+        ra, rb = stage(a), stage(b)
+        for name in ("points", "normals", "displacement", "mean_curvature", "region"):
+            if hasattr(ra, name):
+                # Bit for bit (a NaN of an unfitted point included).
+                same = getattr(ra, name)[order_a].tobytes() == getattr(rb, name)[order_b].tobytes()
+                assert same, (stage.__name__, name)
