@@ -3,6 +3,8 @@
 //! \brief Private: turning the coordinates a reader parsed into Shape's origin, float offsets and,
 //! where those do not hold them, the input's own coordinates (shape.h).
 
+#include <string>
+
 #include "scanfit/geometry/shape.h"
 
 namespace scanfit::io {
@@ -18,6 +20,8 @@ enum class CoordinateStorage {
 //! input_coordinates only where offsets from the origin do not give the file's values back exactly
 //! and the file held more than float (double, or text far from 0: text near 0 is read at float
 //! precision, as float text has always been); sets double_coordinates for those.
-void place_coordinates(Shape& shape, CoordinateStorage storage);
+//! \throw InputError naming file `name` and the vertex whose offset from the origin is beyond float
+//! (a finite double such as 1e90 that no float position holds).
+void place_coordinates(Shape& shape, CoordinateStorage storage, const std::string& name);
 
 }  // namespace scanfit::io

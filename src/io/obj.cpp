@@ -109,7 +109,7 @@ ReadResult read_obj(std::span<const char> bytes, const std::string& name) {
   if (first_statement != 0 && !recognised)
     throw InputError::at_line(name, first_statement, "nothing of OBJ recognised (no v, f or other OBJ statement)");
   if (first_statement == 0) info.empty_reason = "the file holds only comments";
-  place_coordinates(shape, CoordinateStorage::Text);
+  place_coordinates(shape, CoordinateStorage::Text, name);
   if (listed_normals.empty()) return result;
 
   bool per_vertex = !shape.positions.empty();

@@ -102,7 +102,7 @@ ReadResult read_off(std::span<const char> bytes, const std::string& name) {
       for (int c = 0; c < 3; ++c) colours[c][v] = colour_value(fields[needed - 3 + c], name, lines.line());
   }
 
-  place_coordinates(shape, CoordinateStorage::Text);
+  place_coordinates(shape, CoordinateStorage::Text, name);
   FaceBuilder faces(shape.triangles, info);
   shape.triangles.reserve(face_count);
   std::vector<std::int64_t> corners;

@@ -357,7 +357,7 @@ ReadResult read_pcd(std::span<const char> bytes, const std::string& name) {
     if (kept.empty()) result.info.empty_reason = "all " + std::to_string(shape.size()) + " points are NaN or infinite";
     shape.keep_vertices(kept);
   }
-  place_coordinates(shape, CoordinateStorage::Float);
+  place_coordinates(shape, CoordinateStorage::Float, name);
   return result;
 }
 

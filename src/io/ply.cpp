@@ -554,7 +554,7 @@ ReadResult read_ply(std::span<const char> bytes, const std::string& name) {
       if (!shape.input_coordinates[v].allFinite())
         throw InputError::at(name, "vertex " + std::to_string(v), "non-finite coordinate");
   }
-  place_coordinates(shape, storage);
+  place_coordinates(shape, storage, name);
   return result;
 }
 

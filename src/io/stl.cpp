@@ -144,7 +144,7 @@ ReadResult read_ascii(std::span<const char> bytes, const std::string& name) {
 ReadResult read_stl(std::span<const char> bytes, const std::string& name) {
   // Ascii STL too: its corners are welded by their float bits.
   ReadResult result = is_binary(bytes) ? read_binary(bytes, name) : read_ascii(bytes, name);
-  place_coordinates(result.shape, CoordinateStorage::Float);
+  place_coordinates(result.shape, CoordinateStorage::Float, name);
   return result;
 }
 

@@ -55,7 +55,7 @@ ReadResult read_xyz(std::span<const char> bytes, const std::string& name) {
     for (std::size_t c = 0; c < extra.size(); ++c) extra[c].push_back(number_at<float>(fields[3 + c], name, n));
   }
   if (shape.input_coordinates.empty()) throw InputError::at_line(name, reader.line(), "no points");
-  place_coordinates(shape, CoordinateStorage::Text);
+  place_coordinates(shape, CoordinateStorage::Text, name);
   for (std::size_t c = 0; c < extra.size(); ++c) {
     Attribute& column = shape.attributes.add("column_" + std::to_string(c + 4), ScalarType::Float32, extra[c].size());
     std::copy(extra[c].begin(), extra[c].end(), column.values<float>().begin());

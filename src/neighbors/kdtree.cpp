@@ -37,8 +37,9 @@ std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
 
 std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3f> points) {
   const BoundingBox box = bounding_box(points);
-  const double extent = std::max(box.extent().maxCoeff(), std::numeric_limits<double>::min());
-  const double scale = static_cast<double>((1u << 21) - 1) / extent;
+  // Coinciding points (or one) share cell 0: a scale of 1 / 0 would make 0 x inf a NaN cell.
+  const double extent = box.extent().maxCoeff();
+  const double scale = extent > 0.0 ? static_cast<double>((1u << 21) - 1) / extent : 0.0;
   auto keys = detail::huge_page_vector(points.size(), std::pair<std::uint64_t, std::uint32_t>{});
   parallel_for(points.size(), [&](std::size_t i) {
     const Eigen::Vector3d q = ((points[i].cast<double>() - box.min) * scale).array().max(0.0);

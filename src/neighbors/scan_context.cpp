@@ -4,6 +4,8 @@
 #include <cstring>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/kdtree.h"
@@ -18,6 +20,10 @@ void check_size(std::size_t got, std::size_t want, const char* what) {
     throw InputError(std::string("scan context: ") + std::to_string(got) + " " + what + " for " + std::to_string(want) +
                      " points");
 }
+
+// The kd-tree measures float squared distances: beyond this extent (model units) they overflow to
+// infinity (3 x 1e19^2 > 3.4e38); 1e18 leaves a factor of 100 over it.
+constexpr double k_max_extent = 1e18;
 
 }  // namespace
 
@@ -35,6 +41,9 @@ std::string_view normal_source_name(NormalSource source) {
 
 ScanContext::ScanContext(Shape shape, const ContextParams& params) : shape_(std::move(shape)), params_(params) {
   if (params_.cloud_k == 0) throw InputError::parameter("scan context", "cloud_k", ">= 1", params_.cloud_k);
+  if (const double extent = bounding_box(shape_.positions).extent().maxCoeff(); extent > k_max_extent)
+    throw InputError(fmt::format("scan context: the points span {:g} model units, more than {:g}: rescale the scan", extent,
+                                 k_max_extent));
   if (shape_.has_normals()) normal_source_ = NormalSource::File;
   if (!params_.merge_duplicates || is_mesh()) return;
   DistinctPoints distinct = find_distinct_points(shape_.positions);

@@ -164,5 +164,19 @@ TEST(Coordinates, SetOriginMovesTheFrameNotThePoints) {
   EXPECT_LT((scan.origin + scan.positions[3].cast<double>() - kept).norm(), 1e-4);
 }
 
+// fuzz_ply, fuzz_xyz and fuzz_obj found it: a finite double coordinate beyond float's range from
+// the origin (1e39 beside 0) was read as an infinite float position.
+TEST(Coordinates, BeyondFloatRangeIsAnInputError) {
+  EXPECT_TRUE(test::read_fails("0 0 1\n1e39 0 0\n", Format::Xyz, "big.xyz", {"vertex 1", "beyond float range"}));
+  EXPECT_TRUE(test::read_fails("v 0 0 1\nv 0 -1e90 0\n", Format::Obj, "big.obj", {"vertex 1", "beyond float range"}));
+  EXPECT_TRUE(test::read_fails("OFF\n1 0 0\n1e39 0 0\n", Format::Off, "big.off", {"vertex 0", "beyond float range"}));
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\nproperty double z\n"
+      "end_header\n0 0 0\n0 0 1e300\n";
+  EXPECT_TRUE(test::read_fails(ply, Format::Ply, "big.ply", {"vertex 1", "beyond float range"}));
+  // Far from 0 but within float of its origin: read as before.
+  EXPECT_EQ(test::read_bytes("1e30 0 0\n1.1e30 0 0\n", Format::Xyz, "far.xyz").shape.size(), 2U);
+}
+
 }  // namespace
 }  // namespace scanfit

@@ -114,5 +114,15 @@ TEST(KdTree, MortonOrderIsAPermutationAndCoherent) {
   EXPECT_LT(along, 0.2 * input);
 }
 
+// fuzz_geometry found it (under clang's UBSan): coinciding points made the Morton scale infinite
+// and their cells NaN, cast to an integer.
+TEST(KdTree, MortonOrderOfCoincidingPoints) {
+  const std::vector<Eigen::Vector3f> same(4, Eigen::Vector3f(1e-12f, 2, 3));
+  const auto order = morton_order(same);
+  EXPECT_EQ(order, (std::vector<std::uint32_t>{0, 1, 2, 3}));
+  const std::vector<Eigen::Vector3f> one = {{5, 5, 5}};
+  EXPECT_EQ(morton_order(one), std::vector<std::uint32_t>{0});
+}
+
 }  // namespace
 }  // namespace scanfit

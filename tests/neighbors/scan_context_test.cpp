@@ -162,5 +162,17 @@ TEST(ScanContext, MergedDuplicatesAreWrittenBackToEveryInputPoint) {
   EXPECT_EQ(ScanContext(cloud).size(), 3000u);
 }
 
+// fuzz_geometry found it: points 1e30 apart overflowed the kd-tree's float squared distances, so
+// the spacing was infinite and reconstruct's octree depth came from log2(0).
+TEST(ScanContext, PointsSpanningBeyondFloatDistancesAreAnInputError) {
+  Shape huge;
+  huge.positions = {{0, 0, 0}, {1e30f, 0, 0}, {0, 1e30f, 0}};
+  EXPECT_THROW(ScanContext{huge}, InputError);
+  Shape large;
+  large.positions = {{0, 0, 0}, {1e15f, 0, 0}, {0, 1e15f, 0}};
+  ScanContext context(large);
+  EXPECT_TRUE(std::isfinite(context.spacing()));
+}
+
 }  // namespace
 }  // namespace scanfit

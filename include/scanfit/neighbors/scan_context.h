@@ -56,7 +56,8 @@ struct ContextParams {
 //! calling thread, then read it from their parallel loops.
 class ScanContext {
  public:
-  //! \throw InputError when cloud_k is 0.
+  //! \throw InputError when cloud_k is 0, or the points span more than 1e18 model units (the
+  //! kd-tree's float squared distances would overflow).
   explicit ScanContext(Shape shape, const ContextParams& params = {});
   ~ScanContext();
   ScanContext(ScanContext&&) noexcept;
