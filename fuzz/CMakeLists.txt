@@ -4,9 +4,15 @@ set(SCANFIT_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-point
 
 # The library itself carries the coverage instrumentation and the sanitizers, so that libFuzzer
 # sees (and ASan checks) the library, not only the harnesses. With SCANFIT_SANITIZE as well (the
-# build of `make sanitize-test`), the tests link the same instrumented library: its coverage hooks
-# are the sanitizer runtime's no-ops there, so one build serves both.
-target_compile_options(scanfit PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+# build of `make sanitize-test`), the tests link the same instrumented library, so one build serves
+# both; there it has libFuzzer's edge counters only (an increment per branch), not the comparison
+# tracing of fuzzer-no-link, which calls a hook at every comparison of the tests' hot loops too.
+if(SCANFIT_SANITIZE)
+  set(SCANFIT_LIBRARY_COVERAGE -fsanitize-coverage=inline-8bit-counters,pc-table)
+else()
+  set(SCANFIT_LIBRARY_COVERAGE -fsanitize=fuzzer-no-link)
+endif()
+target_compile_options(scanfit PRIVATE ${SCANFIT_LIBRARY_COVERAGE} -fsanitize=address,undefined -fno-omit-frame-pointer)
 target_link_options(scanfit INTERFACE -fsanitize=address,undefined)
 
 foreach(format ply stl obj off xyz pcd)

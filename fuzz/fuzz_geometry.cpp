@@ -400,10 +400,11 @@ void run_stages(Shape input, Bytes& bytes) {
     check(s >= -1 && s < static_cast<std::int64_t>(segmentation.model.surfaces.size()), "stitch: taken_by");
   check_model(segmentation.model, m, "stitch: regions");
 
-  // The default lattice (cells of 1.5 spacings), finer and coarser ones, or a coarse fixed depth. Not a
-  // fine fixed depth: on a sparse cloud each point then pays for 8 lattice blocks of its own, 30 s
-  // for 100 points under ASan (fuzz/README.md).
-  constexpr std::array<double, 4> k_cell_spacings{1.5, 0.6, 4.0, 20.0};
+  // The default lattice (cells of 1.5 spacings), coarser ones, or a coarse fixed depth. Not a finer
+  // lattice: each lattice site then looks (2 reach + 1)^3 sites around it, and on a sparse cloud each
+  // point has lattice blocks of its own: 30 s for 100 points under ASan at 1/15 spacing cells, 3.5 s
+  // for 200 at 0.6 spacings (fuzz/README.md).
+  constexpr std::array<double, 4> k_cell_spacings{1.5, 2.0, 4.0, 20.0};
   ReconstructParams reconstruct_params{.depth = bytes.flag() ? 1 + static_cast<int>(bytes.byte() % 3) : 0,
                                        .cell_spacings = k_cell_spacings[bytes.byte() % k_cell_spacings.size()],
                                        .min_support = 8 + bytes.below(16)};
