@@ -221,5 +221,17 @@ TEST(ScanContext, MeshInSpatialOrderComesBackAsItWasRead) {
   EXPECT_TRUE(std::ranges::equal(out.attributes.find("id")->values<std::uint32_t>(), id.values<std::uint32_t>()));
 }
 
+// fuzz_geometry found it: points 1e30 apart overflowed the kd-tree's float squared distances, so
+// the spacing was infinite and reconstruct's octree depth came from log2(0).
+TEST(ScanContext, PointsSpanningBeyondFloatDistancesAreAnInputError) {
+  Shape huge;
+  huge.positions = {{0, 0, 0}, {1e30f, 0, 0}, {0, 1e30f, 0}};
+  EXPECT_THROW(ScanContext{huge}, InputError);
+  Shape large;
+  large.positions = {{0, 0, 0}, {1e15f, 0, 0}, {0, 1e15f, 0}};
+  ScanContext context(large);
+  EXPECT_TRUE(std::isfinite(context.spacing()));
+}
+
 }  // namespace
 }  // namespace scanfit
