@@ -339,7 +339,7 @@ void render_small(const Shape& shape, RenderMode mode, Bytes& bytes) {
 
 void run_stages(Shape input, Bytes& bytes) {
   const std::size_t n = input.size();
-  const ContextParams context_params{.cloud_k = 1 + bytes.below(16), .merge_duplicates = bytes.flag()};
+  const ContextParams context_params{.cloud_k = 1 + bytes.below(16), .spatial_order = bytes.flag()};
   ScanContext context(std::move(input), context_params);
   const std::size_t m = context.size();
   check(m <= n, "context: more points than the input");
