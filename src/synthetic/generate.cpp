@@ -38,11 +38,9 @@ void require_cloud(const GenerateParams& params, std::string_view kind) {
     throw InputError("generate: " + std::string(kind) + " has no mesh variant (panel, primitives and scene have)");
 }
 
-// The paper's kinds: their even sampling, or the one asked for at the same density.
+// The paper's kinds: their even sampling (sample_cloud's default), or the one asked for at the same density.
 std::vector<Parameter> sample_paper_kind(const Patch& patch, std::size_t count, const GenerateParams& params,
                                          Random& random) {
-  if (params.sampling == Sampling::Default || params.sampling == Sampling::Even)
-    return sample_by_area(patch, count, random);
   return sample_cloud(patch, static_cast<double>(count) / (patch.width * patch.height), params.sampling,
                       std::numbers::pi / 5.0, random);
 }
