@@ -8,12 +8,15 @@ namespace scanfit {
 
 void Shape::keep_vertices(std::span<const std::uint32_t> kept) {
   constexpr std::uint32_t k_dropped = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::uint32_t> new_index(positions.size(), k_dropped);
+  // A reader's shape may hold its vertices in input_coordinates alone, before it places them.
+  std::vector<std::uint32_t> new_index(positions.empty() ? input_coordinates.size() : positions.size(), k_dropped);
   for (std::size_t i = 0; i < kept.size(); ++i) new_index[kept[i]] = static_cast<std::uint32_t>(i);
 
-  PositionVector kept_positions(kept.size());
-  for (std::size_t i = 0; i < kept.size(); ++i) kept_positions[i] = positions[kept[i]];
-  positions = std::move(kept_positions);
+  if (!positions.empty()) {
+    PositionVector kept_positions(kept.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) kept_positions[i] = positions[kept[i]];
+    positions = std::move(kept_positions);
+  }
   if (!normals.empty()) {
     std::vector<Eigen::Vector3f> kept_normals(kept.size());
     for (std::size_t i = 0; i < kept.size(); ++i) kept_normals[i] = normals[kept[i]];

@@ -5,7 +5,9 @@
 // attributes, "_" is padding and skipped; every other field becomes an attribute of its type. A
 // field with COUNT k > 1 becomes k attributes name_0 ... name_{k-1} when k <= 64 and is skipped with a
 // warning when larger (feature histograms). Points whose x, y or z is not finite (organised clouds
-// mark missing cells with NaN) are dropped and counted in ReadInfo::nonfinite_points.
+// mark missing cells with NaN) are dropped and counted in ReadInfo::nonfinite_points. Double x, y or
+// z (TYPE F SIZE 8) and ascii coordinates are read as double and placed like the PLY reader's
+// (coordinates.h): a georeferenced cloud keeps its precision.
 
 #include <bit>
 #include <cmath>
@@ -137,7 +139,8 @@ PcdHeader parse_header(std::span<const char> bytes, const std::string& name) {
 
 // Where one element (field, k) of a point goes.
 struct Slot {
-  enum class Target { Skip, Position, Normal, Colour, Attribute } target = Target::Skip;
+  //! Coordinate: a position read as double into input_coordinates (double fields or ascii data)
+  enum class Target { Skip, Position, Coordinate, Normal, Colour, Attribute } target = Target::Skip;
   ScalarType type = ScalarType::Float32;
   int axis = 0;
   Attribute* attribute = nullptr;
@@ -145,7 +148,17 @@ struct Slot {
   std::size_t stride = 0;  //!< binary: bytes between points
 };
 
-std::vector<Slot> plan_slots(const PcdHeader& header, Shape& shape, ReadInfo& info, const std::string& name) {
+// Double x, y or z: Double (the file's precision kept); else ascii: Text; else Float.
+CoordinateStorage coordinate_storage(const PcdHeader& header) {
+  for (const PcdField& f : header.fields)
+    if (f.count == 1 && f.type == ScalarType::Float64 &&
+        (f.name == prop::k_x || f.name == prop::k_y || f.name == prop::k_z))
+      return CoordinateStorage::Double;
+  return header.data == "ascii" ? CoordinateStorage::Text : CoordinateStorage::Float;
+}
+
+std::vector<Slot> plan_slots(const PcdHeader& header, CoordinateStorage storage, Shape& shape, ReadInfo& info,
+                             const std::string& name) {
   const auto has = [&](std::string_view field) {
     for (const PcdField& f : header.fields)
       if (f.name == field && f.count == 1) return true;
@@ -154,7 +167,11 @@ std::vector<Slot> plan_slots(const PcdHeader& header, Shape& shape, ReadInfo& in
   if (!has(prop::k_x) || !has(prop::k_y) || !has(prop::k_z)) throw InputError::at(name, "header", "FIELDS need x, y and z");
   const bool normals = has("normal_x") && has("normal_y") && has("normal_z");
   const std::size_t n = header.points;
-  shape.positions.resize(n);
+  const bool double_positions = storage != CoordinateStorage::Float;
+  if (double_positions)
+    shape.input_coordinates.resize(n);
+  else
+    shape.positions.resize(n);
   if (normals) shape.normals.resize(n);
 
   std::vector<Slot> slots;
@@ -175,7 +192,7 @@ std::vector<Slot> plan_slots(const PcdHeader& header, Shape& shape, ReadInfo& in
       const int position = field.count == 1 ? axis_of(field.name, prop::k_x, prop::k_y, prop::k_z) : -1;
       const int normal = field.count == 1 && normals ? axis_of(field.name, "normal_x", "normal_y", "normal_z") : -1;
       if (position >= 0) {
-        slot.target = Slot::Target::Position;
+        slot.target = double_positions ? Slot::Target::Coordinate : Slot::Target::Position;
         slot.axis = position;
       } else if (normal >= 0) {
         slot.target = Slot::Target::Normal;
@@ -222,9 +239,10 @@ float* float_target(const Slot& slot, Shape& shape) {
   return points->data() + slot.axis;
 }
 
-void read_ascii(std::span<const char> body, std::uint64_t first_line, const std::vector<Slot>& slots, Shape& shape,
-                const std::string& name) {
-  const std::size_t n = shape.positions.size();
+double* coordinate_target(const Slot& slot, Shape& shape) { return shape.input_coordinates.data()->data() + slot.axis; }
+
+void read_ascii(std::span<const char> body, std::uint64_t first_line, std::size_t n, const std::vector<Slot>& slots,
+                Shape& shape, const std::string& name) {
   TextReader reader(body, first_line);
   Colours colours(shape);
   std::vector<std::string_view> fields;
@@ -246,6 +264,7 @@ void read_ascii(std::span<const char> body, std::uint64_t first_line, const std:
           // NaN is how organised clouds mark missing points: accepted here, dropped afterwards.
           float_target(slot, shape)[3 * i] = number_at<float>(fields[s], name, l);
           break;
+        case Slot::Target::Coordinate: coordinate_target(slot, shape)[3 * i] = number_at<double>(fields[s], name, l); break;
         case Slot::Target::Colour:
           colours.set(i, slot.type == ScalarType::Float32 ? std::bit_cast<std::uint32_t>(number_at<float>(fields[s], name, l))
                                                           : static_cast<std::uint32_t>(number_at<std::int64_t>(fields[s], name, l)));
@@ -263,8 +282,7 @@ void read_ascii(std::span<const char> body, std::uint64_t first_line, const std:
 }
 
 // Binary and decompressed data alike: each slot is a column at (base, stride).
-void read_columns(const char* data, const std::vector<Slot>& slots, Shape& shape) {
-  const std::size_t n = shape.positions.size();
+void read_columns(const char* data, std::size_t n, const std::vector<Slot>& slots, Shape& shape) {
   if (n == 0) return;
   const bool swap = needs_swap(std::endian::little);  // PCL writes host order, little endian in practice
   Colours colours(shape);
@@ -273,6 +291,9 @@ void read_columns(const char* data, const std::vector<Slot>& slots, Shape& shape
     switch (slot.target) {
       case Slot::Target::Position:
       case Slot::Target::Normal: load_floats(from, slot.stride, n, slot.type, swap, float_target(slot, shape), 3); break;
+      case Slot::Target::Coordinate:
+        load_floats(from, slot.stride, n, slot.type, swap, coordinate_target(slot, shape), 3);
+        break;
       case Slot::Target::Colour:
         for (std::size_t i = 0; i < n; ++i) colours.set(i, load<std::uint32_t>(from + i * slot.stride, swap));
         break;
@@ -329,9 +350,10 @@ ReadResult read_pcd(std::span<const char> bytes, const std::string& name) {
       throw InputError::at_byte(name, where + 8, "corrupt LZF compressed data");
   }
 
-  std::vector<Slot> slots = plan_slots(header, shape, result.info, name);
+  const CoordinateStorage storage = coordinate_storage(header);
+  std::vector<Slot> slots = plan_slots(header, storage, shape, result.info, name);
   if (header.data == "ascii") {
-    read_ascii(body, header.body_line, slots, shape, name);
+    read_ascii(body, header.body_line, n, slots, shape, name);
   } else {
     // binary: rows of point_size bytes; binary_compressed: field after field, each n x size x count.
     const bool by_columns = header.data == "binary_compressed";
@@ -345,19 +367,20 @@ ReadResult read_pcd(std::span<const char> bytes, const std::string& name) {
       }
       field_offset += size * field.count;
     }
-    read_columns(by_columns ? reinterpret_cast<const char*>(decompressed.data()) : body.data(), slots, shape);
+    read_columns(by_columns ? reinterpret_cast<const char*>(decompressed.data()) : body.data(), n, slots, shape);
   }
 
   std::vector<std::uint32_t> kept;
-  kept.reserve(shape.size());
-  for (std::size_t i = 0; i < shape.size(); ++i)
-    if (shape.positions[i].allFinite()) kept.push_back(static_cast<std::uint32_t>(i));
-  if (kept.size() != shape.size()) {
-    result.info.nonfinite_points = shape.size() - kept.size();
-    if (kept.empty()) result.info.empty_reason = "all " + std::to_string(shape.size()) + " points are NaN or infinite";
+  kept.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (storage == CoordinateStorage::Float ? shape.positions[i].allFinite() : shape.input_coordinates[i].allFinite())
+      kept.push_back(static_cast<std::uint32_t>(i));
+  if (kept.size() != n) {
+    result.info.nonfinite_points = n - kept.size();
+    if (kept.empty()) result.info.empty_reason = "all " + std::to_string(n) + " points are NaN or infinite";
     shape.keep_vertices(kept);
   }
-  place_coordinates(shape, CoordinateStorage::Float, name);
+  place_coordinates(shape, storage, name);
   return result;
 }
 

@@ -5,6 +5,8 @@
 #include <limits>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "io/io_test_util.h"
 #include "io/lzf.h"
 #include "scanfit/io/read.h"
@@ -197,6 +199,31 @@ TEST(PcdRead, AllNanPointsReadAsNoPointsAndSayWhy) {
   EXPECT_EQ(r.shape.size(), 0u);
   EXPECT_EQ(r.info.nonfinite_points, 2u);
   EXPECT_EQ(r.info.empty_reason, "all 2 points are NaN or infinite");
+}
+
+// A georeferenced cloud (UTM-like metres, millimetre digits): float from 0 would move it by 0.25 m.
+TEST(PcdRead, DoubleAndAsciiCoordinatesFarFromZeroAreKeptToTheLastBit) {
+  const std::vector<Eigen::Vector3d> points = {{3512345.123456789, 5412345.987654321, 102.25},
+                                               {3512346.5, 5412344.0078125, 101.0009765625},
+                                               {3512344.75, 5412346.1, 99.9}};
+  Bytes b;
+  b.text(header("x y z intensity", "8 8 8 4", "F F F F", "1 1 1 1", 4, 1, "binary"));
+  for (const Eigen::Vector3d& p : points) b.put(p.x()).put(p.y()).put(p.z()).put(1.5f);
+  b.put(std::numeric_limits<double>::quiet_NaN()).put(0.0).put(0.0).put(2.5f);
+  std::string ascii = header("x y z", "4 4 4", "F F F", "1 1 1", 4, 1, "ascii");
+  for (const Eigen::Vector3d& p : points) ascii += fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
+  ascii += "nan 0 0\n";
+  for (const auto& [bytes, file] : {std::pair{b.str(), "double.pcd"}, std::pair{ascii, "ascii.pcd"}}) {
+    SCOPED_TRACE(file);
+    const ReadResult r = read_bytes(bytes, Format::Pcd, file);
+    ASSERT_EQ(r.shape.size(), points.size());
+    EXPECT_EQ(r.info.nonfinite_points, 1u);
+    EXPECT_TRUE(r.shape.double_coordinates);
+    for (std::size_t v = 0; v < points.size(); ++v) EXPECT_EQ(r.shape.coordinate(v), points[v]) << v;
+  }
+  // The binary file's other fields keep their points after the NaN one is dropped.
+  const ReadResult r = read_bytes(b.str(), Format::Pcd, "double.pcd");
+  EXPECT_EQ(r.shape.attributes.find("intensity")->values<float>()[2], 1.5f);
 }
 
 }  // namespace
