@@ -3,6 +3,7 @@
 #include "scanfit/neighbors/scan_context.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -40,6 +41,9 @@ double median(std::vector<double> values) {
 // Fits are made around a grid sample of the vertices, cells this many widths wide: every vertex
 // still blends several fits (about five within width/2 on a surface) and a quarter of the fits do.
 constexpr double k_centre_cell_widths = 0.4;
+
+// A vertex takes the fits of the centres within this many widths of it.
+constexpr double k_reach_widths = 0.5;
 
 // A vertex whose centres all fit worse than this many times the scan's median residual fits its own.
 constexpr double k_own_fit_sigmas = 2.0;
@@ -137,6 +141,45 @@ class Smoother {
     return median(std::move(sigmas));
   }
 
+  // Per vertex, the centres within width/2 with a fit it may take (sorted, so that the blend's sum
+  // does not depend on the threads). Found from the centres, each growing once over its reach, and
+  // not from every vertex: the centres are a sixth of the vertices.
+  void find_candidates(std::span<const Eigen::Vector3f> positions) {
+    const std::size_t n = positions.size();
+    const GrowthLimits reach{.max_distance = k_reach_widths * width_};
+    const auto for_each_reached = [&](auto&& visit) {
+      parallel_for_chunks(
+          centres_.size(),
+          [&](std::size_t begin, std::size_t end) {
+            Scratch& scratch = scratch_.local();
+            for (std::size_t c = begin; c < end; ++c) {
+              if (!fits_[c].valid) continue;
+              grow_neighborhood(graph_, positions, {}, centres_[c], reach, scratch.workspace, scratch.neighborhood);
+              for (const std::uint32_t v : scratch.neighborhood) visit(static_cast<std::uint32_t>(c), v);
+            }
+          },
+          64);
+    };
+    // Counted into offsets[v + 1], summed, then filled through offsets[v], which so moves to where
+    // v + 1 begins: shifted back by one, it is the start of every list again.
+    std::vector<std::size_t>& offsets = candidate_offsets_;
+    offsets.assign(n + 1, 0);
+    for_each_reached(
+        [&](std::uint32_t, std::uint32_t v) { std::atomic_ref(offsets[v + 1]).fetch_add(1, std::memory_order_relaxed); });
+    for (std::size_t v = 0; v < n; ++v) offsets[v + 1] += offsets[v];
+    candidates_.resize(offsets[n]);
+    for_each_reached([&](std::uint32_t c, std::uint32_t v) {
+      candidates_[std::atomic_ref(offsets[v]).fetch_add(1, std::memory_order_relaxed)] = c;
+    });
+    std::copy_backward(offsets.begin(), offsets.end() - 1, offsets.end());
+    offsets[0] = 0;
+    parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t v = begin; v < end; ++v)
+        std::sort(candidates_.begin() + static_cast<std::ptrdiff_t>(offsets[v]),
+                  candidates_.begin() + static_cast<std::ptrdiff_t>(offsets[v + 1]));
+    });
+  }
+
   // Step 2: every vertex moves onto a blend of the best fits around it. The noise scale of the
   // choice is local (the smallest residual among its candidates), so clean and noisy parts of one
   // scan each get their own; the move limit also allows the scan's typical (median) residual, so
@@ -144,16 +187,16 @@ class Smoother {
   // centre's fit within reach (sparse or ragged parts) fits its own.
   void project_all(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals, double angle,
                    double typical_sigma, PositionVector& new_positions, std::vector<Eigen::Vector3f>& new_normals,
-                   std::vector<std::uint8_t>& moved) const {
+                   std::vector<std::uint8_t>& moved) {
     new_positions.assign(positions.begin(), positions.end());
     new_normals.assign(normals.begin(), normals.end());
     moved.assign(positions.size(), 0);
+    find_candidates(positions);
     // Below this a fit is exact for our purposes (float positions): relative to the width.
     const double sigma_floor = 1e-6 * width_;
-    const double reach = 0.5 * width_;  // of the centres whose fits a vertex may take
+    const double reach = k_reach_widths * width_;
     parallel_for_chunks(positions.size(), [&](std::size_t begin, std::size_t end) {
       Scratch& scratch = scratch_.local();
-      std::vector<std::uint32_t> candidates;
       struct Choice {
         Eigen::Vector3d position;
         Eigen::Vector3d normal;
@@ -175,10 +218,9 @@ class Smoother {
         const auto v = static_cast<std::uint32_t>(i);
         if (normals[v].isZero()) continue;
         const Eigen::Vector3d p = positions[v].cast<double>();
-        grow_neighborhood(graph_, positions, {}, v, {.max_distance = reach}, scratch.workspace, candidates);
         choices.clear();
-        for (std::uint32_t u : candidates)
-          if (fit_of_[u] != k_no_fit && fits_[fit_of_[u]].valid) add_choice(u, fits_[fit_of_[u]], p);
+        for (std::size_t k = candidate_offsets_[v]; k < candidate_offsets_[v + 1]; ++k)
+          add_choice(centres_[candidates_[k]], fits_[candidates_[k]], p);
         auto local_sigma = [&] {
           double sigma = std::numeric_limits<double>::infinity();
           for (const Choice& c : choices) sigma = std::min(sigma, c.sigma);
@@ -233,6 +275,9 @@ class Smoother {
   std::vector<std::uint32_t> centres_;
   std::vector<std::uint32_t> fit_of_;  // per vertex: its index in centres_, or k_no_fit
   std::vector<CentreFit> fits_;        // per centre, this iteration
+  // Per vertex v, the centres candidates_[candidate_offsets_[v] .. candidate_offsets_[v + 1]), this iteration.
+  std::vector<std::size_t> candidate_offsets_;
+  std::vector<std::uint32_t> candidates_;
   // Scratch per thread: the growth workspace holds a stamp per vertex, so it must not be made per
   // chunk of work.
   mutable tbb::enumerable_thread_specific<Scratch> scratch_;
