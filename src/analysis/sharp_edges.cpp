@@ -56,6 +56,8 @@ constexpr double k_test_cell_spacings = 2.0;
 constexpr double k_test_slack_spacings = 2.0;
 // The sampled neighbours a candidate consults (any of them locating a crease near it will do).
 constexpr std::size_t k_tested_neighbors = 4;
+// ... and where they are crowded (corners), this many: past the crowded ones to the creases' lines.
+constexpr std::size_t k_crowded_neighbors = 16;
 // Smallest noise scale of those tests, in local spacings.
 constexpr double k_min_noise_spacings = 0.02;
 
@@ -194,6 +196,9 @@ struct CreaseTest {
   double spacing = 0.0;  // sqrt(area per point) of the two sides in the ball, model units
   Crease crease;
   bool passed = false;  // a crease by every criterion but the distance
+  // Every criterion but the sides' variance: more than two surfaces in the ball (a corner, a strip
+  // between close creases), which two sides cannot describe to the noise.
+  bool crowded = false;
 
   // Distance from p to the located crease line, model units.
   double distance(const Eigen::Vector3d& p) const {
@@ -392,10 +397,12 @@ class CreaseTester {
     const double noise2 = sigma * sigma, min_gain = k_min_improvement * noise2;
     const double radius2 = test.radius * test.radius;
     const Crease& crease = test.crease;
-    test.passed =
-        locate_crease(scratch.local, scratch.prefix, test.crease) && crease.angle > min_angle_ &&
-        crease.meeting_angle > min_angle_ && crease.improvement * radius2 > min_gain &&
+    const bool creased = locate_crease(scratch.local, scratch.prefix, test.crease) && crease.angle > min_angle_ &&
+                         crease.meeting_angle > min_angle_ && crease.improvement * radius2 > min_gain;
+    const bool described =
         crease.variance < std::max(k_max_plane_variance * noise2 / radius2, k_max_plane_share * crease.quadric_variance);
+    test.passed = creased && described;
+    test.crowded = creased && !described;
     test.spacing = test.radius * std::sqrt(crease.area / double(scratch.ball.size()));
     return test;
   }
@@ -425,9 +432,18 @@ std::size_t decide_candidates(const Shape& shape, const TestSample& sample, std:
       tested_tree.knn(shape.positions[i], k_tested_neighbors, nearest);
       const Eigen::Vector3d p = shape.positions[i].cast<double>();
       const double reach = (width + k_test_slack_spacings) * spacing[i];
-      const auto located = std::find_if(nearest.begin(), nearest.end(), [&](const Neighbor& nb) {
-        return tests[nb.index].passed && tests[nb.index].distance(p) <= reach;
-      });
+      const auto locate = [&] {
+        return std::find_if(nearest.begin(), nearest.end(), [&](const Neighbor& nb) {
+          return tests[nb.index].passed && tests[nb.index].distance(p) <= reach;
+        });
+      };
+      auto located = locate();
+      // Around a corner every nearby ball is crowded: the creases are located farther along them.
+      if (located == nearest.end() && !shape.is_mesh() &&
+          std::any_of(nearest.begin(), nearest.end(), [&](const Neighbor& nb) { return tests[nb.index].crowded; })) {
+        tested_tree.knn(shape.positions[i], k_crowded_neighbors, nearest);
+        located = locate();
+      }
       if (located == nearest.end()) continue;
       const bool sampled = nearest[0].distance2 == 0.0f;
       const CreaseTest own = sampled ? tests[nearest[0].index] : run_test(i, scratch);
@@ -435,7 +451,12 @@ std::size_t decide_candidates(const Shape& shape, const TestSample& sample, std:
       // A cloud's l_avg from its curvature ball reads low near a crease (the ball holds both
       // sides, more surface than the disc the estimate assumes); the test's two sides measure it.
       const double band = width * (shape.is_mesh() ? double(spacing[i]) : own.spacing);
-      sharp[i] = own.passed && own.distance(p) <= band;
+      // A crowded ball's own line is the best split of three surfaces: the crease a neighbour
+      // located, with two sides only, is where the vertex lies. Not on a mesh (nor the wider
+      // search above): its segmentation never enters a sharp vertex, and strips between close
+      // creases flagged across their width (fandisk's) leave no room for their own regions.
+      const bool crowded = own.crowded && !shape.is_mesh();
+      sharp[i] = own.passed ? own.distance(p) <= band : crowded && tests[located->index].distance(p) <= band;
     }
   });
   return static_cast<std::size_t>(std::count(tested_own.begin(), tested_own.end(), 1));
@@ -473,7 +494,11 @@ std::vector<float> local_spacing(const Shape& shape, const NeighborGraph& graph,
 // spacing), both as planes and as sides bent across (so a tangent join, such as a fillet's end, is
 // not a crease); and when the vertex is within `width` l_avg of the crease line. For a cloud that
 // l_avg is the test's own, sqrt(area / points) of the two sides within its ball, because the
-// curvature ball's estimate reads low near a crease.
+// curvature ball's estimate reads low near a crease. A ball that passes every criterion but the
+// sides' variance is crowded: it holds more than two surfaces (a corner, a strip between close
+// creases), and on a cloud its vertex is sharp when it lies within the band of the crease line a
+// neighbour's passed test located (around a corner, among its sixteen nearest sampled tests, past
+// the crowded ones).
 SharpEdges detect_sharp_edges(const Shape& shape, const KdTree& tree, const NeighborGraph& graph,
                               const CurvatureResult& curvature, std::span<const float> spacing,
                               const SharpEdgeParams& params) {

@@ -32,8 +32,8 @@ namespace scanfit {
 namespace {
 
 // A generated scan as a scanner delivers it: no normals.
-GenerateResult scan_of(const char* kind, bool mesh, std::size_t points = 0) {
-  GenerateResult g = generate(kind, {.points = points, .mesh = mesh});
+GenerateResult scan_of(const char* kind, bool mesh, std::size_t points = 0, Sampling sampling = Sampling::Default) {
+  GenerateResult g = generate(kind, {.points = points, .mesh = mesh, .sampling = sampling});
   g.scan.normals.clear();
   return g;
 }
@@ -123,8 +123,8 @@ Agreement score_sharp(const std::vector<std::uint8_t>& sharp, const std::vector<
 // `scale` != 1 turns the scan and scales it (0.001: millimetres to metres) before the analysis,
 // which must find the same vertices: every default is relative to the spacing.
 void check_sharp(const char* kind, bool mesh, const std::function<std::vector<double>(const Shape&)>& truth_distance,
-                 double min_recall, double min_precision, double scale = 1.0) {
-  GenerateResult g = scan_of(kind, mesh);
+                 double min_recall, double min_precision, double scale = 1.0, Sampling sampling = Sampling::Default) {
+  GenerateResult g = scan_of(kind, mesh, 0, sampling);
   if (scale != 1.0) {
     const Eigen::Matrix3d turn = scale * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     for (Eigen::Vector3f& p : g.scan.positions) p = (turn * p.cast<double>()).cast<float>();
@@ -133,9 +133,10 @@ void check_sharp(const char* kind, bool mesh, const std::function<std::vector<do
   const std::vector<double> distance = truth_distance(g.truth);
   const double band = 1.5 * truth_spacing(g.truth);
   const Agreement a = score_sharp(result.sharp.sharp, distance, band);
-  std::cout << kind << (mesh ? " mesh" : " cloud") << ": " << g.scan.size() << " points, spacing " << band / 1.5
-            << ", radius " << result.curvature.radius << ", candidates " << result.sharp.candidates << ", sharp "
-            << result.sharp.count << ", recall " << a.recall << ", precision " << a.precision << "\n";
+  std::cout << kind << (mesh ? " mesh" : " cloud") << " (" << sampling_name(sampling) << "): " << g.scan.size()
+            << " points, spacing " << band / 1.5 << ", radius " << result.curvature.radius << ", candidates "
+            << result.sharp.candidates << ", sharp " << result.sharp.count << ", recall " << a.recall << ", precision "
+            << a.precision << "\n";
   EXPECT_GE(a.recall, min_recall) << kind;
   EXPECT_GE(a.precision, min_precision) << kind;
 }
@@ -146,6 +147,30 @@ TEST(SharpEdges, PrimitivesCloud) { check_sharp("primitives", false, primitives_
 TEST(SharpEdges, PrimitivesMesh) { check_sharp("primitives", true, primitives_distance, 0.95, 0.90); }
 TEST(SharpEdges, PrimitivesCloudTurnedInMetres) {
   check_sharp("primitives", false, primitives_distance, 0.95, 0.90, 0.001);
+}
+// Any sampling of a cloud: uniform random (clumps and holes, no rows) and striped (scanner rows).
+TEST(SharpEdges, PrimitivesCloudSampledUniformly) {
+  check_sharp("primitives", false, primitives_distance, 0.95, 0.90, 1.0, Sampling::Uniform);
+}
+TEST(SharpEdges, PrimitivesCloudSampledInStripes) {
+  check_sharp("primitives", false, primitives_distance, 0.95, 0.90, 1.0, Sampling::Striped);
+}
+TEST(SharpEdges, PanelCloudSampledUniformly) {
+  check_sharp("panel", false, panel_crease_distance, 0.95, 0.90, 1.0, Sampling::Uniform);
+}
+// A sparser block (50k points, spacing 0.76 mm: its countersink is a strip four spacings wide and
+// a ball near a corner holds three faces), every sampling, another seed than the tests above.
+TEST(SharpEdges, SparsePrimitivesCloudEverySampling) {
+  for (const Sampling sampling : {Sampling::Default, Sampling::Striped, Sampling::Uniform, Sampling::Grid}) {
+    GenerateResult g = generate("primitives", {.points = 50000, .seed = 2, .sampling = sampling});
+    g.scan.normals.clear();
+    const AnalyzeResult result = test::analyzed(g.scan);
+    const Agreement a = score_sharp(result.sharp.sharp, primitives_distance(g.truth), 1.5 * truth_spacing(g.truth));
+    std::cout << "primitives cloud, 50k, " << sampling_name(sampling) << ": recall " << a.recall << ", precision "
+              << a.precision << "\n";
+    EXPECT_GE(a.recall, 0.95) << sampling_name(sampling);
+    EXPECT_GE(a.precision, 0.90) << sampling_name(sampling);
+  }
 }
 TEST(SharpEdges, PanelCloud) { check_sharp("panel", false, panel_crease_distance, 0.95, 0.90); }
 TEST(SharpEdges, PanelMesh) { check_sharp("panel", true, panel_crease_distance, 0.95, 0.90); }
@@ -207,8 +232,9 @@ TEST(Analyze, ThresholdsAndThreads) {
 // (1.5 mean spacings) of a feature edge. Measured: recall 0.5815 (414 of 712), precision 0.9427
 // (1316 of 1396). The targets are the for generated scans, recall 0.95 and precision 0.90:
 // precision meets it; recall is a known shortfall (the narrow strips between close creases, where
-// the ball sees three faces; README). Floors about 1% under the measured figures (some 8 and 18
-// vertices), so that the detector cannot get worse unseen.
+// the ball sees three faces; a cloud's crowded balls count there, a mesh's do not: README). Floors
+// about 1% under the measured figures (some 8 and 18 vertices), so that the detector cannot get
+// worse unseen.
 TEST(SharpEdges, FandiskFeatureEdges) {
   const std::filesystem::path path = std::filesystem::path(SCANFIT_SHARED_DATA) / "cad_meshes" / "fandisk.off";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
