@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -350,23 +351,42 @@ double deviation(const Handle(Geom_Curve)& curve, std::span<const gp_Pnt> points
 }
 
 // A curve from the first point to the last within `tolerance` of every point: a C2 B-spline
-// approximation of at most 64 of them (even along the chain: OCCT's approximation costs grow fast
-// with the points, and the points are smooth) when it holds all of them, else the interpolating one.
+// approximation of 64 points evenly along the chain (OCCT's approximation costs grow fast with the
+// points, and most seams are smooth enough for 64) when it holds all of them, else the curve
+// through an even selection of them, 64 first, then four times more until it holds them all.
+// Through every point of a dense scan's seam, thousands, a curve wiggles with their last zigzag:
+// a thousand poles, which OCCT's mesher took hours over (a 10M-point scene).
 Handle(Geom_Curve) edge_curve(std::span<const gp_Pnt> points, double tolerance) {
-  constexpr std::size_t k_most = 64;
+  constexpr std::size_t k_first = 64;
   const std::size_t n = points.size();
   if (n == 2) return Handle(Geom_Curve)(GC_MakeSegment(points[0], points[1]).Value());
-  const std::size_t used = std::min(n, k_most);
-  TColgp_Array1OfPnt array(1, static_cast<int>(used));
-  for (std::size_t i = 0; i < used; ++i) array(static_cast<int>(i) + 1) = points[i * (n - 1) / (used - 1)];
-  const GeomAPI_PointsToBSpline fit(array, Approx_Centripetal, used == 3 ? 2 : 3, 8, GeomAbs_C2, 0.1 * tolerance);
-  if (fit.IsDone() && deviation(fit.Curve(), points) <= tolerance) return Handle(Geom_Curve)(fit.Curve());
-  Handle(TColgp_HArray1OfPnt) through = new TColgp_HArray1OfPnt(1, static_cast<int>(n));
-  for (std::size_t i = 0; i < n; ++i) through->SetValue(static_cast<int>(i) + 1, points[i]);
-  GeomAPI_Interpolate interpolate(through, Standard_False, 1e-9 * tolerance);
-  interpolate.Perform();
-  if (!interpolate.IsDone()) throw TopologyError("export: no curve through a seam's points");
-  return Handle(Geom_Curve)(interpolate.Curve());
+  const auto selected = [&](std::size_t used, std::size_t i) { return points[i * (n - 1) / (used - 1)]; };
+  {
+    const std::size_t used = std::min(n, k_first);
+    TColgp_Array1OfPnt array(1, static_cast<int>(used));
+    for (std::size_t i = 0; i < used; ++i) array(static_cast<int>(i) + 1) = selected(used, i);
+    const GeomAPI_PointsToBSpline fit(array, Approx_Centripetal, used == 3 ? 2 : 3, 8, GeomAbs_C2, 0.1 * tolerance);
+    if (fit.IsDone() && deviation(fit.Curve(), points) <= tolerance) return Handle(Geom_Curve)(fit.Curve());
+  }
+  for (std::size_t used = std::min(n, k_first);; used = std::min(n, 4 * used)) {
+    Handle(TColgp_HArray1OfPnt) through = new TColgp_HArray1OfPnt(1, static_cast<int>(used));
+    for (std::size_t i = 0; i < used; ++i) through->SetValue(static_cast<int>(i) + 1, selected(used, i));
+    GeomAPI_Interpolate interpolate(through, Standard_False, 1e-9 * tolerance);
+    interpolate.Perform();
+    if (interpolate.IsDone() && (used == n || deviation(interpolate.Curve(), points) <= tolerance))
+      return Handle(Geom_Curve)(interpolate.Curve());
+    if (used == n) break;
+  }
+  throw TopologyError("export: no curve through a seam's points");
+}
+
+// The median distance between consecutive points of a chain.
+double median_step(std::span<const gp_Pnt> points) {
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < points.size(); ++i) steps.push_back(points[i - 1].Distance(points[i]));
+  const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), middle, steps.end());
+  return *middle;
 }
 
 // Each chain's points moved to where its two surfaces meet (onto its one surface at the border),
@@ -400,7 +420,11 @@ void Builder::make_edges() {
       points[i] = point(at[i]);
       if (meeting.size() == 2) gaps[c] = std::max(gaps[c], meeting[0]->distance(at[i]) + meeting[1]->distance(at[i]));
     }
-    const Handle(Geom_Curve) curve = edge_curve(points, 0.1 * tolerance_);
+    // Where two surfaces meet, the points are on a curve, and where they pass apart, known to
+    // within their gap; along the scan's border they step from mesh cell to mesh cell, and the
+    // border is known to within a step. A curve through every point would follow the zigzag.
+    const double within = std::max(0.1 * tolerance_, chain.right >= 0 ? gaps[c] : median_step(points));
+    const Handle(Geom_Curve) curve = edge_curve(points, within);
     BRepBuilderAPI_MakeEdge edge(curve, first, last, curve->FirstParameter(), curve->LastParameter());
     if (!edge.IsDone())
       throw TopologyError("export: no edge along the seam of surfaces " + std::to_string(chain.left) + " and " +

@@ -18,8 +18,10 @@
 #include <BRepCheck_Analyzer.hxx>
 #include <BRep_Tool.hxx>
 #include <GeomAPI_ProjectPointOnSurf.hxx>
+#include <Geom_BSplineCurve.hxx>
 #include <Geom_BSplineSurface.hxx>
 #include <Geom_RectangularTrimmedSurface.hxx>
+#include <Geom_TrimmedCurve.hxx>
 #include <IGESControl_Reader.hxx>
 #include <STEPControl_Reader.hxx>
 #include <TopExp.hxx>
@@ -202,6 +204,7 @@ bool on_border(const Shape& scan, const KdTree& tree, const Eigen::Vector3d& x, 
 
 struct Checked {
   std::size_t faces = 0, shared = 0, free = 0, free_off_border = 0;
+  int most_poles = 0;  // of a free (border) edge's curve
   bool valid = false;
 };
 
@@ -241,6 +244,13 @@ Checked check_file(const CadModel& cad, const Truth& truth, const std::filesyste
   const Edges edges = edges_of(shape);
   out.shared = edges.shared;
   out.free = edges.free.size();
+  for (const TopoDS_Edge& edge : edges.free) {
+    double a = 0.0, b = 0.0;
+    Handle(Geom_Curve) curve = BRep_Tool::Curve(edge, a, b);
+    if (const auto trimmed = Handle(Geom_TrimmedCurve)::DownCast(curve)) curve = trimmed->BasisCurve();
+    if (const auto spline = Handle(Geom_BSplineCurve)::DownCast(curve))
+      out.most_poles = std::max(out.most_poles, spline->NbPoles());
+  }
   const KdTree tree(truth.scan.positions);
   for (const TopoDS_Edge& edge : edges.free) {
     double a = 0.0, b = 0.0;
@@ -279,9 +289,10 @@ TEST(Export, PrimitivesAsStepAndIges) {
 
 // The panel's freeform pieces are splines: read back as themselves, extended past their [0, 1]^2
 // over their border's feet so that seams beyond the fitted points lie on them. Measured (100k): 4 faces, 3 shared
-// edges, 6 free ones all on the border, edge tolerance 0.065 against 0.151 (5.4 mm before the
-// extension), valid read back. Not asserted yet: the freeform seams are 0.16 mm apart (stitching
-// does not refit splines yet), and before writing OCCT finds one spline face's wire crossing itself.
+// edges, 6 free ones all on the border, edge tolerance 0.112 against 0.151 (5.4 mm before the
+// extension), valid before writing and read back (before writing a wire crossed itself while the
+// border edges followed the mesh cells' staircase). Not asserted yet: the freeform seams are 0.16 mm
+// apart (stitching does not refit splines yet).
 TEST(Export, PanelAsStep) {
   const std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
                                        SurfaceKind::Spline};
@@ -295,12 +306,19 @@ TEST(Export, PanelAsStep) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "scanfit-export-panel";
   std::filesystem::create_directories(dir);
   EXPECT_LE(s.max_edge_tolerance, s.tolerance);
+  EXPECT_TRUE(s.valid);
   const Checked c = check_file(cad, truth, dir / "panel.step", spacing);
-  std::printf("panel.step read back: %zu faces, %zu shared, %zu free (%zu off the border), valid %d\n", c.faces, c.shared,
-              c.free, c.free_off_border, c.valid);
+  std::printf(
+      "panel.step read back: %zu faces, %zu shared, %zu free (%zu off the border), valid %d, border curves of %d poles at "
+      "most\n",
+      c.faces, c.shared, c.free, c.free_off_border, c.valid, c.most_poles);
   EXPECT_EQ(c.faces, truth.model.surfaces.size());
   EXPECT_TRUE(c.valid);
   EXPECT_EQ(c.free_off_border, 0u);
+  // A border edge through its chain's every point followed the mesh cells' staircase: 471 poles
+  // here (469 points), and on a 10M-point scene faces with edges of over a thousand, which OCCT's
+  // mesher did not finish in 30 minutes.
+  EXPECT_LE(c.most_poles, 100);
   std::filesystem::remove_all(dir);
 }
 
