@@ -1,5 +1,7 @@
 #include "scanfit/export/cad_model.h"
 
+#include "export/face_mesh.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,7 +18,6 @@
 #include <BRepBuilderAPI_Transform.hxx>
 #include <BRepCheck_Analyzer.hxx>
 #include <BRepLib.hxx>
-#include <BRepMesh_IncrementalMesh.hxx>
 #include <BRep_Builder.hxx>
 #include <BRep_Tool.hxx>
 #include <BSplCLib.hxx>
@@ -37,7 +38,6 @@
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
 #include <Message_Printer.hxx>
-#include <Poly_Triangulation.hxx>
 #include <STEPControl_Writer.hxx>
 #include <ShapeFix_Face.hxx>
 #include <Standard_Failure.hxx>
@@ -575,49 +575,46 @@ void write_cad(const CadModel& cad, const std::filesystem::path& path, const std
   });
 }
 
-Tessellation tessellate(const CadModel& cad, double deflection) {
+Tessellation tessellate(const CadModel& cad, double deflection, double face_seconds) {
   if (deflection == 0.0) deflection = 0.1 * cad.summary().tolerance;
   if (!(deflection > 0.0)) throw InputError::parameter("tessellate", "deflection", ">= 0", deflection);
+  if (!(face_seconds > 0.0)) throw InputError::parameter("tessellate", "face_seconds", "> 0", face_seconds);
   const TopoDS_Shell& shell = cad.impl().shell;
-  BRepMesh_IncrementalMesh mesher(shell, deflection, Standard_False, 0.5, Standard_True);
   Tessellation result;
   Shape& out = result.mesh;
   out.origin = cad.impl().origin;  // written in the input's frame like the scan
   std::vector<std::int32_t> region;
   std::size_t face_index = 0;
+  // Face by face, each in a child process with a time limit: meshing the whole shell at once did
+  // not finish in 30 minutes on a 10M-point scene whose ragged regions gave faces of over a
+  // thousand edges.
   for (TopExp_Explorer it(shell, TopAbs_FACE); it.More(); it.Next(), ++face_index) {
     const TopoDS_Face& face = TopoDS::Face(it.Current());
-    TopLoc_Location location;
-    Handle(Poly_Triangulation) tri = BRep_Tool::Triangulation(face, location);
+    std::optional<cad::FaceMesh> mesh = cad::mesh_face_within(face, deflection, face_seconds);
     // Seen on a fillet strip next to a corner where three seams meet.
-    for (double coarser = 10.0; tri.IsNull() && coarser <= 1000.0; coarser *= 10.0) {
-      const BRepMesh_IncrementalMesh again(face, coarser * deflection, Standard_False, 0.5);
-      tri = BRep_Tool::Triangulation(face, location);
-    }
-    if (tri.IsNull()) {
+    for (double coarser = 10.0; !mesh && coarser <= 1000.0; coarser *= 10.0)
+      mesh = cad::mesh_face_within(face, coarser * deflection, face_seconds);
+    if (!mesh) {
       result.unmeshed_regions.push_back(cad.face_regions()[face_index]);
       continue;
     }
     const Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
     const bool reversed = face.Orientation() == TopAbs_REVERSED;
     const auto base = static_cast<std::uint32_t>(out.positions.size());
-    for (int i = 1; i <= tri->NbNodes(); ++i) {
-      const gp_Pnt p = tri->Node(i).Transformed(location.Transformation());
-      out.positions.push_back(vector(p.XYZ()).cast<float>());
+    for (std::size_t i = 0; i < mesh->nodes.size(); ++i) {
+      out.positions.push_back(mesh->nodes[i].cast<float>());
       Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      if (tri->HasUVNodes()) {
-        const gp_Pnt2d uv = tri->UVNode(i);
-        GeomLProp_SLProps props(surface, uv.X(), uv.Y(), 1, 1e-9);
+      if (i < mesh->uv.size()) {
+        GeomLProp_SLProps props(surface, mesh->uv[i].x(), mesh->uv[i].y(), 1, 1e-9);
         if (props.IsNormalDefined()) n = vector(props.Normal().XYZ());
       }
       out.normals.push_back((reversed ? -n : n).cast<float>());
       region.push_back(static_cast<std::int32_t>(cad.face_regions()[face_index]));
     }
-    for (int t = 1; t <= tri->NbTriangles(); ++t) {
-      int a = 0, b = 0, c = 0;
-      tri->Triangle(t).Get(a, b, c);
-      if (reversed) std::swap(b, c);
-      out.triangles.push_back({base + a - 1, base + b - 1, base + c - 1});
+    for (std::array<int, 3> t : mesh->triangles) {
+      if (reversed) std::swap(t[1], t[2]);
+      out.triangles.push_back({base + static_cast<std::uint32_t>(t[0]), base + static_cast<std::uint32_t>(t[1]),
+                               base + static_cast<std::uint32_t>(t[2])});
     }
   }
   Attribute& column = out.attributes.add(prop::k_region, ScalarType::Int32, region.size());

@@ -6,6 +6,7 @@
 #include "scanfit/export/cad_model.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -34,10 +35,11 @@
 #include "common/labels.h"
 #include "common/shortfall.h"
 #include "export/partition.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/fitting/surface_model.h"
-#include "scanfit/neighbors/kdtree.h"
 #include "scanfit/io/read.h"
+#include "scanfit/neighbors/kdtree.h"
 #include "scanfit/neighbors/scan_context.h"
 #include "scanfit/segmentation/segment.h"
 #include "scanfit/synthetic/generate.h"
@@ -285,6 +287,36 @@ TEST(Export, PrimitivesAsStepAndIges) {
     EXPECT_EQ(c.shared, s.shared_edges) << name;
   }
   std::filesystem::remove_all(dir);
+}
+
+// Every face tessellated, each in a child process with a time limit (OCCT's mesher cannot be
+// interrupted, and took hours over one face of a 10M-point scene): with time, every face has
+// triangles on its surface; with none, every face is listed and the call returns at once.
+TEST(Tessellation, EveryFaceWithinItsTimeOrListed) {
+  const std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone};
+  const Truth truth = truth_model("primitives", {.points = 30000}, kinds);
+  ScanContext context(truth.scan);
+  const CadModel cad = build_cad_model(context, truth.model);
+  const Tessellation meshed = tessellate(cad);
+  EXPECT_TRUE(meshed.unmeshed_regions.empty());
+  std::set<std::int32_t> regions;
+  for (std::size_t v = 0; v < meshed.mesh.size(); ++v) {
+    const auto r = static_cast<std::int32_t>(meshed.mesh.attributes.find(prop::k_region)->get(v));
+    regions.insert(r);
+    // The nodes lie on their face's surface, those on its edges within the edge tolerance.
+    const Surface& surface = truth.model.surfaces[static_cast<std::size_t>(r)].surface;
+    ASSERT_LE(surface.distance(meshed.mesh.positions[v].cast<double>()), cad.summary().max_edge_tolerance + 1e-4)
+        << "vertex " << v;
+  }
+  EXPECT_EQ(regions.size(), cad.summary().faces);
+  EXPECT_GT(meshed.mesh.triangles.size(), 1000u);
+
+  const auto start = std::chrono::steady_clock::now();
+  const Tessellation none = tessellate(cad, 0.0, 1e-9);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+  EXPECT_EQ(none.unmeshed_regions.size(), cad.summary().faces);
+  EXPECT_EQ(none.mesh.size(), 0u);
+  EXPECT_THROW(tessellate(cad, 0.0, 0.0), InputError);
 }
 
 // The panel's freeform pieces are splines: read back as themselves, extended past their [0, 1]^2

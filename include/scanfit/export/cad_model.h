@@ -83,7 +83,10 @@ struct Tessellation {
 //! \brief The faces tessellated within `deflection` (model units, chordal; 0 = a tenth of the
 //! model's tolerance), with the surfaces' normals and a `region` attribute per vertex; in the scan's local frame, with its origin. A face
 //! the mesher fails on (its discretised border crosses itself at that deflection) is meshed up to
-//! 1000 times coarser; one that fails even so is listed, not dropped unsaid.
-Tessellation tessellate(const CadModel& cad, double deflection = 0.0);
+//! 1000 times coarser; one that fails even so is listed, not dropped unsaid. Each attempt at a
+//! face has `face_seconds`: OCCT's mesher, which cannot be interrupted, runs in a child process
+//! that is stopped then, and the face counts as failed at that deflection.
+//! \throw InputError for a negative deflection or face_seconds <= 0.
+Tessellation tessellate(const CadModel& cad, double deflection = 0.0, double face_seconds = 60.0);
 
 }  // namespace scanfit
