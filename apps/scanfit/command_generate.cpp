@@ -41,6 +41,8 @@ void add_generate_command(CLI::App& root) {
           "  cylinder-sphere  cylinder r=2 (1080 points) meeting a sphere r=2 (3200 points) (seed 001, 3.2)\n"
           "  primitives       machined block: planes, boss, hole, spherical cap, conical chamfer; mm\n"
           "  scene            the panel and three blocks beside it, each turned its own way; mm\n"
+          "  building         a house as terrestrial LiDAR sees it: walls, roofs and ground (labels\n"
+          "                   0-10) among window recesses, ledges (11 on) and trees (-1); metres\n"
           "--sampling spreads a cloud's points as scanners and other tools do: even (by area, the\n"
           "default but on the panel), striped (scanner lines, the panel's default), uniform (independent\n"
           "random, with clumps and holes), grid (a camera's pixels). --shuffle writes them in a random\n"

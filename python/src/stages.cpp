@@ -523,7 +523,9 @@ kind : str
     "panel" (styling panel about 1000 x 600 mm: two freeform surfaces meeting at a 20 degree
     character line, a fillet and a flange; 200k points), "planes-gap", "cylinder-sphere",
     "primitives" (machined block 120 x 80 x 40 mm; 200k points), "scene" (the panel and three
-    blocks beside it, each turned its own way; 400k points).
+    blocks beside it, each turned its own way; 400k points), "building" (a house as terrestrial
+    LiDAR sees it, metres: walls, roofs and ground, labels 0-10, among window recesses and ledges,
+    11 on, and trees, -1, a quarter of the points; 200k points).
 n : int
     Target number of points; 0 = the kind's default.
 noise : float, optional

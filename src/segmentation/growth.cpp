@@ -9,6 +9,7 @@
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/kdtree.h"
 
 namespace scanfit::growth {
 
@@ -334,6 +335,7 @@ struct Attempt {
 struct Fragments {
   std::vector<std::vector<std::uint32_t>> members;
   std::vector<std::vector<std::int32_t>> touching;
+  std::vector<std::vector<std::int32_t>> near;  // not touching, but near (add_near_regions())
   std::vector<std::int32_t> root;
   std::vector<std::uint8_t> grew;  // took another one in: its points are placed on the refitted surface
 
@@ -381,6 +383,7 @@ class RegionGrower {
 
   std::size_t merge_fragments();
   Fragments collect_fragments() const;
+  void add_near_regions(std::span<const std::uint32_t> rim, Fragments& fragments) const;
   bool join_larger(Fragments& fragments, std::int32_t a);
   FitResult refit_pair(const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
                        std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) const;
@@ -486,6 +489,7 @@ bool RegionGrower::seed_surface(Attempt& attempt) {
     }
   }
   if (stalled(attempt)) {
+    drop(attempt.seed_points);  // all of it, as when the plane stalled: a curved kind's growth holds less
     drop(grown_.members);
     return false;
   }
@@ -675,12 +679,12 @@ int RegionGrower::span_cap(std::span<const Eigen::Vector3d> points) const {
 
 // Fragments: growth from one seed can stop short of the end of its surface (G1 on a stretch of
 // noisier normals, a narrow band whose first fits were poor), and a later seed then grows the rest
-// as a region of its own. In increasing size, a region joins a larger touching region when that
-// one's surface, refitted to both (refit_pair()), holds at least 95% of each, G0 (each at its own
-// tolerance) and G1 (on every m-th point, at most 256 of the smaller and 512 of the larger); the
-// first such touching region in id order; the merged region keeps the larger tolerance. Returns
-// the number of regions merged away; ids are compacted in their order and the points of the
-// regions that grew are placed on the refitted surface.
+// as a region of its own. In increasing size, a region joins a larger touching (or near:
+// add_near_regions()) region when that one's surface, refitted to both (refit_pair()), holds at
+// least 95% of each, G0 (each at its own tolerance) and G1 (on every m-th point, at most 256 of the
+// smaller and 512 of the larger); the first such touching region in id order; the merged region
+// keeps the larger tolerance. Returns the number of regions merged away; ids are compacted in their
+// order and the points of the regions that grew are placed on the refitted surface.
 std::size_t RegionGrower::merge_fragments() {
   Fragments fragments = collect_fragments();
   std::vector<std::int32_t> order(out_.regions.size());
@@ -700,29 +704,78 @@ Fragments RegionGrower::collect_fragments() const {
   const std::size_t count = out_.regions.size();
   Fragments fragments{.members = std::vector<std::vector<std::uint32_t>>(count),
                       .touching = std::vector<std::vector<std::int32_t>>(count),
+                      .near = std::vector<std::vector<std::int32_t>>(count),
                       .root = std::vector<std::int32_t>(count),
                       .grew = std::vector<std::uint8_t>(count, 0)};
+  std::vector<std::uint32_t> rim;  // region points next to another region or to none
   for (std::uint32_t i = 0; i < positions_.size(); ++i) {
     const std::int32_t a = out_.region[i];
     if (a < 0) continue;
     fragments.members[a].push_back(i);
-    for (const std::uint32_t j : adjacency_(i))
-      if (const std::int32_t b = out_.region[j]; b >= 0 && b != a) fragments.touching[a].push_back(b);
+    bool on_rim = false;
+    for (const std::uint32_t j : adjacency_(i)) {
+      const std::int32_t b = out_.region[j];
+      if (b >= 0 && b != a) fragments.touching[a].push_back(b);
+      on_rim = on_rim || b != a;
+    }
+    if (on_rim) rim.push_back(i);
   }
+  add_near_regions(rim, fragments);
   std::iota(fragments.root.begin(), fragments.root.end(), 0);
   return fragments;
+}
+
+// Regions whose rims come within k_bridge_seed_radii seed radii of each other are near: detail that
+// stands out of a surface (a ledge along a wall) cuts its growth in two, and the two halves are one
+// surface. Near regions join as touching ones do, on the surface of the one that is a primitive:
+// not two freeform ones, which a spline refitted to both joins with a free bend across the gap
+// that the probes miss (the CGAL ball's panels joined at 18 eps0). Nor regions of fewer than k_bridge_points: the
+// halves of a cut surface are regions in their own right, and a small plane's test is weak where
+// eps0 is large against it (a CAD sheet's 15-vertex planes joined at 1 eps0).
+void RegionGrower::add_near_regions(std::span<const std::uint32_t> rim, Fragments& fragments) const {
+  constexpr double k_bridge_seed_radii = 2.0;
+  constexpr std::size_t k_bridge_points = 100;
+  std::vector<Eigen::Vector3f> points(rim.size());
+  for (std::size_t r = 0; r < rim.size(); ++r) points[r] = positions_[rim[r]];
+  const KdTree tree(points);
+  const auto radius = static_cast<float>(k_bridge_seed_radii * params_.seed_radius);
+  const auto bridges = [&](std::int32_t r) {
+    return fragments.members[r].size() >= std::max(params_.min_region, k_bridge_points);
+  };
+  const auto freeform = [&](std::int32_t r) { return is_freeform(out_.regions[r].surface.kind()); };
+  std::vector<std::vector<std::uint64_t>> pairs(rim.size());
+  parallel_for_chunks(rim.size(), [&](std::size_t begin, std::size_t end) {
+    std::vector<Neighbor> found;
+    for (std::size_t r = begin; r < end; ++r) {
+      const std::int32_t a = out_.region[rim[r]];
+      if (!bridges(a)) continue;
+      tree.radius_unordered(points[r], radius, found);
+      for (const Neighbor& nb : found)
+        if (const std::int32_t b = out_.region[rim[nb.index]]; b != a && bridges(b) && !(freeform(a) && freeform(b)))
+          pairs[r].push_back(static_cast<std::uint64_t>(a) << 32 | static_cast<std::uint32_t>(b));
+      std::sort(pairs[r].begin(), pairs[r].end());
+      pairs[r].erase(std::unique(pairs[r].begin(), pairs[r].end()), pairs[r].end());
+    }
+  });
+  std::vector<std::uint64_t> all;
+  for (const std::vector<std::uint64_t>& p : pairs) all.insert(all.end(), p.begin(), p.end());
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  for (const std::uint64_t pair : all) fragments.near[pair >> 32].push_back(static_cast<std::int32_t>(pair & 0xffffffffu));
 }
 
 // Region `a` joins the first larger touching region whose refitted surface holds both; whether it did.
 bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
   constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
-  std::vector<std::int32_t> neighbours;
-  for (const std::int32_t t : fragments.touching[a]) neighbours.push_back(fragments.find(t));
+  std::vector<std::pair<std::int32_t, bool>> neighbours;  // (region, only near), touching first
+  for (const std::int32_t t : fragments.touching[a]) neighbours.emplace_back(fragments.find(t), false);
+  for (const std::int32_t t : fragments.near[a]) neighbours.emplace_back(fragments.find(t), true);
   std::sort(neighbours.begin(), neighbours.end());
-  neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
+  neighbours.erase(std::unique(neighbours.begin(), neighbours.end(), [](auto x, auto y) { return x.first == y.first; }),
+                   neighbours.end());
   std::vector<std::uint32_t>& members_a = fragments.members[a];
   const std::vector<std::uint32_t> small = thinned(members_a, k_probe_small);
-  for (const std::int32_t b : neighbours) {
+  for (const auto [b, only_near] : neighbours) {
     std::vector<std::uint32_t>& members_b = fragments.members[b];
     if (b == a || members_b.size() <= members_a.size()) continue;
     const std::vector<std::uint32_t> large = thinned(members_b, k_probe_large);
@@ -731,7 +784,10 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
     for (const std::uint32_t i : small) probes.push_back(at(positions_, i));
     SegmentRegion& region_a = out_.regions[a];
     SegmentRegion& region_b = out_.regions[b];
-    const FitResult fit = refit_pair(region_a.surface, region_b.surface, probes, members_a, members_b);
+    // Across a gap, the primitive's surface (one of them is one): nothing there to bend a spline to.
+    const FitResult fit =
+        !only_near ? refit_pair(region_a.surface, region_b.surface, probes, members_a, members_b)
+                   : refine_surface(is_freeform(region_b.surface.kind()) ? region_a.surface : region_b.surface, probes);
     if (!fit.ok) continue;
     grower_.set_distance(region_a.tolerance);
     if (held(fit.surface, small) < k_held) continue;
@@ -743,7 +799,8 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
     fragments.grew[b] = 1;
     members_b.insert(members_b.end(), members_a.begin(), members_a.end());
     members_a.clear();
-    fragments.touching[b].insert(fragments.touching[b].end(), fragments.touching[a].begin(), fragments.touching[a].end());
+    for (auto* list : {&fragments.touching, &fragments.near})
+      (*list)[b].insert((*list)[b].end(), (*list)[a].begin(), (*list)[a].end());
     return true;
   }
   return false;

@@ -79,6 +79,16 @@ std::uint16_t variation_key(float variation) {
   return static_cast<std::uint16_t>(std::bit_cast<std::uint32_t>(variation) >> 16);
 }
 
+// The surface variation above which a point cannot seed a region: a neighbourhood twice as thick
+// about its plane as the median point's, whose thickness is the noise's where most of the scan is a
+// surface (k = 16 neighbours estimate the thickness within about 30%, so a surface's own points
+// stay below), or a cylinder 3 spacings in radius on clean data. Foliage and other volume scatter
+// (0.12 and up, as a plane whose noise is 0.6 spacings) lies above it: tried as seeds, its points
+// took 29 of the 32 s of the building scan's growth (45k attempts for 35 regions).
+float seed_variation_cutoff(float median) { return std::max(0.03f, 4.0f * median / (1.0f + 3.0f * median)); }
+
+float variation_of_key(std::uint16_t key) { return std::bit_cast<float>(std::uint32_t{key} << 16); }
+
 // Per point: PCA normal, surface variation and the growth row, from one k-NN query. Queries run
 // in the tree's Morton order, so consecutive queries touch the same nodes.
 void point_features(std::span<const Eigen::Vector3f> positions, const KdTree& tree, std::size_t k,
@@ -147,6 +157,9 @@ SegmentResult segment_points(ScanContext& context, const SegmentParams& params) 
     tbb::parallel_sort(seeds.begin(), seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
       return variation[a] < variation[b] || (variation[a] == variation[b] && a < b);
     });
+    const std::uint16_t cutoff = variation_key(seed_variation_cutoff(variation_of_key(variation[seeds[n / 2]])));
+    const auto above = [&](std::uint16_t key, std::uint32_t i) { return key < variation[i]; };
+    seeds.erase(std::upper_bound(seeds.begin(), seeds.end(), cutoff, above), seeds.end());
   }
   result.spacing = spacing;
   result.noise_sigma = noise.sigma;

@@ -33,11 +33,6 @@ constexpr double k_bias = 0.0004;  // planes-gap: B's calibration offset, two de
 constexpr double k_radius = 2.0;   // cylinder-sphere
 constexpr double k_height = 1.0;   // cylinder-sphere: of the cylinder
 
-void require_cloud(const GenerateParams& params, std::string_view kind) {
-  if (params.mesh)
-    throw InputError("generate: " + std::string(kind) + " has no mesh variant (panel, primitives and scene have)");
-}
-
 // The paper's kinds: their even sampling (sample_cloud's default), or the one asked for at the same density.
 std::vector<Parameter> sample_paper_kind(const Patch& patch, std::size_t count, const GenerateParams& params,
                                          Random& random) {
@@ -117,7 +112,7 @@ GenerateResult generate_cylinder_sphere(const GenerateParams& params) {
 }  // namespace synthetic
 
 const std::vector<std::string>& generate_kinds() {
-  static const std::vector<std::string> kinds{"panel", "planes-gap", "cylinder-sphere", "primitives", "scene"};
+  static const std::vector<std::string> kinds{"panel", "planes-gap", "cylinder-sphere", "primitives", "scene", "building"};
   return kinds;
 }
 
@@ -156,9 +151,11 @@ GenerateResult generate(std::string_view kind, const GenerateParams& params) {
     result = synthetic::generate_primitives(params);
   else if (kind == "scene")
     result = synthetic::generate_scene(params);
+  else if (kind == "building")
+    result = synthetic::generate_building(params);
   else
     throw InputError("generate: unknown kind '" + std::string(kind) +
-                     "' (panel, planes-gap, cylinder-sphere, primitives, scene)");
+                     "' (panel, planes-gap, cylinder-sphere, primitives, scene, building)");
   if (params.shuffle) synthetic::shuffle_points(result, params.seed);
   return result;
 }

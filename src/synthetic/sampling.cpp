@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <numeric>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 
@@ -291,6 +293,32 @@ GenerateResult assemble(const std::vector<PatchSamples>& pieces, const ScanModel
     std::copy(is_outlier.begin(), is_outlier.end(), marks.begin());
   }
   return result;
+}
+
+// Appends `from` to `to`: points, normals, faces renumbered, every column (zero where a shape lacks
+// it) and `label` offset by `label_offset`.
+void append_shape(Shape& to, const Shape& from, std::int32_t label_offset) {
+  const std::size_t first = to.size();
+  to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
+  to.normals.insert(to.normals.end(), from.normals.begin(), from.normals.end());
+  for (Triangle t : from.triangles) {
+    for (std::uint32_t& v : t) v += static_cast<std::uint32_t>(first);
+    to.triangles.push_back(t);
+  }
+  for (const Attribute& column : from.attributes) to.attributes.add(column.name(), column.type(), first);
+  to.attributes.resize(to.size());
+  for (Attribute& column : to.attributes) {
+    const Attribute* source = from.attributes.find(column.name());
+    if (!source || source->type() != column.type()) continue;
+    std::memcpy(column.bytes(first), source->bytes(0), from.size() * scalar_size(column.type()));
+  }
+  auto labels = to.attributes.find(prop::k_label)->values<std::int32_t>();
+  for (std::size_t i = first; i < to.size(); ++i) labels[i] += label_offset;
+}
+
+void require_cloud(const GenerateParams& params, std::string_view kind) {
+  if (params.mesh)
+    throw InputError("generate: " + std::string(kind) + " has no mesh variant (panel, primitives and scene have)");
 }
 
 double noise_or(const GenerateParams& params, double fallback) { return params.noise < 0.0 ? fallback : params.noise; }

@@ -126,6 +126,13 @@ struct PatchSamples {
 GenerateResult assemble(const std::vector<PatchSamples>& pieces, const ScanModel& model, Random& random,
                         std::vector<std::string> surface_names);
 
+//! Appends `from`'s points to `to`: normals, faces renumbered, every column (zero where a shape
+//! lacks it), and `label` offset by `label_offset`.
+void append_shape(Shape& to, const Shape& from, std::int32_t label_offset);
+
+//! \throw InputError when a mesh is asked of `kind`, which has none.
+void require_cloud(const GenerateParams& params, std::string_view kind);
+
 //! The noise sigma and the number of points a caller asked for, or the kind's defaults.
 double noise_or(const GenerateParams& params, double fallback);
 std::size_t points_or(const GenerateParams& params, std::size_t fallback);

@@ -5,7 +5,6 @@
 // (default 400,000); mm.
 
 #include <cmath>
-#include <cstring>
 #include <numbers>
 #include <string>
 
@@ -21,27 +20,6 @@ namespace {
 
 constexpr int k_blocks = 3;
 constexpr std::int32_t k_block_labels = 10;
-
-// Appends `from` to `to`: points, normals, faces renumbered, every column (zero where a shape lacks
-// it) and `label` offset by `label_offset`.
-void append(Shape& to, const Shape& from, std::int32_t label_offset) {
-  const std::size_t first = to.size();
-  to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
-  to.normals.insert(to.normals.end(), from.normals.begin(), from.normals.end());
-  for (Triangle t : from.triangles) {
-    for (std::uint32_t& v : t) v += static_cast<std::uint32_t>(first);
-    to.triangles.push_back(t);
-  }
-  for (const Attribute& column : from.attributes) to.attributes.add(column.name(), column.type(), first);
-  to.attributes.resize(to.size());
-  for (Attribute& column : to.attributes) {
-    const Attribute* source = from.attributes.find(column.name());
-    if (!source || source->type() != column.type()) continue;
-    std::memcpy(column.bytes(first), source->bytes(0), from.size() * scalar_size(column.type()));
-  }
-  auto labels = to.attributes.find(prop::k_label)->values<std::int32_t>();
-  for (std::size_t i = first; i < to.size(); ++i) labels[i] += label_offset;
-}
 
 void place(Shape& shape, const Eigen::Isometry3d& pose) {
   for (auto& p : shape.positions) p = (pose * p.cast<double>()).cast<float>();
@@ -70,8 +48,8 @@ GenerateResult generate_scene(const GenerateParams& params) {
     place(block.scan, pose);
     place(block.truth, pose);
     const std::int32_t offset = 4 + k_block_labels * k;
-    append(scene.scan, block.scan, offset);
-    append(scene.truth, block.truth, offset);
+    append_shape(scene.scan, block.scan, offset);
+    append_shape(scene.truth, block.truth, offset);
     for (const std::string& name : block.surface_names)
       scene.surface_names.push_back("block " + std::to_string(k + 1) + ": " + name);
   }

@@ -9,6 +9,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "common/scan_context.h"
 #include "common/shortfall.h"
@@ -138,6 +139,81 @@ TEST(SegmentPoints, CgalBallMatchesItsSegments) {
   EXPECT_LE(s.unassigned, 0.01);  // measured 0.41%; 2.4x: a band of edge points left out would show
   EXPECT_EQ(s.regions, 20u);      // one per facet, as measured
   EXPECT_EQ(regions_not_held(r), 0u);
+}
+
+// The building (generate building, metres): its eleven walls, roofs and ground each one region
+// among window recesses, ledges and trees, in four samplings, densities and noises other than the
+// kind's default, the last turned and in millimetres. A ledge along a wall cuts the wall's growth
+// in two; foliage (a quarter of the points) must seed nothing and join nothing. Measured (ARI /
+// purity on the labelled planes / the worst plane's share in its largest region / foliage
+// unassigned): even 200k 0.995 / 0.996 / 0.988 / 0.965; uniform 100k 0.995 / 0.996 / 0.991 / 0.995;
+// striped 100k at sigma 0.025 m (0.3 spacings) 0.986 / 0.991 / 0.964 / 0.949; grid 100k turned, mm
+// 0.967 / 0.973 / 0.908 / 0.990 (a grid has rows of points on the edges, on both planes: 2-3% of a
+// wall's go to the ground or roof beside it). Before: each long wall two regions (0.53 / 0.47), and
+// 32 s of growth on the even scan, 45k seeds tried for 35 regions, nearly all in the foliage.
+TEST(SegmentPoints, BuildingPlanesAreOneRegionEachAmongDetailAndClutter) {
+  struct Variant {
+    const char* name;
+    Sampling sampling;
+    std::size_t points;
+    double noise;
+    std::uint64_t seed;
+    bool turned_mm;
+  };
+  for (const Variant& v : {Variant{"even 200k", Sampling::Even, 200000, -1.0, 1, false},
+                           Variant{"uniform 100k", Sampling::Uniform, 100000, -1.0, 2, false},
+                           Variant{"striped 100k, sigma 0.025", Sampling::Striped, 100000, 0.025, 3, false},
+                           Variant{"grid 100k, turned, mm", Sampling::Grid, 100000, -1.0, 4, true}}) {
+    SCOPED_TRACE(v.name);
+    GenerateParams params;
+    params.sampling = v.sampling;
+    params.points = v.points;
+    params.noise = v.noise;
+    params.seed = v.seed;
+    GenerateResult scan = generate("building", params);
+    if (v.turned_mm) {
+      const Eigen::Matrix3f turn =
+          (Eigen::AngleAxisf(1.2f, Eigen::Vector3f::UnitZ()) * Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitX()))
+              .toRotationMatrix();
+      for (Eigen::Vector3f& p : scan.scan.positions) p = 1000.0f * (turn * p);
+    }
+    const SegmentResult r = test::segmented(scan.scan.positions);
+    const std::vector<std::int32_t> labels = int_column(scan.scan, "label");
+    std::vector<std::int32_t> plane_regions, plane_labels;
+    std::size_t foliage = 0, foliage_unassigned = 0;
+    std::map<std::int32_t, std::map<std::int32_t, std::size_t>> by_label;
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      if (labels[i] >= 0 && labels[i] <= 10) {
+        plane_regions.push_back(r.region[i]);
+        plane_labels.push_back(labels[i]);
+        ++by_label[labels[i]][r.region[i]];
+      }
+      if (labels[i] < 0) {
+        ++foliage;
+        foliage_unassigned += r.region[i] < 0 ? 1 : 0;
+      }
+    }
+    const double ari = adjusted_rand_index(plane_regions, plane_labels);
+    const double plane_purity = purity(plane_regions, plane_labels);
+    double worst_share = 1.0;
+    for (const auto& [label, regions] : by_label) {
+      std::size_t total = 0, largest = 0;
+      for (const auto& [region, count] : regions) {
+        total += count;
+        if (region >= 0) largest = std::max(largest, count);
+      }
+      worst_share = std::min(worst_share, static_cast<double>(largest) / static_cast<double>(total));
+    }
+    const double foliage_share = static_cast<double>(foliage_unassigned) / static_cast<double>(foliage);
+    std::printf("%s: ARI %.4f, purity %.4f, worst plane %.3f, foliage unassigned %.3f, %zu regions, %zu seeds, %.2f s\n",
+                v.name, ari, plane_purity, worst_share, foliage_share, r.regions.size(), r.seeds_tried,
+                r.seconds_features + r.seconds_growth);
+    EXPECT_EQ(by_label.size(), 11u);
+    EXPECT_GE(ari, 0.95);
+    EXPECT_GE(plane_purity, 0.96);
+    EXPECT_GE(worst_share, 0.88);  // one region per true plane, less the edges' points
+    EXPECT_GE(foliage_share, 0.85);
+  }
 }
 
 // bun000 (40k points of a range scan, no truth): what is known is the scan's noise (the smoother's

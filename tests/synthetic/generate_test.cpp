@@ -217,7 +217,7 @@ TEST(Generate, RejectsBadRequests) {
   EXPECT_THROW(generate("teapot"), InputError);
   EXPECT_THROW(generate("panel", options(0, 1.5)), InputError);
   EXPECT_THROW(generate("planes-gap", options(0, 0.0, 1, true)), InputError);
-  EXPECT_EQ(generate_kinds().size(), 5u);
+  EXPECT_EQ(generate_kinds().size(), 6u);
   EXPECT_THROW(parse_sampling("random"), InputError);
 }
 
@@ -280,6 +280,94 @@ TEST(Generate, ShuffledIsThePermutedScanWithItsTruth) {
     ASSERT_EQ(labels_of(mixed.scan)[i], labels_of(mixed.truth)[i]);
   }
   EXPECT_GT(moved, mixed.scan.size() * 99 / 100);
+}
+
+// The building, written out independently of the generator: each of its eleven planes (distance,
+// normal, and whether the point is on the labelled part: outside the window openings, the ledge
+// band and the annex).
+Expected building_truth(std::int32_t label, const Eigen::Vector3d& p) {
+  constexpr double e = 1e-4;
+  const double t = std::tan(35.0 * std::numbers::pi / 180.0);
+  const auto in_window = [&](double a, double b, double a0, double b0) {
+    return a > a0 + e && a < a0 + 1.2 - e && b > b0 + e && b < b0 + 1.4 - e;
+  };
+  const auto long_wall = [&](double a) {              // a along the wall, from its left end seen from outside
+    bool open = p.z() > 3.0 + e && p.z() < 3.15 - e;  // the ledge band
+    for (const double b0 : {0.9, 3.6})
+      for (const double centre : {1.5, 4.5, 7.5, 10.5}) open = open || in_window(a, p.z(), centre - 0.6, b0);
+    return !open && a >= -e && a <= 12.0 + e && p.z() >= -e && p.z() <= 6.0 + e;
+  };
+  const double gable_top = 6.0 + (4.0 - std::abs(p.y())) * t + e;
+  switch (label) {
+    case 0: {
+      const bool house = std::abs(p.x()) < 6.0 - e && std::abs(p.y()) < 4.0 - e;
+      const bool annex = p.x() > 6.0 + e && p.x() < 11.0 - e && std::abs(p.y()) < 2.5 - e;
+      return plane(p.z(), Eigen::Vector3d::UnitZ(), !house && !annex && p.x() >= -12.0 - e && p.x() <= 15.0 + e);
+    }
+    case 1: return plane(p.y() + 4.0, -Eigen::Vector3d::UnitY(), long_wall(p.x() + 6.0));
+    case 2: return plane(p.y() - 4.0, Eigen::Vector3d::UnitY(), long_wall(6.0 - p.x()));
+    case 3:
+      return plane(p.x() + 6.0, -Eigen::Vector3d::UnitX(), p.z() <= gable_top && !in_window(4.0 - p.y(), p.z(), 3.4, 4.0));
+    case 4: {
+      const bool annex = std::abs(p.y()) < 2.5 - e && p.z() < 3.5 - e;
+      return plane(p.x() - 6.0, Eigen::Vector3d::UnitX(),
+                   p.z() <= gable_top && !annex && !in_window(p.y() + 4.0, p.z(), 3.4, 4.6));
+    }
+    case 5:
+    case 6: {
+      const double side = label == 5 ? -1.0 : 1.0;
+      const Eigen::Vector3d n = Eigen::Vector3d(0.0, side * t, 1.0).normalized();
+      return plane((p - Eigen::Vector3d(0.0, side * 4.0, 6.0)).dot(n), n, side * p.y() >= -e && std::abs(p.x()) <= 6.0 + e);
+    }
+    case 7:
+      return plane(p.y() + 2.5, -Eigen::Vector3d::UnitY(), p.x() >= 6.0 - e && !in_window(p.x() - 6.0, p.z(), 1.9, 1.0));
+    case 8: return plane(p.x() - 11.0, Eigen::Vector3d::UnitX(), std::abs(p.y()) <= 2.5 + e && p.z() <= 3.5 + e);
+    case 9: return plane(p.y() - 2.5, Eigen::Vector3d::UnitY(), p.x() >= 6.0 - e && p.x() <= 11.0 + e);
+    case 10: return plane(p.z() - 3.5, Eigen::Vector3d::UnitZ(), p.x() >= 6.0 - e && p.x() <= 11.0 + e);
+    default: return {0.0, Eigen::Vector3d::Zero(), false};
+  }
+}
+
+TEST(Generate, BuildingIsAHouseAmongDetailAndClutterSpreadByArea) {
+  const GenerateResult r = generate("building", options(200000));
+  EXPECT_NEAR(static_cast<double>(r.scan.size()), 200000.0, 3000.0);
+  // 11 planes, 19 windows of 5 faces, 2 ledges of 3.
+  ASSERT_EQ(r.surface_names.size(), 11u + 19u * 5u + 2u * 3u);
+  const auto labels = labels_of(r.truth);
+  const auto scan_labels = labels_of(r.scan);
+  std::size_t bad = 0, foliage = 0;
+  double sum2 = 0.0;
+  std::size_t surface_points = 0;
+  std::vector<std::size_t> counts(r.surface_names.size(), 0);
+  for (std::size_t i = 0; i < r.truth.size(); ++i) {
+    ASSERT_GE(labels[i], -1);
+    ASSERT_LT(labels[i], static_cast<std::int32_t>(r.surface_names.size()));
+    ASSERT_EQ(labels[i], scan_labels[i]);
+    if (labels[i] < 0) {
+      ++foliage;
+      continue;
+    }
+    ++counts[static_cast<std::size_t>(labels[i])];
+    const Eigen::Vector3d p = r.truth.positions[i].cast<double>();
+    const Eigen::Vector3d n = r.truth.normals[i].cast<double>();
+    const double along = (r.scan.positions[i] - r.truth.positions[i]).cast<double>().dot(n);
+    sum2 += along * along;
+    ++surface_points;
+    if (labels[i] > 10) continue;
+    const Expected expected = building_truth(labels[i], p);
+    if (!(expected.on_part && expected.distance < 1e-5 && (n - expected.normal).norm() < 1e-5) && ++bad < 5)
+      ADD_FAILURE() << "point " << i << " label " << labels[i] << " at " << p.transpose();
+  }
+  EXPECT_EQ(bad, 0u);
+  for (std::size_t label = 0; label < counts.size(); ++label) EXPECT_GT(counts[label], 20u) << r.surface_names[label];
+  // A quarter foliage (the trunks' few hundred points with it).
+  EXPECT_NEAR(static_cast<double>(foliage) / static_cast<double>(r.scan.size()), 0.25, 0.01);
+  // Noise 0.01 m along the normal.
+  EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(surface_points)), 0.01, 0.0005);
+  // Spread by area: the front wall (72 m^2 less 8 windows and the ledge band: 56.76) against the
+  // ground (27 x 16 less the two footprints: 311).
+  EXPECT_NEAR(static_cast<double>(counts[1]) / static_cast<double>(counts[0]), 56.76 / 311.0, 0.05 * 56.76 / 311.0);
+  EXPECT_THROW(generate("building", options(1000, 0.0, 1, true)), InputError);
 }
 
 TEST(Generate, SceneIsThePanelAndThreeSeparateBlocksSpreadByArea) {

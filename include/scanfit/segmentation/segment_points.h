@@ -57,7 +57,7 @@ struct SegmentResult {
   std::size_t min_region = 0;   //!< smallest region kept, points
   std::size_t unassigned = 0;   //!< points with region -1
   std::size_t absorbed = 0;     //!< leftover points that joined an adjacent region
-  std::size_t merged = 0;       //!< regions merged into a larger touching one (fragments)
+  std::size_t merged = 0;       //!< regions merged into a larger touching (or near) one (fragments)
   std::size_t moved = 0;        //!< boundary points moved to a touching region whose surface is nearer
   std::size_t seeds_tried = 0;  //!< seeds grown (kept or dropped)
   double seconds_features = 0.0;//!< neighbours, normals, surface variation, noise
@@ -71,11 +71,14 @@ struct SegmentResult {
 //!    `growth_k` neighbours, one per sector around the normal (so growth crosses scanner stripes).
 //! 2. Thresholds from the context's noise() and spacing(): eps0 = 3 sigma, eps1 = 3x the normal
 //!    noise, rho_S = 3 spacings.
-//! 3. Seeds in increasing surface variation; each grows by G0 and G1 compatibility with its
+//! 3. Seeds in increasing surface variation, up to a neighbourhood twice as thick as the median's
+//!    (volume scatter such as foliage seeds nothing); each grows by G0 and G1 compatibility with its
 //!    surface, refitted with the simplest kind that holds it (fit_simplest()) and regrown until it
 //!    stops; then the more complex kinds are tried. A region no kind holds within 1.2 sigma takes
 //!    its own noise (at most 4 sigma) unless `distance` is given.
-//! 4. Fragments merge into a touching region whose surface holds both; leftovers join the nearest
+//! 4. Fragments merge into a touching region whose surface holds both, or into a region within two
+//!    seed radii when one of them is a primitive (a wall cut in two by a ledge along it); both of
+//!    at least 100 points; leftovers join the nearest
 //!    touching surface within absorb_factor x eps0; boundary points settle on the nearer surface.
 //! Frees the context's kd-tree after the features unless it keeps it (ContextParams::keep_kd_tree).
 //! Deterministic and independent of the thread count. Non-finite points are never assigned.

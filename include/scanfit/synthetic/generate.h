@@ -47,7 +47,7 @@ struct GenerateResult {
   std::vector<std::string> surface_names;  //!< label id -> what the surface is ("fillet", "plane +z", ...)
 };
 
-//! \brief Kinds: panel, planes-gap, cylinder-sphere, primitives, scene.
+//! \brief Kinds: panel, planes-gap, cylinder-sphere, primitives, scene, building.
 const std::vector<std::string>& generate_kinds();
 
 //! \brief Generates a synthetic scan.
