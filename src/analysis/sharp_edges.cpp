@@ -206,15 +206,19 @@ struct CreaseTest {
   }
 };
 
-// Best two-sided split of `local` (vertex at the origin, coordinates in units of the ball radius,
-// a across the supposed crease); false when no split has enough points on both sides.
-bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& prefix, Crease& crease) {
-  if (local.size() < 2 * k_min_side) return false;
-  std::sort(local.begin(), local.end(), [](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
-    return p.x() < q.x() || (p.x() == q.x() && (p.y() < q.y() || (p.y() == q.y() && p.z() < q.z())));
-  });
-  // Every `stride`-th split first, then every split around the best of those: the residual
-  // changes slowly from one split to the next, and the fits are the test's main cost.
+// The best split of `local`, sorted along a, into two planar sides: their terms, residual (sum of
+// squared heights), perpendicular residual (of distances) and the moments of the left side and of all.
+struct Split {
+  double residual = std::numeric_limits<double>::infinity();
+  double perpendicular = 0.0;
+  SideTerms left = SideTerms::Zero(), right = SideTerms::Zero();
+  Moments left_moments, total;
+};
+
+// Every `stride`-th split first, then every split around the best of those: the residual changes
+// slowly from one split to the next, and the fits are the test's main cost. False when no split
+// has fits on both sides.
+bool best_split(std::span<const Eigen::Vector3d> local, std::vector<Moments>& prefix, Split& split) {
   const std::size_t first = k_min_side, last = local.size() - k_min_side;
   const std::size_t stride = std::max<std::size_t>(1, local.size() / k_coarse_splits);
   // The moments of the first k points are kept only at the coarse splits (prefix[j] at split
@@ -231,9 +235,7 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
     for (; k < local.size(); ++k) sum.add(local[k]);
     prefix[coarse_count] = sum;
   }
-  const Moments& total = prefix[coarse_count];
-  double best = std::numeric_limits<double>::infinity(), best_perpendicular = 0.0;
-  SideTerms best_left = SideTerms::Zero(), best_right = SideTerms::Zero();
+  split.total = prefix[coarse_count];
   // Distances to a side, not heights: a steep side's heights exaggerate its noise.
   const auto slope2 = [](const SideTerms& side) { return 1.0 + side.segment<2>(1).squaredNorm(); };
   const auto try_sides = [&](const Moments& left_moments, const Moments& right_moments) {
@@ -241,22 +243,19 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
     double left_residual, right_residual;
     if (!fit_side<k_plane_terms>(left_moments, left, left_residual) ||
         !fit_side<k_plane_terms>(right_moments, right, right_residual) ||
-        !(left_residual + right_residual < best))
+        !(left_residual + right_residual < split.residual))
       return false;
-    best = left_residual + right_residual;
-    best_perpendicular = left_residual / slope2(left) + right_residual / slope2(right);
-    best_left = left;
-    best_right = right;
+    split.residual = left_residual + right_residual;
+    split.perpendicular = left_residual / slope2(left) + right_residual / slope2(right);
+    split.left = left;
+    split.right = right;
+    split.left_moments = left_moments;
     return true;
   };
   std::size_t coarse = 0;
-  Moments best_left_moments;
   for (std::size_t j = 0; j < coarse_count; ++j)
-    if (try_sides(prefix[j], total - prefix[j])) {
-      coarse = first + j * stride;
-      best_left_moments = prefix[j];
-    }
-  if (!std::isfinite(best)) return false;
+    if (try_sides(prefix[j], split.total - prefix[j])) coarse = first + j * stride;
+  if (!std::isfinite(split.residual)) return false;
   const std::size_t fine_begin = std::max(first, coarse - std::min(coarse, stride - 1));
   const std::size_t fine_end = std::min(last, coarse + stride - 1);
   // From the coarse split at or before fine_begin (fine_begin >= first).
@@ -265,13 +264,30 @@ bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& pr
   std::size_t k = first + from * stride;
   for (; k < fine_begin; ++k) running.add(local[k]);
   for (; k <= fine_end; running.add(local[k++]))
-    if (k != coarse && try_sides(running, total - running)) best_left_moments = running;
+    if (k != coarse) try_sides(running, split.total - running);
+  return true;
+}
+
+// Best two-sided split of `local` (vertex at the origin, coordinates in units of the ball radius,
+// a across the supposed crease); false when no split has enough points on both sides.
+bool locate_crease(std::vector<Eigen::Vector3d>& local, std::vector<Moments>& prefix, Crease& crease) {
+  if (local.size() < 2 * k_min_side) return false;
+  std::sort(local.begin(), local.end(), [](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+    return p.x() < q.x() || (p.x() == q.x() && (p.y() < q.y() || (p.y() == q.y() && p.z() < q.z())));
+  });
+  Split split;
+  if (!best_split(local, prefix, split)) return false;
+  const double best = split.residual;
+  const SideTerms& best_left = split.left;
+  const SideTerms& best_right = split.right;
+  const Moments& best_left_moments = split.left_moments;
+  const Moments& total = split.total;
   HeightField quadric;
   HeightFitStats stats;
   if (!fit_height_field(local, {}, 2, 1.0, quadric, &stats)) return false;
   constexpr double k_side_parameters = 2 * 4 + 1;  // two sides and the split
   crease.improvement = stats.residual - best;
-  crease.variance = best_perpendicular / (double(local.size()) - k_side_parameters);
+  crease.variance = split.perpendicular / (double(local.size()) - k_side_parameters);
   crease.quadric_variance = stats.residual / double(local.size() - 6);
   crease.line.left_normal = Eigen::Vector3d(-best_left[1], -best_left[2], 1.0);
   crease.line.right_normal = Eigen::Vector3d(-best_right[1], -best_right[2], 1.0);
@@ -424,6 +440,10 @@ std::size_t decide_candidates(const Shape& shape, const TestSample& sample, std:
                               std::vector<std::uint8_t>& sharp) {
   const KdTree tested_tree(sample.tested_positions);
   std::vector<std::uint8_t> tested_own(shape.size(), 0);
+  // Crowded balls (three surfaces: a corner, a narrow strip) count on clouds only. A mesh's
+  // segmentation never enters a sharp vertex, and strips between close creases flagged across
+  // their width (fandisk's) would leave no room for their own regions.
+  const bool crowded_count = !shape.is_mesh();
   parallel_for_chunks(sample.candidates.size(), [&](std::size_t begin, std::size_t end) {
     CreaseTester::Scratch scratch;
     std::vector<Neighbor> nearest;
@@ -439,7 +459,7 @@ std::size_t decide_candidates(const Shape& shape, const TestSample& sample, std:
       };
       auto located = locate();
       // Around a corner every nearby ball is crowded: the creases are located farther along them.
-      if (located == nearest.end() && !shape.is_mesh() &&
+      if (located == nearest.end() && crowded_count &&
           std::any_of(nearest.begin(), nearest.end(), [&](const Neighbor& nb) { return tests[nb.index].crowded; })) {
         tested_tree.knn(shape.positions[i], k_crowded_neighbors, nearest);
         located = locate();
@@ -452,10 +472,8 @@ std::size_t decide_candidates(const Shape& shape, const TestSample& sample, std:
       // sides, more surface than the disc the estimate assumes); the test's two sides measure it.
       const double band = width * (shape.is_mesh() ? double(spacing[i]) : own.spacing);
       // A crowded ball's own line is the best split of three surfaces: the crease a neighbour
-      // located, with two sides only, is where the vertex lies. Not on a mesh (nor the wider
-      // search above): its segmentation never enters a sharp vertex, and strips between close
-      // creases flagged across their width (fandisk's) leave no room for their own regions.
-      const bool crowded = own.crowded && !shape.is_mesh();
+      // located, with two sides only, is where the vertex lies.
+      const bool crowded = own.crowded && crowded_count;
       sharp[i] = own.passed ? own.distance(p) <= band : crowded && tests[located->index].distance(p) <= band;
     }
   });
