@@ -9,6 +9,7 @@
 // z (TYPE F SIZE 8) and ascii coordinates are read as double and placed like the PLY reader's
 // (coordinates.h): a georeferenced cloud keeps its precision.
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <optional>
@@ -148,13 +149,11 @@ struct Slot {
   std::size_t stride = 0;  //!< binary: bytes between points
 };
 
-// Double x, y or z: Double (the file's precision kept); else ascii: Text; else Float.
-CoordinateStorage coordinate_storage(const PcdHeader& header) {
-  for (const PcdField& f : header.fields)
-    if (f.count == 1 && f.type == ScalarType::Float64 &&
-        (f.name == prop::k_x || f.name == prop::k_y || f.name == prop::k_z))
-      return CoordinateStorage::Double;
-  return header.data == "ascii" ? CoordinateStorage::Text : CoordinateStorage::Float;
+CoordinateStorage storage_of(const PcdHeader& header) {
+  const bool double_axis = std::any_of(header.fields.begin(), header.fields.end(), [](const PcdField& f) {
+    return f.count == 1 && f.type == ScalarType::Float64 && is_position_axis(f.name);
+  });
+  return coordinate_storage(double_axis, header.data == "ascii");
 }
 
 std::vector<Slot> plan_slots(const PcdHeader& header, CoordinateStorage storage, Shape& shape, ReadInfo& info,
@@ -235,11 +234,8 @@ struct Colours {
 };
 
 float* float_target(const Slot& slot, Shape& shape) {
-  Eigen::Vector3f* points = slot.target == Slot::Target::Position ? shape.positions.data() : shape.normals.data();
-  return points->data() + slot.axis;
+  return float_axis(shape, slot.target == Slot::Target::Position, slot.axis);
 }
-
-double* coordinate_target(const Slot& slot, Shape& shape) { return shape.input_coordinates.data()->data() + slot.axis; }
 
 void read_ascii(std::span<const char> body, std::uint64_t first_line, std::size_t n, const std::vector<Slot>& slots,
                 Shape& shape, const std::string& name) {
@@ -264,7 +260,9 @@ void read_ascii(std::span<const char> body, std::uint64_t first_line, std::size_
           // NaN is how organised clouds mark missing points: accepted here, dropped afterwards.
           float_target(slot, shape)[3 * i] = number_at<float>(fields[s], name, l);
           break;
-        case Slot::Target::Coordinate: coordinate_target(slot, shape)[3 * i] = number_at<double>(fields[s], name, l); break;
+        case Slot::Target::Coordinate:
+          coordinate_axis(shape, slot.axis)[3 * i] = number_at<double>(fields[s], name, l);
+          break;
         case Slot::Target::Colour:
           colours.set(i, slot.type == ScalarType::Float32 ? std::bit_cast<std::uint32_t>(number_at<float>(fields[s], name, l))
                                                           : static_cast<std::uint32_t>(number_at<std::int64_t>(fields[s], name, l)));
@@ -292,7 +290,7 @@ void read_columns(const char* data, std::size_t n, const std::vector<Slot>& slot
       case Slot::Target::Position:
       case Slot::Target::Normal: load_floats(from, slot.stride, n, slot.type, swap, float_target(slot, shape), 3); break;
       case Slot::Target::Coordinate:
-        load_floats(from, slot.stride, n, slot.type, swap, coordinate_target(slot, shape), 3);
+        load_floats(from, slot.stride, n, slot.type, swap, coordinate_axis(shape, slot.axis), 3);
         break;
       case Slot::Target::Colour:
         for (std::size_t i = 0; i < n; ++i) colours.set(i, load<std::uint32_t>(from + i * slot.stride, swap));
@@ -350,7 +348,7 @@ ReadResult read_pcd(std::span<const char> bytes, const std::string& name) {
       throw InputError::at_byte(name, where + 8, "corrupt LZF compressed data");
   }
 
-  const CoordinateStorage storage = coordinate_storage(header);
+  const CoordinateStorage storage = storage_of(header);
   std::vector<Slot> slots = plan_slots(header, storage, shape, result.info, name);
   if (header.data == "ascii") {
     read_ascii(body, header.body_line, n, slots, shape, name);

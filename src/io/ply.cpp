@@ -183,13 +183,11 @@ struct VertexColumn {
   Attribute* attribute = nullptr;
 };
 
-// Double x, y or z: Double (the file's precision kept); else ascii: Text; else Float.
-CoordinateStorage coordinate_storage(const PlyElement& element, bool ascii) {
-  for (const PlyProperty& p : element.properties)
-    if (!p.count_type && p.type == ScalarType::Float64 &&
-        (p.name == prop::k_x || p.name == prop::k_y || p.name == prop::k_z))
-      return CoordinateStorage::Double;
-  return ascii ? CoordinateStorage::Text : CoordinateStorage::Float;
+CoordinateStorage storage_of(const PlyElement& element, bool ascii) {
+  const bool double_axis = std::any_of(element.properties.begin(), element.properties.end(), [](const PlyProperty& p) {
+    return !p.count_type && p.type == ScalarType::Float64 && is_position_axis(p.name);
+  });
+  return coordinate_storage(double_axis, ascii);
 }
 
 std::vector<VertexColumn> vertex_columns(const PlyElement& element, CoordinateStorage storage, Shape& shape, ReadInfo& info,
@@ -239,12 +237,7 @@ std::vector<VertexColumn> vertex_columns(const PlyElement& element, CoordinateSt
 }
 
 float* float_target(const VertexColumn& column, Shape& shape) {
-  Eigen::Vector3f* points = column.target == VertexColumn::Target::Position ? shape.positions.data() : shape.normals.data();
-  return points->data() + column.axis;
-}
-
-double* coordinate_target(const VertexColumn& column, Shape& shape) {
-  return shape.input_coordinates.data()->data() + column.axis;
+  return float_axis(shape, column.target == VertexColumn::Target::Position, column.axis);
 }
 
 std::string record_place(std::string_view element, std::uint64_t index) {
@@ -294,7 +287,7 @@ class BinaryBody {
 void read_binary_vertices(BinaryBody& body, const PlyElement& element, const std::vector<VertexColumn>& columns,
                           Shape& shape) {
   const std::size_t n = element.count;
-  if (n == 0) return;  // float_target and coordinate_target need a first element
+  if (n == 0) return;  // float_target and coordinate_axis need a first element
   if (!element.has_lists()) {
     const std::size_t record = element.min_binary_size();
     // check_counts bounded n * record by the whole body, but list items of earlier elements may
@@ -312,7 +305,7 @@ void read_binary_vertices(BinaryBody& body, const PlyElement& element, const std
                       column.attribute->bytes(first));
         } else if (column.target == VertexColumn::Target::Coordinate) {
           load_floats(records + offset, record, last - first, p.type, body.swap(),
-                      coordinate_target(column, shape) + 3 * first, 3);
+                      coordinate_axis(shape, column.axis) + 3 * first, 3);
         } else if (column.target != VertexColumn::Target::Skip) {
           load_floats(records + offset, record, last - first, p.type, body.swap(), float_target(column, shape) + 3 * first, 3);
         }
@@ -334,7 +327,7 @@ void read_binary_vertices(BinaryBody& body, const PlyElement& element, const std
       if (column.target == VertexColumn::Target::Attribute) {
         load_column(body.here(), 0, 1, scalar_size(p.type), body.swap(), column.attribute->bytes(v));
       } else if (column.target == VertexColumn::Target::Coordinate) {
-        load_floats(body.here(), 0, 1, p.type, body.swap(), coordinate_target(column, shape) + 3 * v, 3);
+        load_floats(body.here(), 0, 1, p.type, body.swap(), coordinate_axis(shape, column.axis) + 3 * v, 3);
       } else if (column.target != VertexColumn::Target::Skip) {
         load_floats(body.here(), 0, 1, p.type, body.swap(), float_target(column, shape) + 3 * v, 3);
       }
@@ -501,7 +494,7 @@ ReadResult read_ply(std::span<const char> bytes, const std::string& name) {
   for (const PlyElement& element : header.elements)
     if (element.name == k_vertex && !vertex_element) vertex_element = &element;
   if (!vertex_element) throw InputError::at(name, "header", "no vertex element");
-  const CoordinateStorage storage = coordinate_storage(*vertex_element, header.encoding == PlyEncoding::Ascii);
+  const CoordinateStorage storage = storage_of(*vertex_element, header.encoding == PlyEncoding::Ascii);
   const std::vector<VertexColumn> columns = vertex_columns(*vertex_element, storage, shape, info, name);
   const std::uint64_t vertex_count = vertex_element->count;
 
