@@ -108,7 +108,7 @@ void add_segment_command(CLI::App& root) {
       "normal noise (at least 1 degree). A region that no type holds within 1.2 sigma takes the best\n"
       "type's RMS as its own noise (at most 4 sigma; errors correlated over many neighbours, as in\n"
       "stereo depth): its tolerance follows, and its type is chosen again on all of it when it stops.\n"
-      "A --tolerance you give is kept everywhere. Regions under max(100, points/2000) are dropped,\n"
+      "A --tolerance you give is kept everywhere. Regions under points/2000 (100 to 1,000) are dropped,\n"
       "fragments merge into a touching region that holds them; leftover points join the touching region\n"
       "whose surface is within 2x its tolerance of them, else stay unassigned (region -1).\n"
       "Writes OUT with `region` (int) and red green blue per region (grey: unassigned); --surfaces\n"

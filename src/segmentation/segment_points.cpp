@@ -73,6 +73,10 @@ void balanced_row(std::span<const Eigen::Vector3f> positions, std::uint32_t i, c
     if (!taken[f] && found[f].index != i) row[t++] = found[f].index;
 }
 
+// A region of this many points is a surface at any scan size: n / 2000 of a 10M-point multi-part
+// scan was 5,000, and the countersinks (4,470 points each) vanished there.
+constexpr std::size_t k_min_region_cap = 1000;
+
 // The seed order's key of a surface variation: its float's top 16 bits (a bfloat16: monotonic for
 // non-negative values, 0.4% apart), 2 bytes a point where the features' memory peaks.
 std::uint16_t variation_key(float variation) {
@@ -167,7 +171,7 @@ SegmentResult segment_points(ScanContext& context, const SegmentParams& params) 
   result.distance = params.distance > 0.0 ? params.distance : std::max(3.0 * noise.sigma, 1e-3 * spacing);
   result.angle = params.angle > 0.0 ? params.angle : std::max(3.0 * noise.normal_noise, std::numbers::pi / 180.0);
   result.seed_radius = params.seed_radius > 0.0 ? params.seed_radius : 3.0 * spacing;
-  result.min_region = params.min_region > 0 ? params.min_region : std::max<std::size_t>(100, n / 2000);
+  result.min_region = params.min_region > 0 ? params.min_region : std::clamp<std::size_t>(n / 2000, 100, k_min_region_cap);
   result.seconds_features = seconds_since(start);
 
   const auto growth_start = Clock::now();

@@ -2,6 +2,7 @@
 // `segment_index` of the CGAL ball, and what is known of two real scans.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -139,6 +140,55 @@ TEST(SegmentPoints, CgalBallMatchesItsSegments) {
   EXPECT_LE(s.unassigned, 0.01);  // measured 0.41%; 2.4x: a band of edge points left out would show
   EXPECT_EQ(s.regions, 20u);      // one per facet, as measured
   EXPECT_EQ(regions_not_held(r), 0u);
+}
+
+// The kind chosen for a true plane, cylinder, cone or sphere does not depend on the point count:
+// the machined block sampled uniformly at random (not the kind's even sampling) at 100k and 1M
+// points, and the scene's three turned blocks within 10M points (shuffled: 400k a block; 55 s and
+// 1.7 GB with its generation, on shared cores). At 10M the scene's countersinks (4,470 points each)
+// were dropped under the size limit of n / 2000 (5,000), now at most 1,000. Known shortfall: the
+// scene's panel at 10M gives its fillet and flange to one spline (cylinder and plane at 1M).
+TEST(SegmentPoints, KindOfEachPrimitiveDoesNotDependOnThePointCount) {
+  const std::array<SurfaceKind, 10> block{
+      SurfaceKind::Plane,    SurfaceKind::Plane, SurfaceKind::Plane,    SurfaceKind::Plane, SurfaceKind::Plane,
+      SurfaceKind::Cylinder, SurfaceKind::Plane, SurfaceKind::Cylinder, SurfaceKind::Cone,  SurfaceKind::Sphere};
+  struct Case {
+    const char* kind;
+    std::size_t points;
+    std::int32_t first_block_label, blocks;
+  };
+  for (const Case& c :
+       {Case{"primitives", 100'000, 0, 1}, Case{"primitives", 1'000'000, 0, 1}, Case{"scene", 10'000'000, 4, 3}}) {
+    SCOPED_TRACE(std::string(c.kind) + " " + std::to_string(c.points));
+    GenerateParams params;
+    params.points = c.points;
+    params.sampling = Sampling::Uniform;
+    params.shuffle = c.points > 1'000'000;
+    GenerateResult scan = generate(c.kind, params);
+    const std::vector<std::int32_t> labels = int_column(scan.scan, "label");
+    scan.truth = {};  // 10M points: the truth's copy is not needed
+    const SegmentResult r = test::segmented(scan.scan.positions);
+    std::map<std::int32_t, std::map<std::int32_t, std::size_t>> regions_of;
+    for (std::size_t i = 0; i < labels.size(); ++i) ++regions_of[labels[i]][r.region[i]];
+    const auto kind_of = [&](std::int32_t label) {
+      const auto& regions = regions_of[label];
+      const auto largest = std::max_element(regions.begin(), regions.end(),
+                                            [](const auto& a, const auto& b) { return a.second < b.second; });
+      return largest->first < 0
+                 ? std::string("unassigned")
+                 : std::string(surface_kind_name(r.regions[static_cast<std::size_t>(largest->first)].surface.kind()));
+    };
+    for (std::int32_t b = 0; b < c.blocks; ++b)
+      for (std::size_t k = 0; k < block.size(); ++k) {
+        const std::int32_t label =
+            c.first_block_label + b * static_cast<std::int32_t>(block.size()) + static_cast<std::int32_t>(k);
+        EXPECT_EQ(kind_of(label), surface_kind_name(block[k])) << scan.surface_names[static_cast<std::size_t>(label)];
+      }
+    if (std::string_view(c.kind) == "scene") {
+      const bool fillet_and_flange = kind_of(2) == "cylinder" && kind_of(3) == "plane";
+      test::record_shortfall("panel_fillet_and_flange_kinds_at_10M", fillet_and_flange ? 1.0 : 0.0, 1.0);
+    }
+  }
 }
 
 // The building (generate building, metres): its eleven walls, roofs and ground each one region

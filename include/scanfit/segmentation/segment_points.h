@@ -23,7 +23,7 @@ struct SegmentParams {
   double distance = 0.0;        //!< G0 threshold eps0, model units; 0 = 3 sigma of the noise estimate
   double angle = 0.0;           //!< G1 threshold eps1, radians; 0 = 3 x the median normal noise (at least 1 degree)
   double seed_radius = 0.0;     //!< rho_S, model units; 0 = 3 x the mean spacing (about 30 points)
-  std::size_t min_region = 0;   //!< smallest region kept, points; 0 = max(100, n / 2000)
+  std::size_t min_region = 0;   //!< smallest region kept, points; 0 = n / 2000, within 100 to 1,000
   std::size_t fit_sample = 2048;//!< regions are fitted on every m-th point, m the smallest leaving at most this many
   int max_iterations = 25;      //!< refit-and-regrow rounds per region at most
   double growth_stop = 0.01;    //!< a region has stopped when a regrow adds less than this fraction of it
