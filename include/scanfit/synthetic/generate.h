@@ -28,11 +28,12 @@ Sampling parse_sampling(std::string_view name);
 struct GenerateParams {
   std::size_t points = 0;      //!< target number of points; 0 = the kind's default
   double noise = -1.0;         //!< Gaussian noise sigma along the true normal, model units; < 0 = the kind's default
-  double outliers = 0.0;       //!< fraction of points made outliers, 0 to 1: moved along the normal uniformly
-                               //!< within +-5 mm (panel, primitives) or +-100 default sigmas (the unitless
-                               //!< kinds) and marked by the uchar attribute `outlier` = 1 in the scan
+  //! fraction of points made outliers, 0 to 1: moved along the normal uniformly within +-5 mm
+  //! (panel, primitives, scene), +-0.5 m (building) or +-100 default sigmas (the unitless kinds) and
+  //! marked by the uchar attribute `outlier` = 1 in the scan
+  double outliers = 0.0;
   std::uint64_t seed = 1;      //!< the same seed gives the same file on every machine and thread count
-  bool mesh = false;           //!< triangulate: panel, primitives and scene (planes-gap and cylinder-sphere throw)
+  bool mesh = false;           //!< triangulate: panel, primitives and scene (the other kinds throw)
   Sampling sampling = Sampling::Default;  //!< of a cloud (a mesh's vertices are its grid's)
   //! true: the points (and the truth's, alike) in a random order, as a merge of scans or another
   //! tool's export has them, instead of the order they were sampled in (scanner order)
