@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <string>
 
 #include "scanfit/core/errors.h"
 #include "synthetic/kinds.h"
@@ -156,6 +157,9 @@ GenerateResult generate(std::string_view kind, const GenerateParams& params) {
   else
     throw InputError("generate: unknown kind '" + std::string(kind) +
                      "' (panel, planes-gap, cylinder-sphere, primitives, scene, building)");
+  if (result.scan.size() == 0)
+    throw InputError("generate: too few points for " + std::string(kind) + " (asked " + std::to_string(params.points) +
+                     ", none came out)");
   if (params.shuffle) synthetic::shuffle_points(result, params.seed);
   return result;
 }

@@ -4,6 +4,7 @@
 // at several orientations and surfaces of every kind. The points are spread by area over all parts
 // (default 400,000); mm.
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -34,11 +35,16 @@ GenerateResult generate_scene(const GenerateParams& params) {
   const auto total = static_cast<double>(points_or(params, 400000));
   GenerateParams part = params;
   part.shuffle = false;
-  part.points = static_cast<std::size_t>(std::llround(total * panel_area / (panel_area + k_blocks * block_area)));
+  // At least a point a part: 0 would ask a part for its own default count.
+  const auto share = [&](double area) {
+    return std::max<std::size_t>(
+        1, static_cast<std::size_t>(std::llround(total * area / (panel_area + k_blocks * block_area))));
+  };
+  part.points = share(panel_area);
   GenerateResult scene = generate_panel(part);
   const BoundingBox box = bounding_box(scene.truth.positions);
   for (int k = 0; k < k_blocks; ++k) {
-    part.points = static_cast<std::size_t>(std::llround(total * block_area / (panel_area + k_blocks * block_area)));
+    part.points = share(block_area);
     part.seed = params.seed + 1 + static_cast<std::uint64_t>(k);
     GenerateResult block = generate_primitives(part);
     // 150 mm from the panel's edge: more than a block's half diagonal (72 mm) at any angle.

@@ -219,6 +219,12 @@ TEST(Generate, RejectsBadRequests) {
   EXPECT_THROW(generate("planes-gap", options(0, 0.0, 1, true)), InputError);
   EXPECT_EQ(generate_kinds().size(), 6u);
   EXPECT_THROW(parse_sampling("random"), InputError);
+  // So few points that none come out: refused, not an empty file.
+  EXPECT_THROW(generate("panel", options(1)), InputError);
+  // A tiny scene is tiny: every part gets its share, at least one point (0 asked a part for its default).
+  const GenerateResult tiny = generate("scene", options(5));
+  EXPECT_GE(tiny.scan.size(), 1u);
+  EXPECT_LE(tiny.scan.size(), 8u);
 }
 
 // Coefficient of variation of the distance from each point to its nearest neighbour: about 0.52
