@@ -2,8 +2,8 @@
 """The speed matrix: every stage, as `scanfit` runs it from the command line, on 1M-point scans of
 many kinds, so that the figure we quote is the worst row's and not our own generator's best.
 
-Rows: the panel (one part) and the scene (the panel and three machined blocks with 90-degree edges)
-in scanner order and shuffled, striped, uniform random and grid sampling, a mesh and a cloud, mm and
+Rows: the panel (one part), the scene (the panel and three machined blocks with 90-degree edges)
+and the building (metres, a quarter of it foliage) in scanner order and shuffled, striped, uniform random and grid sampling, a mesh and a cloud, mm and
 metres, and the real scans of ../shared/data tiled up to the size (a row says how). Each stage runs
 in its own process under /usr/bin/time: wall, CPU (user + system) and peak RSS per point.
 --threads-check runs each stage again on one thread and compares the outputs byte for byte.
@@ -54,6 +54,7 @@ ROWS = {
     "scene-uniform-shuffled": generated("scene", "--sampling", "uniform", "--shuffle"),
     "scene-striped-shuffled": generated("scene", "--sampling", "striped", "--shuffle"),
     "scene-uniform-shuffled-metres": ("metres", "scene-uniform-shuffled", None),
+    "building-shuffled": generated("building", "--shuffle"),
     "bunny-tiled": tiled(DATA / "real_scans/stanford_bunny/bun000.ply", "grid"),
     "table-scene-tiled": tiled(DATA / "real_scans/pcl/table_scene_mug_stereo_textured.pcd", "grid"),
 }
