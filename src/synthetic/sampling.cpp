@@ -298,6 +298,7 @@ GenerateResult assemble(const std::vector<PatchSamples>& pieces, const ScanModel
 // Appends `from` to `to`: points, normals, faces renumbered, every column (zero where a shape lacks
 // it) and `label` offset by `label_offset`.
 void append_shape(Shape& to, const Shape& from, std::int32_t label_offset) {
+  if (from.size() == 0) return;  // a tiny scene's part may have no point: nothing to copy from
   const std::size_t first = to.size();
   to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
   to.normals.insert(to.normals.end(), from.normals.begin(), from.normals.end());
