@@ -729,9 +729,9 @@ Fragments RegionGrower::collect_fragments() const {
 // stands out of a surface (a ledge along a wall) cuts its growth in two, and the two halves are one
 // surface. Near regions join as touching ones do, on the surface of the one that is a primitive:
 // not two freeform ones, which a spline refitted to both joins with a free bend across the gap
-// that the probes miss (the CGAL ball's panels joined at 18 eps0). Nor regions of fewer than k_bridge_points: the
-// halves of a cut surface are regions in their own right, and a small plane's test is weak where
-// eps0 is large against it (a CAD sheet's 15-vertex planes joined at 1 eps0).
+// that the probes miss (the CGAL ball's panels joined at 18 eps0). Nor regions of fewer than
+// k_bridge_points: the halves of a cut surface are regions in their own right, and a small plane's
+// test is weak where eps0 is large against it (a CAD sheet's 15-vertex planes joined at 1 eps0).
 void RegionGrower::add_near_regions(std::span<const std::uint32_t> rim, Fragments& fragments) const {
   constexpr double k_bridge_seed_radii = 2.0;
   constexpr std::size_t k_bridge_points = 100;

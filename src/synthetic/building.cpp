@@ -81,46 +81,37 @@ void add_wall(const Wall& wall, std::vector<Patch>& patches, std::vector<std::st
       if (o.contains(a, b)) return false;
     return true;
   };
-  auto detail = [&](Patch patch, const std::string& what) {
-    patches.push_back(std::move(patch));
+  // A detail face: a plane of its own, the next label.
+  const auto detail = [&](double width, double height, const std::function<Eigen::Vector3d(double, double)>& point,
+                          const Eigen::Vector3d& normal, const std::string& what) {
+    patches.push_back(flat(width, height, point, normal, next_label++));
     names.push_back("detail: " + name + " " + what);
-    ++next_label;
   };
   for (std::size_t k = 0; k < wall.openings.size(); ++k) {
     const Opening o = wall.openings[k];
     const std::string window = "window " + std::to_string(k + 1);
+    const auto into = [=](double a, double b, double depth) { return wall.at(o.a0 + a, o.b0 + b, -depth); };
     detail(
-        flat(
-            o.width, o.height, [=](double a, double b) { return wall.at(o.a0 + a, o.b0 + b, -k_recess); }, n, next_label),
-        window + " back (0.2 m deep)");
+        o.width, o.height, [=](double a, double b) { return into(a, b, k_recess); }, n, window + " back (0.2 m deep)");
     // Reveals face into the opening: the left one along the wall, the head down, the sill up.
-    detail(flat(
-               k_recess, o.height, [=](double t, double b) { return wall.at(o.a0, o.b0 + b, -t); }, wall.along, next_label),
-           window + " left reveal");
-    detail(flat(
-               k_recess, o.height, [=](double t, double b) { return wall.at(o.a0 + o.width, o.b0 + b, -t); }, -wall.along,
-               next_label),
-           window + " right reveal");
-    detail(flat(
-               o.width, k_recess, [=](double a, double t) { return wall.at(o.a0 + a, o.b0, -t); }, k_up, next_label),
-           window + " sill");
-    detail(flat(
-               o.width, k_recess, [=](double a, double t) { return wall.at(o.a0 + a, o.b0 + o.height, -t); }, -k_up,
-               next_label),
-           window + " head");
+    detail(
+        k_recess, o.height, [=](double t, double b) { return into(0.0, b, t); }, wall.along, window + " left reveal");
+    detail(
+        k_recess, o.height, [=](double t, double b) { return into(o.width, b, t); }, -wall.along, window + " right reveal");
+    detail(
+        o.width, k_recess, [=](double a, double t) { return into(a, 0.0, t); }, k_up, window + " sill");
+    detail(
+        o.width, k_recess, [=](double a, double t) { return into(a, o.height, t); }, -k_up, window + " head");
   }
   if (!wall.ledge) return;
   const double top = k_ledge_bottom + k_ledge_height;
-  detail(flat(
-             wall.length, k_ledge_height, [=](double a, double b) { return wall.at(a, k_ledge_bottom + b, k_ledge_out); },
-             n, next_label),
-         "ledge face");
-  detail(flat(
-             wall.length, k_ledge_out, [=](double a, double t) { return wall.at(a, top, t); }, k_up, next_label),
-         "ledge top");
   detail(
-      flat(
-          wall.length, k_ledge_out, [=](double a, double t) { return wall.at(a, k_ledge_bottom, t); }, -k_up, next_label),
+      wall.length, k_ledge_height, [=](double a, double b) { return wall.at(a, k_ledge_bottom + b, k_ledge_out); }, n,
+      "ledge face");
+  detail(
+      wall.length, k_ledge_out, [=](double a, double t) { return wall.at(a, top, t); }, k_up, "ledge top");
+  detail(
+      wall.length, k_ledge_out, [=](double a, double t) { return wall.at(a, k_ledge_bottom, t); }, -k_up,
       "ledge underside");
 }
 
