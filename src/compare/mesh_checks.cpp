@@ -21,6 +21,11 @@ namespace {
 using Vec = Eigen::Vector3d;
 using Vec2 = Eigen::Vector2d;
 
+// sin 30 degrees: a face whose normal leans farther along a crease line is on neither of its sides.
+constexpr double k_side_along = 0.5;
+// radians (10 degrees): how far beyond half the crease a face of its sides may turn (noise, facets).
+constexpr double k_side_slack = 0.1745;
+
 void check_mesh(const Shape& mesh, const char* function) {
   if (mesh.triangles.empty()) throw InputError(std::string(function) + ": the mesh has no triangles");
   for (const Triangle& t : mesh.triangles)
@@ -426,6 +431,7 @@ std::vector<double> crease_angle_errors(const Shape& mesh, std::span<const Creas
       const CreaseSample& crease = creases[i];
       const double radius2 = radius * radius;
       tree.overlapping((crease.point.array() - radius).cast<float>(), (crease.point.array() + radius).cast<float>(), near);
+      const Vec along = crease.normal_a.cross(crease.normal_b).normalized();
       Vec side_a = Vec::Zero(), side_b = Vec::Zero();
       for (const std::uint32_t t : near) {
         const Triangle& tri = mesh.triangles[t];
@@ -436,6 +442,14 @@ std::vector<double> crease_angle_errors(const Shape& mesh, std::span<const Creas
                            (centroid - crease.point).squaredNorm() <= radius2;
         const Vec normal = (b - a).cross(c - a);
         if (!close || normal.squaredNorm() == 0.0) continue;
+        // Both sides' normals are square to the crease line; a face whose normal runs along it is a
+        // third face's, met near a corner, and would tilt the side it joined.
+        if (std::abs(normal.normalized().dot(along)) > k_side_along) continue;
+        // Likewise a face turned from both sides by more than a rounded crease turns: the far side
+        // of a second crease alongside.
+        if (std::min(angle_between(normal, crease.normal_a), angle_between(normal, crease.normal_b)) >
+            0.5 * crease.angle + k_side_slack)
+          continue;
         // Summing area-weighted normals: the length of the cross product is twice the area.
         (normal.dot(crease.normal_a) >= normal.dot(crease.normal_b) ? side_a : side_b) += normal;
       }

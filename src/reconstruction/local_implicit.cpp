@@ -5,12 +5,16 @@
 #include <limits>
 #include <optional>
 
+#include <Eigen/Eigenvalues>
+
 #include "scanfit/fitting/height_field.h"
 
 namespace scanfit::reconstruction {
 namespace {
 
 constexpr double k_degree = 3.14159265358979323846 / 180.0;
+// Supports of at most this many points also try groups of points on planes (plane_groups).
+constexpr std::size_t k_max_plane_support = 64;
 
 // Points of one piece's group, as indices into the support.
 using Group = std::vector<std::uint32_t>;
@@ -245,6 +249,58 @@ std::optional<Candidate> refined(const SupportPoints& support, std::vector<Group
   return candidate;
 }
 
+bool better_fit(const Candidate& a, const Candidate& b) {
+  return a.fit.holds != b.fit.holds ? a.fit.holds : a.fit.rms < b.fit.rms;
+}
+
+// Up to `k` groups of points that lie on planes, found greedily: each point's plane through its
+// nearest few, the plane holding most points within the tolerance first. Near a corner of sparse
+// data the normals are smeared over all three faces and their clusters miss the narrowest face;
+// the points themselves still lie on it. Quadratic in the support: for small ones only.
+std::vector<Group> plane_groups(const SupportPoints& support, int k, double tolerance) {
+  constexpr std::size_t k_plane_points = 4;  // the point and its three nearest: few enough to stay on one face
+  const std::size_t n = support.positions.size();
+  std::vector<Eigen::Hyperplane<double, 3>> planes;
+  std::vector<std::pair<double, std::uint32_t>> by_distance(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j)
+      by_distance[j] = {(support.positions[j] - support.positions[i]).squaredNorm(), static_cast<std::uint32_t>(j)};
+    std::partial_sort(by_distance.begin(), by_distance.begin() + k_plane_points, by_distance.end());
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t m = 0; m < k_plane_points; ++m) mean += support.positions[by_distance[m].second];
+    mean /= static_cast<double>(k_plane_points);
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    for (std::size_t m = 0; m < k_plane_points; ++m) {
+      const Eigen::Vector3d d = support.positions[by_distance[m].second] - mean;
+      covariance += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
+    planes.emplace_back(eigen.eigenvectors().col(0), mean);
+  }
+  std::vector<std::uint8_t> claimed(n, 0);
+  std::vector<Group> groups;
+  for (int g = 0; g < k; ++g) {
+    std::size_t best = n, best_count = 0;
+    for (std::size_t p = 0; p < planes.size(); ++p) {
+      std::size_t count = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (!claimed[i] && std::abs(planes[p].signedDistance(support.positions[i])) <= tolerance) ++count;
+      if (count > best_count) best_count = count, best = p;
+    }
+    if (best == n) break;
+    // A group holds every point on its plane, also those of a plane before: an edge's row of
+    // points lies on both faces, and a narrow face may have no other row.
+    Group group;
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::abs(planes[best].signedDistance(support.positions[i])) <= tolerance) {
+        claimed[i] = 1;
+        group.push_back(static_cast<std::uint32_t>(i));
+      }
+    groups.push_back(std::move(group));
+  }
+  return groups;
+}
+
 CellFit to_fit(Candidate c) {
   CellFit fit;
   fit.pieces = std::move(c.pieces);
@@ -345,6 +401,11 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
     };
     if (!means_apart()) break;
     auto pieces = refined(support, std::move(groups), params);
+    if (n <= k_max_plane_support) {
+      auto planar = refined(support, plane_groups(support, k, params.tolerance), params);
+      if (planar && planar->pieces.size() == static_cast<std::size_t>(k) && (!pieces || better_fit(*planar, *pieces)))
+        pieces = std::move(planar);
+    }
     if (pieces && sharper(*pieces)) best = std::move(*pieces);
   }
   return to_fit(std::move(best));

@@ -83,8 +83,9 @@ struct CellFit {
 //! \brief Fits one cell: a single quadric; where the normals say the support holds a crease (the
 //! quadric's normals miss the points' normals by much more than pieces fitted to normal clusters
 //! do) or a surface model's regions meet at more than `crease_angle`, two or three pieces combined
-//! by their convexity. Returns the fit that holds with the fewest pieces, else the lowest RMS.
-//! `scratch` is reused between calls.
+//! by their convexity. The pieces' points come from the normal clusters or, in a small support,
+//! from the planes its points lie on, whichever fits better. Returns the fit that holds with the
+//! fewest pieces, else the lowest RMS. `scratch` is reused between calls.
 CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std::vector<std::int32_t>& scratch);
 
 //! \brief The thesis' C1 piecewise quadratic weight of t = distance / support radius (1 at the

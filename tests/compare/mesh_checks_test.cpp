@@ -1,14 +1,15 @@
 // Mesh checks against exact answers: a cube and its defects for the topology, crossing and folded
 // pairs and a fine sphere for self-intersections, two planes at known angles (sharp and filleted)
-// for the crease dihedral, a labelled point set for the true creases, and a square and an offset
+// for the crease dihedral (and a finely meshed cube for its corners), a labelled point set for the true creases, and a square and an offset
 // cube for the distances.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <numbers>
-
-#include <algorithm>
 
 #include <gtest/gtest.h>
 
@@ -252,6 +253,59 @@ TEST(CreaseAngles, RoundedCreaseMeasuresLess) {
               << " degrees (continuous estimate " << -angle * angle / 8 / k_degree << ")\n";
     EXPECT_LT(mean, -angle * angle / 16) << degrees << " degrees";
   }
+}
+
+// The unit cube with each face a grid of m x m squares (two triangles each), vertices shared
+// along the cube's edges, wound outwards.
+Shape fine_cube(int m) {
+  Shape mesh;
+  std::map<std::array<int, 3>, std::uint32_t> index;
+  const auto vertex = [&](const Eigen::Vector3i& lattice) {
+    const auto [it, added] = index.try_emplace({lattice.x(), lattice.y(), lattice.z()}, std::uint32_t(mesh.size()));
+    if (added) mesh.positions.push_back(lattice.cast<float>() / float(m));
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) {
+          std::array<std::uint32_t, 4> q;
+          for (int c = 0; c < 4; ++c) {
+            Eigen::Vector3i lattice = Eigen::Vector3i::Zero();
+            lattice[axis] = side * m;
+            lattice[u] = i + (c == 1 || c == 2);
+            lattice[v] = j + (c >= 2);
+            q[std::size_t(c)] = vertex(lattice);
+          }
+          // u, v, axis is right-handed: counter-clockwise seen from +axis, so the low side flips.
+          if (side == 1) {
+            mesh.triangles.push_back({q[0], q[1], q[2]});
+            mesh.triangles.push_back({q[0], q[2], q[3]});
+          } else {
+            mesh.triangles.push_back({q[0], q[2], q[1]});
+            mesh.triangles.push_back({q[0], q[3], q[2]});
+          }
+        }
+    }
+  return mesh;
+}
+
+TEST(CreaseAngles, ThirdFaceAtACornerIsNoSideOfTheEdge) {
+  const int m = 10;
+  // Sheared, so no face is square to another: on the cube a third face's normal, square to both
+  // sides, would leave their angle as it is whichever side it joined.
+  Shape mesh = fine_cube(m);
+  for (Eigen::Vector3f& p : mesh.positions) p += Eigen::Vector3f(0.5f, 0.3f, 0.0f) * p.z();
+  const MeshTopology topology = mesh_topology(mesh);
+  ASSERT_TRUE(topology.closed() && topology.oriented());
+  const std::vector<CreaseSample> creases = mesh_creases(mesh, 30 * k_degree);
+  ASSERT_EQ(creases.size(), std::size_t(12 * m));
+  // A ball of three squares reaches the third face from the samples next to a corner: half the
+  // edge's samples lie within it of one.
+  const std::vector<double> errors = crease_angle_errors(mesh, creases, 3.0 / m);
+  for (std::size_t k = 0; k < creases.size(); ++k)
+    EXPECT_NEAR(errors[k] / k_degree, 0.0, 0.01) << "sample at " << creases[k].point.transpose();
 }
 
 TEST(CreaseAngles, OneSidedOrEmptyIsNotMeasurable) {

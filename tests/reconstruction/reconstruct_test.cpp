@@ -169,9 +169,10 @@ TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
   const double hausdorff = hausdorff_distance(mesh, reference);
   const auto creases = mesh_creases(reference, 30.0 * k_degree);
   const auto errors = crease_angle_errors(mesh, creases, 2.5 * result.cell_size);
-  // The measure's ball also catches a third face near a corner: on the reference mesh itself it
-  // finds its own dihedral within 2 degrees at 89.5% of the samples, so the share is also taken
-  // over those samples alone.
+  // The measure leaves out the faces of neither side (a corner's third face, the far side of a
+  // crease alongside), but on the reference mesh itself it still finds its own dihedral within 2
+  // degrees at only 92.5% of the samples (sides that curve), so the share is also taken over those
+  // samples alone.
   const auto own = crease_angle_errors(reference, creases, 2.5 * result.cell_size);
   const auto within = [](double e) { return std::abs(e) <= 2.0 * k_degree; };
   std::size_t measurable = 0, kept_where_measurable = 0;
@@ -200,13 +201,14 @@ TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
   EXPECT_EQ(topology.components, 1u);
   EXPECT_EQ(crossings, 0u);
   // Short of the goal (0.5% of the diagonal; 90% of the feature edges within 2 degrees): measured
-  // 0.66% and 69% (76% of those the reference measures right; median 1.0 degrees, p90 5). The largest distances lie along a blend the file
-  // tessellates with a few wide facets: the smooth surface through their vertices stands up to
-  // 0.0095 off the chords. These bounds hold what is reached.
+  // 0.66% and 76% (82% of those the reference measures right; median 0.8 degrees, p90 3.4). The
+  // largest distance lies along a fillet of 4 facets between samples: a corner of two pieces that
+  // holds every sample within the tolerance (a quarter of the spacing) stands 0.0095 off the
+  // fillet between them. These bounds hold what is reached.
   EXPECT_LE(hausdorff, 0.0075 * diagonal);
-  EXPECT_GE(kept, 0.65);
-  EXPECT_GE(kept_fairly, 0.72);
-  EXPECT_LE(sorted[sorted.size() / 2], 1.3);
+  EXPECT_GE(kept, 0.74);
+  EXPECT_GE(kept_fairly, 0.80);
+  EXPECT_LE(sorted[sorted.size() / 2], 1.0);
 }
 
 // Two real laser scans of the Stanford bunny, 45 degrees apart, merged with the pose of Stanford's
