@@ -121,7 +121,12 @@ void add_reconstruct_command(CLI::App& root) {
       ->check(CLI::PositiveNumber);
   command->add_flag("--ascii", options->ascii, "ascii PLY");
   add_common_options(*command, options->common);
-  command->callback([options] { run_reconstruct(*options); });
+  command->callback([options] {
+    // The mesh checks' trees would land beside the freed lattice: 1M panel 294 -> 270 MB at 32
+    // MiB, 227 MB at 8 but 0.4-1.3 s slower (pages zeroed afresh).
+    map_large_blocks_alone(32);
+    run_reconstruct(*options);
+  });
 }
 
 }  // namespace scanfit::cli

@@ -5,10 +5,6 @@
 #include <optional>
 #include <variant>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
 #include <fmt/core.h>
 
 #include "common.h"
@@ -148,13 +144,9 @@ void add_segment_command(CLI::App& root) {
   command->add_flag("--ascii", options->ascii, "ascii PLY");
   add_common_options(*command, options->common);
   command->callback([options] {
-#if defined(__GLIBC__)
-    // A fixed threshold: blocks of 8 MiB and more (per-point arrays of large scans) are mapped on
-    // their own and given back when freed. glibc's default raises it after each such free, so
-    // growth's arrays land in the heap beside the freed features' arrays: up to 6 bytes a point
-    // more peak RSS. Only here: analysis runs faster reusing its freed pages (no zeroing again).
-    mallopt(M_MMAP_THRESHOLD, 8 << 20);
-#endif
+    // Growth's arrays would land beside the freed features' arrays: up to 6 bytes a point more.
+    // (Analysis runs faster reusing its freed pages, so only here.)
+    map_large_blocks_alone(8);
     run_segment(*options);
   });
 }

@@ -2,6 +2,10 @@
 
 #include <unistd.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <fstream>
 #include <exception>
 #include <iostream>
@@ -84,6 +88,14 @@ void Progress::update(double fraction) {
   if (percent == shown_) return;
   shown_ = percent;
   std::cerr << '\r' << label_ << ": " << percent << "%" << std::flush;
+}
+
+void map_large_blocks_alone(int mebibytes) {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, mebibytes << 20);
+#else
+  (void)mebibytes;
+#endif
 }
 
 std::size_t peak_rss_bytes() {

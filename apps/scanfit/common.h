@@ -80,6 +80,14 @@ class Progress {
 //! Peak resident set size of this process (VmHWM), bytes; 0 where /proc is unavailable.
 std::size_t peak_rss_bytes();
 
+//! From here on, blocks of `mebibytes` and more (per-point arrays of large scans) are mapped on
+//! their own and given back when freed (glibc; elsewhere nothing). glibc's default raises the
+//! threshold after each such free, so a later stage's arrays land in the heap beside the freed
+//! ones and the peak grows by what the earlier stage left. For the commands whose stages free
+//! large arrays before others allocate theirs; the lower the threshold, the more pages are zeroed
+//! afresh (time) instead of reused.
+void map_large_blocks_alone(int mebibytes);
+
 // One registration function per command file.
 void add_info_command(CLI::App& root);
 void add_generate_command(CLI::App& root);

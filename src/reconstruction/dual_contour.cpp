@@ -232,7 +232,8 @@ class Contourer {
   std::vector<Eigen::Vector3f> crossing_point_, crossing_normal_;  // float: the lattice is far coarser
   std::vector<std::uint8_t> crossing_rises_;        // f < 0 at the edge's start: the surface faces along the axis
   std::vector<std::array<std::uint32_t, 4>> ring_;  // per crossing, the vertices of its four cells
-  std::vector<Eigen::Vector3d> vertex_point_, vertex_normal_, vertex_centroid_;
+  // float, as the mesh holds them: a double each would be the largest part of the peak
+  std::vector<Eigen::Vector3f> vertex_point_, vertex_normal_, vertex_centroid_;
   std::vector<std::uint8_t> vertex_kept_;
   std::size_t cells_ = 0;
 };
@@ -447,20 +448,22 @@ void Contourer::place_vertices() {
           const CellEdge& edge = k_edges[static_cast<std::size_t>(e)];
           ring_[c][static_cast<std::size_t>(ring_slot(edge.eb, edge.ec))] = static_cast<std::uint32_t>(next);
         }
-        vertex_point_[next] = place_vertex(points, normals, world(at), lattice_.cell);
-        vertex_centroid_[next] = Eigen::Vector3d::Zero();
-        for (const auto& p : points) vertex_centroid_[next] += p / static_cast<double>(points.size());
+        const Eigen::Vector3d placed = place_vertex(points, normals, world(at), lattice_.cell);
+        vertex_point_[next] = placed.cast<float>();
+        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+        for (const auto& p : points) centroid += p / static_cast<double>(points.size());
+        vertex_centroid_[next] = centroid.cast<float>();
         Eigen::Vector3d normal = Eigen::Vector3d::Zero();
         for (const auto& n : normals) normal += n;
-        vertex_normal_[next] = normal.normalized();
-        vertex_kept_[next] = keep_(vertex_point_[next]) ? 1 : 0;
+        vertex_normal_[next] = normal.normalized().cast<float>();
+        vertex_kept_[next] = keep_(placed) ? 1 : 0;
       }
     }
   });
 }
 
 std::array<Triangle, 2> Contourer::split_quad(const std::array<std::uint32_t, 4>& q, const Eigen::Vector3d& normal) const {
-  const auto p = [&](int i) -> const Eigen::Vector3d& { return vertex_point_[q[static_cast<std::size_t>(i)]]; };
+  const auto p = [&](int i) -> Eigen::Vector3d { return vertex_point_[q[static_cast<std::size_t>(i)]].cast<double>(); };
   const auto face_normal = [&](int a, int b, int c) { return Eigen::Vector3d((p(b) - p(a)).cross(p(c) - p(a))); };
   // Split along 0-2 or along 1-3; a split whose triangles turn against the gradient folds.
   const std::array<Eigen::Vector3d, 2> along02{face_normal(0, 1, 2), face_normal(0, 2, 3)};
@@ -519,16 +522,22 @@ ContourResult Contourer::make_mesh() {
       mesh.triangles[first[c] + 1] = halves[1];
     }
   });
+  std::vector<std::array<std::uint32_t, 4>>().swap(ring_);
+  std::vector<Eigen::Vector3f>().swap(crossing_normal_);
   std::vector<std::uint32_t> index(vertex_point_.size(), k_none);
   for (const Triangle& t : mesh.triangles)
     for (std::uint32_t v : t) index[v] = 0;
+  const auto used = static_cast<std::size_t>(std::count(index.begin(), index.end(), 0u));
+  mesh.positions.reserve(used);
+  mesh.normals.reserve(used);
+  result.centroids.reserve(used);
   for (std::size_t v = 0; v < vertex_point_.size(); ++v) {
     result.dropped += vertex_kept_[v] ? 0 : 1;
     if (index[v] == k_none) continue;
     index[v] = static_cast<std::uint32_t>(mesh.positions.size());
-    mesh.positions.emplace_back(vertex_point_[v].cast<float>());
-    mesh.normals.emplace_back(vertex_normal_[v].cast<float>());
-    result.centroids.emplace_back(vertex_centroid_[v].cast<float>());
+    mesh.positions.push_back(vertex_point_[v]);
+    mesh.normals.push_back(vertex_normal_[v]);
+    result.centroids.push_back(vertex_centroid_[v]);
   }
   for (Triangle& t : mesh.triangles)
     for (std::uint32_t& v : t) v = index[v];

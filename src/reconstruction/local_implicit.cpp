@@ -143,10 +143,20 @@ bool convex_pair(const SupportPoints& support, const Group& a, const Group& b, c
 // How the pieces combine: max at a convex edge or corner (the solid is the intersection of their
 // inner sides), min at a concave one (the union). A corner of two convex edges and one concave
 // one is max(x, min(y, z)) with y, z the concave pair, and the other way round; `pieces` and
-// `groups` are reordered so x comes first.
-Combine convexity(const SupportPoints& support, std::vector<Group>& groups, std::vector<QuadricPiece>& pieces) {
+// `groups` are reordered so x comes first. Four pieces (the end of a narrow strip) combine only
+// all convex or all concave; nullopt otherwise.
+std::optional<Combine> convexity(const SupportPoints& support, std::vector<Group>& groups,
+                                 std::vector<QuadricPiece>& pieces) {
   if (pieces.size() == 2)
     return convex_pair(support, groups[0], groups[1], pieces[0], pieces[1]) ? Combine::Max : Combine::Min;
+  if (pieces.size() == 4) {
+    std::size_t convex = 0;
+    for (std::size_t a = 0; a < 4; ++a)
+      for (std::size_t b = a + 1; b < 4; ++b) convex += convex_pair(support, groups[a], groups[b], pieces[a], pieces[b]);
+    if (convex == 6) return Combine::Max;
+    if (convex == 0) return Combine::Min;
+    return std::nullopt;
+  }
   // Pair k is the pair without piece k.
   std::array<bool, 3> convex{};
   for (std::size_t k = 0; k < 3; ++k) {
@@ -164,6 +174,7 @@ Combine convexity(const SupportPoints& support, std::vector<Group>& groups, std:
 }
 
 struct Residuals {
+  std::size_t outside = 0;  // points beyond the tolerance
   double rms = 0.0;
   double normal_rms = 0.0;  // radians
   bool holds = false;
@@ -185,6 +196,7 @@ Residuals residuals(const SupportPoints& support, std::span<const QuadricPiece> 
   Residuals r;
   r.rms = std::sqrt(sum2 / static_cast<double>(n));
   r.normal_rms = std::sqrt(angle2 / static_cast<double>(n));
+  r.outside = outside;
   r.holds = static_cast<double>(outside) <= params.outside_share * static_cast<double>(n);
   return r;
 }
@@ -222,7 +234,11 @@ std::optional<Candidate> combined(const SupportPoints& support, std::vector<Grou
     if (!support.feet.empty()) prefer_surface(support, group, piece);
     candidate.pieces.push_back(piece);
   }
-  if (candidate.pieces.size() > 1) candidate.combine = convexity(support, groups, candidate.pieces);
+  if (candidate.pieces.size() > 1) {
+    const std::optional<Combine> combine = convexity(support, groups, candidate.pieces);
+    if (!combine) return std::nullopt;
+    candidate.combine = *combine;
+  }
   candidate.fit = residuals(support, candidate.pieces, candidate.combine, params);
   return candidate;
 }
@@ -351,7 +367,11 @@ FieldSample CellImplicit::evaluate(std::span<const QuadricPiece> pieces, const E
   if (count == 1) return f;
   FieldSample g = pieces[first + 1].evaluate(x);
   if (count == 2) return combine == Combine::Max ? larger(f, g) : smaller(f, g);
-  const FieldSample h = pieces[first + 2].evaluate(x);
+  FieldSample h = pieces[first + 2].evaluate(x);
+  if (count == 4) {
+    const FieldSample last = pieces[first + 3].evaluate(x);
+    h = combine == Combine::Max ? larger(h, last) : smaller(h, last);
+  }
   switch (combine) {
     case Combine::Max: return larger(f, larger(g, h));
     case Combine::Min: return smaller(f, smaller(g, h));
@@ -383,10 +403,12 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
   const auto sharper = [&](const Candidate& c) {
     if (c.fit.holds != best.fit.holds) return c.fit.holds;
     // Both hold or both fail: the crease shows in the normals, or (noise-free data, whose normals
-    // are smeared over the crease) in a much better fit.
+    // are smeared over the crease) in a much better fit, or in a quarter of the points beyond the
+    // tolerance (a corner the smooth quadric misses at every point, where nothing holds).
     // (A fifth of the tolerance: a residual the smooth fit leaves below that is no crease's.)
     return c.fit.normal_rms * 1.5 + 0.5 * k_degree < best.fit.normal_rms ||
-           (best.fit.rms > 0.2 * params.tolerance && c.fit.rms < 0.5 * best.fit.rms);
+           (best.fit.rms > 0.2 * params.tolerance && c.fit.rms < 0.5 * best.fit.rms) ||
+           4 * c.fit.outside <= best.fit.outside;
   };
   for (int k = 2; k <= 3; ++k) {
     if (best.fit.holds && best.pieces.size() > 1) break;
@@ -407,6 +429,11 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
         pieces = std::move(planar);
     }
     if (pieces && sharper(*pieces)) best = std::move(*pieces);
+    // The end of a strip narrower than the support: four faces.
+    if (k == 3 && !best.fit.holds && n <= k_max_plane_support) {
+      auto four = refined(support, plane_groups(support, 4, params.tolerance), params);
+      if (four && four->pieces.size() == 4 && sharper(*four)) best = std::move(*four);
+    }
   }
   return to_fit(std::move(best));
 }

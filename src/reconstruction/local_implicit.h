@@ -1,8 +1,8 @@
 #pragma once
 //! \file
 //! \brief The local implicits of reconstruction (seed 000, "Proposed Research – Local
-//! Approximations"): in each octree cell a quadric height field, or two or three of them meeting at
-//! a sharp edge or corner and combined by max (convex) or min (concave).
+//! Approximations"): in each octree cell a quadric height field, or two to four of them meeting at
+//! a sharp edge or corner (or the end of a narrow strip) and combined by max (convex) or min (concave).
 
 #include <array>
 #include <cstdint>
@@ -37,7 +37,8 @@ struct QuadricPiece {
 
 //! \brief How the pieces of a cell combine: one piece; the largest (a convex edge or corner: the
 //! solid is the intersection of the pieces' inner sides); the smallest (concave: their union);
-//! max(p0, min(p1, p2)) and min(p0, max(p1, p2)) at corners of convex and concave edges.
+//! max(p0, min(p1, p2)) and min(p0, max(p1, p2)) at corners of convex and concave edges. Four
+//! pieces are only ever all convex (Max) or all concave (Min).
 enum class Combine : std::uint8_t { Single, Max, Min, MaxOfMin, MinOfMax };
 
 //! \brief The local implicit of one cell: pieces [first, first + count) of the shared piece list.
@@ -74,7 +75,7 @@ struct CellFitParams {
 
 //! \brief A cell's fitted implicit, before its pieces join the shared list.
 struct CellFit {
-  std::vector<QuadricPiece> pieces;  //!< 1 to 3
+  std::vector<QuadricPiece> pieces;  //!< 1 to 4
   Combine combine = Combine::Single;
   bool holds = false;  //!< the support's points are within the tolerance (CellFitParams)
   double rms = 0.0;    //!< RMS residual over the support, model units
@@ -82,7 +83,7 @@ struct CellFit {
 
 //! \brief Fits one cell: a single quadric; where the normals say the support holds a crease (the
 //! quadric's normals miss the points' normals by much more than pieces fitted to normal clusters
-//! do) or a surface model's regions meet at more than `crease_angle`, two or three pieces combined
+//! do) or a surface model's regions meet at more than `crease_angle`, two to four pieces combined
 //! by their convexity. The pieces' points come from the normal clusters or, in a small support,
 //! from the planes its points lie on, whichever fits better. Returns the fit that holds with the
 //! fewest pieces, else the lowest RMS. `scratch` is reused between calls.

@@ -102,8 +102,8 @@ Outcome fit_task(const Task& task, const Eigen::Vector3d& origin, double side, i
 void PartitionOfUnity::add_leaf(const Task& task, Outcome& out) {
   if (!out.fit) return;  // nothing fits here: the neighbours' supports cover the cell
   const auto count = static_cast<std::uint8_t>(out.fit->pieces.size());
-  leaves_.push_back(
-      Leaf{out.centre, out.radius, CellImplicit{static_cast<std::uint32_t>(pieces_.size()), count, out.fit->combine}});
+  leaves_.push_back(Leaf{out.centre, out.radius, out.fit->rms,
+                         CellImplicit{static_cast<std::uint32_t>(pieces_.size()), count, out.fit->combine}});
   pieces_.insert(pieces_.end(), out.fit->pieces.begin(), out.fit->pieces.end());
   sharp_leaves_ += count > 1 ? 1 : 0;
   nodes_[task.node].leaf = static_cast<std::int32_t>(leaves_.size() - 1);

@@ -45,6 +45,7 @@ struct OctreeParams {
 struct Leaf {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 0.0;  //!< support radius, model units
+  double rms = 0.0;     //!< RMS residual of the fit over the support, model units
   CellImplicit implicit;
 };
 

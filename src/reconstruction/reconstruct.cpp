@@ -4,7 +4,9 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -61,6 +63,19 @@ void check_points(std::span<const Eigen::Vector3f> positions, std::size_t min_su
   // float coordinates: a spread below 1e-6 of the largest in the second direction is rounding.
   if (!(eigen.eigenvalues()[1] > 1e-12 * eigen.eigenvalues()[2]))
     throw InputError("reconstruct: the points all lie on a line (or at one place); there is no surface to reconstruct");
+}
+
+// A leaf residual below this share of the noise estimate means the estimate measured something else.
+constexpr double k_overstated_noise = 0.25;
+
+double median_leaf_rms(std::span<const reconstruction::Leaf> leaves) {
+  std::vector<double> rms;
+  rms.reserve(leaves.size());
+  for (const reconstruction::Leaf& leaf : leaves) rms.push_back(leaf.rms);
+  if (rms.empty()) return std::numeric_limits<double>::infinity();
+  const auto middle = rms.begin() + static_cast<std::ptrdiff_t>(rms.size() / 2);
+  std::nth_element(rms.begin(), middle, rms.end());
+  return *middle;
 }
 
 int default_depth(double side, double cell) {
@@ -170,14 +185,27 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
   const BoundingBox box = bounding_box(context.positions());
   octree.depth = params.depth > 0 ? params.depth
                                   : default_depth(box.extent().maxCoeff() * 1.02, params.cell_spacings * result.spacing);
-  octree.progress = [&](double f) { report(0.6 * f); };
-  const reconstruction::PartitionOfUnity implicit(input, octree);
+  octree.progress = [&](double f) { report(0.3 * f); };
+  std::optional<reconstruction::PartitionOfUnity> implicit(std::in_place, input, octree);
+  if (params.tolerance == 0.0) {
+    // The leaves' fits follow creases with pieces, so their residual is the noise even where the
+    // estimate's quadrics measured creases and facets (noise-free CAD data): a residual that far
+    // below the estimate says the tolerance was too loose to keep a narrow fillet from a corner.
+    const double residual = median_leaf_rms(implicit->leaves());
+    const double tighter = std::max(3.0 * residual, k_min_tolerance_per_spacing * result.spacing);
+    if (residual < k_overstated_noise * context.noise().sigma && tighter < 0.9 * result.tolerance) {
+      result.tolerance = tighter;
+      octree.fit.tolerance = result.tolerance;
+      octree.progress = [&](double f) { report(0.3 + 0.3 * f); };
+      implicit.emplace(input, octree);
+    }
+  }
   std::vector<Eigen::Vector3f>().swap(feet);  // memory for the lattice
   result.seconds.octree = since(start);
-  result.depth = implicit.depth();
-  result.cells = implicit.leaves().size();
-  result.sharp_cells = implicit.sharp_leaves();
-  result.cell_size = implicit.side() / std::ldexp(1.0, implicit.depth());
+  result.depth = implicit->depth();
+  result.cells = implicit->leaves().size();
+  result.sharp_cells = implicit->sharp_leaves();
+  result.cell_size = implicit->side() / std::ldexp(1.0, implicit->depth());
 
   start = Clock::now();
   const KdTree& scan_tree = context.kd_tree();
@@ -187,11 +215,11 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
     scan_tree.knn(x.cast<float>(), 1, nearest);
     return !nearest.empty() && std::sqrt(static_cast<double>(nearest.front().distance2)) <= reach;
   };
-  const reconstruction::Field field = [&](const Eigen::Vector3d& x) { return implicit.evaluate(x); };
+  const reconstruction::Field field = [&](const Eigen::Vector3d& x) { return implicit->evaluate(x); };
   // Cells within a spacing of a point, so that a lattice finer than the spacing has no holes between them.
   const int reach_cells = std::clamp(static_cast<int>(std::ceil(result.spacing / result.cell_size)), 1, 4);
   auto contour =
-      reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size, reach_cells}, near_scan);
+      reconstruction::dual_contour(field, input.positions, {implicit->origin(), result.cell_size, reach_cells}, near_scan);
   result.mesh = std::move(contour.mesh);
   result.mesh.origin = context.shape().origin;  // built in the scan's local frame, written in its input's
   std::tie(result.untangled_vertices, result.dropped_faces) = untangle(result.mesh, contour.centroids);

@@ -5,11 +5,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <ostream>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include "common/labels.h"
+#include "common/shortfall.h"
 
 #include "scanfit/compare/mesh_checks.h"
 #include "scanfit/core/errors.h"
@@ -154,11 +157,23 @@ TEST(Reconstruct, BadInputIsAnInputError) {
   EXPECT_THROW(reconstruct(plenty, &other_points), InputError);
 }
 
-// Hoppe's fandisk, its vertices only: a closed CAD part of sharp feature lines and blends.
-TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
+// Hoppe's fandisk, its vertices only: a closed CAD part of sharp feature lines and blends; as
+// given (its creases mostly along the octree's axes) and turned off them, scaled and moved.
+struct FandiskCase {
+  const char* name;
+  Eigen::Affine3f pose;
+  double min_same_measure;  // regression floor, where the goal (0.9) is not met
+};
+
+void PrintTo(const FandiskCase& c, std::ostream* os) { *os << c.name; }
+
+class FandiskReconstruction : public ::testing::TestWithParam<FandiskCase> {};
+
+TEST_P(FandiskReconstruction, IsClosedWithinHalfAPercentAndKeepsItsFeatureLines) {
   const std::filesystem::path path = std::filesystem::path(SCANFIT_SHARED_DATA) / "cad_meshes" / "fandisk.off";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "needs " << path << " (../shared/data, absent in a user's clone)";
-  const Shape reference = read_shape(path).shape;
+  Shape reference = read_shape(path).shape;
+  for (Eigen::Vector3f& p : reference.positions) p = GetParam().pose * p;
   Shape cloud;
   cloud.positions = reference.positions;
   ScanContext context(cloud);
@@ -169,47 +184,52 @@ TEST(Reconstruct, FandiskFromItsVerticesIsClosedAndKeepsItsFeatureLines) {
   const double hausdorff = hausdorff_distance(mesh, reference);
   const auto creases = mesh_creases(reference, 30.0 * k_degree);
   const auto errors = crease_angle_errors(mesh, creases, 2.5 * result.cell_size);
-  // The measure leaves out the faces of neither side (a corner's third face, the far side of a
-  // crease alongside), but on the reference mesh itself it still finds its own dihedral within 2
-  // degrees at only 92.5% of the samples (sides that curve), so the share is also taken over those
-  // samples alone.
+  // The same measure on the reference mesh: it leaves out the faces of neither side (a corner's
+  // third face, the far side of a crease alongside), but where a side curves its ball's mean normal
+  // is not the edge's, and the reference finds its own dihedral within 2 degrees at only 91-93% of
+  // the samples. So the output is compared with the reference measured alike, and the share
+  // against the edges' own dihedrals is also given over the samples the reference measures right.
   const auto own = crease_angle_errors(reference, creases, 2.5 * result.cell_size);
   const auto within = [](double e) { return std::abs(e) <= 2.0 * k_degree; };
-  std::size_t measurable = 0, kept_where_measurable = 0;
-  for (std::size_t i = 0; i < creases.size(); ++i)
+  std::size_t measurable = 0, kept_where_measurable = 0, same = 0;
+  for (std::size_t i = 0; i < creases.size(); ++i) {
     if (within(own[i])) ++measurable, kept_where_measurable += within(errors[i]) ? 1 : 0;
-  const double kept =
-      static_cast<double>(std::count_if(errors.begin(), errors.end(), within)) / static_cast<double>(errors.size());
+    same += within(errors[i] - own[i]) ? 1 : 0;
+  }
+  const auto share = [&](std::size_t count) { return static_cast<double>(count) / static_cast<double>(creases.size()); };
+  const double kept = share(static_cast<std::size_t>(std::count_if(errors.begin(), errors.end(), within)));
+  const double same_measure = share(same);
   const double kept_fairly = static_cast<double>(kept_where_measurable) / static_cast<double>(measurable);
-  std::printf("  feature edges within 2 deg: %.3f of all, %.3f of the %zu the reference itself measures so\n", kept,
-              kept_fairly, measurable);
-  const std::size_t crossings = count_self_intersections(mesh, 100);
-  std::vector<double> sorted;
-  sorted.reserve(errors.size());
-  for (double e : errors) sorted.push_back(std::isnan(e) ? 1e9 : std::abs(e) / k_degree);
-  std::sort(sorted.begin(), sorted.end());
-  std::printf("  feature dihedral error, degrees: median %.2f, p75 %.2f, p90 %.2f\n", sorted[sorted.size() / 2],
-              sorted[sorted.size() * 3 / 4], sorted[sorted.size() * 9 / 10]);
   std::printf(
-      "  %zu vertices, %zu faces, %zu cells (%zu sharp); hausdorff %.4g (%.3f%% of the diagonal); %zu feature samples, "
-      "%.3f within 2 deg; boundary edges %zu, non-manifold %zu, misoriented %zu, components %zu, self-intersections %zu\n",
-      mesh.size(), mesh.triangles.size(), result.cells, result.sharp_cells, hausdorff, 100.0 * hausdorff / diagonal,
-      creases.size(), kept, topology.boundary_edges, topology.nonmanifold_edges, topology.misoriented_edges,
-      topology.components, crossings);
+      "  %s: feature edges within 2 deg of the reference measured alike %.3f; of their own dihedral %.3f of all, "
+      "%.3f of the %zu the reference itself measures so\n",
+      GetParam().name, same_measure, kept, kept_fairly, measurable);
+  const std::size_t crossings = count_self_intersections(mesh, 100);
+  std::printf(
+      "  %zu vertices, %zu faces, %zu cells (%zu sharp), tolerance %.3g (%.3f spacings); hausdorff %.4g (%.3f%% of "
+      "the diagonal); boundary edges %zu, non-manifold %zu, misoriented %zu, components %zu, self-intersections %zu\n",
+      mesh.size(), mesh.triangles.size(), result.cells, result.sharp_cells, result.tolerance,
+      result.tolerance / result.spacing, hausdorff, 100.0 * hausdorff / diagonal, topology.boundary_edges,
+      topology.nonmanifold_edges, topology.misoriented_edges, topology.components, crossings);
   EXPECT_TRUE(topology.closed());
   EXPECT_TRUE(topology.oriented());
   EXPECT_EQ(topology.components, 1u);
   EXPECT_EQ(crossings, 0u);
-  // Short of the goal (0.5% of the diagonal; 90% of the feature edges within 2 degrees): measured
-  // 0.66% and 76% (82% of those the reference measures right; median 0.8 degrees, p90 3.4). The
-  // largest distance lies along a fillet of 4 facets between samples: a corner of two pieces that
-  // holds every sample within the tolerance (a quarter of the spacing) stands 0.0095 off the
-  // fillet between them. These bounds hold what is reached.
-  EXPECT_LE(hausdorff, 0.0075 * diagonal);
-  EXPECT_GE(kept, 0.74);
-  EXPECT_GE(kept_fairly, 0.80);
-  EXPECT_LE(sorted[sorted.size() / 2], 1.0);
+  EXPECT_LE(hausdorff, 0.005 * diagonal);
+  // As given: 0.943 alike, 0.856 of all, 0.916 where measurable. Turned, the creases cross the
+  // cells: 0.839, 0.759 and 0.833.
+  EXPECT_GE(same_measure, GetParam().min_same_measure);
+  test::record_shortfall(std::string(GetParam().name) + "_same_measure_within_2_deg", same_measure, 0.9);
+  EXPECT_GE(kept_fairly, GetParam().min_same_measure);
 }
+
+INSTANTIATE_TEST_SUITE_P(Poses, FandiskReconstruction,
+                         ::testing::Values(FandiskCase{"as_given", Eigen::Affine3f::Identity(), 0.9},
+                                           FandiskCase{"turned_scaled_moved",
+                                                       Eigen::Translation3f(3.0f, -2.0f, 1.0f) * Eigen::Scaling(5.24f) *
+                                                           Eigen::AngleAxisf(0.7f, Eigen::Vector3f(1, 2, 3).normalized()),
+                                                       0.82}),
+                         [](const ::testing::TestParamInfo<FandiskCase>& info) { return std::string(info.param.name); });
 
 // Two real laser scans of the Stanford bunny, 45 degrees apart, merged with the pose of Stanford's
 // bun.conf (data README): one open mesh over both, no surface invented over the holes.

@@ -15,8 +15,10 @@ struct SurfaceModel;
 
 struct ReconstructParams {
   //! model units; a cell is split until its implicit holds its support's points within this; 0 = 3
-  //! times the context's noise estimate, clamped to 1/50 to 1/4 of the spacing (on noise-free CAD
-  //! data the estimate measures the tessellation, not noise)
+  //! times the context's noise estimate, clamped to 1/50 to 1/4 of the spacing; where the leaves'
+  //! median residual then lies below a quarter of the estimate (noise-free CAD data, on which the
+  //! estimate measures the creases and the tessellation, not noise), the octree is built once more
+  //! at 3 times that residual, within the same clamp
   double tolerance = 0.0;
   //! finest octree level, 1 to 20; its cells are the polygonizer's; 0 = the level whose cells are
   //! at most `cell_spacings` mean spacings
@@ -42,7 +44,7 @@ struct ReconstructSeconds {
 struct ReconstructResult {
   Shape mesh;                          //!< vertices with unit normals, triangles wound outwards (by the normals)
   std::size_t cells = 0;               //!< octree leaves, each one local implicit
-  std::size_t sharp_cells = 0;         //!< leaves of two or three pieces (an edge or a corner)
+  std::size_t sharp_cells = 0;         //!< leaves of two to four pieces (an edge, a corner, a strip's end)
   std::size_t lattice_cells = 0;       //!< cells the polygonizer visited
   std::size_t trimmed_vertices = 0;    //!< vertices dropped as farther than max_gap from the scan
   std::size_t untangled_vertices = 0;  //!< vertices moved to their crossings' centroid where faces crossed
@@ -59,7 +61,7 @@ struct ReconstructResult {
 //! \brief Reconstructs the scan as one mesh. An octree over the points' bounding cube is refined
 //! until each cell's local implicit holds its support's points within the tolerance (or the finest
 //! level is reached). A cell's implicit is a quadric height field; where the normals show a crease
-//! (or, with a model, where regions meet at more than crease_angle), two or three of them combined
+//! (or, with a model, where regions meet at more than crease_angle), two to four of them combined
 //! by max at a convex edge or corner and by min at a concave one. With a model the points are first
 //! moved onto their regions' surfaces, so each piece is the extracted surface's local form. The
 //! implicits are blended with the thesis' C1 quadratic partition-of-unity weights (their support
