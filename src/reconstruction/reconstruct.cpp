@@ -4,9 +4,9 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
-#include <optional>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -157,6 +157,33 @@ void measure_errors(std::span<const Eigen::Vector3f> scan, ReconstructResult& re
   result.max_error = std::sqrt(largest);
 }
 
+// The octree at result.tolerance; with the default tolerance, built once more at the leaves' own
+// residual where that lies far below the noise estimate (result.tolerance is then the one used).
+reconstruction::PartitionOfUnity build_implicit(ScanContext& context, const reconstruction::OctreeInput& input,
+                                                const ReconstructParams& params, ReconstructResult& result,
+                                                const std::function<void(double)>& report) {
+  reconstruction::OctreeParams octree;
+  octree.fit.tolerance = result.tolerance;
+  octree.fit.crease_angle = params.crease_angle;
+  octree.min_support = params.min_support;
+  const BoundingBox box = bounding_box(context.positions());
+  octree.depth = params.depth > 0 ? params.depth
+                                  : default_depth(box.extent().maxCoeff() * 1.02, params.cell_spacings * result.spacing);
+  octree.progress = [&](double f) { report(0.3 * f); };
+  reconstruction::PartitionOfUnity implicit(input, octree);
+  if (params.tolerance > 0.0) return implicit;
+  // The leaves' fits follow creases with pieces, so their residual is the noise even where the
+  // estimate's quadrics measured creases and facets (noise-free CAD data): a residual that far
+  // below the estimate says the tolerance was too loose to keep a narrow fillet from a corner.
+  const double residual = median_leaf_rms(implicit.leaves());
+  const double tighter = std::max(3.0 * residual, k_min_tolerance_per_spacing * result.spacing);
+  if (!(residual < k_overstated_noise * context.noise().sigma && tighter < 0.9 * result.tolerance)) return implicit;
+  result.tolerance = tighter;
+  octree.fit.tolerance = tighter;
+  octree.progress = [&](double f) { report(0.3 + 0.3 * f); };
+  return reconstruction::PartitionOfUnity(input, octree);
+}
+
 }  // namespace
 
 ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, const ReconstructParams& params) {
@@ -178,34 +205,13 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
       feet, &context.kd_tree()};
 
   auto start = Clock::now();
-  reconstruction::OctreeParams octree;
-  octree.fit.tolerance = result.tolerance;
-  octree.fit.crease_angle = params.crease_angle;
-  octree.min_support = params.min_support;
-  const BoundingBox box = bounding_box(context.positions());
-  octree.depth = params.depth > 0 ? params.depth
-                                  : default_depth(box.extent().maxCoeff() * 1.02, params.cell_spacings * result.spacing);
-  octree.progress = [&](double f) { report(0.3 * f); };
-  std::optional<reconstruction::PartitionOfUnity> implicit(std::in_place, input, octree);
-  if (params.tolerance == 0.0) {
-    // The leaves' fits follow creases with pieces, so their residual is the noise even where the
-    // estimate's quadrics measured creases and facets (noise-free CAD data): a residual that far
-    // below the estimate says the tolerance was too loose to keep a narrow fillet from a corner.
-    const double residual = median_leaf_rms(implicit->leaves());
-    const double tighter = std::max(3.0 * residual, k_min_tolerance_per_spacing * result.spacing);
-    if (residual < k_overstated_noise * context.noise().sigma && tighter < 0.9 * result.tolerance) {
-      result.tolerance = tighter;
-      octree.fit.tolerance = result.tolerance;
-      octree.progress = [&](double f) { report(0.3 + 0.3 * f); };
-      implicit.emplace(input, octree);
-    }
-  }
+  const reconstruction::PartitionOfUnity implicit = build_implicit(context, input, params, result, report);
   std::vector<Eigen::Vector3f>().swap(feet);  // memory for the lattice
   result.seconds.octree = since(start);
-  result.depth = implicit->depth();
-  result.cells = implicit->leaves().size();
-  result.sharp_cells = implicit->sharp_leaves();
-  result.cell_size = implicit->side() / std::ldexp(1.0, implicit->depth());
+  result.depth = implicit.depth();
+  result.cells = implicit.leaves().size();
+  result.sharp_cells = implicit.sharp_leaves();
+  result.cell_size = implicit.side() / std::ldexp(1.0, implicit.depth());
 
   start = Clock::now();
   const KdTree& scan_tree = context.kd_tree();
@@ -215,11 +221,11 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
     scan_tree.knn(x.cast<float>(), 1, nearest);
     return !nearest.empty() && std::sqrt(static_cast<double>(nearest.front().distance2)) <= reach;
   };
-  const reconstruction::Field field = [&](const Eigen::Vector3d& x) { return implicit->evaluate(x); };
+  const reconstruction::Field field = [&](const Eigen::Vector3d& x) { return implicit.evaluate(x); };
   // Cells within a spacing of a point, so that a lattice finer than the spacing has no holes between them.
   const int reach_cells = std::clamp(static_cast<int>(std::ceil(result.spacing / result.cell_size)), 1, 4);
   auto contour =
-      reconstruction::dual_contour(field, input.positions, {implicit->origin(), result.cell_size, reach_cells}, near_scan);
+      reconstruction::dual_contour(field, input.positions, {implicit.origin(), result.cell_size, reach_cells}, near_scan);
   result.mesh = std::move(contour.mesh);
   result.mesh.origin = context.shape().origin;  // built in the scan's local frame, written in its input's
   std::tie(result.untangled_vertices, result.dropped_faces) = untangle(result.mesh, contour.centroids);
