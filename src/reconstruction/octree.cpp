@@ -62,6 +62,26 @@ std::vector<std::pair<std::uint64_t, std::uint32_t>> PartitionOfUnity::sort_poin
 
 namespace {
 
+// The support's points in `scratch.support`, and its radius: the ball of `radius` about `centre`,
+// grown to hold `at_least` points.
+double gather_support(const Eigen::Vector3f& centre, double radius, std::size_t at_least, const OctreeInput& input,
+                      Scratch& scratch) {
+  input.tree->radius_unordered(centre, static_cast<float>(radius), scratch.found);
+  if (scratch.found.size() < at_least) {
+    input.tree->knn(centre, at_least, scratch.found);
+    radius = std::max(radius, 1.0001 * std::sqrt(static_cast<double>(scratch.found.back().distance2)));
+  }
+  SupportPoints& support = scratch.support;
+  support.clear();
+  for (const Neighbor& nb : scratch.found) {
+    support.positions.emplace_back(input.positions[nb.index].cast<double>());
+    support.normals.emplace_back(input.normals[nb.index].cast<double>());
+    if (!input.regions.empty()) support.regions.push_back(input.regions[nb.index]);
+    if (!input.feet.empty()) support.feet.emplace_back(input.feet[nb.index].cast<double>());
+  }
+  return radius;
+}
+
 // Fits a cell, or says to split it: too many points to fit, or a fit that does not hold above the
 // finest level.
 Outcome fit_task(const Task& task, const Eigen::Vector3d& origin, double side, int depth, const OctreeInput& input,
@@ -73,25 +93,20 @@ Outcome fit_task(const Task& task, const Eigen::Vector3d& origin, double side, i
     out.split = true;
     return out;
   }
-  out.radius = k_support_per_diagonal * std::sqrt(3.0) * cell_side;
   const Eigen::Vector3f centre = out.centre.cast<float>();
-  input.tree->radius_unordered(centre, static_cast<float>(out.radius), scratch.found);
-  if (scratch.found.size() < params.min_support) {
-    input.tree->knn(centre, params.min_support, scratch.found);
-    out.radius = std::max(out.radius, 1.0001 * std::sqrt(static_cast<double>(scratch.found.back().distance2)));
-  }
-  SupportPoints& support = scratch.support;
-  support.clear();
-  for (const Neighbor& nb : scratch.found) {
-    support.positions.emplace_back(input.positions[nb.index].cast<double>());
-    support.normals.emplace_back(input.normals[nb.index].cast<double>());
-    if (!input.regions.empty()) support.regions.push_back(input.regions[nb.index]);
-    if (!input.feet.empty()) support.feet.emplace_back(input.feet[nb.index].cast<double>());
-  }
-  CellFit fit = fit_cell(support, params.fit, scratch.labels);
+  out.radius =
+      gather_support(centre, k_support_per_diagonal * std::sqrt(3.0) * cell_side, params.min_support, input, scratch);
+  CellFit fit = fit_cell(scratch.support, params.fit, scratch.labels);
   if (task.depth < depth && (fit.pieces.empty() || !fit.holds)) {
     out.split = true;
     return out;
+  }
+  // At the finest level a support of few points may hold too few of a face for a piece of its own
+  // (near a corner, 2 of 16): once, twice the points, kept if that fit holds.
+  if (!fit.holds && scratch.found.size() < 2 * params.min_support) {
+    const double wider = gather_support(centre, out.radius, 2 * params.min_support, input, scratch);
+    CellFit wider_fit = fit_cell(scratch.support, params.fit, scratch.labels);
+    if (wider_fit.holds && !wider_fit.pieces.empty()) fit = std::move(wider_fit), out.radius = wider;
   }
   if (!fit.pieces.empty()) out.fit = std::move(fit);
   return out;
