@@ -408,7 +408,7 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
     // (A fifth of the tolerance: a residual the smooth fit leaves below that is no crease's.)
     return c.fit.normal_rms * 1.5 + 0.5 * k_degree < best.fit.normal_rms ||
            (best.fit.rms > 0.2 * params.tolerance && c.fit.rms < 0.5 * best.fit.rms) ||
-           4 * c.fit.outside <= best.fit.outside;
+           (!best.fit.holds && 4 * c.fit.outside <= best.fit.outside);
   };
   for (int k = 2; k <= 3; ++k) {
     if (best.fit.holds && best.pieces.size() > 1) break;

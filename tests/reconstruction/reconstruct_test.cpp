@@ -216,8 +216,8 @@ TEST_P(FandiskReconstruction, IsClosedWithinHalfAPercentAndKeepsItsFeatureLines)
   EXPECT_EQ(topology.components, 1u);
   EXPECT_EQ(crossings, 0u);
   EXPECT_LE(hausdorff, 0.005 * diagonal);
-  // As given: 0.956 alike, 0.875 of all, 0.933 where measurable. Turned, the creases cross the
-  // cells: 0.867, 0.780 and 0.855.
+  // As given: 0.953 alike, 0.874 of all, 0.931 where measurable. Turned, the creases cross the
+  // cells: 0.868, 0.780 and 0.855.
   EXPECT_GE(same_measure, GetParam().min_same_measure);
   test::record_shortfall(std::string(GetParam().name) + "_same_measure_within_2_deg", same_measure, 0.9);
   EXPECT_GE(kept_fairly, GetParam().min_same_measure);
