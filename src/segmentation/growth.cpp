@@ -775,7 +775,7 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
                    neighbours.end());
   std::vector<std::uint32_t>& members_a = fragments.members[a];
   const std::vector<std::uint32_t> small = thinned(members_a, k_probe_small);
-  for (const auto [b, only_near] : neighbours) {
+  for (const auto& [b, only_near] : neighbours) {
     std::vector<std::uint32_t>& members_b = fragments.members[b];
     if (b == a || members_b.size() <= members_a.size()) continue;
     const std::vector<std::uint32_t> large = thinned(members_b, k_probe_large);
