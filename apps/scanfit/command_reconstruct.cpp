@@ -88,8 +88,8 @@ void add_reconstruct_command(CLI::App& root) {
   CLI::App* command =
       root.add_subcommand("reconstruct",
                           "Reconstruct a scan as one triangle mesh that keeps every crease and invents no surface.\n"
-                          "An octree over the points is refined until each cell's local implicit (a quadric, or two or\n"
-                          "three of them meeting at a sharp edge or corner, combined by max where convex and min where\n"
+                          "An octree over the points is refined until each cell's local implicit (a quadric, or two to\n"
+                          "four of them meeting at a sharp edge or corner, combined by max where convex and min where\n"
                           "concave) holds its points within --tolerance; the implicits are blended with the thesis' C1\n"
                           "partition-of-unity weights, and the zero set is polygonized by dual contouring with vertices\n"
                           "on the creases. Vertices farther than --max-gap spacings from the scan are dropped, so an\n"
@@ -98,7 +98,8 @@ void add_reconstruct_command(CLI::App& root) {
                           "regions meeting at more than --crease-angle meet at a crease, and each piece is its\n"
                           "region's surface wherever that holds the points as well as a fit of their own.\n"
                           "Defaults work on millimetres and metres: tolerance 3x the noise estimate (kept within 1/50\n"
-                          "to 1/4 of the mean spacing), finest cells of at most 1.5 mean spacings, crease angle 8\n"
+                          "to 1/4 of the mean spacing; on noise-free CAD data, whose estimate measures its creases, 3x\n"
+                          "the cells' own residual), finest cells of at most 1.5 mean spacings, crease angle 8\n"
                           "degrees, max gap 2.5 spacings. Normals come from the file if it has them, else PCA (oriented).\n"
                           "Fails (exit 1, nothing written) on fewer than 16 points, points all on a line, or no faces.\n"
                           "Example: scanfit reconstruct scan.ply mesh.ply --report reconstruct.json\n"
@@ -109,7 +110,8 @@ void add_reconstruct_command(CLI::App& root) {
   command
       ->add_option("--tolerance", options->tolerance,
                    "how far a cell's implicit may leave its points, model units or a multiple of the spacing "
-                   "like 0.1x (default 3x the noise estimate, within 1/50 to 1/4 of the spacing)")
+                   "like 0.1x (default 3x the noise estimate, within 1/50 to 1/4 of the spacing, or 3x the cells' "
+                   "residual where that is under a quarter of the estimate)")
       ->type_name("LENGTH")
       ->allow_extra_args(false);
   command->add_option("--depth", options->depth, "finest octree level, 1 to 20 (default: cells of at most 1.5 spacings)")
