@@ -697,7 +697,8 @@ region : (N,) integers, optional
     With surfaces: region id per point. Default: the scan's `region` attribute, else its `label`.
 tolerance : float or str, optional
     How far a cell's implicit may leave its points, )" LENGTH_NOTE R"(.
-    Default 3x the noise estimate, within 1/50 to 1/4 of the spacing.
+    Default 3x the noise estimate, within 1/50 to 1/4 of the spacing; where the cells' own
+    residual is under a quarter of the estimate (noise-free CAD data), 3x that residual.
 depth : int
     Finest octree level, 1 to 20; 0 (default) = cells of at most 1.5 spacings.
 crease_angle : float
