@@ -43,7 +43,7 @@ double tolerance_of(const std::string& text, double spacing) {
 
 void run_reconstruct(const ReconstructOptions& options) {
   Run run("reconstruct", options.common);
-  ScanContext context = read_context(run, options.input, Needs::Surface, {.spatial_order = true});
+  ScanContext context = read_context(run, options.input, Needs::Surface, {.keep_graph = false, .spatial_order = true});
   const double spacing = context.spacing();
   run.describe_input(context, spacing);
   // Every input is checked before the first note, so an error is the only line on stderr.

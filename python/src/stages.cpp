@@ -345,7 +345,7 @@ py::object reconstruct_scan(const py::object& scan, const py::object& surfaces, 
                             std::size_t threads) {
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
-  ScanContext context(shape_of(scan, false));
+  ScanContext context(shape_of(scan, false), {.keep_graph = false});
   std::optional<SurfaceModel> model;
   if (!surfaces.is_none()) {
     model.emplace();

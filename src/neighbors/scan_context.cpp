@@ -124,6 +124,12 @@ void ScanContext::done_with_kd_tree() {
   if (!params_.keep_kd_tree) tree_.reset();
 }
 
+void ScanContext::done_with_graph() {
+  if (params_.keep_graph) return;
+  graph_ = NeighborGraph();
+  has_graph_ = false;
+}
+
 const NeighborGraph& ScanContext::graph() {
   if (!has_graph_) {
     // A cloud's graph is the tree's k-NN rows; a mesh asks the tree only for isolated vertices.

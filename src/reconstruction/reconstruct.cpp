@@ -200,6 +200,7 @@ ReconstructResult reconstruct(ScanContext& context, const SurfaceModel* model, c
                                       k_max_tolerance_per_spacing * result.spacing);
   std::vector<Eigen::Vector3f> feet = model ? model_feet(context, *model) : std::vector<Eigen::Vector3f>{};
   const auto normals = context.normals();
+  context.done_with_graph();  // the normals (and the noise, above) were all it was for: memory for the lattice
   const reconstruction::OctreeInput input{
       context.positions(), normals, model ? std::span<const std::int32_t>(model->region) : std::span<const std::int32_t>{},
       feet, &context.kd_tree()};

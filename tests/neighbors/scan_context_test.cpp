@@ -94,6 +94,22 @@ TEST(ScanContext, BuildsEachThingOnceAndSaysWhereNormalsCameFrom) {
   EXPECT_THROW(context.set_normals({}, NormalSource::Analysis), InputError);
 }
 
+// A one-stage command frees what its stage is done with; a context that keeps them keeps them.
+TEST(ScanContext, DoneWithTheGraphFreesItOnlyWhenNotKept) {
+  for (const bool keep : {true, false}) {
+    ScanContext context(wavy_cloud(2000, 3), {.keep_graph = keep});
+    const std::vector<std::uint32_t> first(context.graph().targets().begin(), context.graph().targets().end());
+    const std::span<const Eigen::Vector3f> normals = context.normals();
+    context.done_with_graph();
+    EXPECT_EQ(context.normals().data(), normals.data()) << keep;  // the normals stay
+    EXPECT_EQ(context.builds().neighbor_graphs, 1u) << keep;
+    // Asked again, the same graph: kept, or built again from the same points.
+    const std::vector<std::uint32_t> again(context.graph().targets().begin(), context.graph().targets().end());
+    EXPECT_EQ(again, first) << keep;
+    EXPECT_EQ(context.builds().neighbor_graphs, keep ? 1u : 2u) << keep;
+  }
+}
+
 TEST(ScanContext, FileNormalsStayAndGeometricOnesAgreeWithThem) {
   Shape shape = test::grid(40, 0.5f, true);
   shape.normals.assign(shape.size(), -Eigen::Vector3f::UnitZ());  // the file says down

@@ -45,6 +45,9 @@ struct ContextParams {
   std::size_t cloud_k = 12;  //!< neighbours per point in a cloud's graph (symmetric k-NN), >= 1
   //! false: done_with_kd_tree() frees the tree (a one-stage command that needs the memory after)
   bool keep_kd_tree = true;
+  //! false: done_with_graph() frees the graph (a one-stage command whose stage needs the graph only
+  //! for the normals)
+  bool keep_graph = true;
   //! true: the stages see the points in one spatially coherent (Morton) order, computed once, so
   //! that neither their speed nor their results depend on the file's order (find_distinct_points());
   //! a cloud's coinciding points (exact and near duplicates) become one, so that no neighbourhood
@@ -95,6 +98,8 @@ class ScanContext {
   //! \brief The graph the stages walk: the mesh's one-ring, or a cloud's symmetric k-NN graph
   //! (neighbor_graph()); kept through move_points() (smoothing moves points far less than the spacing).
   const NeighborGraph& graph();
+  //! \brief A stage is done with the graph: freed unless the context keeps it; asked again, it is rebuilt.
+  void done_with_graph();
   //! \brief Mean spacing (mean_spacing()), from the graph or the kd-tree the context already has.
   double spacing();
   //! \brief The noise estimate (estimate_noise()) of the current positions.
