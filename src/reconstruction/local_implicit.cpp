@@ -323,6 +323,7 @@ CellFit to_fit(Candidate c) {
   fit.combine = c.combine;
   fit.holds = c.fit.holds;
   fit.rms = c.fit.rms;
+  fit.outside = c.fit.outside;
   return fit;
 }
 

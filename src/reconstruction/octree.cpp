@@ -102,8 +102,10 @@ Outcome fit_task(const Task& task, const Eigen::Vector3d& origin, double side, i
     return out;
   }
   // At the finest level a support of few points may hold too few of a face for a piece of its own
-  // (near a corner, 2 of 16): once, twice the points, kept if that fit holds.
-  if (!fit.holds && scratch.found.size() < 2 * params.min_support) {
+  // (near a corner, 2 of 16): once, twice the points, kept if that fit holds. Not where half the
+  // points lie beyond: that is noise above the tolerance, which no support would hold (a noisy
+  // scan's every finest cell: the PCL table scene 10.8 -> 8.9 s).
+  if (!fit.holds && scratch.found.size() < 2 * params.min_support && 2 * fit.outside < scratch.found.size()) {
     const double wider = gather_support(centre, out.radius, 2 * params.min_support, input, scratch);
     CellFit wider_fit = fit_cell(scratch.support, params.fit, scratch.labels);
     if (wider_fit.holds && !wider_fit.pieces.empty()) fit = std::move(wider_fit), out.radius = wider;
