@@ -77,9 +77,9 @@ struct CellFitParams {
 struct CellFit {
   std::vector<QuadricPiece> pieces;  //!< 1 to 4
   Combine combine = Combine::Single;
-  bool holds = false;        //!< the support's points are within the tolerance (CellFitParams)
-  double rms = 0.0;          //!< RMS residual over the support, model units
-  std::size_t outside = 0;   //!< the support's points beyond the tolerance
+  bool holds = false;       //!< the support's points are within the tolerance (CellFitParams)
+  double rms = 0.0;         //!< RMS residual over the support, model units
+  std::size_t outside = 0;  //!< the support's points beyond the tolerance
 };
 
 //! \brief Fits one cell: a single quadric; where the normals say the support holds a crease (the
