@@ -411,6 +411,12 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
            (best.fit.rms > 0.2 * params.tolerance && c.fit.rms < 0.5 * best.fit.rms) ||
            (!best.fit.holds && 4 * c.fit.outside <= best.fit.outside);
   };
+  // The greedy planes' first k groups are those plane_groups() finds for k: found once, for four.
+  std::optional<std::vector<Group>> planes;
+  const auto first_planes = [&](std::size_t k) {
+    if (!planes) planes = plane_groups(support, 4, params.tolerance);
+    return std::vector<Group>(planes->begin(), planes->begin() + static_cast<std::ptrdiff_t>(std::min(k, planes->size())));
+  };
   for (int k = 2; k <= 3; ++k) {
     if (best.fit.holds && best.pieces.size() > 1) break;
     std::vector<Group> groups = cluster_normals(support, k, scratch);
@@ -425,14 +431,14 @@ CellFit fit_cell(const SupportPoints& support, const CellFitParams& params, std:
     if (!means_apart()) break;
     auto pieces = refined(support, std::move(groups), params);
     if (n <= k_max_plane_support) {
-      auto planar = refined(support, plane_groups(support, k, params.tolerance), params);
+      auto planar = refined(support, first_planes(static_cast<std::size_t>(k)), params);
       if (planar && planar->pieces.size() == static_cast<std::size_t>(k) && (!pieces || better_fit(*planar, *pieces)))
         pieces = std::move(planar);
     }
     if (pieces && sharper(*pieces)) best = std::move(*pieces);
     // The end of a strip narrower than the support: four faces.
     if (k == 3 && !best.fit.holds && n <= k_max_plane_support) {
-      auto four = refined(support, plane_groups(support, 4, params.tolerance), params);
+      auto four = refined(support, first_planes(4), params);
       if (four && four->pieces.size() == 4 && sharper(*four)) best = std::move(*four);
     }
   }
