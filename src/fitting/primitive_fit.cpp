@@ -430,14 +430,6 @@ FitResult finish(Local x, std::span<const Eigen::Vector3d> points, const Frame& 
   return result;
 }
 
-// A fitted spline as the surface of `kind`: a 1 x 1 spline is the Bezier patch of the same net.
-Surface freeform_surface(SurfaceKind kind, const SplineSurface& spline) {
-  if (kind == SurfaceKind::Spline) return spline;
-  BezierPatch patch;
-  std::copy(spline.control().begin(), spline.control().end(), patch.control.begin());
-  return patch;
-}
-
 // The freeform fit of `kind` (a Bezier patch: one span).
 SplineFitParams freeform_params(SurfaceKind kind, const FitParams& params) {
   SplineFitParams out;
@@ -497,8 +489,6 @@ FitResult finish_freeform(SurfaceKind kind, std::span<const Eigen::Vector3d> poi
   result.inlier_rms = inliers > 0 ? std::sqrt(inlier_sum / static_cast<double>(inliers)) : 0.0;
   return result;
 }
-
-bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind == SurfaceKind::Spline; }
 
 Frame conditioning(std::span<const Eigen::Vector3d> points) {
   const SurfaceFrame f = surface_frame(points);
@@ -561,8 +551,7 @@ FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> 
     if (points.size() < 16) return FitResult{.points = points.size()};
     std::vector<Eigen::Vector2d> parameters(points.size());
     parallel_for(points.size(), [&](std::size_t i) { parameters[i] = start.project(points[i]).parameters; });
-    const SplineSurface spline = start.kind() == SurfaceKind::Spline ? start.as<SplineSurface>()
-                                                                     : SplineSurface(start.as<BezierPatch>());
+    const SplineSurface spline = as_spline(start);
     return finish_freeform(start.kind(), points,
                            fit_spline_from(points, std::move(parameters), spline.spans_u(), spline.spans_v(),
                                            freeform_params(start.kind(), params)),

@@ -269,9 +269,29 @@ Eigen::VectorXd Surface::normalized_parameters(const SurfaceFrame& frame, const 
   return out;
 }
 
+SplineSurface as_spline(const Surface& freeform) {
+  return freeform.kind() == SurfaceKind::Spline ? freeform.as<SplineSurface>() : SplineSurface(freeform.as<BezierPatch>());
+}
+
+Surface freeform_surface(SurfaceKind kind, const SplineSurface& spline) {
+  if (kind == SurfaceKind::Spline) return spline;
+  BezierPatch patch;
+  std::copy(spline.control().begin(), spline.control().end(), patch.control.begin());
+  return patch;
+}
+
 Eigen::Vector3d meeting_point(std::span<const Surface* const> surfaces, const Eigen::Vector3d& p, double radius) {
   double pull = 1e-6;  // squared weight of |x - p| against the squared distances (dimensionless)
   Eigen::Vector3d x = p;
+  const auto squared_distances = [&](const Eigen::Vector3d& at) {
+    double sum = 0.0;
+    for (const Surface* s : surfaces) {
+      const double d = s->signed_distance(at);
+      sum += d * d;
+    }
+    return sum;
+  };
+  double at_x = squared_distances(x);
   for (int it = 0; it < 30; ++it) {
     Eigen::Matrix3d JJ = Eigen::Matrix3d::Zero();
     Eigen::Vector3d Jr = Eigen::Vector3d::Zero();
@@ -280,16 +300,22 @@ Eigen::Vector3d meeting_point(std::span<const Surface* const> surfaces, const Ei
       JJ += at.normal * at.normal.transpose();
       Jr += at.normal * at.signed_distance;
     }
+    // A step is kept when it stays in the ball and lowers the distances: between curved surfaces
+    // that meet at a small angle the linear model can overshoot to where they are farther apart.
     Eigen::Vector3d next = x;
-    for (int tries = 0; tries < 40; ++tries, pull *= 4.0) {
+    double at_next = at_x;
+    bool kept = false;
+    for (int tries = 0; tries < 40 && !kept; ++tries) {
       Eigen::Matrix3d A = JJ;
       A.diagonal().array() += pull;
       next = x + A.ldlt().solve(-Jr - pull * (x - p));
-      if ((next - p).norm() <= radius) break;
+      kept = (next - p).norm() <= radius && (at_next = squared_distances(next)) <= at_x;
+      if (!kept) pull *= 4.0;
     }
-    if ((next - p).norm() > radius) break;
+    if (!kept) break;
     const double step = (next - x).norm();
     x = next;
+    at_x = at_next;
     if (step <= 1e-12 * radius) break;
   }
   return x;

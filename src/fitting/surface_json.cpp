@@ -198,7 +198,7 @@ SurfaceEntry surface_from_json(const nlohmann::json& json, const std::string& fi
   return entry;
 }
 
-std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path, const Eigen::Vector3d& origin) {
+SurfaceModel read_surface_model_json(const std::filesystem::path& path, const Eigen::Vector3d& origin) {
   const std::string file = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError::at(file, "", "cannot open");
@@ -212,9 +212,20 @@ std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path, 
   }
   if (!doc.is_object() || !doc.contains("surfaces") || !doc["surfaces"].is_array())
     throw InputError::at(file, "", "no \"surfaces\" array");
-  std::vector<SurfaceEntry> out;
-  for (const nlohmann::json& entry : doc["surfaces"]) out.push_back(surface_from_json(entry, file, origin));
+  SurfaceModel out;
+  for (const nlohmann::json& entry : doc["surfaces"]) out.surfaces.push_back(surface_from_json(entry, file, origin));
+  for (const auto& [key, value] :
+       {std::pair{"noise_g0_threshold", &out.distance}, std::pair{"noise_g1_threshold", &out.angle}}) {
+    if (!doc.contains(key)) continue;
+    if (!doc[key].is_number() || !(doc[key].get<double>() >= 0.0) || !std::isfinite(doc[key].get<double>()))
+      throw InputError::at(file, std::string("\"") + key + "\"", "must be a finite number >= 0");
+    *value = doc[key].get<double>();
+  }
   return out;
+}
+
+std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path, const Eigen::Vector3d& origin) {
+  return read_surface_model_json(path, origin).surfaces;
 }
 
 namespace {

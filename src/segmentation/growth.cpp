@@ -173,8 +173,6 @@ constexpr std::array k_seed_kinds{SurfaceKind::Plane, SurfaceKind::Sphere, Surfa
 // A surface holds a region when it holds at least this fraction of its points.
 constexpr double k_held = 0.95;
 
-bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind == SurfaceKind::Spline; }
-
 // Every m-th member (m the smallest leaving at most `limit`), with its normal turned to the side of
 // the surface's normal: the cone's start uses the normals' mean, which needs one orientation.
 void fit_sample(std::span<const Eigen::Vector3f> positions, const Normals& normals,

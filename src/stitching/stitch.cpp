@@ -6,13 +6,16 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <utility>
 
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
+#include "scanfit/fitting/bezier.h"
 #include "scanfit/fitting/primitive_fit.h"
+#include "scanfit/fitting/spline.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/neighbors/scan_context.h"
 
@@ -72,6 +75,11 @@ struct Pair {
   bool stalled = false;  // a refit for it made no pair closer or opened one: not offered again
 };
 
+// A tangency target weighs as the departure from its plane this far along the surface, in units
+// of the segment's RMS radius: held to the data on the panel's lower piece, larger moves it by more
+// than a quarter of its noise, smaller leaves its seam 0.5 degrees off the fillet on average.
+constexpr double k_tangent_length = 0.05;
+
 // Seed 001's Algorithms 1 to 3 over a surface model, round by round (the rule is stated at stitch()).
 class Stitcher {
  public:
@@ -115,9 +123,18 @@ class Stitcher {
   void find_supports();
   void find_pairs(double radius);
   double tolerance(const Pair& pair) const;
-  bool apart(const Pair& pair) const { return !pair.stalled && pair.current.gap_max > tolerance(pair); }
+  bool open(const Pair& pair) const { return pair.current.gap_max > tolerance(pair); }
+  bool apart(const Pair& pair) const { return !pair.stalled && open(pair); }
   std::vector<std::pair<float, std::uint32_t>> candidates(std::size_t s);
   bool refit(std::size_t s);
+  double tangent_angle() const;
+  // With g1, a seam across which the data are tangent.
+  bool tangent(const Pair& pair) const { return params_.g1 && pair.before.angle_mean <= tangent_angle(); }
+  std::vector<std::vector<SplineTarget>> seam_targets() const;
+  struct Freeform;
+  Freeform freeform(std::size_t s) const;
+  std::optional<Surface> refit_to_targets(std::size_t s, const Freeform& f, std::span<const SplineTarget> targets) const;
+  void close_freeform_seams();
   void finish(StitchResult& result);
 
   std::span<const Eigen::Vector3f> positions_;
@@ -201,7 +218,9 @@ std::vector<std::pair<float, std::uint32_t>> Stitcher::candidates(std::size_t s)
   for (const std::uint32_t i : seg.accepted) mark_[i] = 1;
   std::vector<std::pair<float, std::uint32_t>> out;
   for (const std::size_t p : seg.pairs) {
-    if (!apart(pairs_[p])) continue;
+    // Collection across a tangent seam turns a surface until it crosses the other (0.2 -> 2.2
+    // degrees between the panel's fillet and flange): with g1 only the targets close such seams.
+    if (!apart(pairs_[p]) || tangent(pairs_[p])) continue;
     pairs_[p].stitched = true;
     const Segment& other = segments_[pairs_[p].a == s ? pairs_[p].b : pairs_[p].a];
     parallel_for(other.members.size(), [&](std::size_t m) {
@@ -226,6 +245,7 @@ std::vector<std::pair<float, std::uint32_t>> Stitcher::candidates(std::size_t s)
 // beyond its tolerance or its gap before; otherwise the pairs it was for cannot be collected and
 // are not offered again. Returns whether s changed.
 bool Stitcher::refit(std::size_t s) {
+  if (is_freeform(surface(s).kind())) return false;  // close_freeform_seams() refits it
   const std::vector<std::pair<float, std::uint32_t>> offered = candidates(s);
   if (offered.empty()) return false;
   Segment& seg = segments_[s];
@@ -286,8 +306,140 @@ StitchResult Stitcher::run() {
       break;
     }
   }
+  close_freeform_seams();
   finish(result);
   return result;
+}
+
+double Stitcher::tangent_angle() const {
+  if (params_.tangent_angle > 0.0) return params_.tangent_angle;
+  return model_.angle > 0.0 ? model_.angle : std::numbers::pi / 180.0;
+}
+
+// Per surface, its targets on every seam of a freeform surface (see close_freeform_seams()), in
+// pair order and boundary order.
+std::vector<std::vector<SplineTarget>> Stitcher::seam_targets() const {
+  std::vector<std::vector<SplineTarget>> targets(segments_.size());
+  std::vector<std::array<SplineTarget, 2>> found;
+  for (const Pair& pair : pairs_) {
+    const std::array<std::size_t, 2> sides{pair.a, pair.b};
+    const std::array<bool, 2> free{is_freeform(surface(pair.a).kind()), is_freeform(surface(pair.b).kind())};
+    if (!free[0] && !free[1]) continue;
+    const bool g1 = tangent(pair);
+    found.assign(pair.boundary.size(), {});
+    parallel_for(
+        pair.boundary.size(),
+        [&](std::size_t i) {
+          const std::array<const Surface*, 2> both{&surface(pair.a), &surface(pair.b)};
+          const Eigen::Vector3d x = meeting_point(both, at(pair.boundary[i]), pair.reach[i]);
+          const std::array<Projection, 2> foot{both[0]->project(x), both[1]->project(x)};
+          // Where both move, they meet halfway; a primitive stays and the freeform comes to it.
+          const Eigen::Vector3d meet =
+              free[0] && free[1] ? Eigen::Vector3d(0.5 * (foot[0].foot + foot[1].foot)) : Eigen::Vector3d::Zero();
+          const Eigen::Vector3d mean_normal =
+              (foot[0].normal + (foot[0].normal.dot(foot[1].normal) < 0.0 ? -1.0 : 1.0) * foot[1].normal).normalized();
+          for (int k = 0; k < 2; ++k) {
+            if (!free[k]) continue;
+            const Projection& other = foot[1 - k];
+            found[i][k] = {.parameters = foot[k].parameters,
+                           .point = free[1 - k] ? meet : other.foot,
+                           .normal = !g1           ? Eigen::Vector3d::Zero()
+                                     : free[1 - k] ? mean_normal
+                                                   : other.normal};
+          }
+        },
+        64);
+    for (int k = 0; k < 2; ++k)
+      if (free[k])
+        for (const std::array<SplineTarget, 2>& t : found) targets[sides[k]].push_back(t[k]);
+  }
+  return targets;
+}
+
+// A freeform surface in close_freeform_seams(): its inliers' feet and their parameters, where
+// its refits hold it.
+struct Stitcher::Freeform {
+  std::vector<Eigen::Vector2d> parameters;
+  std::vector<Eigen::Vector3d> feet;  // on the surface before any refit
+  double weight = 0.0;                // the targets' total weight, in points
+  bool frozen = true;                 // takes no (further) part
+};
+
+Stitcher::Freeform Stitcher::freeform(std::size_t s) const {
+  Freeform f;
+  const bool open_seam =
+      std::any_of(segments_[s].pairs.begin(), segments_[s].pairs.end(), [&](std::size_t p) { return open(pairs_[p]); });
+  if (!is_freeform(surface(s).kind()) || !open_seam) return f;
+  const Segment& seg = segments_[s];
+  std::vector<std::uint32_t> own;
+  for (std::size_t m = 0; m < seg.members.size(); ++m)
+    if (seg.inlier[m]) own.push_back(seg.members[m]);
+  f.parameters.resize(own.size());
+  f.feet.resize(own.size());
+  parallel_for(own.size(), [&](std::size_t k) {
+    const Projection foot = surface(s).project(at(own[k]));
+    f.parameters[k] = foot.parameters;
+    f.feet[k] = foot.foot;
+  });
+  f.weight = static_cast<double>(own.size());
+  f.frozen = own.empty();
+  return f;
+}
+
+// Surface s refitted to `targets` and held at its feet; nothing when the system is singular or the
+// refit moves it on its points by more than a quarter of its noise (RMS).
+std::optional<Surface> Stitcher::refit_to_targets(std::size_t s, const Freeform& f,
+                                                  std::span<const SplineTarget> targets) const {
+  const SurfaceKind kind = surface(s).kind();
+  const SplineTargetParams params{
+      .weight = f.weight / static_cast<double>(targets.size()),
+      .tangent_length = params_.g1 ? k_tangent_length * segments_[s].frame.scale : 0.0,
+      .fairness = kind == SurfaceKind::Bezier ? BezierFitParams{}.fairness : SplineFitParams{}.fairness};
+  const std::optional<SplineSurface> spline =
+      refit_spline_to_targets(as_spline(surface(s)), f.feet, f.parameters, targets, params);
+  if (!spline) return std::nullopt;
+  double moved = 0.0;
+  for (std::size_t k = 0; k < f.feet.size(); ++k)
+    moved += (spline->point(f.parameters[k].x(), f.parameters[k].y()) - f.feet[k]).squaredNorm();
+  if (std::sqrt(moved / static_cast<double>(f.feet.size())) > 0.25 * segments_[s].noise) return std::nullopt;
+  return freeform_surface(kind, *spline);
+}
+
+// A freeform surface is not refitted point by point (IncrementalFit keeps it: the seed's algorithm
+// is for primitives). After the collection rounds, each one with a seam still apart is refitted to
+// targets on all its seams at once, held at its points' feet (refit_to_targets()): at each
+// meeting point, the other surface's foot where that is a primitive, which stays; the midpoint of
+// the two feet where both are freeform, which both move to (the targets of a pass come from the
+// surfaces before it); with g1, on a tangent seam, also the other's normal (the mean of the two).
+// Seams that already meet get targets too, so that they stay met. The targets' weight grows
+// fourfold a pass while a seam is apart; a surface whose refit fails keeps the last one and takes
+// no further part.
+void Stitcher::close_freeform_seams() {
+  std::vector<Freeform> freeform(segments_.size());
+  bool any = false;
+  for (std::size_t s = 0; s < segments_.size(); ++s) any |= !(freeform[s] = this->freeform(s)).frozen;
+  constexpr int k_passes = 8;
+  for (int pass = 0; any && pass < k_passes; ++pass) {
+    const std::vector<std::vector<SplineTarget>> targets = seam_targets();
+    std::vector<std::optional<Surface>> refitted(segments_.size());
+    for (std::size_t s = 0; s < segments_.size(); ++s) {
+      if (freeform[s].frozen || targets[s].empty()) continue;
+      refitted[s] = refit_to_targets(s, freeform[s], targets[s]);
+      freeform[s].frozen = !refitted[s];
+    }
+    for (std::size_t s = 0; s < segments_.size(); ++s)
+      if (refitted[s]) model_.surfaces[s].surface = *refitted[s];
+    for (Pair& pair : pairs_)
+      if (refitted[pair.a] || refitted[pair.b]) {
+        pair.current = measure_continuity(surface(pair.a), surface(pair.b), positions_, pair.boundary, pair.reach);
+        pair.stitched = true;
+      }
+    any = false;
+    for (std::size_t s = 0; s < segments_.size(); ++s)
+      if (!freeform[s].frozen &&
+          std::any_of(segments_[s].pairs.begin(), segments_[s].pairs.end(), [&](std::size_t p) { return open(pairs_[p]); }))
+        freeform[s].weight *= 4.0, any = true;
+  }
 }
 
 // The seams, and every surface's figures on its own segment after the refits.

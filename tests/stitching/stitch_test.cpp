@@ -15,11 +15,14 @@
 #include <gtest/gtest.h>
 
 #include "common/mesh_edges.h"
+#include "common/shortfall.h"
 #include "fitting/primitive_test_util.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
+#include "scanfit/segmentation/segment.h"
 #include "scanfit/synthetic/generate.h"
+#include "synthetic/panel.h"
 
 namespace scanfit {
 namespace {
@@ -233,15 +236,13 @@ TEST(Stitch, CylinderAndSphereMeet) {
               describe(r.surfaces[1]).c_str());
   print_pairs("cylinder-sphere", r);
   ASSERT_EQ(r.pairs.size(), 1u);
-  // Measured: gap max 0.011 -> 1.58e-5; bound 2.5x (a tangent join: the gap is a difference of two
-  // radii near the tangent line, sensitive to the last points taken in).
-  EXPECT_LT(r.pairs[0].after.gap_max, 4e-5);
-  EXPECT_GT(r.pairs[0].before.gap_max, 1e-3);
-  // The cylinder gives up some radius to meet the sphere (1.99993 -> 1.99821, within the noise
-  // sigma 0.002, as the bound says); the sphere stays within 3 standard errors (sigma / sqrt(3200)
-  // = 3.5e-5) of the truth: measured 1.5e-5 off.
+  // Measured: the fits already meet, 1.6e-4 apart at most (0.08 sigma; the noise sigma is 0.002),
+  // within the stitcher's tolerance, so nothing is refitted. (The seam search once overshot along
+  // this tangent join, reported 0.011 and made the cylinder give up radius to close it.) The
+  // issue's bounds: gap at most 2 sigma, radii within 0.1%; the gap's bound here is 2.5x today's.
+  EXPECT_LT(r.pairs[0].after.gap_max, 4e-4);
   EXPECT_NEAR(r.surfaces[0].as<Cylinder>().radius, 2.0, 0.002);
-  EXPECT_NEAR(r.surfaces[1].as<Sphere>().radius, 2.0, 1e-4);
+  EXPECT_NEAR(r.surfaces[1].as<Sphere>().radius, 2.0, 0.002);
 }
 
 TEST(Stitch, PrimitivesGapTable) {
@@ -262,6 +263,69 @@ TEST(Stitch, PrimitivesGapTable) {
   // The fitted surfaces intersect: measured gaps 0.9e-6 to 2.39e-6 mm (the sampling of the boundary
   // against the intersection line), nothing to stitch. Bound 2x the largest.
   for (const Seam& p : r.pairs) EXPECT_LT(p.after.gap_max, 5e-6) << p.a << "-" << p.b;
+}
+
+// RMS distance of the noise-free points of each region to its surface.
+std::vector<double> truth_rms(const Shape& truth, const SurfaceModel& model) {
+  std::vector<double> sum(model.surfaces.size(), 0.0);
+  std::vector<std::size_t> count(model.surfaces.size(), 0);
+  std::map<std::int64_t, std::size_t> index;
+  for (std::size_t s = 0; s < model.surfaces.size(); ++s) index[model.surfaces[s].region] = s;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const auto found = index.find(model.region[i]);
+    if (found == index.end()) continue;
+    const double d = model.surfaces[found->second].surface.distance(truth.positions[i].cast<double>());
+    sum[found->second] += d * d;
+    ++count[found->second];
+  }
+  for (std::size_t s = 0; s < sum.size(); ++s)
+    sum[s] = std::sqrt(sum[s] / static_cast<double>(std::max<std::size_t>(count[s], 1)));
+  return sum;
+}
+
+// The panel as segmented (200k points, noise 0.05 mm): two splines across the crease, the
+// fillet's cylinder, the flange's plane. The splines are refitted to targets on their seams (not
+// point by point). Measured:
+// - c0: lower-fillet 0.028 -> 0.016 mm, fillet-flange 0.019 -> 0.0035, the crease 2e-5 (the
+//   splines intersect) at 20.0 degrees; but the cylinder takes points in and crosses both
+//   neighbours, at 2.5 and 2.1 degrees on average (0.75 and 0.29 before);
+// - g1: tangent seams are not collected: lower-fillet 0.028 -> 0.012 at 0.95 degrees,
+//   fillet-flange untouched (0.019 mm, 0.29 degrees). The 0.2 degrees asked is not met (the
+//   shortfall below): a uniform-knot spline's normal at its edge is held by a whole span of it.
+// The noise-free surface's RMS distance to each surface grows by 0.002 mm at most (the cylinder's
+// in c0). The upper spline's, 0.033 mm before stitching, is the segmentation's fit.
+TEST(Stitch, PanelSegmentsMeet) {
+  GenerateResult generated = generate("panel", {.points = 200000});
+  ScanContext context(generated.scan);
+  const Segmentation segmentation = segment(context);
+  const SurfaceModel& segmented = segmentation.model;
+  ASSERT_EQ(segmented.surfaces.size(), 4u);
+  const double sigma = 0.05;
+  const std::vector<double> before = truth_rms(generated.truth, segmented);
+  for (const bool g1 : {false, true}) {
+    SurfaceModel model = segmented;
+    const StitchResult result = stitch(context, model, {.g1 = g1});
+    Stitched r{model.seams, {}, {}, result.rounds, result.converged};
+    print_pairs(g1 ? "panel, g1" : "panel, c0", r);
+    ASSERT_EQ(model.seams.size(), 3u);
+    const std::vector<double> after = truth_rms(generated.truth, model);
+    for (std::size_t s = 0; s < after.size(); ++s) {
+      std::printf("  %s: truth rms %.4f -> %.4f mm\n",
+                  std::string(surface_kind_name(model.surfaces[s].surface.kind())).c_str(), before[s], after[s]);
+      EXPECT_LE(after[s], before[s] + 0.05 * sigma) << "surface " << s;
+    }
+    for (const Seam& p : model.seams) {
+      const SurfaceKind a = model.surfaces[p.a].surface.kind(), b = model.surfaces[p.b].surface.kind();
+      EXPECT_LE(p.after.gap_max, 0.5 * sigma) << p.a << "-" << p.b;
+      if (a == SurfaceKind::Spline && b == SurfaceKind::Spline) {
+        EXPECT_NEAR(p.after.angle_mean / k_degree, synthetic::panel::k_crease_angle_deg, 0.5) << "the crease";
+      } else if (a == SurfaceKind::Spline || b == SurfaceKind::Spline) {
+        EXPECT_GT(p.before.gap_max, 0.5 * sigma) << "the lower-fillet seam starts apart";
+        if (g1) test::record_shortfall("panel_g1_lower_fillet_degrees", p.after.angle_mean / k_degree, 0.2, false);
+        EXPECT_LE(p.after.angle_mean / k_degree, g1 ? 1.0 : 2.7);
+      }
+    }
+  }
 }
 
 // A stand-in for segmentation on a CAD mesh: triangles flood-filled across edges whose dihedral

@@ -51,6 +51,9 @@ struct Cone {
 //! C2 grid of such patches, the one of as many as the data asks for.
 enum class SurfaceKind : std::uint8_t { Plane, Sphere, Cylinder, Cone, Bezier, Spline };
 
+//! \brief Bezier patches and splines: the kinds of control points, not of a few shape parameters.
+inline bool is_freeform(SurfaceKind kind) { return kind == SurfaceKind::Bezier || kind == SurfaceKind::Spline; }
+
 //! \brief "plane", "sphere", "cylinder", "cone", "bezier", "spline" (the surfaces.json spelling).
 std::string_view surface_kind_name(SurfaceKind kind);
 //! \brief The kinds named in a comma-separated list ("plane,cylinder"), each once, in SurfaceKind order.
@@ -138,12 +141,18 @@ class Surface {
   Geometry geometry_;
 };
 
+//! \brief A Bezier patch or spline as a spline (a patch is the 1 x 1 spline of its net).
+//! \pre is_freeform(freeform.kind())
+SplineSurface as_spline(const Surface& freeform);
+//! \brief The spline as a surface of `kind` (Spline, or Bezier for a 1 x 1 spline: the patch of its net).
+Surface freeform_surface(SurfaceKind kind, const SplineSurface& spline);
+
 //! \brief The x within `radius` of `p` closest to lying on every one of `surfaces` (a seam point
 //! for two, a corner for three, the foot for one): Gauss-Newton on their signed distances with
 //! their foot normals as gradients, damped towards p (a trust region): a step that would leave the
-//! ball raises the damping instead of being cut back, so along directions in which the distances
-//! hardly change (nearly parallel planes meeting far away) x stays near p while the step across
-//! the surfaces is still taken in full.
+//! ball or would raise the sum of squared distances raises the damping instead of being cut back,
+//! so along directions in which the distances hardly change (nearly parallel planes meeting far
+//! away) x stays near p while the step across the surfaces is still taken in full.
 Eigen::Vector3d meeting_point(std::span<const Surface* const> surfaces, const Eigen::Vector3d& p, double radius);
 
 }  // namespace scanfit

@@ -45,5 +45,9 @@ nlohmann::json surface_model_json(const SurfaceModel& model, const Eigen::Vector
 //! \throw InputError naming the file when it cannot be read, is not JSON, has no `surfaces` array,
 //! or an entry is malformed (see surface_from_json).
 std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path, const Eigen::Vector3d& origin);
+//! \brief The same, with the model's G0 and G1 thresholds (`noise_g0_threshold`, `noise_g1_threshold`,
+//! SurfaceModel::distance and angle) when the file has them; no regions.
+//! \throw InputError as read_surfaces_json(), or for a threshold that is not a finite number >= 0
+SurfaceModel read_surface_model_json(const std::filesystem::path& path, const Eigen::Vector3d& origin);
 
 }  // namespace scanfit
