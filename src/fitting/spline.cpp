@@ -294,11 +294,10 @@ class ControlSolver {
       const Eigen::Vector3d y = t.point - centre_;
       for (int l = 0; l < 16; ++l) {
         const double bl = nu[l / 4] * nv[l % 4];
-        for (int d = 0; d < 3; ++d) rhs[3 * index(at, l) + d] += (getenv("NOPOS") ? 0.0 : params.weight) * bl * y[d];
+        for (int d = 0; d < 3; ++d) rhs[3 * index(at, l) + d] += params.weight * bl * y[d];
         for (int c = 0; c < 16; ++c)
           for (int d = 0; d < 3; ++d)
-            normal(3 * index(at, l) + d, 3 * index(at, c) + d) +=
-                (getenv("NOPOS") ? 0.0 : params.weight) * bl * nu[c / 4] * nv[c % 4];
+            normal(3 * index(at, l) + d, 3 * index(at, c) + d) += params.weight * bl * nu[c / 4] * nv[c % 4];
       }
       if (!(length2 > 0.0) || t.normal.isZero()) continue;
       // (s_u . n)^2 length^2 / |s_u|^2: the departure from the plane at `length` along u (and v).

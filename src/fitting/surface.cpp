@@ -283,39 +283,42 @@ Surface freeform_surface(SurfaceKind kind, const SplineSurface& spline) {
 Eigen::Vector3d meeting_point(std::span<const Surface* const> surfaces, const Eigen::Vector3d& p, double radius) {
   double pull = 1e-6;  // squared weight of |x - p| against the squared distances (dimensionless)
   Eigen::Vector3d x = p;
-  const auto squared_distances = [&](const Eigen::Vector3d& at) {
+  // Each surface's foot parameters so far: x moves little, so a patch's or spline's foot is found
+  // by Newton steps from the last one, not by its coarse grid again.
+  std::vector<Projection> feet(surfaces.size());
+  for (std::size_t k = 0; k < surfaces.size(); ++k) feet[k] = surfaces[k]->project(x);
+  std::vector<Projection> trial(surfaces.size());
+  const auto squared_distances = [](std::span<const Projection> at) {
     double sum = 0.0;
-    for (const Surface* s : surfaces) {
-      const double d = s->signed_distance(at);
-      sum += d * d;
-    }
+    for (const Projection& f : at) sum += f.signed_distance * f.signed_distance;
     return sum;
   };
-  double at_x = squared_distances(x);
   for (int it = 0; it < 30; ++it) {
     Eigen::Matrix3d JJ = Eigen::Matrix3d::Zero();
     Eigen::Vector3d Jr = Eigen::Vector3d::Zero();
-    for (const Surface* s : surfaces) {
-      const Projection at = s->project(x);
+    for (const Projection& at : feet) {
       JJ += at.normal * at.normal.transpose();
       Jr += at.normal * at.signed_distance;
     }
     // A step is kept when it stays in the ball and lowers the distances: between curved surfaces
     // that meet at a small angle the linear model can overshoot to where they are farther apart.
+    const double at_x = squared_distances(feet);
     Eigen::Vector3d next = x;
-    double at_next = at_x;
     bool kept = false;
     for (int tries = 0; tries < 40 && !kept; ++tries) {
       Eigen::Matrix3d A = JJ;
       A.diagonal().array() += pull;
       next = x + A.ldlt().solve(-Jr - pull * (x - p));
-      kept = (next - p).norm() <= radius && (at_next = squared_distances(next)) <= at_x;
+      if ((next - p).norm() <= radius) {
+        for (std::size_t k = 0; k < surfaces.size(); ++k) trial[k] = surfaces[k]->project(next, feet[k].parameters);
+        kept = squared_distances(trial) <= at_x;
+      }
       if (!kept) pull *= 4.0;
     }
     if (!kept) break;
     const double step = (next - x).norm();
     x = next;
-    at_x = at_next;
+    feet.swap(trial);
     if (step <= 1e-12 * radius) break;
   }
   return x;

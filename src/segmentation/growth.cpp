@@ -391,6 +391,8 @@ class RegionGrower {
   std::vector<double> absorb_limits() const;
   std::size_t absorb(std::span<const double> limits);
   std::size_t settle_boundaries(std::span<const double> limits);
+  std::size_t dissolve_islands(std::span<const double> limits);
+  void drop_empty_regions();
 
   std::span<const Eigen::Vector3f> positions_;
   const Normals& normals_;
@@ -439,6 +441,8 @@ void RegionGrower::grow_all(std::span<const std::uint32_t> seeds) {
   const std::vector<double> limits = absorb_limits();
   out_.absorbed = absorb(limits);
   out_.moved = settle_boundaries(limits);
+  out_.moved += dissolve_islands(limits);
+  drop_empty_regions();
   if (params_.progress) params_.progress(1.0);
 }
 
@@ -897,6 +901,74 @@ std::size_t RegionGrower::settle_boundaries(std::span<const double> limits) {
           break;
         }
   return settle(positions_, grower_, limits, false, k_move_waves, std::move(open), out_);
+}
+
+// A point more than half of whose neighbours lie in one other region joins it when that region's
+// surface holds it within its limit. Along a tangent join the two surfaces part by less than the
+// noise over a band, where the nearest surface is the noise's choice: settle_boundaries() leaves
+// specks of one region in the other (on the 1M panel up to 2.6 mm into the fillet, where its
+// cylinder and the flange's plane are 0.11 mm apart, and stitching measured that as their gap).
+// Each wave decides from the labels before it, so the result does not depend on the order.
+std::size_t RegionGrower::dissolve_islands(std::span<const double> limits) {
+  constexpr int k_waves = 4;
+  std::size_t changed = 0;
+  std::vector<std::pair<std::int32_t, float>> move(positions_.size());
+  for (int wave = 0; wave < k_waves; ++wave) {
+    parallel_for(
+        positions_.size(),
+        [&](std::size_t p) {
+          const auto i = static_cast<std::uint32_t>(p);
+          move[i] = {-1, 0.0f};
+          const std::int32_t own = out_.region[i];
+          if (own < 0) return;
+          std::array<std::pair<std::int32_t, int>, 16> counts{};
+          int kinds = 0, total = 0;
+          for (const std::uint32_t j : adjacency_(i)) {
+            if (j == i) continue;
+            ++total;
+            const std::int32_t r = out_.region[j];
+            if (r < 0 || r == own) continue;
+            int k = 0;
+            while (k < kinds && counts[k].first != r) ++k;
+            if (k == kinds) {
+              if (kinds == static_cast<int>(counts.size())) continue;
+              counts[kinds++] = {r, 0};
+            }
+            ++counts[k].second;
+          }
+          for (int k = 0; k < kinds; ++k) {
+            if (2 * counts[k].second <= total) continue;
+            const double d = out_.regions[counts[k].first].surface.distance(at(positions_, i));
+            if (d < limits[counts[k].first]) move[i] = {counts[k].first, static_cast<float>(d)};
+          }
+        },
+        256);
+    std::size_t moved = 0;
+    for (std::uint32_t i = 0; i < positions_.size(); ++i)
+      if (move[i].first >= 0) out_.region[i] = move[i].first, out_.gap[i] = move[i].second, ++moved;
+    changed += moved;
+    if (moved == 0) break;
+  }
+  return changed;
+}
+
+// Regions that dissolve_islands() took every point of (slivers along another's edge) are gone;
+// the ids of the rest are compacted in their order.
+void RegionGrower::drop_empty_regions() {
+  std::vector<std::size_t> count(out_.regions.size(), 0);
+  for (const std::int32_t r : out_.region)
+    if (r >= 0) ++count[r];
+  if (std::find(count.begin(), count.end(), 0u) == count.end()) return;
+  std::vector<std::int32_t> new_id(out_.regions.size(), -1);
+  std::vector<SegmentRegion> kept;
+  for (std::size_t r = 0; r < out_.regions.size(); ++r)
+    if (count[r] > 0) {
+      new_id[r] = static_cast<std::int32_t>(kept.size());
+      kept.push_back(std::move(out_.regions[r]));
+    }
+  for (std::int32_t& r : out_.region)
+    if (r >= 0) r = new_id[r];
+  out_.regions = std::move(kept);
 }
 
 }  // namespace

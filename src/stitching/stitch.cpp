@@ -128,8 +128,8 @@ class Stitcher {
   std::vector<std::pair<float, std::uint32_t>> candidates(std::size_t s);
   bool refit(std::size_t s);
   double tangent_angle() const;
-  // With g1, a seam across which the data are tangent.
-  bool tangent(const Pair& pair) const { return params_.g1 && pair.before.angle_mean <= tangent_angle(); }
+  // A seam across which the data are tangent.
+  bool tangent(const Pair& pair) const { return pair.before.angle_mean <= tangent_angle(); }
   std::vector<std::vector<SplineTarget>> seam_targets() const;
   struct Freeform;
   Freeform freeform(std::size_t s) const;
@@ -220,7 +220,7 @@ std::vector<std::pair<float, std::uint32_t>> Stitcher::candidates(std::size_t s)
   for (const std::size_t p : seg.pairs) {
     // Collection across a tangent seam turns a surface until it crosses the other (0.2 -> 2.2
     // degrees between the panel's fillet and flange): with g1 only the targets close such seams.
-    if (!apart(pairs_[p]) || tangent(pairs_[p])) continue;
+    if (!apart(pairs_[p]) || (params_.g1 && tangent(pairs_[p]))) continue;
     pairs_[p].stitched = true;
     const Segment& other = segments_[pairs_[p].a == s ? pairs_[p].b : pairs_[p].a];
     parallel_for(other.members.size(), [&](std::size_t m) {
@@ -274,6 +274,10 @@ bool Stitcher::refit(std::size_t s) {
                                   positions_, pair.boundary, pair.reach);
     closer |= apart(pair) && after[k].gap_max < pair.current.gap_max;
     worse |= after[k].gap_max > std::max(pair.current.gap_max, tolerance(pair));
+    // Nor may it turn a tangent seam (by more than a tenth of the G1 threshold): collection closes
+    // a tangent gap by turning the primitive until it crosses the other (the 1M panel's fillet
+    // and flange: 0.76 -> 4.6 degrees).
+    worse |= tangent(pair) && after[k].angle_mean > pair.current.angle_mean + 0.1 * tangent_angle();
   }
   if (!closer || worse) {
     for (const std::size_t p : seg.pairs)
@@ -325,7 +329,7 @@ std::vector<std::vector<SplineTarget>> Stitcher::seam_targets() const {
     const std::array<std::size_t, 2> sides{pair.a, pair.b};
     const std::array<bool, 2> free{is_freeform(surface(pair.a).kind()), is_freeform(surface(pair.b).kind())};
     if (!free[0] && !free[1]) continue;
-    const bool g1 = tangent(pair);
+    const bool g1 = params_.g1 && tangent(pair);
     found.assign(pair.boundary.size(), {});
     parallel_for(
         pair.boundary.size(),

@@ -121,9 +121,10 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
   EXPECT_EQ(r["viewer"]["page_bytes"].get<std::size_t>(), page.size());
   EXPECT_GT(r["deviation"]["rms"].get<double>(), 0.0);
   // Segmentation against the sample's truth (`label`, 4 surfaces), stitching reporting every
-  // adjacent pair. Measured (mesh method on the smoothed 61k-vertex sample): 5 regions, ARI 0.9811,
-  // purity 0.9903, none unassigned. Floors 1.6x the measured shortfall from 1 (a few hundred
-  // boundary vertices), 0.1% unassigned. Known shortfall: one region more than the true surfaces.
+  // adjacent pair. Measured (mesh method on the smoothed 61k-vertex sample): 4 regions, ARI 0.9813,
+  // purity 0.9906, none unassigned (a fifth region, a sliver along an edge, went with the specks of
+  // tangent joins). Floors 1.6x the measured shortfall from 1 (a few hundred boundary vertices),
+  // 0.1% unassigned.
   const Shape segmented = read_shape(out / "segmented.ply").shape;
   ASSERT_TRUE(segmented.attributes.contains("region") && segmented.attributes.contains("label"));
   const auto region = segmented.attributes.find("region")->values<std::int32_t>();
@@ -133,9 +134,7 @@ TEST_F(Cli, PipelineOnTheBuiltInSample) {
               purity, r["unassigned"].get<double>(), segmented.size());
   EXPECT_GE(ari, 0.97);
   EXPECT_GE(purity, 0.985);
-  scanfit::test::record_shortfall("regions", r["regions"].get<double>(), 4.0, false);
-  EXPECT_GE(r["regions"].get<int>(), 4);
-  EXPECT_LE(r["regions"].get<int>(), 5);
+  EXPECT_EQ(r["regions"].get<int>(), 4);
   EXPECT_LE(r["unassigned"].get<double>(), 0.001 * static_cast<double>(segmented.size()));
   const auto surfaces = nlohmann::json::parse(slurp(out / "surfaces.json"));
   const auto stitched = nlohmann::json::parse(slurp(out / "surfaces-stitched.json"));

@@ -286,14 +286,14 @@ std::vector<double> truth_rms(const Shape& truth, const SurfaceModel& model) {
 // The panel as segmented (200k points, noise 0.05 mm): two splines across the crease, the
 // fillet's cylinder, the flange's plane. The splines are refitted to targets on their seams (not
 // point by point). Measured:
-// - c0: lower-fillet 0.028 -> 0.016 mm, fillet-flange 0.019 -> 0.0035, the crease 2e-5 (the
-//   splines intersect) at 20.0 degrees; but the cylinder takes points in and crosses both
-//   neighbours, at 2.5 and 2.1 degrees on average (0.75 and 0.29 before);
-// - g1: tangent seams are not collected: lower-fillet 0.028 -> 0.012 at 0.95 degrees,
-//   fillet-flange untouched (0.019 mm, 0.29 degrees). The 0.2 degrees asked is not met (the
-//   shortfall below): a uniform-knot spline's normal at its edge is held by a whole span of it.
-// The noise-free surface's RMS distance to each surface grows by 0.002 mm at most (the cylinder's
-// in c0). The upper spline's, 0.033 mm before stitching, is the segmentation's fit.
+// - c0: lower-fillet 0.028 -> 0.0048 mm at 0.87 degrees on average (0.74 before), the crease 2e-5
+//   (the splines intersect) at 20.0 degrees; fillet-flange, two primitives, stays 0.013 mm at 0.28
+//   degrees: collection would close it only by turning the cylinder across the plane (2.1
+//   degrees), which a tangent seam refuses;
+// - g1: lower-fillet 0.028 -> 0.013 at 0.95 degrees. The 0.2 degrees asked is not met (the
+//   shortfall below): a uniform-knot spline's normal at its edge moves only with a whole span.
+// The noise-free surface's RMS distance to each surface grows by 0.0006 mm at most. The upper
+// spline's, 0.033 mm before stitching, is the segmentation's fit.
 TEST(Stitch, PanelSegmentsMeet) {
   GenerateResult generated = generate("panel", {.points = 200000});
   ScanContext context(generated.scan);
@@ -322,7 +322,7 @@ TEST(Stitch, PanelSegmentsMeet) {
       } else if (a == SurfaceKind::Spline || b == SurfaceKind::Spline) {
         EXPECT_GT(p.before.gap_max, 0.5 * sigma) << "the lower-fillet seam starts apart";
         if (g1) test::record_shortfall("panel_g1_lower_fillet_degrees", p.after.angle_mean / k_degree, 0.2, false);
-        EXPECT_LE(p.after.angle_mean / k_degree, g1 ? 1.0 : 2.7);
+        EXPECT_LE(p.after.angle_mean / k_degree, 1.0);
       }
     }
   }
