@@ -323,8 +323,8 @@ TEST(Tessellation, EveryFaceWithinItsTimeOrListed) {
 // over their border's feet so that seams beyond the fitted points lie on them. Measured (100k): 4 faces, 3 shared
 // edges, 6 free ones all on the border, edge tolerance 0.112 against 0.151 (5.4 mm before the
 // extension), valid before writing and read back (before writing a wire crossed itself while the
-// border edges followed the mesh cells' staircase). Not asserted yet: the freeform seams are 0.16 mm
-// apart (stitching does not refit splines yet).
+// border edges followed the mesh cells' staircase). The seams meet within 0.0068 mm (0.16 before
+// the seam search only descended: it overshot along the tangent joins).
 TEST(Export, PanelAsStep) {
   const std::vector<SurfaceKind> kinds{SurfaceKind::Plane, SurfaceKind::Sphere, SurfaceKind::Cylinder, SurfaceKind::Cone,
                                        SurfaceKind::Spline};
@@ -338,6 +338,7 @@ TEST(Export, PanelAsStep) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "scanfit-export-panel";
   std::filesystem::create_directories(dir);
   EXPECT_LE(s.max_edge_tolerance, s.tolerance);
+  EXPECT_LE(s.max_seam_gap, s.tolerance);
   EXPECT_TRUE(s.valid);
   const Checked c = check_file(cad, truth, dir / "panel.step", spacing);
   std::printf(
