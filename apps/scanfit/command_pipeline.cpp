@@ -23,7 +23,6 @@ namespace {
 
 struct PipelineOptions {
   std::vector<std::string> paths;  // [IN] OUTDIR
-  std::string continuity = "c0";
   CommonOptions common;
 };
 
@@ -260,7 +259,6 @@ void run_pipeline_command(const PipelineOptions& options) {
   params.analyze.progress = [&](double f) { progress.update(0.3 + 0.2 * f); };
   params.segment.progress = [&](double f) { progress.update(0.45 + 0.35 * f); };
   params.stitch.progress = [&](double f) { progress.update(0.8 + 0.03 * f); };
-  params.stitch.g1 = options.continuity == "g1";
   params.cad.progress = [&](double f) { progress.update(0.83 + 0.02 * f); };
   params.reconstruct.progress = [&](double f) { progress.update(0.85 + 0.15 * f); };
   params.after_stage = [&](std::string_view stage, const PipelineResult& so_far) {
@@ -316,10 +314,6 @@ void add_pipeline_command(CLI::App& root) {
   command->add_option("[IN] OUTDIR", options->paths, "optional input scan, then the output folder")
       ->required()
       ->expected(1, 2);
-  command
-      ->add_option("--continuity", options->continuity,
-                   "stitching: c0, the surfaces meet; g1, on tangent seams also their normals (default c0)")
-      ->check(CLI::IsMember({"c0", "g1"}));
   add_common_options(*command, options->common);
   command->callback([options] { run_pipeline_command(*options); });
 }

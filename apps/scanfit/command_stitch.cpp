@@ -24,7 +24,6 @@ struct StitchOptions {
   double xi = 0.001;
   int max_rounds = StitchParams{}.max_rounds;
   Length gap_tolerance;
-  std::string continuity = "c0";
   bool ascii = false;
   CommonOptions common;
 };
@@ -43,7 +42,6 @@ void run_stitch(const StitchOptions& options) {
   params.xi = options.xi;
   params.max_rounds = options.max_rounds;
   params.gap_tolerance = options.gap_tolerance.resolve(spacing);
-  params.g1 = options.continuity == "g1";
   run.note(fmt::format("stitch: {} points, {} surfaces, xi {}", context.size(), model.surfaces.size(), params.xi));
   Progress progress(run, "stitch");
   params.progress = progress.callback();
@@ -74,7 +72,7 @@ void add_stitch_command(CLI::App& root) {
   auto options = std::make_shared<StitchOptions>();
   CLI::App* command = root.add_subcommand(
       "stitch",
-      "Refit adjacent surfaces of surfaces.json until they meet (C0, or G1 on tangent seams).\n"
+      "Refit adjacent surfaces of surfaces.json until they meet (C0).\n"
       "C0 collection by refitting (the C0-collection paper, Algorithms 1 to 3).\n"
       "Segments are adjacent when the neighbourhood graph (mesh edges, or 12 nearest neighbours) joins\n"
       "them. For each surface and each adjacent segment whose surfaces do not yet meet, the segment's\n"
@@ -83,10 +81,10 @@ void add_stitch_command(CLI::App& root) {
       "(directions in radians, positions and radii over the segment's RMS radius: 0.001 is about 1\n"
       "mrad or 0.1%); rounds repeat until one changes nothing. A pair already meeting (largest gap\n"
       "along the shared boundary within --gap-tolerance, default a tenth of the fits' noise) is left alone.\n"
-      "Splines and Bezier patches instead are refitted, held at their own points' feet, to targets on\n"
-      "their seams: the other surface where that is a primitive, halfway where both are freeform.\n"
-      "--continuity g1 also matches normals on tangent seams (mean angle within S.json's G1 noise\n"
-      "threshold) and collects no points across them.\n"
+      "No refit may turn a tangent seam (mean angle within S.json's G1 noise threshold) by more than a\n"
+      "tenth of that threshold. Splines and Bezier patches, and primitives on tangent seams, are then\n"
+      "refitted, held to their own points, to targets on their seams: the other surface where that\n"
+      "one stays, halfway where both move.\n"
       "Writes OUT (the scan, with int `stitched`: the id of the surface that took the point in, -1; and\n"
       "float `seam_gap`, `seam_angle`: where a region meets another, how far apart and at what angle\n"
       "(radians) the two surfaces meet there, NaN elsewhere; `scanfit render OUT --mode continuity`)\n"
@@ -103,11 +101,6 @@ void add_stitch_command(CLI::App& root) {
       ->check(CLI::Range(1, 10000));
   add_length_option(*command, "--gap-tolerance", options->gap_tolerance,
                     "a pair whose largest gap is within this already meets (default: 0.1 x the noise of its fits)");
-  command
-      ->add_option("--continuity", options->continuity,
-                   "c0: the surfaces meet; g1: on tangent seams (mean angle within the G1 noise threshold of "
-                   "S.json) freeform surfaces also take the other's normal (default c0)")
-      ->check(CLI::IsMember({"c0", "g1"}));
   command->add_flag("--ascii", options->ascii, "ascii PLY");
   add_common_options(*command, options->common);
   command->callback([options] { run_stitch(*options); });

@@ -613,6 +613,64 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
   return chosen;
 }
 
+namespace {
+
+// The target terms of refit_primitive_to_targets() at `lin` (with H and g: their normal equations
+// added), in the frame's units: returns their cost.
+double target_terms(const Linearization& lin, const Frame& frame, std::span<const SeamTarget> targets, double weight,
+                    Mat* H, Vec* g) {
+  const int k = dof(lin.at.kind);
+  double cost = 0.0;
+  double J[k_max_dof];
+  for (const SeamTarget& t : targets) {
+    const double r = residual(lin, frame.to_local(t.point), H ? J : nullptr);
+    cost += weight * r * r;
+    if (!H) continue;
+    const Eigen::Map<const Vec> j(J, k);
+    H->selfadjointView<Eigen::Lower>().rankUpdate(j, weight);
+    *g += weight * r * j;
+  }
+  return cost;
+}
+
+}  // namespace
+
+std::optional<Surface> refit_primitive_to_targets(const Surface& start, const SurfaceFrame& surface_frame,
+                                                  std::span<const Eigen::Vector3d> points,
+                                                  std::span<const SeamTarget> targets, const SeamTargetParams& params) {
+  if (is_freeform(start.kind())) return std::nullopt;
+  const Frame frame{surface_frame.centre, surface_frame.scale};
+  const std::span<const std::uint8_t> all;
+  const auto total_cost = [&](const Local& x) {
+    return cost(x, points, frame, all) + target_terms(Linearization(x), frame, targets, params.weight, nullptr, nullptr);
+  };
+  Local x = from_world(start, frame);
+  double lambda = 1e-3, at_x = total_cost(x);
+  constexpr int k_iterations = 20;
+  for (int it = 0; it < k_iterations; ++it) {
+    const Linearization lin(x);
+    Normal n = accumulate(lin, points, frame, all);
+    target_terms(lin, frame, targets, params.weight, &n.H, &n.g);
+    n.H = n.H.selfadjointView<Eigen::Lower>();
+    bool stepped = false;
+    while (!stepped && lambda <= 1e12) {
+      const Local trial = retract(lin, solve(n.H, n.g, lambda));
+      const double at_trial = valid(trial) ? total_cost(trial) : std::numeric_limits<double>::infinity();
+      if (at_trial <= at_x) {
+        const bool done = at_x - at_trial <= 1e-12 * at_x;
+        x = trial, at_x = at_trial, stepped = true;
+        lambda = std::max(lambda / 3.0, 1e-12);
+        if (done) it = k_iterations;
+      } else {
+        lambda *= 4.0;
+      }
+    }
+    if (!stepped) break;
+  }
+  if (!valid(x)) return std::nullopt;
+  return to_world(x, frame);
+}
+
 // A patch is not refitted incrementally: it stays the start (see the header).
 struct IncrementalFit::State {
   Surface fixed;

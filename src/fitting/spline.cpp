@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <tuple>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -65,11 +64,6 @@ struct Knots {
   Eigen::Vector4d values(int a, double u) const {
     const Bernstein b(u * spans - a);
     return extraction[a] * Eigen::Map<const Eigen::Vector4d>(b.b.data());
-  }
-  // Their derivatives in u.
-  Eigen::Vector4d slopes(int a, double u) const {
-    const Bernstein b(u * spans - a);
-    return spans * (extraction[a] * Eigen::Map<const Eigen::Vector4d>(b.d1.data()));
   }
 
   // int_0^1 N_i^(o)(u) N_k^(o)(u) du for all i, k: (spans + 3)^2, banded.
@@ -275,49 +269,23 @@ class ControlSolver {
     return true;
   }
 
-  // The plain refit with refit_spline_to_targets()'s terms added: one system of three times the
-  // size, since a tangency term couples x, y and z.
-  bool solve_targets(std::span<const SplineTarget> targets, const SplineTargetParams& params, const SplineSurface& start,
-                     SplineSurface& out) const {
-    const int m = unknowns_;
-    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(3 * m, 3 * m);
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(3 * m);
-    for (int r = 0; r < m; ++r)
-      for (int d = 0; d < 3; ++d) {
-        rhs[3 * r + d] = points_rhs_(r, d);
-        for (int c = 0; c < m; ++c) normal(3 * r + d, 3 * c + d) = points_normal_(r, c) + fairness_(r, c);
-      }
-    const double length2 = params.tangent_length * params.tangent_length;
-    for (const SplineTarget& t : targets) {
+  // The plain refit with refit_spline_to_targets()'s weighted target points added.
+  bool solve_targets(std::span<const SeamTarget> targets, double weight, SplineSurface& out) const {
+    Eigen::MatrixXd normal = points_normal_ + fairness_;
+    Eigen::MatrixXd rhs = points_rhs_;
+    for (const SeamTarget& t : targets) {
       const SpanSums at{.a = ku_.span(t.parameters.x()), .b = kv_.span(t.parameters.y())};
       const Eigen::Vector4d nu = ku_.values(at.a, t.parameters.x()), nv = kv_.values(at.b, t.parameters.y());
-      const Eigen::Vector3d y = t.point - centre_;
+      const Eigen::RowVector3d y = (t.point - centre_).transpose();
       for (int l = 0; l < 16; ++l) {
-        const double bl = nu[l / 4] * nv[l % 4];
-        for (int d = 0; d < 3; ++d) rhs[3 * index(at, l) + d] += params.weight * bl * y[d];
-        for (int c = 0; c < 16; ++c)
-          for (int d = 0; d < 3; ++d)
-            normal(3 * index(at, l) + d, 3 * index(at, c) + d) += params.weight * bl * nu[c / 4] * nv[c % 4];
-      }
-      if (!(length2 > 0.0) || t.normal.isZero()) continue;
-      // (s_u . n)^2 length^2 / |s_u|^2: the departure from the plane at `length` along u (and v).
-      // The centre drops out, since the derivatives' basis sums to zero.
-      const SplineSurface::Derivatives slope = start.derivatives(t.parameters.x(), t.parameters.y());
-      const Eigen::Vector4d du = ku_.slopes(at.a, t.parameters.x()), dv = kv_.slopes(at.b, t.parameters.y());
-      for (const auto& [basis_u, basis_v, tangent] : {std::tuple{du, nv, slope.du}, std::tuple{nu, dv, slope.dv}}) {
-        const double squared = tangent.squaredNorm();
-        if (!(squared > 0.0)) continue;
-        Eigen::Matrix<double, 48, 1> g;
-        for (int l = 0; l < 16; ++l) g.segment<3>(3 * l) = basis_u[l / 4] * basis_v[l % 4] * t.normal;
-        const double w = params.weight * length2 / squared;
-        for (int l = 0; l < 48; ++l)
-          for (int c = 0; c < 48; ++c)
-            normal(3 * index(at, l / 3) + l % 3, 3 * index(at, c / 3) + c % 3) += w * g[l] * g[c];
+        const double bl = weight * nu[l / 4] * nv[l % 4];
+        rhs.row(index(at, l)) += bl * y;
+        for (int c = 0; c < 16; ++c) normal(index(at, l), index(at, c)) += bl * nu[c / 4] * nv[c % 4];
       }
     }
     Eigen::MatrixXd solution;
     if (!factor_and_solve(normal, rhs, solution)) return false;
-    out = surface_from(solution.reshaped(3, m).transpose());
+    out = surface_from(solution);
     return true;
   }
 
@@ -542,13 +510,12 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
 
 std::optional<SplineSurface> refit_spline_to_targets(const SplineSurface& start, std::span<const Eigen::Vector3d> points,
                                                      std::span<const Eigen::Vector2d> parameters,
-                                                     std::span<const SplineTarget> targets,
-                                                     const SplineTargetParams& params) {
+                                                     std::span<const SeamTarget> targets, const SeamTargetParams& params) {
   if (points.empty() || parameters.size() != points.size()) return std::nullopt;
   ControlSolver solver(points, start.spans_u(), start.spans_v(), params.fairness);
   solver.assemble(parameters, {});
   SplineSurface out;
-  if (!solver.solve_targets(targets, params, start, out)) return std::nullopt;
+  if (!solver.solve_targets(targets, params.weight, out)) return std::nullopt;
   return out;
 }
 

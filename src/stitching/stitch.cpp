@@ -75,11 +75,6 @@ struct Pair {
   bool stalled = false;  // a refit for it made no pair closer or opened one: not offered again
 };
 
-// A tangency target weighs as the departure from its plane this far along the surface, in units
-// of the segment's RMS radius: held to the data on the panel's lower piece, larger moves it by more
-// than a quarter of its noise, smaller leaves its seam 0.5 degrees off the fillet on average.
-constexpr double k_tangent_length = 0.05;
-
 // Seed 001's Algorithms 1 to 3 over a surface model, round by round (the rule is stated at stitch()).
 class Stitcher {
  public:
@@ -130,11 +125,11 @@ class Stitcher {
   double tangent_angle() const;
   // A seam across which the data are tangent.
   bool tangent(const Pair& pair) const { return pair.before.angle_mean <= tangent_angle(); }
-  std::vector<std::vector<SplineTarget>> seam_targets() const;
-  struct Freeform;
-  Freeform freeform(std::size_t s) const;
-  std::optional<Surface> refit_to_targets(std::size_t s, const Freeform& f, std::span<const SplineTarget> targets) const;
-  void close_freeform_seams();
+  struct Movable;
+  std::vector<std::vector<SeamTarget>> seam_targets(std::span<const Movable> movable) const;
+  Movable movable(std::size_t s) const;
+  std::optional<Surface> refit_to_targets(std::size_t s, const Movable& f, std::span<const SeamTarget> targets) const;
+  void close_seams();
   void finish(StitchResult& result);
 
   std::span<const Eigen::Vector3f> positions_;
@@ -218,9 +213,7 @@ std::vector<std::pair<float, std::uint32_t>> Stitcher::candidates(std::size_t s)
   for (const std::uint32_t i : seg.accepted) mark_[i] = 1;
   std::vector<std::pair<float, std::uint32_t>> out;
   for (const std::size_t p : seg.pairs) {
-    // Collection across a tangent seam turns a surface until it crosses the other (0.2 -> 2.2
-    // degrees between the panel's fillet and flange): with g1 only the targets close such seams.
-    if (!apart(pairs_[p]) || (params_.g1 && tangent(pairs_[p]))) continue;
+    if (!apart(pairs_[p])) continue;
     pairs_[p].stitched = true;
     const Segment& other = segments_[pairs_[p].a == s ? pairs_[p].b : pairs_[p].a];
     parallel_for(other.members.size(), [&](std::size_t m) {
@@ -245,7 +238,7 @@ std::vector<std::pair<float, std::uint32_t>> Stitcher::candidates(std::size_t s)
 // beyond its tolerance or its gap before; otherwise the pairs it was for cannot be collected and
 // are not offered again. Returns whether s changed.
 bool Stitcher::refit(std::size_t s) {
-  if (is_freeform(surface(s).kind())) return false;  // close_freeform_seams() refits it
+  if (is_freeform(surface(s).kind())) return false;  // close_seams() refits it
   const std::vector<std::pair<float, std::uint32_t>> offered = candidates(s);
   if (offered.empty()) return false;
   Segment& seg = segments_[s];
@@ -310,7 +303,7 @@ StitchResult Stitcher::run() {
       break;
     }
   }
-  close_freeform_seams();
+  close_seams();
   finish(result);
   return result;
 }
@@ -320,16 +313,26 @@ double Stitcher::tangent_angle() const {
   return model_.angle > 0.0 ? model_.angle : std::numbers::pi / 180.0;
 }
 
-// Per surface, its targets on every seam of a freeform surface (see close_freeform_seams()), in
-// pair order and boundary order.
-std::vector<std::vector<SplineTarget>> Stitcher::seam_targets() const {
-  std::vector<std::vector<SplineTarget>> targets(segments_.size());
-  std::vector<std::array<SplineTarget, 2>> found;
+// A surface in close_seams(): where its refits hold it. A freeform one, its inliers' feet and their
+// parameters; a primitive, its support (inliers and the points it took in) and their signed
+// distances before any refit.
+struct Stitcher::Movable {
+  std::vector<Eigen::Vector2d> parameters;
+  std::vector<Eigen::Vector3d> points;  // freeform: feet on the surface before any refit; primitive: support
+  std::vector<double> distance;         // primitive: signed distance of each support point before
+  double weight = 0.0;                  // the targets' total weight, in points
+  bool frozen = true;                   // takes no (further) part
+};
+
+// Per surface, its targets on every seam of a surface that takes part (see close_seams()), in pair
+// order and boundary order.
+std::vector<std::vector<SeamTarget>> Stitcher::seam_targets(std::span<const Movable> movable) const {
+  std::vector<std::vector<SeamTarget>> targets(segments_.size());
+  std::vector<std::array<SeamTarget, 2>> found;
   for (const Pair& pair : pairs_) {
     const std::array<std::size_t, 2> sides{pair.a, pair.b};
-    const std::array<bool, 2> free{is_freeform(surface(pair.a).kind()), is_freeform(surface(pair.b).kind())};
-    if (!free[0] && !free[1]) continue;
-    const bool g1 = params_.g1 && tangent(pair);
+    const std::array<bool, 2> moves{!movable[pair.a].frozen, !movable[pair.b].frozen};
+    if (!moves[0] && !moves[1]) continue;
     found.assign(pair.boundary.size(), {});
     parallel_for(
         pair.boundary.size(),
@@ -337,99 +340,99 @@ std::vector<std::vector<SplineTarget>> Stitcher::seam_targets() const {
           const std::array<const Surface*, 2> both{&surface(pair.a), &surface(pair.b)};
           const Eigen::Vector3d x = meeting_point(both, at(pair.boundary[i]), pair.reach[i]);
           const std::array<Projection, 2> foot{both[0]->project(x), both[1]->project(x)};
-          // Where both move, they meet halfway; a primitive stays and the freeform comes to it.
-          const Eigen::Vector3d meet =
-              free[0] && free[1] ? Eigen::Vector3d(0.5 * (foot[0].foot + foot[1].foot)) : Eigen::Vector3d::Zero();
-          const Eigen::Vector3d mean_normal =
-              (foot[0].normal + (foot[0].normal.dot(foot[1].normal) < 0.0 ? -1.0 : 1.0) * foot[1].normal).normalized();
+          // Where both move, they meet halfway; one that stays is come to.
+          const Eigen::Vector3d meet = 0.5 * (foot[0].foot + foot[1].foot);
           for (int k = 0; k < 2; ++k) {
-            if (!free[k]) continue;
-            const Projection& other = foot[1 - k];
-            found[i][k] = {.parameters = foot[k].parameters,
-                           .point = free[1 - k] ? meet : other.foot,
-                           .normal = !g1           ? Eigen::Vector3d::Zero()
-                                     : free[1 - k] ? mean_normal
-                                                   : other.normal};
+            if (!moves[k]) continue;
+            found[i][k] = {.parameters = foot[k].parameters, .point = moves[1 - k] ? meet : foot[1 - k].foot};
           }
         },
         64);
     for (int k = 0; k < 2; ++k)
-      if (free[k])
-        for (const std::array<SplineTarget, 2>& t : found) targets[sides[k]].push_back(t[k]);
+      if (moves[k])
+        for (const std::array<SeamTarget, 2>& t : found) targets[sides[k]].push_back(t[k]);
   }
   return targets;
 }
 
-// A freeform surface in close_freeform_seams(): its inliers' feet and their parameters, where
-// its refits hold it.
-struct Stitcher::Freeform {
-  std::vector<Eigen::Vector2d> parameters;
-  std::vector<Eigen::Vector3d> feet;  // on the surface before any refit
-  double weight = 0.0;                // the targets' total weight, in points
-  bool frozen = true;                 // takes no (further) part
-};
-
-Stitcher::Freeform Stitcher::freeform(std::size_t s) const {
-  Freeform f;
-  const bool open_seam =
-      std::any_of(segments_[s].pairs.begin(), segments_[s].pairs.end(), [&](std::size_t p) { return open(pairs_[p]); });
-  if (!is_freeform(surface(s).kind()) || !open_seam) return f;
+// Freeform: a seam of it is apart; primitive: a tangent seam of it is, since collection closes the
+// others.
+Stitcher::Movable Stitcher::movable(std::size_t s) const {
+  Movable f;
+  const bool freeform = is_freeform(surface(s).kind());
+  const bool takes_part = std::any_of(segments_[s].pairs.begin(), segments_[s].pairs.end(),
+                                      [&](std::size_t p) { return open(pairs_[p]) && (freeform || tangent(pairs_[p])); });
+  if (!takes_part) return f;
   const Segment& seg = segments_[s];
-  std::vector<std::uint32_t> own;
   for (std::size_t m = 0; m < seg.members.size(); ++m)
-    if (seg.inlier[m]) own.push_back(seg.members[m]);
-  f.parameters.resize(own.size());
-  f.feet.resize(own.size());
-  parallel_for(own.size(), [&](std::size_t k) {
-    const Projection foot = surface(s).project(at(own[k]));
+    if (seg.inlier[m]) f.points.push_back(at(seg.members[m]));
+  if (!freeform)
+    for (const std::uint32_t i : seg.accepted) f.points.push_back(at(i));
+  (freeform ? f.parameters.resize(f.points.size()) : f.distance.resize(f.points.size()));
+  parallel_for(f.points.size(), [&](std::size_t k) {
+    if (!freeform) {
+      f.distance[k] = surface(s).signed_distance(f.points[k]);
+      return;
+    }
+    const Projection foot = surface(s).project(f.points[k]);
     f.parameters[k] = foot.parameters;
-    f.feet[k] = foot.foot;
+    f.points[k] = foot.foot;
   });
-  f.weight = static_cast<double>(own.size());
-  f.frozen = own.empty();
+  f.weight = static_cast<double>(f.points.size());
+  f.frozen = f.points.empty();
   return f;
 }
 
-// Surface s refitted to `targets` and held at its feet; nothing when the system is singular or the
-// refit moves it on its points by more than a quarter of its noise (RMS).
-std::optional<Surface> Stitcher::refit_to_targets(std::size_t s, const Freeform& f,
-                                                  std::span<const SplineTarget> targets) const {
+// Surface s refitted to `targets` and held by its points (see Movable); nothing when the fit fails
+// or moves it on its points by more than a quarter of its noise (RMS).
+std::optional<Surface> Stitcher::refit_to_targets(std::size_t s, const Movable& f,
+                                                  std::span<const SeamTarget> targets) const {
   const SurfaceKind kind = surface(s).kind();
-  const SplineTargetParams params{
+  const SeamTargetParams params{
       .weight = f.weight / static_cast<double>(targets.size()),
-      .tangent_length = params_.g1 ? k_tangent_length * segments_[s].frame.scale : 0.0,
       .fairness = kind == SurfaceKind::Bezier ? BezierFitParams{}.fairness : SplineFitParams{}.fairness};
-  const std::optional<SplineSurface> spline =
-      refit_spline_to_targets(as_spline(surface(s)), f.feet, f.parameters, targets, params);
-  if (!spline) return std::nullopt;
-  double moved = 0.0;
-  for (std::size_t k = 0; k < f.feet.size(); ++k)
-    moved += (spline->point(f.parameters[k].x(), f.parameters[k].y()) - f.feet[k]).squaredNorm();
-  if (std::sqrt(moved / static_cast<double>(f.feet.size())) > 0.25 * segments_[s].noise) return std::nullopt;
-  return freeform_surface(kind, *spline);
+  std::optional<Surface> out;
+  std::vector<double> moved(f.points.size());
+  if (is_freeform(kind)) {
+    const std::optional<SplineSurface> spline =
+        refit_spline_to_targets(as_spline(surface(s)), f.points, f.parameters, targets, params);
+    if (!spline) return std::nullopt;
+    parallel_for(f.points.size(), [&](std::size_t k) {
+      moved[k] = (spline->point(f.parameters[k].x(), f.parameters[k].y()) - f.points[k]).norm();
+    });
+    out = freeform_surface(kind, *spline);
+  } else {
+    out = refit_primitive_to_targets(surface(s), segments_[s].frame, f.points, targets, params);
+    if (!out) return std::nullopt;
+    parallel_for(f.points.size(), [&](std::size_t k) { moved[k] = out->signed_distance(f.points[k]) - f.distance[k]; });
+  }
+  double sum = 0.0;
+  for (const double m : moved) sum += m * m;
+  if (std::sqrt(sum / static_cast<double>(f.points.size())) > 0.25 * segments_[s].noise) return std::nullopt;
+  return out;
 }
 
-// A freeform surface is not refitted point by point (IncrementalFit keeps it: the seed's algorithm
-// is for primitives). After the collection rounds, each one with a seam still apart is refitted to
-// targets on all its seams at once, held at its points' feet (refit_to_targets()): at each
-// meeting point, the other surface's foot where that is a primitive, which stays; the midpoint of
-// the two feet where both are freeform, which both move to (the targets of a pass come from the
-// surfaces before it); with g1, on a tangent seam, also the other's normal (the mean of the two).
-// Seams that already meet get targets too, so that they stay met. The targets' weight grows
-// fourfold a pass while a seam is apart; a surface whose refit fails keeps the last one and takes
-// no further part.
-void Stitcher::close_freeform_seams() {
-  std::vector<Freeform> freeform(segments_.size());
+// After the collection rounds, the seams it leaves are closed by refitting surfaces to targets on
+// them (refit_to_targets()): splines and Bezier patches, which are not collected point by point
+// (IncrementalFit keeps them: the seed's algorithm is for primitives), and primitives on tangent
+// seams, which collection would close only by turning them (see refit()). Each surface that takes
+// part gets targets on all its seams at once (so those that meet stay met): at each boundary
+// point's meeting point, the other surface's foot where that one stays, the midpoint of the two
+// feet where both move (the targets of a pass come from the surfaces before it). The targets'
+// weight grows fourfold a pass while a seam is apart; a surface whose refit fails keeps the last one
+// and takes no further part.
+void Stitcher::close_seams() {
+  std::vector<Movable> movable(segments_.size());
   bool any = false;
-  for (std::size_t s = 0; s < segments_.size(); ++s) any |= !(freeform[s] = this->freeform(s)).frozen;
+  for (std::size_t s = 0; s < segments_.size(); ++s) any |= !(movable[s] = this->movable(s)).frozen;
   constexpr int k_passes = 8;
   for (int pass = 0; any && pass < k_passes; ++pass) {
-    const std::vector<std::vector<SplineTarget>> targets = seam_targets();
+    const std::vector<std::vector<SeamTarget>> targets = seam_targets(movable);
     std::vector<std::optional<Surface>> refitted(segments_.size());
     for (std::size_t s = 0; s < segments_.size(); ++s) {
-      if (freeform[s].frozen || targets[s].empty()) continue;
-      refitted[s] = refit_to_targets(s, freeform[s], targets[s]);
-      freeform[s].frozen = !refitted[s];
+      if (movable[s].frozen || targets[s].empty()) continue;
+      refitted[s] = refit_to_targets(s, movable[s], targets[s]);
+      movable[s].frozen = !refitted[s];
     }
     for (std::size_t s = 0; s < segments_.size(); ++s)
       if (refitted[s]) model_.surfaces[s].surface = *refitted[s];
@@ -440,9 +443,9 @@ void Stitcher::close_freeform_seams() {
       }
     any = false;
     for (std::size_t s = 0; s < segments_.size(); ++s)
-      if (!freeform[s].frozen &&
+      if (!movable[s].frozen &&
           std::any_of(segments_[s].pairs.begin(), segments_[s].pairs.end(), [&](std::size_t p) { return open(pairs_[p]); }))
-        freeform[s].weight *= 4.0, any = true;
+        movable[s].weight *= 4.0, any = true;
   }
 }
 

@@ -284,46 +284,41 @@ std::vector<double> truth_rms(const Shape& truth, const SurfaceModel& model) {
 }
 
 // The panel as segmented (200k points, noise 0.05 mm): two splines across the crease, the
-// fillet's cylinder, the flange's plane. The splines are refitted to targets on their seams (not
-// point by point). Measured:
-// - c0: lower-fillet 0.028 -> 0.0048 mm at 0.87 degrees on average (0.74 before), the crease 2e-5
-//   (the splines intersect) at 20.0 degrees; fillet-flange, two primitives, stays 0.013 mm at 0.28
-//   degrees: collection would close it only by turning the cylinder across the plane (2.1
-//   degrees), which a tangent seam refuses;
-// - g1: lower-fillet 0.028 -> 0.013 at 0.95 degrees. The 0.2 degrees asked is not met (the
-//   shortfall below): a uniform-knot spline's normal at its edge moves only with a whole span.
-// The noise-free surface's RMS distance to each surface grows by 0.0006 mm at most. The upper
-// spline's, 0.033 mm before stitching, is the segmentation's fit.
+// fillet's cylinder, the flange's plane. The splines, and the primitives of tangent seams, are
+// refitted to targets on their seams. Measured: lower-fillet 0.028 -> 0.0042 mm at 1.0 degrees on
+// average (0.74 before); fillet-flange 0.013 -> 0.0012 mm at 0.44 degrees (0.28 before; collection
+// closed it by turning the cylinder across the plane, 2.1 degrees); the crease 2e-5 (the splines
+// intersect) at 20.0 degrees. The noise-free surface comes nearer to the plane and the cylinder
+// (0.0041 -> 0.0020 and 0.0033 mm RMS) and stays as near to the lower spline (0.0064 -> 0.0062);
+// the upper spline's 0.033 mm is the segmentation's fit. G1 (0.2 degrees on tangent seams) is not
+// asked here: not reached (see the README).
 TEST(Stitch, PanelSegmentsMeet) {
   GenerateResult generated = generate("panel", {.points = 200000});
   ScanContext context(generated.scan);
   const Segmentation segmentation = segment(context);
-  const SurfaceModel& segmented = segmentation.model;
-  ASSERT_EQ(segmented.surfaces.size(), 4u);
+  SurfaceModel model = segmentation.model;
+  ASSERT_EQ(model.surfaces.size(), 4u);
   const double sigma = 0.05;
-  const std::vector<double> before = truth_rms(generated.truth, segmented);
-  for (const bool g1 : {false, true}) {
-    SurfaceModel model = segmented;
-    const StitchResult result = stitch(context, model, {.g1 = g1});
-    Stitched r{model.seams, {}, {}, result.rounds, result.converged};
-    print_pairs(g1 ? "panel, g1" : "panel, c0", r);
-    ASSERT_EQ(model.seams.size(), 3u);
-    const std::vector<double> after = truth_rms(generated.truth, model);
-    for (std::size_t s = 0; s < after.size(); ++s) {
-      std::printf("  %s: truth rms %.4f -> %.4f mm\n",
-                  std::string(surface_kind_name(model.surfaces[s].surface.kind())).c_str(), before[s], after[s]);
-      EXPECT_LE(after[s], before[s] + 0.05 * sigma) << "surface " << s;
-    }
-    for (const Seam& p : model.seams) {
-      const SurfaceKind a = model.surfaces[p.a].surface.kind(), b = model.surfaces[p.b].surface.kind();
-      EXPECT_LE(p.after.gap_max, 0.5 * sigma) << p.a << "-" << p.b;
-      if (a == SurfaceKind::Spline && b == SurfaceKind::Spline) {
-        EXPECT_NEAR(p.after.angle_mean / k_degree, synthetic::panel::k_crease_angle_deg, 0.5) << "the crease";
-      } else if (a == SurfaceKind::Spline || b == SurfaceKind::Spline) {
-        EXPECT_GT(p.before.gap_max, 0.5 * sigma) << "the lower-fillet seam starts apart";
-        if (g1) test::record_shortfall("panel_g1_lower_fillet_degrees", p.after.angle_mean / k_degree, 0.2, false);
-        EXPECT_LE(p.after.angle_mean / k_degree, 1.0);
-      }
+  const std::vector<double> before = truth_rms(generated.truth, model);
+  const StitchResult result = stitch(context, model);
+  print_pairs("panel", {model.seams, {}, {}, result.rounds, result.converged});
+  ASSERT_EQ(model.seams.size(), 3u);
+  const std::vector<double> after = truth_rms(generated.truth, model);
+  for (std::size_t s = 0; s < after.size(); ++s) {
+    std::printf("  %s: truth rms %.4f -> %.4f mm\n",
+                std::string(surface_kind_name(model.surfaces[s].surface.kind())).c_str(), before[s], after[s]);
+    EXPECT_LE(after[s], before[s] + 0.01 * sigma) << "surface " << s;
+  }
+  for (const Seam& p : model.seams) {
+    const SurfaceKind a = model.surfaces[p.a].surface.kind(), b = model.surfaces[p.b].surface.kind();
+    EXPECT_LE(p.after.gap_max, 0.5 * sigma) << p.a << "-" << p.b;
+    if (a == SurfaceKind::Spline && b == SurfaceKind::Spline) {
+      EXPECT_NEAR(p.after.angle_mean / k_degree, synthetic::panel::k_crease_angle_deg, 0.5) << "the crease";
+    } else {
+      // Tangent seams: they start apart and end turned by a few tenths of a degree at most
+      // (collection turned them by 2).
+      EXPECT_GT(p.before.gap_max, 0.25 * sigma) << p.a << "-" << p.b;
+      EXPECT_LE(p.after.angle_mean / k_degree, p.before.angle_mean / k_degree + 0.35) << p.a << "-" << p.b;
     }
   }
 }

@@ -118,32 +118,28 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
 SplineFit fit_spline_from(std::span<const Eigen::Vector3d> points, std::vector<Eigen::Vector2d> parameters,
                           int spans_u, int spans_v, const SplineFitParams& params = {});
 
-//! \brief A point a refitted spline should pass through (refit_spline_to_targets()), and where
-//! `normal` is not zero, a plane it should be tangent to there.
-struct SplineTarget {
-  Eigen::Vector2d parameters = Eigen::Vector2d::Zero();  //!< where on the spline (its foot there)
+//! \brief A point a refitted surface should pass through (refit_spline_to_targets(),
+//! refit_primitive_to_targets()): where it meets a neighbour along a seam.
+struct SeamTarget {
+  Eigen::Vector2d parameters = Eigen::Vector2d::Zero();  //!< where on a spline (its foot there); unused by primitives
   Eigen::Vector3d point = Eigen::Vector3d::Zero();       //!< model units
-  Eigen::Vector3d normal = Eigen::Vector3d::Zero();      //!< unit, or zero: position only
 };
 
-struct SplineTargetParams {
-  //! Per target, against 1 per point: sum |s(u_k) - x_k|^2 + weight sum |s(t_j) - y_j|^2 + ...
+struct SeamTargetParams {
+  //! Per target, against 1 per point: sum |s(u_k) - x_k|^2 + weight sum |s(t_j) - y_j|^2
   double weight = 1.0;
-  //! Model units: a tangency term is the squared departure from the target's plane this far
-  //! along the surface from the target, in both parameter directions. 0: no tangency terms.
-  double tangent_length = 0.0;
-  double fairness = SplineFitParams{}.fairness;  //!< as SplineFitParams::fairness (the fit's own)
+  double fairness = SplineFitParams{}.fairness;  //!< a spline's, as SplineFitParams::fairness (the fit's own)
 };
 
 //! \brief The spline refitted at fixed parameters to its points and to `targets` (the same spans):
 //! one least-squares solve, the fairness term as fit_spline_from()'s. Stitching uses it to make
-//! adjacent surfaces meet (and be tangent) along a seam while holding the spline to its points.
-//! Tangency is linearised at `start` (the scale of its derivatives at each target).
+//! adjacent surfaces meet along a seam while holding the spline to its points (their feet on it,
+//! so that without targets it stays as it is).
 //! \param parameters one per point, in the spline's own parameters (its feet, as project() gives)
 //! \return nullopt when the system is singular (too few points and targets for the spans)
 std::optional<SplineSurface> refit_spline_to_targets(const SplineSurface& start, std::span<const Eigen::Vector3d> points,
                                                      std::span<const Eigen::Vector2d> parameters,
-                                                     std::span<const SplineTarget> targets,
-                                                     const SplineTargetParams& params = {});
+                                                     std::span<const SeamTarget> targets,
+                                                     const SeamTargetParams& params = {});
 
 }  // namespace scanfit

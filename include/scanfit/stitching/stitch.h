@@ -33,11 +33,9 @@ struct StitchParams {
                                  //!< least (also twice its longest edge to the other segment); 0 = 3 x `spacing`
   double trim = 3.0;          //!< a segment's own points beyond trim x 1.4826 MAD of its residuals are
                               //!< outliers: not in its support, not offered to its neighbours
-  //! G1 as well as C0 (`--continuity g1`): where the data are tangent across a seam, a freeform
-  //! surface there is also refitted to the other's normal
-  bool g1 = false;
-  //! radians; a seam whose mean angle before stitching is at most this is tangent; 0 = the model's
-  //! G1 threshold (SurfaceModel::angle), or 1 degree when it has none
+  //! radians; a seam whose mean angle before stitching is at most this is tangent (no refit may
+  //! turn it by more than a tenth of this); 0 = the model's G1 threshold (SurfaceModel::angle), or
+  //! 1 degree when it has none
   double tangent_angle = 0.0;
   std::function<void(double)> progress;  //!< called with the fraction of rounds done, or empty
 };
@@ -68,10 +66,10 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 //! refit is kept only if it brings a pair closer and opens none, so a freeform piece approximated by
 //! a primitive does not drag its neighbours. Updates the surfaces (and their points, rms and
 //! max_error on their own segments) and writes one Seam per adjacent pair, before and after.
-//! Splines and Bezier patches are not collected point by point: after the rounds, each with a seam
-//! still apart is refitted to targets on its seams (refit_spline_to_targets(), held at its points'
-//! feet), the other surface's foot where that is a primitive, the midpoint where both are freeform;
-//! with params.g1 also the normal on tangent seams, which primitives then do not collect across.
+//! No refit may turn a tangent seam (see tangent_angle). Splines and Bezier patches are not
+//! collected point by point: after the rounds, they and the primitives of tangent seams still apart
+//! are refitted to targets on their seams (refit_spline_to_targets(), refit_primitive_to_targets()):
+//! the other surface's foot where that one stays, the midpoint where both move.
 //! \throw InputError when the model is not over the context's points, a region has two surfaces,
 //! or xi <= 0
 StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParams& params = {});
