@@ -323,8 +323,7 @@ TEST(SeamTargets, PullASplineEdgeAndAPlaneToThem) {
   }
   EXPECT_LT(last, 1e-4);
 
-  std::vector<Eigen::Vector3d> points;
-  for (const Eigen::Vector3d& f : feet) points.push_back(f);
+  const std::vector<Eigen::Vector3d>& points = feet;
   const std::optional<Surface> plane = refit_primitive_to_targets(
       Plane{Eigen::Vector3d::UnitZ(), 0.0}, surface_frame(points), points, targets, {.weight = 1000.0});
   ASSERT_TRUE(plane);
