@@ -637,12 +637,12 @@ double target_terms(const Linearization& lin, const Frame& frame, std::span<cons
 
 std::optional<Surface> refit_primitive_to_targets(const Surface& start, const SurfaceFrame& surface_frame,
                                                   std::span<const Eigen::Vector3d> points,
-                                                  std::span<const SeamTarget> targets, const SeamTargetParams& params) {
+                                                  std::span<const SeamTarget> targets, double weight) {
   if (is_freeform(start.kind())) return std::nullopt;
   const Frame frame{surface_frame.centre, surface_frame.scale};
   const std::span<const std::uint8_t> all;
   const auto total_cost = [&](const Local& x) {
-    return cost(x, points, frame, all) + target_terms(Linearization(x), frame, targets, params.weight, nullptr, nullptr);
+    return cost(x, points, frame, all) + target_terms(Linearization(x), frame, targets, weight, nullptr, nullptr);
   };
   Local x = from_world(start, frame);
   double lambda = 1e-3, at_x = total_cost(x);
@@ -650,7 +650,7 @@ std::optional<Surface> refit_primitive_to_targets(const Surface& start, const Su
   for (int it = 0; it < k_iterations; ++it) {
     const Linearization lin(x);
     Normal n = accumulate(lin, points, frame, all);
-    target_terms(lin, frame, targets, params.weight, &n.H, &n.g);
+    target_terms(lin, frame, targets, weight, &n.H, &n.g);
     n.H = n.H.selfadjointView<Eigen::Lower>();
     bool stepped = false;
     while (!stepped && lambda <= 1e12) {

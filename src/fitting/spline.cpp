@@ -269,7 +269,14 @@ class ControlSolver {
     return true;
   }
 
-  // The plain refit with refit_spline_to_targets()'s weighted target points added.
+  // sum_k |a(u_k) - b(u_k)|^2 over the assembled points: trace(D' G D), D the control differences.
+  double squared_difference(const SplineSurface& a, const SplineSurface& b) const {
+    Eigen::MatrixXd d(unknowns_, 3);
+    for (int c = 0; c < unknowns_; ++c) d.row(c) = (a.control()[c] - b.control()[c]).transpose();
+    return (d.transpose() * points_normal_ * d).trace();
+  }
+
+  // The plain refit with SplineTargetFit::refit()'s weighted target points added.
   bool solve_targets(std::span<const SeamTarget> targets, double weight, SplineSurface& out) const {
     Eigen::MatrixXd normal = points_normal_ + fairness_;
     Eigen::MatrixXd rhs = points_rhs_;
@@ -508,15 +515,38 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
   return fit;
 }
 
-std::optional<SplineSurface> refit_spline_to_targets(const SplineSurface& start, std::span<const Eigen::Vector3d> points,
-                                                     std::span<const Eigen::Vector2d> parameters,
-                                                     std::span<const SeamTarget> targets, const SeamTargetParams& params) {
-  if (points.empty() || parameters.size() != points.size()) return std::nullopt;
-  ControlSolver solver(points, start.spans_u(), start.spans_v(), params.fairness);
-  solver.assemble(parameters, {});
+struct SplineTargetFit::Solver {
+  Solver(int spans_u, int spans_v, std::span<const Eigen::Vector3d> points, double fairness)
+      : solver(points, spans_u, spans_v, fairness), spans_u(spans_u), spans_v(spans_v) {}
+  ControlSolver solver;
+  int spans_u, spans_v;
+  std::size_t points = 0;
+};
+
+SplineTargetFit::SplineTargetFit(int spans_u, int spans_v, std::span<const Eigen::Vector3d> points,
+                                 std::span<const Eigen::Vector2d> parameters, double fairness) {
+  if (points.empty() || parameters.size() != points.size())
+    throw InputError("spline: a target fit needs points, one parameter pair each");
+  solver_ = std::make_unique<Solver>(spans_u, spans_v, points, fairness);
+  solver_->solver.assemble(parameters, {});
+  solver_->points = points.size();
+}
+
+SplineTargetFit::~SplineTargetFit() = default;
+SplineTargetFit::SplineTargetFit(SplineTargetFit&&) noexcept = default;
+SplineTargetFit& SplineTargetFit::operator=(SplineTargetFit&&) noexcept = default;
+
+std::optional<SplineSurface> SplineTargetFit::refit(std::span<const SeamTarget> targets, double weight) const {
   SplineSurface out;
-  if (!solver.solve_targets(targets, params.weight, out)) return std::nullopt;
+  if (!solver_->solver.solve_targets(targets, weight, out)) return std::nullopt;
   return out;
+}
+
+double SplineTargetFit::rms_difference(const SplineSurface& a, const SplineSurface& b) const {
+  if (a.spans_u() != solver_->spans_u || a.spans_v() != solver_->spans_v || b.spans_u() != a.spans_u() ||
+      b.spans_v() != a.spans_v())
+    throw InputError("spline: rms_difference needs splines of the fit's spans");
+  return std::sqrt(std::max(0.0, solver_->solver.squared_difference(a, b)) / static_cast<double>(solver_->points));
 }
 
 }  // namespace scanfit

@@ -36,6 +36,23 @@ PairGap gap_at(const Surface& a, const Surface& b, const Eigen::Vector3d& p, dou
           std::acos(std::clamp(std::abs(pa.normal.dot(pb.normal)), 0.0, 1.0))};
 }
 
+// The pair's figures from its gaps along the boundary.
+Continuity summarize(std::span<const PairGap> gaps) {
+  Continuity c;
+  c.boundary_points = gaps.size();
+  for (const PairGap& g : gaps) {
+    c.gap_max = std::max(c.gap_max, g.gap);
+    c.angle_max = std::max(c.angle_max, g.angle);
+    c.gap_mean += g.gap;
+    c.angle_mean += g.angle;
+  }
+  if (!gaps.empty()) {
+    c.gap_mean /= static_cast<double>(gaps.size());
+    c.angle_mean /= static_cast<double>(gaps.size());
+  }
+  return c;
+}
+
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
 
 // Per boundary point, how far from it the gap search goes: `radius`, or twice its longest edge into
@@ -126,7 +143,8 @@ class Stitcher {
   // A seam across which the data are tangent.
   bool tangent(const Pair& pair) const { return pair.before.angle_mean <= tangent_angle(); }
   struct Movable;
-  std::vector<std::vector<SeamTarget>> seam_targets(std::span<const Movable> movable) const;
+  std::vector<std::vector<SeamTarget>> seam_targets(std::span<const Movable> movable,
+                                                    std::span<const std::uint8_t> changed);
   Movable movable(std::size_t s) const;
   std::optional<Surface> refit_to_targets(std::size_t s, const Movable& f, std::span<const SeamTarget> targets) const;
   void close_seams();
@@ -317,40 +335,47 @@ double Stitcher::tangent_angle() const {
 // parameters; a primitive, its support (inliers and the points it took in) and their signed
 // distances before any refit.
 struct Stitcher::Movable {
-  std::vector<Eigen::Vector2d> parameters;
-  std::vector<Eigen::Vector3d> points;  // freeform: feet on the surface before any refit; primitive: support
-  std::vector<double> distance;         // primitive: signed distance of each support point before
-  double weight = 0.0;                  // the targets' total weight, in points
-  bool frozen = true;                   // takes no (further) part
+  std::optional<SplineTargetFit> spline;  // freeform: held at its inliers' feet
+  SplineSurface start;                    // freeform: before any refit
+  std::vector<Eigen::Vector3d> points;    // primitive: its support (inliers and the points it took in)
+  std::vector<double> distance;           // primitive: their signed distances before any refit
+  double weight = 0.0;                    // the targets' total weight, in points
+  bool frozen = true;                     // takes no (further) part
 };
 
 // Per surface, its targets on every seam of a surface that takes part (see close_seams()), in pair
-// order and boundary order.
-std::vector<std::vector<SeamTarget>> Stitcher::seam_targets(std::span<const Movable> movable) const {
+// order and boundary order; and, from the same meeting points, the continuity of every pair with a
+// side in `changed`.
+std::vector<std::vector<SeamTarget>> Stitcher::seam_targets(std::span<const Movable> movable,
+                                                            std::span<const std::uint8_t> changed) {
   std::vector<std::vector<SeamTarget>> targets(segments_.size());
   std::vector<std::array<SeamTarget, 2>> found;
-  for (const Pair& pair : pairs_) {
+  std::vector<PairGap> gaps;
+  for (Pair& pair : pairs_) {
     const std::array<std::size_t, 2> sides{pair.a, pair.b};
     const std::array<bool, 2> moves{!movable[pair.a].frozen, !movable[pair.b].frozen};
-    if (!moves[0] && !moves[1]) continue;
+    const bool measured = changed[pair.a] || changed[pair.b];
+    if (!moves[0] && !moves[1] && !measured) continue;
     found.assign(pair.boundary.size(), {});
+    gaps.assign(pair.boundary.size(), {});
     parallel_for(
         pair.boundary.size(),
         [&](std::size_t i) {
           const std::array<const Surface*, 2> both{&surface(pair.a), &surface(pair.b)};
           const Eigen::Vector3d x = meeting_point(both, at(pair.boundary[i]), pair.reach[i]);
           const std::array<Projection, 2> foot{both[0]->project(x), both[1]->project(x)};
+          gaps[i] = {std::abs(foot[0].signed_distance) + std::abs(foot[1].signed_distance),
+                     std::acos(std::clamp(std::abs(foot[0].normal.dot(foot[1].normal)), 0.0, 1.0))};
           // Where both move, they meet halfway; one that stays is come to.
           const Eigen::Vector3d meet = 0.5 * (foot[0].foot + foot[1].foot);
-          for (int k = 0; k < 2; ++k) {
-            if (!moves[k]) continue;
-            found[i][k] = {.parameters = foot[k].parameters, .point = moves[1 - k] ? meet : foot[1 - k].foot};
-          }
+          for (int k = 0; k < 2; ++k)
+            if (moves[k]) found[i][k] = {.parameters = foot[k].parameters, .point = moves[1 - k] ? meet : foot[1 - k].foot};
         },
         64);
     for (int k = 0; k < 2; ++k)
       if (moves[k])
         for (const std::array<SeamTarget, 2>& t : found) targets[sides[k]].push_back(t[k]);
+    if (measured) pair.current = summarize(gaps), pair.stitched = true;
   }
   return targets;
 }
@@ -364,22 +389,30 @@ Stitcher::Movable Stitcher::movable(std::size_t s) const {
                                       [&](std::size_t p) { return open(pairs_[p]) && (freeform || tangent(pairs_[p])); });
   if (!takes_part) return f;
   const Segment& seg = segments_[s];
+  std::vector<Eigen::Vector3d> points;
   for (std::size_t m = 0; m < seg.members.size(); ++m)
-    if (seg.inlier[m]) f.points.push_back(at(seg.members[m]));
-  if (!freeform)
-    for (const std::uint32_t i : seg.accepted) f.points.push_back(at(i));
-  (freeform ? f.parameters.resize(f.points.size()) : f.distance.resize(f.points.size()));
-  parallel_for(f.points.size(), [&](std::size_t k) {
-    if (!freeform) {
-      f.distance[k] = surface(s).signed_distance(f.points[k]);
-      return;
-    }
-    const Projection foot = surface(s).project(f.points[k]);
-    f.parameters[k] = foot.parameters;
-    f.points[k] = foot.foot;
-  });
-  f.weight = static_cast<double>(f.points.size());
-  f.frozen = f.points.empty();
+    if (seg.inlier[m]) points.push_back(at(seg.members[m]));
+  f.weight = static_cast<double>(points.size());
+  f.frozen = points.empty();
+  if (f.frozen) return f;
+  if (freeform) {
+    // The feet are read once, into the fit's sums.
+    std::vector<Eigen::Vector2d> parameters(points.size());
+    parallel_for(points.size(), [&](std::size_t k) {
+      const Projection foot = surface(s).project(points[k]);
+      parameters[k] = foot.parameters;
+      points[k] = foot.foot;
+    });
+    f.start = as_spline(surface(s));
+    const double fairness =
+        surface(s).kind() == SurfaceKind::Bezier ? BezierFitParams{}.fairness : SplineFitParams{}.fairness;
+    f.spline.emplace(f.start.spans_u(), f.start.spans_v(), points, parameters, fairness);
+    return f;
+  }
+  for (const std::uint32_t i : seg.accepted) points.push_back(at(i));
+  f.distance.resize(points.size());
+  parallel_for(points.size(), [&](std::size_t k) { f.distance[k] = surface(s).signed_distance(points[k]); });
+  f.points = std::move(points);
   return f;
 }
 
@@ -387,28 +420,20 @@ Stitcher::Movable Stitcher::movable(std::size_t s) const {
 // or moves it on its points by more than a quarter of its noise (RMS).
 std::optional<Surface> Stitcher::refit_to_targets(std::size_t s, const Movable& f,
                                                   std::span<const SeamTarget> targets) const {
-  const SurfaceKind kind = surface(s).kind();
-  const SeamTargetParams params{
-      .weight = f.weight / static_cast<double>(targets.size()),
-      .fairness = kind == SurfaceKind::Bezier ? BezierFitParams{}.fairness : SplineFitParams{}.fairness};
-  std::optional<Surface> out;
-  std::vector<double> moved(f.points.size());
-  if (is_freeform(kind)) {
-    const std::optional<SplineSurface> spline =
-        refit_spline_to_targets(as_spline(surface(s)), f.points, f.parameters, targets, params);
-    if (!spline) return std::nullopt;
-    parallel_for(f.points.size(), [&](std::size_t k) {
-      moved[k] = (spline->point(f.parameters[k].x(), f.parameters[k].y()) - f.points[k]).norm();
-    });
-    out = freeform_surface(kind, *spline);
-  } else {
-    out = refit_primitive_to_targets(surface(s), segments_[s].frame, f.points, targets, params);
-    if (!out) return std::nullopt;
-    parallel_for(f.points.size(), [&](std::size_t k) { moved[k] = out->signed_distance(f.points[k]) - f.distance[k]; });
+  const double weight = f.weight / static_cast<double>(targets.size());
+  const double limit = 0.25 * segments_[s].noise;
+  if (f.spline) {
+    const std::optional<SplineSurface> spline = f.spline->refit(targets, weight);
+    if (!spline || f.spline->rms_difference(*spline, f.start) > limit) return std::nullopt;
+    return freeform_surface(surface(s).kind(), *spline);
   }
+  const std::optional<Surface> out = refit_primitive_to_targets(surface(s), segments_[s].frame, f.points, targets, weight);
+  if (!out) return std::nullopt;
+  std::vector<double> moved(f.points.size());
+  parallel_for(f.points.size(), [&](std::size_t k) { moved[k] = out->signed_distance(f.points[k]) - f.distance[k]; });
   double sum = 0.0;
   for (const double m : moved) sum += m * m;
-  if (std::sqrt(sum / static_cast<double>(f.points.size())) > 0.25 * segments_[s].noise) return std::nullopt;
+  if (std::sqrt(sum / static_cast<double>(f.points.size())) > limit) return std::nullopt;
   return out;
 }
 
@@ -425,22 +450,22 @@ void Stitcher::close_seams() {
   std::vector<Movable> movable(segments_.size());
   bool any = false;
   for (std::size_t s = 0; s < segments_.size(); ++s) any |= !(movable[s] = this->movable(s)).frozen;
+  std::vector<std::uint8_t> changed(segments_.size(), 0);
+  std::vector<std::vector<SeamTarget>> targets = seam_targets(movable, changed);
   constexpr int k_passes = 8;
   for (int pass = 0; any && pass < k_passes; ++pass) {
-    const std::vector<std::vector<SeamTarget>> targets = seam_targets(movable);
     std::vector<std::optional<Surface>> refitted(segments_.size());
     for (std::size_t s = 0; s < segments_.size(); ++s) {
       if (movable[s].frozen || targets[s].empty()) continue;
       refitted[s] = refit_to_targets(s, movable[s], targets[s]);
       movable[s].frozen = !refitted[s];
     }
-    for (std::size_t s = 0; s < segments_.size(); ++s)
+    for (std::size_t s = 0; s < segments_.size(); ++s) {
+      changed[s] = refitted[s].has_value();
       if (refitted[s]) model_.surfaces[s].surface = *refitted[s];
-    for (Pair& pair : pairs_)
-      if (refitted[pair.a] || refitted[pair.b]) {
-        pair.current = measure_continuity(surface(pair.a), surface(pair.b), positions_, pair.boundary, pair.reach);
-        pair.stitched = true;
-      }
+    }
+    // The pairs measured at the targets of the next pass.
+    targets = seam_targets(movable, changed);
     any = false;
     for (std::size_t s = 0; s < segments_.size(); ++s)
       if (!movable[s].frozen &&
@@ -479,20 +504,7 @@ void Stitcher::finish(StitchResult& result) {
 
 Continuity measure_continuity(const Surface& a, const Surface& b, std::span<const Eigen::Vector3f> positions,
                               std::span<const std::uint32_t> boundary, std::span<const double> radius) {
-  const std::vector<PairGap> gaps = boundary_gaps(a, b, positions, boundary, radius);
-  Continuity c;
-  c.boundary_points = boundary.size();
-  for (const PairGap& g : gaps) {
-    c.gap_max = std::max(c.gap_max, g.gap);
-    c.angle_max = std::max(c.angle_max, g.angle);
-    c.gap_mean += g.gap;
-    c.angle_mean += g.angle;
-  }
-  if (!gaps.empty()) {
-    c.gap_mean /= static_cast<double>(gaps.size());
-    c.angle_mean /= static_cast<double>(gaps.size());
-  }
-  return c;
+  return summarize(boundary_gaps(a, b, positions, boundary, radius));
 }
 
 StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParams& params) {

@@ -289,7 +289,7 @@ TEST(Spline, FitSimplestPicksASplineWhereAPatchIsNotEnough) {
 namespace scanfit {
 namespace {
 
-// A 3 x 3 spline of z = 0 over [0, 1]^2, held at its feet, with targets 0.01 above its edge u = 0:
+// A 3 x 3 spline of z = 0 over [0, 1]^2, held at its feet (SplineTargetFit), with targets 0.01 above its edge u = 0:
 // without targets it stays as it is; with them the edge comes to the targets as their weight grows,
 // and the far edge stays put. A plane refitted to its points and targets is their weighted
 // least-squares plane.
@@ -299,21 +299,27 @@ TEST(SeamTargets, PullASplineEdgeAndAPlaneToThem) {
   for (int i = 0; i <= 40; ++i)
     for (int j = 0; j <= 40; ++j) {
       parameters.emplace_back(i / 40.0, j / 40.0);
-      feet.emplace_back(i / 40.0, j / 40.0, 0.0);
     }
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j) control.emplace_back(i / 5.0, j / 5.0, 0.0);
   const SplineSurface flat(3, 3, control);
+  for (const Eigen::Vector2d& t : parameters) feet.push_back(flat.point(t.x(), t.y()));
   std::vector<SeamTarget> targets;
   for (int j = 0; j <= 20; ++j) targets.push_back({{0.0, j / 20.0}, {0.0, j / 20.0, 0.01}});
-  const std::optional<SplineSurface> same = refit_spline_to_targets(flat, feet, parameters, {}, {});
+  const SplineTargetFit fit(3, 3, feet, parameters, SplineFitParams{}.fairness);
+  const std::optional<SplineSurface> same = fit.refit({}, 1.0);
   ASSERT_TRUE(same);
   EXPECT_LT(std::abs(same->point(0.0, 0.5).z()), 1e-12);
+  EXPECT_LT(fit.rms_difference(*same, flat), 1e-5);  // the fairness term's own pull
   double last = 1.0;
   for (const double weight : {1.0, 100.0, 10000.0}) {
-    const std::optional<SplineSurface> pulled =
-        refit_spline_to_targets(flat, feet, parameters, targets, {.weight = weight});
+    const std::optional<SplineSurface> pulled = fit.refit(targets, weight);
     ASSERT_TRUE(pulled);
+    // The RMS move from the sums is the one over the points.
+    double sum = 0.0;
+    for (const Eigen::Vector2d& t : parameters)
+      sum += (pulled->point(t.x(), t.y()) - flat.point(t.x(), t.y())).squaredNorm();
+    EXPECT_NEAR(fit.rms_difference(*pulled, flat), std::sqrt(sum / static_cast<double>(parameters.size())), 1e-12);
     const double off = std::abs(pulled->point(0.0, 0.5).z() - 0.01);
     std::printf("weight %g: edge %.2g from the targets, far edge %.2g from z = 0\n", weight, off,
                 pulled->point(1.0, 0.5).z());
@@ -324,8 +330,8 @@ TEST(SeamTargets, PullASplineEdgeAndAPlaneToThem) {
   EXPECT_LT(last, 1e-4);
 
   const std::vector<Eigen::Vector3d>& points = feet;
-  const std::optional<Surface> plane = refit_primitive_to_targets(
-      Plane{Eigen::Vector3d::UnitZ(), 0.0}, surface_frame(points), points, targets, {.weight = 1000.0});
+  const std::optional<Surface> plane =
+      refit_primitive_to_targets(Plane{Eigen::Vector3d::UnitZ(), 0.0}, surface_frame(points), points, targets, 1000.0);
   ASSERT_TRUE(plane);
   // The least-squares plane of the points with each target repeated 1000 times, fitted apart (a
   // trimmed fit, so within 5e-4, a twentieth of the targets' height; the normals' signs may differ).
@@ -336,7 +342,7 @@ TEST(SeamTargets, PullASplineEdgeAndAPlaneToThem) {
   for (const Eigen::Vector3d& at : {Eigen::Vector3d(0, 0.5, 0), Eigen::Vector3d(1, 0.5, 0), Eigen::Vector3d(0.5, 0, 0)})
     EXPECT_NEAR(plane->distance(at), apart.surface.distance(at), 5e-4);
   EXPECT_GT(plane->distance({0.0, 0.5, 0.0}), 0.009);  // the edge nearly at the targets' 0.01
-  EXPECT_FALSE(refit_primitive_to_targets(flat, surface_frame(points), points, targets, {}));
+  EXPECT_FALSE(refit_primitive_to_targets(flat, surface_frame(points), points, targets, 1.0));
 }
 
 }  // namespace

@@ -84,12 +84,12 @@ FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const 
 //! \brief A plane, sphere, cylinder or cone refitted to its points and to `targets` (seam points it
 //! should pass through) by Levenberg-Marquardt from `start` on sum d(x_k)^2 + weight sum d(y_j)^2.
 //! Stitching uses it where collecting points cannot close a seam without turning the surface (a
-//! tangent join). params.fairness is unused.
+//! tangent join).
 //! \param frame the frame the parameters are conditioned in (the points' surface_frame())
 //! \return nullopt for a freeform start or a fit that leaves the valid parameters
 std::optional<Surface> refit_primitive_to_targets(const Surface& start, const SurfaceFrame& frame,
                                                   std::span<const Eigen::Vector3d> points,
-                                                  std::span<const SeamTarget> targets, const SeamTargetParams& params);
+                                                  std::span<const SeamTarget> targets, double weight);
 
 //! \brief Refit with points added one at a time (seed 001, Algorithm 3, step 3), without a refit
 //! from scratch per point: the Gauss-Newton normal equations J'J, J'r of the support are built once,

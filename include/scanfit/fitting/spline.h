@@ -6,6 +6,7 @@
 //! parameter correction) with the number of spans chosen from the data.
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -118,28 +119,37 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
 SplineFit fit_spline_from(std::span<const Eigen::Vector3d> points, std::vector<Eigen::Vector2d> parameters,
                           int spans_u, int spans_v, const SplineFitParams& params = {});
 
-//! \brief A point a refitted surface should pass through (refit_spline_to_targets(),
+//! \brief A point a refitted surface should pass through (SplineTargetFit,
 //! refit_primitive_to_targets()): where it meets a neighbour along a seam.
 struct SeamTarget {
   Eigen::Vector2d parameters = Eigen::Vector2d::Zero();  //!< where on a spline (its foot there); unused by primitives
   Eigen::Vector3d point = Eigen::Vector3d::Zero();       //!< model units
 };
 
-struct SeamTargetParams {
-  //! Per target, against 1 per point: sum |s(u_k) - x_k|^2 + weight sum |s(t_j) - y_j|^2
-  double weight = 1.0;
-  double fairness = SplineFitParams{}.fairness;  //!< a spline's, as SplineFitParams::fairness (the fit's own)
-};
+//! \brief A spline refitted at fixed parameters to its points and to targets (the same spans), the
+//! points' part of the least squares assembled once: stitching refits it pass after pass with new
+//! targets, holding it at its points' feet (so that without targets it stays as it is).
+class SplineTargetFit {
+ public:
+  //! \param points     model units; kept by reference, as `parameters`
+  //! \param parameters one per point, in the spline's own parameters (its feet, as project() gives)
+  //! \param fairness   as SplineFitParams::fairness (the fit's own)
+  SplineTargetFit(int spans_u, int spans_v, std::span<const Eigen::Vector3d> points,
+                  std::span<const Eigen::Vector2d> parameters, double fairness);
+  ~SplineTargetFit();
+  SplineTargetFit(SplineTargetFit&&) noexcept;
+  SplineTargetFit& operator=(SplineTargetFit&&) noexcept;
 
-//! \brief The spline refitted at fixed parameters to its points and to `targets` (the same spans):
-//! one least-squares solve, the fairness term as fit_spline_from()'s. Stitching uses it to make
-//! adjacent surfaces meet along a seam while holding the spline to its points (their feet on it,
-//! so that without targets it stays as it is).
-//! \param parameters one per point, in the spline's own parameters (its feet, as project() gives)
-//! \return nullopt when the system is singular (too few points and targets for the spans)
-std::optional<SplineSurface> refit_spline_to_targets(const SplineSurface& start, std::span<const Eigen::Vector3d> points,
-                                                     std::span<const Eigen::Vector2d> parameters,
-                                                     std::span<const SeamTarget> targets,
-                                                     const SeamTargetParams& params = {});
+  //! \brief min sum |s(u_k) - x_k|^2 + fairness + weight sum |s(t_j) - y_j|^2: one solve.
+  //! \return nullopt when the system is singular (too few points and targets for the spans)
+  std::optional<SplineSurface> refit(std::span<const SeamTarget> targets, double weight) const;
+  //! \brief RMS over the points of |a(u_k) - b(u_k)| for two splines of these spans, from the
+  //! assembled sums (no evaluation).
+  double rms_difference(const SplineSurface& a, const SplineSurface& b) const;
+
+ private:
+  struct Solver;
+  std::unique_ptr<Solver> solver_;
+};
 
 }  // namespace scanfit

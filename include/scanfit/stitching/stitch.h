@@ -68,7 +68,7 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 //! max_error on their own segments) and writes one Seam per adjacent pair, before and after.
 //! No refit may turn a tangent seam (see tangent_angle). Splines and Bezier patches are not
 //! collected point by point: after the rounds, they and the primitives of tangent seams still apart
-//! are refitted to targets on their seams (refit_spline_to_targets(), refit_primitive_to_targets()):
+//! are refitted to targets on their seams (SplineTargetFit, refit_primitive_to_targets()):
 //! the other surface's foot where that one stays, the midpoint where both move.
 //! \throw InputError when the model is not over the context's points, a region has two surfaces,
 //! or xi <= 0
