@@ -5,11 +5,7 @@
 # each: points, seconds (read to write), peak RSS.
 # Usage: bench/duplicates_cli.sh [BUILD_DIR] [WORK_DIR] [POINTS]   (needs python3; about 3 minutes)
 set -euo pipefail
-here=$(cd "$(dirname "$0")/.." && pwd)
-bin=${1:-$here/build}/bin/scanfit
-work=${2:-$(mktemp -d)}
-points=${3:-1000000}
-mkdir -p "$work"
+source "$(dirname "$0")/cli_common.sh"
 
 "$bin" generate panel "$work/distinct.ply" --n "$points" -q
 # Appends raw copies of seeded random records of a binary PLY (fixed-size vertex records, no faces).

@@ -4,11 +4,7 @@
 # goal of 5 s; the continuity before and after per pair, and the CAD model's report.
 # Usage: bench/stitch_export_cli.sh [BUILD_DIR] [WORK_DIR] [POINTS]   (about a minute)
 set -euo pipefail
-here=$(cd "$(dirname "$0")/.." && pwd)
-bin=${1:-$here/build}/bin/scanfit
-work=${2:-$(mktemp -d)}
-points=${3:-1000000}
-mkdir -p "$work"
+source "$(dirname "$0")/cli_common.sh"
 
 "$bin" generate panel "$work/panel.ply" --n "$points" -q
 "$bin" segment "$work/panel.ply" "$work/seg.ply" --surfaces "$work/surfaces.json" -q
