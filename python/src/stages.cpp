@@ -657,9 +657,11 @@ unfitted_regions (ids), tolerance,)" COMMON_KEYS R"(; and model (surfaces.json's
 constexpr const char* k_stitch_doc =
     R"(stitch(scan, surfaces, *, region=None, xi=0.001, max_rounds=200, gap_tolerance=None, threads=0) -> Result
 
-C0 collection of adjacent surfaces by refitting (`scanfit stitch`): each surface takes in the
+C0 collection of adjacent surfaces by refitting (`scanfit stitch`): each primitive takes in the
 nearest points of an adjacent segment one at a time while its normalised parameters stay within
-`xi` of where the refit began.
+`xi` of where the refit began, but never so as to turn a tangent seam; then splines and Bezier
+patches, and primitives on tangent seams still apart, are refitted to targets on their seams (the
+other surface where that one stays, halfway where both move).
 
 )" SCAN_DOC R"(surfaces : dict, list or path
     The surface model: surfaces.json's document (`model` of segment() or fit()), its "surfaces"
