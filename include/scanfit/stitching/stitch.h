@@ -33,7 +33,7 @@ struct StitchParams {
                                  //!< least (also twice its longest edge to the other segment); 0 = 3 x `spacing`
   double trim = 3.0;          //!< a segment's own points beyond trim x 1.4826 MAD of its residuals are
                               //!< outliers: not in its support, not offered to its neighbours
-  //! radians; a seam whose mean angle before stitching is at most this is tangent (no refit may
+  //! radians; a seam whose mean angle before stitching is at most this is tangent (no collection refit may
   //! turn it by more than a tenth of this); 0 = the model's G1 threshold (SurfaceModel::angle), or
   //! 1 degree when it has none
   double tangent_angle = 0.0;
@@ -66,7 +66,7 @@ Continuity measure_continuity(const Surface& a, const Surface& b, std::span<cons
 //! refit is kept only if it brings a pair closer and opens none, so a freeform piece approximated by
 //! a primitive does not drag its neighbours. Updates the surfaces (and their points, rms and
 //! max_error on their own segments) and writes one Seam per adjacent pair, before and after.
-//! No refit may turn a tangent seam (see tangent_angle). Splines and Bezier patches are not
+//! No collection refit may turn a tangent seam (see tangent_angle). Splines and Bezier patches are not
 //! collected point by point: after the rounds, they and the primitives of tangent seams still apart
 //! are refitted to targets on their seams (SplineTargetFit, refit_primitive_to_targets()):
 //! the other surface's foot where that one stays, the midpoint where both move.
