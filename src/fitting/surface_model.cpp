@@ -43,34 +43,64 @@ SurfaceModel fit_regions(std::span<const Eigen::Vector3f> positions, std::span<c
   return model;
 }
 
+namespace {
+
+using Touching = std::map<std::pair<std::int32_t, std::int32_t>, std::vector<std::pair<std::uint32_t, double>>>;
+
+// Records the edge (i, j) when it joins two regions, for both ends.
+void touch(const std::vector<std::int32_t>& region, std::span<const Eigen::Vector3f> positions, std::uint32_t i,
+           std::uint32_t j, Touching& found) {
+  if (region[i] < 0 || region[j] < 0 || region[j] == region[i]) return;
+  auto& points = found[{std::min(region[i], region[j]), std::max(region[i], region[j])}];
+  const double edge = (positions[i] - positions[j]).cast<double>().norm();
+  points.emplace_back(i, edge);
+  points.emplace_back(j, edge);
+}
+
+// (a, b) -> (point, edge) in any order, with repeats, into boundaries: each point once, ascending,
+// with its longest edge into the other region; the map gives the pairs sorted by (a, b).
+std::vector<RegionBoundary> boundaries_of(Touching& found) {
+  std::vector<RegionBoundary> out;
+  for (auto& [key, points] : found) {
+    std::sort(points.begin(), points.end());
+    RegionBoundary boundary{key.first, key.second, {}, {}};
+    for (const auto& [i, edge] : points) {
+      if (!boundary.points.empty() && boundary.points.back() == i) {
+        boundary.edge.back() = std::max(boundary.edge.back(), edge);
+      } else {
+        boundary.points.push_back(i);
+        boundary.edge.push_back(edge);
+      }
+    }
+    out.push_back(std::move(boundary));
+  }
+  return out;
+}
+
+}  // namespace
+
 void SurfaceModel::find_boundaries(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph) {
   if (graph.size() != region.size() || positions.size() != region.size())
     throw InputError("surface model: a graph of " + std::to_string(graph.size()) + " points for " +
                      std::to_string(region.size()) + " regions");
-  // (a, b) -> (point, longest edge into the other region), in point order (a point meets the other
-  // region over several edges); the map gives the pairs sorted by (a, b).
-  std::map<std::pair<std::int32_t, std::int32_t>, std::vector<std::pair<std::uint32_t, double>>> found;
-  for (std::uint32_t i = 0; i < region.size(); ++i) {
-    if (region[i] < 0) continue;
-    for (const std::uint32_t j : graph.neighbors(i)) {
-      if (region[j] < 0 || region[j] == region[i]) continue;
-      auto& points = found[{std::min(region[i], region[j]), std::max(region[i], region[j])}];
-      const double edge = (positions[i] - positions[j]).cast<double>().norm();
-      if (!points.empty() && points.back().first == i)
-        points.back().second = std::max(points.back().second, edge);
-      else
-        points.emplace_back(i, edge);
-    }
-  }
-  boundaries.clear();
-  for (auto& [key, points] : found) {
-    RegionBoundary boundary{key.first, key.second, {}, {}};
-    for (const auto& [i, edge] : points) {
-      boundary.points.push_back(i);
-      boundary.edge.push_back(edge);
-    }
-    boundaries.push_back(std::move(boundary));
-  }
+  Touching found;
+  for (std::uint32_t i = 0; i < region.size(); ++i)
+    for (const std::uint32_t j : graph.neighbors(i))
+      if (i < j) touch(region, positions, i, j, found);
+  boundaries = boundaries_of(found);
+}
+
+void SurfaceModel::find_boundaries(std::span<const Eigen::Vector3f> positions, std::span<const std::uint32_t> rows,
+                                   std::size_t width) {
+  if (positions.size() != region.size() || rows.size() != width * region.size())
+    throw InputError("surface model: " + std::to_string(rows.size()) + " neighbour entries for " +
+                     std::to_string(region.size()) + " points of " + std::to_string(width));
+  Touching found;
+  // An edge may be in both rows: the repeat merges away.
+  for (std::uint32_t i = 0; i < region.size(); ++i)
+    for (std::size_t c = 0; c < width; ++c)
+      if (const std::uint32_t j = rows[i * width + c]; j != i && j < region.size()) touch(region, positions, i, j, found);
+  boundaries = boundaries_of(found);
 }
 
 void project_to_model(const SurfaceModel& model, std::span<const Eigen::Vector2f> foot,

@@ -141,6 +141,11 @@ const NeighborGraph& ScanContext::graph() {
   return graph_;
 }
 
+std::vector<std::uint32_t> ScanContext::cloud_rows() {
+  if (is_mesh()) return {};
+  return kd_tree().knn_all(params_.cloud_k);
+}
+
 double ScanContext::spacing() {
   // A cloud's from the kd-tree whether or not the graph exists yet: the graph's rows would give
   // it rounded otherwise, and the spacing would depend on the order stages asked.

@@ -512,7 +512,16 @@ StitchResult stitch(ScanContext& context, SurfaceModel& model, const StitchParam
     throw InputError("stitch: " + std::to_string(model.region.size()) + " regions for " + std::to_string(context.size()) +
                      " points");
   if (!(params.xi > 0.0)) throw InputError::parameter("stitch", "xi", "> 0", params.xi);
-  if (model.boundaries.empty()) model.find_boundaries(context.positions(), context.graph());
+  if (model.boundaries.empty()) {
+    // A cloud's boundaries from its k-NN rows, the graph's edges, unless the graph is built: the
+    // graph's build was two thirds of stitch's peak memory on a 1M-point cloud.
+    if (context.is_mesh() || context.has_graph()) {
+      model.find_boundaries(context.positions(), context.graph());
+    } else {
+      const std::vector<std::uint32_t> rows = context.cloud_rows();
+      model.find_boundaries(context.positions(), rows, context.size() == 0 ? 0 : rows.size() / context.size());
+    }
+  }
   const double radius = params.boundary_radius > 0.0 ? params.boundary_radius : 3.0 * context.spacing();
   return Stitcher(context.positions(), model, radius, params).run();
 }

@@ -17,6 +17,7 @@
 #include "common/mesh_edges.h"
 #include "common/shortfall.h"
 #include "fitting/primitive_test_util.h"
+#include "scanfit/core/errors.h"
 #include "scanfit/fitting/primitive_fit.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
@@ -224,6 +225,38 @@ TEST(Stitch, SeamContinuityPerPointIsThePairsGapAndAngle) {
     EXPECT_LT(worst_gap, 1e-5);
     EXPECT_LT(worst_angle, 0.01 * k_degree);
   }
+}
+
+// A cloud's boundaries from its k-NN rows (what stitch() uses without a graph) are those over its
+// graph, point for point and edge for edge: 20k uniform random points in four quadrant regions
+// with a fifth of them unassigned.
+TEST(Stitch, BoundariesFromTheRowsAreTheGraphs) {
+  Shape cloud;
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<std::int32_t> region;
+  for (int i = 0; i < 20000; ++i) {
+    const double x = unit(random), y = unit(random);
+    cloud.positions.emplace_back(x, y, 0.1 * x * y);
+    region.push_back(unit(random) < 0.2 ? -1 : (x < 0.5 ? 0 : 1) + (y < 0.5 ? 0 : 2));
+  }
+  ScanContext context(cloud);
+  SurfaceModel from_rows, from_graph;
+  from_rows.region = from_graph.region = region;
+  const std::vector<std::uint32_t> rows = context.cloud_rows();
+  from_rows.find_boundaries(context.positions(), rows, rows.size() / context.size());
+  EXPECT_FALSE(context.has_graph());
+  from_graph.find_boundaries(context.positions(), context.graph());
+  ASSERT_EQ(from_rows.boundaries.size(), from_graph.boundaries.size());
+  EXPECT_EQ(from_rows.boundaries.size(), 6u);  // the four sides and the two diagonals at the centre
+  for (std::size_t b = 0; b < from_rows.boundaries.size(); ++b) {
+    const RegionBoundary &r = from_rows.boundaries[b], &g = from_graph.boundaries[b];
+    EXPECT_EQ(std::pair(r.a, r.b), std::pair(g.a, g.b));
+    EXPECT_EQ(r.points, g.points) << r.a << "-" << r.b;
+    EXPECT_EQ(r.edge, g.edge) << r.a << "-" << r.b;
+    EXPECT_GT(r.points.size(), r.a + r.b == 3 ? 0u : 20u);  // the diagonals touch at the centre only
+  }
+  EXPECT_THROW(from_rows.find_boundaries(context.positions(), rows, 5), InputError);
 }
 
 // Example 2: a cylinder on a hemisphere, both of radius 2, meeting tangentially.

@@ -66,6 +66,10 @@ struct SurfaceModel {
   //! \brief The boundaries of `region` over `graph` (one per touching pair), replacing any before.
   //! \throw InputError when the graph is not over the model's points.
   void find_boundaries(std::span<const Eigen::Vector3f> positions, const NeighborGraph& graph);
+  //! \brief The same over the symmetric closure of k-NN rows (n x `width`, as KdTree::knn_all() and
+  //! ScanContext::cloud_rows() give them): the boundaries over that graph, without building it.
+  //! \throw InputError when the rows are not `width` per point.
+  void find_boundaries(std::span<const Eigen::Vector3f> positions, std::span<const std::uint32_t> rows, std::size_t width);
 };
 
 //! \brief The model of a segmentation given as ids: for each id >= 0, in increasing order, the

@@ -98,6 +98,11 @@ class ScanContext {
   //! \brief The graph the stages walk: the mesh's one-ring, or a cloud's symmetric k-NN graph
   //! (neighbor_graph()); kept through move_points() (smoothing moves points far less than the spacing).
   const NeighborGraph& graph();
+  //! \brief Whether graph() is built (a stage that needs only some of its edges may do without).
+  bool has_graph() const { return has_graph_; }
+  //! \brief A cloud's graph() is the symmetric closure of these rows: each point's cloud_k nearest
+  //! (KdTree::knn_all()), n x width, without building the graph. For a mesh, empty.
+  std::vector<std::uint32_t> cloud_rows();
   //! \brief A stage is done with the graph: freed unless the context keeps it; asked again, it is rebuilt.
   void done_with_graph();
   //! \brief Mean spacing (mean_spacing()), from the graph or the kd-tree the context already has.
