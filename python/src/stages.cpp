@@ -88,18 +88,21 @@ std::vector<std::int32_t> segments_of(const py::object& scan, const py::object& 
   throw InputError(std::string(stage) + ": no region ids: give region=, or a Scan with a `region` (or `label`) attribute");
 }
 
-// A surface model's surfaces: surfaces.json's document (as segment() and fit() return it in
-// `model`), its `surfaces` list, or the path of a surfaces.json file.
+// A surface model's surfaces and thresholds: surfaces.json's document (as segment() and fit()
+// return it in `model`), its `surfaces` list, or the path of a surfaces.json file.
 // In the local frame of the scan of Shape::origin `origin` (given in the file's frame).
-std::vector<SurfaceEntry> surfaces_of(const py::object& surfaces, const Eigen::Vector3d& origin) {
+SurfaceModel surface_model_of(const py::object& surfaces, const Eigen::Vector3d& origin) {
   if (py::isinstance<py::str>(surfaces) || py::hasattr(surfaces, "__fspath__"))
-    return read_surfaces_json(py::module_::import("os").attr("fspath")(surfaces).cast<std::string>(), origin);
+    return read_surface_model_json(py::module_::import("os").attr("fspath")(surfaces).cast<std::string>(), origin);
   nlohmann::json document = to_json(surfaces);
-  const nlohmann::json* entries = document.is_object() && document.contains("surfaces") ? &document["surfaces"] : &document;
-  if (!entries->is_array()) throw InputError("surfaces: expected surfaces.json's document, its `surfaces` list, or a path");
-  std::vector<SurfaceEntry> out;
-  for (const nlohmann::json& entry : *entries) out.push_back(surface_from_json(entry, "surfaces", origin));
-  return out;
+  if (document.is_array()) document = {{"surfaces", std::move(document)}};
+  if (!document.is_object() || !document.contains("surfaces") || !document["surfaces"].is_array())
+    throw InputError("surfaces: expected surfaces.json's document, its `surfaces` list, or a path");
+  return surface_model_from_json(document, "surfaces", origin);
+}
+
+std::vector<SurfaceEntry> surfaces_of(const py::object& surfaces, const Eigen::Vector3d& origin) {
+  return surface_model_of(surfaces, origin).surfaces;
 }
 
 // In the file's frame, like surfaces.json.
@@ -315,8 +318,7 @@ py::object stitch_scan(const py::object& scan, const py::object& surfaces, const
   const ThreadLimit limit(threads);
   const auto start = Clock::now();
   ScanContext context(shape_of(scan, false));
-  SurfaceModel model;
-  model.surfaces = surfaces_of(surfaces, context.shape().origin);
+  SurfaceModel model = surface_model_of(surfaces, context.shape().origin);  // with its G1 threshold, as the CLI's
   model.region = segments_of(scan, region, context.size(), "stitch");
   StitchParams params;
   params.xi = xi;

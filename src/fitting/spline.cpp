@@ -276,10 +276,14 @@ class ControlSolver {
     return (d.transpose() * points_normal_ * d).trace();
   }
 
-  // The plain refit with SplineTargetFit::refit()'s weighted target points added.
-  bool solve_targets(std::span<const SeamTarget> targets, double weight, SplineSurface& out) const {
+  // The plain refit with SplineTargetFit::refit()'s weighted target points added, the fairness term
+  // on the change from `start`.
+  bool solve_targets(std::span<const SeamTarget> targets, double weight, const SplineSurface& start,
+                     SplineSurface& out) const {
     Eigen::MatrixXd normal = points_normal_ + fairness_;
-    Eigen::MatrixXd rhs = points_rhs_;
+    Eigen::MatrixXd held(unknowns_, 3);
+    for (int c = 0; c < unknowns_; ++c) held.row(c) = (start.control()[c] - centre_).transpose();
+    Eigen::MatrixXd rhs = points_rhs_ + fairness_ * held;
     for (const SeamTarget& t : targets) {
       const SpanSums at{.a = ku_.span(t.parameters.x()), .b = kv_.span(t.parameters.y())};
       const Eigen::Vector4d nu = ku_.values(at.a, t.parameters.x()), nv = kv_.values(at.b, t.parameters.y());
@@ -515,21 +519,21 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
   return fit;
 }
 
+// The solver's sums only: it reads the points (a span it keeps) in its constructor and assemble().
 struct SplineTargetFit::Solver {
-  Solver(int spans_u, int spans_v, std::span<const Eigen::Vector3d> points, double fairness)
-      : solver(points, spans_u, spans_v, fairness), spans_u(spans_u), spans_v(spans_v) {}
+  Solver(const SplineSurface& start, std::span<const Eigen::Vector3d> points, double fairness)
+      : solver(points, start.spans_u(), start.spans_v(), fairness), start(start), points(points.size()) {}
   ControlSolver solver;
-  int spans_u, spans_v;
-  std::size_t points = 0;
+  SplineSurface start;
+  std::size_t points;
 };
 
-SplineTargetFit::SplineTargetFit(int spans_u, int spans_v, std::span<const Eigen::Vector3d> points,
+SplineTargetFit::SplineTargetFit(const SplineSurface& start, std::span<const Eigen::Vector3d> points,
                                  std::span<const Eigen::Vector2d> parameters, double fairness) {
   if (points.empty() || parameters.size() != points.size())
     throw InputError("spline: a target fit needs points, one parameter pair each");
-  solver_ = std::make_unique<Solver>(spans_u, spans_v, points, fairness);
+  solver_ = std::make_unique<Solver>(start, points, fairness);
   solver_->solver.assemble(parameters, {});
-  solver_->points = points.size();
 }
 
 SplineTargetFit::~SplineTargetFit() = default;
@@ -538,12 +542,13 @@ SplineTargetFit& SplineTargetFit::operator=(SplineTargetFit&&) noexcept = defaul
 
 std::optional<SplineSurface> SplineTargetFit::refit(std::span<const SeamTarget> targets, double weight) const {
   SplineSurface out;
-  if (!solver_->solver.solve_targets(targets, weight, out)) return std::nullopt;
+  if (!solver_->solver.solve_targets(targets, weight, solver_->start, out)) return std::nullopt;
   return out;
 }
 
 double SplineTargetFit::rms_difference(const SplineSurface& a, const SplineSurface& b) const {
-  if (a.spans_u() != solver_->spans_u || a.spans_v() != solver_->spans_v || b.spans_u() != a.spans_u() ||
+  const SplineSurface& own = solver_->start;
+  if (a.spans_u() != own.spans_u() || a.spans_v() != own.spans_v() || b.spans_u() != a.spans_u() ||
       b.spans_v() != a.spans_v())
     throw InputError("spline: rms_difference needs splines of the fit's spans");
   return std::sqrt(std::max(0.0, solver_->solver.squared_difference(a, b)) / static_cast<double>(solver_->points));

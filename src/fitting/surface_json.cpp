@@ -210,6 +210,10 @@ SurfaceModel read_surface_model_json(const std::filesystem::path& path, const Ei
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError::at(file, "byte " + std::to_string(e.byte), "not valid JSON");
   }
+  return surface_model_from_json(doc, file, origin);
+}
+
+SurfaceModel surface_model_from_json(const nlohmann::json& doc, const std::string& file, const Eigen::Vector3d& origin) {
   if (!doc.is_object() || !doc.contains("surfaces") || !doc["surfaces"].is_array())
     throw InputError::at(file, "", "no \"surfaces\" array");
   SurfaceModel out;

@@ -912,13 +912,18 @@ std::size_t RegionGrower::settle_boundaries(std::span<const double> limits) {
 std::size_t RegionGrower::dissolve_islands(std::span<const double> limits) {
   constexpr int k_waves = 4;
   std::size_t changed = 0;
-  std::vector<std::pair<std::int32_t, float>> move(positions_.size());
+  struct Move {
+    std::int32_t region = -1;
+    float gap = 0.0f;
+    Eigen::Vector2f foot = Eigen::Vector2f::Zero();  // kept only with out.foot
+  };
+  std::vector<Move> move(positions_.size());
   for (int wave = 0; wave < k_waves; ++wave) {
     parallel_for(
         positions_.size(),
         [&](std::size_t p) {
           const auto i = static_cast<std::uint32_t>(p);
-          move[i] = {-1, 0.0f};
+          move[i] = {};
           const std::int32_t own = out_.region[i];
           if (own < 0) return;
           std::array<std::pair<std::int32_t, int>, 16> counts{};
@@ -938,14 +943,21 @@ std::size_t RegionGrower::dissolve_islands(std::span<const double> limits) {
           }
           for (int k = 0; k < kinds; ++k) {
             if (2 * counts[k].second <= total) continue;
-            const double d = out_.regions[counts[k].first].surface.distance(at(positions_, i));
-            if (d < limits[counts[k].first]) move[i] = {counts[k].first, static_cast<float>(d)};
+            const Projection foot = out_.regions[counts[k].first].surface.project(at(positions_, i));
+            const double d = std::abs(foot.signed_distance);
+            if (d < limits[counts[k].first])
+              move[i] = {counts[k].first, static_cast<float>(d), foot.parameters.cast<float>()};
           }
         },
         256);
     std::size_t moved = 0;
-    for (std::uint32_t i = 0; i < positions_.size(); ++i)
-      if (move[i].first >= 0) out_.region[i] = move[i].first, out_.gap[i] = move[i].second, ++moved;
+    for (std::uint32_t i = 0; i < positions_.size(); ++i) {
+      if (move[i].region < 0) continue;
+      out_.region[i] = move[i].region;
+      out_.gap[i] = move[i].gap;
+      if (!out_.foot.empty()) out_.foot[i] = move[i].foot;
+      ++moved;
+    }
     changed += moved;
     if (moved == 0) break;
   }

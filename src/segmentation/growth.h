@@ -135,8 +135,10 @@ struct Output {
 };
 
 // The whole growth: seeds in the given order (an assigned, blocked, non-finite point or one of a
-// dropped attempt is skipped), then fragment merging, absorption and boundary settling (the rule is
-// documented at segment_points()). `blocked` (empty or per point) marks points growth never enters
+// dropped attempt is skipped), then fragment merging, absorption, boundary settling and the
+// dissolving of specks (a point most of whose neighbours are in one other region joins it within
+// its limit; regions left empty go and the ids are compacted). The rule is documented at
+// segment_points(). `blocked` (empty or per point) marks points growth never enters
 // (a mesh's sharp vertices: regions do not cross them); absorption may take them.
 // Deterministic and independent of the thread count.
 void grow_regions(std::span<const Eigen::Vector3f> positions, const Normals& normals,

@@ -285,10 +285,11 @@ bool Stitcher::refit(std::size_t s) {
                                   positions_, pair.boundary, pair.reach);
     closer |= apart(pair) && after[k].gap_max < pair.current.gap_max;
     worse |= after[k].gap_max > std::max(pair.current.gap_max, tolerance(pair));
-    // Nor may it turn a tangent seam (by more than a tenth of the G1 threshold): collection closes
-    // a tangent gap by turning the primitive until it crosses the other (the 1M panel's fillet
-    // and flange: 0.76 -> 4.6 degrees).
-    worse |= tangent(pair) && after[k].angle_mean > pair.current.angle_mean + 0.1 * tangent_angle();
+    // Nor may it turn a tangent seam (beyond a tenth of the G1 threshold from where it began):
+    // collection closes a tangent gap by turning the primitive until it crosses the other (the 1M
+    // panel's fillet and flange: 0.76 -> 4.6 degrees).
+    worse |= tangent(pair) &&
+             after[k].angle_mean > std::max(pair.current.angle_mean, pair.before.angle_mean + 0.1 * tangent_angle());
   }
   if (!closer || worse) {
     for (const std::size_t p : seg.pairs)
@@ -406,7 +407,7 @@ Stitcher::Movable Stitcher::movable(std::size_t s) const {
     f.start = as_spline(surface(s));
     const double fairness =
         surface(s).kind() == SurfaceKind::Bezier ? BezierFitParams{}.fairness : SplineFitParams{}.fairness;
-    f.spline.emplace(f.start.spans_u(), f.start.spans_v(), points, parameters, fairness);
+    f.spline.emplace(f.start, points, parameters, fairness);
     return f;
   }
   for (const std::uint32_t i : seg.accepted) points.push_back(at(i));

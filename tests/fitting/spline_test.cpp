@@ -306,11 +306,11 @@ TEST(SeamTargets, PullASplineEdgeAndAPlaneToThem) {
   for (const Eigen::Vector2d& t : parameters) feet.push_back(flat.point(t.x(), t.y()));
   std::vector<SeamTarget> targets;
   for (int j = 0; j <= 20; ++j) targets.push_back({{0.0, j / 20.0}, {0.0, j / 20.0, 0.01}});
-  const SplineTargetFit fit(3, 3, feet, parameters, SplineFitParams{}.fairness);
+  const SplineTargetFit fit(flat, feet, parameters, SplineFitParams{}.fairness);
   const std::optional<SplineSurface> same = fit.refit({}, 1.0);
   ASSERT_TRUE(same);
   EXPECT_LT(std::abs(same->point(0.0, 0.5).z()), 1e-12);
-  EXPECT_LT(fit.rms_difference(*same, flat), 1e-5);  // the fairness term's own pull
+  EXPECT_LT(fit.rms_difference(*same, flat), 1e-12);
   double last = 1.0;
   for (const double weight : {1.0, 100.0, 10000.0}) {
     const std::optional<SplineSurface> pulled = fit.refit(targets, weight);

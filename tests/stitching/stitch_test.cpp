@@ -427,12 +427,14 @@ TEST(Stitch, CouplingdownGapTable) {
   ASSERT_EQ(r.pairs.size(), 18u);
   // Measured: 13 pairs meet already (gap at most 9.3e-8: exact CAD vertices); 5 are coaxial bands
   // 0.007-0.036 apart that primitives fitted to vertex rings cannot close (README), of which one
-  // closes from 0.0082 to 0.0070. Bounds: at least 13 meeting within 1e-6 (10x, vertices stored as
-  // float), every gap within 0.045 (1.25x the widest band), that one pair still closing by 10%.
+  // closes from 0.0082 to 0.0081: its seam is tangent, and collection may turn it by 0.1 degrees
+  // in all (it reached 0.0070 at 0.1 degrees a refit). Bounds: at least 13 meeting within 1e-6
+  // (10x, vertices stored as float), every gap within 0.045 (1.25x the widest band), that one pair
+  // still closing by 1%.
   std::size_t meeting = 0, closing = 0;
   for (const Seam& p : r.pairs) {
     meeting += p.after.gap_max < 1e-6;
-    closing += p.before.gap_max > 1e-3 && p.after.gap_max < 0.9 * p.before.gap_max;
+    closing += p.before.gap_max > 1e-3 && p.after.gap_max < 0.99 * p.before.gap_max;
     EXPECT_LT(p.after.gap_max, 0.045) << p.a << "-" << p.b;
     // Stitching never opens a gap beyond its tolerance.
     EXPECT_LE(p.after.gap_max, std::max(p.before.gap_max, 1e-3)) << p.a << "-" << p.b;

@@ -126,21 +126,22 @@ struct SeamTarget {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();       //!< model units
 };
 
-//! \brief A spline refitted at fixed parameters to its points and to targets (the same spans), the
+//! \brief A spline refitted at fixed parameters to its points and to targets (its own spans), the
 //! points' part of the least squares assembled once: stitching refits it pass after pass with new
-//! targets, holding it at its points' feet (so that without targets it stays as it is).
+//! targets, holding it at its points' feet. The fairness term weighs the change from `start`, so
+//! that without targets, held at its own feet, it stays as it is.
 class SplineTargetFit {
  public:
-  //! \param points     model units; kept by reference, as `parameters`
+  //! \param points     model units (the feet on `start`, for stitching); read here only, as `parameters`
   //! \param parameters one per point, in the spline's own parameters (its feet, as project() gives)
   //! \param fairness   as SplineFitParams::fairness (the fit's own)
-  SplineTargetFit(int spans_u, int spans_v, std::span<const Eigen::Vector3d> points,
+  SplineTargetFit(const SplineSurface& start, std::span<const Eigen::Vector3d> points,
                   std::span<const Eigen::Vector2d> parameters, double fairness);
   ~SplineTargetFit();
   SplineTargetFit(SplineTargetFit&&) noexcept;
   SplineTargetFit& operator=(SplineTargetFit&&) noexcept;
 
-  //! \brief min sum |s(u_k) - x_k|^2 + fairness + weight sum |s(t_j) - y_j|^2: one solve.
+  //! \brief min sum |s(u_k) - x_k|^2 + fairness(s - start) + weight sum |s(t_j) - y_j|^2: one solve.
   //! \return nullopt when the system is singular (too few points and targets for the spans)
   std::optional<SplineSurface> refit(std::span<const SeamTarget> targets, double weight) const;
   //! \brief RMS over the points of |a(u_k) - b(u_k)| for two splines of these spans, from the

@@ -49,5 +49,7 @@ std::vector<SurfaceEntry> read_surfaces_json(const std::filesystem::path& path, 
 //! SurfaceModel::distance and angle) when the file has them; no regions.
 //! \throw InputError as read_surfaces_json(), or for a threshold that is not a finite number >= 0
 SurfaceModel read_surface_model_json(const std::filesystem::path& path, const Eigen::Vector3d& origin);
+//! \brief The same from a parsed document; `file` names it in errors.
+SurfaceModel surface_model_from_json(const nlohmann::json& doc, const std::string& file, const Eigen::Vector3d& origin);
 
 }  // namespace scanfit

@@ -66,7 +66,8 @@ struct MeshSegmentResult {
   std::size_t seeds = 0;               //!< seed clusters of at least min_seed vertices
   std::size_t seeds_grown = 0;         //!< seeds grown (kept or dropped); the others were covered before their turn
   std::size_t absorbed = 0;            //!< leftover vertices that joined an adjacent surface
-  std::size_t moved = 0;               //!< boundary vertices moved to a touching region whose surface is nearer
+  std::size_t moved = 0;               //!< boundary vertices moved to a touching region whose surface is nearer,
+                                       //!< or that most of their neighbours are in (specks, within its limit)
   std::size_t hole_vertices = 0;       //!< unassigned vertices merged as enclosed islands
   std::size_t merged_regions = 0;      //!< fragments merged into a touching region, and enclosed regions into the one around them
   std::size_t unassigned = 0;          //!< vertices left with region -1

@@ -58,7 +58,8 @@ struct SegmentResult {
   std::size_t unassigned = 0;   //!< points with region -1
   std::size_t absorbed = 0;     //!< leftover points that joined an adjacent region
   std::size_t merged = 0;       //!< regions merged into a larger touching (or near) one (fragments)
-  std::size_t moved = 0;        //!< boundary points moved to a touching region whose surface is nearer
+  std::size_t moved = 0;        //!< boundary points moved to a touching region whose surface is nearer, or
+                                //!< that most of their neighbours are in (specks, within its limit)
   std::size_t seeds_tried = 0;  //!< seeds grown (kept or dropped)
   double seconds_features = 0.0;//!< neighbours, normals, surface variation, noise
   double seconds_growth = 0.0;  //!< region growing and absorption
