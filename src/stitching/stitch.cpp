@@ -27,13 +27,19 @@ struct PairGap {
   double angle = 0.0;
 };
 
-// The pair's gap and angle at their meeting point nearest p.
-PairGap gap_at(const Surface& a, const Surface& b, const Eigen::Vector3d& p, double radius) {
+// The pair's meeting point nearest p: both surfaces' feet there, and their gap and angle.
+struct Meeting {
+  std::array<Projection, 2> foot;
+  PairGap gap;
+};
+
+Meeting meeting_at(const Surface& a, const Surface& b, const Eigen::Vector3d& p, double radius) {
   const std::array<const Surface*, 2> both{&a, &b};
   const Eigen::Vector3d x = meeting_point(both, p, radius);
   const Projection pa = a.project(x), pb = b.project(x);
-  return {std::abs(pa.signed_distance) + std::abs(pb.signed_distance),
-          std::acos(std::clamp(std::abs(pa.normal.dot(pb.normal)), 0.0, 1.0))};
+  return {{pa, pb},
+          {std::abs(pa.signed_distance) + std::abs(pb.signed_distance),
+           std::acos(std::clamp(std::abs(pa.normal.dot(pb.normal)), 0.0, 1.0))}};
 }
 
 // The pair's figures from its gaps along the boundary.
@@ -64,12 +70,12 @@ std::vector<double> search_radii(const RegionBoundary& boundary, double radius) 
   return reach;
 }
 
-// gap_at() at every boundary point, each within its own search radius.
+// meeting_at()'s gap at every boundary point, each within its own search radius.
 std::vector<PairGap> boundary_gaps(const Surface& a, const Surface& b, std::span<const Eigen::Vector3f> positions,
                                    std::span<const std::uint32_t> boundary, std::span<const double> radius) {
   std::vector<PairGap> gaps(boundary.size());
   parallel_for(
-      boundary.size(), [&](std::size_t i) { gaps[i] = gap_at(a, b, at(positions, boundary[i]), radius[i]); }, 64);
+      boundary.size(), [&](std::size_t i) { gaps[i] = meeting_at(a, b, at(positions, boundary[i]), radius[i]).gap; }, 64);
   return gaps;
 }
 
@@ -362,11 +368,9 @@ std::vector<std::vector<SeamTarget>> Stitcher::seam_targets(std::span<const Mova
     parallel_for(
         pair.boundary.size(),
         [&](std::size_t i) {
-          const std::array<const Surface*, 2> both{&surface(pair.a), &surface(pair.b)};
-          const Eigen::Vector3d x = meeting_point(both, at(pair.boundary[i]), pair.reach[i]);
-          const std::array<Projection, 2> foot{both[0]->project(x), both[1]->project(x)};
-          gaps[i] = {std::abs(foot[0].signed_distance) + std::abs(foot[1].signed_distance),
-                     std::acos(std::clamp(std::abs(foot[0].normal.dot(foot[1].normal)), 0.0, 1.0))};
+          const Meeting meeting = meeting_at(surface(pair.a), surface(pair.b), at(pair.boundary[i]), pair.reach[i]);
+          const std::array<Projection, 2>& foot = meeting.foot;
+          gaps[i] = meeting.gap;
           // Where both move, they meet halfway; one that stays is come to.
           const Eigen::Vector3d meet = 0.5 * (foot[0].foot + foot[1].foot);
           for (int k = 0; k < 2; ++k)
