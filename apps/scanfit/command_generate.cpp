@@ -43,6 +43,8 @@ void add_generate_command(CLI::App& root) {
           "  scene            the panel and three blocks beside it, each turned its own way; mm\n"
           "  building         a house as terrestrial LiDAR sees it: walls, roofs and ground (labels\n"
           "                   0-10) among window recesses, ledges (11 on) and trees (-1); metres\n"
+          "  hood             one smooth freeform sheet 1200 x 700 mm, multi-lobed and twisted (label 0),\n"
+          "                   with two flat flanges turned down at sharp edges (1, 2); mm\n"
           "--sampling spreads a cloud's points as scanners and other tools do: even (by area, the\n"
           "default but on the panel), striped (scanner lines, the panel's default), uniform (independent\n"
           "random, with clumps and holes), grid (a camera's pixels). --shuffle writes them in a random\n"

@@ -527,7 +527,9 @@ kind : str
     "primitives" (machined block 120 x 80 x 40 mm; 200k points), "scene" (the panel and three
     blocks beside it, each turned its own way; 400k points), "building" (a house as terrestrial
     LiDAR sees it, metres: walls, roofs and ground, labels 0-10, among window recesses and ledges,
-    11 on, and trees, -1, a quarter of the points; 200k points).
+    11 on, and trees, -1, a quarter of the points; 200k points), "hood" (one smooth freeform sheet
+    1200 x 700 mm, multi-lobed and twisted, label 0, with two flat flanges turned down at sharp edges,
+    1 and 2; mm; 200k points).
 n : int
     Target number of points; 0 = the kind's default.
 noise : float, optional

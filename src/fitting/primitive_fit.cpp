@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/fitting/height_field.h"
 #include "scanfit/fitting/spline.h"
@@ -435,6 +436,8 @@ SplineFitParams freeform_params(SurfaceKind kind, const FitParams& params) {
   SplineFitParams out;
   out.target_rms = params.spline_target_rms;
   out.max_spans = kind == SurfaceKind::Spline ? params.spline_max_spans : 1;
+  out.span_length = kind == SurfaceKind::Spline ? params.spline_span_length : 0.0;
+  out.points_per_control = params.spline_points_per_control;
   if (kind == SurfaceKind::Bezier) out.fairness = BezierFitParams{}.fairness, out.min_tangent_weight = 1e-2;  // fit_bezier()'s
   return out;
 }
@@ -546,16 +549,31 @@ FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
   return finish(best, points, frame, params, iterations);
 }
 
+namespace {
+
+FitResult refit_freeform(SurfaceKind kind, const Surface& start, std::span<const Eigen::Vector3d> points, int spans_u,
+                         int spans_v, const FitParams& params) {
+  if (points.size() < 16) return FitResult{.points = points.size()};
+  std::vector<Eigen::Vector2d> parameters(points.size());
+  parallel_for(points.size(), [&](std::size_t i) { parameters[i] = start.project(points[i]).parameters; });
+  return finish_freeform(kind, points,
+                         fit_spline_from(points, std::move(parameters), spans_u, spans_v, freeform_params(kind, params)),
+                         params);
+}
+
+}  // namespace
+
+FitResult refit_with_spans(const Surface& start, std::span<const Eigen::Vector3d> points, int spans_u, int spans_v,
+                           const FitParams& params) {
+  if (!is_freeform(start.kind())) throw InputError("fit: refit_with_spans needs a spline or a Bezier patch");
+  if (spans_u < 1 || spans_v < 1) throw InputError("fit: refit_with_spans needs at least one span each way");
+  return refit_freeform(SurfaceKind::Spline, start, points, spans_u, spans_v, params);
+}
+
 FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> points, const FitParams& params) {
   if (is_freeform(start.kind())) {
-    if (points.size() < 16) return FitResult{.points = points.size()};
-    std::vector<Eigen::Vector2d> parameters(points.size());
-    parallel_for(points.size(), [&](std::size_t i) { parameters[i] = start.project(points[i]).parameters; });
     const SplineSurface spline = as_spline(start);
-    return finish_freeform(start.kind(), points,
-                           fit_spline_from(points, std::move(parameters), spline.spans_u(), spline.spans_v(),
-                                           freeform_params(start.kind(), params)),
-                           params);
+    return refit_freeform(start.kind(), start, points, spline.spans_u(), spline.spans_v(), params);
   }
   const Frame frame = conditioning(points);
   if (points.size() < static_cast<std::size_t>(dof(start.kind())) || !(frame.scale > 0.0)) {

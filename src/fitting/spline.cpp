@@ -1,6 +1,7 @@
 #include "scanfit/fitting/spline.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -66,31 +67,44 @@ struct Knots {
     return extraction[a] * Eigen::Map<const Eigen::Vector4d>(b.b.data());
   }
 
-  // int_0^1 N_i^(o)(u) N_k^(o)(u) du for all i, k: (spans + 3)^2, banded.
-  Eigen::MatrixXd gram(int order) const {
-    const Eigen::Matrix4d& integral = detail::bernstein_integrals()[order];
-    const double chain = std::pow(static_cast<double>(spans), 2 * order - 1);  // (d/du)^o = n^o (d/dt)^o, du = dt / n
-    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(spans + 3, spans + 3);
-    for (int a = 0; a < spans; ++a) out.block<4, 4>(a, a) += chain * extraction[a] * integral * extraction[a].transpose();
-    return out;
+  // int_0^1 of the products of the o-th derivatives of span a's four B-splines, in its own
+  // parameter t = n u - a: 4 x 4.
+  Eigen::Matrix4d gram(int a, int order) const {
+    return extraction[a] * detail::bernstein_integrals()[order] * extraction[a].transpose();
   }
 };
 
-// Third-derivative fairness energy over [0, 1]^2, int |s_uuu|^2 + 3 |s_uuv|^2 + 3 |s_uvv|^2 + |s_vvv|^2
-// (the rotation-invariant sum; zero on every surface of total degree 2), as a quadratic form in one
-// coordinate of the control points: the tensor-product energy splits into one-dimensional Gram
-// matrices. For 1 x 1 it is the Bezier patch's.
-Eigen::MatrixXd fairness_matrix(const Knots& ku, const Knots& kv) {
-  std::array<Eigen::MatrixXd, 4> gu, gv;
-  for (int o = 0; o < 4; ++o) gu[o] = ku.gram(o), gv[o] = kv.gram(o);
-  const int rows = ku.spans + 3, columns = kv.spans + 3;
-  Eigen::MatrixXd out(rows * columns, rows * columns);
-  for (int i = 0; i < rows; ++i)
-    for (int j = 0; j < columns; ++j)
-      for (int k = 0; k < rows; ++k)
-        for (int l = 0; l < columns; ++l)
-          out(i * columns + j, k * columns + l) = gu[3](i, k) * gv[0](j, l) + 3.0 * gu[2](i, k) * gv[1](j, l) +
-                                                  3.0 * gu[1](i, k) * gv[2](j, l) + gu[0](i, k) * gv[3](j, l);
+// Points a span needs for its fairness to be weighed in its own parameters (a bicubic patch's controls).
+constexpr std::size_t k_span_held = 16;
+
+// Third-derivative fairness energy, int |s_uuu|^2 + 3 |s_uuv|^2 + 3 |s_uvv|^2 + |s_vvv|^2 (the
+// rotation-invariant sum; zero on every surface of total degree 2), as a quadratic form in one
+// coordinate of the control points: span by span, a 16 x 16 block of one-dimensional Gram matrices.
+// For 1 x 1 it is the Bezier patch's. A span its points hold (k_span_held) weighs it in its own
+// parameters (t = n u - a); an emptier one over [0, 1]^2, n^(2o - 1) times more per direction and
+// derivative order o. Over [0, 1]^2 everywhere, the energy grows as the 4th power of the span count
+// against the points: refined splines, and large regions, were held far off their points (a lobed
+// sheet 1200 mm long, 16 x 9 spans: 0.065 mm RMS from its true surface; 0.009 weighed per span).
+// In its own parameters everywhere, it no longer holds the spans no point reaches (the corners of
+// a region's parameter box), and they fold.
+Eigen::MatrixXd fairness_matrix(const Knots& ku, const Knots& kv, std::span<const std::size_t> span_points) {
+  const int columns = kv.spans + 3, unknowns = (ku.spans + 3) * columns;
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(unknowns, unknowns);
+  constexpr std::array<double, 4> k_binomial{1.0, 3.0, 3.0, 1.0};
+  for (int a = 0; a < ku.spans; ++a)
+    for (int b = 0; b < kv.spans; ++b) {
+      const bool held = span_points[a * kv.spans + b] >= k_span_held;
+      Eigen::Matrix<double, 16, 16> block = Eigen::Matrix<double, 16, 16>::Zero();
+      for (int o = 0; o < 4; ++o) {
+        const double chain = held ? 1.0 : std::pow(ku.spans, 2 * o - 1) * std::pow(kv.spans, 2 * (3 - o) - 1);
+        const Eigen::Matrix4d gu = ku.gram(a, o), gv = kv.gram(b, 3 - o);
+        for (int l = 0; l < 16; ++l)
+          for (int c = 0; c < 16; ++c) block(l, c) += k_binomial[o] * chain * gu(l / 4, c / 4) * gv(l % 4, c % 4);
+      }
+      for (int l = 0; l < 16; ++l)
+        for (int c = 0; c < 16; ++c)
+          out((a + l / 4) * columns + b + l % 4, (a + c / 4) * columns + b + c % 4) += block(l, c);
+    }
   return out;
 }
 
@@ -217,17 +231,20 @@ class ControlSolver {
     centre_.setZero();
     for (const Eigen::Vector3d& p : points) centre_ += p;
     centre_ /= static_cast<double>(points.size());
-    fairness_ = fairness * static_cast<double>(points.size()) * fairness_matrix(ku_, kv_);
+    fairness_weight_ = fairness * static_cast<double>(points.size());
   }
 
   // With `feet` (one per point, at `parameters`), also the sums of the tangent-distance step.
   void assemble(std::span<const Eigen::Vector2d> parameters, std::span<const FootPoint> feet) {
-    const std::vector<SpanSums> sums = accumulate(parameters, feet);
+    std::vector<std::size_t> span_points;
+    const std::vector<SpanSums> sums = accumulate(parameters, feet, span_points);
+    fairness_ = fairness_weight_ * fairness_matrix(ku_, kv_, span_points);
     const int m = unknowns_;
-    points_normal_ = Eigen::MatrixXd::Zero(m, m);
-    points_rhs_ = Eigen::MatrixXd::Zero(m, 3);
-    normal_normal_ = Eigen::MatrixXd::Zero(feet.empty() ? 0 : 3 * m, feet.empty() ? 0 : 3 * m);
-    normal_rhs_ = Eigen::VectorXd::Zero(feet.empty() ? 0 : 3 * m);
+    // setZero() keeps the storage of a system of the same size: each correction round assembles one.
+    points_normal_.setZero(m, m);
+    points_rhs_.setZero(m, 3);
+    normal_normal_.setZero(feet.empty() ? 0 : 3 * m, feet.empty() ? 0 : 3 * m);
+    normal_rhs_.setZero(feet.empty() ? 0 : 3 * m);
     for (const SpanSums& s : sums) {
       const Eigen::Matrix<double, 16, 16> bb = s.bb.selfadjointView<Eigen::Lower>();
       for (int l = 0; l < 16; ++l) {
@@ -252,19 +269,21 @@ class ControlSolver {
     return true;
   }
 
-  // Needs assemble() with feet.
-  bool solve_tangent(double weight, SplineSurface& out) const {
+  // Needs assemble() with feet. Factors in the solver's own buffer (3 unknowns a control point: a
+  // fresh copy per solve cost more than the factorization).
+  bool solve_tangent(double weight, SplineSurface& out) {
     const int m = unknowns_;
-    Eigen::MatrixXd tangent = (1.0 - weight) * normal_normal_;
+    tangent_.noalias() = (1.0 - weight) * normal_normal_;
     Eigen::MatrixXd rhs = (1.0 - weight) * normal_rhs_;
     for (int r = 0; r < m; ++r)
       for (int d = 0; d < 3; ++d) {
         rhs(3 * r + d, 0) += weight * points_rhs_(r, d);
         // The fairness term acts on each coordinate alone and is not weighted.
-        for (int c = 0; c < m; ++c) tangent(3 * r + d, 3 * c + d) += weight * points_normal_(r, c) + fairness_(r, c);
+        for (int c = 0; c < m; ++c) tangent_(3 * r + d, 3 * c + d) += weight * points_normal_(r, c) + fairness_(r, c);
       }
+    const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(tangent_);
     Eigen::MatrixXd solution;
-    if (!factor_and_solve(tangent, rhs, solution)) return false;
+    if (!solved(llt, rhs, solution)) return false;
     out = surface_from(solution.reshaped(3, m).transpose());
     return true;
   }
@@ -304,7 +323,8 @@ class ControlSolver {
   int index(const SpanSums& s, int l) const { return (s.a + l / 4) * columns_ + (s.b + l % 4); }
 
   // The points grouped by span (counting sort, so in index order within a span), cut into chunks.
-  std::vector<SpanSums> accumulate(std::span<const Eigen::Vector2d> parameters, std::span<const FootPoint> feet) const {
+  std::vector<SpanSums> accumulate(std::span<const Eigen::Vector2d> parameters, std::span<const FootPoint> feet,
+                                   std::vector<std::size_t>& span_points) const {
     const int spans = ku_.spans * kv_.spans;
     std::vector<std::uint32_t> span_of(points_.size());
     std::vector<std::size_t> first(spans + 1, 0);
@@ -312,12 +332,18 @@ class ControlSolver {
       span_of[k] = static_cast<std::uint32_t>(ku_.span(parameters[k].x()) * kv_.spans + kv_.span(parameters[k].y()));
       ++first[span_of[k] + 1];
     }
+    span_points.assign(first.begin() + 1, first.end());
     for (int s = 0; s < spans; ++s) first[s + 1] += first[s];
     std::vector<std::uint32_t> order(points_.size());
     std::vector<std::size_t> next(first.begin(), first.end() - 1);
     for (std::size_t k = 0; k < points_.size(); ++k) order[next[span_of[k]]++] = static_cast<std::uint32_t>(k);
+    // Reserved: a SpanSums is 21 kB, and a growing vector of them would copy each several times.
+    std::size_t chunks = 0;
+    for (int s = 0; s < spans; ++s) chunks += (first[s + 1] - first[s] + k_chunk - 1) / k_chunk;
     std::vector<SpanSums> sums;
+    sums.reserve(chunks);
     std::vector<std::pair<std::size_t, std::size_t>> ranges;
+    ranges.reserve(chunks);
     for (int s = 0; s < spans; ++s)
       for (std::size_t begin = first[s]; begin < first[s + 1]; begin += k_chunk) {
         sums.push_back({.a = s / kv_.spans, .b = s % kv_.spans});
@@ -360,7 +386,11 @@ class ControlSolver {
   // Cholesky, refused when a pivot is below 1e-12 of the largest (a span without points and
   // without fairness, or points that do not determine the surface).
   static bool factor_and_solve(Eigen::MatrixXd& normal, const Eigen::MatrixXd& rhs, Eigen::MatrixXd& solution) {
-    const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(normal);
+    return solved(Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower>(normal), rhs, solution);
+  }
+
+  static bool solved(const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower>& llt, const Eigen::MatrixXd& rhs,
+                     Eigen::MatrixXd& solution) {
     if (llt.info() != Eigen::Success) return false;
     const Eigen::VectorXd pivots = llt.matrixLLT().diagonal().cwiseAbs2();
     if (!(pivots.minCoeff() > 1e-12 * pivots.maxCoeff())) return false;
@@ -379,10 +409,12 @@ class ControlSolver {
   Knots ku_, kv_;
   int columns_ = 0, unknowns_ = 0;
   Eigen::Vector3d centre_;
-  Eigen::MatrixXd fairness_;
+  double fairness_weight_ = 0.0;
+  Eigen::MatrixXd fairness_;                    // of the assembled parameters' spans
   Eigen::MatrixXd points_normal_, points_rhs_;  // sum b b', sum b x'
   Eigen::MatrixXd normal_normal_;               // sum g g', g = b (x) n
   Eigen::VectorXd normal_rhs_;                  // sum g (n . x)
+  Eigen::MatrixXd tangent_;                     // solve_tangent()'s system, factored in place
 };
 
 // Maps parameters affinely onto [0, 1]^2 by their extent; false when they span no area.
@@ -479,12 +511,22 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
     high = high.cwiseMax(plane[k]);
   }
   const Eigen::Vector2d extent = high - low;
-  SplineFit fit = fit_spline_from(points, plane, 1, 1, params);
   const std::size_t most_controls = points.size() / std::max<std::size_t>(params.points_per_control, 1);
   auto allowed = [&](int su, int sv) {
     return su <= params.max_spans && sv <= params.max_spans &&
            static_cast<std::size_t>((su + 3) * (sv + 3)) <= most_controls;
   };
+  if (params.span_length > 0.0) {
+    // Spans about that long; longer where the points would not hold that many.
+    for (double length = params.span_length;; length *= 1.1) {
+      const auto spans = [&](double e) {
+        return std::clamp(static_cast<int>(std::ceil(e / length - 0.25)), 1, std::max(params.max_spans, 1));
+      };
+      const int su = spans(extent.x()), sv = spans(extent.y());
+      if (allowed(su, sv) || (su == 1 && sv == 1)) return fit_spline_from(points, std::move(plane), su, sv, params);
+    }
+  }
+  SplineFit fit = fit_spline_from(points, plane, 1, 1, params);
   // Parameter correction from the plane can end in a poorer minimum at one span count than at the
   // one before (on the panel's upper piece 4 x 1 and 4 x 2 are worse than 3 x 1, 6 x 2 far better),
   // so the search goes on past refinements that do not pay and ends at the fourth in a row.

@@ -301,8 +301,21 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
 // Points of dropped attempts: open to growth, but never seeds again (-1 again after the seeds).
 constexpr std::int32_t k_dropped = -2;
 // A span shorter than k_min_span_spacings could bend around an edge within eps0 (a 20 degree
-// crease needs about 4 spacings): the spans a region may have follow its size.
+// crease needs about 4 spacings): the spans a region chooses follow its size (the PCL table scene's
+// regions at 30: the table 74k points, not 104k).
 constexpr double k_min_span_spacings = 40.0;
+// A spline fitted over two regions that merge has spans at least this long: at 20 spacings
+// fandisk's regions merged across 48 of its feature edges; the merged sheet of `generate hood`
+// needs spans of 30 spacings or shorter (at 40 it stays in pieces).
+constexpr double k_min_merged_span_spacings = 30.0;
+// A refined spline's spans (refine_spans()) may be this short, and hold this many control points at
+// most: its parameter correction solves a dense system of 3 unknowns a control point.
+constexpr double k_min_refined_span_spacings = 10.0;
+constexpr int k_max_refined_controls = 256;
+// Points a control point in a refined spline's fit sample, at least (fit_sample's limit rises with
+// them): with fewer, parameter correction on noisy points leaves spans that their points do not
+// determine (a 16 x 9 spline on 9 points a control point: 3 mm off between them; on 37, 0.25 at most).
+constexpr std::size_t k_sample_per_control = 32;
 // Rounds after one that grew the region by less than this extend it rather than grow it again.
 constexpr double k_extend_below = 0.25;
 
@@ -313,6 +326,9 @@ struct Attempt {
   std::vector<std::uint32_t> seed_points;  // the seed region: every growth but an extension starts from it
   Surface surface;
   int iterations = 1;
+  // Of the iterations, rounds that extended the region from its rim by more than growth_stop: they
+  // cost the new points and a fit of the sample, and a large smooth region takes many of them.
+  int extensions = 0;
   // The region's noise, as a multiple of sigma (Params::noise_ceiling): 1 while the last choice
   // among all kinds found one within 1.2 sigma, else the RMS of the best of them. G0 and the
   // target of kinds follow it; a kind chosen against a smaller noise is chosen again. The
@@ -324,6 +340,7 @@ struct Attempt {
   bool growing = false;     // the last round grew the region (or revised its noise): another round
   bool unverified = false;  // members kept from an earlier surface, not tested against this one
   bool rechosen = false;    // the kind was chosen again on the whole region
+  bool refined = false;     // a spline's spans were refined (refine_spans())
   bool simpler = false;     // ... and a simpler one kept
   double gain = std::numeric_limits<double>::infinity();  // the last round's growth, a fraction
 };
@@ -342,6 +359,13 @@ struct Fragments {
     return r;
   }
 };
+
+// The length of a spline's spans: the shorter of its two middle spans' chords.
+double span_length(const SplineSurface& spline) {
+  const double du = 0.5 / spline.spans_u(), dv = 0.5 / spline.spans_v();
+  return std::min((spline.point(0.5 + du, 0.5) - spline.point(0.5 - du, 0.5)).norm(),
+                  (spline.point(0.5, 0.5 + dv) - spline.point(0.5, 0.5 - dv)).norm());
+}
 
 // Every m-th of `points`, m = max(1, size / limit): the probes of a region's fit.
 std::vector<std::uint32_t> thinned(std::span<const std::uint32_t> points, std::size_t limit) {
@@ -364,11 +388,14 @@ class RegionGrower {
   void grow_from(std::uint32_t seed);
   bool seed_surface(Attempt& attempt);
   bool stalled(const Attempt& attempt) const;
+  bool spent(const Attempt& attempt) const;
   void round(Attempt& attempt);
   void refit(Attempt& attempt, std::size_t before);
   FitResult choose_kind(Attempt& attempt);
   void rechoose_kind(Attempt& attempt);
   void promote(Attempt& attempt);
+  void refine_spans(Attempt& attempt);
+  std::size_t sample_limit(const Surface& surface) const;
   void keep(const Attempt& attempt);
 
   std::size_t trial_growth(const Attempt& attempt, const Surface& surface);
@@ -379,10 +406,10 @@ class RegionGrower {
   bool grew(std::size_t now, std::size_t was) const;
   int span_cap(std::span<const Eigen::Vector3d> points) const;
 
-  std::size_t merge_fragments();
+  std::size_t merge_fragments(bool into_grown);
   Fragments collect_fragments() const;
   void add_near_regions(std::span<const std::uint32_t> rim, Fragments& fragments) const;
-  bool join_larger(Fragments& fragments, std::int32_t a);
+  bool join_larger(Fragments& fragments, std::int32_t a, bool into_grown);
   FitResult refit_pair(const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
                        std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) const;
   double held(const Surface& surface, std::span<const std::uint32_t> points) const;
@@ -407,6 +434,7 @@ class RegionGrower {
   std::vector<Eigen::Vector3d> sample_points_, sample_normals_;
   std::vector<SurfaceKind> promotions_;
   std::vector<FitResult> promoted_fits_, kind_fits_;
+  std::vector<std::uint8_t> took_in_;  // by region: it took another in at the last merge_fragments()
 };
 
 RegionGrower::RegionGrower(std::span<const Eigen::Vector3f> positions, const Normals& normals, const Adjacency& adjacency,
@@ -437,7 +465,10 @@ void RegionGrower::grow_all(std::span<const std::uint32_t> seeds) {
   // The growths' buffers are as large as the largest region: freed before merging needs its own.
   grown_ = {};
   trial_ = {};
-  out_.merged = merge_fragments();
+  // A fragment tried before two larger regions joined may join their union: once more, into the
+  // regions that took others in.
+  out_.merged = merge_fragments(false);
+  if (out_.merged > 0) out_.merged += merge_fragments(true);
   const std::vector<double> limits = absorb_limits();
   out_.absorbed = absorb(limits);
   out_.moved = settle_boundaries(limits);
@@ -454,7 +485,7 @@ void RegionGrower::grow_from(std::uint32_t seed) {
   Attempt attempt{.seed = seed, .seed_points = grower_.seed_region(seed, params_.seed_radius)};
   if (!seed_surface(attempt)) return;
   attempt.growing = grew(grown_.members.size(), attempt.seed_points.size());
-  while (attempt.growing && attempt.iterations < params_.max_iterations) round(attempt);
+  while (attempt.growing && !spent(attempt)) round(attempt);
   if (attempt.unverified) regrow(attempt);
   if (grown_.members.size() < params_.min_region) {
     drop(grown_.members);
@@ -503,11 +534,16 @@ bool RegionGrower::stalled(const Attempt& attempt) const {
   return 2 * grown < params_.min_region && 2 * grown < 3 * attempt.seed_points.size();
 }
 
+// Rounds other than extensions are counted against max_iterations.
+bool RegionGrower::spent(const Attempt& attempt) const {
+  return attempt.iterations - attempt.extensions >= params_.max_iterations;
+}
+
 // One round: the surface refitted on a sample of the region and the region grown on it; where it
 // stopped, a simpler kind on all of it, or a more complex one.
 void RegionGrower::round(Attempt& attempt) {
   const std::size_t before = grown_.members.size();
-  fit_sample(positions_, normals_, grown_, attempt.surface, params_.fit_sample, sample_points_, sample_normals_);
+  fit_sample(positions_, normals_, grown_, attempt.surface, sample_limit(attempt.surface), sample_points_, sample_normals_);
   attempt.growing = false;
   refit(attempt, before);
   if (!attempt.growing && attempt.unverified) {
@@ -516,6 +552,15 @@ void RegionGrower::round(Attempt& attempt) {
   }
   rechoose_kind(attempt);
   promote(attempt);
+  refine_spans(attempt);
+}
+
+std::size_t RegionGrower::sample_limit(const Surface& surface) const {
+  if (!is_freeform(surface.kind())) return params_.fit_sample;
+  const SplineSurface spline = as_spline(surface);
+  const std::size_t controls =
+      static_cast<std::size_t>(spline.spans_u() + 3) * static_cast<std::size_t>(spline.spans_v() + 3);
+  return std::max(params_.fit_sample, k_sample_per_control * controls);
 }
 
 // A freeform region stays freeform as it grows (no primitive held its part of it), and its surface
@@ -549,6 +594,7 @@ void RegionGrower::refit(Attempt& attempt, std::size_t before) {
     attempt.surface = fit.surface;
     attempt.unverified = true;
     attempt.growing = grew(grown_.members.size(), before);
+    if (attempt.growing) ++attempt.extensions;
   } else if (trial_growth(attempt, fit.surface) >= before) {  // a refit that loses ground is not kept
     adopt(attempt, fit.surface);
     attempt.unverified = false;
@@ -576,13 +622,14 @@ FitResult RegionGrower::choose_kind(Attempt& attempt) {
   return chosen;
 }
 
-// A region whose noise was revised chooses its kind once more when it stops, on all of it: the kind
-// was last chosen on points an earlier surface had selected (a cylinder of 20 m radius on a bowed
-// stereo table). A simpler kind within the tolerance is kept when it holds the region (k_held of
+// A region whose noise was revised, or whose spline was refined, chooses its kind once more when it
+// stops, on all of it: the kind was last chosen on points an earlier surface had selected (a
+// cylinder of 20 m radius on a bowed stereo table; a spline promoted on a wall's strip beside a
+// window, then refined over the wall). A simpler kind within the tolerance is kept when it holds the region (k_held of
 // its points); its RMS is then the region's noise, and the region grows on with it.
 void RegionGrower::rechoose_kind(Attempt& attempt) {
-  if (attempt.growing || !(attempt.noise > 1.0) || attempt.rechosen || attempt.surface.kind() == SurfaceKind::Plane ||
-      attempt.iterations >= params_.max_iterations)
+  if (attempt.growing || !(attempt.noise > 1.0 || attempt.refined) || attempt.rechosen ||
+      attempt.surface.kind() == SurfaceKind::Plane || spent(attempt))
     return;
   attempt.rechosen = true;
   fit_sample(positions_, normals_, grown_, attempt.surface, params_.fit_sample, sample_points_, sample_normals_);
@@ -603,7 +650,7 @@ void RegionGrower::rechoose_kind(Attempt& attempt) {
 // and the first that grows the region is kept. Their fits run side by side. Not after a simpler
 // kind was chosen on the whole region.
 void RegionGrower::promote(Attempt& attempt) {
-  if (attempt.growing || attempt.simpler || attempt.iterations >= params_.max_iterations) return;
+  if (attempt.growing || attempt.simpler || spent(attempt)) return;
   promotions_.clear();
   for (const SurfaceKind kind : params_.kinds)
     if (kind > attempt.surface.kind()) promotions_.push_back(kind);
@@ -613,7 +660,7 @@ void RegionGrower::promote(Attempt& attempt) {
       [&](std::size_t k) { promoted_fits_[k] = fit_surface(promotions_[k], sample_points_, sample_normals_, fit_params_); },
       1);
   for (const FitResult& promoted : promoted_fits_) {
-    if (attempt.growing || attempt.iterations >= params_.max_iterations) break;
+    if (attempt.growing || spent(attempt)) break;
     if (!promoted.ok) continue;
     const std::size_t grown_points = trial_growth(attempt, promoted.surface);
     ++attempt.iterations;
@@ -621,6 +668,49 @@ void RegionGrower::promote(Attempt& attempt) {
       adopt(attempt, promoted.surface);
       attempt.growing = true;
     }
+  }
+}
+
+// A freeform region that stopped may have stopped where its spans no longer follow the surface at
+// its rim: the fit holds the region within the target on average, least squares leaves its largest
+// errors at the rim, and the rim is where growth goes on. Its spans are refined (half as many again
+// each way, from its points' feet) while that grows the region; a split is left to where the data
+// break G0 or G1. Not a region whose noise rose (Attempt::noise): no kind held it at the scan's
+// noise, so its misfit is noise of its own, which finer spans would follow (a stereo table's bow).
+void RegionGrower::refine_spans(Attempt& attempt) {
+  if (attempt.growing || attempt.noise > 1.0 || !spline_allowed_ || !is_freeform(attempt.surface.kind()) || spent(attempt))
+    return;
+  const SplineSurface spline = as_spline(attempt.surface);
+  const int longest = std::max(
+      1, static_cast<int>(2.0 * surface_frame(sample_points_).scale / (k_min_refined_span_spacings * params_.spacing)));
+  const int su = std::min(longest, spline.spans_u() + (spline.spans_u() + 1) / 2);
+  const int sv = std::min(longest, spline.spans_v() + (spline.spans_v() + 1) / 2);
+  if ((su == spline.spans_u() && sv == spline.spans_v()) || (su + 3) * (sv + 3) > k_max_refined_controls) return;
+  const std::size_t limit = k_sample_per_control * static_cast<std::size_t>(su + 3) * static_cast<std::size_t>(sv + 3);
+  if (grown_.members.size() < limit) return;
+  fit_sample(positions_, normals_, grown_, attempt.surface, std::max(params_.fit_sample, limit), sample_points_,
+             sample_normals_);
+  const FitResult fit = refit_with_spans(attempt.surface, sample_points_, su, sv, fit_params_);
+  ++attempt.iterations;
+  // The refined spline must hold the region within the target (at the scan's noise), and pay as
+  // fit_spline()'s refinements do: lower the mean squared distance by more than four times what
+  // fitting noise with the added control points would. A plane's region a spline took (a wall
+  // beside a window) would otherwise bend into what stopped it.
+  if (!fit.ok || !(fit.inlier_rms <= target_)) return;
+  std::vector<double> before(sample_points_.size());
+  parallel_for(
+      sample_points_.size(),
+      [&](std::size_t k) {
+        const double d = attempt.surface.project(sample_points_[k]).signed_distance;
+        before[k] = d * d;
+      },
+      64);
+  const double added = static_cast<double>((su + 3) * (sv + 3) - (spline.spans_u() + 3) * (spline.spans_v() + 3));
+  const double n = static_cast<double>(sample_points_.size());
+  if (!(fit.rms * fit.rms < std::accumulate(before.begin(), before.end(), 0.0) / n * (1.0 - 4.0 * added / n))) return;
+  if (grew(trial_growth(attempt, fit.surface), grown_.members.size())) {
+    adopt(attempt, fit.surface);
+    attempt.growing = attempt.refined = true;
   }
 }
 
@@ -687,7 +777,7 @@ int RegionGrower::span_cap(std::span<const Eigen::Vector3d> points) const {
 // smaller and 512 of the larger); the first such touching region in id order; the merged region
 // keeps the larger tolerance. Returns the number of regions merged away; ids are compacted in their
 // order and the points of the regions that grew are placed on the refitted surface.
-std::size_t RegionGrower::merge_fragments() {
+std::size_t RegionGrower::merge_fragments(bool into_grown) {
   Fragments fragments = collect_fragments();
   std::vector<std::int32_t> order(out_.regions.size());
   std::iota(order.begin(), order.end(), 0);
@@ -696,7 +786,7 @@ std::size_t RegionGrower::merge_fragments() {
   });
   std::size_t merged = 0;
   for (const std::int32_t a : order)
-    if (join_larger(fragments, a)) ++merged;
+    if (join_larger(fragments, a, into_grown)) ++merged;
   if (merged == 0) return 0;
   renumber(fragments);
   return merged;
@@ -767,7 +857,7 @@ void RegionGrower::add_near_regions(std::span<const std::uint32_t> rim, Fragment
 }
 
 // Region `a` joins the first larger touching region whose refitted surface holds both; whether it did.
-bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
+bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a, bool into_grown) {
   constexpr std::size_t k_probe_small = 256, k_probe_large = 512;
   std::vector<std::pair<std::int32_t, bool>> neighbours;  // (region, only near), touching first
   for (const std::int32_t t : fragments.touching[a]) neighbours.emplace_back(fragments.find(t), false);
@@ -779,7 +869,7 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
   const std::vector<std::uint32_t> small = thinned(members_a, k_probe_small);
   for (const auto& [b, only_near] : neighbours) {
     std::vector<std::uint32_t>& members_b = fragments.members[b];
-    if (b == a || members_b.size() <= members_a.size()) continue;
+    if (b == a || members_b.size() <= members_a.size() || (into_grown && !took_in_[b])) continue;
     const std::vector<std::uint32_t> large = thinned(members_b, k_probe_large);
     std::vector<Eigen::Vector3d> probes;
     for (const std::uint32_t i : large) probes.push_back(at(positions_, i));
@@ -809,26 +899,30 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a) {
 }
 
 // The larger region's surface refitted to hold both regions. A freeform surface joining two
-// freeform regions chooses its spans again: the larger one's were chosen for its part only; the new
-// spans must hold both within the target (they could bend round an edge between them). A
-// primitive's region joining a freeform one keeps the spans. A primitive, or a spline keeping its
-// spans, is refitted on the probes; new spans are chosen on every m-th point of each region (`a`,
-// `b`), half of fit_sample at most from each.
+// freeform regions is fitted again over both with spans as long as its own (its span count was
+// chosen for its part only); it must hold both within the target (it could bend round an edge
+// between them). A primitive's region joining a freeform one keeps the spans. A primitive,
+// or a spline keeping its spans, is refitted on the probes; a freeform pair on every m-th point of
+// each region (`a`, `b`), the larger spline's sample_limit() at most from each.
 FitResult RegionGrower::refit_pair(const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
                                    std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) const {
   if (!is_freeform(small.kind()) || !is_freeform(large.kind()) || !spline_allowed_) return refine_surface(large, probes);
   std::vector<Eigen::Vector3d> points;
   double apart2 = 0.0;  // squared distances to their own surfaces
+  // Up to the larger's sample from each, and no more than a fit of k_max_refined_controls takes.
+  const std::size_t from_each = std::min(sample_limit(large), k_sample_per_control * k_max_refined_controls / 2);
   for (const std::span<const std::uint32_t> members : {a, b}) {
-    const std::size_t stride = std::max<std::size_t>(1, 2 * members.size() / params_.fit_sample);
+    const std::size_t stride = std::max<std::size_t>(1, members.size() / from_each);
     for (std::size_t m = 0; m < members.size(); m += stride) {
       points.push_back(at(positions_, members[m]));
       apart2 += double(out_.gap[members[m]]) * out_.gap[members[m]];
     }
   }
   FitParams both = fit_params_;
-  both.spline_max_spans = span_cap(points);
-  FitResult fit = fit_surface(SurfaceKind::Spline, points, {}, both);
+  both.spline_span_length = std::max(span_length(as_spline(large)), k_min_merged_span_spacings * params_.spacing);
+  both.spline_max_spans = k_max_refined_controls / 4 - 3;
+  both.spline_points_per_control = k_sample_per_control;
+  const FitResult fit = fit_surface(SurfaceKind::Spline, points, {}, both);
   // Within the target, and within fit_simplest's 25% of the two surfaces apart: on clean data a
   // spline bent round a feature edge holds both within the target, but far worse than they do.
   const double apart = std::sqrt(apart2 / static_cast<double>(std::max<std::size_t>(points.size(), 1)));
@@ -865,9 +959,11 @@ void RegionGrower::renumber(Fragments& fragments) {
   for (std::int32_t& r : out_.region)
     if (r >= 0) r = new_id[fragments.find(r)];
   out_.regions = std::move(kept);
+  took_in_.assign(out_.regions.size(), 0);
   std::vector<std::uint8_t> seen(positions_.size(), 0);
   for (std::size_t r = 0; r < count; ++r)
     if (fragments.grew[r] && new_id[r] >= 0)
+      took_in_[new_id[r]] = 1,
       place_region(positions_, adjacency_, out_.regions[new_id[r]].surface, new_id[r], fragments.members[r], seen, out_);
 }
 

@@ -165,17 +165,6 @@ Shape foliage(std::size_t count, Random& random) {
   return clutter;
 }
 
-// The area inside a piece's trimming (its density is 1), from the share of a fine grid's cells.
-double trimmed_area(const Patch& patch) {
-  if (!patch.inside) return patch.width * patch.height;
-  constexpr int cells = 400;
-  int inside = 0;
-  for (int i = 0; i < cells; ++i)
-    for (int j = 0; j < cells; ++j)
-      inside += patch.inside((i + 0.5) * patch.width / cells, (j + 0.5) * patch.height / cells) ? 1 : 0;
-  return patch.width * patch.height * inside / (cells * cells);
-}
-
 }  // namespace
 
 GenerateResult generate_building(const GenerateParams& params) {
@@ -238,7 +227,7 @@ GenerateResult generate_building(const GenerateParams& params) {
   }
 
   double area = 0.0;
-  for (const Patch& patch : patches) area += trimmed_area(patch);
+  for (const Patch& patch : patches) area += patch_area(patch);
   const auto total = static_cast<double>(points_or(params, 200000));
   Random random(params.seed);
   std::vector<PatchSamples> pieces;

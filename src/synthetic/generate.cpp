@@ -113,7 +113,8 @@ GenerateResult generate_cylinder_sphere(const GenerateParams& params) {
 }  // namespace synthetic
 
 const std::vector<std::string>& generate_kinds() {
-  static const std::vector<std::string> kinds{"panel", "planes-gap", "cylinder-sphere", "primitives", "scene", "building"};
+  static const std::vector<std::string> kinds{"panel",    "planes-gap", "cylinder-sphere", "primitives", "scene",
+                                              "building", "hood"};
   return kinds;
 }
 
@@ -152,11 +153,13 @@ GenerateResult generate(std::string_view kind, const GenerateParams& params) {
     result = synthetic::generate_primitives(params);
   else if (kind == "scene")
     result = synthetic::generate_scene(params);
+  else if (kind == "hood")
+    result = synthetic::generate_hood(params);
   else if (kind == "building")
     result = synthetic::generate_building(params);
   else
     throw InputError("generate: unknown kind '" + std::string(kind) +
-                     "' (panel, planes-gap, cylinder-sphere, primitives, scene, building)");
+                     "' (panel, planes-gap, cylinder-sphere, primitives, scene, building, hood)");
   if (result.scan.size() == 0)
     throw InputError("generate: too few points for " + std::string(kind) + " (asked " + std::to_string(params.points) +
                      ", none came out)");

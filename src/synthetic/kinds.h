@@ -11,6 +11,7 @@ GenerateResult generate_cylinder_sphere(const GenerateParams& params);
 GenerateResult generate_primitives(const GenerateParams& params);
 GenerateResult generate_scene(const GenerateParams& params);
 GenerateResult generate_building(const GenerateParams& params);
+GenerateResult generate_hood(const GenerateParams& params);
 
 //! The exact area of the primitives block's scanned surfaces, mm^2 (to spread points by area).
 double primitives_area();

@@ -115,6 +115,18 @@ std::vector<Parameter> sample_cloud(const Patch& patch, double per_area, Samplin
   return sample_by_area(patch, candidates, random);
 }
 
+double patch_area(const Patch& patch) {
+  if (!patch.inside && !patch.density) return patch.width * patch.height;
+  constexpr int cells = 400;
+  double sum = 0.0;
+  for (int i = 0; i < cells; ++i)
+    for (int j = 0; j < cells; ++j) {
+      const double a = (i + 0.5) * patch.width / cells, b = (j + 0.5) * patch.height / cells;
+      if (!patch.inside || patch.inside(a, b)) sum += patch.density ? patch.density(a, b) : 1.0;
+    }
+  return patch.width * patch.height * sum / (cells * cells);
+}
+
 double stripe_spacing(double count, double area) {
   // Mean of 1 / (1 + v sin) over a period is 1 / sqrt(1 - v^2).
   const double per_area_at_unit_spacing = 1.0 / (k_along_ratio * std::sqrt(1.0 - k_along_variation * k_along_variation));

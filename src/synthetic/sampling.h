@@ -69,6 +69,10 @@ struct Patch {
   bool periodic = false;  //!< a = 0 and a = width are the same curve (a closed wall)
 };
 
+//! The surface area of a piece inside its trimming (density times the parameter area), from a fine
+//! grid's cells: to spread points by area over pieces.
+double patch_area(const Patch& patch);
+
 //! Samples uniform by surface area from `count` candidates spread over the rectangle by a Kronecker
 //! (R2) sequence that starts at a random offset, each jittered by up to a third of the mean spacing:
 //! quasi-uniform, like a scanner's even coverage.

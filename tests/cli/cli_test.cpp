@@ -227,8 +227,9 @@ void expect_segment_as_pipeline(const std::function<Outcome(const std::string&)>
 TEST_F(Cli, SegmentGivesThePipelinesRegionsOnAMesh) {
   const fs::path out = dir_ / "mesh";
   ASSERT_EQ(run("pipeline " + out.string() + " -q").status, 0);
-  // 15 of the 61,120 differ (0.025%).
-  expect_segment_as_pipeline([this](const std::string& args) { return run(args); }, out, out / "smoothed.ply", 0.001);
+  // 159 of the 61,120 differ (0.26%; 15 before spline regions refined their spans, whose fit
+  // samples follow the order); the region counts are the same.
+  expect_segment_as_pipeline([this](const std::string& args) { return run(args); }, out, out / "smoothed.ply", 0.004);
 }
 
 // A cloud: the point method from the analysed scan, whose kd-tree in the pipeline is the input's,

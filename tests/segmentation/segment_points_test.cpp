@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
@@ -94,6 +95,48 @@ void expect_issue_figures(const char* kind, std::size_t points) {
 }
 
 TEST(SegmentPoints, PanelMatchesItsSurfaces) { expect_issue_figures("panel", 200000); }
+
+// A smooth surface is one region however large: `generate hood`, a sheet 1200 x 700 mm with three
+// lobes along, two across and a twist (more than a spline of 8 x 8 spans holds at the noise) and
+// its two flat flanges. Before spans were refined as a region grew, and fairness weighed per span,
+// the sheet came out as 10 regions (ARI 0.09). Sampled evenly and, at another density, uniformly at
+// random in random order.
+TEST(SegmentPoints, SmoothSheetIsOneRegionWhateverItsSize) {
+  struct Case {
+    Sampling sampling;
+    std::size_t points;
+    bool shuffle;
+  };
+  for (const Case& c : {Case{Sampling::Even, 200000, false}, Case{Sampling::Uniform, 120000, true}}) {
+    GenerateParams params;
+    params.points = c.points;
+    params.sampling = c.sampling;
+    params.shuffle = c.shuffle;
+    params.seed = 3;
+    const GenerateResult scan = generate("hood", params);
+    const SegmentResult r = test::segmented(scan.scan.positions);
+    const std::vector<std::int32_t> labels = int_column(scan.scan, "label");
+    const Scores s = score(r, labels);
+    EXPECT_GE(s.ari, 0.95) << sampling_name(c.sampling);
+    // One region per true surface: each holds 98% of its surface, and no other region 0.5% of the scan.
+    std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> shared;
+    std::array<std::size_t, 3> per_label{};
+    for (std::size_t i = 0; i < labels.size(); ++i) ++per_label[labels[i]], ++shared[{labels[i], r.region[i]}];
+    std::set<std::int32_t> own;
+    for (std::int32_t label = 0; label < 3; ++label) {
+      std::pair<std::int32_t, std::size_t> best{-1, 0};
+      for (const auto& [key, count] : shared)
+        if (key.first == label && key.second >= 0 && count > best.second) best = {key.second, count};
+      EXPECT_GE(static_cast<double>(best.second), 0.98 * static_cast<double>(per_label[label])) << "label " << label;
+      own.insert(best.first);
+    }
+    EXPECT_EQ(own.size(), 3u);
+    for (std::size_t g = 0; g < r.regions.size(); ++g) {
+      if (own.contains(static_cast<std::int32_t>(g))) continue;
+      EXPECT_LT(r.regions[g].points, labels.size() / 200) << "region " << g;
+    }
+  }
+}
 
 TEST(SegmentPoints, PrimitivesMatchTheirSurfaces) { expect_issue_figures("primitives", 200000); }
 
@@ -290,12 +333,16 @@ TEST(SegmentPoints, BunnyRegionsAreHeldByTheirSurfaces) {
   EXPECT_LE(beyond, not_held);
 }
 
-// Errors correlated over many neighbours (stereo depth): a 1 m plane, 40k points, white noise of
-// 1 mm plus six smooth waves of 1.2 mm and 15-30 cm wavelength (2 mm RMS together). The local
-// quadrics see the white noise only (sigma ~1 mm), the whole plane 2.3 mm: a region takes that as
-// its own noise, and the plane is one region of plane kind, its normal the plane's, on any number
-// of threads.
-TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
+// A 1 m plane, 40k points, white noise of 1 mm plus six smooth waves of 1.2 mm and 15-30 cm
+// wavelength (2 mm RMS together; 30-60 spacings). The local quadrics see the white noise only
+// (sigma ~1 mm), the plane 2.3 mm. Undulations that long are shape a spline resolves (a clay
+// model's, which its reflection lines show): one spline region holds most of them, on any number
+// of threads. Measured: 88.4% of the points at 1.39 sigma RMS (3 x 3 spans; 5 x 5 fits its sample
+// at 1.3 sigma and holds less), the rest small regions on the crests. Until splines weighed their
+// fairness per span, a spline could not follow the waves and the region took 2.3 mm as its own
+// noise: a plane of over 95%. The PCL table scene still does that, its stereo errors too short
+// and too large for a spline (TableSceneTableIsOneRegion).
+TEST(SegmentPoints, UndulatingPlaneIsOneRegion) {
   std::mt19937_64 random(7);
   const auto uniform = [&] { return static_cast<double>(random() >> 11) * 0x1.0p-53; };
   const auto gauss = [&] { return std::sqrt(-2.0 * std::log(1.0 - uniform())) * std::cos(2.0 * M_PI * uniform()); };
@@ -322,11 +369,9 @@ TEST(SegmentPoints, CorrelatedNoisePlaneIsOnePlane) {
   ASSERT_FALSE(r.regions.empty());
   const auto largest = std::max_element(r.regions.begin(), r.regions.end(),
                                         [](const SegmentRegion& a, const SegmentRegion& b) { return a.points < b.points; });
-  ASSERT_EQ(largest->surface.kind(), SurfaceKind::Plane);
-  EXPECT_GE(largest->points, 95 * positions.size() / 100);
-  EXPECT_GT(std::abs(largest->surface.as<Plane>().normal.z()), std::cos(M_PI / 180.0));
-  EXPECT_GT(largest->tolerance, 1.5 * r.distance);  // its own noise, above sigma
-  // The regions' own noise is decided in seed order, whatever the threads.
+  EXPECT_EQ(largest->surface.kind(), SurfaceKind::Spline);
+  EXPECT_GE(largest->points, 85 * positions.size() / 100);
+  EXPECT_LE(largest->rms, 1.5 * r.noise_sigma);
   ThreadLimit limit(1);
   EXPECT_EQ(test::segmented(positions).region, r.region);
 }

@@ -217,7 +217,7 @@ TEST(Generate, RejectsBadRequests) {
   EXPECT_THROW(generate("teapot"), InputError);
   EXPECT_THROW(generate("panel", options(0, 1.5)), InputError);
   EXPECT_THROW(generate("planes-gap", options(0, 0.0, 1, true)), InputError);
-  EXPECT_EQ(generate_kinds().size(), 6u);
+  EXPECT_EQ(generate_kinds().size(), 7u);
   EXPECT_THROW(parse_sampling("random"), InputError);
   // So few points that none come out: refused, not an empty file.
   EXPECT_THROW(generate("panel", options(1)), InputError);
@@ -374,6 +374,62 @@ TEST(Generate, BuildingIsAHouseAmongDetailAndClutterSpreadByArea) {
   // ground (27 x 16 less the two footprints: 311).
   EXPECT_NEAR(static_cast<double>(counts[1]) / static_cast<double>(counts[0]), 56.76 / 311.0, 0.05 * 56.76 / 311.0);
   EXPECT_THROW(generate("building", options(1000, 0.0, 1, true)), InputError);
+}
+
+// The hood's sheet z = f(x, y) and its two flanges, each point on its own surface with its true
+// normal, the noise 0.05 mm along it, and the points spread by area (the areas from a fine sum).
+TEST(Generate, HoodIsALobedSheetWithTwoFlangesSpreadByArea) {
+  const auto f = [](double x, double y) {
+    return 24.0 * std::cos(2.0 * std::numbers::pi * x / 500.0) * std::cos(2.0 * std::numbers::pi * y / 560.0) +
+           6e-5 * x * y;
+  };
+  const GenerateResult r = generate("hood", options(200000));
+  EXPECT_NEAR(static_cast<double>(r.scan.size()), 200000.0, 2000.0);
+  ASSERT_EQ(r.surface_names.size(), 3u);
+  const auto labels = labels_of(r.truth);
+  std::array<std::size_t, 3> counts{};
+  std::size_t bad = 0;
+  double sum2 = 0.0;
+  for (std::size_t i = 0; i < r.truth.size(); ++i) {
+    const Eigen::Vector3d p = r.truth.positions[i].cast<double>(), n = r.truth.normals[i].cast<double>();
+    ASSERT_GE(labels[i], 0);
+    ASSERT_LT(labels[i], 3);
+    ++counts[labels[i]];
+    const double along = (r.scan.positions[i] - r.truth.positions[i]).cast<double>().dot(n);
+    sum2 += along * along;
+    bool on = false;
+    if (labels[i] == 0) {
+      const double h = 1e-3;
+      const Eigen::Vector3d normal = Eigen::Vector3d(-(f(p.x() + h, p.y()) - f(p.x() - h, p.y())) / (2 * h),
+                                                     -(f(p.x(), p.y() + h) - f(p.x(), p.y() - h)) / (2 * h), 1.0)
+                                         .normalized();
+      on = std::abs(p.z() - f(p.x(), p.y())) < 1e-3 && (n - normal).norm() < 1e-4 && std::abs(p.x()) <= 600.01 &&
+           std::abs(p.y()) <= 350.01;
+    } else if (labels[i] == 1) {
+      on = std::abs(p.y() + 350.0) < 1e-3 && p.z() >= -80.01 && p.z() <= f(p.x(), -350.0) + 1e-3 && n.y() < -0.9999;
+    } else {
+      on = std::abs(p.x() - 600.0) < 1e-3 && p.z() >= -80.01 && p.z() <= f(600.0, p.y()) + 1e-3 && n.x() > 0.9999;
+    }
+    if (!on && ++bad < 5) ADD_FAILURE() << "point " << i << " label " << labels[i] << " at " << p.transpose();
+  }
+  EXPECT_EQ(bad, 0u);
+  EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(r.truth.size())), 0.05, 0.001);
+  // Areas: the sheet's by its area element, the flanges' under its edges.
+  double sheet = 0.0, flange_y = 0.0, flange_x = 0.0;
+  constexpr int k_cells = 600;
+  for (int a = 0; a < k_cells; ++a) {
+    const double x = -600.0 + (a + 0.5) * 1200.0 / k_cells, y = -350.0 + (a + 0.5) * 700.0 / k_cells;
+    flange_y += (f(x, -350.0) + 80.0) * 1200.0 / k_cells;
+    flange_x += (f(600.0, y) + 80.0) * 700.0 / k_cells;
+    for (int b = 0; b < k_cells; ++b) {
+      const double v = -350.0 + (b + 0.5) * 700.0 / k_cells, h = 1e-3;
+      const double fx = (f(x + h, v) - f(x - h, v)) / (2 * h), fy = (f(x, v + h) - f(x, v - h)) / (2 * h);
+      sheet += std::sqrt(1.0 + fx * fx + fy * fy) * (1200.0 / k_cells) * (700.0 / k_cells);
+    }
+  }
+  EXPECT_NEAR(static_cast<double>(counts[1]) / counts[0], flange_y / sheet, 0.03 * flange_y / sheet);
+  EXPECT_NEAR(static_cast<double>(counts[2]) / counts[0], flange_x / sheet, 0.03 * flange_x / sheet);
+  EXPECT_THROW(generate("hood", options(1000, 0.0, 1, true)), InputError);
 }
 
 TEST(Generate, SceneIsThePanelAndThreeSeparateBlocksSpreadByArea) {

@@ -28,6 +28,8 @@ struct FitParams {
   //! (SplineFitParams::target_rms).
   double spline_target_rms = 0.0;
   int spline_max_spans = 8;       //!< spline: spans per direction at most, >= 1
+  double spline_span_length = 0.0;  //!< spline: > 0 gives spans about this long (model units) instead of the search
+  std::size_t spline_points_per_control = 8;  //!< spline: SplineFitParams::points_per_control
 };
 
 //! \brief A fit and its statistics over all the points given (outliers included) and over the inliers.
@@ -63,6 +65,13 @@ FitResult fit_surface(SurfaceKind kind, std::span<const Eigen::Vector3d> points,
 
 //! \brief LM (with the same trimmed refit) from `start` instead of the computed starts: a warm refit.
 FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> points, const FitParams& params = {});
+
+//! \brief A spline refitted with other spans from its points' feet on `start` (a spline or Bezier
+//! patch), then the same trimmed refit: refinement as knot insertion would start it, then parameter
+//! correction. The spline kind whatever `start`'s.
+//! \throw InputError when `start` is not freeform or a span count is below 1
+FitResult refit_with_spans(const Surface& start, std::span<const Eigen::Vector3d> points, int spans_u, int spans_v,
+                           const FitParams& params = {});
 
 //! \brief Fits every kind of `kinds` and returns the simplest (plane < sphere < cylinder < cone < bezier < spline)
 //! whose inlier RMS is within `tolerance` (model units). `tolerance` 0 means 1.25 x the smallest

@@ -79,6 +79,10 @@ struct SplineFitParams {
   //! it stops where the RMS meets the noise, and on many points that is close to the truth.
   double target_rms = 0.0;
   int max_spans = 8;                   //!< per direction, >= 1
+  //! > 0: no search; the spans are about this long (model units) over the plane's extents, at most
+  //! max_spans each way, longer where points_per_control would not be met (a region joining another
+  //! keeps the length of its spans).
+  double span_length = 0.0;
   std::size_t points_per_control = 8;  //!< refinement never leaves fewer points than this per control point
   //! The fairness weight of BezierFitParams (third-derivative energy over [0, 1]^2 against the mean
   //! squared distance; dimensionless): holds the surface where no point does. Lower than the

@@ -48,7 +48,7 @@ struct GenerateResult {
   std::vector<std::string> surface_names;  //!< label id -> what the surface is ("fillet", "plane +z", ...)
 };
 
-//! \brief Kinds: panel, planes-gap, cylinder-sphere, primitives, scene, building.
+//! \brief Kinds: panel, planes-gap, cylinder-sphere, primitives, scene, building, hood.
 const std::vector<std::string>& generate_kinds();
 
 //! \brief Generates a synthetic scan.
