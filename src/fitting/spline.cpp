@@ -4,10 +4,12 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 
 #include "fitting/bernstein.h"
@@ -504,12 +506,30 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
   const Eigen::Vector3d a = eigen.eigenvectors().col(2), b = eigen.eigenvectors().col(1);
   std::vector<Eigen::Vector2d> plane(points.size());
-  Eigen::Vector2d low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), high = -low;
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    plane[k] = {(points[k] - centre).dot(a), (points[k] - centre).dot(b)};
-    low = low.cwiseMin(plane[k]);
-    high = high.cwiseMax(plane[k]);
+  for (std::size_t k = 0; k < points.size(); ++k) plane[k] = {(points[k] - centre).dot(a), (points[k] - centre).dot(b)};
+  // Turned in the plane to the smallest box (3 degree steps): the spans cover the points' box, and
+  // the principal axes' box of a region that is not a rectangle along them (a sheet's diagonal
+  // half) holds empty corners, so the spans are longer on the points than their count says (0.065
+  // mm RMS where the turned box gives 0.051 at about the same span length, a merged piece of
+  // `generate hood`; its sheet stayed in two to six pieces on three of five scans without it).
+  const auto box = [&](double angle, Eigen::Vector2d& low, Eigen::Vector2d& high) {
+    const Eigen::Matrix2d turn = Eigen::Rotation2Dd(angle).toRotationMatrix().transpose();
+    low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+    for (const Eigen::Vector2d& t : plane) {
+      const Eigen::Vector2d r = turn * t;
+      low = low.cwiseMin(r), high = high.cwiseMax(r);
+    }
+    return (high - low).prod();
+  };
+  double best_angle = 0.0, best_area = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d low, high;
+  for (int step = 0; step < 30; ++step) {
+    const double angle = step * 3.0 * std::numbers::pi / 180.0, area = box(angle, low, high);
+    if (area < best_area) best_area = area, best_angle = angle;
   }
+  box(best_angle, low, high);
+  const Eigen::Matrix2d turn = Eigen::Rotation2Dd(best_angle).toRotationMatrix().transpose();
+  for (Eigen::Vector2d& t : plane) t = turn * t;
   const Eigen::Vector2d extent = high - low;
   const std::size_t most_controls = points.size() / std::max<std::size_t>(params.points_per_control, 1);
   auto allowed = [&](int su, int sv) {

@@ -410,6 +410,7 @@ class RegionGrower {
   Fragments collect_fragments() const;
   void add_near_regions(std::span<const std::uint32_t> rim, Fragments& fragments) const;
   bool join_larger(Fragments& fragments, std::int32_t a, bool into_grown);
+  bool meet_tangent(std::int32_t a, std::int32_t b, std::span<const std::uint32_t> members_a) const;
   FitResult refit_pair(const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
                        std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) const;
   double held(const Surface& surface, std::span<const std::uint32_t> points) const;
@@ -876,6 +877,8 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a, bool into_g
     for (const std::uint32_t i : small) probes.push_back(at(positions_, i));
     SegmentRegion& region_a = out_.regions[a];
     SegmentRegion& region_b = out_.regions[b];
+    const bool both_freeform = is_freeform(region_a.surface.kind()) && is_freeform(region_b.surface.kind());
+    if (!only_near && both_freeform && !meet_tangent(a, b, members_a)) continue;
     // Across a gap, the primitive's surface (one of them is one): nothing there to bend a spline to.
     const FitResult fit =
         !only_near ? refit_pair(region_a.surface, region_b.surface, probes, members_a, members_b)
@@ -896,6 +899,37 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a, bool into_g
     return true;
   }
   return false;
+}
+
+// Two touching freeform regions are one surface only where their surfaces do not meet at a crease:
+// the median angle between their normals at touching points within 0.1 rad, the turn the
+// sharp-edge rule calls a crease (1/c, c = 10). Where they meet at an angle, a spline fitted over
+// both bends round the edge, and on clean data it can hold both within the target (fandisk's fan
+// surface merged across a 19 degree edge, within its eps1 of 21 degrees). Not eps1 itself: fits
+// meet less closely than points' normals scatter at their rims (the hood's pieces up to 2.3 degrees
+// apart at eps1 = 1 degree). A primitive refitted to two regions cannot bend round an edge, and
+// fits of a primitive's halves may meet at more (the sample's fillet: 5.8 degrees). Up to 256
+// contacts.
+bool RegionGrower::meet_tangent(std::int32_t a, std::int32_t b, std::span<const std::uint32_t> members_a) const {
+  constexpr std::size_t k_contacts = 256;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> contacts;
+  for (const std::uint32_t i : members_a)
+    for (const std::uint32_t j : adjacency_(i))
+      if (out_.region[j] == b) {
+        contacts.emplace_back(i, j);
+        break;
+      }
+  if (contacts.empty()) return true;
+  const std::size_t stride = std::max<std::size_t>(1, contacts.size() / k_contacts);
+  std::vector<double> angles;
+  for (std::size_t c = 0; c < contacts.size(); c += stride) {
+    const Eigen::Vector3d na = out_.regions[a].surface.project(at(positions_, contacts[c].first)).normal;
+    const Eigen::Vector3d nb = out_.regions[b].surface.project(at(positions_, contacts[c].second)).normal;
+    angles.push_back(std::acos(std::min(1.0, std::abs(na.dot(nb)))));
+  }
+  std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
+  constexpr double k_crease = 0.1;
+  return angles[angles.size() / 2] <= k_crease;
 }
 
 // The larger region's surface refitted to hold both regions. A freeform surface joining two
