@@ -495,8 +495,11 @@ SplineFit fit_spline_from(std::span<const Eigen::Vector3d> points, std::vector<E
   return fit;
 }
 
-SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitParams& params) {
-  if (points.size() < 16) return {};
+namespace {
+
+// The points' parameters for a fit from scratch: their least-squares plane, its two largest
+// principal directions, turned; `extent` the box's sides.
+std::vector<Eigen::Vector2d> plane_parameters(std::span<const Eigen::Vector3d> points, Eigen::Vector2d& extent) {
   // The least-squares plane: its two largest principal directions parametrize the points.
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : points) centre += p;
@@ -530,7 +533,16 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
   box(best_angle, low, high);
   const Eigen::Matrix2d turn = Eigen::Rotation2Dd(best_angle).toRotationMatrix().transpose();
   for (Eigen::Vector2d& t : plane) t = turn * t;
-  const Eigen::Vector2d extent = high - low;
+  extent = high - low;
+  return plane;
+}
+
+}  // namespace
+
+SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitParams& params) {
+  if (points.size() < 16) return {};
+  Eigen::Vector2d extent;
+  std::vector<Eigen::Vector2d> plane = plane_parameters(points, extent);
   const std::size_t most_controls = points.size() / std::max<std::size_t>(params.points_per_control, 1);
   auto allowed = [&](int su, int sv) {
     return su <= params.max_spans && sv <= params.max_spans &&
