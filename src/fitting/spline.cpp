@@ -552,7 +552,8 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
     // Spans about that long; longer where the points would not hold that many.
     for (double length = params.span_length;; length *= 1.1) {
       const auto spans = [&](double e) {
-        return std::clamp(static_cast<int>(std::ceil(e / length - 0.25)), 1, std::max(params.max_spans, 1));
+        const double most = std::max(params.max_spans, 1);
+        return static_cast<int>(std::clamp(std::ceil(e / length - 0.25), 1.0, most));
       };
       const int su = spans(extent.x()), sv = spans(extent.y());
       if (allowed(su, sv) || (su == 1 && sv == 1)) return fit_spline_from(points, std::move(plane), su, sv, params);

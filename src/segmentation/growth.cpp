@@ -410,7 +410,7 @@ class RegionGrower {
   Fragments collect_fragments() const;
   void add_near_regions(std::span<const std::uint32_t> rim, Fragments& fragments) const;
   bool join_larger(Fragments& fragments, std::int32_t a, bool into_grown);
-  bool meet_tangent(std::int32_t a, std::int32_t b, std::span<const std::uint32_t> members_a) const;
+  bool meet_tangent(Fragments& fragments, std::int32_t a, std::int32_t b) const;
   FitResult refit_pair(const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
                        std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) const;
   double held(const Surface& surface, std::span<const std::uint32_t> points) const;
@@ -535,9 +535,12 @@ bool RegionGrower::stalled(const Attempt& attempt) const {
   return 2 * grown < params_.min_region && 2 * grown < 3 * attempt.seed_points.size();
 }
 
-// Rounds other than extensions are counted against max_iterations.
+// Rounds other than extensions are counted against max_iterations; all rounds against
+// k_most_rounds times it, so that a growth_stop near 0 cannot make a region take a round a point.
 bool RegionGrower::spent(const Attempt& attempt) const {
-  return attempt.iterations - attempt.extensions >= params_.max_iterations;
+  constexpr int k_most_rounds = 8;
+  return attempt.iterations - attempt.extensions >= params_.max_iterations ||
+         attempt.iterations >= k_most_rounds * params_.max_iterations;
 }
 
 // One round: the surface refitted on a sample of the region and the region grown on it; where it
@@ -878,7 +881,7 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a, bool into_g
     SegmentRegion& region_a = out_.regions[a];
     SegmentRegion& region_b = out_.regions[b];
     const bool both_freeform = is_freeform(region_a.surface.kind()) && is_freeform(region_b.surface.kind());
-    if (!only_near && both_freeform && !meet_tangent(a, b, members_a)) continue;
+    if (!only_near && both_freeform && !meet_tangent(fragments, a, b)) continue;
     // Across a gap, the primitive's surface (one of them is one): nothing there to bend a spline to.
     const FitResult fit =
         !only_near ? refit_pair(region_a.surface, region_b.surface, probes, members_a, members_b)
@@ -910,16 +913,17 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a, bool into_g
 // apart at eps1 = 1 degree). A primitive refitted to two regions cannot bend round an edge, and
 // fits of a primitive's halves may meet at more (the sample's fillet: 5.8 degrees). Up to 256
 // contacts.
-bool RegionGrower::meet_tangent(std::int32_t a, std::int32_t b, std::span<const std::uint32_t> members_a) const {
+bool RegionGrower::meet_tangent(Fragments& fragments, std::int32_t a, std::int32_t b) const {
   constexpr std::size_t k_contacts = 256;
+  // Ids are a pass's old ones until renumber(): b's points may carry the id of a region it took in.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> contacts;
-  for (const std::uint32_t i : members_a)
+  for (const std::uint32_t i : fragments.members[a])
     for (const std::uint32_t j : adjacency_(i))
-      if (out_.region[j] == b) {
+      if (const std::int32_t r = out_.region[j]; r >= 0 && fragments.find(r) == b) {
         contacts.emplace_back(i, j);
         break;
       }
-  if (contacts.empty()) return true;
+  if (contacts.empty()) return true;  // only near: no seam to measure
   const std::size_t stride = std::max<std::size_t>(1, contacts.size() / k_contacts);
   std::vector<double> angles;
   for (std::size_t c = 0; c < contacts.size(); c += stride) {
@@ -946,7 +950,7 @@ FitResult RegionGrower::refit_pair(const Surface& small, const Surface& large, s
   // Up to the larger's sample from each, and no more than a fit of k_max_refined_controls takes.
   const std::size_t from_each = std::min(sample_limit(large), k_sample_per_control * k_max_refined_controls / 2);
   for (const std::span<const std::uint32_t> members : {a, b}) {
-    const std::size_t stride = std::max<std::size_t>(1, members.size() / from_each);
+    const std::size_t stride = std::max<std::size_t>(1, (members.size() + from_each - 1) / from_each);
     for (std::size_t m = 0; m < members.size(); m += stride) {
       points.push_back(at(positions_, members[m]));
       apart2 += double(out_.gap[members[m]]) * out_.gap[members[m]];
@@ -996,9 +1000,10 @@ void RegionGrower::renumber(Fragments& fragments) {
   took_in_.assign(out_.regions.size(), 0);
   std::vector<std::uint8_t> seen(positions_.size(), 0);
   for (std::size_t r = 0; r < count; ++r)
-    if (fragments.grew[r] && new_id[r] >= 0)
-      took_in_[new_id[r]] = 1,
+    if (fragments.grew[r] && new_id[r] >= 0) {
+      took_in_[new_id[r]] = 1;
       place_region(positions_, adjacency_, out_.regions[new_id[r]].surface, new_id[r], fragments.members[r], seen, out_);
+    }
 }
 
 // Leftovers, then boundaries, settle in waves (settle()) within absorb_factor x each region's eps0.

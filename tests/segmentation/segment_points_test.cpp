@@ -114,7 +114,7 @@ TEST(SegmentPoints, SmoothSheetIsOneRegionWhateverItsSize) {
   for (const Case& c : {Case{Sampling::Even, 200000, false, 1}, Case{Sampling::Uniform, 120000, true, 5},
                         Case{Sampling::Striped, 200000, false, 7}, Case{Sampling::Even, 200000, false, 3},
                         Case{Sampling::Uniform, 120000, true, 3}}) {
-    SCOPED_TRACE(std::string(sampling_name(c.sampling)));
+    SCOPED_TRACE(std::string(sampling_name(c.sampling)) + ", seed " + std::to_string(c.seed));
     GenerateParams params;
     params.points = c.points;
     params.sampling = c.sampling;

@@ -84,8 +84,9 @@ struct SplineFitParams {
   //! keeps the length of its spans).
   double span_length = 0.0;
   std::size_t points_per_control = 8;  //!< refinement never leaves fewer points than this per control point
-  //! The fairness weight of BezierFitParams (third-derivative energy over [0, 1]^2 against the mean
-  //! squared distance; dimensionless): holds the surface where no point does. Lower than the
+  //! The fairness weight of BezierFitParams (third-derivative energy against the mean squared
+  //! distance; dimensionless; a span with 16 points or more weighed in its own parameters, an
+  //! emptier one over [0, 1]^2): holds the surface where no point does. Lower than the
   //! patch's 1e-8, which holds a genuinely curved panel measurably off it (README, "Freeform surfaces").
   double fairness = 1e-10;
   //! Smallest weight of the tangential distance in a parameter-correction round (dimensionless, in
@@ -107,13 +108,14 @@ struct SplineFit {
 
 //! \brief Fits a spline with the fewest spans that holds the points within params.target_rms.
 //!
-//! Parameters from the least-squares plane, as fit_bezier(); then, from 1 x 1 on, fit_spline_from()
+//! Parameters from the least-squares plane turned to the points' smallest box (3 degree steps; so
+//! for fit_bezier() too); with params.span_length, one fit at spans that long; else from 1 x 1 on, fit_spline_from()
 //! at each span count (each from the plane's parameters again), one span more each time in the
 //! direction whose spans are longer (the other when that one is capped). Stops at the first fit
 //! within the target, when a span does not lower the RMS (without a target: significantly, see
 //! target_rms), at max_spans in both directions, or where another span would leave fewer than
 //! points_per_control points per control point. The least squares is one dense
-//! (spans_u + 3)(spans_v + 3) system shared by x, y, z: at most 121 unknowns at 8 x 8.
+//! (spans_u + 3)(spans_v + 3) system shared by x, y, z (121 unknowns at 8 x 8).
 //! \param points model units; at least 16
 //! \return SplineFit; `ok` false for fewer than 16 points or points that span no area
 SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitParams& params = {});

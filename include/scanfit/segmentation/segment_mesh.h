@@ -42,7 +42,8 @@ struct MeshSegmentParams {
   std::size_t min_region = 0;   //!< a grown region smaller than this is dropped, vertices; 0 = max(min_seed, n / 2000)
   std::size_t max_hole = 0;     //!< enclosed islands up to this size are merged, vertices; 0 = n / 100
   std::size_t fit_sample = 2048;//!< regions are fitted on every m-th member, m the smallest leaving at most this many; >= 64
-  int max_iterations = 25;      //!< refit-and-regrow rounds per region at most, >= 1
+  int max_iterations =
+      25;  //!< refit-and-regrow rounds per region at most, not counting rounds that extend it by more than growth_stop (8x this in all), >= 1
   double growth_stop = 0.01;    //!< a region has stopped when a regrow adds less than this fraction of it, >= 0
   double absorb_factor = 2.0;   //!< leftovers join an adjacent region within absorb_factor x eps0 (G0 only), >= 0
   int absorb_waves = 1000;      //!< waves (rings) of leftover vertices joining the nearest adjacent surface, >= 0
