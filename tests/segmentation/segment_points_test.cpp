@@ -102,7 +102,7 @@ TEST(SegmentPoints, PanelMatchesItsSurfaces) { expect_issue_figures("panel", 200
 // the sheet came out as 10-12 regions, the largest 21% of it (ARI 0.09 on the even scan); and
 // before a spline's plane was turned to the points' smallest box, as two to four (ARI 0.19-0.33 on
 // three of these five). Even, uniform random in random order at another density, striped; two
-// seeds. Measured: ARI 0.985-0.998, the sheet 99.6-99.98% in its largest region.
+// seeds. Measured: ARI 0.981-0.999, the sheet 99.5-99.99% in its largest region.
 TEST(SegmentPoints, SmoothSheetIsOneRegionWhateverItsSize) {
   struct Case {
     Sampling sampling;
