@@ -539,6 +539,11 @@ std::vector<Eigen::Vector2d> plane_parameters(std::span<const Eigen::Vector3d> p
 
 }  // namespace
 
+bool refinement_pays(double rms_before, double rms_after, double added_controls, std::size_t points) {
+  const double kept = std::max(0.0, 1.0 - 4.0 * added_controls / static_cast<double>(points));
+  return rms_after < rms_before * std::sqrt(kept);
+}
+
 SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitParams& params) {
   if (points.size() < 16) return {};
   Eigen::Vector2d extent;
@@ -578,13 +583,11 @@ SplineFit fit_spline(std::span<const Eigen::Vector3d> points, const SplineFitPar
     // make up for the missing spans, and a finer fit started there stays near them (on the panel,
     // 2 x 1 from the feet of 1 x 1 ends at 0.079 mm RMS, from the plane at 0.032).
     SplineFit next = fit_spline_from(points, plane, su, sv, params);
-    // A refinement pays when it lowers the RMS. Without a target, it must lower the mean squared
-    // distance by more than four times what fitting pure noise with the added control points
-    // would (a fraction added / points of it): the F test's idea, at every scale and noise.
+    // A refinement pays when it lowers the RMS; without a target, significantly (refinement_pays()).
     const double added = controls(su, sv) - controls(fit.surface.spans_u(), fit.surface.spans_v());
-    const double kept = std::max(0.0, 1.0 - 4.0 * added / static_cast<double>(points.size()));
-    const double needed = params.target_rms > 0.0 ? fit.rms : fit.rms * std::sqrt(kept);
-    if (next.ok && next.rms < needed) {
+    const bool pays =
+        params.target_rms > 0.0 ? next.rms < fit.rms : refinement_pays(fit.rms, next.rms, added, points.size());
+    if (next.ok && pays) {
       fit = std::move(next);
       misses = 0;
     } else if (++misses == k_patience) {

@@ -360,6 +360,12 @@ struct Fragments {
   }
 };
 
+// A freeform surface's control points (none for a primitive), without copying the spline.
+std::size_t control_count(const Surface& surface) {
+  if (surface.kind() == SurfaceKind::Spline) return surface.as<SplineSurface>().control().size();
+  return surface.kind() == SurfaceKind::Bezier ? 16 : 0;
+}
+
 // The length of a spline's spans: the shorter of its two middle spans' chords.
 double span_length(const SplineSurface& spline) {
   const double du = 0.5 / spline.spans_u(), dv = 0.5 / spline.spans_v();
@@ -395,7 +401,7 @@ class RegionGrower {
   void rechoose_kind(Attempt& attempt);
   void promote(Attempt& attempt);
   void refine_spans(Attempt& attempt);
-  std::size_t sample_limit(const Surface& surface) const;
+  std::size_t sample_limit(std::size_t controls) const;
   void keep(const Attempt& attempt);
 
   std::size_t trial_growth(const Attempt& attempt, const Surface& surface);
@@ -547,7 +553,8 @@ bool RegionGrower::spent(const Attempt& attempt) const {
 // stopped, a simpler kind on all of it, or a more complex one.
 void RegionGrower::round(Attempt& attempt) {
   const std::size_t before = grown_.members.size();
-  fit_sample(positions_, normals_, grown_, attempt.surface, sample_limit(attempt.surface), sample_points_, sample_normals_);
+  fit_sample(positions_, normals_, grown_, attempt.surface, sample_limit(control_count(attempt.surface)), sample_points_,
+             sample_normals_);
   attempt.growing = false;
   refit(attempt, before);
   if (!attempt.growing && attempt.unverified) {
@@ -559,11 +566,8 @@ void RegionGrower::round(Attempt& attempt) {
   refine_spans(attempt);
 }
 
-std::size_t RegionGrower::sample_limit(const Surface& surface) const {
-  if (!is_freeform(surface.kind())) return params_.fit_sample;
-  const SplineSurface spline = as_spline(surface);
-  const std::size_t controls =
-      static_cast<std::size_t>(spline.spans_u() + 3) * static_cast<std::size_t>(spline.spans_v() + 3);
+// fit_sample, or k_sample_per_control points a control point of a surface with more.
+std::size_t RegionGrower::sample_limit(std::size_t controls) const {
   return std::max(params_.fit_sample, k_sample_per_control * controls);
 }
 
@@ -689,16 +693,14 @@ void RegionGrower::refine_spans(Attempt& attempt) {
       1, static_cast<int>(2.0 * surface_frame(sample_points_).scale / (k_min_refined_span_spacings * params_.spacing)));
   const int su = std::min(longest, spline.spans_u() + (spline.spans_u() + 1) / 2);
   const int sv = std::min(longest, spline.spans_v() + (spline.spans_v() + 1) / 2);
-  if ((su == spline.spans_u() && sv == spline.spans_v()) || (su + 3) * (sv + 3) > k_max_refined_controls) return;
-  const std::size_t limit = k_sample_per_control * static_cast<std::size_t>(su + 3) * static_cast<std::size_t>(sv + 3);
-  if (grown_.members.size() < limit) return;
-  fit_sample(positions_, normals_, grown_, attempt.surface, std::max(params_.fit_sample, limit), sample_points_,
-             sample_normals_);
+  const std::size_t controls = static_cast<std::size_t>(su + 3) * static_cast<std::size_t>(sv + 3);
+  if ((su == spline.spans_u() && sv == spline.spans_v()) || controls > k_max_refined_controls) return;
+  if (grown_.members.size() < k_sample_per_control * controls) return;
+  fit_sample(positions_, normals_, grown_, attempt.surface, sample_limit(controls), sample_points_, sample_normals_);
   const FitResult fit = refit_with_spans(attempt.surface, sample_points_, su, sv, fit_params_);
   ++attempt.iterations;
   // The refined spline must hold the region within the target (at the scan's noise), and pay as
-  // fit_spline()'s refinements do: lower the mean squared distance by more than four times what
-  // fitting noise with the added control points would. A plane's region a spline took (a wall
+  // fit_spline()'s refinements do (refinement_pays()). A plane's region a spline took (a wall
   // beside a window) would otherwise bend into what stopped it.
   if (!fit.ok || !(fit.inlier_rms <= target_)) return;
   std::vector<double> before(sample_points_.size());
@@ -709,9 +711,10 @@ void RegionGrower::refine_spans(Attempt& attempt) {
         before[k] = d * d;
       },
       64);
-  const double added = static_cast<double>((su + 3) * (sv + 3) - (spline.spans_u() + 3) * (spline.spans_v() + 3));
   const double n = static_cast<double>(sample_points_.size());
-  if (!(fit.rms * fit.rms < std::accumulate(before.begin(), before.end(), 0.0) / n * (1.0 - 4.0 * added / n))) return;
+  const double rms_before = std::sqrt(std::accumulate(before.begin(), before.end(), 0.0) / n);
+  const auto added = static_cast<double>(controls - spline.control().size());
+  if (!refinement_pays(rms_before, fit.rms, added, sample_points_.size())) return;
   if (grew(trial_growth(attempt, fit.surface), grown_.members.size())) {
     adopt(attempt, fit.surface);
     attempt.growing = attempt.refined = true;
@@ -948,7 +951,8 @@ FitResult RegionGrower::refit_pair(const Surface& small, const Surface& large, s
   std::vector<Eigen::Vector3d> points;
   double apart2 = 0.0;  // squared distances to their own surfaces
   // Up to the larger's sample from each, and no more than a fit of k_max_refined_controls takes.
-  const std::size_t from_each = std::min(sample_limit(large), k_sample_per_control * k_max_refined_controls / 2);
+  const std::size_t from_each =
+      std::min(sample_limit(control_count(large)), k_sample_per_control * k_max_refined_controls / 2);
   for (const std::span<const std::uint32_t> members : {a, b}) {
     const std::size_t stride = std::max<std::size_t>(1, (members.size() + from_each - 1) / from_each);
     for (std::size_t m = 0; m < members.size(); m += stride) {

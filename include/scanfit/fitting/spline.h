@@ -106,6 +106,11 @@ struct SplineFit {
   bool ok = false;                          //!< false when the points do not determine a surface
 };
 
+//! \brief Whether a refinement that adds `added_controls` control points pays on `points` points:
+//! it lowers the mean squared distance by more than four times what fitting pure noise with them
+//! would (a fraction added / points of it): the F test's idea, at every scale and noise.
+bool refinement_pays(double rms_before, double rms_after, double added_controls, std::size_t points);
+
 //! \brief Fits a spline with the fewest spans that holds the points within params.target_rms.
 //!
 //! Parameters from the least-squares plane turned to the points' smallest box (3 degree steps; so
