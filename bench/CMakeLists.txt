@@ -15,9 +15,13 @@ scanfit_bench(stitch_bench stitch_bench.cpp)
 scanfit_bench(render_bench render_bench.cpp)
 scanfit_bench(segment_mesh_bench segment_mesh_bench.cpp)
 scanfit_bench(spline_bench spline_bench.cpp)
-# Not a Google Benchmark: scores a reconstruction against a synthetic truth (peers/reconstruct_peers.sh).
+# Not Google Benchmarks: the mesh method's regions across poses and remeshes of a part (the
+# remesher and poses are the tests'), and a score of a reconstruction against a synthetic truth (peers/reconstruct_peers.sh).
 add_executable(reconstruct_score reconstruct_score.cpp)
 target_link_libraries(reconstruct_score PRIVATE scanfit fmt::fmt scanfit_warnings)
+add_executable(segment_invariance segment_invariance.cpp)
+target_link_libraries(segment_invariance PRIVATE scanfit scanfit_warnings)
+target_include_directories(segment_invariance PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 if(SCANFIT_PEERS)
   add_subdirectory(peers)

@@ -41,6 +41,8 @@ class Grower {
         stamp_(positions.size(), 0), distance_(distance), cos_angle_(std::cos(angle)) {}
 
   bool open(std::uint32_t j) const { return region_[j] < 0 && (blocked_.empty() || !blocked_[j]); }
+  bool blocked(std::uint32_t j) const { return !blocked_.empty() && blocked_[j]; }
+  Eigen::Vector3d normal(std::uint32_t j) const { return normals_(j); }
 
   // The open points within `radius` of `seed` reachable through open points.
   std::vector<std::uint32_t> seed_region(std::uint32_t seed, double radius) {
@@ -238,11 +240,13 @@ void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& a
 
 // Waves of reassignment of `open` points to the touching region (own included) whose surface is
 // nearest and within `limits[r]` of region r: an unlabeled point joins one, a labeled one moves to
-// a nearer one (ties to the lower id, its own region first). Each wave decides its points from the
-// labels before it; the next wave decides again the points next to one that changed, unlabeled
+// a nearer one (ties to the lower id, its own region first); with `angle`, only to a surface within
+// that angle of the point's normal. Each wave decides its points from the labels before it; the next wave decides again the points next to one that changed, unlabeled
 // ones only while `absorbing`. Returns the points that changed.
 std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& grower, std::span<const double> limits,
-                   bool absorbing, int waves, std::vector<std::uint32_t> open, Output& out) {
+                   double angle, bool absorbing, int waves, std::vector<std::uint32_t> open, Output& out) {
+  // G1 as well where asked, but not at blocked points: their normals straddle the crease.
+  const double cos_angle = angle > 0.0 ? std::cos(std::min(angle, std::numbers::pi / 2.0)) : -1.0;
   struct Choice {
     std::int32_t region;
     float gap;
@@ -257,6 +261,7 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
     parallel_for(open.size(), [&](std::size_t o) {
       const std::uint32_t i = open[o];
       const Eigen::Vector3d x = at(positions, i);
+      const bool test_normal = cos_angle > -1.0 && !grower.blocked(i);
       const std::int32_t own = out.region[i];
       double best = own >= 0 ? out.gap[i] : std::numeric_limits<double>::infinity();
       for (const std::uint32_t j : grower.adjacency()(i)) {
@@ -267,12 +272,13 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
         const Surface& surface = out.regions[r].surface;
         Eigen::Vector2f foot = Eigen::Vector2f::Zero();
         double d;
-        if (out.foot.empty()) {
+        if (out.foot.empty() && !test_normal) {
           d = surface.distance(x);
         } else {
-          const Projection p = surface.project(x, out.foot[j].cast<double>());
+          const Projection p = out.foot.empty() ? surface.project(x) : surface.project(x, out.foot[j].cast<double>());
           d = std::abs(p.signed_distance);
           foot = p.parameters.cast<float>();
+          if (test_normal && std::abs(p.normal.dot(grower.normal(i))) < cos_angle) continue;
         }
         if (d >= limits[r]) continue;
         if (d < best || (d == best && choice[o].region >= 0 && r < choice[o].region))
@@ -416,7 +422,7 @@ class RegionGrower {
   Fragments collect_fragments() const;
   void add_near_regions(std::span<const std::uint32_t> rim, Fragments& fragments) const;
   bool join_larger(Fragments& fragments, std::int32_t a, bool into_grown);
-  bool meet_tangent(Fragments& fragments, std::int32_t a, std::int32_t b) const;
+  bool meet_tangent(Fragments& fragments, std::int32_t a, std::int32_t b, bool both_freeform) const;
   FitResult refit_pair(const Surface& small, const Surface& large, std::span<const Eigen::Vector3d> probes,
                        std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) const;
   double held(const Surface& surface, std::span<const std::uint32_t> points) const;
@@ -426,6 +432,7 @@ class RegionGrower {
   std::size_t absorb(std::span<const double> limits);
   std::size_t settle_boundaries(std::span<const double> limits);
   std::size_t dissolve_islands(std::span<const double> limits);
+  std::size_t release_shrunk_regions();
   void drop_empty_regions();
 
   std::span<const Eigen::Vector3f> positions_;
@@ -480,6 +487,7 @@ void RegionGrower::grow_all(std::span<const std::uint32_t> seeds) {
   out_.absorbed = absorb(limits);
   out_.moved = settle_boundaries(limits);
   out_.moved += dissolve_islands(limits);
+  if (release_shrunk_regions() > 0) out_.absorbed += absorb(limits);
   drop_empty_regions();
   if (params_.progress) params_.progress(1.0);
 }
@@ -884,7 +892,7 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a, bool into_g
     SegmentRegion& region_a = out_.regions[a];
     SegmentRegion& region_b = out_.regions[b];
     const bool both_freeform = is_freeform(region_a.surface.kind()) && is_freeform(region_b.surface.kind());
-    if (!only_near && both_freeform && !meet_tangent(fragments, a, b)) continue;
+    if (!only_near && is_freeform(region_b.surface.kind()) && !meet_tangent(fragments, a, b, both_freeform)) continue;
     // Across a gap, the primitive's surface (one of them is one): nothing there to bend a spline to.
     const FitResult fit =
         !only_near ? refit_pair(region_a.surface, region_b.surface, probes, members_a, members_b)
@@ -907,16 +915,19 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a, bool into_g
   return false;
 }
 
-// Two touching freeform regions are one surface only where their surfaces do not meet at a crease:
-// the median angle between their normals at touching points within 0.1 rad, the turn the
-// sharp-edge rule calls a crease (1/c, c = 10). Where they meet at an angle, a spline fitted over
-// both bends round the edge, and on clean data it can hold both within the target (fandisk's fan
-// surface merged across a 19 degree edge, within its eps1 of 21 degrees). Not eps1 itself: fits
-// meet less closely than points' normals scatter at their rims (the hood's pieces up to 2.3 degrees
-// apart at eps1 = 1 degree). A primitive refitted to two regions cannot bend round an edge, and
-// fits of a primitive's halves may meet at more (the sample's fillet: 5.8 degrees). Up to 256
-// contacts.
-bool RegionGrower::meet_tangent(Fragments& fragments, std::int32_t a, std::int32_t b) const {
+// Two touching regions that a freeform surface is to hold (b's is freeform) are one surface only
+// where their surfaces do not meet at a crease: the median angle between their normals at touching
+// points within 0.1 rad for two freeform regions, the turn the sharp-edge rule calls a crease
+// (1/c, c = 10). Where they meet at an angle, a spline fitted over both bends round the edge, and
+// on clean data it can hold both within the target (fandisk's fan surface merged across a 19
+// degree edge, within its eps1 of 21 degrees). Not eps1 itself: fits meet less closely than
+// points' normals scatter at their rims (the hood's pieces up to 2.3 degrees apart at eps1 = 1
+// degree). A primitive fitted to part of a freeform surface meets it less closely still: there the
+// limit is eps1, and 0.2 rad at least (fandisk's spline took a cone in across a 29 degree edge, and
+// its regions across a crease went 12 -> 51 edges). A primitive's surface refitted to two regions
+// cannot bend round an edge, and fits of a primitive's halves may meet at more (the sample's
+// fillet: 5.8 degrees): not tested. Up to 256 contacts.
+bool RegionGrower::meet_tangent(Fragments& fragments, std::int32_t a, std::int32_t b, bool both_freeform) const {
   constexpr std::size_t k_contacts = 256;
   // Ids are a pass's old ones until renumber(): b's points may carry the id of a region it took in.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> contacts;
@@ -936,7 +947,8 @@ bool RegionGrower::meet_tangent(Fragments& fragments, std::int32_t a, std::int32
   }
   std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
   constexpr double k_crease = 0.1;
-  return angles[angles.size() / 2] <= k_crease;
+  const double limit = both_freeform ? k_crease : std::max(2.0 * k_crease, params_.angle);
+  return angles[angles.size() / 2] <= limit;
 }
 
 // The larger region's surface refitted to hold both regions. A freeform surface joining two
@@ -1023,7 +1035,7 @@ std::size_t RegionGrower::absorb(std::span<const double> limits) {
   std::vector<std::uint32_t> open;
   for (std::uint32_t i = 0; i < positions_.size(); ++i)
     if (out_.region[i] < 0 && positions_[i].allFinite()) open.push_back(i);
-  return settle(positions_, grower_, limits, true, params_.absorb_waves, std::move(open), out_);
+  return settle(positions_, grower_, limits, params_.absorb_angle, true, params_.absorb_waves, std::move(open), out_);
 }
 
 // A point that touches another region moves to it when that region's surface is nearer than its
@@ -1039,7 +1051,7 @@ std::size_t RegionGrower::settle_boundaries(std::span<const double> limits) {
           open.push_back(i);
           break;
         }
-  return settle(positions_, grower_, limits, false, k_move_waves, std::move(open), out_);
+  return settle(positions_, grower_, limits, params_.absorb_angle, false, k_move_waves, std::move(open), out_);
 }
 
 // A point more than half of whose neighbours lie in one other region joins it when that region's
@@ -1103,7 +1115,20 @@ std::size_t RegionGrower::dissolve_islands(std::span<const double> limits) {
   return changed;
 }
 
-// Regions that dissolve_islands() took every point of (slivers along another's edge) are gone;
+// Regions that settling left under min_region (a region cut down to a few points along another's
+// edge: whether one survives depends on the order growth met the edge, so on the points' order)
+// give their points up; absorb() then gives each to a touching region that holds it, or none.
+std::size_t RegionGrower::release_shrunk_regions() {
+  std::vector<std::size_t> count(out_.regions.size(), 0);
+  for (const std::int32_t r : out_.region)
+    if (r >= 0) ++count[r];
+  std::size_t released = 0;
+  for (std::int32_t& r : out_.region)
+    if (r >= 0 && count[r] < params_.min_region) r = -1, ++released;
+  return released;
+}
+
+// Regions that dissolve_islands() or release_shrunk_regions() took every point of (slivers along another's edge) are gone;
 // the ids of the rest are compacted in their order.
 void RegionGrower::drop_empty_regions() {
   std::vector<std::size_t> count(out_.regions.size(), 0);

@@ -117,6 +117,9 @@ struct Params {
   double growth_stop = 0.01;
   double absorb_factor = 2.0;  // leftovers join within absorb_factor x eps0
   int absorb_waves = 8;        // rings of leftovers absorbed at most
+  // Leftovers join, and boundary points move to, a surface within this angle of their normal
+  // (radians; 0: G0 only, for normals smeared at the leftovers, as a cloud's PCA normals are).
+  double absorb_angle = 0.0;
   // A region's own noise may rise to this x sigma (1: sigma everywhere): the RMS of the best kind
   // fitted to it. Where the errors are correlated over many neighbours (stereo depth), the local
   // quadrics' sigma misses the part a region sees, and eps0 = 3 sigma cuts one surface into many.

@@ -5,6 +5,7 @@
 #include "growth.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -12,6 +13,7 @@
 #include <numeric>
 
 #include <tbb/parallel_sort.h>
+#include <Eigen/Geometry>
 
 #include "scanfit/analysis/analyze.h"
 #include "scanfit/analysis/percentile.h"
@@ -28,6 +30,46 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 Eigen::Vector3d at(std::span<const Eigen::Vector3f> positions, std::uint32_t i) { return positions[i].cast<double>(); }
+
+// The analysis' sharp vertices, and every vertex with a face turned from its normal by more than
+// half `fold` and three times the median such turn: on a crease of angle theta a vertex's faces lie
+// on both sides, each about theta / 2 from their mean. The analysis locates creases from fits over
+// balls of points, which on a coarse CAD mesh find about half of a crease's vertices (fandisk);
+// where they missed, growth crossed the crease or not as its path met it, so on another
+// tessellation or orientation of the same part the regions differed. The faces themselves say
+// where a clean mesh folds. A noisy mesh's faces turn from their vertices' normals by its noise
+// (the generated 1M panel: median 10 degrees, 99.9th percentile 28), which the median measures;
+// where most vertices turn a lot (couplingdown, pinion: median 24 and 46 degrees), nothing stands out.
+std::vector<std::uint8_t> blocked_vertices(const Shape& shape, std::span<const Eigen::Vector3f> normals,
+                                           std::span<const std::uint8_t> sharp, double fold) {
+  // The cosine of the largest angle of a vertex's faces to its normal (no acos in the loop).
+  std::vector<float> closest(shape.size(), 1.0f);
+  parallel_for(
+      shape.triangles.size(),
+      [&](std::size_t t) {
+        const Triangle& f = shape.triangles[t];
+        const Eigen::Vector3f& p = shape.positions[f[0]];
+        const Eigen::Vector3f area = (shape.positions[f[1]] - p).cross(shape.positions[f[2]] - p);
+        if (!(area.squaredNorm() > 0.0f)) return;  // a degenerate face has no normal
+        const Eigen::Vector3f n = area.normalized();
+        for (const std::uint32_t v : f) {
+          const float c = std::abs(n.dot(normals[v]));
+          std::atomic_ref<float> smallest(closest[v]);
+          for (float was = smallest.load(std::memory_order_relaxed);
+               c < was && !smallest.compare_exchange_weak(was, c, std::memory_order_relaxed);) {
+          }
+        }
+      },
+      4096);
+  std::vector<float> sorted = closest;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median_turn = std::acos(std::min(1.0, double(sorted[sorted.size() / 2])));
+  const auto limit =
+      static_cast<float>(std::cos(std::min(std::numbers::pi / 2.0, std::max(0.5 * fold, 3.0 * median_turn))));
+  std::vector<std::uint8_t> blocked(sharp.begin(), sharp.end());
+  for (std::size_t v = 0; v < blocked.size(); ++v) blocked[v] |= closest[v] < limit;
+  return blocked;
+}
 
 // Equal-label clusters without their outer `erosion` rings (depth counted in edges from a vertex
 // that is sharp or touches another label), split into connected cores; of each core of at least
@@ -311,7 +353,6 @@ MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analys
   check(params, shape, graph, analysis);
   const std::size_t n = shape.size();
   const std::span<const Eigen::Vector3f> positions = shape.positions;
-  const std::span<const std::uint8_t> sharp = analysis.sharp.sharp;
   MeshSegmentResult result;
   result.region.assign(n, -1);
   result.foot.assign(n, Eigen::Vector2f::Zero());
@@ -325,19 +366,24 @@ MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analys
   result.distance = params.distance > 0.0
                         ? params.distance
                         : std::clamp(params.g0_factor * analysis.noise_g0_threshold, 1e-3 * spacing, spacing);
-  result.angle = params.angle > 0.0 ? params.angle
-                                    : std::clamp(params.g1_factor * unoriented_g1_threshold(analysis, params.percentile),
-                                                 std::numbers::pi / 90.0, std::numbers::pi / 6.0);
+  // The normals' noise as measured, before the clamp: a coarse mesh's facets scatter more than 30
+  // degrees (couplingdown: 40), and a fold of twice that is still no crease.
+  const double g1_noise =
+      params.angle > 0.0 ? params.angle : params.g1_factor * unoriented_g1_threshold(analysis, params.percentile);
+  result.angle = params.angle > 0.0 ? params.angle : std::clamp(g1_noise, std::numbers::pi / 90.0, std::numbers::pi / 6.0);
   result.min_region = params.min_region > 0 ? params.min_region : std::max(params.min_seed, n / 2000);
   result.max_hole = params.max_hole > 0 ? params.max_hole : n / 100;
   if (n == 0) return result;
 
   const auto start = Clock::now();
   const std::span<const Eigen::Vector3f> normals = context.normals();
+  // A fold beyond twice the normals' noise (and 30 degrees) is no noise: the mesh turns there.
+  const std::vector<std::uint8_t> blocked =
+      blocked_vertices(shape, normals, analysis.sharp.sharp, std::max(std::numbers::pi / 6.0, 2.0 * g1_noise));
   // Seeds: the eroded clusters' deepest vertices, larger clusters first; then, for what they leave
   // (parts too speckled in labels to keep a cluster: coarse or CAD meshes), every vertex in
   // increasing distance to its analysis fit (the smoothest places first; ties by index).
-  std::vector<std::uint32_t> seeds = cluster_seeds(graph, analysis.hk_label, sharp, params.erosion, params.min_seed);
+  std::vector<std::uint32_t> seeds = cluster_seeds(graph, analysis.hk_label, blocked, params.erosion, params.min_seed);
   result.seeds = seeds.size();
   {
     const std::span<const float> g0 = analysis.curvature.noise_g0;
@@ -366,9 +412,10 @@ MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analys
                                      .growth_stop = params.growth_stop,
                                      .absorb_factor = params.absorb_factor,
                                      .absorb_waves = params.absorb_waves,
+                                     .absorb_angle = 2.0 * g1_noise,
                                      .progress = params.progress,
                                      .kinds = params.kinds};
-  growth::grow_regions(positions, growth::Normals(normals), growth::Adjacency(graph), sharp, seeds, growth_params, out);
+  growth::grow_regions(positions, growth::Normals(normals), growth::Adjacency(graph), blocked, seeds, growth_params, out);
   result.regions = std::move(out.regions);
   result.seeds_grown = out.seeds_tried;
   result.merged_regions = out.merged;

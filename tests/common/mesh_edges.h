@@ -75,4 +75,19 @@ inline std::vector<MeshEdge> feature_edges(const Shape& mesh, double degrees) {
   return edges;
 }
 
+// Feature edges over 45 degrees (an edge over 135 is a triangle wound the other way, as ALSTOM_TEST4
+// has 15 on a smooth sheet, not a crease), and how many a region crosses: holds the vertices on
+// both sides of it. `region` per vertex of `mesh`, -1 for none.
+struct Crossings {
+  std::size_t features = 0, crossed = 0;
+};
+inline Crossings crossed_feature_edges(const Shape& mesh, std::span<const std::int32_t> region) {
+  std::vector<MeshEdge> features = feature_edges(mesh, 45.0);
+  std::erase_if(features, [](const MeshEdge& e) { return e.dihedral >= 135.0; });
+  Crossings c{.features = features.size()};
+  for (const MeshEdge& e : features)
+    c.crossed += region[e.opposite[0]] >= 0 && region[e.opposite[0]] == region[e.opposite[1]];
+  return c;
+}
+
 }  // namespace scanfit::test

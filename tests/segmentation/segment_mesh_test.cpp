@@ -14,14 +14,18 @@
 #include "common/labels.h"
 
 #include "common/mesh_edges.h"
+#include "common/poses.h"
+#include "common/remesh.h"
 #include "common/scan_context.h"
 #include "common/shortfall.h"
 #include "scanfit/analysis/analyze.h"
+#include "scanfit/compare/aabb_tree.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/geometry/property_names.h"
 #include "scanfit/io/read.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/scan_context.h"
 #include "scanfit/segmentation/segment.h"
 #include "scanfit/segmentation/segment_mesh.h"
 #include "scanfit/synthetic/generate.h"
@@ -203,30 +207,31 @@ struct CadFigures {
 // known; a region crosses one when it holds the vertices on both sides of it. An edge over 135
 // degrees is a triangle wound the other way (ALSTOM_TEST4 has 15 on a smooth sheet), not a crease.
 // Every surface holds its region: RMS within eps0.
-CadFigures cad_figures(const char* relative) {
+CadFigures cad_figures(const Shape& shape) {
   CadFigures f;
-  const std::filesystem::path path = shared(relative);
-  if (!std::filesystem::exists(path)) return f;
-  const Shape shape = read_shape(path).shape;
-  std::printf("%s\n", relative);
   const MeshSegmentResult r = run(shape).result;
   EXPECT_FALSE(r.regions.empty());
   for (const SegmentRegion& region : r.regions) {
     EXPECT_LE(region.rms, r.distance);
     f.worst_error = std::max(f.worst_error, region.max_error / r.distance);
   }
-  auto features = test::feature_edges(shape, 45.0);
-  std::erase_if(features, [](const test::MeshEdge& e) { return e.dihedral >= 135.0; });
-  for (const test::MeshEdge& e : features)
-    f.crossed += r.region[e.opposite[0]] >= 0 && r.region[e.opposite[0]] == r.region[e.opposite[1]];
+  const test::Crossings c = test::crossed_feature_edges(shape, r.region);
   f.vertices = shape.size();
   f.regions = r.regions.size();
   f.unassigned = r.unassigned;
-  f.features = features.size();
+  f.features = c.features;
+  f.crossed = c.crossed;
   std::printf("  %zu feature edges over 45 degrees, %zu crossed by a region; max errors:", f.features, f.crossed);
   for (const SegmentRegion& region : r.regions) std::printf(" %.3g", region.max_error);
   std::printf(" (eps0 %.3g; the largest %.3g eps0)\n", r.distance, f.worst_error);
   return f;
+}
+
+CadFigures cad_figures(const char* relative) {
+  const std::filesystem::path path = shared(relative);
+  if (!std::filesystem::exists(path)) return {};
+  std::printf("%s\n", relative);
+  return cad_figures(read_shape(path).shape);
 }
 
 // Bounds at the measured figures: region counts within about 20%, unassigned shares and crossed
@@ -237,7 +242,9 @@ TEST(SegmentMesh, CadMeshesGiveSurfacesThatHoldTheirRegions) {
     GTEST_SKIP() << shared("cad_meshes") << " absent (needs ../shared/data)";
   // couplingdown is beyond the analysis on its coarse, anisotropic mesh: regions interleave along
   // its cylinders' thin triangles and cross a third of its feature edges (README). Measured: 13
-  // regions, none unassigned, 341 of 988 feature edges crossed, max error 1.23 eps0.
+  // regions, none unassigned, 368 of 988 feature edges crossed, max error 0.76 eps0 (341 and 1.23
+  // before folds of the mesh blocked growth: its facets scatter so that only folds over 80 degrees
+  // count).
   {
     const CadFigures f = cad_figures("cad_meshes/couplingdown.off");
     EXPECT_EQ(f.vertices, 1841u);
@@ -248,25 +255,27 @@ TEST(SegmentMesh, CadMeshesGiveSurfacesThatHoldTheirRegions) {
     EXPECT_LE(f.crossed, 440u);
     EXPECT_LE(f.worst_error, 1.6);
   }
-  // ALSTOM_TEST4, a smooth open sheet: measured 12 spline regions, 176 vertices (15.5%) unassigned
-  // between them, 1 feature edge (crossed), max error 0.53 eps0 (0.25 before splines were
-  // parametrized over their smallest box: a 133-vertex region's 1 x 1 fit lands elsewhere).
+  // ALSTOM_TEST4, a smooth open sheet: measured 11 spline regions, 250 vertices (22%) unassigned
+  // between them, 1 feature edge (not crossed), max error 0.53 eps0 (0.25 before splines were
+  // parametrized over their smallest box: a 133-vertex region's 1 x 1 fit lands elsewhere). The
+  // unassigned were 176 (15.5%) before leftovers had to be within 2 eps1 (5.9 degrees here) of a
+  // surface's normal to join it, and regions cut under min_region by settling gave their points up.
   {
     const CadFigures f = cad_figures("cad_meshes/ALSTOM_TEST4.off");
     EXPECT_EQ(f.vertices, 1138u);
     EXPECT_GE(f.regions, 9u);
     EXPECT_LE(f.regions, 15u);
-    EXPECT_LE(f.unassigned, 230u);
+    EXPECT_LE(f.unassigned, 300u);
     EXPECT_LE(f.worst_error, 0.7);
   }
 }
 
-// The analysis finds about half of fandisk's feature-edge vertices sharp; growth stops at the rest
-// by G1, so few regions cross a feature edge. Measured: 17 regions, none unassigned, 22 of 706
-// feature edges crossed (8 before splines were parametrized over their smallest box, which fits
-// narrow faces differently; 1.2x allowed: each is a region boundary off by a vertex). Known shortfall: a
-// pair of freeform fragments merged under one spline carries points up to 1.42 eps0 from it (the
-// generated meshes keep every point within eps0); floor 1.7 eps0, target 1.
+// The analysis finds about half of fandisk's feature-edge vertices sharp; the mesh's own folds
+// (over twice G1) block growth at the rest, so few regions cross a feature edge. Measured: 19
+// regions, 10 vertices unassigned, 7 of 706 feature edges crossed, every point within 0.23 eps0
+// of its surface. Before folds blocked growth, a freeform surface merged with a cone across a
+// crease and leftovers joined it by G0 alone: 17 regions, 22 edges crossed, points up to 0.69 eps0
+// off a spline.
 TEST(SegmentMesh, FandiskRegionsEndAtFeatureEdges) {
   const CadFigures f = cad_figures("cad_meshes/fandisk.off");
   if (f.vertices == 0) GTEST_SKIP() << "needs ../shared/data";
@@ -274,9 +283,104 @@ TEST(SegmentMesh, FandiskRegionsEndAtFeatureEdges) {
   EXPECT_LE(f.regions, 22u);
   EXPECT_LE(f.unassigned, f.vertices / 200);  // 0.5%, 32 vertices: was 22% before the shared engine
   EXPECT_EQ(f.features, 706u);
-  EXPECT_LE(f.crossed, 26u);
-  test::record_shortfall("max_error_in_eps0", f.worst_error, 1.0, false);
-  EXPECT_LE(f.worst_error, 1.7);
+  EXPECT_LE(f.crossed, 10u);
+  EXPECT_LE(f.worst_error, 1.0);
+}
+
+// The regions of a mesh as the CLI makes them (points in the scan context's spatial order, so the
+// order depends on how the part lies), with the crossed feature edges counted as cad_figures() does.
+CadFigures figures_in_spatial_order(Shape shape) {
+  ScanContext context(std::move(shape), {.spatial_order = true});
+  const AnalyzeResult analysis = analyze(context, {});
+  const MeshSegmentResult r = segment_mesh(context, analysis, {});
+  const test::Crossings c = test::crossed_feature_edges(context.shape(), r.region);
+  return {.vertices = context.size(),
+          .regions = r.regions.size(),
+          .unassigned = r.unassigned,
+          .features = c.features,
+          .crossed = c.crossed};
+}
+
+// The same part at another scale, turned, with its axes permuted, and on another tessellation
+// (the remesher keeps fandisk's feature lines, so the truth stays the same), against the file as
+// read. The goal: region counts within 10%, at most 5% of the feature edges crossed.
+// - The file's tessellation in three poses meets it (asserted). Over the 24 axis-aligned poses
+//   (bench/segment_invariance): 17-20 regions against 18, at most 4.4% crossed.
+// - A remesh at the mean edge length does not: 16-18 regions in these poses, up to 2.3% crossed
+//   (15-18 and 7.2% over 8 poses). Recorded as shortfalls, with guards at the measured figures.
+//   Where its regions differ, the file's cylinders became splines.
+// - A remesh at 0.7x the edge length: its vertices lie on the file's flat facets, not on the
+//   part's curved faces, and the analysis measures that as noise (eps0 2.2x the file's), which
+//   holds the first ring beyond a crease: 15 regions, 8.9% crossed (shortfall).
+TEST(SegmentMesh, FandiskRegionsDoNotDependOnScaleTurnOrTessellation) {
+  const std::filesystem::path path = shared("cad_meshes/fandisk.off");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent (needs ../shared/data)";
+  const Shape original = read_shape(path).shape;
+  const std::vector<test::MeshEdge> edges = test::mesh_edges(original.positions, original.triangles);
+  double mean_edge = 0.0;
+  for (const test::MeshEdge& e : edges) mean_edge += (original.positions[e.a] - original.positions[e.b]).norm();
+  mean_edge /= static_cast<double>(edges.size());
+  const CadFigures reference = figures_in_spatial_order(original);
+  std::printf("fandisk as read: %zu regions, %zu unassigned, %zu of %zu feature edges crossed\n", reference.regions,
+              reference.unassigned, reference.crossed, reference.features);
+  EXPECT_LE(reference.crossed, reference.features / 20);
+
+  const AabbTree surface(original.positions, original.triangles);
+  const auto feature_length = [](const Shape& mesh) {
+    double length = 0.0;
+    for (const test::MeshEdge& e : test::feature_edges(mesh, 45.0))
+      if (e.dihedral < 135.0) length += (mesh.positions[e.a] - mesh.positions[e.b]).norm();
+    return length;
+  };
+  // A remesh, checked to be another tessellation of the same surface: its vertices on the
+  // original, few of them the original's vertices, its feature lines as long.
+  const auto remeshed = [&](double relative_length) {
+    Shape copy = test::remesh(original, {relative_length * mean_edge, 30.0, 6});
+    EXPECT_NEAR(feature_length(copy), feature_length(original), 0.01 * feature_length(original));
+    std::size_t kept_vertices = 0;
+    double farthest = 0.0;
+    for (const Eigen::Vector3f& p : copy.positions) {
+      const ClosestPoint c = surface.closest(p.cast<double>());
+      farthest = std::max(farthest, std::sqrt(c.distance2));
+      kept_vertices += c.barycentric.maxCoeff() > 1.0 - 1e-6;
+    }
+    EXPECT_LE(farthest, 1e-5 * mean_edge);
+    EXPECT_LE(kept_vertices, copy.size() / 3);
+    std::printf("remeshed at %.2fx the mean edge: %zu vertices, %zu of them the original's\n", relative_length, copy.size(),
+                kept_vertices);
+    return copy;
+  };
+  const std::vector<test::Pose> poses = test::three_poses();
+  using test::posed;
+  const auto report = [&](const char* tessellation, const test::Pose& pose, const CadFigures& f) {
+    std::printf("%s, %s: %zu regions, %zu unassigned, %zu of %zu feature edges crossed\n", tessellation, pose.name.c_str(),
+                f.regions, f.unassigned, f.crossed, f.features);
+    EXPECT_LE(f.unassigned, f.vertices / 200) << pose.name;
+  };
+  for (const test::Pose& pose : poses) {
+    const CadFigures f = figures_in_spatial_order(posed(original, pose));
+    report("as read", pose, f);
+    EXPECT_GE(10 * f.regions, 9 * reference.regions) << pose.name;
+    EXPECT_LE(10 * f.regions, 11 * reference.regions) << pose.name;
+    EXPECT_LE(f.crossed, f.features / 20) << pose.name;
+  }
+  const Shape remesh = remeshed(1.0);
+  double worst_count = 0.0, worst_crossed = 0.0;
+  for (const test::Pose& pose : poses) {
+    const CadFigures f = figures_in_spatial_order(posed(remesh, pose));
+    report("remeshed", pose, f);
+    worst_count = std::max(worst_count, std::abs(double(f.regions) / double(reference.regions) - 1.0));
+    worst_crossed = std::max(worst_crossed, double(f.crossed) / double(f.features));
+  }
+  test::record_shortfall("fandisk_remesh_region_count_off", worst_count, 0.10, false);
+  test::record_shortfall("fandisk_remesh_crossed_share", worst_crossed, 0.05, false);
+  EXPECT_LE(worst_count, 0.15);
+  EXPECT_LE(worst_crossed, 0.05);
+  const CadFigures dense = figures_in_spatial_order(posed(remeshed(0.7), poses[1]));
+  report("remeshed at 0.7x", poses[1], dense);
+  const double dense_crossed = double(dense.crossed) / double(dense.features);
+  test::record_shortfall("fandisk_dense_remesh_crossed_share", dense_crossed, 0.05, false);
+  EXPECT_LE(dense_crossed, 0.12);
 }
 
 }  // namespace

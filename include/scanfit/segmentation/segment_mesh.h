@@ -82,7 +82,9 @@ struct MeshSegmentResult {
 //!    rings from its border and from sharp vertices, larger clusters first; then every vertex in
 //!    increasing noise_g0, for parts too speckled in labels to leave a cluster.
 //! 2. Growth over the context's graph (the mesh edges), as segment_points() steps 3 and 4, with G1
-//!    against the context's normals; growth never enters a sharp vertex.
+//!    against the context's normals; growth never enters a sharp vertex or a fold (a vertex with a
+//!    face turned from its normal by more than the G1 noise, 15 degrees and 3x the median turn).
+//!    Leftovers join a surface within twice the G1 noise of their normals.
 //! 3. Hole removal: unassigned islands and small regions enclosed by one region join it when its
 //!    surface holds them. 4. Every region is refitted on all its vertices where that does better.
 //! Deterministic and independent of the thread count.
