@@ -278,7 +278,7 @@ std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& gro
           const Projection p = out.foot.empty() ? surface.project(x) : surface.project(x, out.foot[j].cast<double>());
           d = std::abs(p.signed_distance);
           foot = p.parameters.cast<float>();
-          if (test_normal && std::abs(p.normal.dot(grower.normal(i))) < cos_angle) continue;
+          if (test_normal && !(std::abs(p.normal.dot(grower.normal(i))) >= cos_angle)) continue;  // NaN fails
         }
         if (d >= limits[r]) continue;
         if (d < best || (d == best && choice[o].region >= 0 && r < choice[o].region))
@@ -926,7 +926,7 @@ bool RegionGrower::join_larger(Fragments& fragments, std::int32_t a, bool into_g
 // limit is eps1, and 0.2 rad at least (fandisk's spline took a cone in across a 29 degree edge, and
 // its regions across a crease went 12 -> 51 edges). A primitive's surface refitted to two regions
 // cannot bend round an edge, and fits of a primitive's halves may meet at more (the sample's
-// fillet: 5.8 degrees): not tested. Up to 256 contacts.
+// fillet: 5.8 degrees): not tested. Every m-th contact, m the largest leaving at least 256.
 bool RegionGrower::meet_tangent(Fragments& fragments, std::int32_t a, std::int32_t b, bool both_freeform) const {
   constexpr std::size_t k_contacts = 256;
   // Ids are a pass's old ones until renumber(): b's points may carry the id of a region it took in.
@@ -1123,8 +1123,14 @@ std::size_t RegionGrower::release_shrunk_regions() {
   for (const std::int32_t r : out_.region)
     if (r >= 0) ++count[r];
   std::size_t released = 0;
-  for (std::int32_t& r : out_.region)
-    if (r >= 0 && count[r] < params_.min_region) r = -1, ++released;
+  for (std::size_t i = 0; i < out_.region.size(); ++i) {
+    std::int32_t& r = out_.region[i];
+    if (r < 0 || count[r] >= params_.min_region) continue;
+    r = -1;
+    out_.gap[i] = 0.0f;
+    if (!out_.foot.empty()) out_.foot[i] = Eigen::Vector2f::Zero();
+    ++released;
+  }
   return released;
 }
 

@@ -370,7 +370,8 @@ MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analys
   // degrees (couplingdown: 40), and a fold of twice that is still no crease.
   const double g1_noise =
       params.angle > 0.0 ? params.angle : params.g1_factor * unoriented_g1_threshold(analysis, params.percentile);
-  result.angle = params.angle > 0.0 ? params.angle : std::clamp(g1_noise, std::numbers::pi / 90.0, std::numbers::pi / 6.0);
+  constexpr double k_least_angle = std::numbers::pi / 90.0;
+  result.angle = params.angle > 0.0 ? params.angle : std::clamp(g1_noise, k_least_angle, std::numbers::pi / 6.0);
   result.min_region = params.min_region > 0 ? params.min_region : std::max(params.min_seed, n / 2000);
   result.max_hole = params.max_hole > 0 ? params.max_hole : n / 100;
   if (n == 0) return result;
@@ -412,7 +413,7 @@ MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analys
                                      .growth_stop = params.growth_stop,
                                      .absorb_factor = params.absorb_factor,
                                      .absorb_waves = params.absorb_waves,
-                                     .absorb_angle = 2.0 * g1_noise,
+                                     .absorb_angle = 2.0 * std::max(g1_noise, k_least_angle),
                                      .progress = params.progress,
                                      .kinds = params.kinds};
   growth::grow_regions(positions, growth::Normals(normals), growth::Adjacency(graph), blocked, seeds, growth_params, out);

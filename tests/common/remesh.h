@@ -1,9 +1,12 @@
 #pragma once
 // Another tessellation of the same surface, for the tests that ask whether a result depends on the
 // mesh: isotropic remeshing (Botsch and Kobbelt 2004: split long edges, collapse short ones, flip
-// towards valence 6, relax in the tangent plane, project back) that keeps every feature edge as a
-// line. Feature vertices stay on the input's feature polylines exactly (they are input vertices or
-// midpoints of input feature edges, and are never relaxed); the others are projected onto the input.
+// towards valence 6, relax in the tangent plane, project back) that keeps the feature lines (and
+// the border). Feature vertices are input vertices or midpoints of input feature edges and are
+// never moved, so they stay on the input's feature polylines; one leaves its line only where the
+// line runs straight through it (within 10 degrees), so the line's corners stay. The others are
+// projected onto the input. No collapse or relaxation turns a face by more than 20 degrees, and no
+// collapse leaves a sliver.
 //
 // Each pass works on adjacency built at its start and touches an edge only while none of its
 // neighbourhood has changed in that pass, so no operation reads stale adjacency; the next pass
@@ -46,7 +49,8 @@ class Remesher {
   Shape run() {
     const double high = 4.0 / 3.0 * params_.target_length, low = 4.0 / 5.0 * params_.target_length;
     for (int iteration = 0; iteration < params_.iterations; ++iteration) {
-      while (split_pass(high) > 0) {
+      // Each pass at least halves the longest edge a face keeps; the bound guards a degenerate input.
+      for (int pass = 0; pass < 64 && split_pass(high) > 0; ++pass) {
       }
       for (int pass = 0; pass < 4 && collapse_pass(low, high) > 0; ++pass) {
       }
@@ -134,19 +138,27 @@ class Remesher {
     std::vector<char> touched(triangles_.size(), 0);
     int count = 0;
     for (Edge e : edges()) {
-      if (e.faces != 2 || touched[e.f0] || touched[e.f1]) continue;
+      if (e.faces > 2 || touched[e.f0] || (e.faces == 2 && touched[e.f1])) continue;
       if ((positions_[e.a] - positions_[e.b]).norm() <= high) continue;
       if (!runs(e.f0, e.a, e.b)) std::swap(e.f0, e.f1);  // f0 runs a -> b, f1 runs b -> a
-      const std::uint32_t c = opposite(e.f0, e.a, e.b), d = opposite(e.f1, e.a, e.b);
+      if (e.faces == 1 && !runs(e.f0, e.a, e.b)) {       // a border edge: its one face runs b -> a
+        std::swap(e.a, e.b);
+        e.f0 = e.f1;
+      }
       const auto m = static_cast<std::uint32_t>(positions_.size());
       positions_.push_back(0.5 * (positions_[e.a] + positions_[e.b]));
+      const std::uint32_t c = opposite(e.f0, e.a, e.b);
       triangles_[e.f0] = {e.a, m, c};
-      triangles_[e.f1] = {e.b, m, d};
       triangles_.push_back({m, e.b, c});
-      triangles_.push_back({m, e.a, d});
+      touched[e.f0] = 1;
+      if (e.faces == 2) {
+        const std::uint32_t d = opposite(e.f1, e.a, e.b);
+        triangles_[e.f1] = {e.b, m, d};
+        triangles_.push_back({m, e.a, d});
+        touched[e.f1] = 1;
+      }
       alive_.resize(triangles_.size(), 1);
       touched.resize(triangles_.size(), 1);
-      touched[e.f0] = touched[e.f1] = 1;
       if (features_.erase(key(e.a, e.b)) > 0) {
         features_.insert(key(e.a, m));
         features_.insert(key(m, e.b));
@@ -172,9 +184,10 @@ class Remesher {
       const int fa = feature_degree(e.a), fb = feature_degree(e.b);
       std::uint32_t removed = e.a, kept = e.b;
       Eigen::Vector3d at = 0.5 * (positions_[e.a] + positions_[e.b]);
-      if (is_feature(e.a, e.b)) {  // slide along the line: the removed end must be inside it
+      if (is_feature(e.a, e.b)) {  // along the line: the removed end must be inside it, the line straight
         if (fa != 2 && fb != 2) continue;
         if (fa != 2) std::swap(removed, kept);
+        if (!straight_through(removed, kept)) continue;
         at = positions_[kept];
       } else if (fa > 0 || fb > 0) {  // a feature vertex stays where it is
         if (fa > 0 && fb > 0) continue;
@@ -202,8 +215,18 @@ class Remesher {
     return count;
   }
 
+  // Whether the feature line through `removed` (coming from `kept`) goes on within 10 degrees.
+  bool straight_through(std::uint32_t removed, std::uint32_t kept) const {
+    const Eigen::Vector3d in = (positions_[removed] - positions_[kept]).normalized();
+    for (std::uint32_t w : neighbours_[removed])
+      if (w != kept && is_feature(removed, w))
+        return in.dot((positions_[w] - positions_[removed]).normalized()) >= std::cos(10.0 * std::numbers::pi / 180.0);
+    return false;
+  }
+
   // The link condition (the ends share exactly the two opposite corners), no corner left with
-  // fewer than 3 neighbours, no edge made longer than `high`, no face turned or made degenerate.
+  // fewer than 3 neighbours, no edge made longer than `high`, no face turned by more than 20
+  // degrees (turns of 60 added up over passes to folds on a coarse mesh), no sliver.
   bool collapse_keeps_the_mesh(const Edge& e, std::uint32_t removed, std::uint32_t kept, const Eigen::Vector3d& at,
                                double high) const {
     std::vector<std::uint32_t> common;
@@ -223,7 +246,10 @@ class Remesher {
         Eigen::Vector3d p[3];
         for (int k = 0; k < 3; ++k) p[k] = t[k] == removed || t[k] == kept ? at : positions_[t[k]];
         const Eigen::Vector3d cross = (p[1] - p[0]).cross(p[2] - p[0]);
-        if (cross.norm() < 1e-12 * high * high || cross.normalized().dot(before) < 0.5) return false;
+        // 4 sqrt(3) area / the edges' squares: 1 for an equilateral face, 0 for a degenerate one.
+        const double quality = 2.0 * std::sqrt(3.0) * cross.norm() /
+                               ((p[1] - p[0]).squaredNorm() + (p[2] - p[1]).squaredNorm() + (p[0] - p[2]).squaredNorm());
+        if (!(quality >= 0.1) || cross.normalized().dot(before) < std::cos(20.0 * std::numbers::pi / 180.0)) return false;
       }
     return true;
   }
@@ -273,7 +299,17 @@ class Remesher {
       centroid /= static_cast<double>(neighbours_[v].size());
       const Eigen::Vector3d n = normal[v].normalized();
       const Eigen::Vector3d step = centroid - positions_[v];
-      moved[v] = tree_.closest(positions_[v] + step - n.dot(step) * n).point;
+      const Eigen::Vector3d to = tree_.closest(positions_[v] + step - n.dot(step) * n).point;
+      // Not where a face of it would turn by more than 20 degrees (projected across a narrow
+      // feature, a gear's tooth).
+      const bool keeps_faces = std::all_of(faces_of_[v].begin(), faces_of_[v].end(), [&](std::uint32_t f) {
+        Eigen::Vector3d p[3];
+        for (int k = 0; k < 3; ++k) p[k] = triangles_[f][k] == v ? to : positions_[triangles_[f][k]];
+        const Eigen::Vector3d cross = (p[1] - p[0]).cross(p[2] - p[0]);
+        return cross.squaredNorm() > 0.0 &&
+               cross.normalized().dot(face_normal(f)) >= std::cos(20.0 * std::numbers::pi / 180.0);
+      });
+      if (keeps_faces) moved[v] = to;
     }
     positions_ = std::move(moved);
   }
