@@ -666,7 +666,11 @@ void RegionGrower::rechoose_kind(Attempt& attempt) {
 // and the first that grows the region is kept. Their fits run side by side. Not after a simpler
 // kind was chosen on the whole region.
 void RegionGrower::promote(Attempt& attempt) {
-  if (attempt.growing || attempt.simpler || spent(attempt)) return;
+  // Not a region under half of min_region: it is dropped unless it grows past min_region, and a
+  // more complex kind fitted to so few points grows it by their noise if at all (the table scene
+  // spent 7.4 of its 11.6 s of growth on 1,943 attempts that ended under min_region, most of it
+  // in promotions; 3.6 s without them, 4 regions and 0.2% of the points otherwise).
+  if (attempt.growing || attempt.simpler || spent(attempt) || 2 * grown_.members.size() < params_.min_region) return;
   promotions_.clear();
   for (const SurfaceKind kind : params_.kinds)
     if (kind > attempt.surface.kind()) promotions_.push_back(kind);

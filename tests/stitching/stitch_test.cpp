@@ -318,12 +318,12 @@ std::vector<double> truth_rms(const Shape& truth, const SurfaceModel& model) {
 
 // The panel as segmented (200k points, noise 0.05 mm): two splines across the crease, the
 // fillet's cylinder, the flange's plane. The splines, and the primitives of tangent seams, are
-// refitted to targets on their seams. Measured: lower-fillet 0.028 -> 0.0042 mm at 1.0 degrees on
-// average (0.74 before); fillet-flange 0.013 -> 0.0012 mm at 0.44 degrees (0.28 before; collection
+// refitted to targets on their seams. Measured: lower-fillet 0.031 -> 0.0041 mm at 1.04 degrees on
+// average (0.84 before); fillet-flange 0.0082 -> 0.0013 mm at 0.48 degrees (0.22 before; collection
 // closed it by turning the cylinder across the plane, 2.1 degrees); the crease 2e-5 (the splines
 // intersect) at 20.0 degrees. The noise-free surface comes nearer to the plane and the cylinder
-// (0.0041 -> 0.0020 and 0.0033 mm RMS) and stays as near to the lower spline (0.0064 -> 0.0062);
-// the upper spline's 0.033 mm is the segmentation's fit. G1 (0.2 degrees on tangent seams) is not
+// (0.0041 -> 0.0022 and 0.0040 -> 0.0038 mm RMS) and stays as near to the lower spline (0.0062 ->
+// 0.0061); the upper spline's 0.0126 mm is the segmentation's fit. G1 (0.2 degrees on tangent seams) is not
 // asked here: not reached (see the README).
 TEST(Stitch, PanelSegmentsMeet) {
   GenerateResult generated = generate("panel", {.points = 200000});
@@ -348,9 +348,10 @@ TEST(Stitch, PanelSegmentsMeet) {
     if (a == SurfaceKind::Spline && b == SurfaceKind::Spline) {
       EXPECT_NEAR(p.after.angle_mean / k_degree, synthetic::panel::k_crease_angle_deg, 0.5) << "the crease";
     } else {
-      // Tangent seams: they start apart and end turned by a few tenths of a degree at most
+      // Tangent seams: they start apart (the fillet-flange seam by 0.16 sigma since small regions
+      // are no longer promoted; 0.26 before) and end turned by a few tenths of a degree at most
       // (collection turned them by 2).
-      EXPECT_GT(p.before.gap_max, 0.25 * sigma) << p.a << "-" << p.b;
+      EXPECT_GT(p.before.gap_max, 0.1 * sigma) << p.a << "-" << p.b;
       EXPECT_LE(p.after.angle_mean / k_degree, p.before.angle_mean / k_degree + 0.35) << p.a << "-" << p.b;
     }
   }
