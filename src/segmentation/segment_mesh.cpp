@@ -131,6 +131,23 @@ std::vector<std::uint32_t> cluster_seeds(const NeighborGraph& graph, std::span<c
   return seeds;
 }
 
+// Seeds: the eroded clusters' deepest vertices, larger clusters first (`clusters` of them); then,
+// for what they leave (parts too speckled in labels to keep a cluster: coarse or CAD meshes), every
+// vertex in increasing distance to its analysis fit (the smoothest places first; ties by index).
+std::vector<std::uint32_t> seed_order(const NeighborGraph& graph, const AnalyzeResult& analysis,
+                                      std::span<const std::uint8_t> blocked, const MeshSegmentParams& params,
+                                      std::size_t& clusters) {
+  std::vector<std::uint32_t> seeds = cluster_seeds(graph, analysis.hk_label, blocked, params.erosion, params.min_seed);
+  clusters = seeds.size();
+  const std::span<const float> g0 = analysis.curvature.noise_g0;
+  std::vector<std::uint32_t> rest(graph.size());
+  std::iota(rest.begin(), rest.end(), 0u);
+  tbb::parallel_sort(rest.begin(), rest.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return g0[a] < g0[b] || (g0[a] == g0[b] && a < b); });
+  seeds.insert(seeds.end(), rest.begin(), rest.end());
+  return seeds;
+}
+
 // Every m-th of `members` (m the smallest leaving at most `limit`): indices, positions, normals.
 void fit_sample(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> normals,
                 std::span<const std::uint32_t> members, std::size_t limit, std::vector<std::uint32_t>& sample,
@@ -381,19 +398,9 @@ MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analys
   // A fold beyond twice the normals' noise (and 30 degrees) is no noise: the mesh turns there.
   const std::vector<std::uint8_t> blocked =
       blocked_vertices(shape, normals, analysis.sharp.sharp, std::max(std::numbers::pi / 6.0, 2.0 * g1_noise));
-  // Seeds: the eroded clusters' deepest vertices, larger clusters first; then, for what they leave
-  // (parts too speckled in labels to keep a cluster: coarse or CAD meshes), every vertex in
-  // increasing distance to its analysis fit (the smoothest places first; ties by index).
-  std::vector<std::uint32_t> seeds = cluster_seeds(graph, analysis.hk_label, blocked, params.erosion, params.min_seed);
-  result.seeds = seeds.size();
-  {
-    const std::span<const float> g0 = analysis.curvature.noise_g0;
-    std::vector<std::uint32_t> rest(n);
-    std::iota(rest.begin(), rest.end(), 0u);
-    tbb::parallel_sort(rest.begin(), rest.end(),
-                       [&](std::uint32_t a, std::uint32_t b) { return g0[a] < g0[b] || (g0[a] == g0[b] && a < b); });
-    seeds.insert(seeds.end(), rest.begin(), rest.end());
-  }
+  std::size_t cluster_count = 0;
+  const std::vector<std::uint32_t> seeds = seed_order(graph, analysis, blocked, params, cluster_count);
+  result.seeds = cluster_count;
   result.seconds_seeds = seconds_since(start);
 
   const auto growth_start = Clock::now();
