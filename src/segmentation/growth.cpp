@@ -241,8 +241,9 @@ void place_region(std::span<const Eigen::Vector3f> positions, const Adjacency& a
 // Waves of reassignment of `open` points to the touching region (own included) whose surface is
 // nearest and within `limits[r]` of region r: an unlabeled point joins one, a labeled one moves to
 // a nearer one (ties to the lower id, its own region first); with `angle`, only to a surface within
-// that angle of the point's normal. Each wave decides its points from the labels before it; the next wave decides again the points next to one that changed, unlabeled
-// ones only while `absorbing`. Returns the points that changed.
+// that angle of the point's normal. Each wave decides its points from the labels before it; the
+// next wave decides again the points next to one that changed, unlabeled ones only while
+// `absorbing`. Returns the points that changed.
 std::size_t settle(std::span<const Eigen::Vector3f> positions, const Grower& grower, std::span<const double> limits,
                    double angle, bool absorbing, int waves, std::vector<std::uint32_t> open, Output& out) {
   // G1 as well where asked, but not at blocked points: their normals straddle the crease.
@@ -433,6 +434,7 @@ class RegionGrower {
   std::size_t settle_boundaries(std::span<const double> limits);
   std::size_t dissolve_islands(std::span<const double> limits);
   std::size_t release_shrunk_regions();
+  std::vector<std::size_t> region_sizes() const;
   void drop_empty_regions();
 
   std::span<const Eigen::Vector3f> positions_;
@@ -668,8 +670,8 @@ void RegionGrower::rechoose_kind(Attempt& attempt) {
 void RegionGrower::promote(Attempt& attempt) {
   // Not a region under half of min_region: it is dropped unless it grows past min_region, and a
   // more complex kind fitted to so few points grows it by their noise if at all (the table scene
-  // spent 7.4 of its 11.6 s of growth on 1,943 attempts that ended under min_region, most of it
-  // in promotions; 3.6 s without them, 4 regions and 0.2% of the points otherwise).
+  // spent 7.4 of its 11.6 s of growth on 1,943 attempts that ended under min_region, most of it in
+  // promotions; 3.6 s without them, for one region fewer and 0.2% more of the points unassigned).
   if (attempt.growing || attempt.simpler || spent(attempt) || 2 * grown_.members.size() < params_.min_region) return;
   promotions_.clear();
   for (const SurfaceKind kind : params_.kinds)
@@ -1123,9 +1125,7 @@ std::size_t RegionGrower::dissolve_islands(std::span<const double> limits) {
 // edge: whether one survives depends on the order growth met the edge, so on the points' order)
 // give their points up; absorb() then gives each to a touching region that holds it, or none.
 std::size_t RegionGrower::release_shrunk_regions() {
-  std::vector<std::size_t> count(out_.regions.size(), 0);
-  for (const std::int32_t r : out_.region)
-    if (r >= 0) ++count[r];
+  const std::vector<std::size_t> count = region_sizes();
   std::size_t released = 0;
   for (std::size_t i = 0; i < out_.region.size(); ++i) {
     std::int32_t& r = out_.region[i];
@@ -1138,12 +1138,17 @@ std::size_t RegionGrower::release_shrunk_regions() {
   return released;
 }
 
-// Regions that dissolve_islands() or release_shrunk_regions() took every point of (slivers along another's edge) are gone;
-// the ids of the rest are compacted in their order.
-void RegionGrower::drop_empty_regions() {
+std::vector<std::size_t> RegionGrower::region_sizes() const {
   std::vector<std::size_t> count(out_.regions.size(), 0);
   for (const std::int32_t r : out_.region)
     if (r >= 0) ++count[r];
+  return count;
+}
+
+// Regions that dissolve_islands() or release_shrunk_regions() took every point of (slivers along
+// another's edge) are gone; the ids of the rest are compacted in their order.
+void RegionGrower::drop_empty_regions() {
+  const std::vector<std::size_t> count = region_sizes();
   if (std::find(count.begin(), count.end(), 0u) == count.end()) return;
   std::vector<std::int32_t> new_id(out_.regions.size(), -1);
   std::vector<SegmentRegion> kept;
