@@ -383,8 +383,8 @@ MeshSegmentResult segment_mesh(ScanContext& context, const AnalyzeResult& analys
   result.distance = params.distance > 0.0
                         ? params.distance
                         : std::clamp(params.g0_factor * analysis.noise_g0_threshold, 1e-3 * spacing, spacing);
-  // The normals' noise as measured, before the clamp: a coarse mesh's facets scatter more than 30
-  // degrees (couplingdown: 40), and a fold of twice that is still no crease.
+  // The normals' noise as measured, before the clamp: a coarse mesh's facets scatter by more than
+  // 30 degrees (couplingdown's eps1 is clamped there), and a fold of twice that is still no crease.
   const double g1_noise =
       params.angle > 0.0 ? params.angle : params.g1_factor * unoriented_g1_threshold(analysis, params.percentile);
   constexpr double k_least_angle = std::numbers::pi / 90.0;
