@@ -46,10 +46,7 @@ int main(int argc, char** argv) {
   }
   try {
     const Shape mesh = read_shape(argv[1]).shape;
-    const std::vector<test::MeshEdge> edges = test::mesh_edges(mesh.positions, mesh.triangles);
-    double mean_edge = 0.0;
-    for (const test::MeshEdge& e : edges) mean_edge += (mesh.positions[e.a] - mesh.positions[e.b]).norm();
-    mean_edge /= static_cast<double>(std::max<std::size_t>(edges.size(), 1));
+    const double mean_edge = test::mean_edge_length(mesh);
     const Figures reference = segmented(mesh);
     std::printf("%s as read: %zu regions, %.1f%% of feature edges crossed\n", argv[1], reference.regions,
                 100.0 * reference.crossed_share);

@@ -515,25 +515,22 @@ std::vector<Eigen::Vector2d> plane_parameters(std::span<const Eigen::Vector3d> p
   // half) holds empty corners, so the spans are longer on the points than their count says (0.065
   // mm RMS where the turned box gives 0.051 at about the same span length, a merged piece of
   // `generate hood`; its sheet stayed in two to six pieces on three of five scans without it).
-  const auto box = [&](double angle, Eigen::Vector2d& low, Eigen::Vector2d& high) {
-    const Eigen::Matrix2d turn = Eigen::Rotation2Dd(angle).toRotationMatrix().transpose();
-    low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  const auto sides = [&](const Eigen::Matrix2d& turn) {
+    Eigen::Vector2d low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), high = -low;
     for (const Eigen::Vector2d& t : plane) {
       const Eigen::Vector2d r = turn * t;
       low = low.cwiseMin(r), high = high.cwiseMax(r);
     }
-    return (high - low).prod();
+    return (high - low).eval();
   };
-  double best_angle = 0.0, best_area = std::numeric_limits<double>::infinity();
-  Eigen::Vector2d low, high;
+  Eigen::Matrix2d best_turn = Eigen::Matrix2d::Identity();
+  extent = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   for (int step = 0; step < 30; ++step) {
-    const double angle = step * 3.0 * std::numbers::pi / 180.0, area = box(angle, low, high);
-    if (area < best_area) best_area = area, best_angle = angle;
+    const Eigen::Matrix2d turn = Eigen::Rotation2Dd(step * 3.0 * std::numbers::pi / 180.0).toRotationMatrix().transpose();
+    const Eigen::Vector2d e = sides(turn);
+    if (e.prod() < extent.prod()) extent = e, best_turn = turn;
   }
-  box(best_angle, low, high);
-  const Eigen::Matrix2d turn = Eigen::Rotation2Dd(best_angle).toRotationMatrix().transpose();
-  for (Eigen::Vector2d& t : plane) t = turn * t;
-  extent = high - low;
+  for (Eigen::Vector2d& t : plane) t = best_turn * t;
   return plane;
 }
 

@@ -61,9 +61,7 @@ std::vector<std::uint8_t> blocked_vertices(const Shape& shape, std::span<const E
         }
       },
       4096);
-  std::vector<float> sorted = closest;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double median_turn = std::acos(std::min(1.0, double(sorted[sorted.size() / 2])));
+  const double median_turn = std::acos(std::min(1.0, percentile({closest.begin(), closest.end()}, 50.0)));
   const auto limit =
       static_cast<float>(std::cos(std::min(std::numbers::pi / 2.0, std::max(0.5 * fold, 3.0 * median_turn))));
   std::vector<std::uint8_t> blocked(sharp.begin(), sharp.end());

@@ -75,15 +75,29 @@ inline std::vector<MeshEdge> feature_edges(const Shape& mesh, double degrees) {
   return edges;
 }
 
-// Feature edges over 45 degrees (an edge over 135 is a triangle wound the other way, as ALSTOM_TEST4
-// has 15 on a smooth sheet, not a crease), and how many a region crosses: holds the vertices on
-// both sides of it. `region` per vertex of `mesh`, -1 for none.
+// The creases the CAD-mesh tests take as truth: edges over 45 degrees, but not over 135 (a
+// triangle wound the other way, as ALSTOM_TEST4 has 15 on a smooth sheet, is no crease).
+inline std::vector<MeshEdge> crease_edges(const Shape& mesh) {
+  std::vector<MeshEdge> creases = feature_edges(mesh, 45.0);
+  std::erase_if(creases, [](const MeshEdge& e) { return e.dihedral >= 135.0; });
+  return creases;
+}
+
+// The mean length of a mesh's interior edges.
+inline double mean_edge_length(const Shape& mesh) {
+  const std::vector<MeshEdge> edges = mesh_edges(mesh.positions, mesh.triangles);
+  double sum = 0.0;
+  for (const MeshEdge& e : edges) sum += (mesh.positions[e.a] - mesh.positions[e.b]).norm();
+  return sum / static_cast<double>(std::max<std::size_t>(edges.size(), 1));
+}
+
+// The crease edges, and how many a region crosses: holds the vertices on both sides of it.
+// `region` per vertex of `mesh`, -1 for none.
 struct Crossings {
   std::size_t features = 0, crossed = 0;
 };
 inline Crossings crossed_feature_edges(const Shape& mesh, std::span<const std::int32_t> region) {
-  std::vector<MeshEdge> features = feature_edges(mesh, 45.0);
-  std::erase_if(features, [](const MeshEdge& e) { return e.dihedral >= 135.0; });
+  const std::vector<MeshEdge> features = crease_edges(mesh);
   Crossings c{.features = features.size()};
   for (const MeshEdge& e : features)
     c.crossed += region[e.opposite[0]] >= 0 && region[e.opposite[0]] == region[e.opposite[1]];

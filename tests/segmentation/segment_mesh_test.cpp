@@ -317,10 +317,7 @@ TEST(SegmentMesh, FandiskRegionsDoNotDependOnScaleTurnOrTessellation) {
   const std::filesystem::path path = shared("cad_meshes/fandisk.off");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent (needs ../shared/data)";
   const Shape original = read_shape(path).shape;
-  const std::vector<test::MeshEdge> edges = test::mesh_edges(original.positions, original.triangles);
-  double mean_edge = 0.0;
-  for (const test::MeshEdge& e : edges) mean_edge += (original.positions[e.a] - original.positions[e.b]).norm();
-  mean_edge /= static_cast<double>(edges.size());
+  const double mean_edge = test::mean_edge_length(original);
   const CadFigures reference = figures_in_spatial_order(original);
   std::printf("fandisk as read: %zu regions, %zu unassigned, %zu of %zu feature edges crossed\n", reference.regions,
               reference.unassigned, reference.crossed, reference.features);
@@ -329,8 +326,7 @@ TEST(SegmentMesh, FandiskRegionsDoNotDependOnScaleTurnOrTessellation) {
   const AabbTree surface(original.positions, original.triangles);
   const auto feature_length = [](const Shape& mesh) {
     double length = 0.0;
-    for (const test::MeshEdge& e : test::feature_edges(mesh, 45.0))
-      if (e.dihedral < 135.0) length += (mesh.positions[e.a] - mesh.positions[e.b]).norm();
+    for (const test::MeshEdge& e : test::crease_edges(mesh)) length += (mesh.positions[e.a] - mesh.positions[e.b]).norm();
     return length;
   };
   // A remesh, checked to be another tessellation of the same surface: its vertices on the

@@ -25,8 +25,9 @@ struct SegmentParams {
   double seed_radius = 0.0;     //!< rho_S, model units; 0 = 3 x the mean spacing (about 30 points)
   std::size_t min_region = 0;   //!< smallest region kept, points; 0 = n / 2000, within 100 to 1,000
   std::size_t fit_sample = 2048;//!< regions are fitted on every m-th point, m the smallest leaving at most this many
-  int max_iterations =
-      25;  //!< refit-and-regrow rounds per region at most, not counting rounds that extend it by more than growth_stop (8x this in all)
+  //! refit-and-regrow rounds per region at most, not counting rounds that extend it by more than
+  //! growth_stop (8x this in all)
+  int max_iterations = 25;
   double growth_stop = 0.01;    //!< a region has stopped when a regrow adds less than this fraction of it
   double absorb_factor = 2.0;   //!< leftovers join an adjacent region within absorb_factor x eps0 (G0 only)
   //! kinds allowed, simplest first (the principle of simplest shape picks among them); the spline's
