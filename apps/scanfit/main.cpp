@@ -2,11 +2,13 @@
 // maps failures to exit codes (0 success, 1 bad input or failed run, 2 bad usage, 130 and 143
 // interrupted by SIGINT and SIGTERM).
 
+#include <malloc.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <csignal>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <string_view>
@@ -40,6 +42,18 @@ void handle_interrupts() {
   for (const int signal : {SIGINT, SIGTERM}) sigaction(signal, &action, nullptr);
 }
 
+// Freed memory stays with the process for the next allocation instead of going back to the
+// kernel: every stage allocates and frees per-point arrays many times, and a fresh page costs a
+// fault and a clear (about 2 ms per MB on the 2-core virtual machines we measure on; smoothing 1M
+// points 3.8 -> 3.5 s). The peak stays what is in use at once.
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest: bigger blocks are always mapped afresh
+  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+  mallopt(M_TOP_PAD, 64 << 20);
+#endif
+}
+
 //! Lists each command with the first line of its description (as git and cmake do); the whole text
 //! stays in `scanfit <command> --help`.
 class CommandListFormatter : public CLI::Formatter {
@@ -60,6 +74,7 @@ class CommandListFormatter : public CLI::Formatter {
 
 int main(int argc, char** argv) {
   handle_interrupts();
+  keep_freed_memory();
   CLI::App app{
       "scanfit: noisy 3D scans to fair, tolerance-bounded surfaces.\n"
       "Smooth, analyse curvature and sharp edges, segment into fitted surfaces, stitch them C0,\n"

@@ -94,32 +94,39 @@ struct NormalEquations {
   double weight = 0.0;
 };
 
-// Fixed-size accumulation: the monomial count is a template argument so the rank-one updates unroll.
+// Every entry of A is a weighted moment: r_s r_t = u^(i_s + i_t) v^(j_s + j_t), so the sums of
+// u^a v^b over a + b <= 2 x order (15 for order 2, against A's 36 entries) and of h u^i v^j over
+// i + j <= order make A and b. The order is a template argument so the loops unroll.
 template <int Order>
 void accumulate(std::span<const Eigen::Vector3d> points, std::span<const double> weights, double inverse_scale,
                 NormalEquations& equations) {
-  constexpr int terms = height_coefficient_count(Order);
-  Eigen::Matrix<double, terms, terms> A = Eigen::Matrix<double, terms, terms>::Zero();
-  Eigen::Matrix<double, terms, 1> b = Eigen::Matrix<double, terms, 1>::Zero();
-  Eigen::Matrix<double, terms, 1> row;
-  double hh = 0.0, weight = 0.0;
+  constexpr int degree = 2 * Order;
+  double moments[degree + 1][degree + 1] = {};
+  double height_moments[Order + 1][Order + 1] = {};
+  double hh = 0.0;
   for (std::size_t k = 0; k < points.size(); ++k) {
     const double w = weights.empty() ? 1.0 : weights[k];
     const double u = points[k].x() * inverse_scale, v = points[k].y() * inverse_scale;
     const double h = points[k].z() * inverse_scale;
-    const auto pu = powers(u, Order);
-    const auto pv = powers(v, Order);
-    for_each_term(Order, [&](int t, int i, int j) { row[t] = pu[i] * pv[j]; });
-    const Eigen::Matrix<double, terms, 1> weighted = w * row;
-    A.noalias() += weighted * row.transpose();
-    b.noalias() += h * weighted;
+    double pu[degree + 1], pv[degree + 1];
+    pu[0] = w;  // weighted powers of u, plain powers of v
+    pv[0] = 1.0;
+    for (int a = 1; a <= degree; ++a) {
+      pu[a] = pu[a - 1] * u;
+      pv[a] = pv[a - 1] * v;
+    }
+    for (int a = 0; a <= degree; ++a)
+      for (int b = 0; a + b <= degree; ++b) moments[a][b] += pu[a] * pv[b];
+    for (int a = 0; a <= Order; ++a)
+      for (int b = 0; a + b <= Order; ++b) height_moments[a][b] += h * pu[a] * pv[b];
     hh += w * h * h;
-    weight += w;
   }
-  equations.A.topLeftCorner<terms, terms>() = A;
-  equations.b.head<terms>() = b;
+  for_each_term(Order, [&](int s, int is, int js) {
+    for_each_term(Order, [&](int t, int it, int jt) { equations.A(s, t) = moments[is + it][js + jt]; });
+    equations.b[s] = height_moments[is][js];
+  });
   equations.hh = hh;
-  equations.weight = weight;
+  equations.weight = moments[0][0];
 }
 
 void accumulate(std::span<const Eigen::Vector3d> points, std::span<const double> weights, int order,

@@ -108,20 +108,26 @@ NeighborGraph symmetric_graph(std::span<const std::uint32_t> own, std::span<cons
   const auto own_row = [&](std::size_t v) {
     return std::span<const std::uint32_t>(own.data() + v * k, own_size[v]);
   };
+  // Whether w's row lacks v: a scan of the whole short row without branches beats a binary search,
+  // whose mispredicted compares made this the graph's slowest step. Each pair is tested once.
   const auto reverse_only = [&](std::size_t v, std::uint32_t w) {
-    const auto back = own_row(w);
-    return !std::binary_search(back.begin(), back.end(), static_cast<std::uint32_t>(v));
+    bool found = false;
+    for (const std::uint32_t u : own_row(w)) found |= u == v;
+    return !found;
   };
+  std::vector<std::uint8_t> only_reverse = detail::huge_page_vector<std::uint8_t>(n * k, 0);
   std::vector<std::uint64_t> reverse_start = detail::huge_page_vector<std::uint64_t>(n + 1, 0);
   parallel_for(n, [&](std::size_t v) {
-    for (std::uint32_t w : own_row(v)) reverse_start[v + 1] += reverse_only(v, w);
+    const auto row = own_row(v);
+    for (std::size_t j = 0; j < row.size(); ++j) reverse_start[v + 1] += only_reverse[v * k + j] = reverse_only(v, row[j]);
   });
   for (std::size_t v = 0; v < n; ++v) reverse_start[v + 1] += reverse_start[v];
   std::vector<std::pair<std::uint32_t, std::uint32_t>> reverse(reverse_start[n]);  // (target, source)
   parallel_for(n, [&](std::size_t v) {
     std::uint64_t slot = reverse_start[v];
-    for (std::uint32_t w : own_row(v))
-      if (reverse_only(v, w)) reverse[slot++] = {w, static_cast<std::uint32_t>(v)};
+    const auto row = own_row(v);
+    for (std::size_t j = 0; j < row.size(); ++j)
+      if (only_reverse[v * k + j]) reverse[slot++] = {row[j], static_cast<std::uint32_t>(v)};
   });
   tbb::parallel_sort(reverse.begin(), reverse.end());
 

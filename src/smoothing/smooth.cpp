@@ -3,8 +3,8 @@
 #include "scanfit/neighbors/scan_context.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <deque>
 
 #include <tbb/enumerable_thread_specific.h>
 
@@ -147,30 +147,41 @@ class Smoother {
   void find_candidates(std::span<const Eigen::Vector3f> positions) {
     const std::size_t n = positions.size();
     const GrowthLimits reach{.max_distance = k_reach_widths * width_};
-    const auto for_each_reached = [&](auto&& visit) {
-      parallel_for_chunks(
-          centres_.size(),
-          [&](std::size_t begin, std::size_t end) {
-            Scratch& scratch = scratch_.local();
-            for (std::size_t c = begin; c < end; ++c) {
-              if (!fits_[c].valid) continue;
-              grow_neighborhood(graph_, positions, {}, centres_[c], reach, scratch.workspace, scratch.neighborhood);
-              for (const std::uint32_t v : scratch.neighborhood) visit(static_cast<std::uint32_t>(c), v);
-            }
-          },
-          64);
+    // Per thread, the vertices each centre reached, one run per centre: (centre, run length). A
+    // deque grows without a vector's doubling, which the peak memory of smoothing would show.
+    struct Reached {
+      std::deque<std::uint32_t> vertices;
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;
+    };
+    tbb::enumerable_thread_specific<Reached> reached;
+    parallel_for_chunks(
+        centres_.size(),
+        [&](std::size_t begin, std::size_t end) {
+          Scratch& scratch = scratch_.local();
+          Reached& mine = reached.local();
+          for (std::size_t c = begin; c < end; ++c) {
+            if (!fits_[c].valid) continue;
+            grow_neighborhood(graph_, positions, {}, centres_[c], reach, scratch.workspace, scratch.neighborhood);
+            mine.vertices.insert(mine.vertices.end(), scratch.neighborhood.begin(), scratch.neighborhood.end());
+            mine.runs.emplace_back(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(scratch.neighborhood.size()));
+          }
+        },
+        64);
+    const auto for_each_pair = [&](auto&& visit) {
+      for (const Reached& mine : reached) {
+        auto vertex = mine.vertices.begin();
+        for (const auto& [c, count] : mine.runs)
+          for (std::uint32_t k = 0; k < count; ++k) visit(c, *vertex++);
+      }
     };
     // Counted into offsets[v + 1], summed, then filled through offsets[v], which so moves to where
     // v + 1 begins: shifted back by one, it is the start of every list again.
     std::vector<std::size_t>& offsets = candidate_offsets_;
     offsets.assign(n + 1, 0);
-    for_each_reached(
-        [&](std::uint32_t, std::uint32_t v) { std::atomic_ref(offsets[v + 1]).fetch_add(1, std::memory_order_relaxed); });
+    for_each_pair([&](std::uint32_t, std::uint32_t v) { ++offsets[v + 1]; });
     for (std::size_t v = 0; v < n; ++v) offsets[v + 1] += offsets[v];
     candidates_.resize(offsets[n]);
-    for_each_reached([&](std::uint32_t c, std::uint32_t v) {
-      candidates_[std::atomic_ref(offsets[v]).fetch_add(1, std::memory_order_relaxed)] = c;
-    });
+    for_each_pair([&](std::uint32_t c, std::uint32_t v) { candidates_[offsets[v]++] = c; });
     std::copy_backward(offsets.begin(), offsets.end() - 1, offsets.end());
     offsets[0] = 0;
     parallel_for_chunks(n, [&](std::size_t begin, std::size_t end) {
