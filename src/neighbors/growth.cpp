@@ -28,13 +28,23 @@ void grow_neighborhood(const NeighborGraph& graph, std::span<const Eigen::Vector
   const std::size_t max_count = std::max<std::size_t>(limits.max_count, 1);
   stamps[seed] = stamp;
   out.push_back(seed);
-  // `out` doubles as the breadth-first queue: entries before `head` have been expanded.
+  // `out` doubles as the breadth-first queue: entries before `head` have been expanded. A row is
+  // first scanned without branches for the vertices not seen yet (most of its neighbours were:
+  // a branch on it mispredicted often), then those few are tested in row order.
+  std::vector<std::uint32_t>& fresh = workspace.fresh_;
   for (std::size_t head = 0; head < out.size(); ++head) {
     const std::uint32_t v = out[head];
-    for (std::uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
+    const std::uint32_t row_begin = offsets[v], row_end = offsets[v + 1];
+    if (fresh.size() < row_end - row_begin) fresh.resize(row_end - row_begin);
+    std::size_t count = 0;
+    for (std::uint32_t e = row_begin; e < row_end; ++e) {
       const std::uint32_t w = targets[e];
-      if (stamps[w] == stamp) continue;
+      fresh[count] = w;
+      count += stamps[w] != stamp;
       stamps[w] = stamp;  // rejected vertices are not tested again: both tests depend on w alone
+    }
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::uint32_t w = fresh[j];
       if ((positions[w] - origin).squaredNorm() > max_distance2) continue;
       if (test_angle && normals[w].dot(seed_normal) < min_cos) continue;
       out.push_back(w);

@@ -31,6 +31,7 @@ class GrowthWorkspace {
                                 GrowthWorkspace&, std::vector<std::uint32_t>&);
   std::vector<std::uint32_t> stamp_;
   std::uint32_t current_ = 0;
+  std::vector<std::uint32_t> fresh_;  // one row's vertices not seen before
 };
 
 //! \brief Breadth-first growth from `seed` over `graph`: a vertex joins when it is adjacent to one
