@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 
 #include <Eigen/Eigenvalues>
 #include <tbb/parallel_sort.h>
@@ -16,22 +15,37 @@ namespace scanfit {
 
 std::vector<Eigen::Vector3f> angle_weighted_normals(std::span<const Eigen::Vector3f> positions,
                                                     std::span<const Triangle> triangles) {
+  // The vertices in blocks, each block in parallel over all the faces for its own corners: each
+  // vertex still sums its corners in face order, as one pass over the faces would, whatever the
+  // threads. A fixed block count, so that neither depends on them.
+  constexpr std::size_t k_blocks = 8;
+  const std::size_t block = (positions.size() + k_blocks - 1) / k_blocks;
   std::vector<Eigen::Vector3d> sum(positions.size(), Eigen::Vector3d::Zero());
-  for (const Triangle& t : triangles) {
-    const Eigen::Vector3d p[3] = {positions[t[0]].cast<double>(), positions[t[1]].cast<double>(),
-                                  positions[t[2]].cast<double>()};
-    const Eigen::Vector3d face = (p[1] - p[0]).cross(p[2] - p[0]);
-    const double area2 = face.norm();
-    if (!(area2 > 0.0)) continue;
-    const Eigen::Vector3d unit = face / area2;
-    for (int c = 0; c < 3; ++c) {
-      const Eigen::Vector3d a = p[(c + 1) % 3] - p[c];
-      const Eigen::Vector3d b = p[(c + 2) % 3] - p[c];
-      // atan2 of |a x b| and a.b is accurate for thin corners, unlike acos of the cosine.
-      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
-      sum[t[c]] += angle * unit;
-    }
-  }
+  parallel_for(
+      k_blocks,
+      [&](std::size_t k) {
+        const std::uint32_t low = static_cast<std::uint32_t>(std::min(positions.size(), k * block));
+        const std::uint32_t high = static_cast<std::uint32_t>(std::min(positions.size(), (k + 1) * block));
+        const auto mine = [&](std::uint32_t v) { return v >= low && v < high; };
+        for (const Triangle& t : triangles) {
+          if (!mine(t[0]) && !mine(t[1]) && !mine(t[2])) continue;
+          const Eigen::Vector3d p[3] = {positions[t[0]].cast<double>(), positions[t[1]].cast<double>(),
+                                        positions[t[2]].cast<double>()};
+          const Eigen::Vector3d face = (p[1] - p[0]).cross(p[2] - p[0]);
+          const double area2 = face.norm();
+          if (!(area2 > 0.0)) continue;
+          const Eigen::Vector3d unit = face / area2;
+          for (int c = 0; c < 3; ++c) {
+            if (!mine(t[c])) continue;
+            const Eigen::Vector3d a = p[(c + 1) % 3] - p[c];
+            const Eigen::Vector3d b = p[(c + 2) % 3] - p[c];
+            // atan2 of |a x b| and a.b is accurate for thin corners, unlike acos of the cosine.
+            const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+            sum[t[c]] += angle * unit;
+          }
+        }
+      },
+      1);
   std::vector<Eigen::Vector3f> normals(positions.size(), Eigen::Vector3f::Zero());
   parallel_for(positions.size(), [&](std::size_t v) {
     const double length = sum[v].norm();
@@ -95,14 +109,12 @@ NeighborhoodPca neighborhood_pca(std::span<const Eigen::Vector3f> positions, std
 }
 
 bool consistently_wound(std::span<const Triangle> triangles) {
-  std::vector<std::tuple<std::uint32_t, std::uint32_t, bool>> edges;  // (low, high, low -> high)
-  edges.reserve(3 * triangles.size());
-  for (const Triangle& t : triangles)
-    for (int c = 0; c < 3; ++c) {
-      const std::uint32_t a = t[c], b = t[(c + 1) % 3];
-      edges.emplace_back(std::min(a, b), std::max(a, b), a < b);
-    }
-  std::sort(edges.begin(), edges.end());
+  // Consistent winding: no directed edge a -> b is traversed twice.
+  std::vector<std::uint64_t> edges(3 * triangles.size());
+  parallel_for(triangles.size(), [&](std::size_t f) {
+    for (int c = 0; c < 3; ++c) edges[3 * f + c] = std::uint64_t{triangles[f][c]} << 32 | triangles[f][(c + 1) % 3];
+  });
+  tbb::parallel_sort(edges.begin(), edges.end());
   return std::adjacent_find(edges.begin(), edges.end()) == edges.end();
 }
 
