@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/huge_pages.h"
+#include "scanfit/core/parallel.h"
 
 namespace scanfit {
 namespace {
@@ -91,7 +92,7 @@ void Attribute::gather(std::span<const std::uint32_t> kept) {
   std::visit(
       [&](auto& v) {
         std::decay_t<decltype(v)> out(kept.size());
-        for (std::size_t i = 0; i < kept.size(); ++i) out[i] = v[kept[i]];
+        parallel_for(kept.size(), [&](std::size_t i) { out[i] = v[kept[i]]; });
         v = std::move(out);
       },
       values_);

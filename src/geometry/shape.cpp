@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+
+#include "scanfit/core/parallel.h"
 
 namespace scanfit {
 
@@ -10,32 +13,26 @@ void Shape::keep_vertices(std::span<const std::uint32_t> kept) {
   constexpr std::uint32_t k_dropped = std::numeric_limits<std::uint32_t>::max();
   // A reader's shape may hold its vertices in input_coordinates alone, before it places them.
   std::vector<std::uint32_t> new_index(positions.empty() ? input_coordinates.size() : positions.size(), k_dropped);
-  for (std::size_t i = 0; i < kept.size(); ++i) new_index[kept[i]] = static_cast<std::uint32_t>(i);
-
-  if (!positions.empty()) {
-    PositionVector kept_positions(kept.size());
-    for (std::size_t i = 0; i < kept.size(); ++i) kept_positions[i] = positions[kept[i]];
-    positions = std::move(kept_positions);
-  }
-  if (!normals.empty()) {
-    std::vector<Eigen::Vector3f> kept_normals(kept.size());
-    for (std::size_t i = 0; i < kept.size(); ++i) kept_normals[i] = normals[kept[i]];
-    normals = std::move(kept_normals);
-  }
-  if (!input_coordinates.empty()) {
-    std::vector<Eigen::Vector3d> kept_coordinates(kept.size());
-    for (std::size_t i = 0; i < kept.size(); ++i) kept_coordinates[i] = input_coordinates[kept[i]];
-    input_coordinates = std::move(kept_coordinates);
-  }
+  parallel_for(kept.size(), [&](std::size_t i) { new_index[kept[i]] = static_cast<std::uint32_t>(i); });
+  const auto keep = [&](auto& values) {
+    if (values.empty()) return;
+    std::remove_cvref_t<decltype(values)> out(kept.size());
+    parallel_for(kept.size(), [&](std::size_t i) { out[i] = values[kept[i]]; });
+    values = std::move(out);
+  };
+  keep(positions);
+  keep(normals);
+  keep(input_coordinates);
   attributes.gather(kept);
 
-  std::size_t out = 0;
-  for (const Triangle& t : triangles) {
-    const Triangle renumbered{new_index[t[0]], new_index[t[1]], new_index[t[2]]};
-    if (renumbered[0] != k_dropped && renumbered[1] != k_dropped && renumbered[2] != k_dropped)
-      triangles[out++] = renumbered;
-  }
-  triangles.resize(out);
+  parallel_for(triangles.size(), [&](std::size_t f) {
+    for (std::uint32_t& v : triangles[f]) v = new_index[v];
+  });
+  // Compacted only when a vertex went, with its triangles.
+  if (kept.size() < new_index.size())
+    std::erase_if(triangles, [](const Triangle& t) {
+      return t[0] == k_dropped || t[1] == k_dropped || t[2] == k_dropped;
+    });
 }
 
 void Shape::set_origin(const Eigen::Vector3d& new_origin) {
