@@ -30,9 +30,7 @@ void Shape::keep_vertices(std::span<const std::uint32_t> kept) {
   });
   // Compacted only when a vertex went, with its triangles.
   if (kept.size() < new_index.size())
-    std::erase_if(triangles, [](const Triangle& t) {
-      return t[0] == k_dropped || t[1] == k_dropped || t[2] == k_dropped;
-    });
+    std::erase_if(triangles, [](const Triangle& t) { return t[0] == k_dropped || t[1] == k_dropped || t[2] == k_dropped; });
 }
 
 void Shape::set_origin(const Eigen::Vector3d& new_origin) {
