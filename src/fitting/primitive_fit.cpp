@@ -587,10 +587,9 @@ FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> 
 FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                        std::span<const SurfaceKind> kinds, double tolerance, const FitParams& params,
                        std::vector<FitResult>* candidates, double noise_floor) {
-  // The kinds are compared on every k-th point (at most k_selection_points): an RMS from 20,000
+  // The kinds are compared on every k-th point (at most k_kind_selection_points): an RMS from 20,000
   // points is within 1% of the full one, far inside the 25% margin; only the winner is refitted on all.
-  constexpr std::size_t k_selection_points = 20000;
-  const std::size_t stride = (points.size() + k_selection_points - 1) / k_selection_points;
+  const std::size_t stride = (points.size() + k_kind_selection_points - 1) / k_kind_selection_points;
   std::vector<Eigen::Vector3d> sample_points, sample_normals;
   const bool subsample = stride > 1;
   if (subsample)

@@ -445,6 +445,7 @@ class RegionGrower {
   const double target_;  // 1.2 sigma: the RMS a region's fit should stay within
   FitParams fit_params_;
   const bool spline_allowed_;
+  const bool plane_allowed_;
   Grower grower_;
   Grower::Grown grown_, trial_;  // the attempt's region, and the one a trial surface would grow
   std::vector<Eigen::Vector3d> sample_points_, sample_normals_;
@@ -463,6 +464,7 @@ RegionGrower::RegionGrower(std::span<const Eigen::Vector3f> positions, const Nor
       target_(1.2 * params.sigma),
       fit_params_(region_fit(target_)),
       spline_allowed_(std::find(params.kinds.begin(), params.kinds.end(), SurfaceKind::Spline) != params.kinds.end()),
+      plane_allowed_(std::find(params.kinds.begin(), params.kinds.end(), SurfaceKind::Plane) != params.kinds.end()),
       grower_(positions, normals, adjacency, blocked, out.region, params.distance, params.angle) {
   // Room for every point at once: pages never touched take no memory, and a growing buffer never
   // holds its old and new copies together (1.5 times the largest region's, at the peak).
@@ -628,10 +630,23 @@ void RegionGrower::refit(Attempt& attempt, std::size_t before) {
 // The simplest kind within the target on the sample (fit_simplest); the noise the best of all
 // kinds measures becomes the next one.
 FitResult RegionGrower::choose_kind(Attempt& attempt) {
+  const double floor = attempt.noise * target_;
+  attempt.kind_noise = attempt.noise;
+  // A plane within the target is what fit_simplest would choose (the simplest kind within it), and
+  // at the region's first noise the best of all kinds then sets the next noise to 1 as well: the
+  // other kinds' fits, most of the cost of the many small regions of clutter, are not needed.
+  if (plane_allowed_ && attempt.noise <= 1.0 && sample_points_.size() <= k_kind_selection_points) {
+    FitParams kind_params = fit_params_;  // as fit_simplest passes them, for the very same plane
+    if (kind_params.spline_target_rms <= 0.0) kind_params.spline_target_rms = floor;
+    FitResult plane = fit_surface(SurfaceKind::Plane, sample_points_, sample_normals_, kind_params);
+    if (plane.ok && plane.inlier_rms <= floor) {
+      if (params_.noise_ceiling > 1.0 && params_.sigma > 0.0) attempt.next_noise = 1.0;
+      return plane;
+    }
+  }
   kind_fits_.clear();
   const FitResult chosen =
-      fit_simplest(sample_points_, sample_normals_, params_.kinds, 0.0, fit_params_, &kind_fits_, attempt.noise * target_);
-  attempt.kind_noise = attempt.noise;
+      fit_simplest(sample_points_, sample_normals_, params_.kinds, 0.0, fit_params_, &kind_fits_, floor);
   double best = std::numeric_limits<double>::infinity();
   for (const FitResult& fit : kind_fits_)
     if (fit.ok) best = std::min(best, fit.inlier_rms);
