@@ -1,6 +1,7 @@
 #include "scanfit/neighbors/scan_context.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -184,10 +185,29 @@ std::span<const Eigen::Vector3f> ScanContext::geometric_normals() {
   if (normal_source_ == NormalSource::None || normal_source_ == NormalSource::Mesh || normal_source_ == NormalSource::Pca)
     return normals();
   if (geometric_normals_.empty()) {
+    const auto agree_with_file = [&](std::vector<Eigen::Vector3f>& normals) {
+      std::atomic<bool> decided = true;
+      parallel_for(normals.size(), [&](std::size_t i) {
+        const float dot = normals[i].dot(shape_.normals[i]);
+        if (dot < 0.0f) normals[i] = -normals[i];
+        if (!(dot < 0.0f || dot > 0.0f) && !normals[i].isZero()) decided.store(false, std::memory_order_relaxed);
+      });
+      return decided.load();
+    };
+    // A cloud's PCA normals take their signs from the normals it has (the file's or a stage's): the
+    // orientation over the graph (a serial pass, a quarter second a million points) is needed only
+    // where those cannot decide (zero, not finite, or at right angles), and then everywhere, as it
+    // would have been.
+    if (!is_mesh()) {
+      std::vector<Eigen::Vector3f> normals = unoriented_pca_normals(shape_.positions, graph());
+      if (agree_with_file(normals)) {
+        ++builds_.normal_estimations;
+        geometric_normals_ = std::move(normals);
+        return geometric_normals_;
+      }
+    }
     geometric_normals_ = estimate_normals();
-    parallel_for(geometric_normals_.size(), [&](std::size_t i) {
-      if (geometric_normals_[i].dot(shape_.normals[i]) < 0.0f) geometric_normals_[i] = -geometric_normals_[i];
-    });
+    agree_with_file(geometric_normals_);
   }
   return geometric_normals_;
 }

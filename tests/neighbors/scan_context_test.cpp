@@ -10,6 +10,7 @@
 #include "common/grid_shape.h"
 #include "scanfit/core/errors.h"
 #include "scanfit/neighbors/kdtree.h"
+#include "scanfit/neighbors/normals.h"
 #include "scanfit/neighbors/spacing.h"
 
 namespace scanfit {
@@ -107,6 +108,37 @@ TEST(ScanContext, DoneWithTheGraphFreesItOnlyWhenNotKept) {
     const std::vector<std::uint32_t> again(context.graph().targets().begin(), context.graph().targets().end());
     EXPECT_EQ(again, first) << keep;
     EXPECT_EQ(context.builds().neighbor_graphs, keep ? 1u : 2u) << keep;
+  }
+}
+
+// A cloud's geometric normals take their signs from its file's without the orientation pass, and
+// are the ones the pass would give: where a file normal cannot decide (zero here), it still runs.
+TEST(ScanContext, CloudGeometricNormalsAreTheOrientedOnesTurnedToTheFile) {
+  for (const bool undecided : {false, true}) {
+    Shape shape = wavy_cloud(5000, 7);
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    // Tilted every way but all in the lower half: the file says down, roughly.
+    for (std::size_t i = 0; i < shape.size(); ++i)
+      shape.normals.push_back(Eigen::Vector3f(0.5f * u(rng), 0.5f * u(rng), -1.0f).normalized());
+    if (undecided) shape.normals[123] = Eigen::Vector3f::Zero();
+    const std::vector<Eigen::Vector3f> file = shape.normals;
+    ScanContext context(shape);
+    const std::vector<Eigen::Vector3f> geometric(context.geometric_normals().begin(), context.geometric_normals().end());
+    EXPECT_EQ(context.builds().normal_estimations, 1u);
+
+    std::vector<Eigen::Vector3f> expected = graph_pca_normals(shape.positions, context.graph());
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      if (expected[i].dot(file[i]) < 0.0f) expected[i] = -expected[i];
+    ASSERT_EQ(geometric.size(), expected.size());
+    std::size_t differ = 0, up = 0;
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      differ += geometric[i] != expected[i];
+      up += geometric[i].z() > 0.0f;
+    }
+    EXPECT_EQ(differ, 0u) << undecided;
+    // The orientation points the sheet up; only the point without a file normal keeps that.
+    EXPECT_EQ(up, undecided ? 1u : 0u);
   }
 }
 
