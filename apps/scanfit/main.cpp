@@ -2,7 +2,6 @@
 // maps failures to exit codes (0 success, 1 bad input or failed run, 2 bad usage, 130 and 143
 // interrupted by SIGINT and SIGTERM).
 
-#include <malloc.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -14,6 +13,10 @@
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#if defined(__linux__)
+#include <malloc.h>
+#endif
 
 #include <CLI/CLI.hpp>
 
@@ -45,7 +48,8 @@ void handle_interrupts() {
 // Freed memory stays with the process for the next allocation instead of going back to the
 // kernel: every stage allocates and frees per-point arrays many times, and a fresh page costs a
 // fault and a clear (about 2 ms per MB on the 2-core virtual machines we measure on; smoothing 1M
-// points 3.8 -> 3.5 s). The peak stays what is in use at once.
+// points 3.8 -> 3.5 s). The peak grows little (each thread's arena keeps its own: 6 MB on
+// segmenting 1M points).
 void keep_freed_memory() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest: bigger blocks are always mapped afresh

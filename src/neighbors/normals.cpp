@@ -24,8 +24,8 @@ std::vector<Eigen::Vector3f> angle_weighted_normals(std::span<const Eigen::Vecto
   parallel_for(
       k_blocks,
       [&](std::size_t k) {
-        const std::uint32_t low = static_cast<std::uint32_t>(std::min(positions.size(), k * block));
-        const std::uint32_t high = static_cast<std::uint32_t>(std::min(positions.size(), (k + 1) * block));
+        const std::size_t low = std::min(positions.size(), k * block);
+        const std::size_t high = std::min(positions.size(), (k + 1) * block);
         const auto mine = [&](std::uint32_t v) { return v >= low && v < high; };
         for (const Triangle& t : triangles) {
           if (!mine(t[0]) && !mine(t[1]) && !mine(t[2])) continue;

@@ -185,29 +185,26 @@ std::span<const Eigen::Vector3f> ScanContext::geometric_normals() {
   if (normal_source_ == NormalSource::None || normal_source_ == NormalSource::Mesh || normal_source_ == NormalSource::Pca)
     return normals();
   if (geometric_normals_.empty()) {
-    const auto agree_with_file = [&](std::vector<Eigen::Vector3f>& normals) {
-      std::atomic<bool> decided = true;
-      parallel_for(normals.size(), [&](std::size_t i) {
-        const float dot = normals[i].dot(shape_.normals[i]);
-        if (dot < 0.0f) normals[i] = -normals[i];
-        if (!(dot < 0.0f || dot > 0.0f) && !normals[i].isZero()) decided.store(false, std::memory_order_relaxed);
-      });
-      return decided.load();
-    };
     // A cloud's PCA normals take their signs from the normals it has (the file's or a stage's): the
     // orientation over the graph (a serial pass, a quarter second a million points) is needed only
     // where those cannot decide (zero, not finite, or at right angles), and then everywhere, as it
     // would have been.
-    if (!is_mesh()) {
-      std::vector<Eigen::Vector3f> normals = unoriented_pca_normals(shape_.positions, graph());
-      if (agree_with_file(normals)) {
-        ++builds_.normal_estimations;
-        geometric_normals_ = std::move(normals);
-        return geometric_normals_;
-      }
+    const std::span<const Eigen::Vector3f> current = shape_.normals;
+    if (is_mesh()) {
+      geometric_normals_ = estimate_normals();
+    } else {
+      ++builds_.normal_estimations;
+      geometric_normals_ = unoriented_pca_normals(shape_.positions, graph());
+      std::atomic<bool> decided = true;
+      parallel_for(geometric_normals_.size(), [&](std::size_t i) {
+        const float dot = geometric_normals_[i].dot(current[i]);
+        if (!(dot < 0.0f || dot > 0.0f) && !geometric_normals_[i].isZero()) decided.store(false, std::memory_order_relaxed);
+      });
+      if (!decided) orient_normals(shape_.positions, graph(), geometric_normals_);
     }
-    geometric_normals_ = estimate_normals();
-    agree_with_file(geometric_normals_);
+    parallel_for(geometric_normals_.size(), [&](std::size_t i) {
+      if (geometric_normals_[i].dot(current[i]) < 0.0f) geometric_normals_[i] = -geometric_normals_[i];
+    });
   }
   return geometric_normals_;
 }

@@ -147,8 +147,9 @@ class Smoother {
   void find_candidates(std::span<const Eigen::Vector3f> positions) {
     const std::size_t n = positions.size();
     const GrowthLimits reach{.max_distance = k_reach_widths * width_};
-    // Per thread, the vertices each centre reached, one run per centre: (centre, run length). A
-    // deque grows without a vector's doubling, which the peak memory of smoothing would show.
+    // Per thread, the vertices each centre reached, one run per centre: (centre, run length), held
+    // until they are sorted into the lists (4 bytes a pair at the peak, 21 MB at 1M points, where
+    // a second growth stored nothing). A deque grows without a vector's doubling.
     struct Reached {
       std::deque<std::uint32_t> vertices;
       std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;

@@ -73,6 +73,9 @@ FitResult refine_surface(const Surface& start, std::span<const Eigen::Vector3d> 
 FitResult refit_with_spans(const Surface& start, std::span<const Eigen::Vector3d> points, int spans_u, int spans_v,
                            const FitParams& params = {});
 
+//! \brief The most points fit_simplest() compares the kinds on: more are subsampled.
+inline constexpr std::size_t k_kind_selection_points = 20000;
+
 //! \brief Fits every kind of `kinds` and returns the simplest (plane < sphere < cylinder < cone < bezier < spline)
 //! whose inlier RMS is within `tolerance` (model units). `tolerance` 0 means 1.25 x the smallest
 //! inlier RMS among the kinds: the right kind's residual is the noise, so "within 25% of the best
@@ -86,9 +89,6 @@ FitResult refit_with_spans(const Surface& start, std::span<const Eigen::Vector3d
 //! \param noise_floor with `tolerance` 0, the limit is at least this (model units): where the noise is
 //! not white (a facet with bumps), a freeform kind fits the bumps and beats a plane by more than
 //! 25% though the plane is within the scanner's tolerance (segmentation passes 1.2 sigma).
-//! \brief The most points fit_simplest() compares the kinds on: more are subsampled.
-inline constexpr std::size_t k_kind_selection_points = 20000;
-
 FitResult fit_simplest(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                        std::span<const SurfaceKind> kinds, double tolerance = 0.0, const FitParams& params = {},
                        std::vector<FitResult>* candidates = nullptr, double noise_floor = 0.0);
