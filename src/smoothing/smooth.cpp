@@ -375,6 +375,8 @@ SmoothResult smooth(ScanContext& context, const SmoothParams& params) {
   result.normals.assign(start.begin(), start.end());
   result.displacement.assign(n, 0.0f);
   result.width = params.width > 0.0 ? params.width : k_default_width_spacings * context.spacing();
+  // The graph, the normals and the spacing were all a cloud's kd-tree was for here.
+  context.done_with_kd_tree();
   if (n == 0 || !(result.width > 0.0)) return result;
 
   Smoother smoother(graph, shape.positions, result.width, params.order);

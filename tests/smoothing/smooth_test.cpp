@@ -10,6 +10,7 @@
 #include "scanfit/core/errors.h"
 #include "scanfit/core/parallel.h"
 #include "scanfit/neighbors/graph.h"
+#include "scanfit/neighbors/scan_context.h"
 
 namespace scanfit {
 namespace {
@@ -149,6 +150,18 @@ TEST(Smooth, SmoothsTheNoisyPartOfAMostlyCleanScan) {
     if (noisy[i]) output2 += std::pow(plane().distance(result.positions[i].cast<double>()), 2);
   EXPECT_LT(std::sqrt(output2 / count), 0.5 * std::sqrt(input2 / count));
   EXPECT_LT(result.unfitted, shape.size() / 50);
+}
+
+// A context that does not keep its kd-tree (a one-stage command) frees it once smoothing has its
+// graph, normals and spacing: asked again, it is built again. One that keeps it keeps it.
+TEST(Smooth, FreesTheKdTreeUnlessTheContextKeepsIt) {
+  for (const bool keep : {true, false}) {
+    ScanContext context(grid_mesh(sphere(), 40, false), {.keep_kd_tree = keep});
+    smooth(context, {});
+    EXPECT_EQ(context.builds().kd_trees, 1u) << keep;
+    context.kd_tree();
+    EXPECT_EQ(context.builds().kd_trees, keep ? 1u : 2u) << keep;
+  }
 }
 
 TEST(Smooth, RejectsBadParameters) {
