@@ -79,20 +79,26 @@ void add_analyze_command(CLI::App& root) {
     run.note(fmt::format("analyze: {} vertices", context.size()));
     Progress progress(run, "analyze");
     params.progress = progress.callback();
-    const AnalyzeResult result = analyze(context, params);
-    const auto store_start = std::chrono::steady_clock::now();
-    store_analysis(result, context);
-    context.set_normals(result.normals, NormalSource::Analysis);  // the output carries the fitted normals
-    nlohmann::json report = analyze_report(result, params, spacing);
-    report["analyze_seconds"]["store"] = seconds_since(store_start);
-    run.report().update(report);
+    std::string summary;
+    {
+      // Gone once stored: the input order's copy of the scan that is written needs the memory.
+      AnalyzeResult result = analyze(context, params);
+      const auto store_start = std::chrono::steady_clock::now();
+      store_analysis(result, context);
+      nlohmann::json report = analyze_report(result, params, spacing);
+      summary =
+          fmt::format("radius {:.4g}, {} sharp vertices, G0 threshold {:.4g}, G1 threshold {:.4g}", result.curvature.radius,
+                      result.sharp.count, result.noise_g0_threshold, result.noise_g1_threshold);
+      // The output carries the fitted normals.
+      context.set_normals(std::move(result.normals), NormalSource::Analysis);
+      report["analyze_seconds"]["store"] = seconds_since(store_start);
+      run.report().update(report);
+    }
     const auto write_start = std::chrono::steady_clock::now();
     context.restore_input_points();
     write_shape(context.shape(), options->output, {.ascii = options->ascii});
     run.report()["write_seconds"] = seconds_since(write_start);
-    run.note(fmt::format("analyze: wrote {}; radius {:.4g}, {} sharp vertices, G0 threshold {:.4g}, G1 threshold {:.4g}",
-                         options->output, result.curvature.radius, result.sharp.count, result.noise_g0_threshold,
-                         result.noise_g1_threshold));
+    run.note(fmt::format("analyze: wrote {}; {}", options->output, summary));
     run.finish();
   });
 }
