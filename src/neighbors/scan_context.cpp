@@ -195,6 +195,8 @@ std::span<const Eigen::Vector3f> ScanContext::geometric_normals() {
     } else {
       ++builds_.normal_estimations;
       geometric_normals_ = unoriented_pca_normals(shape_.positions, graph());
+      // Checked before any sign is turned: the orientation, where it runs, starts from PCA's signs
+      // as it always did.
       std::atomic<bool> decided = true;
       parallel_for(geometric_normals_.size(), [&](std::size_t i) {
         const float dot = geometric_normals_[i].dot(current[i]);

@@ -636,9 +636,8 @@ FitResult RegionGrower::choose_kind(Attempt& attempt) {
   // at the region's first noise the best of all kinds then sets the next noise to 1 as well: the
   // other kinds' fits, most of the cost of the many small regions of clutter, are not needed.
   if (plane_allowed_ && attempt.noise <= 1.0 && sample_points_.size() <= k_kind_selection_points) {
-    FitParams kind_params = fit_params_;  // as fit_simplest passes them, for the very same plane
-    if (kind_params.spline_target_rms <= 0.0) kind_params.spline_target_rms = floor;
-    FitResult plane = fit_surface(SurfaceKind::Plane, sample_points_, sample_normals_, kind_params);
+    // fit_simplest's own change to the parameters (a spline's target) does not reach a plane.
+    FitResult plane = fit_surface(SurfaceKind::Plane, sample_points_, sample_normals_, fit_params_);
     if (plane.ok && plane.inlier_rms <= floor) {
       if (params_.noise_ceiling > 1.0 && params_.sigma > 0.0) attempt.next_noise = 1.0;
       return plane;
